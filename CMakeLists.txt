@@ -1,0 +1,137 @@
+cmake_minimum_required(VERSION 3.22)
+project(hamilton VERSION 0.1.0 LANGUAGES CXX)
+
+# Hamilton: an offscreen renderer for 3D slices of 4D quaternion Julia sets.
+# One static library per src/ folder (core <- fractal <- render <- tools), the
+# `hamilton` command, GoogleTest tests under tests/, benchmarks under tools/bench/.
+#
+# Sources are collected per folder with CONFIGURE_DEPENDS globs, so adding a file
+# to a folder needs no edit here: every tests/**/NAME_test.cpp becomes one test
+# program, every tests/**/NAME_test.sh one shell test, every tools/bench/NAME.cpp
+# one benchmark program.
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+option(HAMILTON_BUILD_TESTS "Build the test suite" ON)
+option(HAMILTON_BUILD_BENCHMARKS "Build the benchmarks under tools/bench" ON)
+
+list(APPEND CMAKE_MODULE_PATH "/usr/lib/x86_64-linux-gnu/cmake/OpenVDB")
+
+find_package(Threads REQUIRED)
+find_package(TBB REQUIRED)
+find_package(tomlplusplus REQUIRED)
+find_package(Imath REQUIRED)
+find_package(OpenEXR REQUIRED)
+find_package(OpenVDB REQUIRED)
+find_package(embree 3 REQUIRED)
+find_package(OpenImageIO REQUIRED)
+find_package(CLI11 QUIET)
+find_package(fmt REQUIRED)
+
+# Debian's OpenImageIO target lists /usr/include/opencv4, which does not exist
+# unless OpenCV is installed; CMake then refuses the target. Filter it out.
+foreach(_oiio_target OpenImageIO::OpenImageIO OpenImageIO::OpenImageIO_Util)
+  if(TARGET ${_oiio_target})
+    foreach(_prop INTERFACE_INCLUDE_DIRECTORIES INTERFACE_SYSTEM_INCLUDE_DIRECTORIES)
+      get_target_property(_dirs ${_oiio_target} ${_prop})
+      if(_dirs)
+        list(FILTER _dirs EXCLUDE REGEX "opencv4")
+        set_target_properties(${_oiio_target} PROPERTIES ${_prop} "${_dirs}")
+      endif()
+    endforeach()
+  endif()
+endforeach()
+
+# Warnings: on, and kept clean.
+add_library(hamilton_warnings INTERFACE)
+target_compile_options(hamilton_warnings INTERFACE
+  -Wall -Wextra -Wpedantic -Wshadow=local -Wnon-virtual-dtor -Wno-deprecated-declarations)
+
+# Generated version header.
+configure_file(cmake/version.h.in ${CMAKE_BINARY_DIR}/generated/hamilton/version.h @ONLY)
+
+function(hamilton_library name folder)
+  file(GLOB _sources CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/src/${folder}/*.cpp)
+  if(NOT _sources)  # a layer that is all headers so far still links as a library
+    set(_sources ${CMAKE_BINARY_DIR}/generated/${name}_empty.cpp)
+    file(WRITE ${_sources} "// ${name} has no .cpp files yet\n")
+  endif()
+  add_library(${name} STATIC ${_sources})
+  add_library(hamilton::${folder} ALIAS ${name})
+  target_include_directories(${name} PUBLIC ${CMAKE_SOURCE_DIR}/src ${CMAKE_BINARY_DIR}/generated)
+  target_link_libraries(${name} PRIVATE hamilton_warnings)
+endfunction()
+
+hamilton_library(hamilton_core core)
+target_link_libraries(hamilton_core PUBLIC tomlplusplus::tomlplusplus Threads::Threads)
+
+hamilton_library(hamilton_fractal fractal)
+target_link_libraries(hamilton_fractal PUBLIC hamilton_core OpenVDB::openvdb TBB::tbb)
+# Debian's OpenVDB headers trigger -Wpedantic noise; treat them as system headers.
+target_include_directories(hamilton_fractal SYSTEM PUBLIC /usr/include/openvdb)
+
+hamilton_library(hamilton_render render)
+target_link_libraries(hamilton_render PUBLIC hamilton_fractal embree OpenImageIO::OpenImageIO
+  OpenEXR::OpenEXR Imath::Imath TBB::tbb)
+
+file(GLOB _tool_sources CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/tools/hamilton/*.cpp)
+add_executable(hamilton ${_tool_sources})
+target_link_libraries(hamilton PRIVATE hamilton_render hamilton_warnings)
+if(TARGET CLI11::CLI11)
+  target_link_libraries(hamilton PRIVATE CLI11::CLI11)
+endif()
+set_target_properties(hamilton PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
+
+if(HAMILTON_BUILD_TESTS)
+  enable_testing()
+  find_package(GTest REQUIRED)
+  include(GoogleTest)
+  file(GLOB_RECURSE _tests CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/tests/*_test.cpp)
+  foreach(_test ${_tests})
+    get_filename_component(_name ${_test} NAME_WE)
+    file(RELATIVE_PATH _rel ${CMAKE_SOURCE_DIR}/tests ${_test})
+    get_filename_component(_dir ${_rel} DIRECTORY)
+    set(_target ${_dir}_${_name})
+    add_executable(${_target} ${_test})
+    target_link_libraries(${_target} PRIVATE hamilton_render hamilton_warnings GTest::gtest GTest::gtest_main)
+    target_compile_definitions(${_target} PRIVATE
+      HAMILTON_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
+      HAMILTON_BINARY_DIR="${CMAKE_BINARY_DIR}"
+      HAMILTON_EXECUTABLE="$<TARGET_FILE:hamilton>")
+    add_dependencies(${_target} hamilton)
+    set_target_properties(${_target} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tests)
+    gtest_discover_tests(${_target} TEST_PREFIX "${_dir}/" DISCOVERY_TIMEOUT 60
+      WORKING_DIRECTORY ${CMAKE_BINARY_DIR}/tests)
+  endforeach()
+  # Shell tests (end-to-end: the command line, Blender, Slurm). Each script gets
+  # the hamilton binary, the source folder and the build folder as arguments.
+  file(GLOB_RECURSE _shell_tests CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/tests/*_test.sh)
+  foreach(_test ${_shell_tests})
+    get_filename_component(_name ${_test} NAME_WE)
+    file(RELATIVE_PATH _rel ${CMAKE_SOURCE_DIR}/tests ${_test})
+    get_filename_component(_dir ${_rel} DIRECTORY)
+    add_test(NAME ${_dir}/${_name} COMMAND bash ${_test} $<TARGET_FILE:hamilton>
+             ${CMAKE_SOURCE_DIR} ${CMAKE_BINARY_DIR})
+    # Exit code 77 means "a prerequisite is missing here"; reported as skipped.
+    set_tests_properties(${_dir}/${_name} PROPERTIES SKIP_RETURN_CODE 77)
+  endforeach()
+endif()
+
+if(HAMILTON_BUILD_BENCHMARKS)
+  find_package(benchmark REQUIRED)
+  file(GLOB _benches CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/tools/bench/*.cpp)
+  foreach(_bench ${_benches})
+    get_filename_component(_name ${_bench} NAME_WE)
+    add_executable(${_name} ${_bench})
+    target_link_libraries(${_name} PRIVATE hamilton_render hamilton_warnings benchmark::benchmark)
+    target_compile_definitions(${_name} PRIVATE HAMILTON_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
+      HAMILTON_EXECUTABLE="$<TARGET_FILE:hamilton>")
+    set_target_properties(${_name} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bench)
+  endforeach()
+endif()

@@ -1,0 +1,100 @@
+#pragma once
+/// \file julia.h
+/// The scalar reference kernel of the quaternion Julia iteration and the 4D slice.
+///
+/// Iteration: z₀ = p4, z ← z² + c (or z³ + c), with the running derivative
+/// z' ← 2 z z' (z² formula; z'₀ = 1), escape when |z| > R (the bailout), at most
+/// N = max_iterations steps. The distance estimate (Hart, Sandin & Kauffman 1989;
+/// Crane 2005, "Ray tracing quaternion Julia sets on the GPU") is
+///     d(p) = ½ |z| ln|z| / |z'|
+/// evaluated at escape. With c = 0, z_n = p^(2^n) and |z'_n| = 2^n |p|^(2^n − 1), so
+/// d = ½ |p| ln|p^(2^n)| / 2^n = ½ r ln r exactly, at every iteration count.
+
+#include "core/params.h"
+#include "core/quat.h"
+
+#include <cmath>
+#include <limits>
+
+namespace hamilton::fractal {
+
+/// The outcome of iterating one point.
+struct JuliaSample {
+    int iterations = 0;       ///< steps taken (== max when it never escaped)
+    bool escaped = false;
+    double smoothIterations = 0; ///< continuous escape count (max when it never escaped)
+    double zNorm = 0;         ///< |z| at escape (or after the last step)
+    double dzNorm = 0;        ///< |z'| at escape (or after the last step)
+    /// ½ |z| ln|z| / |z'| when escaped (world units); −1 ("inside") otherwise.
+    double distance = -1;
+};
+
+/// Maps a volume point (x, y, z) to the 4D point x + y i + z j + w k, rotated in
+/// 4D by (l, r): p4 ↦ l · p4 · r. With l = r = 1 this is POV-Ray's default slice.
+template <typename T>
+inline Quat<T> slicePoint(const Vec3<T>& p, T w, const Quat<T>& l, const Quat<T>& r)
+{
+    return l * Quat<T>(p.x, p.y, p.z, w) * r;
+}
+
+/// True when the slice rotation is the identity (the fast path).
+inline bool isIdentitySlice(const FractalParams& f)
+{
+    return f.sliceLeft == Quatd(1, 0, 0, 0) && f.sliceRight == Quatd(1, 0, 0, 0);
+}
+
+/// The 4D point of a volume point under the scene's slice.
+inline Quatd slicePoint(const FractalParams& f, const Vec3d& p)
+{
+    return slicePoint(p, f.slice, f.sliceLeft, f.sliceRight);
+}
+
+/// Iterates z ← z^k + c from z0 (k = 2 or 3) with the derivative, as documented above.
+/// For the cube, the derivative of z³ in the direction z' is z² z' + z z' z + z' z²
+/// (quaternions do not commute); its norm is what the distance estimate needs.
+inline JuliaSample iterate(const Quatd& z0, const FractalParams& f)
+{
+    Quatd z = z0;
+    Quatd dz(1, 0, 0, 0);
+    const double bailout2 = f.bailout * f.bailout;
+    JuliaSample s;
+    int n = 0;
+    for (; n < f.maxIterations; ++n) {
+        if (f.formula == Formula::Z2) {
+            dz = 2.0 * (z * dz);
+            z = z * z + f.c;
+        } else {
+            const Quatd z2 = z * z;
+            dz = z2 * dz + z * dz * z + dz * z2;
+            z = z2 * z + f.c;
+        }
+        if (normSquared(z) > bailout2) {
+            s.escaped = true;
+            ++n;
+            break;
+        }
+    }
+    s.iterations = n;
+    s.zNorm = norm(z);
+    s.dzNorm = norm(dz);
+    if (s.escaped) {
+        const double degree = f.formula == Formula::Z2 ? 2.0 : 3.0;
+        // Smooth escape count: n + 1 − log_k(ln|z| / ln R), continuous across bands.
+        s.smoothIterations =
+            double(n) + 1.0 - std::log(std::log(s.zNorm) / std::log(f.bailout)) / std::log(degree);
+        s.distance = s.dzNorm > 0 ? 0.5 * s.zNorm * std::log(s.zNorm) / s.dzNorm
+                                  : std::numeric_limits<double>::infinity();
+    } else {
+        s.smoothIterations = double(f.maxIterations);
+        s.distance = -1.0;
+    }
+    return s;
+}
+
+/// The Julia sample of a volume point (world units) under the scene's slice.
+inline JuliaSample sample(const FractalParams& f, const Vec3d& p)
+{
+    return iterate(slicePoint(f, p), f);
+}
+
+} // namespace hamilton::fractal

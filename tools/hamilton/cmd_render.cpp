@@ -1,0 +1,7 @@
+#include "commands.h"
+
+namespace hamilton::cli {
+
+int runRender(int, char**) { return notYetBuilt("render"); }
+
+} // namespace hamilton::cli

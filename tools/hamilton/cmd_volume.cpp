@@ -1,0 +1,7 @@
+#include "commands.h"
+
+namespace hamilton::cli {
+
+int runVolume(int, char**) { return notYetBuilt("volume"); }
+
+} // namespace hamilton::cli

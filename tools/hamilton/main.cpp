@@ -1,0 +1,93 @@
+// hamilton: one command, several subcommands (as oiiotool or git). No algorithms
+// live here: each subcommand parses its arguments and calls the libraries.
+
+#include "commands.h"
+
+#include "core/error.h"
+#include "hamilton/version.h"
+
+#include <cstring>
+#include <iostream>
+#include <string>
+
+namespace {
+
+struct Command {
+    const char* name;
+    int (*run)(int, char**);
+    const char* usage;
+    const char* summary;
+};
+
+const Command kCommands[] = {
+    {"render", hamilton::cli::runRender,
+     "SCENE [--frames 1-120x2] [--output PATTERN] [--set key=value]... [--resume] [--threads N] "
+     "[--vdb PATTERN] [--direct]",
+     "render frames of a scene to multi-layer EXR"},
+    {"volume", hamilton::cli::runVolume, "SCENE [--frame N] --output FILE.vdb [--set key=value]...",
+     "build one frame's volume and write it as OpenVDB"},
+    {"diff", hamilton::cli::runDiff, "A B [--fail X] [--failpercent P] [--warn X] [--report DIR]",
+     "compare two images or sequences"},
+    {"check", hamilton::cli::runCheck, "SCENE [--set key=value]...",
+     "validate a scene and print the effective scene"},
+    {"farm", hamilton::cli::runFarm,
+     "slurm SCENE --frames 1-1000 --chunk 10 --output PATTERN [--submit]",
+     "render frame ranges on a Slurm cluster by job arrays"},
+};
+
+void printHelp(std::ostream& os)
+{
+    os << "hamilton " << hamilton::kVersion
+       << " - offscreen renderer for quaternion Julia fractals\n\n"
+          "usage: hamilton COMMAND [ARGS...]\n"
+          "       hamilton COMMAND --help\n\n"
+          "commands:\n";
+    for (const Command& c : kCommands) {
+        os << "  " << c.name << std::string(8 - std::strlen(c.name), ' ') << c.summary << "\n"
+           << "          hamilton " << c.name << " " << c.usage << "\n";
+    }
+    os << "\noptions:\n  --help       this text\n  --version    print the version\n";
+}
+
+} // namespace
+
+namespace hamilton::cli {
+
+int notYetBuilt(const char* name)
+{
+    std::cerr << "hamilton: '" << name << "' is not built yet in this version\n";
+    return 2;
+}
+
+} // namespace hamilton::cli
+
+int main(int argc, char** argv)
+{
+    if (argc < 2) {
+        printHelp(std::cerr);
+        return 2;
+    }
+    const std::string first = argv[1];
+    if (first == "--help" || first == "-h" || first == "help") {
+        printHelp(std::cout);
+        return 0;
+    }
+    if (first == "--version") {
+        std::cout << "hamilton " << hamilton::kVersion << "\n";
+        return 0;
+    }
+    for (const Command& c : kCommands) {
+        if (first != c.name) continue;
+        try {
+            return c.run(argc - 1, argv + 1);
+        } catch (const hamilton::Error& e) {
+            std::cerr << "hamilton: " << e.what() << "\n";
+            return 2;
+        } catch (const std::exception& e) {
+            std::cerr << "hamilton: internal error: " << e.what() << "\n";
+            return 70;
+        }
+    }
+    std::cerr << "hamilton: unknown command '" << first << "' (see 'hamilton --help')\n";
+    return 2;
+}
