@@ -25,7 +25,7 @@ packages=(
 )
 # Peers used by tests and benchmarks (Blender round trip, POV-Ray comparison,
 # the Slurm farm test, the HTML report screenshot).
-packages+=(blender povray slurmctld slurmd slurm-client munge chromium xvfb)
+packages+=(blender povray slurmctld slurmd slurm-client munge chromium)
 
 if [ "${HAMILTON_SKIP_APT:-0}" != 1 ]; then
   missing=()
