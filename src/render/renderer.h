@@ -1,0 +1,78 @@
+#pragma once
+/// \file renderer.h
+/// Renders one frame of a Hamilton scene to an AOV framebuffer, and writes it as a
+/// multi-layer EXR.
+///
+/// Two paths share the camera, the shading and the output:
+/// - the volume path ray-marches the `surface` level set of a fractal::Volume through
+///   an Embree scene of boxes over its active leaves and tiles (accelerator.h,
+///   marcher.h);
+/// - the direct mode (`volume == nullptr`) sphere-traces the analytic distance
+///   estimate s(p) = d(p) − ε of the scalar kernel inside a bounding sphere
+///   (direct.h). It needs no volume and is the reference the volume path must match.
+///
+/// Depth (`Z`) is the camera distance along the primary ray, |hit − camera| in world
+/// units; background pixels get kFarDepth. A camera inside the solid (s < 0 at the
+/// camera) sees the surface at distance 0 on every pixel (Z = 0, normal = −ray).
+/// Every random number derives from (frame, pixel, sample, index), so the image is
+/// bitwise identical for any thread count.
+
+#include "core/params.h"
+#include "render/framebuffer.h"
+
+#include <cstddef>
+#include <functional>
+#include <ostream>
+#include <string>
+#include <utility>
+#include <vector>
+
+namespace hamilton::fractal {
+struct Volume;
+}
+
+namespace hamilton::render {
+
+struct RenderOptions {
+    /// Sphere-trace the analytic distance estimate instead of the volume, even when a
+    /// volume is given (`--direct`).
+    bool direct = false;
+    /// Called with the fraction of tiles done (0..1], serialised (never two at once),
+    /// from whichever thread finished a tile; the last call reports 1.
+    std::function<void(double fraction)> progress;
+};
+
+/// Where the time of one frame went. Seconds are summed over threads (CPU seconds)
+/// except wallSeconds; counts are exact.
+struct RenderStats {
+    double wallSeconds = 0;       ///< the whole call, wall clock
+    double setupSeconds = 0;      ///< building the Embree scene (wall clock)
+    double traversalSeconds = 0;  ///< Embree BVH traversal, excluding the marcher
+    double marchSeconds = 0;      ///< sphere tracing, root finding and normals
+    double shadeSeconds = 0;      ///< lighting, shadows/AO set-up, framebuffer writes (less their rays)
+    std::size_t primaryRays = 0;
+    std::size_t shadowRays = 0;
+    std::size_t aoRays = 0;
+    std::size_t hits = 0;         ///< primary rays that hit the surface
+    std::size_t boxes = 0;        ///< boxes in the Embree scene (0 in direct mode)
+};
+
+std::ostream& operator<<(std::ostream& os, const RenderStats& s);
+
+/// Renders `params` at params.render.width × height with params.render.samples
+/// stratified samples per pixel (box filter). `volume == nullptr` (or options.direct)
+/// selects the direct mode. Throws ValueError for a degenerate camera (zero or
+/// parallel up vector, fov outside (0, 180) degrees, non-finite values), a
+/// non-positive image size or sample count, and a volume without a surface grid.
+Framebuffer renderFrame(const FrameParams& params, const fractal::Volume* volume,
+                        const RenderOptions& options = {}, RenderStats* stats = nullptr);
+
+/// Writes `fb` to `path` as one EXR (written to a temporary beside it and renamed):
+/// ZIP compression; R,G,B,A half (premultiplied); Z, N.X/Y/Z, P.X/Y/Z, iterations.Y
+/// float; albedo.R/G/B half (a colour). `frame` is stored as the int attribute
+/// "hamilton:frame", each (key, value) as the string attribute "hamilton:<key>".
+/// Throws IoError when the file cannot be written.
+void writeExr(const std::string& path, const Framebuffer& fb,
+              const std::vector<std::pair<std::string, std::string>>& stringAttributes, int frame);
+
+} // namespace hamilton::render
