@@ -1,0 +1,107 @@
+#pragma once
+/// \file volume.h
+/// The fractal volume: three OpenVDB grids built from one frame's fractal and volume
+/// parameters, and their `.vdb` file I/O.
+///
+/// Index space: voxel centres sit at integer coordinates, world = index · voxelSize
+/// (a linear transform with no offset). The index box holds the voxels whose centres
+/// lie in [boundsMin, boundsMax) per axis: i from ceil(min / h) to ceil(max / h) − 1,
+/// so [−1.5, 1.5]³ at h = 3/512 is exactly 512³ voxels (index −256..255).
+///
+/// Grids (all share the transform and the active topology of `surface`):
+/// - `surface`: class level set, s = d − ε in world units clamped to ±band · h, the
+///   background +band · h, interior tiles and voxels −band · h (signed flood fill).
+///   Distance mode: d is the distance estimate ½ |z| ln|z| / |z'| for escaping
+///   points and the linearised interior distance |z_N| ln(|z_N| / R) / |z'_N| (≤ 0)
+///   for points that never escape. Escape mode (issue 8): s is the linearised
+///   distance to the boundary of K_N (ε not subtracted).
+/// - `density`: fog volume, 0 outside to 1 inside (tools::sdfToFogVolume).
+/// - `iterations`: smooth escape count on the active voxels of the band
+///   (max_iterations where a point never escapes), background 0.
+/// The culling bound and its safety factor are documented in volume.cpp.
+
+#include "core/params.h"
+
+#include <openvdb/openvdb.h>
+
+#include <cstddef>
+#include <string>
+
+namespace hamilton::fractal {
+
+/// What a build did, for benchmarks and tests.
+struct BuildStats {
+    size_t activeVoxels = 0;      ///< active voxels of `surface`
+    size_t leafCount = 0;         ///< leaf nodes (8³) of `surface`
+    size_t voxelEvaluations = 0;  ///< kernel evaluations at voxel centres
+    size_t blockEvaluations = 0;  ///< kernel evaluations at block centres (the culling tests)
+    size_t blocksCulledOutside = 0; ///< blocks (any size, 4³ to 32³) proven outside the band
+    size_t blocksCulledInside = 0;  ///< blocks proven inside (below −band)
+    size_t estimatedBytes = 0;    ///< the memory guard's estimate before the build
+    size_t memoryBytes = 0;       ///< memUsage() of the three grids after the build
+    double seconds = 0;           ///< wall-clock build time, seconds
+};
+
+/// One frame's volume.
+struct Volume {
+    openvdb::FloatGrid::Ptr surface;    ///< level set, world units
+    openvdb::FloatGrid::Ptr density;    ///< fog, 0..1
+    openvdb::FloatGrid::Ptr iterations; ///< smooth escape count on the band
+    double voxelSize = 0;               ///< world units
+    openvdb::CoordBBox indexBounds;     ///< the voxels that were sampled (index space, inclusive)
+    BuildStats stats;
+};
+
+/// How to build (tests and benchmarks; the defaults are what the tools use).
+struct BuildOptions {
+    bool dense = false;       ///< evaluate every voxel in the bounds: no culling (reference for tests)
+    bool buildDensity = true; ///< also build the `density` grid
+    bool buildIterations = true; ///< also build the `iterations` grid
+    bool checkMemory = true;  ///< apply the memory guard (estimate vs limit) before building
+};
+
+/// Throws ValueError when the parameters cannot describe a volume: voxel size ≤ 0 or
+/// not finite, empty or non-finite bounds, non-finite c or slice, max_iterations < 1,
+/// bailout ≤ 1, band < 1, a zero slice-rotation quaternion.
+void validate(const FractalParams& fractal, const VolumeParams& volume);
+
+/// The index box of voxels sampled for `volume` (see the file comment); inclusive.
+openvdb::CoordBBox indexBoundsFor(const VolumeParams& volume);
+
+/// The memory guard's estimate of the bytes a build of these parameters needs
+/// (three grids plus build temporaries), from a coarse probe of the surface area
+/// (the heuristic is documented in volume.cpp). Validates the parameters.
+size_t estimateVolumeBytes(const FractalParams& fractal, const VolumeParams& volume);
+
+/// The memory limit for builds: volume.memoryLimitGiB when > 0, else half of the
+/// physical memory (sysconf). Bytes.
+size_t memoryLimitBytes(const VolumeParams& volume);
+
+/// Builds the three grids. Throws ValueError for bad parameters and ResourceError
+/// when the estimate exceeds memoryLimitBytes (the message names both, in GiB).
+/// TBB-parallel; the result does not depend on the number of threads.
+Volume buildVolume(const FractalParams& fractal, const VolumeParams& volume,
+                   const BuildOptions& options = {});
+
+/// What a `.vdb` file records besides the grids.
+struct VdbMetadata {
+    FractalParams fractal;
+    VolumeParams volume;
+    int frame = 1;
+};
+
+/// Writes the grids that exist (surface, density, iterations) with Blosc compression
+/// (half floats when metadata.volume.halfFloat) and the metadata: creator
+/// "hamilton <version>", c, slice, formula, max_iterations, bailout, epsilon (world
+/// units), voxel_size, band, frame. Atomic (temporary file, then rename). Throws IoError.
+void writeVdb(const std::string& path, const Volume& volume, const VdbMetadata& metadata);
+
+/// Reads a file written by writeVdb (grids by name; a missing `density` or
+/// `iterations` grid leaves that pointer null; `surface` is required). Throws IoError.
+Volume readVdb(const std::string& path);
+
+/// Reads the metadata written by writeVdb back into parameters (slice rotation
+/// excepted when absent). Throws IoError.
+VdbMetadata readVdbMetadata(const std::string& path);
+
+} // namespace hamilton::fractal
