@@ -170,7 +170,7 @@ stop() {
             kill -TERM "$pid" 2>/dev/null || true
             local deadline=$((SECONDS + 15))
             while [[ -e /proc/$pid ]] && ((SECONDS < deadline)); do sleep 0.1; done
-            [[ -e /proc/$pid ]] && kill -KILL "$pid" 2>/dev/null || true
+            if [[ -e /proc/$pid ]]; then kill -KILL "$pid" 2>/dev/null || true; fi
         fi
         rm -f "$file"
     done
