@@ -48,7 +48,7 @@ constexpr T besselTangent(T t0, T p0, T t1, T p1, T t2, T p2)
 }
 
 /// Normalised linear interpolation along the shorter arc (b is negated when
-/// dot(a, b) < 0): cheap, not constant speed. Exact a at t = 0 for a unit a.
+/// dot(a, b) < 0): normalize(a + t (±b − a)). Cheap; not constant speed.
 template <typename T>
 Quat<T> nlerp(const Quat<T>& a, const Quat<T>& b, T t);
 
