@@ -10,12 +10,12 @@
 /// Numeric tracks (scalars, 3-vectors, the 4 components of fractal.c) interpolate
 /// component by component with `step`, `linear`, `smooth` (smoothstep ease in/out
 /// between every pair of keys) or `catmull-rom` (a cubic Hermite spline through the
-/// keys with finite-difference tangents m_i = (p_{i+1} − p_{i−1}) / (f_{i+1} − f_{i−1}),
-/// one-sided at the ends, so a two-key track is linear).
+/// keys with the non-uniform Catmull-Rom (Bessel) tangents of interpolation.h, the
+/// one-sided chord slope at the ends, so a two-key track is linear).
 ///
 /// Orientation tracks (camera.orientation, fractal.slice_left, fractal.slice_right)
 /// interpolate unit quaternions with `step`, `slerp` (constant angular speed between
-/// keys), `squad` (Shoemake's smooth quaternion spline through the keys) or `euler`
+/// keys), `spline` (a C¹ quaternion spline through the keys, interpolation.h) or `euler`
 /// (the keys' Euler angles in the track's `order`, interpolated linearly and
 /// converted back: the gimbal-lock artefact, kept for comparison).
 
@@ -29,7 +29,7 @@ namespace hamilton {
 
 /// How a track interpolates between its keys. One table (interpolationNames)
 /// maps these to the scene file's strings.
-enum class Interpolation { Step, Linear, Smooth, CatmullRom, Slerp, Squad, Euler };
+enum class Interpolation { Step, Linear, Smooth, CatmullRom, Slerp, Spline, Euler };
 
 /// The scene-file name of an interpolation ("catmull-rom").
 const char* interpolationName(Interpolation mode);

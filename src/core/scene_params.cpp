@@ -1,0 +1,334 @@
+#include "core/scene_params.h"
+
+#include <algorithm>
+#include <charconv>
+#include <cmath>
+#include <limits>
+
+namespace hamilton {
+
+namespace {
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+constexpr double kBig = 1e6; ///< generous bound for coordinates and intensities
+
+ParamValue numbers(std::vector<double> v) { return ParamValue{std::move(v), {}}; }
+ParamValue vec3Value(const Vec3d& v) { return numbers({v.x, v.y, v.z}); }
+ParamValue quatValue(const Quatd& q) { return numbers({q.w, q.x, q.y, q.z}); }
+Vec3d toVec3(const ParamValue& v) { return {v.numbers[0], v.numbers[1], v.numbers[2]}; }
+Quatd toQuat(const ParamValue& v) { return {v.numbers[0], v.numbers[1], v.numbers[2], v.numbers[3]}; }
+
+bool always(const FrameParams&, int) { return true; }
+
+} // namespace
+
+// Accessor pairs for one field. `FIELD` is an expression over `p` (FrameParams) and
+// `i` (the light index); each macro expands to the get and set function pointers.
+#define HAMILTON_REAL(FIELD)                                                            \
+    [](const FrameParams& p, int i) { (void)i; return numbers({double(FIELD)}); },      \
+        [](FrameParams& p, int i, const ParamValue& v) { (void)i; FIELD = v.numbers[0]; }, always
+#define HAMILTON_INT(FIELD)                                                             \
+    [](const FrameParams& p, int i) { (void)i; return numbers({double(FIELD)}); },      \
+        [](FrameParams& p, int i, const ParamValue& v) {                                \
+            (void)i;                                                                    \
+            FIELD = int(std::lround(v.numbers[0]));                                     \
+        },                                                                              \
+        always
+#define HAMILTON_BOOL(FIELD)                                                            \
+    [](const FrameParams& p, int i) { (void)i; return numbers({FIELD ? 1.0 : 0.0}); },  \
+        [](FrameParams& p, int i, const ParamValue& v) { (void)i; FIELD = v.numbers[0] != 0; }, always
+#define HAMILTON_VEC3(FIELD)                                                            \
+    [](const FrameParams& p, int i) { (void)i; return vec3Value(FIELD); },              \
+        [](FrameParams& p, int i, const ParamValue& v) { (void)i; FIELD = toVec3(v); }, always
+#define HAMILTON_QUAT(FIELD)                                                            \
+    [](const FrameParams& p, int i) { (void)i; return quatValue(FIELD); },              \
+        [](FrameParams& p, int i, const ParamValue& v) { (void)i; FIELD = toQuat(v); }, always
+#define HAMILTON_STRING(FIELD)                                                          \
+    [](const FrameParams& p, int i) { (void)i; return ParamValue{{}, FIELD}; },         \
+        [](FrameParams& p, int i, const ParamValue& v) { (void)i; FIELD = v.text; }, always
+#define HAMILTON_ENUM(FIELD, TYPE, TABLE)                                               \
+    [](const FrameParams& p, int i) {                                                   \
+        (void)i;                                                                        \
+        return ParamValue{{}, TABLE().nameOf(int(FIELD))};                              \
+    },                                                                                  \
+        [](FrameParams& p, int i, const ParamValue& v) {                                \
+            (void)i;                                                                    \
+            FIELD = TYPE(TABLE().valueOf(v.text));                                      \
+        },                                                                              \
+        always
+
+const char* EnumTable::nameOf(int value) const
+{
+    for (const EnumEntry& e : entries)
+        if (e.value == value) return e.name;
+    return "?";
+}
+
+int EnumTable::valueOf(const std::string& name) const
+{
+    for (const EnumEntry& e : entries)
+        if (name == e.name) return e.value;
+    return -1;
+}
+
+std::string EnumTable::list() const
+{
+    std::string s;
+    for (const EnumEntry& e : entries) {
+        if (!s.empty()) s += ", ";
+        s += '"';
+        s += e.name;
+        s += '"';
+    }
+    return s;
+}
+
+const EnumTable& formulaNames()
+{
+    static const EnumTable t{{{"z2", int(Formula::Z2)}, {"z3", int(Formula::Z3)}}};
+    return t;
+}
+const EnumTable& surfaceModeNames()
+{
+    static const EnumTable t{{{"distance", int(SurfaceMode::Distance)}, {"escape", int(SurfaceMode::Escape)}}};
+    return t;
+}
+const EnumTable& lightTypeNames()
+{
+    static const EnumTable t{{{"point", int(LightType::Point)}, {"directional", int(LightType::Directional)}}};
+    return t;
+}
+const EnumTable& colorModeNames()
+{
+    static const EnumTable t{{{"flat", int(ColorMode::Flat)}, {"palette", int(ColorMode::Palette)}}};
+    return t;
+}
+
+std::string ParamInfo::path(int index) const
+{
+    if (isArrayTable()) return std::string(table) + "[" + std::to_string(index) + "]." + key;
+    return std::string(table) + "." + key;
+}
+
+bool ParamInfo::isArrayTable() const { return std::string(table) == "light"; }
+
+bool ParamInfo::isAnimatable() const
+{
+    switch (type) {
+    case ParamType::Int:
+    case ParamType::Real:
+    case ParamType::Vec3:
+    case ParamType::Quat:
+    case ParamType::Orientation: return true;
+    default: return false;
+    }
+}
+
+int ParamInfo::arity() const
+{
+    switch (type) {
+    case ParamType::Bool:
+    case ParamType::Int:
+    case ParamType::Real: return 1;
+    case ParamType::Vec3: return 3;
+    case ParamType::Quat:
+    case ParamType::Orientation: return 4;
+    case ParamType::Bounds: return 6;
+    case ParamType::ColorList: return -1;
+    default: return 0;
+    }
+}
+
+const std::vector<ParamInfo>& sceneParameters()
+{
+    using T = ParamType;
+    static const std::vector<ParamInfo> params = {
+        // [fractal]
+        {"fractal", "c", T::Quat, "", "Julia constant c (real, i, j, k)", -kBig, kBig, nullptr, nullptr,
+         HAMILTON_QUAT(p.fractal.c)},
+        {"fractal", "slice", T::Real, "", "w: the fourth (k) component of every sample point", -kBig, kBig,
+         nullptr, nullptr, HAMILTON_REAL(p.fractal.slice)},
+        {"fractal", "slice_left", T::Orientation, "",
+         "left factor l of the 4D slice rotation p4 ↦ l·p4·r (normalised)", -kBig, kBig, nullptr, nullptr,
+         HAMILTON_QUAT(p.fractal.sliceLeft)},
+        {"fractal", "slice_right", T::Orientation, "",
+         "right factor r of the 4D slice rotation p4 ↦ l·p4·r (normalised)", -kBig, kBig, nullptr, nullptr,
+         HAMILTON_QUAT(p.fractal.sliceRight)},
+        {"fractal", "formula", T::Enum, "", "iteration z ← z² + c (z2) or z ← z³ + c (z3)", 0, 0,
+         &formulaNames(), nullptr, HAMILTON_ENUM(p.fractal.formula, Formula, formulaNames)},
+        {"fractal", "max_iterations", T::Int, "", "iteration count N", 1, 10000, nullptr, nullptr,
+         HAMILTON_INT(p.fractal.maxIterations)},
+        {"fractal", "bailout", T::Real, "", "escape radius R: |z| > R escapes", 1, kBig, nullptr, nullptr,
+         HAMILTON_REAL(p.fractal.bailout)},
+        {"fractal", "epsilon", T::Real, "world units", "surface offset ε; negative: half a voxel", -1, 1,
+         nullptr, nullptr, HAMILTON_REAL(p.fractal.epsilon)},
+        {"fractal", "surface", T::Enum, "",
+         "ε-offset of the distance estimate (distance) or boundary of the non-escaping set (escape)", 0, 0,
+         &surfaceModeNames(), nullptr, HAMILTON_ENUM(p.fractal.surface, SurfaceMode, surfaceModeNames)},
+        // [volume]
+        {"volume", "bounds", T::Bounds, "world units", "sampled box [[min x, y, z], [max x, y, z]]", -kBig,
+         kBig, nullptr, nullptr,
+         [](const FrameParams& p, int) {
+             const VolumeParams& v = p.volume;
+             return numbers({v.boundsMin.x, v.boundsMin.y, v.boundsMin.z, v.boundsMax.x, v.boundsMax.y,
+                             v.boundsMax.z});
+         },
+         [](FrameParams& p, int, const ParamValue& v) {
+             p.volume.boundsMin = {v.numbers[0], v.numbers[1], v.numbers[2]};
+             p.volume.boundsMax = {v.numbers[3], v.numbers[4], v.numbers[5]};
+         },
+         always},
+        {"volume", "voxel_size", T::Real, "world units", "edge of one voxel", 1e-6, 10, nullptr, nullptr,
+         HAMILTON_REAL(p.volume.voxelSize)},
+        {"volume", "band", T::Int, "voxels", "narrow-band half-width of the level set", 1, 64, nullptr,
+         nullptr, HAMILTON_INT(p.volume.band)},
+        {"volume", "half_float", T::Bool, "", "store grids as half floats in .vdb files", 0, 1, nullptr, nullptr,
+         HAMILTON_BOOL(p.volume.halfFloat)},
+        {"volume", "memory_limit", T::Real, "GiB", "refuse builds estimated above this; 0: a fraction of RAM",
+         0, kBig, nullptr, nullptr, HAMILTON_REAL(p.volume.memoryLimitGiB)},
+        // [camera]
+        {"camera", "position", T::Vec3, "world units", "eye point", -kBig, kBig, nullptr, nullptr,
+         HAMILTON_VEC3(p.camera.position)},
+        {"camera", "look_at", T::Vec3, "world units", "point at the image centre (unless orientation is given)",
+         -kBig, kBig, nullptr, nullptr, HAMILTON_VEC3(p.camera.lookAt)},
+        {"camera", "up", T::Vec3, "", "up direction (unless orientation is given)", -kBig, kBig, nullptr,
+         nullptr, HAMILTON_VEC3(p.camera.up)},
+        {"camera", "fov", T::Real, "degrees", "vertical field of view", 0.001, 179.9, nullptr, nullptr,
+         HAMILTON_REAL(p.camera.fov)},
+        {"camera", "orientation", T::Orientation, "",
+         "camera-to-world rotation of the camera looking along +z, +y up; replaces look_at/up", -kBig, kBig,
+         nullptr, nullptr, [](const FrameParams& p, int) { return quatValue(p.camera.orientation); },
+         [](FrameParams& p, int, const ParamValue& v) {
+             p.camera.orientation = toQuat(v);
+             p.camera.hasOrientation = true;
+         },
+         [](const FrameParams& p, int) { return p.camera.hasOrientation; }},
+        // [[light]]
+        {"light", "type", T::Enum, "", "point or directional", 0, 0, &lightTypeNames(), nullptr,
+         HAMILTON_ENUM(p.lights[size_t(i)].type, LightType, lightTypeNames)},
+        {"light", "position", T::Vec3, "world units", "position of a point light", -kBig, kBig, nullptr,
+         nullptr, HAMILTON_VEC3(p.lights[size_t(i)].position)},
+        {"light", "direction", T::Vec3, "", "direction a directional light travels", -kBig, kBig, nullptr,
+         nullptr, HAMILTON_VEC3(p.lights[size_t(i)].direction)},
+        {"light", "color", T::Vec3, "linear RGB", "light colour", 0, kBig, nullptr, nullptr,
+         HAMILTON_VEC3(p.lights[size_t(i)].color)},
+        {"light", "intensity", T::Real, "", "multiplies color", 0, kBig, nullptr, nullptr,
+         HAMILTON_REAL(p.lights[size_t(i)].intensity)},
+        // [material]
+        {"material", "albedo", T::Vec3, "linear RGB", "flat surface colour (also spelled color)", 0, 1, nullptr,
+         "color", HAMILTON_VEC3(p.material.albedo)},
+        {"material", "diffuse", T::Real, "", "Lambert weight", 0, 10, nullptr, nullptr,
+         HAMILTON_REAL(p.material.diffuse)},
+        {"material", "specular", T::Real, "", "Blinn-Phong highlight weight", 0, 10, nullptr, nullptr,
+         HAMILTON_REAL(p.material.specular)},
+        {"material", "shininess", T::Real, "", "Blinn-Phong exponent", 0, 10000, nullptr, nullptr,
+         HAMILTON_REAL(p.material.shininess)},
+        {"material", "ambient", T::Real, "", "ambient term weight", 0, 10, nullptr, nullptr,
+         HAMILTON_REAL(p.material.ambient)},
+        {"material", "color_mode", T::Enum, "", "flat albedo or palette over the smooth iteration count", 0, 0,
+         &colorModeNames(), nullptr, HAMILTON_ENUM(p.material.colorMode, ColorMode, colorModeNames)},
+        {"material", "palette", T::ColorList, "linear RGB", "colours over the smooth iteration count", 0, kBig,
+         nullptr, nullptr,
+         [](const FrameParams& p, int) {
+             ParamValue v;
+             for (const Vec3d& c : p.material.palette) v.numbers.insert(v.numbers.end(), {c.x, c.y, c.z});
+             return v;
+         },
+         [](FrameParams& p, int, const ParamValue& v) {
+             p.material.palette.clear();
+             for (size_t k = 0; k + 2 < v.numbers.size(); k += 3)
+                 p.material.palette.push_back({v.numbers[k], v.numbers[k + 1], v.numbers[k + 2]});
+         },
+         always},
+        // [render]
+        {"render", "width", T::Int, "pixels", "image width", 1, 65536, nullptr, nullptr,
+         HAMILTON_INT(p.render.width)},
+        {"render", "height", T::Int, "pixels", "image height", 1, 65536, nullptr, nullptr,
+         HAMILTON_INT(p.render.height)},
+        {"render", "samples", T::Int, "", "stratified samples per pixel", 1, 4096, nullptr, nullptr,
+         HAMILTON_INT(p.render.samples)},
+        {"render", "shadows", T::Bool, "", "trace hard shadows", 0, 1, nullptr, nullptr,
+         HAMILTON_BOOL(p.render.shadows)},
+        {"render", "ambient_occlusion", T::Int, "rays", "ambient occlusion rays per hit; 0: off", 0, 1024,
+         nullptr, nullptr, HAMILTON_INT(p.render.ambientOcclusion)},
+        {"render", "ao_distance", T::Real, "world units", "ambient occlusion ray length", 0, kBig, nullptr,
+         nullptr, HAMILTON_REAL(p.render.aoDistance)},
+        {"render", "background", T::Vec3, "linear RGB", "background colour (alpha 0 there)", 0, kBig, nullptr,
+         nullptr, HAMILTON_VEC3(p.render.background)},
+        {"render", "refine", T::Bool, "", "refine hits with the analytic distance estimate", 0, 1, nullptr,
+         nullptr, HAMILTON_BOOL(p.render.refine)},
+        // [output]
+        {"output", "image", T::String, "path", "EXR frame pattern (# per digit or %04d), relative to the scene",
+         0, 0, nullptr, nullptr, HAMILTON_STRING(p.output.image)},
+        {"output", "vdb", T::String, "path", "VDB frame pattern, relative to the scene; empty: none", 0, 0,
+         nullptr, nullptr, HAMILTON_STRING(p.output.vdb)},
+    };
+    return params;
+}
+
+#undef HAMILTON_REAL
+#undef HAMILTON_INT
+#undef HAMILTON_BOOL
+#undef HAMILTON_VEC3
+#undef HAMILTON_QUAT
+#undef HAMILTON_STRING
+#undef HAMILTON_ENUM
+
+const ParamInfo* findParameter(const std::string& table, const std::string& key)
+{
+    for (const ParamInfo& p : sceneParameters()) {
+        if (table == p.table && (key == p.key || (p.alias && key == p.alias))) return &p;
+    }
+    return nullptr;
+}
+
+const std::vector<std::string>& sceneTables()
+{
+    static const std::vector<std::string> tables = {"fractal", "volume", "camera", "light",
+                                                     "material", "render", "output"};
+    return tables;
+}
+
+int editDistance(const std::string& a, const std::string& b)
+{
+    std::vector<int> row(b.size() + 1);
+    for (size_t j = 0; j <= b.size(); ++j) row[j] = int(j);
+    for (size_t i = 1; i <= a.size(); ++i) {
+        int diagonal = row[0];
+        row[0] = int(i);
+        for (size_t j = 1; j <= b.size(); ++j) {
+            const int above = row[j];
+            row[j] = std::min({row[j] + 1, row[j - 1] + 1, diagonal + (a[i - 1] == b[j - 1] ? 0 : 1)});
+            diagonal = above;
+        }
+    }
+    return row[b.size()];
+}
+
+std::string nearestName(const std::string& word, const std::vector<std::string>& candidates)
+{
+    const int limit = std::max(2, int(word.size()) / 3);
+    std::string best;
+    int bestDistance = limit + 1;
+    for (const std::string& c : candidates) {
+        const int d = editDistance(word, c);
+        if (d < bestDistance) {
+            bestDistance = d;
+            best = c;
+        }
+    }
+    return best;
+}
+
+std::string formatReal(double value)
+{
+    if (std::isnan(value)) return "nan";
+    if (std::isinf(value)) return value > 0 ? "inf" : "-inf";
+    char buffer[64];
+    const auto result = std::to_chars(buffer, buffer + sizeof buffer, value);
+    std::string s(buffer, result.ptr);
+    if (s.find_first_of(".e") == std::string::npos) s += ".0";
+    return s;
+}
+
+} // namespace hamilton
