@@ -53,6 +53,10 @@ struct CameraParams {
     double fov = 40.0;                      ///< vertical field of view, degrees
     bool hasOrientation = false;
     Quatd orientation{1, 0, 0, 0};
+    /// World units; > 0 with an orientation: the scene places the camera at
+    /// look_at − orbitDistance · forward (an orbit about look_at), overriding position.
+    /// Applied by evaluateFrame (scene.h); renderers just read position.
+    double orbitDistance = 0.0;
 };
 
 struct LightParams {
