@@ -1,0 +1,457 @@
+#include "render/compare.h"
+
+#include "fractal/parallel.h"
+
+#include <OpenImageIO/imagebuf.h>
+#include <OpenImageIO/imagebufalgo.h>
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <set>
+#include <sstream>
+
+namespace hamilton::render {
+
+namespace {
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+
+std::string num(double v)
+{
+    std::ostringstream os;
+    os << v;
+    return os.str();
+}
+
+std::string joined(const std::vector<std::string>& items)
+{
+    std::string s;
+    for (size_t i = 0; i < items.size(); ++i) s += (i ? "," : "") + items[i];
+    return s;
+}
+
+/// Running error statistics of one channel over some rows.
+struct ChannelAccumulator {
+    double sum = 0, sumSquares = 0, max = 0;
+    int maxX = -1, maxY = -1;
+    std::size_t warnCount = 0, failCount = 0;
+};
+
+/// Per-row results, reduced in row order so that sums do not depend on threads.
+struct RowAccumulator {
+    std::vector<ChannelAccumulator> channels;
+    std::vector<std::size_t> layerWarn, layerFail;
+    std::size_t warn = 0, fail = 0;
+};
+
+/// The channels of `image` that `request` selects (a channel or a layer name).
+std::vector<std::string> selectChannels(const FloatImage& image, const std::string& request)
+{
+    if (image.channelIndex(request) >= 0) return {request};
+    std::vector<std::string> out;
+    for (const std::string& c : image.channels)
+        if (layerOf(c) == request) out.push_back(c);
+    return out;
+}
+
+/// Mean SSIM over the rows of the valid region, in row order.
+double ssimFromMoments(const std::array<std::vector<double>, 5>& h, int outWidth, int height,
+                       const std::array<double, 11>& g)
+{
+    constexpr double C1 = 0.01 * 0.01, C2 = 0.03 * 0.03;
+    const int outHeight = height - 10;
+    std::vector<double> rowSums(static_cast<size_t>(outHeight), 0.0);
+    tbb::parallel_for(tbb::blocked_range<int>(0, outHeight), [&](const tbb::blocked_range<int>& r) {
+        for (int y = r.begin(); y != r.end(); ++y) {
+            double rowSum = 0;
+            for (int x = 0; x < outWidth; ++x) {
+                double m[5] = {0, 0, 0, 0, 0};
+                for (int k = 0; k < 11; ++k)
+                    for (int s = 0; s < 5; ++s) m[s] += g[k] * h[s][size_t(y + k) * outWidth + x];
+                const double mx = m[0], my = m[1];
+                const double vx = m[2] - mx * mx, vy = m[3] - my * my, cxy = m[4] - mx * my;
+                rowSum += ((2 * mx * my + C1) * (2 * cxy + C2)) /
+                          ((mx * mx + my * my + C1) * (vx + vy + C2));
+            }
+            rowSums[size_t(y)] = rowSum;
+        }
+    });
+    double total = 0;
+    for (double s : rowSums) total += s;
+    return total / (double(outWidth) * double(outHeight));
+}
+
+} // namespace
+
+std::ostream& operator<<(std::ostream& os, const Thresholds& t)
+{
+    return os << "fail " << t.fail << " failpercent " << t.failPercent << " hardfail " << t.hardFail
+              << " warn " << t.warn << " warnpercent " << t.warnPercent << " hardwarn " << t.hardWarn;
+}
+
+const char* verdictName(Verdict v)
+{
+    switch (v) {
+    case Verdict::Pass: return "PASS";
+    case Verdict::Warn: return "WARN";
+    case Verdict::Fail: return "FAIL";
+    }
+    return "?";
+}
+
+std::ostream& operator<<(std::ostream& os, Verdict v) { return os << verdictName(v); }
+
+std::ostream& operator<<(std::ostream& os, const ErrorStats& s)
+{
+    return os << s.name << ": mean " << s.mean << " rms " << s.rms << " max " << s.max << " at ("
+              << s.maxX << "," << s.maxY << ") " << s.maxChannel << " psnr " << s.psnr << " warn "
+              << s.warnPixels << " (" << s.warnPercent << "%) fail " << s.failPixels << " ("
+              << s.failPercent << "%)";
+}
+
+std::string layerOf(const std::string& channel)
+{
+    const size_t dot = channel.rfind('.');
+    if (dot != std::string::npos) return channel.substr(0, dot);
+    if (channel == "R" || channel == "G" || channel == "B" || channel == "A") return "RGBA";
+    return channel;
+}
+
+double valueError(float a, float b)
+{
+    if (a == b) return 0.0;  // also equal infinities
+    if (std::isnan(a) && std::isnan(b)) return 0.0;
+    if (!std::isfinite(a) || !std::isfinite(b)) return kInf;
+    return std::abs(double(a) - double(b));
+}
+
+Comparison compareImages(const FloatImage& a, const FloatImage& b, const CompareOptions& options,
+                         const std::string& nameA, const std::string& nameB)
+{
+    if (a.width != b.width || a.height != b.height)
+        throw IncomparableError(nameA + " is " + std::to_string(a.width) + "x" +
+                                std::to_string(a.height) + ", " + nameB + " is " +
+                                std::to_string(b.width) + "x" + std::to_string(b.height));
+
+    // The compared channels, in A's order, and their indices in both images.
+    std::vector<std::string> names;
+    if (options.channels.empty()) {
+        std::vector<std::string> onlyA, onlyB;
+        for (const std::string& c : a.channels)
+            if (b.channelIndex(c) < 0) onlyA.push_back(c);
+        for (const std::string& c : b.channels)
+            if (a.channelIndex(c) < 0) onlyB.push_back(c);
+        if (!onlyA.empty() || !onlyB.empty()) {
+            std::string msg = "channels differ:";
+            if (!onlyA.empty()) msg += " only in " + nameA + ": " + joined(onlyA);
+            if (!onlyA.empty() && !onlyB.empty()) msg += ";";
+            if (!onlyB.empty()) msg += " only in " + nameB + ": " + joined(onlyB);
+            throw IncomparableError(msg);
+        }
+        names = a.channels;
+    } else {
+        std::set<std::string> wanted;
+        for (const std::string& request : options.channels) {
+            const std::vector<std::string> inA = selectChannels(a, request);
+            if (inA.empty()) throw IncomparableError("channel " + request + " is not in " + nameA);
+            if (selectChannels(b, request).empty())
+                throw IncomparableError("channel " + request + " is not in " + nameB);
+            wanted.insert(inA.begin(), inA.end());
+        }
+        for (const std::string& c : a.channels)
+            if (wanted.count(c)) {
+                if (b.channelIndex(c) < 0)
+                    throw IncomparableError("channel " + c + " is not in " + nameB);
+                names.push_back(c);
+            }
+    }
+    if (names.empty()) throw IncomparableError(nameA + " has no channels");
+
+    const int nch = int(names.size());
+    std::vector<int> indexA(static_cast<size_t>(nch)), indexB(static_cast<size_t>(nch)),
+        layerIndex(static_cast<size_t>(nch));
+    std::vector<std::string> layerNames;
+    for (int c = 0; c < nch; ++c) {
+        indexA[size_t(c)] = a.channelIndex(names[size_t(c)]);
+        indexB[size_t(c)] = b.channelIndex(names[size_t(c)]);
+        const std::string layer = layerOf(names[size_t(c)]);
+        auto it = std::find(layerNames.begin(), layerNames.end(), layer);
+        layerIndex[size_t(c)] = int(it - layerNames.begin());
+        if (it == layerNames.end()) layerNames.push_back(layer);
+    }
+    const int nlayers = int(layerNames.size());
+    const Thresholds& t = options.thresholds;
+
+    Comparison result;
+    result.width = a.width;
+    result.height = a.height;
+    result.errorMap.assign(result.pixelCount(), 0.0f);
+
+    std::vector<RowAccumulator> rows(size_t(a.height));
+    tbb::parallel_for(tbb::blocked_range<int>(0, a.height), [&](const tbb::blocked_range<int>& r) {
+        std::vector<char> layerWarned(static_cast<size_t>(nlayers)), layerFailed(static_cast<size_t>(nlayers));
+        for (int y = r.begin(); y != r.end(); ++y) {
+            RowAccumulator& row = rows[size_t(y)];
+            row.channels.assign(size_t(nch), {});
+            row.layerWarn.assign(size_t(nlayers), 0);
+            row.layerFail.assign(size_t(nlayers), 0);
+            for (int x = 0; x < a.width; ++x) {
+                std::fill(layerWarned.begin(), layerWarned.end(), 0);
+                std::fill(layerFailed.begin(), layerFailed.end(), 0);
+                double pixelMax = 0;
+                for (int c = 0; c < nch; ++c) {
+                    const double e = valueError(a.at(x, y, indexA[size_t(c)]), b.at(x, y, indexB[size_t(c)]));
+                    ChannelAccumulator& acc = row.channels[size_t(c)];
+                    acc.sum += e;
+                    acc.sumSquares += e * e;
+                    if (e > acc.max) {
+                        acc.max = e;
+                        acc.maxX = x;
+                        acc.maxY = y;
+                    }
+                    if (e > t.warn) {
+                        ++acc.warnCount;
+                        layerWarned[size_t(layerIndex[size_t(c)])] = 1;
+                    }
+                    if (e > t.fail) {
+                        ++acc.failCount;
+                        layerFailed[size_t(layerIndex[size_t(c)])] = 1;
+                    }
+                    pixelMax = std::max(pixelMax, e);
+                }
+                bool warned = false, failed = false;
+                for (int l = 0; l < nlayers; ++l) {
+                    row.layerWarn[size_t(l)] += layerWarned[size_t(l)];
+                    row.layerFail[size_t(l)] += layerFailed[size_t(l)];
+                    warned = warned || layerWarned[size_t(l)];
+                    failed = failed || layerFailed[size_t(l)];
+                }
+                row.warn += warned;
+                row.fail += failed;
+                result.errorMap[size_t(y) * a.width + x] = float(pixelMax);
+            }
+        }
+    });
+
+    // Reduce rows in order.
+    const double n = double(result.pixelCount());
+    std::vector<ChannelAccumulator> total(static_cast<size_t>(nch));
+    std::vector<std::size_t> layerWarn(static_cast<size_t>(nlayers), 0),
+        layerFail(static_cast<size_t>(nlayers), 0);
+    std::size_t warnAll = 0, failAll = 0;
+    for (const RowAccumulator& row : rows) {
+        for (int c = 0; c < nch; ++c) {
+            const ChannelAccumulator& r = row.channels[size_t(c)];
+            ChannelAccumulator& acc = total[size_t(c)];
+            acc.sum += r.sum;
+            acc.sumSquares += r.sumSquares;
+            if (r.max > acc.max) {
+                acc.max = r.max;
+                acc.maxX = r.maxX;
+                acc.maxY = r.maxY;
+            }
+            acc.warnCount += r.warnCount;
+            acc.failCount += r.failCount;
+        }
+        for (int l = 0; l < nlayers; ++l) {
+            layerWarn[size_t(l)] += row.layerWarn[size_t(l)];
+            layerFail[size_t(l)] += row.layerFail[size_t(l)];
+        }
+        warnAll += row.warn;
+        failAll += row.fail;
+    }
+
+    // Statistics over a set of channels.
+    auto statsOf = [&](const std::string& name, const std::vector<int>& members, std::size_t warnPixels,
+                       std::size_t failPixels) {
+        ErrorStats s;
+        s.name = name;
+        double sum = 0, sumSquares = 0;
+        for (int c : members) {
+            const ChannelAccumulator& acc = total[size_t(c)];
+            s.channels.push_back(names[size_t(c)]);
+            sum += acc.sum;
+            sumSquares += acc.sumSquares;
+            // The largest error; ties go to the earlier pixel in scan order.
+            const bool better = acc.max > s.max ||
+                                (acc.max == s.max && acc.maxY >= 0 &&
+                                 (s.maxY < 0 || acc.maxY < s.maxY ||
+                                  (acc.maxY == s.maxY && acc.maxX < s.maxX)));
+            if (better) {
+                s.max = acc.max;
+                s.maxX = acc.maxX;
+                s.maxY = acc.maxY;
+                s.maxChannel = names[size_t(c)];
+            }
+        }
+        const double count = n * double(members.size());
+        s.mean = sum / count;
+        const double mse = sumSquares / count;
+        s.rms = std::sqrt(mse);
+        s.psnr = mse > 0 ? 10.0 * std::log10(1.0 / mse) : kInf;
+        s.warnPixels = warnPixels;
+        s.failPixels = failPixels;
+        s.warnPercent = 100.0 * double(warnPixels) / n;
+        s.failPercent = 100.0 * double(failPixels) / n;
+        return s;
+    };
+
+    std::vector<int> allMembers;
+    for (int c = 0; c < nch; ++c) {
+        result.channels.push_back(statsOf(names[size_t(c)], {c}, total[size_t(c)].warnCount,
+                                          total[size_t(c)].failCount));
+        allMembers.push_back(c);
+    }
+    for (int l = 0; l < nlayers; ++l) {
+        std::vector<int> members;
+        for (int c = 0; c < nch; ++c)
+            if (layerIndex[size_t(c)] == l) members.push_back(c);
+        result.layers.push_back(statsOf(layerNames[size_t(l)], members, layerWarn[size_t(l)],
+                                        layerFail[size_t(l)]));
+    }
+    result.all = statsOf("all", allMembers, warnAll, failAll);
+
+    // The verdict, as idiff decides it (but returning WARN whenever it applies).
+    const ErrorStats& all = result.all;
+    auto where = [&] {
+        return " at (" + std::to_string(all.maxX) + "," + std::to_string(all.maxY) + ") in " +
+               all.maxChannel;
+    };
+    auto over = [&](std::size_t pixels, double percent, const char* flag, double threshold,
+                    const char* percentFlag, double limit) {
+        return std::to_string(pixels) + " pixels (" + num(percent) + "%) over " + flag + " " +
+               num(threshold) + ", more than " + percentFlag + " " + num(limit);
+    };
+    if (double(all.failPixels) * 100.0 > t.failPercent * n) {
+        result.verdict = Verdict::Fail;
+        result.reason = over(all.failPixels, all.failPercent, "--fail", t.fail, "--failpercent", t.failPercent);
+    } else if (all.max > t.hardFail) {
+        result.verdict = Verdict::Fail;
+        result.reason = "max error " + num(all.max) + where() + " over --hardfail " + num(t.hardFail);
+    } else if (double(all.warnPixels) * 100.0 > t.warnPercent * n) {
+        result.verdict = Verdict::Warn;
+        result.reason = over(all.warnPixels, all.warnPercent, "--warn", t.warn, "--warnpercent", t.warnPercent);
+    } else if (all.max > t.hardWarn) {
+        result.verdict = Verdict::Warn;
+        result.reason = "max error " + num(all.max) + where() + " over --hardwarn " + num(t.hardWarn);
+    } else {
+        result.verdict = Verdict::Pass;
+        result.reason = "max error " + num(all.max) +
+                        (all.max > 0 ? where() : std::string()) + ", " + std::to_string(all.warnPixels) +
+                        " pixels over --warn " + num(t.warn) + ", " + std::to_string(all.failPixels) +
+                        " over --fail " + num(t.fail);
+    }
+
+    if (options.ssim && a.width >= 11 && a.height >= 11) {
+        const bool rgb = std::count(names.begin(), names.end(), "R") &&
+                         std::count(names.begin(), names.end(), "G") &&
+                         std::count(names.begin(), names.end(), "B");
+        const bool luminance = std::count(names.begin(), names.end(), "Y") > 0;
+        if (rgb || luminance)
+            result.ssim = meanSsim(ssimLuminance(a), ssimLuminance(b), a.width, a.height);
+    }
+    return result;
+}
+
+std::vector<float> ssimLuminance(const FloatImage& image)
+{
+    const int r = image.channelIndex("R"), g = image.channelIndex("G"), b = image.channelIndex("B");
+    const int yc = image.channelIndex("Y");
+    if ((r < 0 || g < 0 || b < 0) && yc < 0)
+        throw ValueError("SSIM needs channels R, G, B or Y");
+    std::vector<float> out(image.pixelCount());
+    auto unit = [](float v) { return std::isfinite(v) ? std::clamp(v, 0.0f, 1.0f) : (v > 0 ? 1.0f : 0.0f); };
+    for (int y = 0; y < image.height; ++y)
+        for (int x = 0; x < image.width; ++x) {
+            float v;
+            if (r >= 0 && g >= 0 && b >= 0)
+                v = 0.2126f * unit(image.at(x, y, r)) + 0.7152f * unit(image.at(x, y, g)) +
+                    0.0722f * unit(image.at(x, y, b));
+            else
+                v = unit(image.at(x, y, yc));
+            out[size_t(y) * image.width + x] = v;
+        }
+    return out;
+}
+
+double meanSsim(const std::vector<float>& x, const std::vector<float>& y, int width, int height)
+{
+    if (width < 11 || height < 11) return std::numeric_limits<double>::quiet_NaN();
+    // The separable Gaussian window: 11 taps, sigma 1.5, normalised.
+    std::array<double, 11> g{};
+    double gsum = 0;
+    for (int i = 0; i < 11; ++i) gsum += g[size_t(i)] = std::exp(-double((i - 5) * (i - 5)) / (2 * 1.5 * 1.5));
+    for (double& w : g) w /= gsum;
+
+    // Horizontal pass over the five moments x, y, x², y², xy ("valid" columns only).
+    const int outWidth = width - 10;
+    std::array<std::vector<double>, 5> h;
+    for (auto& plane : h) plane.assign(size_t(outWidth) * height, 0.0);
+    tbb::parallel_for(tbb::blocked_range<int>(0, height), [&](const tbb::blocked_range<int>& r) {
+        for (int row = r.begin(); row != r.end(); ++row)
+            for (int col = 0; col < outWidth; ++col) {
+                double m[5] = {0, 0, 0, 0, 0};
+                for (int k = 0; k < 11; ++k) {
+                    const size_t i = size_t(row) * width + col + k;
+                    const double xv = x[i], yv = y[i];
+                    m[0] += g[size_t(k)] * xv;
+                    m[1] += g[size_t(k)] * yv;
+                    m[2] += g[size_t(k)] * xv * xv;
+                    m[3] += g[size_t(k)] * yv * yv;
+                    m[4] += g[size_t(k)] * xv * yv;
+                }
+                for (int s = 0; s < 5; ++s) h[size_t(s)][size_t(row) * outWidth + col] = m[s];
+            }
+    });
+    return ssimFromMoments(h, outWidth, height, g);
+}
+
+double heatScale(const Comparison& comparison)
+{
+    double scale = 0;
+    for (float e : comparison.errorMap)
+        if (std::isfinite(e)) scale = std::max(scale, double(e));
+    return scale > 0 ? scale : 1.0;
+}
+
+FloatImage heatMap(const Comparison& comparison, double scale)
+{
+    const int w = comparison.width, h = comparison.height;
+    OIIO::ImageBuf normalised(OIIO::ImageSpec(w, h, 1, OIIO::TypeDesc::FLOAT));
+    std::vector<float> values(comparison.errorMap.size());
+    for (size_t i = 0; i < values.size(); ++i) {
+        const double e = comparison.errorMap[i];
+        values[i] = std::isfinite(e) ? float(std::clamp(e / scale, 0.0, 1.0)) : 1.0f;
+    }
+    normalised.set_pixels(OIIO::ROI(0, w, 0, h, 0, 1, 0, 1), OIIO::TypeDesc::FLOAT, values.data());
+    OIIO::ImageBuf colours = OIIO::ImageBufAlgo::color_map(normalised, 0, "inferno");
+    if (colours.has_error()) throw Error("heat map: " + colours.geterror());
+    FloatImage out(w, h, {"R", "G", "B"});
+    colours.get_pixels(OIIO::ROI(0, w, 0, h, 0, 1, 0, 3), OIIO::TypeDesc::FLOAT, out.pixels.data());
+    for (float& v : out.pixels) v = std::clamp(v, 0.0f, 1.0f);
+    return out;
+}
+
+void writeDiffImage(const Comparison& comparison, double scale, const std::string& path)
+{
+    FloatImage colours = heatMap(comparison, scale);
+    std::string ext = path.size() >= 4 ? path.substr(path.size() - 4) : path;
+    std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return char(std::tolower(c)); });
+    if (ext != ".exr") {
+        writeImage(colours, path);
+        return;
+    }
+    FloatImage out(comparison.width, comparison.height, {"R", "G", "B", "error.Y"});
+    for (size_t i = 0; i < comparison.pixelCount(); ++i) {
+        for (int c = 0; c < 3; ++c) {
+            const float v = colours.pixels[i * 3 + size_t(c)];
+            out.pixels[i * 4 + size_t(c)] =
+                v <= 0.04045f ? v / 12.92f : std::pow((v + 0.055f) / 1.055f, 2.4f);
+        }
+        out.pixels[i * 4 + 3] = comparison.errorMap[i];
+    }
+    writeImage(out, path);
+}
+
+} // namespace hamilton::render

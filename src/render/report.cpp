@@ -1,0 +1,260 @@
+#include "render/report.h"
+
+#include "core/atomic_file.h"
+#include "core/error.h"
+#include "hamilton/version.h"
+
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <fstream>
+#include <sstream>
+
+namespace hamilton::render {
+
+namespace {
+
+std::string jsonString(const std::string& s)
+{
+    std::string out = "\"";
+    for (unsigned char c : s) {
+        switch (c) {
+        case '"': out += "\\\""; break;
+        case '\\': out += "\\\\"; break;
+        case '\n': out += "\\n"; break;
+        case '\t': out += "\\t"; break;
+        case '\r': out += "\\r"; break;
+        default:
+            if (c < 0x20) {
+                char buf[8];
+                std::snprintf(buf, sizeof buf, "\\u%04x", c);
+                out += buf;
+            } else {
+                out += char(c);
+            }
+        }
+    }
+    return out + "\"";
+}
+
+std::string jsonNumber(double v)
+{
+    return std::isfinite(v) ? formatNumber(v) : "\"" + formatNumber(v) + "\"";
+}
+
+std::string escapeHtml(const std::string& s)
+{
+    std::string out;
+    for (char c : s) {
+        switch (c) {
+        case '&': out += "&amp;"; break;
+        case '<': out += "&lt;"; break;
+        case '>': out += "&gt;"; break;
+        case '"': out += "&quot;"; break;
+        default: out += c;
+        }
+    }
+    return out;
+}
+
+/// A number for the HTML table: six significant digits.
+std::string short6(double v)
+{
+    if (!std::isfinite(v)) return formatNumber(v);
+    char buf[32];
+    std::snprintf(buf, sizeof buf, "%.6g", v);
+    return buf;
+}
+
+void statsJson(std::ostream& os, const ErrorStats& s)
+{
+    os << "{\"name\": " << jsonString(s.name) << ", \"channels\": [";
+    for (size_t i = 0; i < s.channels.size(); ++i) os << (i ? ", " : "") << jsonString(s.channels[i]);
+    os << "], \"mean\": " << jsonNumber(s.mean) << ", \"rms\": " << jsonNumber(s.rms)
+       << ", \"max\": " << jsonNumber(s.max) << ", \"max_x\": " << s.maxX << ", \"max_y\": " << s.maxY
+       << ", \"max_channel\": " << jsonString(s.maxChannel) << ", \"psnr\": " << jsonNumber(s.psnr)
+       << ", \"warn_pixels\": " << s.warnPixels << ", \"warn_percent\": " << jsonNumber(s.warnPercent)
+       << ", \"fail_pixels\": " << s.failPixels << ", \"fail_percent\": " << jsonNumber(s.failPercent)
+       << "}";
+}
+
+void statsRow(std::ostream& os, const ErrorStats& s, const char* cls)
+{
+    os << "<tr class=\"" << cls << "\"><th>" << escapeHtml(s.name) << "</th><td>" << short6(s.mean)
+       << "</td><td>" << short6(s.rms) << "</td><td>" << short6(s.max) << "</td><td>";
+    if (s.maxX >= 0) os << "(" << s.maxX << ", " << s.maxY << ") " << escapeHtml(s.maxChannel);
+    os << "</td><td>" << short6(s.psnr) << "</td><td>" << s.warnPixels << " (" << short6(s.warnPercent)
+       << "%)</td><td>" << s.failPixels << " (" << short6(s.failPercent) << "%)</td></tr>\n";
+}
+
+} // namespace
+
+std::string formatNumber(double v)
+{
+    if (std::isnan(v)) return "nan";
+    if (std::isinf(v)) return v > 0 ? "inf" : "-inf";
+    char buf[40];
+    for (int precision = 1; precision <= 17; ++precision) {
+        std::snprintf(buf, sizeof buf, "%.*g", precision, v);
+        if (std::strtod(buf, nullptr) == v) break;
+    }
+    return buf;
+}
+
+Summary summarize(const std::vector<FrameResult>& results)
+{
+    Summary s;
+    for (const FrameResult& r : results) {
+        ++s.frames;
+        switch (r.exitCode()) {
+        case 0: ++s.pass; break;
+        case 1: ++s.warn; break;
+        case 2: ++s.fail; break;
+        default: ++s.error; break;
+        }
+        s.exitCode = std::max(s.exitCode, r.exitCode());
+    }
+    return s;
+}
+
+Report::Report(const std::string& inputA, const std::string& inputB, const Thresholds& thresholds,
+               bool embedImages, int maxImageWidth)
+    : mInputA(inputA), mInputB(inputB), mThresholds(thresholds), mEmbedImages(embedImages),
+      mMaxImageWidth(maxImageWidth)
+{
+}
+
+void Report::add(const FrameResult& result, const FloatImage* a, const FloatImage* b)
+{
+    mResults.push_back(result);
+    Pictures p;
+    if (mEmbedImages) {
+        auto encode = [&](const FloatImage& image) {
+            return base64Encode(encodePng(shrinkToWidth(image, mMaxImageWidth)));
+        };
+        if (a) p.a = encode(displayImage(*a));
+        if (b) p.b = encode(displayImage(*b));
+        if (result.comparison) p.heat = encode(heatMap(*result.comparison, result.heatScale));
+    }
+    mPictures.push_back(std::move(p));
+}
+
+std::string Report::json() const
+{
+    const Thresholds& t = mThresholds;
+    std::ostringstream os;
+    os << "{\n  \"tool\": \"hamilton diff\",\n  \"version\": " << jsonString(kVersion)
+       << ",\n  \"a\": " << jsonString(mInputA) << ",\n  \"b\": " << jsonString(mInputB)
+       << ",\n  \"thresholds\": {\"fail\": " << jsonNumber(t.fail)
+       << ", \"failpercent\": " << jsonNumber(t.failPercent) << ", \"hardfail\": " << jsonNumber(t.hardFail)
+       << ", \"warn\": " << jsonNumber(t.warn) << ", \"warnpercent\": " << jsonNumber(t.warnPercent)
+       << ", \"hardwarn\": " << jsonNumber(t.hardWarn) << "},\n  \"frames\": [";
+    for (size_t i = 0; i < mResults.size(); ++i) {
+        const FrameResult& r = mResults[i];
+        os << (i ? "," : "") << "\n    {\"frame\": " << (r.frame ? std::to_string(*r.frame) : "null")
+           << ", \"a\": " << jsonString(r.pathA) << ", \"b\": " << jsonString(r.pathB)
+           << ", \"status\": " << jsonString(r.status()) << ", \"exit_code\": " << r.exitCode();
+        if (!r.comparison) {
+            os << ", \"error\": " << jsonString("cannot compare: " + r.error) << "}";
+            continue;
+        }
+        const Comparison& c = *r.comparison;
+        os << ", \"reason\": " << jsonString(c.reason) << ",\n     \"width\": " << c.width
+           << ", \"height\": " << c.height << ", \"pixels\": " << c.pixelCount()
+           << ", \"ssim\": " << jsonNumber(c.ssim) << ", \"heat_scale\": " << jsonNumber(r.heatScale)
+           << ",\n     \"overall\": ";
+        statsJson(os, c.all);
+        os << ",\n     \"layers\": [";
+        for (size_t l = 0; l < c.layers.size(); ++l) {
+            os << (l ? ",\n       " : "\n       ");
+            statsJson(os, c.layers[l]);
+        }
+        os << "],\n     \"channels\": [";
+        for (size_t k = 0; k < c.channels.size(); ++k) {
+            os << (k ? ",\n       " : "\n       ");
+            statsJson(os, c.channels[k]);
+        }
+        os << "]}";
+    }
+    const Summary s = summarize(mResults);
+    os << "\n  ],\n  \"summary\": {\"frames\": " << s.frames << ", \"pass\": " << s.pass
+       << ", \"warn\": " << s.warn << ", \"fail\": " << s.fail << ", \"error\": " << s.error
+       << ", \"exit_code\": " << s.exitCode << "}\n}\n";
+    return os.str();
+}
+
+std::string Report::html() const
+{
+    const Summary s = summarize(mResults);
+    const char* overall = s.exitCode == 0 ? "PASS" : s.exitCode == 1 ? "WARN" : s.exitCode == 2 ? "FAIL" : "ERROR";
+    std::ostringstream os;
+    os << "<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n"
+          "<title>hamilton diff: " << overall << "</title>\n<style>\n"
+          "body { font-family: sans-serif; margin: 16px; background: #f4f4f4; color: #222; }\n"
+          "section { background: #fff; margin: 12px 0; padding: 8px 12px; border-left: 8px solid #999; }\n"
+          ".PASS { border-color: #2a2; } .WARN { border-color: #e90; } .FAIL { border-color: #d22; }\n"
+          ".ERROR { border-color: #808; }\n"
+          ".images { display: grid; grid-template-columns: repeat(3, 1fr); gap: 8px; }\n"
+          "figure { margin: 0; } figure img { width: 100%; image-rendering: pixelated; display: block; }\n"
+          "figcaption { font-size: 12px; word-break: break-all; }\n"
+          "table { border-collapse: collapse; font-size: 13px; margin-top: 8px; }\n"
+          "td, th { border: 1px solid #ccc; padding: 2px 6px; text-align: right; }\n"
+          "tr.layer th, tr.layer td { background: #eef; } tr.all th, tr.all td { font-weight: bold; }\n"
+          "</style>\n</head>\n<body>\n<h1>hamilton diff: " << overall << "</h1>\n<p>A: <code>"
+       << escapeHtml(mInputA) << "</code><br>B: <code>" << escapeHtml(mInputB) << "</code><br>thresholds: fail "
+       << short6(mThresholds.fail) << ", failpercent " << short6(mThresholds.failPercent) << ", hardfail "
+       << short6(mThresholds.hardFail) << ", warn " << short6(mThresholds.warn) << ", warnpercent "
+       << short6(mThresholds.warnPercent) << ", hardwarn " << short6(mThresholds.hardWarn) << "</p>\n<p>"
+       << s.frames << (s.frames == 1 ? " comparison: " : " comparisons: ") << s.pass << " pass, " << s.warn
+       << " warn, " << s.fail << " fail, " << s.error << " cannot compare</p>\n";
+    for (size_t i = 0; i < mResults.size(); ++i) {
+        const FrameResult& r = mResults[i];
+        const Pictures& p = mPictures[i];
+        os << "<section class=\"" << r.status() << "\">\n<h2>"
+           << (r.frame ? "frame " + std::to_string(*r.frame) + ": " : std::string()) << r.status() << "</h2>\n";
+        if (!r.comparison) {
+            os << "<p>cannot compare: " << escapeHtml(r.error) << "</p>\n</section>\n";
+            continue;
+        }
+        const Comparison& c = *r.comparison;
+        os << "<p>" << escapeHtml(c.reason) << "<br>" << c.width << "x" << c.height << ", SSIM "
+           << short6(c.ssim) << "</p>\n<div class=\"images\">\n";
+        auto figure = [&](const std::string& data, const std::string& caption) {
+            os << "<figure>";
+            if (!data.empty()) os << "<img alt=\"" << escapeHtml(caption) << "\" src=\"data:image/png;base64," << data << "\">";
+            os << "<figcaption>" << escapeHtml(caption) << "</figcaption></figure>\n";
+        };
+        figure(p.a, "A: " + r.pathA);
+        figure(p.b, "B: " + r.pathB);
+        figure(p.heat, "difference: black 0, bright " + short6(r.heatScale));
+        os << "</div>\n<table>\n<tr><th></th><th>mean</th><th>RMS</th><th>max</th><th>at</th>"
+              "<th>PSNR dB</th><th>&gt; warn</th><th>&gt; fail</th></tr>\n";
+        for (const ErrorStats& ch : c.channels) statsRow(os, ch, "channel");
+        for (const ErrorStats& l : c.layers) statsRow(os, l, "layer");
+        statsRow(os, c.all, "all");
+        os << "</table>\n</section>\n";
+    }
+    os << "</body>\n</html>\n";
+    return os.str();
+}
+
+void writeTextFile(const std::string& path, const std::string& text)
+{
+    AtomicOutput out(path);
+    {
+        std::ofstream file(out.temporaryPath(), std::ios::binary);
+        file << text;
+        file.close();
+        if (!file) throw IoError("cannot write '" + path + "'");
+    }
+    out.commit();
+}
+
+void Report::write(const std::string& dir) const
+{
+    createDirectories(dir);
+    writeTextFile(dir + "/report.json", json());
+    writeTextFile(dir + "/index.html", html());
+}
+
+} // namespace hamilton::render

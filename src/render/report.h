@@ -1,0 +1,84 @@
+#pragma once
+/// \file report.h
+/// The results of `hamilton diff` as data: one entry per compared pair (a frame of
+/// a sequence, or the one pair), a JSON document, and a self-contained HTML page
+/// (images embedded as base64 PNG data URIs) that shows, per frame, the two images
+/// side by side, the heat map and the metrics table.
+///
+/// JSON numbers are written in the shortest form that reads back to the same
+/// double; non-finite numbers, which JSON lacks, are written as the strings "inf",
+/// "-inf" and "nan" (the PSNR of identical images is "inf").
+
+#include "render/compare.h"
+#include "render/image_io.h"
+
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace hamilton::render {
+
+/// One compared pair.
+struct FrameResult {
+    std::optional<int> frame;              ///< absent for two single images
+    std::string pathA, pathB;
+    std::optional<Comparison> comparison;  ///< absent when the pair cannot be compared
+    std::string error;                     ///< then why ("b.exr is 160x120, ...")
+    double heatScale = 1;                  ///< the error shown at full heat-map brightness
+
+    /// 0 pass, 1 warn, 2 fail, 3 cannot compare.
+    int exitCode() const { return comparison ? int(comparison->verdict) : 3; }
+    /// "PASS", "WARN", "FAIL" or "ERROR".
+    const char* status() const { return comparison ? verdictName(comparison->verdict) : "ERROR"; }
+};
+
+/// Counts of a set of results and the overall exit code (the largest of the frames').
+struct Summary {
+    int frames = 0, pass = 0, warn = 0, fail = 0, error = 0;
+    int exitCode = 0;
+};
+
+Summary summarize(const std::vector<FrameResult>& results);
+
+/// The shortest decimal form of `v` that reads back exactly ("0.1", "24.08...");
+/// "inf", "-inf", "nan" for non-finite values.
+std::string formatNumber(double v);
+
+/// Collects results and renders them as JSON and HTML.
+class Report {
+public:
+    /// `embedImages`: keep tone-mapped PNGs of A, B and the heat map for the HTML
+    /// page (images wider than maxImageWidth pixels are shrunk to fit).
+    Report(const std::string& inputA, const std::string& inputB, const Thresholds& thresholds,
+           bool embedImages, int maxImageWidth = 800);
+
+    /// Adds one pair. `a` and `b` (may be null when the pair cannot be compared) are
+    /// the images as read; they are only used when images are embedded.
+    void add(const FrameResult& result, const FloatImage* a, const FloatImage* b);
+
+    const std::vector<FrameResult>& results() const { return mResults; }
+
+    /// The JSON document: inputs, thresholds, frames (each with status, size,
+    /// ssim, overall, layers, channels, reason or error), summary.
+    std::string json() const;
+    /// The HTML page (UTF-8, no external resources).
+    std::string html() const;
+    /// Writes DIR/index.html and DIR/report.json (atomically). Throws IoError.
+    void write(const std::string& dir) const;
+
+private:
+    struct Pictures {
+        std::string a, b, heat;  ///< base64 PNG, empty when absent
+    };
+    std::string mInputA, mInputB;
+    Thresholds mThresholds;
+    bool mEmbedImages;
+    int mMaxImageWidth;
+    std::vector<FrameResult> mResults;
+    std::vector<Pictures> mPictures;
+};
+
+/// Writes `text` to `path` through AtomicOutput. Throws IoError.
+void writeTextFile(const std::string& path, const std::string& text);
+
+} // namespace hamilton::render
