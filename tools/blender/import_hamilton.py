@@ -283,6 +283,7 @@ def main(argv):
     #   scene_frame - frame_start + 1 + frame_offset   (nothing outside the clip),
     # so frame_start = first file number makes scene frame N show file N, which is
     # Hamilton's frame N.
+    importedFrameStart = volume.frame_start
     first = volume.frame_offset + 1
     volume.frame_start = first
     frames = args.frame or [first]
@@ -296,6 +297,7 @@ def main(argv):
         "voxel_size": voxel,
         "is_sequence": bool(volume.is_sequence),
         "frame_duration": volume.frame_duration,
+        "imported_frame_start": importedFrameStart,
         "frame_start": volume.frame_start,
         "frame_offset": volume.frame_offset,
         "sequence_mode": volume.sequence_mode,
