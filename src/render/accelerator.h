@@ -1,0 +1,48 @@
+#pragma once
+/// \file accelerator.h
+/// The volume path's Tracer: an Embree scene of user-geometry boxes, one per active
+/// leaf and per active tile of the `surface` level set, with the marcher (marcher.h)
+/// as the boxes' intersect and occluded callbacks. Internal to src/render (it
+/// includes OpenVDB; Embree stays inside accelerator.cpp).
+///
+/// Embree's BVH traversal finds the boxes a ray enters, nearest first as far as its
+/// BVH order allows; the callback clips the ray to the box, marches from the box's
+/// entry to its exit, and on a hit shrinks ray.tfar, so farther boxes are culled and
+/// the nearest hit wins whatever the order. A box spans its voxels' footprints
+/// (index bounds ± ½), so the boxes cover every zero crossing of the trilinear field.
+/// Shadow and ambient-occlusion rays go through rtcOccluded1 and the same marcher.
+
+#include "render/marcher.h"
+#include "render/ray.h"
+
+#include <openvdb/openvdb.h>
+
+#include <memory>
+
+namespace hamilton::render {
+
+class Accelerator final : public Tracer {
+public:
+    /// Builds the Embree scene over `surface` (a level set with a uniform linear
+    /// transform). `iterations` (may be null) is sampled at hits for iterations.Y.
+    /// The grids must outlive the accelerator. The scene is committed inside
+    /// tbb::this_task_arena::isolate (Embree can crash when a commit joins nested
+    /// TBB work).
+    Accelerator(openvdb::FloatGrid::ConstPtr surface, openvdb::FloatGrid::ConstPtr iterations);
+    ~Accelerator() override;
+
+    Context* newContext() const override;
+    bool intersect(Context&, const Ray&, float tMin, float tMax, Hit* hit) const override;
+    bool isOccluded(Context&, const Ray&, float tMin, float tMax) const override;
+    bool isInside(Context&, const Vec3f& p) const override;
+    float voxelSize() const override;
+
+    /// Boxes in the Embree scene.
+    std::size_t boxCount() const;
+
+private:
+    struct Impl;
+    std::unique_ptr<Impl> mImpl;
+};
+
+} // namespace hamilton::render

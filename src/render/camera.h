@@ -1,0 +1,43 @@
+#pragma once
+/// \file camera.h
+/// The pinhole camera. Screen-right is forward × up, so a camera at (0, 0, −3.2)
+/// looking at the origin with +y up sees world +x on the image's left (DESIGN.md,
+/// "World and camera"; as in OpenVDB's and Mandelbulber's cameras).
+
+#include "core/params.h"
+#include "render/ray.h"
+
+#include <ostream>
+
+namespace hamilton::render {
+
+class Camera {
+public:
+    /// Validates `params` and builds the camera for a width × height image. Throws
+    /// ValueError for non-finite values, fov outside (0, 180) degrees, an up vector
+    /// that is zero or parallel to the view direction, position == look_at, a zero
+    /// orientation quaternion, or a non-positive image size.
+    Camera(const CameraParams& params, int width, int height);
+
+    /// The primary ray through image point (x, y) in pixel units: x ∈ [0, width] to
+    /// the right, y ∈ [0, height] downwards; the centre of pixel (i, j) is (i + ½, j + ½).
+    Ray ray(double x, double y) const;
+
+    const Vec3d& position() const { return mPosition; }
+    const Vec3d& forward() const { return mForward; } ///< unit view direction
+    const Vec3d& right() const { return mRight; }     ///< unit screen-right, forward × up
+    const Vec3d& up() const { return mUp; }           ///< unit screen-up, right × forward
+    /// Angle subtended by one pixel at the image centre, radians.
+    double pixelAngle() const { return mPixelAngle; }
+
+private:
+    Vec3d mPosition, mForward, mRight, mUp;
+    double mTanHalfFov = 0;  ///< tan(vfov / 2)
+    double mAspect = 1;      ///< width / height
+    int mWidth = 0, mHeight = 0;
+    double mPixelAngle = 0;
+};
+
+std::ostream& operator<<(std::ostream& os, const Camera& c);
+
+} // namespace hamilton::render

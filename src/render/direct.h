@@ -1,0 +1,50 @@
+#pragma once
+/// \file direct.h
+/// The direct mode's Tracer: sphere tracing of the analytic distance estimate with no
+/// volume, the reference that the volume path must match.
+///
+/// The signed value is the volume's: s(p) = max(d(p), 0) − ε with d = ½|z| ln|z| / |z'|
+/// at escape and d = 0 for points that never escape (inside), ε =
+/// FractalParams::epsilonFor(voxel size). Rays are clipped to the volume's bounds (the
+/// region the volume path samples) and to a bounding sphere about the origin of
+/// radius r_N + 8ε + 2 voxels. Beyond r_b, the root of r^k − r − |c| = 0 (k = 2, 3),
+/// |z^k + c| ≥ |z|^k − |c| > |z|, so orbits grow; r_N is the smallest radius from which
+/// that lower bound, iterated, passes the bailout within max_iterations, so every
+/// point beyond r_N escapes in time (4D norm: unit slice rotations keep it, w adds to
+/// it). The margin covers the ε-offset, which the estimate d can place up to ~4ε out.
+/// Steps are t ← t + max(κ·s, ⅒ voxel) with κ = 0.9 (the estimate is the lower bound
+/// of the Hubbard–Douady distance bounds only asymptotically), and a sign change is
+/// bisected to 1/100 voxel.
+
+#include "core/params.h"
+#include "render/ray.h"
+
+namespace hamilton::render {
+
+class DirectTracer final : public Tracer {
+public:
+    /// volume.voxelSize (world units) sets ε (when the scene leaves it at "half a voxel"),
+    /// the tolerances and the normal's difference step.
+    DirectTracer(const FractalParams& fractal, const VolumeParams& volume);
+
+    Context* newContext() const override { return new Context; }
+    bool intersect(Context&, const Ray&, float tMin, float tMax, Hit* hit) const override;
+    bool isOccluded(Context&, const Ray&, float tMin, float tMax) const override;
+    bool isInside(Context&, const Vec3f& p) const override;
+    float voxelSize() const override { return float(mVoxelSize); }
+
+    /// s(p), world units.
+    double signedValue(const Vec3d& p) const;
+    double boundingRadius() const { return mRadius; }
+
+private:
+    bool march(const Ray& ray, double tMin, double tMax, double* tHit) const;
+
+    FractalParams mFractal;
+    double mVoxelSize;
+    double mEpsilon;
+    double mRadius;
+    Vec3d mBoundsMin, mBoundsMax;
+};
+
+} // namespace hamilton::render

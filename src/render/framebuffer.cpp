@@ -1,0 +1,29 @@
+#include "render/framebuffer.h"
+
+#include <cstring>
+
+namespace hamilton::render {
+
+Framebuffer::Framebuffer(int width_, int height_) : width(width_), height(height_)
+{
+    for (int c = 0; c < kChannelCount; ++c)
+        planes[c].assign(pixelCount(), c == int(Channel::Z) ? kFarDepth : 0.0f);
+}
+
+bool Framebuffer::isIdentical(const Framebuffer& other) const
+{
+    if (width != other.width || height != other.height) return false;
+    for (int c = 0; c < kChannelCount; ++c)
+        if (planes[c].size() != other.planes[c].size() ||
+            std::memcmp(planes[c].data(), other.planes[c].data(), planes[c].size() * sizeof(float)) != 0)
+            return false;
+    return true;
+}
+
+std::ostream& operator<<(std::ostream& os, const Framebuffer& fb)
+{
+    return os << "Framebuffer(" << fb.width << "x" << fb.height << ", " << kChannelCount
+              << " channels)";
+}
+
+} // namespace hamilton::render

@@ -1,0 +1,127 @@
+#pragma once
+/// \file marcher.h
+/// Sphere tracing on trilinear samples of the `surface` level set (internal to
+/// src/render: it includes OpenVDB, so only .cpp files include it).
+///
+/// The level set stores s(p) = d(p) − ε in world units at voxel centres (integer
+/// index coordinates). Between them s is trilinear. Along a ray the marcher steps
+///     t ← t + max(κ·s(t), ½ voxel),   κ = 0.9,
+/// which never crosses the zero set while s is a distance bound (κ < 1 leaves room
+/// for the trilinear field and the distance estimate being approximate); a sign change
+/// brackets a root, refined by Illinois false position (Dowell & Jarratt 1971) until
+/// the bracket is narrower than 1/100 voxel or |s| < 1/200 voxel. The ½-voxel floor
+/// bounds the steps through a box (its size in voxels × 2 at most); it can step over
+/// slivers thinner than half a voxel, which the volume does not resolve anyway.
+
+#include "core/vec3.h"
+
+#include <openvdb/openvdb.h>
+
+namespace hamilton::render {
+
+class Marcher {
+public:
+    using GridType = openvdb::FloatGrid;
+    using TreeType = GridType::TreeType;
+    using LeafType = TreeType::LeafNodeType;
+    using Accessor = openvdb::tree::ValueAccessor<const TreeType>;
+
+    /// `surface` must have a uniform linear transform (voxel size, any translation).
+    /// Throws ValueError otherwise. Keeps a reference: the grid must outlive the marcher.
+    explicit Marcher(const GridType& surface);
+
+    Accessor accessor() const { return Accessor(mGrid->tree()); }
+    const GridType& grid() const { return *mGrid; }
+
+    float voxelSize() const { return mVoxelSize; } ///< world units
+
+    /// Index-space position of a world point.
+    Vec3f indexFromWorld(const Vec3f& p) const
+    {
+        return Vec3f((p.x - mOrigin.x) * mInvVoxel, (p.y - mOrigin.y) * mInvVoxel,
+                     (p.z - mOrigin.z) * mInvVoxel);
+    }
+    /// World position of an index-space point.
+    Vec3f worldFromIndex(const Vec3f& i) const { return mOrigin + i * mVoxelSize; }
+
+    /// s at an index-space point (world units), trilinear between voxel centres.
+    float sample(Accessor& acc, const Vec3f& index) const
+    {
+        return trilinear(acc, index.x, index.y, index.z);
+    }
+
+    /// The first t in [t0, t1] with s(o + t·d) ≤ 0 for the world ray (o, d), given in
+    /// index space as `originIndex` = indexFromWorld(o) and `dirIndex` = d / voxel size
+    /// (t stays in world units). A ray starting inside (s(t0) ≤ 0) hits at t0.
+    bool march(Accessor& acc, const Vec3f& originIndex, const Vec3f& dirIndex, float t0, float t1,
+               float* tHit) const;
+
+    /// Outward unit normal at an index-space point: central differences of the
+    /// trilinear field, ±½ voxel.
+    Vec3f normal(Accessor& acc, const Vec3f& index) const;
+
+    /// Trilinear interpolation of the tree behind `acc` (any float tree, e.g. the
+    /// iterations grid with the same transform).
+    template <typename AccessorT>
+    static float trilinearOf(AccessorT& acc, float x, float y, float z);
+
+private:
+    float trilinear(Accessor& acc, float x, float y, float z) const
+    {
+        return trilinearOf(acc, x, y, z);
+    }
+    float refine(Accessor& acc, const Vec3f& o, const Vec3f& d, float a, float fa, float b,
+                 float fb) const;
+
+    const GridType* mGrid;
+    Vec3f mOrigin;          ///< world position of index (0, 0, 0)
+    float mVoxelSize = 1;   ///< world units
+    float mInvVoxel = 1;
+};
+
+template <typename AccessorT>
+inline float Marcher::trilinearOf(AccessorT& acc, float x, float y, float z)
+{
+    using LeafT = typename AccessorT::LeafNodeT;
+    const float fx = std::floor(x), fy = std::floor(y), fz = std::floor(z);
+    const float u = x - fx, v = y - fy, w = z - fz;
+    const int ix = int(fx), iy = int(fy), iz = int(fz);
+    const openvdb::Coord ijk(ix, iy, iz);
+    float c[8];
+    constexpr int kMask = int(LeafT::DIM) - 1;
+    if ((ix & kMask) != kMask && (iy & kMask) != kMask && (iz & kMask) != kMask) {
+        // All eight corners in one leaf (or one tile): read the leaf buffer directly.
+        const LeafT* leaf = acc.probeConstLeaf(ijk);
+        if (!leaf) return acc.getValue(ijk); // a tile: constant over the cell
+        const float* data = leaf->buffer().data();
+        const int o = ((ix & kMask) << (2 * LeafT::LOG2DIM)) | ((iy & kMask) << LeafT::LOG2DIM) |
+                      (iz & kMask);
+        constexpr int sx = 1 << (2 * LeafT::LOG2DIM), sy = 1 << LeafT::LOG2DIM;
+        c[0] = data[o];
+        c[1] = data[o + 1];
+        c[2] = data[o + sy];
+        c[3] = data[o + sy + 1];
+        c[4] = data[o + sx];
+        c[5] = data[o + sx + 1];
+        c[6] = data[o + sx + sy];
+        c[7] = data[o + sx + sy + 1];
+    } else {
+        c[0] = acc.getValue(ijk);
+        c[1] = acc.getValue(ijk.offsetBy(0, 0, 1));
+        c[2] = acc.getValue(ijk.offsetBy(0, 1, 0));
+        c[3] = acc.getValue(ijk.offsetBy(0, 1, 1));
+        c[4] = acc.getValue(ijk.offsetBy(1, 0, 0));
+        c[5] = acc.getValue(ijk.offsetBy(1, 0, 1));
+        c[6] = acc.getValue(ijk.offsetBy(1, 1, 0));
+        c[7] = acc.getValue(ijk.offsetBy(1, 1, 1));
+    }
+    const float c00 = c[0] + w * (c[1] - c[0]);
+    const float c01 = c[2] + w * (c[3] - c[2]);
+    const float c10 = c[4] + w * (c[5] - c[4]);
+    const float c11 = c[6] + w * (c[7] - c[6]);
+    const float c0 = c00 + v * (c01 - c00);
+    const float c1 = c10 + v * (c11 - c10);
+    return c0 + u * (c1 - c0);
+}
+
+} // namespace hamilton::render

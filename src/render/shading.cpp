@@ -1,0 +1,107 @@
+#include "render/shading.h"
+
+#include "core/error.h"
+#include "render/sampling.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+namespace hamilton::render {
+
+namespace {
+constexpr float kRayOffset = 2.0f; ///< voxels
+}
+
+Shader::Shader(const FrameParams& p)
+    : mAlbedo(p.material.albedo), mDiffuse(float(p.material.diffuse)),
+      mSpecular(float(p.material.specular)), mShininess(float(p.material.shininess)),
+      mAmbient(float(p.material.ambient)), mMaxIterations(float(p.fractal.maxIterations)),
+      mShadows(p.render.shadows), mAoRays(p.render.ambientOcclusion),
+      mAoDistance(float(p.render.aoDistance)), mFrame(p.frame)
+{
+    if (mAoRays < 0)
+        throw ValueError("render.ambient_occlusion: expected a ray count ≥ 0, got " +
+                         std::to_string(mAoRays));
+    if (mAoRays > 0 && !(mAoDistance > 0))
+        throw ValueError("render.ao_distance: expected a positive distance, got " +
+                         std::to_string(mAoDistance));
+    for (const LightParams& l : p.lights) {
+        Light light;
+        light.isPoint = l.type == LightType::Point;
+        light.position = Vec3f(l.position);
+        if (!light.isPoint) {
+            const double len = length(l.direction);
+            if (!(len > 0) || !l.direction.isFinite())
+                throw ValueError("light.direction: a directional light needs a non-zero direction");
+            light.toLight = Vec3f(-l.direction / len);
+        }
+        light.radiance = Vec3f(l.color * l.intensity);
+        mLights.push_back(light);
+    }
+    if (p.material.colorMode == ColorMode::Palette)
+        for (const Vec3d& c : p.material.palette) mPalette.emplace_back(c);
+}
+
+Vec3f Shader::albedoAt(float iterations) const
+{
+    if (mPalette.empty()) return mAlbedo;
+    if (mPalette.size() == 1) return mPalette[0];
+    const float u = std::clamp(iterations / std::max(mMaxIterations, 1.0f), 0.0f, 1.0f) *
+                    float(mPalette.size() - 1);
+    const std::size_t i = std::min(std::size_t(u), mPalette.size() - 2);
+    const float f = u - float(i);
+    return mPalette[i] * (1.0f - f) + mPalette[i + 1] * f;
+}
+
+ShadeResult Shader::shade(const Hit& hit, const Ray& ray, const Tracer& tracer, Tracer::Context& ctx,
+                          std::uint64_t pixel, int sample, ShadeCounters* counters) const
+{
+    const Vec3f n = hit.normal;
+    const Vec3f v = -ray.direction;
+    const Vec3f albedo = albedoAt(hit.iterations);
+    const float offset = kRayOffset * tracer.voxelSize();
+    const Vec3f origin = hit.position + n * offset;
+
+    float ao = 1.0f;
+    if (mAoRays > 0) {
+        int occluded = 0;
+        for (int k = 0; k < mAoRays; ++k) {
+            const float u1 = random01(mFrame, pixel, sample, 2 * k + 16);
+            const float u2 = random01(mFrame, pixel, sample, 2 * k + 17);
+            const Ray aoRay{origin, cosineHemisphere(n, u1, u2)};
+            if (tracer.isOccluded(ctx, aoRay, 0.0f, mAoDistance)) ++occluded;
+        }
+        if (counters) counters->aoRays += std::size_t(mAoRays);
+        ao = 1.0f - float(occluded) / float(mAoRays);
+    }
+
+    Vec3f color = albedo * (mAmbient * ao);
+    for (const Light& light : mLights) {
+        Vec3f l;
+        float distance;
+        if (light.isPoint) {
+            const Vec3f toLight = light.position - hit.position;
+            distance = length(toLight);
+            if (!(distance > 0)) continue;
+            l = toLight / distance;
+        } else {
+            l = light.toLight;
+            distance = std::numeric_limits<float>::infinity();
+        }
+        const float nl = dot(n, l);
+        if (nl <= 0.0f) continue; // facing away: no light, no shadow ray needed
+        if (mShadows) {
+            if (counters) ++counters->shadowRays;
+            if (tracer.isOccluded(ctx, Ray{origin, l}, 0.0f, distance - offset)) continue;
+        }
+        const Vec3f hv = v + l;
+        const float hlen = length(hv);
+        const float nh = hlen > 0 ? std::max(0.0f, dot(n, hv / hlen)) : 0.0f;
+        const float spec = mSpecular > 0 ? mSpecular * std::pow(nh, mShininess) : 0.0f;
+        color += light.radiance * (albedo * (mDiffuse * nl) + Vec3f(spec, spec, spec));
+    }
+    return {color, albedo};
+}
+
+} // namespace hamilton::render
