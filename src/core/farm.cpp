@@ -194,7 +194,8 @@ std::string summaryScript(const SlurmRequest& r)
       << "#SBATCH --output=" << r.logDir << "/%j.summary.log\n"
       << commonDirectives(r) << "set -euo pipefail\n"
       << "exec " << shellQuote(r.hamilton) << " farm status " << shellQuote(r.scene) << " --frames "
-      << shellQuote(r.frames) << outputArguments(r, false) << " --summary " << shellQuote(r.summary)
+      << shellQuote(r.frames) << outputArguments(r, false)
+      << " --chunk " << (r.chunks.empty() ? 1 : r.chunks.front().size()) << " --summary " << shellQuote(r.summary)
       << "\n";
     return s.str();
 }
@@ -234,12 +235,17 @@ ClusterInfo parseSinfo(const std::string& text)
     return info;
 }
 
-void checkRequest(int chunkSize, int cpusPerTask, const std::string& partition, const ClusterInfo& cluster)
+void checkCounts(int chunkSize, int cpusPerTask)
 {
     if (chunkSize < 1) throw ValueError("--chunk must be at least 1 (got " + std::to_string(chunkSize) + ")");
     if (cpusPerTask < 1) {
         throw ValueError("--cpus-per-task must be at least 1 (got " + std::to_string(cpusPerTask) + ")");
     }
+}
+
+void checkRequest(int chunkSize, int cpusPerTask, const std::string& partition, const ClusterInfo& cluster)
+{
+    checkCounts(chunkSize, cpusPerTask);
     std::string names;
     for (const auto& [name, cpus] : cluster.maxCpusPerNode) names += (names.empty() ? "" : ", ") + name;
     if (names.empty()) throw ValueError("the Slurm cluster has no partitions with nodes");

@@ -66,8 +66,9 @@ std::string jobNameFor(const SlurmRequest& request, int chunkSize);
 /// PATTERN [--vdb PATTERN] [--set k=v]... --resume --threads ${SLURM_CPUS_PER_TASK:-1}`.
 std::string arrayScript(const SlurmRequest& request);
 
-/// The summary job's script: `hamilton farm status ... --summary FILE` over the
-/// whole frame list; it fails (and Slurm records the failure) when frames are missing.
+/// The summary job's script: `hamilton farm status ... --chunk N --summary FILE`
+/// over the whole frame list (N, the chunk size, lets it time frames from file
+/// mtimes); it fails (and Slurm records the failure) when frames are missing.
 std::string summaryScript(const SlurmRequest& request);
 
 /// The summary job's --dependency value: `afterok:ARRAY` for the array just
@@ -89,6 +90,9 @@ struct ClusterInfo {
 
 /// Parses the output of `sinfo -h -N -o "%P %c"`. Throws ValueError on a malformed line.
 ClusterInfo parseSinfo(const std::string& text);
+
+/// Refuses a chunk size or CPU count below 1, naming the option. Throws ValueError.
+void checkCounts(int chunkSize, int cpusPerTask);
 
 /// Refuses what cannot run, with a message naming the option: chunk < 1,
 /// cpus-per-task < 1, an unknown partition (or none given and no default), more

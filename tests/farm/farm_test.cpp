@@ -149,7 +149,7 @@ TEST(FarmScript, SummaryJobAndItsDependency)
         "set -euo pipefail\n"
         "exec /opt/hamilton/bin/hamilton farm status '/scenes/slice sweep.toml' --frames 1-8 "
         "--output '/renders/sweep/frame.####.exr' --set render.width=64 --set 'output.image=\"x.exr\"' "
-        "--summary /renders/sweep/logs/summary.txt\n";
+        "--chunk 3 --summary /renders/sweep/logs/summary.txt\n";
     EXPECT_EQ(summaryScript(r), expected);
     EXPECT_EQ(summaryDependency("42", {}), "afterok:42");
     EXPECT_EQ(summaryDependency("42", {"40", "41"}), "afterok:42,afterany:40,afterany:41");
