@@ -73,12 +73,13 @@ std::string expectedType(ParamType type)
     fail(origin, node.source(), path + ": expected " + expected + ", got " + describe(node));
 }
 
-std::string rangeText(double lo, double hi)
+/// A finite number (integer or float) within [lo, hi].
+/// A number as the scene wrote it: integers without a decimal point.
+std::string numberText(double value, bool isInteger)
 {
-    return "[" + formatReal(lo) + ", " + formatReal(hi) + "]";
+    return isInteger ? std::to_string(static_cast<long long>(value)) : formatReal(value);
 }
 
-/// A finite number (integer or float) within [lo, hi].
 double readNumber(const Origin& origin, const toml::node& node, const std::string& path, double lo, double hi,
                   const std::string& expected = "a number")
 {
@@ -87,8 +88,12 @@ double readNumber(const Origin& origin, const toml::node& node, const std::strin
     else if (auto f = node.as_floating_point()) value = f->get();
     else failType(origin, node, path, expected);
     if (!std::isfinite(value)) fail(origin, node.source(), path + ": expected a finite number, got " + formatReal(value));
-    if (value < lo || value > hi)
-        fail(origin, node.source(), path + ": expected a value in " + rangeText(lo, hi) + ", got " + formatReal(value));
+    if (value < lo || value > hi) {
+        const bool isInteger = node.is_integer() && lo == std::floor(lo) && hi == std::floor(hi);
+        fail(origin, node.source(),
+             path + ": expected a value in [" + numberText(lo, isInteger) + ", " + numberText(hi, isInteger) +
+                 "], got " + numberText(value, node.is_integer()));
+    }
     return value;
 }
 
@@ -717,7 +722,11 @@ FrameParams evaluateFrame(const Scene& scene, int frame)
     }
     p.fractal.sliceLeft = normalized(p.fractal.sliceLeft);
     p.fractal.sliceRight = normalized(p.fractal.sliceRight);
-    if (p.camera.hasOrientation) p.camera.orientation = normalized(p.camera.orientation);
+    if (p.camera.hasOrientation) {
+        p.camera.orientation = normalized(p.camera.orientation);
+        if (p.camera.orbitDistance > 0)
+            p.camera.position = p.camera.lookAt - rotate(p.camera.orientation, Vec3d(0, 0, 1)) * p.camera.orbitDistance;
+    }
     p.output.image = resolve(scene, p.output.image);
     p.output.vdb = resolve(scene, p.output.vdb);
     return p;

@@ -203,6 +203,9 @@ const std::vector<ParamInfo>& sceneParameters()
              p.camera.hasOrientation = true;
          },
          [](const FrameParams& p, int) { return p.camera.hasOrientation; }},
+        {"camera", "orbit_distance", T::Real, "world units",
+         "> 0 with an orientation: camera at look_at − orbit_distance · forward (orbits look_at)", 0, kBig,
+         nullptr, nullptr, HAMILTON_REAL(p.camera.orbitDistance)},
         // [[light]]
         {"light", "type", T::Enum, "", "point or directional", 0, 0, &lightTypeNames(), nullptr,
          HAMILTON_ENUM(p.lights[size_t(i)].type, LightType, lightTypeNames)},
@@ -291,23 +294,25 @@ const std::vector<std::string>& sceneTables()
 
 int editDistance(const std::string& a, const std::string& b)
 {
-    std::vector<int> row(b.size() + 1);
-    for (size_t j = 0; j <= b.size(); ++j) row[j] = int(j);
-    for (size_t i = 1; i <= a.size(); ++i) {
-        int diagonal = row[0];
-        row[0] = int(i);
-        for (size_t j = 1; j <= b.size(); ++j) {
-            const int above = row[j];
-            row[j] = std::min({row[j] + 1, row[j - 1] + 1, diagonal + (a[i - 1] == b[j - 1] ? 0 : 1)});
-            diagonal = above;
+    // Optimal string alignment: insertions, deletions, substitutions and
+    // transpositions of neighbours ("slrep" is one edit from "slerp").
+    const size_t n = a.size(), m = b.size();
+    std::vector<std::vector<int>> d(n + 1, std::vector<int>(m + 1));
+    for (size_t i = 0; i <= n; ++i) d[i][0] = int(i);
+    for (size_t j = 0; j <= m; ++j) d[0][j] = int(j);
+    for (size_t i = 1; i <= n; ++i) {
+        for (size_t j = 1; j <= m; ++j) {
+            d[i][j] = std::min({d[i - 1][j] + 1, d[i][j - 1] + 1, d[i - 1][j - 1] + (a[i - 1] == b[j - 1] ? 0 : 1)});
+            if (i > 1 && j > 1 && a[i - 1] == b[j - 2] && a[i - 2] == b[j - 1])
+                d[i][j] = std::min(d[i][j], d[i - 2][j - 2] + 1);
         }
     }
-    return row[b.size()];
+    return d[n][m];
 }
 
 std::string nearestName(const std::string& word, const std::vector<std::string>& candidates)
 {
-    const int limit = std::max(2, int(word.size()) / 3);
+    const int limit = std::max(1, int(word.size()) / 3);
     std::string best;
     int bestDistance = limit + 1;
     for (const std::string& c : candidates) {

@@ -87,9 +87,9 @@ const ParamInfo* findParameter(const std::string& table, const std::string& key)
 /// The tables in order: "fractal", "volume", "camera", "light", "material", "render", "output".
 const std::vector<std::string>& sceneTables();
 
-/// Levenshtein distance (for "did you mean").
+/// Edit distance with transpositions (optimal string alignment), for "did you mean".
 int editDistance(const std::string& a, const std::string& b);
-/// The candidate nearest `word` within a distance of max(2, |word| / 3), or "".
+/// The candidate nearest `word` within a distance of max(1, |word| / 3), or "".
 std::string nearestName(const std::string& word, const std::vector<std::string>& candidates);
 
 /// Shortest decimal that reads back as the same double, always with a '.' or an

@@ -7,6 +7,7 @@
 
 #include <cstdint>
 #include <cstdio>
+#include <locale>
 #include <sstream>
 
 namespace hamilton {
@@ -98,6 +99,7 @@ std::string keyValueText(const Track& track, const Key& key)
 std::string toToml(const Scene& scene)
 {
     std::ostringstream os;
+    os.imbue(std::locale::classic()); // no digit grouping in frame numbers
     const FrameParams& p = scene.base;
     os << "# The effective scene (hamilton check): every parameter, defaults included.\n";
     if (p.lights.empty()) os << "light = []\n";
@@ -196,6 +198,7 @@ std::string escapeCell(std::string s)
 std::string parameterTableMarkdown()
 {
     std::ostringstream os;
+    os.imbue(std::locale::classic());
     FrameParams defaults;
     os << "| Parameter | Type | Default | Unit | Range | Description |\n"
        << "|---|---|---|---|---|---|\n";

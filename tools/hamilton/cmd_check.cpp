@@ -1,7 +1,46 @@
+// hamilton check SCENE [--set key=value]...: validate a scene and print the
+// effective scene as TOML on stdout (it loads back to the same scene).
+// Hidden: `hamilton check --param-table` prints the parameter table of scenes/README.md.
+
 #include "commands.h"
+
+#include "core/scene.h"
+
+#include <CLI/CLI.hpp>
+
+#include <iostream>
 
 namespace hamilton::cli {
 
-int runCheck(int, char**) { return notYetBuilt("check"); }
+int runCheck(int argc, char** argv)
+{
+    std::string scenePath;
+    std::vector<std::string> overrides;
+    bool paramTable = false;
+    CLI::App app("Validate a scene and print the effective scene as TOML (stdout); it loads back to the same "
+                 "scene.",
+                 "hamilton check");
+    app.add_option("SCENE", scenePath, "the scene file (TOML)");
+    app.add_option("--set", overrides, "override a scene parameter, key=value (repeatable)");
+    app.add_flag("--param-table", paramTable, "print the Markdown parameter table of scenes/README.md")
+        ->group(""); // hidden
+    try {
+        app.parse(argc, argv);
+        if (!paramTable && scenePath.empty()) throw CLI::RequiredError("SCENE");
+    } catch (const CLI::CallForHelp&) {
+        std::cout << app.help();
+        return 0;
+    } catch (const CLI::ParseError& e) {
+        std::cerr << "hamilton: check: " << e.what() << " (see 'hamilton check --help')\n";
+        return 2;
+    }
+    if (paramTable) {
+        std::cout << parameterTableMarkdown();
+        return 0;
+    }
+    const Scene scene = loadScene(scenePath, overrides);
+    std::cout << toToml(scene);
+    return 0;
+}
 
 } // namespace hamilton::cli
