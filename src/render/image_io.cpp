@@ -95,6 +95,7 @@ void writeImage(const FloatImage& image, const std::string& path)
 float srgbEncode(float linear)
 {
     const float v = std::clamp(linear, 0.0f, 1.0f);
+    if (v >= 1.0f) return 1.0f;  // 1.055 - 0.055 rounds below 1 in float
     return v <= 0.0031308f ? 12.92f * v : 1.055f * std::pow(v, 1.0f / 2.4f) - 0.055f;
 }
 

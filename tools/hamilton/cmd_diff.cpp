@@ -1,7 +1,353 @@
+// hamilton diff: compare two images or two sequences with idiff's thresholds.
+// Argument parsing, input matching and printing only; the comparison lives in
+// render/compare.h, the JSON/HTML report in render/report.h.
+
 #include "commands.h"
+
+#include "core/error.h"
+#include "core/frames.h"
+#include "render/compare.h"
+#include "render/image_io.h"
+#include "render/report.h"
+
+#include <CLI/CLI.hpp>
+
+#include <algorithm>
+#include <cctype>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <iostream>
+#include <map>
+#include <optional>
+#include <set>
+#include <string>
+#include <vector>
 
 namespace hamilton::cli {
 
-int runDiff(int, char**) { return notYetBuilt("diff"); }
+namespace {
+
+namespace fs = std::filesystem;
+using render::IncomparableError;
+
+const char* kDescription = R"(Compare two images (any format OpenImageIO reads) or two sequences: frame
+patterns with # (one digit each) or %04d, or two directories whose image files
+are matched by frame number (the last run of digits in the name).
+
+Per channel, per layer (R,G,B,A form RGBA; N.X,N.Y,N.Z form N) and over all
+compared channels it prints the mean, RMS and maximum absolute error (and where),
+PSNR (peak 1), SSIM of luminance (Wang et al. 2004), and the pixels over --warn and
+--fail. A value fails when its error > --fail (an error equal to it passes), a pixel
+when any channel does; the comparison fails when more than --failpercent % of the
+pixels fail or any error > --hardfail, else warns likewise with --warn,
+--warnpercent, --hardwarn. Two equal infinities (or two NaNs) count as equal; any
+other non-finite pair as an infinite error.
+
+Exit codes: 0 pass, 1 warn, 2 fail, 3 cannot compare (missing or unreadable file,
+different sizes or channel sets, a frame missing from one sequence, bad
+arguments, an output that could not be written). A sequence exits with the worst
+code of its frames.
+
+--diff-image OUT writes the difference heat map (black 0 to bright yellow at the
+largest error, or at --diff-scale): OUT ending .png gets an 8-bit PNG, .exr an EXR
+with the colours (linear) and the raw error as channel error.Y; give the option
+twice to write both. For sequences OUT needs a frame pattern.
+--report DIR writes DIR/index.html (self-contained: images embedded as PNG) and
+DIR/report.json. --json FILE writes the JSON alone ('-': to stdout, instead of
+the table).)";
+
+enum class InputKind { File, Pattern, Directory };
+
+InputKind kindOf(const std::string& input)
+{
+    if (hasFramePattern(input)) return InputKind::Pattern;
+    std::error_code ec;
+    if (fs::is_directory(input, ec)) return InputKind::Directory;
+    return InputKind::File;
+}
+
+bool isImageFile(const fs::path& p)
+{
+    static const std::set<std::string> kExtensions = {
+        ".exr", ".png", ".tif", ".tiff", ".jpg", ".jpeg", ".hdr", ".dpx", ".tga",
+        ".bmp", ".webp", ".pfm", ".ppm", ".pgm", ".sgi", ".rgb", ".tx", ".cin"};
+    std::string ext = p.extension().string();
+    std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return char(std::tolower(c)); });
+    return kExtensions.count(ext) > 0;
+}
+
+/// The frames of a pattern: files in its directory that match it.
+std::map<int, std::string> listPattern(const std::string& pattern)
+{
+    std::map<int, std::string> frames;
+    const fs::path parent = fs::path(pattern).parent_path();
+    const std::string prefix = parent.empty() ? std::string() : parent.string() + "/";
+    std::error_code ec;
+    for (fs::directory_iterator it(parent.empty() ? fs::path(".") : parent, ec), end; !ec && it != end;
+         it.increment(ec)) {
+        const std::string candidate = prefix + it->path().filename().string();
+        int frame = 0;
+        if (matchFramePattern(pattern, candidate, &frame)) frames[frame] = candidate;
+    }
+    return frames;
+}
+
+/// The frames of a directory: image files keyed by the last run of digits in their stem.
+std::map<int, std::string> listDirectory(const std::string& dir)
+{
+    std::map<int, std::string> frames;
+    std::error_code ec;
+    std::vector<fs::path> files;
+    for (fs::directory_iterator it(dir, ec), end; !ec && it != end; it.increment(ec)) {
+        const std::string name = it->path().filename().string();
+        if (name.empty() || name[0] == '.' || !isImageFile(it->path())) continue;
+        files.push_back(it->path());
+    }
+    std::sort(files.begin(), files.end());
+    for (const fs::path& p : files) {
+        const std::string stem = p.stem().string();
+        size_t end = stem.find_last_of("0123456789");
+        if (end == std::string::npos) continue;
+        size_t begin = end;
+        while (begin > 0 && std::isdigit(static_cast<unsigned char>(stem[begin - 1]))) --begin;
+        const std::string digits = stem.substr(begin, end + 1 - begin);
+        if (digits.size() > 9) continue;
+        const int frame = std::stoi(digits);
+        auto [it, inserted] = frames.emplace(frame, p.string());
+        if (!inserted)
+            throw IncomparableError(dir + " holds two files for frame " + std::to_string(frame) + ": " +
+                                    fs::path(it->second).filename().string() + " and " +
+                                    p.filename().string());
+    }
+    return frames;
+}
+
+std::map<int, std::string> listFrames(const std::string& input, InputKind kind)
+{
+    std::map<int, std::string> frames = kind == InputKind::Pattern ? listPattern(input) : listDirectory(input);
+    if (frames.empty())
+        throw IncomparableError(kind == InputKind::Pattern ? "no files match " + input
+                                                           : "no numbered image files in " + input);
+    return frames;
+}
+
+std::string num(double v, const char* format = "%.6g")
+{
+    if (!std::isfinite(v)) return render::formatNumber(v);
+    char buf[40];
+    std::snprintf(buf, sizeof buf, format, v);
+    return buf;
+}
+
+void printStatsRow(std::ostream& os, const std::string& label, const render::ErrorStats& s)
+{
+    char buf[256];
+    const std::string at =
+        s.maxX >= 0 ? "(" + std::to_string(s.maxX) + "," + std::to_string(s.maxY) + ") " + s.maxChannel : "-";
+    std::snprintf(buf, sizeof buf, "%-14s %12s %12s %12s  %-18s %9s %9zu %8s %9zu %8s\n", label.c_str(),
+                  num(s.mean).c_str(), num(s.rms).c_str(), num(s.max).c_str(), at.c_str(),
+                  num(s.psnr, "%.4g").c_str(), s.warnPixels, num(s.warnPercent, "%.4g").c_str(),
+                  s.failPixels, num(s.failPercent, "%.4g").c_str());
+    os << buf;
+}
+
+void printTable(std::ostream& os, const render::FrameResult& r)
+{
+    const render::Comparison& c = *r.comparison;
+    os << "A: " << r.pathA << "\nB: " << r.pathB << "\n"
+       << c.width << "x" << c.height << ", " << c.pixelCount() << " pixels, " << c.channels.size()
+       << " channels compared\n";
+    char header[256];
+    std::snprintf(header, sizeof header, "%-14s %12s %12s %12s  %-18s %9s %9s %8s %9s %8s\n", "channel", "mean",
+                  "rms", "max", "at (x,y)", "PSNR dB", ">warn", "%warn", ">fail", "%fail");
+    os << header;
+    for (const auto& s : c.channels) printStatsRow(os, s.name, s);
+    for (const auto& s : c.layers) printStatsRow(os, "layer " + s.name, s);
+    printStatsRow(os, "all", c.all);
+    os << "SSIM (luminance, 11x11 Gaussian): " << num(c.ssim) << "\n"
+       << verdictName(c.verdict) << ": " << c.reason << "\n";
+}
+
+std::string frameLine(const render::FrameResult& r)
+{
+    char buf[512];
+    if (!r.comparison) {
+        std::snprintf(buf, sizeof buf, "frame %6d  ERROR  cannot compare: %s\n", r.frame.value_or(0),
+                      r.error.c_str());
+        return buf;
+    }
+    const render::Comparison& c = *r.comparison;
+    std::snprintf(buf, sizeof buf,
+                  "frame %6d  %-5s  max %-12s mean %-12s rms %-12s psnr %-8s >fail %zu (%s%%)  >warn %zu (%s%%)  "
+                  "ssim %s\n",
+                  r.frame.value_or(0), verdictName(c.verdict), num(c.all.max).c_str(), num(c.all.mean).c_str(),
+                  num(c.all.rms).c_str(), num(c.all.psnr, "%.4g").c_str(), c.all.failPixels,
+                  num(c.all.failPercent, "%.4g").c_str(), c.all.warnPixels, num(c.all.warnPercent, "%.4g").c_str(),
+                  num(c.ssim).c_str());
+    return buf;
+}
+
+struct Options {
+    std::string a, b;
+    render::CompareOptions compare;
+    std::vector<std::string> diffImages;
+    std::optional<double> diffScale;
+    std::string reportDir;
+    std::string jsonPath;
+};
+
+int runComparisons(const Options& opt)
+{
+    const InputKind kindA = kindOf(opt.a), kindB = kindOf(opt.b);
+    const bool sequence = kindA != InputKind::File || kindB != InputKind::File;
+    const bool jsonToStdout = opt.jsonPath == "-";
+    std::ostream& out = std::cout;
+
+    // The pairs to compare: (frame, pathA, pathB, error when one side is missing).
+    struct Pair {
+        std::optional<int> frame;
+        std::string a, b, missing;
+    };
+    std::vector<Pair> pairs;
+    if (!sequence) {
+        pairs.push_back({std::nullopt, opt.a, opt.b, ""});
+    } else {
+        if (kindA == InputKind::File || kindB == InputKind::File) {
+            const std::string& file = kindA == InputKind::File ? opt.a : opt.b;
+            const std::string& seq = kindA == InputKind::File ? opt.b : opt.a;
+            throw IncomparableError(file + " is one image, " + seq + " is a sequence");
+        }
+        for (const std::string& d : opt.diffImages)
+            if (!hasFramePattern(d))
+                throw ValueError("--diff-image " + d + " needs a frame pattern (# or %04d) for sequences");
+        const std::map<int, std::string> framesA = listFrames(opt.a, kindA), framesB = listFrames(opt.b, kindB);
+        std::set<int> frames;
+        for (const auto& [f, p] : framesA) frames.insert(f);
+        for (const auto& [f, p] : framesB) frames.insert(f);
+        auto missing = [](const std::string& input, InputKind kind, int frame) {
+            return kind == InputKind::Pattern ? expandFramePattern(input, frame) + " does not exist"
+                                              : "no file for frame " + std::to_string(frame) + " in " + input;
+        };
+        for (int f : frames) {
+            auto ia = framesA.find(f), ib = framesB.find(f);
+            Pair p{f, ia != framesA.end() ? ia->second : "", ib != framesB.end() ? ib->second : "", ""};
+            if (ia == framesA.end()) p.missing = missing(opt.a, kindA, f);
+            if (ib == framesB.end()) p.missing = missing(opt.b, kindB, f);
+            pairs.push_back(p);
+        }
+    }
+
+    render::Report report(opt.a, opt.b, opt.compare.thresholds, !opt.reportDir.empty());
+    for (const Pair& p : pairs) {
+        render::FrameResult r;
+        r.frame = p.frame;
+        r.pathA = p.a;
+        r.pathB = p.b;
+        std::optional<render::FloatImage> a, b;
+        if (!p.missing.empty()) {
+            r.error = p.missing;
+        } else {
+            try {
+                a = render::readImage(p.a);
+                b = render::readImage(p.b);
+                r.comparison = render::compareImages(*a, *b, opt.compare, p.a, p.b);
+                r.heatScale = opt.diffScale ? *opt.diffScale : render::heatScale(*r.comparison);
+            } catch (const IncomparableError& e) {
+                r.error = e.reason();
+            } catch (const IoError& e) {
+                r.error = e.what();
+            }
+        }
+        if (!r.comparison)
+            std::cerr << "hamilton: cannot compare: "
+                      << (p.frame ? "frame " + std::to_string(*p.frame) + ": " : std::string()) << r.error
+                      << "\n";
+        if (!jsonToStdout) {
+            if (!sequence && r.comparison) printTable(out, r);
+            if (sequence) out << frameLine(r) << std::flush;
+        }
+        if (r.comparison)
+            for (const std::string& d : opt.diffImages) {
+                const std::string path = p.frame ? expandFramePattern(d, *p.frame) : d;
+                render::writeDiffImage(*r.comparison, r.heatScale, path);
+                std::cerr << "hamilton: wrote " << path << "\n";
+            }
+        report.add(r, a ? &*a : nullptr, b ? &*b : nullptr);
+    }
+
+    const render::Summary s = render::summarize(report.results());
+    if (sequence && !jsonToStdout) {
+        double worst = -1;
+        int worstFrame = 0;
+        for (const auto& r : report.results())
+            if (r.comparison && r.comparison->all.max > worst) {
+                worst = r.comparison->all.max;
+                worstFrame = r.frame.value_or(0);
+            }
+        const char* verdict = s.exitCode == 0 ? "PASS" : s.exitCode == 1 ? "WARN" : s.exitCode == 2 ? "FAIL" : "ERROR";
+        out << "summary: " << s.frames << " frames: " << s.pass << " pass, " << s.warn << " warn, " << s.fail
+            << " fail, " << s.error << " cannot compare";
+        if (worst >= 0) out << "; largest error " << num(worst) << " in frame " << worstFrame;
+        out << "; " << verdict << "\n";
+    }
+    if (jsonToStdout) out << report.json();
+    else if (!opt.jsonPath.empty()) render::writeTextFile(opt.jsonPath, report.json());
+    if (!opt.reportDir.empty()) {
+        report.write(opt.reportDir);
+        std::cerr << "hamilton: wrote " << opt.reportDir << "/index.html and " << opt.reportDir
+                  << "/report.json\n";
+    }
+    return s.exitCode;
+}
+
+} // namespace
+
+int runDiff(int argc, char** argv)
+{
+    Options opt;
+    render::Thresholds& t = opt.compare.thresholds;
+    CLI::App app(kDescription, "hamilton diff");
+    app.add_option("A", opt.a, "first image, frame pattern or directory")->required();
+    app.add_option("B", opt.b, "second image, frame pattern or directory")->required();
+    app.add_option("--fail", t.fail, "a value fails when its absolute error exceeds this")->capture_default_str();
+    app.add_option("--failpercent", t.failPercent, "allow this percentage of failing pixels")->capture_default_str();
+    app.add_option("--hardfail", t.hardFail, "fail if any error exceeds this")->capture_default_str();
+    app.add_option("--warn", t.warn, "a value warns when its absolute error exceeds this")->capture_default_str();
+    app.add_option("--warnpercent", t.warnPercent, "allow this percentage of warning pixels")->capture_default_str();
+    app.add_option("--hardwarn", t.hardWarn, "warn if any error exceeds this")->capture_default_str();
+    app.add_option("--channels", opt.compare.channels, "channels or layers to compare (R,G,B,A,N); default all")
+        ->delimiter(',');
+    app.add_option("--diff-image", opt.diffImages, "write the difference heat map (.exr or .png; repeatable)");
+    app.add_option("--diff-scale", opt.diffScale, "the error shown brightest in heat maps (default: the largest)");
+    app.add_option("--report", opt.reportDir, "write DIR/index.html and DIR/report.json");
+    app.add_option("--json", opt.jsonPath, "write the JSON report to FILE ('-': stdout)");
+    app.add_flag("!--no-ssim", opt.compare.ssim, "skip SSIM");
+    try {
+        app.parse(argc, argv);
+    } catch (const CLI::CallForHelp&) {
+        std::cout << app.help();
+        return 0;
+    } catch (const CLI::ParseError& e) {
+        std::cerr << "hamilton: diff: " << e.what() << " (see 'hamilton diff --help')\n";
+        return 3;
+    }
+    try {
+        for (auto [name, value] : {std::pair<const char*, double>{"--fail", t.fail}, {"--warn", t.warn},
+                                   {"--failpercent", t.failPercent}, {"--warnpercent", t.warnPercent},
+                                   {"--hardfail", t.hardFail}, {"--hardwarn", t.hardWarn}})
+            if (!(value >= 0))
+                throw ValueError(std::string(name) + " must be >= 0, got " + render::formatNumber(value));
+        if (opt.diffScale && !(*opt.diffScale > 0 && std::isfinite(*opt.diffScale)))
+            throw ValueError("--diff-scale must be a positive number, got " + render::formatNumber(*opt.diffScale));
+        return runComparisons(opt);
+    } catch (const IncomparableError& e) {
+        std::cerr << "hamilton: " << e.what() << "\n";
+        return 3;
+    } catch (const Error& e) {
+        std::cerr << "hamilton: diff: " << e.what() << "\n";
+        return 3;
+    }
+}
 
 } // namespace hamilton::cli
