@@ -1,0 +1,269 @@
+// The renderer's contracts: EXR layout read back through OIIO, thread-count
+// determinism, camera validation, progress, and ambient occlusion's expectation.
+
+#include "core/error.h"
+#include "fractal/parallel.h"
+#include "fractal/volume.h"
+#include "render/accelerator.h"
+#include "render/renderer.h"
+#include "render/shading.h"
+
+#include <OpenImageIO/imageio.h>
+#include <openvdb/tools/Composite.h>
+#include <openvdb/tools/LevelSetSphere.h>
+#include <openvdb/tools/MeshToVolume.h>
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+#include <map>
+
+namespace hamilton::render {
+namespace {
+
+constexpr double kVoxel = 0.02;
+
+fractal::Volume sphereVolume(double radius, openvdb::Vec3f centre)
+{
+    openvdb::initialize();
+    fractal::Volume v;
+    v.surface = openvdb::tools::createLevelSetSphere<openvdb::FloatGrid>(float(radius), centre,
+                                                                        float(kVoxel), 3.0f);
+    v.voxelSize = kVoxel;
+    return v;
+}
+
+FrameParams smallScene(int width, int height)
+{
+    FrameParams p;
+    p.frame = 7;
+    p.camera.position = {0.3, 0.2, -3.0};
+    p.camera.lookAt = {0, 0, 0};
+    p.camera.fov = 40.0;
+    p.render.width = width;
+    p.render.height = height;
+    p.volume.voxelSize = kVoxel;
+    return p;
+}
+
+std::string outputDir()
+{
+    const std::string dir = std::string(HAMILTON_BINARY_DIR) + "/tests/render_out";
+    std::filesystem::create_directories(dir);
+    return dir;
+}
+
+TEST(Exr, ChannelsTypesCompressionAndAttributes)
+{
+    const fractal::Volume vol = sphereVolume(1.0, {0, 0, 0});
+    const FrameParams p = smallScene(40, 30);
+    const Framebuffer fb = renderFrame(p, &vol);
+    const std::string path = outputDir() + "/layout.exr";
+    writeExr(path, fb, {{"scene", "sphere.toml"}, {"fractal.c", "(0, 0, 0, 0)"}}, 7);
+
+    auto in = OIIO::ImageInput::open(path);
+    ASSERT_TRUE(in) << OIIO::geterror();
+    const OIIO::ImageSpec& spec = in->spec();
+    EXPECT_EQ(spec.width, 40);
+    EXPECT_EQ(spec.height, 30);
+    ASSERT_EQ(spec.nchannels, kChannelCount);
+    std::map<std::string, OIIO::TypeDesc> types;
+    for (int c = 0; c < spec.nchannels; ++c) types[spec.channelnames[c]] = spec.channelformat(c);
+    for (const char* name : {"R", "G", "B", "A", "albedo.R", "albedo.G", "albedo.B"})
+        EXPECT_EQ(types.at(name), OIIO::TypeDesc::HALF) << name;
+    for (const char* name : {"Z", "N.X", "N.Y", "N.Z", "P.X", "P.Y", "P.Z", "iterations.Y"})
+        EXPECT_EQ(types.at(name), OIIO::TypeDesc::FLOAT) << name;
+    EXPECT_EQ(spec.get_string_attribute("compression"), "zip");
+    EXPECT_EQ(spec.get_int_attribute("hamilton:frame", -1), 7);
+    EXPECT_EQ(spec.get_string_attribute("hamilton:scene"), "sphere.toml");
+    EXPECT_EQ(spec.get_string_attribute("hamilton:fractal.c"), "(0, 0, 0, 0)");
+
+    // Values survive: floats exactly, halves to half precision (2⁻¹¹ relative).
+    std::vector<float> pixels(std::size_t(spec.width) * spec.height * spec.nchannels);
+    ASSERT_TRUE(in->read_image(0, 0, 0, spec.nchannels, OIIO::TypeDesc::FLOAT, pixels.data()));
+    std::map<std::string, int> index;
+    for (int c = 0; c < spec.nchannels; ++c) index[spec.channelnames[c]] = c;
+    int compared = 0;
+    for (std::size_t i = 0; i < fb.pixelCount(); ++i) {
+        const float* px = &pixels[i * spec.nchannels];
+        EXPECT_EQ(px[index["Z"]], fb.plane(Channel::Z)[i]);
+        EXPECT_EQ(px[index["N.Y"]], fb.plane(Channel::NY)[i]);
+        EXPECT_NEAR(px[index["R"]], fb.plane(Channel::R)[i], fb.plane(Channel::R)[i] / 1024 + 1e-6);
+        EXPECT_EQ(px[index["A"]], fb.plane(Channel::A)[i]); // 0 and 1 are exact halves
+        compared += fb.plane(Channel::A)[i] > 0;
+    }
+    EXPECT_GT(compared, 100);
+}
+
+TEST(Renderer, SameImageForOneAndTwoThreads)
+{
+    const fractal::Volume vol = sphereVolume(1.0, {0, 0, 0});
+    FrameParams p = smallScene(48, 36);
+    p.render.samples = 4;
+    p.render.ambientOcclusion = 4;
+    p.render.shadows = true;
+    Framebuffer one, two;
+    {
+        ThreadLimit limit(1);
+        one = renderFrame(p, &vol);
+    }
+    {
+        ThreadLimit limit(2);
+        two = renderFrame(p, &vol);
+    }
+    EXPECT_TRUE(one.isIdentical(two));
+    // Anti-aliasing did something: some pixels are partly covered.
+    int partial = 0;
+    for (float a : one.plane(Channel::A)) partial += a > 0 && a < 1;
+    EXPECT_GT(partial, 10);
+}
+
+TEST(Renderer, ProgressIsSerialisedMonotonicAndEndsAtOne)
+{
+    const fractal::Volume vol = sphereVolume(1.0, {0, 0, 0});
+    FrameParams p = smallScene(64, 48); // 4 × 3 tiles of 16²
+    std::vector<double> calls;
+    RenderOptions options;
+    options.progress = [&](double f) { calls.push_back(f); };
+    renderFrame(p, &vol, options);
+    ASSERT_EQ(calls.size(), 12u);
+    for (std::size_t i = 1; i < calls.size(); ++i) EXPECT_GT(calls[i], calls[i - 1]);
+    EXPECT_DOUBLE_EQ(calls.back(), 1.0);
+}
+
+TEST(Renderer, StatsCountRays)
+{
+    const fractal::Volume vol = sphereVolume(1.0, {0, 0, 0});
+    FrameParams p = smallScene(32, 24);
+    p.render.samples = 2;
+    p.render.shadows = true;
+    RenderStats stats;
+    const Framebuffer fb = renderFrame(p, &vol, {}, &stats);
+    EXPECT_EQ(stats.primaryRays, 32u * 24u * 2u);
+    double covered = 0;
+    for (float a : fb.plane(Channel::A)) covered += a * 2;
+    EXPECT_EQ(double(stats.hits), covered);
+    EXPECT_GT(stats.shadowRays, 0u);
+    EXPECT_LE(stats.shadowRays, stats.hits); // one light, one ray per lit hit
+    EXPECT_GT(stats.boxes, 0u);
+}
+
+void expectValueError(const FrameParams& p, const std::string& message)
+{
+    const fractal::Volume vol = sphereVolume(1.0, {0, 0, 0});
+    try {
+        renderFrame(p, &vol);
+        ADD_FAILURE() << "no error; expected: " << message;
+    } catch (const ValueError& e) {
+        EXPECT_EQ(std::string(e.what()), message);
+    }
+}
+
+TEST(Renderer, DegenerateCameraIsAClearError)
+{
+    FrameParams p = smallScene(8, 6);
+    p.camera.up = {0, 0, 0};
+    expectValueError(p, "camera.up: the zero vector has no direction");
+    p = smallScene(8, 6);
+    p.camera.position = {0, 3, 0};
+    expectValueError(p, "camera.up: [0, 1, 0] is parallel to the view direction [0, -1, 0]");
+    p = smallScene(8, 6);
+    p.camera.fov = 0;
+    expectValueError(p, "camera.fov: expected a vertical field of view in (0, 180) degrees, got 0");
+    p.camera.fov = 180;
+    expectValueError(p, "camera.fov: expected a vertical field of view in (0, 180) degrees, got 180");
+    p.camera.fov = std::nan("");
+    expectValueError(p, "camera.fov: expected a vertical field of view in (0, 180) degrees, got nan");
+    p = smallScene(8, 6);
+    p.camera.position = {0, std::numeric_limits<double>::infinity(), 0};
+    expectValueError(p, "camera.position: expected finite values, got [0, inf, 0]");
+    p = smallScene(8, 6);
+    p.camera.lookAt = p.camera.position;
+    expectValueError(p, "camera: position and look_at coincide at [0.3, 0.2, -3]");
+    p = smallScene(8, 6);
+    p.camera.hasOrientation = true;
+    p.camera.orientation = Quatd(0, 0, 0, 0);
+    expectValueError(p, "camera.orientation: the zero quaternion is not a rotation");
+    p = smallScene(0, 6);
+    expectValueError(p, "render: image size must be positive, got 0x6");
+    p = smallScene(8, 6);
+    p.render.samples = 0;
+    expectValueError(p, "render.samples: expected at least 1 sample per pixel, got 0");
+}
+
+TEST(Renderer, OrientationQuaternionMatchesLookAt)
+{
+    // The identity orientation looks along +z with +y up: the same camera as
+    // look_at = position + z.
+    const fractal::Volume vol = sphereVolume(1.0, {0, 0, 0});
+    FrameParams a = smallScene(24, 18);
+    a.camera.position = {0, 0, -3};
+    FrameParams b = a;
+    b.camera.hasOrientation = true;
+    b.camera.lookAt = {5, 5, 5}; // ignored
+    EXPECT_TRUE(renderFrame(a, &vol).isIdentical(renderFrame(b, &vol)));
+}
+
+TEST(Renderer, WorldPlusXAppearsOnTheLeft)
+{
+    // DESIGN.md: from (0, 0, −3.2) looking at the origin, world +x is on the image's left.
+    const fractal::Volume vol = sphereVolume(0.3, {1, 0, 0});
+    FrameParams p = smallScene(40, 20);
+    p.camera.position = {0, 0, -3.2};
+    const Framebuffer fb = renderFrame(p, &vol);
+    double sumX = 0, n = 0;
+    for (int y = 0; y < fb.height; ++y)
+        for (int x = 0; x < fb.width; ++x)
+            if (fb.at(Channel::A, x, y) > 0) {
+                sumX += x + 0.5;
+                ++n;
+            }
+    ASSERT_GT(n, 0);
+    EXPECT_LT(sumX / n, fb.width / 2.0);
+}
+
+TEST(Shading, AmbientOcclusionUnderASphereMatchesItsFormFactor)
+{
+    // A floor (the top face y = 0 of a box) and a sphere of radius r centred at height
+    // h above the floor point O. The cosine-weighted fraction of O's hemisphere that
+    // the sphere covers is its form factor, sin²α = (r/h)² (a sphere on the normal),
+    // so AO = 1 − (r/h')², h' = h − 2 voxels: the AO rays start 2 voxels up.
+    openvdb::initialize();
+    const double r = 0.3, h = 0.6;
+    fractal::Volume vol = sphereVolume(r, {0, float(h), 0});
+    auto xform = openvdb::math::Transform::createLinearTransform(kVoxel);
+    auto floor = openvdb::tools::createLevelSetBox<openvdb::FloatGrid>(
+        openvdb::BBoxd(openvdb::Vec3d(-1.5, -0.5, -1.5), openvdb::Vec3d(1.5, 0.0, 1.5)), *xform, 3.0);
+    openvdb::tools::csgUnion(*vol.surface, *floor);
+
+    FrameParams p = smallScene(8, 8);
+    p.render.ambientOcclusion = 64;
+    p.render.aoDistance = 10.0;
+    p.material.ambient = 1.0;
+    p.material.albedo = {1, 1, 1};
+    p.lights.clear();
+    const Accelerator accel(vol.surface, nullptr);
+    const Shader shader(p);
+    std::unique_ptr<Tracer::Context> ctx(accel.newContext());
+    Hit hit;
+    hit.position = {0, 0, 0};
+    hit.normal = {0, 1, 0};
+    const Ray view{{0, 1, -1}, normalize(Vec3f(0, -1, 1))};
+    double sum = 0;
+    const int pixels = 256; // 256 × 64 = 16384 rays
+    ShadeCounters counters;
+    for (int i = 0; i < pixels; ++i)
+        sum += shader.shade(hit, view, accel, *ctx, std::uint64_t(i), 0, &counters).color.x;
+    const double ao = sum / pixels;
+    const double hp = h - 2 * kVoxel;
+    const double expected = 1.0 - (r / hp) * (r / hp);
+    // Binomial standard error of the mean over 16384 rays: √(p(1−p)/16384) ≈ 0.0035;
+    // allow 4σ plus 0.005 for the level set's sphere (a voxel-resolved surface).
+    const double sigma = std::sqrt(expected * (1 - expected) / (pixels * 64.0));
+    EXPECT_NEAR(ao, expected, 4 * sigma + 0.005);
+    EXPECT_EQ(counters.aoRays, std::size_t(pixels) * 64u);
+}
+
+} // namespace
+} // namespace hamilton::render
