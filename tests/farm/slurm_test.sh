@@ -76,8 +76,9 @@ echo "== local reference render"
 "$hamilton" render "$scene" --frames 1-12 --output "$tmp/local/f.####.exr" "${settings[@]}" --threads 2
 
 echo "== cluster"
-eval "$("$cluster" start "$tmp/slurm")"
 started=1
+conf_line=$("$cluster" start "$tmp/slurm")
+eval "$conf_line"
 export SLURM_CONF
 sinfo
 
