@@ -211,6 +211,31 @@ TEST(Rotation, AxisAngleRoundTrip)
     EXPECT_LE(maxAbsDiff(fromM.axis, Vec3d(0, 1, 0)), 4 * kEps);
 }
 
+TEST(Rotation, ChainMatrixQuaternionAxisAngleEulerAndBack)
+{
+    // M → q → axis–angle → q → Euler (each convention) → q → M gives M back, in double
+    // and in float (tolerances: a few dozen roundings of numbers <= 1 at each precision).
+    std::mt19937_64 rng(9);
+    for (int n = 0; n < 200; ++n) {
+        const Quatd q0 = randomRotation(rng);
+        const Mat3d m = toMatrix3(q0);
+        const Mat3f mf = toMatrix3(Quatf(q0));
+        for (const auto& e : kEulerOrderNames) {
+            for (EulerFrame frame : kFrames) {
+                const AxisAngle<double> aa = toAxisAngle(quatFromMatrix(m));
+                const Vec3d angles = toEuler(quatFromAxisAngle(aa.axis, aa.angle), e.order, frame);
+                EXPECT_LE(maxAbsDiff(toMatrix3(quatFromEuler(angles, e.order, frame)), m), 1e-14);
+                const AxisAngle<float> af = toAxisAngle(quatFromMatrix(mf));
+                const Vec3f anglesF = toEuler(quatFromAxisAngle(af.axis, af.angle), e.order, frame);
+                const Mat3f back = toMatrix3(quatFromEuler(anglesF, e.order, frame));
+                for (int i = 0; i < 3; ++i) {
+                    for (int j = 0; j < 3; ++j) EXPECT_NEAR(back(i, j), mf(i, j), 2e-6f);
+                }
+            }
+        }
+    }
+}
+
 TEST(Euler, NamesParseAndPrint)
 {
     int proper = 0;
@@ -321,7 +346,9 @@ TEST(Euler, RoundTripsWithin1e6OfEverySingularity)
                         EXPECT_NEAR(a.y, mid, 1e-12) << e.name << ' ' << frame << ' ' << angles;
                         const Quatf qf(q);
                         const Vec3f af = toEuler(qf, e.order, frame);
-                        EXPECT_LE(angleBetween(quatFromEuler(af, e.order, frame), qf), 2e-3f) << e.name;
+                        // Float: each angle (up to π) carries about an ulp, 2.4e-7, and the
+                        // composed products a few more; up to 2e-6 is seen, 1e-5 bounds it.
+                        EXPECT_LE(angleBetween(quatFromEuler(af, e.order, frame), qf), 1e-5f) << e.name;
                     }
                 }
             }
