@@ -128,6 +128,13 @@ std::string runSlurm(const std::vector<std::string>& args)
     return r.out;
 }
 
+std::string joined(const std::set<std::string>& words)
+{
+    std::string text;
+    for (const std::string& w : words) text += (text.empty() ? "" : ", ") + w;
+    return text;
+}
+
 std::string absolutePath(const std::string& path)
 {
     return fs::absolute(fs::path(path)).lexically_normal().string();
@@ -346,12 +353,7 @@ int runSlurmCommand(const SequenceOptions& o, const SlurmOptions& so)
         if (rest.size() != todo.size()) {
             std::cerr << "hamilton: farm: " << todo.size() - rest.size()
                       << " chunk(s) with missing frames are still queued or running (job "
-                      << [&] {
-                             std::string ids;
-                             for (const std::string& id : earlierJobs) ids += (ids.empty() ? "" : ", ") + id;
-                             return ids;
-                         }()
-                      << "); not submitted again\n";
+                      << joined(earlierJobs) << "); not submitted again\n";
         }
         todo = rest;
     }
