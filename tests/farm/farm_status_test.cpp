@@ -1,0 +1,75 @@
+// Which frames of a sequence are done (render/farm_status.h): EXR headers that name
+// the scene hash and the frame, as `hamilton render --resume` decides.
+
+#include "core/frames.h"
+#include "render/farm_status.h"
+#include "render/framebuffer.h"
+#include "render/renderer.h"
+
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include <unistd.h>
+
+namespace hamilton::render {
+namespace {
+
+namespace fs = std::filesystem;
+
+class FarmStatus : public ::testing::Test {
+protected:
+    void SetUp() override
+    {
+        mDir = fs::temp_directory_path() / ("hamilton_farm_status_" + std::to_string(::getpid()));
+        fs::remove_all(mDir);
+        fs::create_directories(mDir);
+        mPattern = (mDir / "f.####.exr").string();
+    }
+    void TearDown() override { fs::remove_all(mDir); }
+
+    void write(int frame, const std::string& hash, int headerFrame,
+               std::vector<std::pair<std::string, std::string>> extra = {})
+    {
+        extra.emplace_back("scene_hash", hash);
+        writeExr(expandFramePattern(mPattern, frame), Framebuffer(4, 3), extra, headerFrame);
+    }
+
+    fs::path mDir;
+    std::string mPattern;
+};
+
+TEST_F(FarmStatus, DoneMissingIncomplete)
+{
+    const std::string hash = "0123456789abcdef";
+    write(1, hash, 1);
+    write(2, hash, 2);
+    write(3, "fedcba9876543210", 3);  // another scene (or other --set values)
+    write(4, hash, 5);                // a file renamed from another frame
+    std::ofstream(expandFramePattern(mPattern, 5)) << "not an image";
+    EXPECT_EQ(exrFrameState(expandFramePattern(mPattern, 1), hash, 1), farm::FrameState::Done);
+    EXPECT_EQ(exrFrameState(expandFramePattern(mPattern, 3), hash, 3), farm::FrameState::Incomplete);
+    EXPECT_EQ(exrFrameState(expandFramePattern(mPattern, 4), hash, 4), farm::FrameState::Incomplete);
+    EXPECT_EQ(exrFrameState(expandFramePattern(mPattern, 5), hash, 5), farm::FrameState::Incomplete);
+    EXPECT_EQ(exrFrameState(expandFramePattern(mPattern, 6), hash, 6), farm::FrameState::Missing);
+
+    const farm::SequenceStatus s = exrSequenceStatus(mPattern, parseFrameList("1-7"), hash);
+    std::ostringstream os;
+    os << s;
+    EXPECT_EQ(os.str(), "frames: 7 (1-7)\ndone: 2 (1-2)\nmissing: 2 (6-7)\nincomplete: 3 (3-5)\n");
+    EXPECT_FALSE(s.isComplete());
+}
+
+TEST_F(FarmStatus, RenderSecondsFromTheHeader)
+{
+    write(1, "h", 1, {{"render_seconds", "1.25"}});
+    write(2, "h", 2);
+    EXPECT_EQ(exrRenderSeconds(expandFramePattern(mPattern, 1)), std::optional<double>(1.25));
+    EXPECT_EQ(exrRenderSeconds(expandFramePattern(mPattern, 2)), std::nullopt);
+    EXPECT_EQ(exrRenderSeconds(expandFramePattern(mPattern, 3)), std::nullopt);
+}
+
+} // namespace
+} // namespace hamilton::render
