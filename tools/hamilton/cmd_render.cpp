@@ -1,7 +1,103 @@
+// hamilton render SCENE [--frames 1-120x2] [--output PATTERN] [--set key=value]...
+//                       [--resume] [--threads N] [--vdb PATTERN] [--direct]
+// Renders frames of a scene to multi-layer EXR (render/batch.h does the work).
+
 #include "commands.h"
+
+#include "core/frames.h"
+#include "core/progress.h"
+#include "core/scene.h"
+#include "fractal/parallel.h"
+#include "render/batch.h"
+
+#include <CLI/CLI.hpp>
+
+#include <filesystem>
+#include <iostream>
 
 namespace hamilton::cli {
 
-int runRender(int, char**) { return notYetBuilt("render"); }
+namespace {
+
+std::string shellQuote(const std::string& s)
+{
+    if (!s.empty() && s.find_first_not_of("abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ0123456789_-./=:,+@%") ==
+                          std::string::npos)
+        return s;
+    std::string out = "'";
+    for (char c : s) out += c == '\'' ? std::string("'\\''") : std::string(1, c);
+    return out + "'";
+}
+
+/// The command that resumes this batch: the same arguments plus --resume.
+std::string resumeCommand(int argc, char** argv)
+{
+    std::string command = "hamilton";
+    bool hasResume = false;
+    for (int i = 0; i < argc; ++i) {
+        command += " " + shellQuote(argv[i]);
+        hasResume = hasResume || std::string(argv[i]) == "--resume";
+    }
+    return hasResume ? command : command + " --resume";
+}
+
+std::string absolute(const std::string& path) { return std::filesystem::absolute(path).lexically_normal().string(); }
+
+} // namespace
+
+int runRender(int argc, char** argv)
+{
+    std::string scenePath, frameList, output, vdb;
+    std::vector<std::string> overrides;
+    bool resume = false, direct = false;
+    int threads = 0;
+    CLI::App app("Render frames of a scene to multi-layer EXR. Without --frames: the scene's animation range, "
+                 "or frame 1 for a still.",
+                 "hamilton render");
+    app.add_option("SCENE", scenePath, "the scene file (TOML)")->required();
+    app.add_option("--frames", frameList, "frame list: 5, 1-120x2, 1-10,20-30");
+    app.add_option("--output", output, "EXR frame pattern (# per digit or %04d); default: the scene's output.image");
+    app.add_option("--set", overrides, "override a scene parameter, key=value (repeatable)");
+    app.add_flag("--resume", resume, "skip frames whose EXR is complete and names this scene and frame");
+    app.add_option("--threads", threads, "worker threads; 0: every core")->check(CLI::NonNegativeNumber);
+    app.add_option("--vdb", vdb, "also write each frame's volume to this frame pattern (julia_####.vdb)");
+    app.add_flag("--direct", direct, "render the analytic distance estimate (no volume)");
+    try {
+        app.parse(argc, argv);
+    } catch (const CLI::CallForHelp&) {
+        std::cout << app.help();
+        return 0;
+    } catch (const CLI::ParseError& e) {
+        std::cerr << "hamilton: render: " << e.what() << " (see 'hamilton render --help')\n";
+        return 2;
+    }
+
+    Scene scene = loadScene(scenePath, overrides);
+    // The hash names the scene and its --set overrides, not where the frames go
+    // (`hamilton farm status` computes it the same way).
+    const std::string hash = sceneHash(scene);
+    // --output and --vdb are relative to the working directory, not the scene.
+    if (!output.empty()) scene.base.output.image = absolute(output);
+    if (!vdb.empty()) scene.base.output.vdb = absolute(vdb);
+    render::BatchOptions options;
+    options.frames = frameList.empty() ? defaultFrames(scene) : parseFrameList(frameList);
+    for (const std::string* pattern : {&scene.base.output.image, &scene.base.output.vdb}) {
+        if (!pattern->empty() && !hasFramePattern(*pattern) && options.frames.size() > 1)
+            throw ValueError("'" + *pattern + "' has no frame placeholder (# or %04d) but " +
+                             std::to_string(options.frames.size()) + " frames are rendered");
+    }
+    options.sceneHash = hash;
+    options.resume = resume;
+    options.direct = direct;
+    options.interactive = Progress::isStderrTerminal();
+    const ThreadLimit limit(threads);
+    const render::BatchSummary summary = render::renderBatch(scene, options);
+    if (summary.interrupted) {
+        std::cerr << "hamilton: interrupted after " << summary.rendered + summary.skipped << " of " << summary.frames
+                  << " frames; temporary files removed. Resume with:\n  " << resumeCommand(argc, argv) << "\n";
+        return 130;
+    }
+    return 0;
+}
 
 } // namespace hamilton::cli

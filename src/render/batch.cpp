@@ -1,0 +1,213 @@
+#include "render/batch.h"
+
+#include "core/atomic_file.h"
+#include "core/frames.h"
+#include "core/progress.h"
+#include "fractal/volume.h"
+#include "hamilton/version.h"
+#include "render/renderer.h"
+
+#include <OpenImageIO/imageio.h>
+
+#include <atomic>
+#include <chrono>
+#include <csignal>
+#include <cstdio>
+#include <filesystem>
+#include <iostream>
+#include <memory>
+#include <optional>
+#include <sstream>
+#include <unistd.h>
+
+namespace hamilton::render {
+
+namespace {
+
+std::atomic<int> gStop{0};
+
+extern "C" void onStopSignal(int signal)
+{
+    if (gStop.exchange(signal) != 0) {
+        // A second signal: leave now, without temporaries (async-signal-safe calls only).
+        removeAllTemporaries();
+        static const char message[] = "\nhamilton: interrupted again; stopped at once\n";
+        const ssize_t ignored = ::write(STDERR_FILENO, message, sizeof message - 1);
+        (void)ignored;
+        ::_exit(130);
+    }
+}
+
+/// Installs the handlers for the lifetime of a batch and restores the previous ones.
+class SignalScope {
+public:
+    explicit SignalScope(bool enabled) : mEnabled(enabled)
+    {
+        gStop = 0;
+        if (!mEnabled) return;
+        struct sigaction action {};
+        action.sa_handler = onStopSignal;
+        sigemptyset(&action.sa_mask);
+        sigaction(SIGINT, &action, &mPreviousInt);
+        sigaction(SIGTERM, &action, &mPreviousTerm);
+    }
+    ~SignalScope()
+    {
+        if (!mEnabled) return;
+        sigaction(SIGINT, &mPreviousInt, nullptr);
+        sigaction(SIGTERM, &mPreviousTerm, nullptr);
+    }
+    SignalScope(const SignalScope&) = delete;
+    SignalScope& operator=(const SignalScope&) = delete;
+
+private:
+    bool mEnabled;
+    struct sigaction mPreviousInt {};
+    struct sigaction mPreviousTerm {};
+};
+
+using Clock = std::chrono::steady_clock;
+double secondsSince(Clock::time_point start)
+{
+    return std::chrono::duration<double>(Clock::now() - start).count();
+}
+
+/// Removes temporaries that a killed run left beside `path` (".NAME.tmp-PID-N.EXT"
+/// whose PID is not alive), so a resumed batch leaves a clean directory.
+void removeStaleTemporaries(const std::string& path)
+{
+    namespace fs = std::filesystem;
+    const fs::path target(path);
+    const fs::path dir = target.parent_path().empty() ? fs::path(".") : target.parent_path();
+    const std::string prefix = "." + target.stem().string() + ".tmp-";
+    std::error_code ec;
+    for (fs::directory_iterator it(dir, ec), end; !ec && it != end; it.increment(ec)) {
+        const std::string name = it->path().filename().string();
+        if (name.rfind(prefix, 0) != 0) continue;
+        const long pid = std::strtol(name.c_str() + prefix.size(), nullptr, 10);
+        if (pid > 0 && pid != long(::getpid()) && ::kill(pid_t(pid), 0) == 0) continue; // still being written
+        fs::remove(it->path(), ec);
+    }
+}
+
+} // namespace
+
+int stopRequested() { return gStop.load(); }
+
+bool isFrameComplete(const std::string& path, const std::string& sceneHash, int frame, const std::string& renderMode)
+{
+    std::error_code ec;
+    if (!std::filesystem::is_regular_file(path, ec)) return false;
+    std::unique_ptr<OIIO::ImageInput> in = OIIO::ImageInput::open(path);
+    if (!in) {
+        (void)OIIO::geterror();
+        return false;
+    }
+    const OIIO::ImageSpec spec = in->spec();
+    const OIIO::ParamValue* f = spec.find_attribute("hamilton:frame", OIIO::TypeDesc::INT);
+    bool complete = f && f->get_int() == frame && spec.get_string_attribute("hamilton:scene_hash") == sceneHash &&
+                    spec.get_string_attribute("hamilton:render_mode") == renderMode;
+    if (complete) {
+        // The pixels must read back: a truncated file has a valid header.
+        std::vector<float> pixels(size_t(spec.width) * size_t(spec.height) * size_t(spec.nchannels));
+        complete = in->read_image(0, 0, 0, spec.nchannels, OIIO::TypeDesc::FLOAT, pixels.data());
+        if (!complete) (void)in->geterror();
+    }
+    in->close();
+    return complete;
+}
+
+std::ostream& operator<<(std::ostream& os, const BatchSummary& s)
+{
+    char buffer[400];
+    const double perFrame = s.rendered > 0 ? (s.buildSeconds + s.renderSeconds + s.writeSeconds) / s.rendered : 0;
+    std::snprintf(buffer, sizeof buffer,
+                  "%d frames (%d rendered, %d skipped) in %.2f s: build %.2f s (%d volumes), render %.2f s, "
+                  "write %.2f s; %.3f s per rendered frame",
+                  s.frames, s.rendered, s.skipped, s.totalSeconds, s.buildSeconds, s.volumeBuilds, s.renderSeconds,
+                  s.writeSeconds, perFrame);
+    return os << buffer;
+}
+
+BatchSummary renderBatch(const Scene& scene, const BatchOptions& options)
+{
+    const Clock::time_point batchStart = Clock::now();
+    std::ostream& log = options.log ? *options.log : std::cerr;
+    const std::vector<int> frames = options.frames.empty() ? defaultFrames(scene) : options.frames;
+    const std::string hash = options.sceneHash.empty() ? sceneHash(scene) : options.sceneHash;
+    const std::string mode = options.direct ? "direct" : "volume";
+
+    SignalScope signals(options.handleSignals);
+    BatchSummary summary;
+    summary.frames = int(frames.size());
+    std::ostringstream quiet;
+    Progress progress(summary.frames, options.progress ? log : quiet, options.interactive);
+
+    std::optional<fractal::Volume> volume;
+    std::optional<FrameParams> volumeParams; ///< the parameters `volume` was built from
+
+    for (int frame : frames) {
+        if (gStop) break;
+        const FrameParams params = evaluateFrame(scene, frame);
+        const std::string imagePath = expandFramePattern(params.output.image, frame);
+        const std::string vdbPath = params.output.vdb.empty() ? "" : expandFramePattern(params.output.vdb, frame);
+        progress.beginFrame(frame);
+        const Clock::time_point frameStart = Clock::now();
+
+        std::error_code ec;
+        if (options.resume && isFrameComplete(imagePath, hash, frame, mode) &&
+            (vdbPath.empty() || std::filesystem::is_regular_file(vdbPath, ec))) {
+            ++summary.skipped;
+            summary.lastFrame = frame;
+            progress.endFrame(0, "complete on disk, skipped");
+            continue;
+        }
+        removeStaleTemporaries(imagePath);
+        if (!vdbPath.empty()) removeStaleTemporaries(vdbPath);
+
+        const bool needVolume = !options.direct || !vdbPath.empty();
+        if (needVolume && !(volume && volumeParams && isSameVolume(*volumeParams, params))) {
+            progress.update(0, "build");
+            volume.reset(); // free the old grids before building the new ones
+            const Clock::time_point start = Clock::now();
+            volume = fractal::buildVolume(params.fractal, params.volume);
+            summary.buildSeconds += secondsSince(start);
+            volumeParams = params;
+            ++summary.volumeBuilds;
+        }
+
+        RenderOptions renderOptions;
+        renderOptions.direct = options.direct;
+        if (options.interactive && options.progress)
+            renderOptions.progress = [&](double fraction) { progress.update(fraction, "render"); };
+        Clock::time_point start = Clock::now();
+        const Framebuffer fb = renderFrame(params, options.direct ? nullptr : &*volume, renderOptions);
+        const double renderSeconds = secondsSince(start);
+        summary.renderSeconds += renderSeconds;
+
+        start = Clock::now();
+        char seconds[32];
+        std::snprintf(seconds, sizeof seconds, "%.3f", renderSeconds);
+        writeExr(imagePath, fb,
+                 {{"scene_hash", hash},
+                  {"render_mode", mode},
+                  {"scene", scene.path},
+                  {"creator", std::string("hamilton ") + kVersion},
+                  {"render_seconds", seconds}},
+                 frame);
+        if (!vdbPath.empty()) fractal::writeVdb(vdbPath, *volume, {params.fractal, params.volume, frame});
+        summary.writeSeconds += secondsSince(start);
+
+        ++summary.rendered;
+        summary.lastFrame = frame;
+        progress.endFrame(secondsSince(frameStart));
+    }
+    progress.finish();
+    summary.interrupted = gStop != 0 && summary.rendered + summary.skipped < summary.frames;
+    if (gStop) removeAllTemporaries();
+    summary.totalSeconds = secondsSince(batchStart);
+    if (options.progress) log << "hamilton: " << summary << "\n";
+    return summary;
+}
+
+} // namespace hamilton::render

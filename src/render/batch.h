@@ -1,0 +1,68 @@
+#pragma once
+/// \file batch.h
+/// The batch driver of `hamilton render`: renders a list of frames of a scene to
+/// EXR (and optionally VDB) files.
+///
+/// - Volumes are cached: a frame whose fractal and volume parameters equal the
+///   previous frame's reuses its volume (a camera-only animation builds one).
+/// - Every file is written to a temporary and renamed (core/atomic_file.h).
+/// - Resume: a frame is skipped when its EXR exists, reads back whole, and its header
+///   names the same scene hash ("hamilton:scene_hash"), frame ("hamilton:frame") and
+///   render mode ("hamilton:render_mode": "volume" or "direct"), and its VDB (when one
+///   is requested) exists.
+/// - SIGINT/SIGTERM: the batch stops after the current frame, removes temporaries and
+///   reports itself interrupted; a second signal removes temporaries and exits at once
+///   (status 130).
+/// - A frame rendered in a batch is bitwise identical to the same frame rendered
+///   alone: each frame depends on its FrameParams only.
+
+#include "core/scene.h"
+
+#include <functional>
+#include <ostream>
+#include <string>
+#include <vector>
+
+namespace hamilton::render {
+
+struct BatchOptions {
+    std::vector<int> frames;      ///< frames to render, in order; empty: defaultFrames(scene)
+    std::string sceneHash;        ///< written to every header; empty: sceneHash(scene)
+    bool resume = false;          ///< skip frames that are complete on disk
+    bool direct = false;          ///< render the analytic distance estimate, no volume
+    bool progress = true;         ///< print the progress line and summary to `log`
+    bool interactive = false;     ///< redraw the progress line in place (a terminal)
+    bool handleSignals = true;    ///< install SIGINT/SIGTERM handlers for the batch
+    std::ostream* log = nullptr;  ///< progress and summary; nullptr: std::cerr
+};
+
+/// Where the time of a batch went (wall-clock seconds).
+struct BatchSummary {
+    int frames = 0;          ///< frames requested
+    int rendered = 0;
+    int skipped = 0;         ///< complete on disk (resume)
+    int volumeBuilds = 0;
+    double totalSeconds = 0;
+    double buildSeconds = 0; ///< fractal::buildVolume
+    double renderSeconds = 0; ///< renderFrame
+    double writeSeconds = 0; ///< EXR and VDB output
+    bool interrupted = false; ///< stopped by SIGINT/SIGTERM before the last frame
+    int lastFrame = 0;       ///< the last frame finished (rendered or skipped)
+};
+
+std::ostream& operator<<(std::ostream& os, const BatchSummary& s);
+
+/// Renders the frames. Throws what the scene, the volume builder, the renderer or
+/// the writers throw (the frames finished before stay on disk).
+BatchSummary renderBatch(const Scene& scene, const BatchOptions& options = {});
+
+/// True when the EXR at `path` is a complete frame `frame` of the scene with hash
+/// `sceneHash` rendered in `renderMode` ("volume" or "direct"): it exists, its
+/// header names them, and its pixels read back.
+bool isFrameComplete(const std::string& path, const std::string& sceneHash, int frame,
+                     const std::string& renderMode);
+
+/// The number of the signal that asked the running batch to stop, or 0.
+int stopRequested();
+
+} // namespace hamilton::render
