@@ -1,0 +1,98 @@
+// The volume path on real fractal volumes: the c = 0 unit ball and the classic set
+// against the direct mode (the analytic distance estimate, no volume).
+
+#include "fractal/volume.h"
+#include "render/camera.h"
+#include "render/renderer.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+namespace hamilton::render {
+namespace {
+
+/// The radius of the c = 0 surface: ½ r ln r = ε (Newton from r = 1 + 2ε).
+double ballRadius(double eps)
+{
+    double r = 1.0 + 2.0 * eps;
+    for (int i = 0; i < 50; ++i) r -= (0.5 * r * std::log(r) - eps) / (0.5 * (std::log(r) + 1.0));
+    return r;
+}
+
+TEST(JuliaRender, ZeroConstantHitsTheBallAtTheAnalyticDistance)
+{
+    openvdb::initialize();
+    FrameParams p;
+    p.fractal.c = Quatd(0, 0, 0, 0);
+    p.volume.voxelSize = 3.0 / 128.0;
+    p.render.width = 1;
+    p.render.height = 1;
+    p.camera.position = {-3, 0, 0};
+    p.camera.lookAt = {0, 0, 0};
+    const fractal::Volume vol = fractal::buildVolume(p.fractal, p.volume);
+    const double h = vol.voxelSize;
+    const double expected = 3.0 - ballRadius(p.fractal.epsilonFor(h)); // ≈ 2 − 2ε
+    const Framebuffer fb = renderFrame(p, &vol);
+    ASSERT_EQ(fb.at(Channel::A, 0, 0), 1.0f);
+    // The level set holds s = ½ r ln r − ε at voxel centres; trilinear along the axis
+    // is linear in x, so the error is the curvature of s over one voxel: s'' h²/8 with
+    // s'' = 1/(2r), i.e. h/16 voxel-relative ≈ 0.0015 world units at h = 3/128.
+    EXPECT_NEAR(fb.at(Channel::Z, 0, 0), expected, 0.1 * h);
+    EXPECT_NEAR(fb.at(Channel::NX, 0, 0), -1.0, 1e-3);
+    // The direct mode finds the same root of the analytic s to 1/100 voxel.
+    const Framebuffer direct = renderFrame(p, nullptr);
+    EXPECT_NEAR(direct.at(Channel::Z, 0, 0), expected, 0.01 * h);
+}
+
+TEST(JuliaRender, VolumeMatchesDirectModeOnTheClassicSet)
+{
+    openvdb::initialize();
+    FrameParams p; // the classic scene's defaults: c, camera, light
+    p.volume.voxelSize = 3.0 / 256.0;
+    p.render.width = 160;
+    p.render.height = 120;
+    p.render.shadows = false;
+    // A dense build (every voxel evaluated): this tests the renderer, not the
+    // builder's culling.
+    fractal::BuildOptions dense;
+    dense.dense = true;
+    const fractal::Volume vol = fractal::buildVolume(p.fractal, p.volume, dense);
+    const Framebuffer volumeFb = renderFrame(p, &vol);
+    const Framebuffer directFb = renderFrame(p, nullptr);
+    const double h = vol.voxelSize;
+    // A pixel on a depth edge of the direct image (a 4-neighbour that misses, or whose
+    // depth differs by more than 4 voxels) sees a silhouette or a crevice: there a
+    // sub-voxel shift of the surface moves its ray onto another surface.
+    const int w = directFb.width, ht = directFb.height;
+    auto isEdge = [&](int x, int y) {
+        const float z = directFb.at(Channel::Z, x, y);
+        const int nb[4][2] = {{x - 1, y}, {x + 1, y}, {x, y - 1}, {x, y + 1}};
+        for (const auto& q : nb) {
+            if (q[0] < 0 || q[1] < 0 || q[0] >= w || q[1] >= ht) continue;
+            if (directFb.at(Channel::A, q[0], q[1]) < 0.5f) return true;
+            if (std::fabs(directFb.at(Channel::Z, q[0], q[1]) - z) > 4 * h) return true;
+        }
+        return false;
+    };
+    std::size_t agree = 0, both = 0, depthOk = 0, hits = 0;
+    for (int y = 0; y < ht; ++y)
+        for (int x = 0; x < w; ++x) {
+            const bool a = volumeFb.at(Channel::A, x, y) > 0.5f, b = directFb.at(Channel::A, x, y) > 0.5f;
+            agree += a == b;
+            hits += a;
+            if (a && b && !isEdge(x, y)) {
+                ++both;
+                const double dz = std::fabs(volumeFb.at(Channel::Z, x, y) - directFb.at(Channel::Z, x, y));
+                depthOk += dz <= h;
+            }
+        }
+    const double n = double(volumeFb.pixelCount());
+    EXPECT_GT(hits, volumeFb.pixelCount() / 10); // the set fills a good part of the frame
+    EXPECT_GE(agree / n, 0.99) << agree << " of " << n;
+    EXPECT_GT(both, std::size_t(hits * 3 / 4));
+    EXPECT_GE(double(depthOk) / double(both), 0.99) << depthOk << " of " << both;
+}
+
+} // namespace
+} // namespace hamilton::render
