@@ -106,6 +106,9 @@ void rotateMatrix(benchmark::State& state)
 /// The console reporter, also keeping ns per item of every plain (non-aggregate) run.
 class TableReporter : public benchmark::ConsoleReporter {
 public:
+    /// Plain (uncoloured) console output, so the table reads well in logs.
+    TableReporter() : benchmark::ConsoleReporter(OO_None) {}
+
     void ReportRuns(const std::vector<Run>& runs) override
     {
         for (const Run& r : runs) {
