@@ -9,18 +9,23 @@
 # Also checked, from what Blender itself reports: the grid names, the voxel size, the
 # sequence length and frame offset, and which file each scene frame shows.
 #
-# Thresholds (pixels inside where alpha > 0.5, 128x96 images):
-# - IoU(ours, Blender) >= 0.95 per frame. Both sides show the zero crossing of the same
-#   trilinear field (our marcher bisects it, Blender's marching cubes interpolates it
-#   linearly along voxel edges), so they differ only by sub-voxel placement along the
-#   outline (a voxel is ~0.5 px here) and by pixel filtering; measured ~0.98.
-#   A half-voxel shift left uncorrected costs several points of IoU, a mirrored or
-#   rotated camera far more.
+# Thresholds (a pixel is inside where alpha > 0.5; 128x96 images, a voxel is ~0.5 px;
+# figures measured here with Debian's Blender 3.4.1):
+# - Surface (Volume to Mesh of `surface` at 0): IoU(ours, Blender) >= 0.98 per frame,
+#   stricter than the 0.95 so that the half-voxel correction is tested. Both
+#   sides show the zero crossing of the same trilinear field (our marcher bisects it,
+#   Blender's marching cubes interpolates along voxel edges) and differ only by
+#   sub-voxel placement and pixel filtering: measured 0.996 (frame 2) and 0.995
+#   (frame 4); without the -voxel/2 move 0.958 and 0.954, a mirrored or rotated camera
+#   far less.
+# - Fog (Principled Volume on `density`, 200 per world unit): IoU >= 0.97. The fog's
+#   half-opacity outline lies within a fraction of a voxel of the zero crossing:
+#   measured 0.988 and 0.983; without the -voxel/2 move 0.954 and 0.951.
 # - IoU(frame 2, frame 4) <= 0.90 in ours and in Blender's: the slice moves by 0.6
-#   between them, which changes the outline by far more than the ~0.02 disagreement
-#   between the two renderers; measured ~0.8.
+#   between them, which changes the outline far more than the renderers disagree;
+#   measured 0.596 in both.
 # - Blender's frame 2 must match our frame 2 better than our frame 4 (the frame
-#   mapping is right, not merely some frame of the sequence).
+#   mapping is right, not merely some frame of the sequence); measured 0.996 vs 0.595.
 #
 # Usage: blender_roundtrip_test.sh HAMILTON_BIN SOURCE_DIR BUILD_DIR  (exit 77: skipped)
 set -euo pipefail
@@ -107,7 +112,8 @@ for f in 2 3 4; do
     done
 done
 
-# Blender: import all three files as one sequence, render frames 2 and 4.
+# Blender: import all three files as one sequence, render frames 2 and 4, as a meshed
+# surface and as fog.
 # shellcheck disable=SC2086  # the camera vectors are meant to split into words
 blender -b --factory-startup --python-exit-code 1 \
     --python "$src/tools/blender/import_hamilton.py" -- \
@@ -117,6 +123,14 @@ blender -b --factory-startup --python-exit-code 1 \
     --frame 2 4 --output "$work/blender/frame.####.png" \
     --report "$work/report.json" --save-blend "$work/roundtrip.blend" \
     > "$work/blender.log" 2>&1 || { tail -40 "$work/blender.log" >&2; exit 1; }
+
+blender -b --factory-startup --python-exit-code 1 \
+    --python "$src/tools/blender/import_hamilton.py" -- \
+    --vdb-dir "$work/vdb" --mode fog --density-scale 200 \
+    --camera-position $campos --look-at $lookat --up $up --fov $fov \
+    --width $width --height $height --samples 8 --threads 2 \
+    --frame 2 4 --output "$work/blender/fog.####.png" \
+    > "$work/blender_fog.log" 2>&1 || { tail -40 "$work/blender_fog.log" >&2; exit 1; }
 
 # Our EXR has N.X, P.X ... channels, which Blender reads as render layers, not as a
 # plain image; copy its A channel into an RGBA image first.
@@ -128,6 +142,8 @@ blender -b --factory-startup --python-exit-code 1 \
     --python "$src/tests/blender/silhouette_iou.py" -- --threshold 0.5 \
     --pair frame2 "$work/ours/alpha.0002.exr" "$work/blender/frame.0002.png" \
     --pair frame4 "$work/ours/alpha.0004.exr" "$work/blender/frame.0004.png" \
+    --pair fog2 "$work/ours/alpha.0002.exr" "$work/blender/fog.0002.png" \
+    --pair fog4 "$work/ours/alpha.0004.exr" "$work/blender/fog.0004.png" \
     --pair ours_2_vs_4 "$work/ours/alpha.0002.exr" "$work/ours/alpha.0004.exr" \
     --pair blender_2_vs_4 "$work/blender/frame.0002.png" "$work/blender/frame.0004.png" \
     --pair ours4_vs_blender2 "$work/ours/alpha.0004.exr" "$work/blender/frame.0002.png" \
@@ -151,16 +167,19 @@ check(all(abs(h - 0.03) < 1e-6 for h in report["voxel_size"]),
 check(report["is_sequence"] and report["frame_duration"] == 3,
       "one sequence of 3 frames: is_sequence %s, frame_duration %d"
       % (report["is_sequence"], report["frame_duration"]))
-check(report["frame_offset"] == 1 and report["frame_start"] == 2,
-      "frame offset 1 (first file julia_0002), frame start 2: offset %d, start %d"
-      % (report["frame_offset"], report["frame_start"]))
+check(report["imported_frame_start"] == 1 and report["frame_offset"] == 1,
+      "Blender's importer: start 1, offset 1 (first file julia_0002): start %d, offset %d"
+      % (report["imported_frame_start"], report["frame_offset"]))
+check(report["frame_start"] == 2, "the script sets start 2: %d" % report["frame_start"])
 shown = {e["frame"]: e["file"] for e in report["frames"]}
 check(shown == {2: "julia_0002.vdb", 4: "julia_0004.vdb"},
       "scene frame N shows julia_000N.vdb: %s" % shown)
 check(all(abs(c + 0.015) < 1e-6 for c in report["volume_location"]),
       "volume moved by -voxel/2: %s" % report["volume_location"])
 for f in ("frame2", "frame4"):
-    check(iou[f] >= 0.95, "%s: IoU(ours, Blender) = %.4f >= 0.95" % (f, iou[f]))
+    check(iou[f] >= 0.98, "%s: IoU(ours, Blender surface) = %.4f >= 0.98" % (f, iou[f]))
+for f in ("fog2", "fog4"):
+    check(iou[f] >= 0.97, "%s: IoU(ours, Blender fog) = %.4f >= 0.97" % (f, iou[f]))
 for k in ("ours_2_vs_4", "blender_2_vs_4"):
     check(iou[k] <= 0.90, "%s: IoU = %.4f <= 0.90 (the slice moved)" % (k, iou[k]))
 check(iou["frame2"] > iou["ours4_vs_blender2"] + 0.05,
