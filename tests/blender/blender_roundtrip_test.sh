@@ -52,10 +52,12 @@ trap keep ERR
 width=128
 height=96
 # An oblique camera, so that a mirrored, transposed or +z-up camera cannot pass.
-campos="1.4 1.1 -2.6"
-lookat="0 0 0"
-up="0 1 0"
+campos=(1.4 1.1 -2.6)
+lookat=(0 0 0)
+up=(0 1 0)
 fov=45
+toml() { local IFS=,; echo "[$*]"; }
+camera=(--camera-position "${campos[@]}" --look-at "${lookat[@]}" --up "${up[@]}" --fov "$fov")
 
 cat > "$work/scene.toml" <<EOF
 # Blender round trip: the classic constant, the slice sweeping from -0.3 to 0.3 over
@@ -71,9 +73,9 @@ voxel_size = 0.03
 band = 3
 
 [camera]
-position = [${campos// /, }]
-look_at = [${lookat// /, }]
-up = [${up// /, }]
+position = $(toml "${campos[@]}")
+look_at = $(toml "${lookat[@]}")
+up = $(toml "${up[@]}")
 fov = $fov
 
 [render]
@@ -114,11 +116,10 @@ done
 
 # Blender: import all three files as one sequence, render frames 2 and 4, as a meshed
 # surface and as fog.
-# shellcheck disable=SC2086  # the camera vectors are meant to split into words
 blender -b --factory-startup --python-exit-code 1 \
     --python "$src/tools/blender/import_hamilton.py" -- \
     --vdb-dir "$work/vdb" --mode surface \
-    --camera-position $campos --look-at $lookat --up $up --fov $fov \
+    "${camera[@]}" \
     --width $width --height $height --samples 8 --threads 2 \
     --frame 2 4 --output "$work/blender/frame.####.png" \
     --report "$work/report.json" --save-blend "$work/roundtrip.blend" \
@@ -127,7 +128,7 @@ blender -b --factory-startup --python-exit-code 1 \
 blender -b --factory-startup --python-exit-code 1 \
     --python "$src/tools/blender/import_hamilton.py" -- \
     --vdb-dir "$work/vdb" --mode fog --density-scale 200 \
-    --camera-position $campos --look-at $lookat --up $up --fov $fov \
+    "${camera[@]}" \
     --width $width --height $height --samples 8 --threads 2 \
     --frame 2 4 --output "$work/blender/fog.####.png" \
     > "$work/blender_fog.log" 2>&1 || { tail -40 "$work/blender_fog.log" >&2; exit 1; }
