@@ -89,10 +89,19 @@ def sequenceFiles(folder, names):
         if not os.path.isfile(os.path.join(folder, n)):
             raise SystemExit("import_hamilton: no such file %s" % os.path.join(folder, n))
 
-    def number(n):
-        m = re.search(r"(\d+)\D*$", n)
-        return int(m.group(1)) if m else -1
-    return sorted(names, key=lambda n: (number(n), n))
+    names = sorted(names, key=lambda n: (frameNumber(n), n))
+    numbers = [frameNumber(n) for n in names]
+    if len(names) > 1 and numbers != list(range(numbers[0], numbers[0] + len(names))):
+        raise SystemExit("import_hamilton: Blender plays a sequence only when its files are "
+                         "numbered without gaps (write every frame, no --frames step): got %s"
+                         % ", ".join(names))
+    return names
+
+
+def frameNumber(name):
+    """The frame number of a file: the last run of digits in its name, or -1."""
+    m = re.search(r"(\d+)\D*$", name)
+    return int(m.group(1)) if m else -1
 
 
 def importSequence(folder, names):
@@ -261,18 +270,21 @@ def main(argv):
     volumeObject = importSequence(args.vdb_dir, names)
     volume = volumeObject.data
     grids = volume.grids
-    names_in_file = [g.name for g in grids]
+    if len(names) > 1 and (not volume.is_sequence or volume.frame_duration != len(names)):
+        raise SystemExit("import_hamilton: Blender did not read %s ... %s as one sequence of %d"
+                         % (names[0], names[-1], len(names)))
+    gridNames = [g.name for g in grids]
     voxel = voxelSizeOf(grids[0])
     if not args.no_half_voxel_fix:
         volumeObject.location = Vector(voxel) * -0.5
 
     if args.mode == "surface":
-        if "surface" not in names_in_file:
-            raise SystemExit("import_hamilton: no grid 'surface' in %s (grids: %s)" % (names[0], names_in_file))
+        if "surface" not in gridNames:
+            raise SystemExit("import_hamilton: no grid 'surface' in %s (grids: %s)" % (names[0], gridNames))
         makeSurface(scene, volumeObject, args.color)
     else:
-        if "density" not in names_in_file:
-            raise SystemExit("import_hamilton: no grid 'density' in %s (grids: %s)" % (names[0], names_in_file))
+        if "density" not in gridNames:
+            raise SystemExit("import_hamilton: no grid 'density' in %s (grids: %s)" % (names[0], gridNames))
         volumeObject.data.materials.append(fogMaterial(args.color, args.density_scale))
 
     camera = makeCamera(scene, args)
@@ -293,7 +305,7 @@ def main(argv):
 
     report = {
         "files": names,
-        "grids": sorted(names_in_file),
+        "grids": sorted(gridNames),
         "grid_classes": {g.name: g.data_type for g in grids},
         "voxel_size": voxel,
         "is_sequence": bool(volume.is_sequence),
@@ -310,6 +322,9 @@ def main(argv):
         depsgraph = bpy.context.evaluated_depsgraph_get()
         evaluated = volumeObject.evaluated_get(depsgraph).data.grids
         evaluated.load()
+        if not evaluated.frame_filepath:
+            raise SystemExit("import_hamilton: frame %d is outside the sequence (frames %d-%d)"
+                             % (frame, scene.frame_start, scene.frame_end))
         entry = {"frame": frame, "file": os.path.basename(evaluated.frame_filepath),
                  "grid_frame": evaluated.frame}
         if args.output:
