@@ -154,6 +154,8 @@ BatchSummary renderBatch(const Scene& scene, const BatchOptions& options)
         progress.beginFrame(frame);
         const Clock::time_point frameStart = Clock::now();
 
+        removeStaleTemporaries(imagePath);
+        if (!vdbPath.empty()) removeStaleTemporaries(vdbPath);
         std::error_code ec;
         if (options.resume && isFrameComplete(imagePath, hash, frame, mode) &&
             (vdbPath.empty() || std::filesystem::is_regular_file(vdbPath, ec))) {
@@ -162,8 +164,6 @@ BatchSummary renderBatch(const Scene& scene, const BatchOptions& options)
             progress.endFrame(0, "complete on disk, skipped");
             continue;
         }
-        removeStaleTemporaries(imagePath);
-        if (!vdbPath.empty()) removeStaleTemporaries(vdbPath);
 
         const bool needVolume = !options.direct || !vdbPath.empty();
         if (needVolume && !(volume && volumeParams && isSameVolume(*volumeParams, params))) {

@@ -1,0 +1,270 @@
+// The batch driver: volume cache, batch == single frame (bitwise), resume after
+// deleted, truncated and half-written frames, after SIGKILL of a running batch, and
+// SIGINT (exit 130, temporaries removed, the resume command printed).
+
+#include "render/batch.h"
+
+#include "core/scene.h"
+
+#include <OpenImageIO/imageio.h>
+#include <gtest/gtest.h>
+
+#include <chrono>
+#include <csignal>
+#include <cstring>
+#include <fcntl.h>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <sys/wait.h>
+#include <thread>
+#include <unistd.h>
+
+using namespace hamilton;
+namespace fs = std::filesystem;
+
+namespace {
+
+/// A tiny animated scene: 64×48 pixels, a 64³ volume, the slice moving on frames
+/// 1..4 and holding after frame 4 (frames 5, 6 share frame 4's volume).
+const char* kScene = R"(
+[fractal]
+c = [-0.291, -0.399, 0.339, 0.437]
+max_iterations = 8
+[volume]
+voxel_size = 0.046875
+[camera]
+position = [0.0, 0.0, -3.2]
+[render]
+width = 64
+height = 48
+[output]
+image = "out/julia.####.exr"
+[animation]
+frames = [1, 6]
+[[animation.track]]
+target = "fractal.slice"
+interpolation = "linear"
+keys = [{ frame = 1, value = -0.3 }, { frame = 4, value = 0.3 }]
+)";
+
+/// A fresh directory for one test holding scene.toml.
+std::string makeDir(const std::string& name)
+{
+    const fs::path dir = fs::path(HAMILTON_BINARY_DIR) / "tests" / "batch" / name;
+    fs::remove_all(dir);
+    fs::create_directories(dir);
+    std::ofstream(dir / "scene.toml") << kScene;
+    return dir.string();
+}
+
+render::BatchOptions quietOptions(std::vector<int> frames = {})
+{
+    render::BatchOptions o;
+    o.frames = std::move(frames);
+    o.progress = false;
+    o.handleSignals = false;
+    return o;
+}
+
+/// Every pixel of every channel of an EXR.
+std::vector<float> readPixels(const std::string& path)
+{
+    auto in = OIIO::ImageInput::open(path);
+    if (!in) return {};
+    const OIIO::ImageSpec spec = in->spec();
+    std::vector<float> pixels(size_t(spec.width) * size_t(spec.height) * size_t(spec.nchannels));
+    if (!in->read_image(0, 0, 0, spec.nchannels, OIIO::TypeDesc::FLOAT, pixels.data())) return {};
+    return pixels;
+}
+
+std::string frameFile(const std::string& dir, int frame)
+{
+    char name[64];
+    std::snprintf(name, sizeof name, "/out/julia.%04d.exr", frame);
+    return dir + name;
+}
+
+/// Files in dir/out whose names start with '.' (temporaries).
+std::vector<std::string> temporaries(const std::string& dir)
+{
+    std::vector<std::string> found;
+    std::error_code ec;
+    for (const auto& e : fs::directory_iterator(dir + "/out", ec))
+        if (e.path().filename().string()[0] == '.') found.push_back(e.path().string());
+    return found;
+}
+
+/// Starts `hamilton ARGS...` with stdout/stderr to `logPath`; returns the pid.
+pid_t spawn(const std::vector<std::string>& args, const std::string& logPath)
+{
+    const pid_t pid = ::fork();
+    if (pid == 0) {
+        const int fd = ::open(logPath.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+        ::dup2(fd, 1);
+        ::dup2(fd, 2);
+        std::vector<char*> argv;
+        static std::string exe = HAMILTON_EXECUTABLE;
+        argv.push_back(exe.data());
+        for (const std::string& a : args) argv.push_back(const_cast<char*>(a.c_str()));
+        argv.push_back(nullptr);
+        ::execv(exe.c_str(), argv.data());
+        ::_exit(127);
+    }
+    return pid;
+}
+
+int waitExit(pid_t pid)
+{
+    int status = 0;
+    ::waitpid(pid, &status, 0);
+    if (WIFEXITED(status)) return WEXITSTATUS(status);
+    if (WIFSIGNALED(status)) return 128 + WTERMSIG(status);
+    return -1;
+}
+
+std::string readText(const std::string& path)
+{
+    std::ifstream in(path);
+    std::stringstream s;
+    s << in.rdbuf();
+    return s.str();
+}
+
+/// Waits (up to a minute) until `path` exists.
+bool waitForFile(const std::string& path)
+{
+    for (int i = 0; i < 6000; ++i) {
+        if (fs::exists(path)) return true;
+        std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    }
+    return false;
+}
+
+/// The reference: all six frames rendered once, uninterrupted (built on first use,
+/// one per test, since ctest runs the tests of this file in parallel processes).
+const std::string& referenceDir()
+{
+    static const std::string dir = [] {
+        const std::string d =
+            makeDir(std::string("reference-") + ::testing::UnitTest::GetInstance()->current_test_info()->name());
+        render::renderBatch(loadScene(d + "/scene.toml"), quietOptions());
+        return d;
+    }();
+    return dir;
+}
+
+void expectSameFrames(const std::string& dir, const std::vector<int>& frames)
+{
+    for (int f : frames) {
+        SCOPED_TRACE("frame " + std::to_string(f));
+        const std::vector<float> a = readPixels(frameFile(dir, f));
+        ASSERT_FALSE(a.empty());
+        EXPECT_TRUE(a == readPixels(frameFile(referenceDir(), f))); // bitwise
+    }
+}
+
+} // namespace
+
+TEST(Batch, VolumesAreRebuiltOnlyWhenTheFractalChanges)
+{
+    const std::string dir = referenceDir();
+    const std::string again = makeDir("cache");
+    const render::BatchSummary s = render::renderBatch(loadScene(again + "/scene.toml"), quietOptions());
+    EXPECT_EQ(s.frames, 6);
+    EXPECT_EQ(s.rendered, 6);
+    EXPECT_EQ(s.volumeBuilds, 4); // frames 1, 2, 3, 4; 5 and 6 hold frame 4's slice
+    EXPECT_FALSE(s.interrupted);
+    EXPECT_EQ(s.lastFrame, 6);
+    // A camera-only animation builds one volume; --direct builds none.
+    const Scene orbit = parseScene(std::string(kScene) + R"(
+[[animation.track]]
+target = "camera.position"
+keys = [{ frame = 1, value = [0, 0, -3.2] }, { frame = 3, value = [0, 1, -3.2] }]
+)",
+                                   "orbit.toml", {"animation.track[0].interpolation=step"}, again);
+    EXPECT_EQ(render::renderBatch(orbit, quietOptions({1, 2, 3})).volumeBuilds, 1);
+    auto direct = quietOptions({1, 2});
+    direct.direct = true;
+    EXPECT_EQ(render::renderBatch(orbit, direct).volumeBuilds, 0);
+}
+
+TEST(Batch, AFrameInABatchIsIdenticalToTheFrameAlone)
+{
+    const std::string dir = makeDir("alone");
+    render::renderBatch(loadScene(dir + "/scene.toml"), quietOptions({5}));
+    // Frame 5 alone builds its own volume; in the reference batch it reused frame 4's.
+    expectSameFrames(dir, {5});
+    EXPECT_FALSE(fs::exists(frameFile(dir, 4)));
+}
+
+TEST(Batch, HeaderNamesSceneFrameAndMode)
+{
+    const std::string dir = referenceDir();
+    const std::string hash = sceneHash(loadScene(dir + "/scene.toml"));
+    EXPECT_TRUE(render::isFrameComplete(frameFile(dir, 2), hash, 2, "volume"));
+    EXPECT_FALSE(render::isFrameComplete(frameFile(dir, 2), hash, 3, "volume"));
+    EXPECT_FALSE(render::isFrameComplete(frameFile(dir, 2), hash, 2, "direct"));
+    EXPECT_FALSE(render::isFrameComplete(frameFile(dir, 2), "0000000000000000", 2, "volume"));
+    EXPECT_FALSE(render::isFrameComplete(dir + "/out/none.exr", hash, 2, "volume"));
+}
+
+TEST(Batch, ResumeRedoesMissingTruncatedAndStaleFrames)
+{
+    const std::string dir = makeDir("resume");
+    const Scene scene = loadScene(dir + "/scene.toml");
+    render::renderBatch(scene, quietOptions());
+    // Damage: frame 2 deleted, frame 3 truncated, frame 4 from another scene,
+    // and a temporary left by a process that no longer exists beside frame 5.
+    fs::remove(frameFile(dir, 2));
+    fs::resize_file(frameFile(dir, 3), fs::file_size(frameFile(dir, 3)) / 2);
+    render::renderBatch(loadScene(dir + "/scene.toml", {"render.shadows=false"}), quietOptions({4}));
+    const pid_t dead = ::fork();
+    if (dead == 0) ::_exit(0);
+    waitExit(dead);
+    const std::string stale = dir + "/out/.julia.0005.tmp-" + std::to_string(dead) + "-0.exr";
+    std::ofstream(stale) << "partial";
+
+    auto options = quietOptions();
+    options.resume = true;
+    const render::BatchSummary s = render::renderBatch(scene, options);
+    EXPECT_EQ(s.rendered, 3); // 2, 3, 4
+    EXPECT_EQ(s.skipped, 3);  // 1, 5, 6
+    expectSameFrames(dir, {1, 2, 3, 4, 5, 6});
+    EXPECT_TRUE(temporaries(dir).empty());
+}
+
+TEST(Batch, ResumeAfterSigkillGivesTheUninterruptedFrames)
+{
+    const std::string dir = makeDir("sigkill");
+    const std::string scene = dir + "/scene.toml";
+    const pid_t pid = spawn({"render", scene, "--threads", "1"}, dir + "/first.log");
+    ASSERT_TRUE(waitForFile(frameFile(dir, 2)));
+    ::kill(pid, SIGKILL);
+    EXPECT_EQ(waitExit(pid), 128 + SIGKILL);
+    ASSERT_FALSE(fs::exists(frameFile(dir, 6))) << "the kill came after the batch; nothing to resume";
+    const int rc = waitExit(spawn({"render", scene, "--resume"}, dir + "/resume.log"));
+    EXPECT_EQ(rc, 0) << readText(dir + "/resume.log");
+    expectSameFrames(dir, {1, 2, 3, 4, 5, 6});
+    EXPECT_TRUE(temporaries(dir).empty());
+    EXPECT_NE(readText(dir + "/resume.log").find("frame 1 (1 of 6) complete on disk, skipped"), std::string::npos)
+        << readText(dir + "/resume.log");
+}
+
+TEST(Batch, SigintStopsCleanlyAndSaysHowToResume)
+{
+    const std::string dir = makeDir("sigint");
+    const std::string scene = dir + "/scene.toml";
+    // Many frames so that the batch is still running when the signal comes.
+    const pid_t pid = spawn({"render", scene, "--frames", "1-400", "--threads", "1"}, dir + "/run.log");
+    ASSERT_TRUE(waitForFile(frameFile(dir, 1)));
+    ::kill(pid, SIGINT);
+    EXPECT_EQ(waitExit(pid), 130);
+    const std::string log = readText(dir + "/run.log");
+    EXPECT_NE(log.find("temporary files removed. Resume with:\n  hamilton render " + scene +
+                       " --frames 1-400 --threads 1 --resume\n"),
+              std::string::npos)
+        << log;
+    EXPECT_TRUE(temporaries(dir).empty());
+    EXPECT_FALSE(fs::exists(frameFile(dir, 400)));
+}
