@@ -1,0 +1,46 @@
+#!/usr/bin/env bash
+# Golden image "classic-direct": the classic still in direct mode (analytic distance estimate sphere-traced, no volume), rendered at 160x120
+# and compared with tests/golden/ref/classic-direct.exr (see tests/golden/golden_lib.sh for
+# what is kept on failure, and tools/update_golden.sh to regenerate the reference).
+#
+# Why these thresholds. The renderer is deterministic (every random number derives
+# from frame, pixel and sample; no stochastic feature is on in this scene), so on the
+# machine and build that made the reference the output is bitwise identical, at any
+# thread count. The thresholds absorb what another compiler, libm or CPU may change
+# (FMA contraction, SIMD width, exp/log rounding): a few ulps in a hit distance, which
+# moves grazing hits and can flip single silhouette pixels. As a stand-in for that
+# (far larger than float rounding) the camera was moved by 1e-4 world units
+# (camera.position z -3.2 -> -3.2001, 3e-5 relative); measured here:
+#   colour max 1 (one silhouette pixel flips), 0.078 % over 0.01, 0.39 % over 0.002; depth 0.005 % over 0.01; normals 0.099 % over 0.05, 0.35 % over 0.01.
+# The failing budgets below are at least 5x those figures, while real changes fail by far:
+#   the volume path instead of the direct mode: 21 % of colour pixels, 1.2 % depth, 25 % normals.
+#
+# Usage: classic_direct_test.sh HAMILTON_BIN SOURCE_DIR BUILD_DIR  (exit 77: skipped, no reference yet)
+set -euo pipefail
+# shellcheck source=golden_lib.sh
+source "$2/tests/golden/golden_lib.sh"
+golden_begin "$1" "$2" "$3" classic-direct
+
+# Layout: same size and the same 15 channels (R,G,B,A, Z, N, P, albedo, iterations),
+# none NaN where the reference is finite; no value threshold (1e39 exceeds even the
+# background depth, the largest float 3.4e38).
+golden_compare layout "" --fail 1e39 --warn 1e39 --no-ssim
+
+# Colour (premultiplied RGBA and albedo, display range 0..1): a value fails beyond
+# 0.01 (2.5/255, below what one sees), and up to 0.5 % of the pixels (96 of 19200:
+# flipped silhouette pixels, grazing highlights) may; no --hardfail, since a flipped
+# silhouette pixel legitimately differs by up to 1. Warn beyond 0.002 on over 1 %.
+golden_compare colour RGBA,albedo --fail 0.01 --failpercent 0.5 --warn 0.002 --warnpercent 1
+
+# Geometry (Z camera distance and P position, world units; the camera is 3.2 away and
+# a voxel is 0.0117): fail beyond 0.01 on over 0.5 % of the pixels (a hit moving by
+# most of a voxel); a silhouette flip counts as one pixel (background Z is 3.4e38).
+# Warn beyond 0.002 on over 0.5 %.
+golden_compare depth Z,P --fail 0.01 --failpercent 0.5 --warn 0.002 --warnpercent 0.5
+
+# Normals (unit vectors, from the grid gradient or the distance estimate): fail beyond
+# 0.05 (about 3 degrees) on over 0.5 % of the pixels; normals are the most sensitive
+# channel at grazing spots and thin features. Warn beyond 0.01 on over 1 %.
+golden_compare normal N --fail 0.05 --failpercent 0.5 --warn 0.01 --warnpercent 1
+
+golden_end

@@ -1,0 +1,109 @@
+# Shared by the golden-image tests (tests/golden/*_test.sh) and by
+# tools/update_golden.sh. Sourced, not run; it is not a test itself.
+#
+# A golden case renders one small frame (160x120) of a scene in scenes/ and compares
+# it with the reference EXR tests/golden/ref/NAME.exr through `hamilton diff`, one
+# call per group of channels with thresholds chosen for that group (each test script
+# states its thresholds and why). A WARN verdict passes but is reported and keeps the
+# output; FAIL (2) or cannot compare (3) fails the test and keeps, under
+# BUILD/golden/NAME/, the render (out.exr), the difference images (GROUP.diff.png and
+# .exr) and an HTML report (GROUP.report/index.html). A passing run removes them.
+#
+# References change only deliberately: tools/update_golden.sh NAME re-renders them,
+# after which look at the difference (the script prints it) and say why in the commit.
+
+# The render arguments of each case (scene path relative to the source folder, then
+# options); every case is 160x120 so references stay small.
+golden_case_args() {
+    case "$1" in
+        # The still, volume path (256^3 level set, ray-marched through Embree).
+        classic) echo "scenes/classic.toml" ;;
+        # The same still in direct mode (analytic distance estimate, no volume).
+        classic-direct) echo "scenes/classic.toml --direct" ;;
+        # An animated frame: fractal.slice from a Catmull-Rom track (frame 40 of 120:
+        # w ~ -0.2); the scene's 512^3 volume is coarsened to 256^3 to keep it quick.
+        slice-sweep-f40) echo "scenes/slice-sweep.toml --frames 40 --set volume.voxel_size=0.01171875" ;;
+        # An animated camera: a slerped quaternion orientation track (frame 20 of 120,
+        # 60 degrees round the turntable).
+        turntable-f20) echo "scenes/turntable.toml --frames 20" ;;
+        *) return 1 ;;
+    esac
+}
+
+golden_cases="classic classic-direct slice-sweep-f40 turntable-f20"
+
+# golden_render HAMILTON SOURCE_DIR NAME OUTPUT.exr: renders case NAME to OUTPUT.
+golden_render() {
+    local hamilton=$1 src=$2 name=$3 output=$4
+    local args
+    args=$(golden_case_args "$name") || { echo "golden: unknown case '$name'" >&2; return 2; }
+    local scene=${args%% *} rest=""
+    [[ "$args" == *" "* ]] && rest=${args#* }
+    # shellcheck disable=SC2086  # rest holds several options
+    "$hamilton" render "$src/$scene" $rest --set render.width=160 --set render.height=120 \
+        --output "$output" 2>"$output.log" || {
+        echo "golden $name: render failed:" >&2
+        cat "$output.log" >&2
+        return 2
+    }
+    rm -f "$output.log"
+}
+
+# golden_begin HAMILTON SOURCE_DIR BUILD_DIR NAME: renders the case into
+# BUILD/golden/NAME/out.exr; exits 77 (skipped) when there is no reference yet.
+golden_begin() {
+    golden_hamilton=$1
+    golden_src=$2
+    golden_name=$4
+    golden_ref="$golden_src/tests/golden/ref/$golden_name.exr"
+    golden_dir="$3/golden/$golden_name"
+    golden_status=0
+    if [[ ! -f "$golden_ref" ]]; then
+        echo "golden $golden_name: skipped: no reference $golden_ref (create it deliberately with tools/update_golden.sh $golden_name)"
+        exit 77
+    fi
+    rm -rf "$golden_dir"
+    mkdir -p "$golden_dir"
+    golden_render "$golden_hamilton" "$golden_src" "$golden_name" "$golden_dir/out.exr" || exit 1
+}
+
+# golden_compare GROUP CHANNELS DIFF_OPTIONS...: compares CHANNELS ("" for the whole
+# channel set, every channel) of the render with the reference.
+golden_compare() {
+    local group=$1 channels=$2
+    shift 2
+    local code=0
+    local select=()
+    [[ -n "$channels" ]] && select=(--channels "$channels")
+    "$golden_hamilton" diff "$golden_ref" "$golden_dir/out.exr" "${select[@]}" "$@" \
+        --diff-image "$golden_dir/$group.diff.png" --diff-image "$golden_dir/$group.diff.exr" \
+        --report "$golden_dir/$group.report" >"$golden_dir/$group.txt" 2>"$golden_dir/$group.err" || code=$?
+    local verdict
+    verdict=$(tail -n 1 "$golden_dir/$group.txt" 2>/dev/null || true)
+    case $code in
+        0) echo "golden $golden_name $group: $verdict" ;;
+        1) echo "golden $golden_name $group: $verdict (passes with a warning)"
+           golden_status=$((golden_status > 1 ? golden_status : 1)) ;;
+        2) echo "golden $golden_name $group: $verdict"
+           cat "$golden_dir/$group.txt"
+           golden_status=2 ;;
+        *) echo "golden $golden_name $group: exit $code: $(grep -m1 '^hamilton: ' "$golden_dir/$group.err" || true)"
+           golden_status=2 ;;
+    esac
+}
+
+# golden_end: the test's exit status; keeps the output on a warning or failure.
+golden_end() {
+    if [[ $golden_status -eq 0 ]]; then
+        rm -rf "$golden_dir"
+        return 0
+    fi
+    echo "golden $golden_name: output kept in $golden_dir: out.exr (the render), GROUP.diff.png/.exr" \
+         "(difference heat maps), GROUP.report/index.html (side by side), GROUP.txt (metrics)"
+    if [[ $golden_status -ge 2 ]]; then
+        echo "golden $golden_name: FAILED against $golden_ref. If the change is intended, look at the" \
+             "report, then run tools/update_golden.sh $golden_name and say why in the commit."
+        return 1
+    fi
+    return 0
+}
