@@ -75,6 +75,9 @@ hamilton_library(hamilton_fractal fractal)
 target_link_libraries(hamilton_fractal PUBLIC hamilton_core OpenVDB::openvdb TBB::tbb)
 # Debian's OpenVDB headers trigger -Wpedantic noise; treat them as system headers.
 target_include_directories(hamilton_fractal SYSTEM PUBLIC /usr/include/openvdb)
+# The batched Julia kernel vectorises only without sqrt's errno path and FP traps.
+set_source_files_properties(${CMAKE_SOURCE_DIR}/src/fractal/julia_batch.cpp PROPERTIES
+  COMPILE_OPTIONS "-fno-math-errno;-fno-trapping-math")
 
 hamilton_library(hamilton_render render)
 target_link_libraries(hamilton_render PUBLIC hamilton_fractal embree OpenImageIO::OpenImageIO

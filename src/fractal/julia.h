@@ -13,6 +13,7 @@
 #include "core/params.h"
 #include "core/quat.h"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 
@@ -49,6 +50,16 @@ inline Quatd slicePoint(const FractalParams& f, const Vec3d& p)
     return slicePoint(p, f.slice, f.sliceLeft, f.sliceRight);
 }
 
+/// z² for a quaternion z = (w, v): (w² − |v|², 2 w v). The cross terms of the
+/// Hamilton product cancel exactly (v × v = 0); written out so the batched kernel
+/// (julia_batch.h) performs the same operations in the same order.
+template <typename T>
+constexpr Quat<T> square(const Quat<T>& z)
+{
+    const T w2 = z.w + z.w;
+    return {z.w * z.w - z.x * z.x - z.y * z.y - z.z * z.z, w2 * z.x, w2 * z.y, w2 * z.z};
+}
+
 /// Iterates z ← z^k + c from z0 (k = 2 or 3) with the derivative, as documented above.
 /// For the cube, the derivative of z³ in the direction z' is z² z' + z z' z + z' z²
 /// (quaternions do not commute); its norm is what the distance estimate needs.
@@ -61,10 +72,10 @@ inline JuliaSample iterate(const Quatd& z0, const FractalParams& f)
     int n = 0;
     for (; n < f.maxIterations; ++n) {
         if (f.formula == Formula::Z2) {
-            dz = 2.0 * (z * dz);
-            z = z * z + f.c;
+            dz = (z + z) * dz;
+            z = square(z) + f.c;
         } else {
-            const Quatd z2 = z * z;
+            const Quatd z2 = square(z);
             dz = z2 * dz + z * dz * z + dz * z2;
             z = z2 * z + f.c;
         }
@@ -75,8 +86,8 @@ inline JuliaSample iterate(const Quatd& z0, const FractalParams& f)
         }
     }
     s.iterations = n;
-    s.zNorm = norm(z);
-    s.dzNorm = norm(dz);
+    s.zNorm = std::sqrt(normSquared(z));
+    s.dzNorm = std::sqrt(normSquared(dz));
     if (s.escaped) {
         const double degree = f.formula == Formula::Z2 ? 2.0 : 3.0;
         // Smooth escape count: n + 1 − log_k(ln|z| / ln R), continuous across bands.
@@ -89,6 +100,24 @@ inline JuliaSample iterate(const Quatd& z0, const FractalParams& f)
         s.distance = -1.0;
     }
     return s;
+}
+
+/// The linearised distance to the boundary of K_N = {p : |z_k| ≤ R, k ≤ N}:
+/// with f(p) = ln|z_N| − ln R (zero on ∂K_N) and |∇f| ≈ |z'_N| / |z_N|, one Newton
+/// step gives f / |∇f| = |z_N| ln(|z_N| / R) / |z'_N| (world units). For a point
+/// that never escaped it is ≤ 0; it is the interior half of the level set in the
+/// distance mode. Degenerate orbits (|z_N| = 0 or |z'_N| = 0) give −∞ (deep inside).
+inline double interiorDistance(const JuliaSample& s, double bailout)
+{
+    const double e = s.zNorm * (std::log(s.zNorm) - std::log(bailout)) / s.dzNorm;
+    return std::isnan(e) ? -std::numeric_limits<double>::infinity() : e;
+}
+
+/// The signed value the volume stores before subtracting ε and clamping: the
+/// distance estimate for escaping points, the interior distance otherwise.
+inline double signedDistance(const JuliaSample& s, double bailout)
+{
+    return s.escaped ? s.distance : std::min(interiorDistance(s, bailout), 0.0);
 }
 
 /// The Julia sample of a volume point (world units) under the scene's slice.

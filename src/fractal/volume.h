@@ -18,7 +18,8 @@
 /// - `density`: fog volume, 0 outside to 1 inside (tools::sdfToFogVolume).
 /// - `iterations`: smooth escape count on the active voxels of the band
 ///   (max_iterations where a point never escapes), background 0.
-/// The culling bound and its safety factor are documented in volume.cpp.
+/// The culling bound, its safety factor and the surface following that skips the
+/// interior are documented in volume.cpp.
 
 #include "core/params.h"
 
@@ -35,8 +36,9 @@ struct BuildStats {
     size_t leafCount = 0;         ///< leaf nodes (8³) of `surface`
     size_t voxelEvaluations = 0;  ///< kernel evaluations at voxel centres
     size_t blockEvaluations = 0;  ///< kernel evaluations at block centres (the culling tests)
-    size_t blocksCulledOutside = 0; ///< blocks (any size, 4³ to 32³) proven outside the band
-    size_t blocksCulledInside = 0;  ///< blocks proven inside (below −band)
+    size_t blocksCulledOutside = 0; ///< blocks (4³ to 32³) the bound proved outside the band
+    size_t leavesWhollyInside = 0;  ///< evaluated leaves with every voxel at −band (inside)
+    size_t leavesSkippedInside = 0; ///< leaves never evaluated: enclosed by wholly inside leaves
     size_t estimatedBytes = 0;    ///< the memory guard's estimate before the build
     size_t memoryBytes = 0;       ///< memUsage() of the three grids after the build
     double seconds = 0;           ///< wall-clock build time, seconds

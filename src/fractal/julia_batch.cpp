@@ -1,0 +1,329 @@
+// The batched Julia kernel (see julia_batch.h). Every loop below runs over the
+// kBatchSize lanes with no early exit and no calls, so GCC vectorises it (checked
+// with -fopt-info-vec-optimized). The entry points are cloned for AVX2 + FMA
+// ("arch=x86-64-v3", 8 float lanes per instruction; dispatched on CPU features,
+// not on the CPU model as "arch=haswell" would be, which AMD CPUs fail) and for the baseline (SSE2);
+// the loader picks the clone once (an ifunc), so every call on a machine uses the
+// same code and results do not depend on threads.
+
+#include "fractal/julia_batch.h"
+
+#include <cmath>
+#include <cstring>
+#include <limits>
+
+// CMakeLists.txt compiles this file with -fno-math-errno (sqrt never needs errno:
+// every argument is a sum of squares) and -fno-trapping-math (we never test
+// floating-point flags); otherwise GCC keeps the branches of sqrt's errno path and
+// of the selects, sees control flow, and does not vectorise the lane loops.
+
+#define HAMILTON_CLONES __attribute__((target_clones("arch=x86-64-v3", "default")))
+#define HAMILTON_INLINE inline __attribute__((always_inline))
+
+namespace hamilton::fractal {
+
+template <typename T>
+KernelParams<T> KernelParams<T>::make(const FractalParams& f)
+{
+    KernelParams<T> k;
+    for (int i = 0; i < 4; ++i) {
+        k.c[i] = T(f.c[i]);
+        k.left[i] = T(f.sliceLeft[i]);
+        k.right[i] = T(f.sliceRight[i]);
+    }
+    k.slice = T(f.slice);
+    k.identitySlice = f.sliceLeft == Quatd(1, 0, 0, 0) && f.sliceRight == Quatd(1, 0, 0, 0);
+    k.cube = f.formula == Formula::Z3;
+    k.escapeMode = f.surface == SurfaceMode::Escape;
+    k.maxIterations = f.maxIterations;
+    k.bailout = T(f.bailout);
+    k.bailout2 = T(f.bailout * f.bailout);
+    k.logBailout = T(std::log(f.bailout));
+    k.invLogDegree = T(1.0 / std::log(k.cube ? 3.0 : 2.0));
+    return k;
+}
+
+template struct KernelParams<float>;
+template struct KernelParams<double>;
+
+bool needsDouble(const FractalParams& f)
+{
+    // Before escape |z_n| ≤ R, so |z'| grows at most by k R^(k−1) per step; after
+    // escape (escape mode) at most by k · freeze^(k−1) · (a few steps). In log10.
+    const double k = f.formula == Formula::Z3 ? 3.0 : 2.0;
+    const double perStep = std::log10(k) + (k - 1) * std::log10(std::max(f.bailout, 1.0));
+    double total = f.maxIterations * perStep;
+    if (f.surface == SurfaceMode::Escape) total += (k - 1) * 12.0 + 2.0;
+    return total > 30.0;
+}
+
+namespace {
+
+constexpr int B = kBatchSize;
+
+/// Cephes logf on n ≤ B values; see julia_batch.h.
+HAMILTON_INLINE void logLanes(const float* x, float* out)
+{
+    alignas(64) uint32_t bits[B];
+    alignas(64) float mant[B];
+    alignas(64) float expo[B];
+    std::memcpy(bits, x, sizeof(bits));
+    for (int l = 0; l < B; ++l) {
+        const uint32_t b = bits[l];
+        expo[l] = float(int32_t((b >> 23) & 0xffu) - 126);
+        bits[l] = (b & 0x007fffffu) | 0x3f000000u; // mantissa in [0.5, 1)
+    }
+    std::memcpy(mant, bits, sizeof(mant));
+    for (int l = 0; l < B; ++l) {
+        float m = mant[l];
+        float e = expo[l];
+        const bool low = m < 0.707106781186547524f;
+        e = low ? e - 1.0f : e;
+        m = low ? m + m - 1.0f : m - 1.0f;
+        const float z = m * m;
+        float y = 7.0376836292e-2f;
+        y = y * m - 1.1514610310e-1f;
+        y = y * m + 1.1676998740e-1f;
+        y = y * m - 1.2420140846e-1f;
+        y = y * m + 1.4249322787e-1f;
+        y = y * m - 1.6668057665e-1f;
+        y = y * m + 2.0000714765e-1f;
+        y = y * m - 2.4999993993e-1f;
+        y = y * m + 3.3333331174e-1f;
+        y = y * m * z;
+        y += -2.12194440e-4f * e;
+        y += -0.5f * z;
+        float r = m + y;
+        r += 0.693359375f * e;
+        const float v = x[l];
+        r = v == 0.0f ? -std::numeric_limits<float>::infinity() : r;
+        r = v == std::numeric_limits<float>::infinity() ? v : r;
+        r = ((v < 0.0f) | (v != v)) ? std::numeric_limits<float>::quiet_NaN() : r;
+        out[l] = r;
+    }
+}
+
+HAMILTON_INLINE void logLanes(const double* x, double* out)
+{
+    for (int l = 0; l < B; ++l) out[l] = std::log(x[l]);
+}
+
+/// The orbit state of a batch: z, z', and the bookkeeping of frozen lanes.
+template <typename T>
+struct alignas(64) Lanes {
+    T zw[B], zx[B], zy[B], zz[B];
+    T dw[B], dx[B], dy[B], dz[B];
+    T stop[B];     // step at which the lane froze (0: running)
+    T firstEsc[B]; // step at which |z| > R first (escape mode)
+    T escR2[B];    // |z|² at that step (escape mode)
+};
+
+/// One step of every lane, from `a` into `b` (two buffers: GCC if-converts the
+/// selects only when the stores do not go back to the arrays just read).
+template <typename T, bool Cube, bool Escape>
+HAMILTON_INLINE void stepLanes(const KernelParams<T>& k, const Lanes<T>& a, Lanes<T>& b, T step)
+{
+    const T cw = k.c[0], cx = k.c[1], cy = k.c[2], cz = k.c[3];
+    const T limit2 = Escape ? T(kEscapeFreezeRadius * kEscapeFreezeRadius) : k.bailout2;
+    const T bailout2 = k.bailout2;
+    for (int l = 0; l < B; ++l) {
+        const T w = a.zw[l], x = a.zx[l], y = a.zy[l], z = a.zz[l];
+        const T aw = a.dw[l], ax = a.dx[l], ay = a.dy[l], az = a.dz[l];
+        T nw, nx, ny, nz, ndw, ndx, ndy, ndz;
+        if constexpr (!Cube) {
+            // z' ← (z + z) z' and z ← z² + c, exactly as the scalar kernel.
+            const T w2 = w + w, x2 = x + x, y2 = y + y, z2 = z + z;
+            ndw = w2 * aw - x2 * ax - y2 * ay - z2 * az;
+            ndx = w2 * ax + x2 * aw + y2 * az - z2 * ay;
+            ndy = w2 * ay - x2 * az + y2 * aw + z2 * ax;
+            ndz = w2 * az + x2 * ay - y2 * ax + z2 * aw;
+            nw = w * w - x * x - y * y - z * z + cw;
+            nx = w2 * x + cx;
+            ny = w2 * y + cy;
+            nz = w2 * z + cz;
+        } else {
+            // s = z²; z' ← s z' + z z' z + z' s; z ← s z + c.
+            const T w2 = w + w;
+            const T sw = w * w - x * x - y * y - z * z, sx = w2 * x, sy = w2 * y, sz = w2 * z;
+            // s z'
+            const T pw = sw * aw - sx * ax - sy * ay - sz * az;
+            const T px = sw * ax + sx * aw + sy * az - sz * ay;
+            const T py = sw * ay - sx * az + sy * aw + sz * ax;
+            const T pz = sw * az + sx * ay - sy * ax + sz * aw;
+            // t = z z'
+            const T tw = w * aw - x * ax - y * ay - z * az;
+            const T tx = w * ax + x * aw + y * az - z * ay;
+            const T ty = w * ay - x * az + y * aw + z * ax;
+            const T tz = w * az + x * ay - y * ax + z * aw;
+            // u = t z
+            const T uw = tw * w - tx * x - ty * y - tz * z;
+            const T ux = tw * x + tx * w + ty * z - tz * y;
+            const T uy = tw * y - tx * z + ty * w + tz * x;
+            const T uz = tw * z + tx * y - ty * x + tz * w;
+            // v = z' s
+            const T vw = aw * sw - ax * sx - ay * sy - az * sz;
+            const T vx = aw * sx + ax * sw + ay * sz - az * sy;
+            const T vy = aw * sy - ax * sz + ay * sw + az * sx;
+            const T vz = aw * sz + ax * sy - ay * sx + az * sw;
+            ndw = pw + uw + vw;
+            ndx = px + ux + vx;
+            ndy = py + uy + vy;
+            ndz = pz + uz + vz;
+            // s z + c
+            nw = sw * w - sx * x - sy * y - sz * z + cw;
+            nx = sw * x + sx * w + sy * z - sz * y + cx;
+            ny = sw * y - sx * z + sy * w + sz * x + cy;
+            nz = sw * z + sx * y - sy * x + sz * w + cz;
+        }
+        const T r2 = nw * nw + nx * nx + ny * ny + nz * nz;
+        const T st = a.stop[l];
+        const bool live = st == T(0);
+        b.zw[l] = live ? nw : w;
+        b.zx[l] = live ? nx : x;
+        b.zy[l] = live ? ny : y;
+        b.zz[l] = live ? nz : z;
+        b.dw[l] = live ? ndw : aw;
+        b.dx[l] = live ? ndx : ax;
+        b.dy[l] = live ? ndy : ay;
+        b.dz[l] = live ? ndz : az;
+        if constexpr (Escape) {
+            const bool first = live & (a.firstEsc[l] == T(0)) & (r2 > bailout2);
+            b.firstEsc[l] = first ? step : a.firstEsc[l];
+            b.escR2[l] = first ? r2 : a.escR2[l];
+        }
+        b.stop[l] = (live & (r2 > limit2)) ? step : st;
+    }
+}
+
+/// True while some lane runs.
+template <typename T>
+HAMILTON_INLINE bool anyRunning(const Lanes<T>& a)
+{
+    int running = 0;
+    for (int l = 0; l < B; ++l) running |= int(a.stop[l] == T(0));
+    return running != 0;
+}
+
+/// The iteration of one batch. Cube: z³ + c. Escape: iterate N steps, freezing an
+/// orbit only past kEscapeFreezeRadius; otherwise freeze at the bailout.
+template <typename T, bool Cube, bool Escape>
+HAMILTON_INLINE void run(const KernelParams<T>& k, const BatchPoints<T>& in, BatchResult<T>& out)
+{
+    Lanes<T> bufA, bufB;
+    Lanes<T>& s = bufA;
+
+    // The slice: (x, y, z) ↦ l · (x + y i + z j + w k) · r.
+    if (k.identitySlice) {
+        for (int l = 0; l < B; ++l) {
+            s.zw[l] = in.x[l];
+            s.zx[l] = in.y[l];
+            s.zy[l] = in.z[l];
+            s.zz[l] = k.slice;
+        }
+    } else {
+        const T lw = k.left[0], lx = k.left[1], ly = k.left[2], lz = k.left[3];
+        const T rw = k.right[0], rx = k.right[1], ry = k.right[2], rz = k.right[3];
+        for (int l = 0; l < B; ++l) {
+            const T pw = in.x[l], px = in.y[l], py = in.z[l], pz = k.slice;
+            // q = l · p (Hamilton product, as Quat::operator*)
+            const T qw = lw * pw - lx * px - ly * py - lz * pz;
+            const T qx = lw * px + lx * pw + ly * pz - lz * py;
+            const T qy = lw * py - lx * pz + ly * pw + lz * px;
+            const T qz = lw * pz + lx * py - ly * px + lz * pw;
+            s.zw[l] = qw * rw - qx * rx - qy * ry - qz * rz;
+            s.zx[l] = qw * rx + qx * rw + qy * rz - qz * ry;
+            s.zy[l] = qw * ry - qx * rz + qy * rw + qz * rx;
+            s.zz[l] = qw * rz + qx * ry - qy * rx + qz * rw;
+        }
+    }
+    for (int l = 0; l < B; ++l) {
+        s.dw[l] = 1;
+        s.dx[l] = s.dy[l] = s.dz[l] = 0;
+        s.stop[l] = s.firstEsc[l] = s.escR2[l] = 0;
+    }
+
+    // Two steps per round, A → B → A, so the state ends in bufA or bufB.
+    const Lanes<T>* last = &bufA;
+    for (int n = 1; n <= k.maxIterations; n += 2) {
+        stepLanes<T, Cube, Escape>(k, bufA, bufB, T(n));
+        last = &bufB;
+        if (!anyRunning(bufB) || n + 1 > k.maxIterations) break;
+        stepLanes<T, Cube, Escape>(k, bufB, bufA, T(n + 1));
+        last = &bufA;
+        if (!anyRunning(bufA)) break;
+    }
+    const Lanes<T>& f = *last;
+
+    // Distances and the smooth escape count.
+    alignas(64) T zn[B], dzn[B], lnz[B], ratio[B], lnRatio[B], esc[B], lnEsc[B];
+    for (int l = 0; l < B; ++l) {
+        zn[l] = std::sqrt(f.zw[l] * f.zw[l] + f.zx[l] * f.zx[l] + f.zy[l] * f.zy[l] + f.zz[l] * f.zz[l]);
+        dzn[l] = std::sqrt(f.dw[l] * f.dw[l] + f.dx[l] * f.dx[l] + f.dy[l] * f.dy[l] + f.dz[l] * f.dz[l]);
+        esc[l] = Escape ? std::sqrt(f.escR2[l]) : zn[l];
+    }
+    logLanes(zn, lnz);
+    if constexpr (Escape) logLanes(esc, lnEsc);
+    for (int l = 0; l < B; ++l) {
+        const T le = Escape ? lnEsc[l] : lnz[l];
+        ratio[l] = le / k.logBailout;
+    }
+    logLanes(ratio, lnRatio);
+    const T inf = std::numeric_limits<T>::infinity();
+    const T maxIter = T(k.maxIterations);
+    for (int l = 0; l < B; ++l) {
+        const T fe = Escape ? f.firstEsc[l] : f.stop[l];
+        const bool escaped = fe > T(0);
+        // e = |z| ln(|z| / R) / |z'|: the linearised distance to ∂K_N.
+        T e = zn[l] * (lnz[l] - k.logBailout) / dzn[l];
+        e = e != e ? -inf : e;
+        T d = e;
+        if constexpr (!Escape) {
+            T de = T(0.5) * zn[l] * lnz[l] / dzn[l];
+            de = dzn[l] > T(0) ? de : inf;
+            const T inside = e < T(0) ? e : T(0);
+            d = escaped ? de : inside;
+        }
+        out.distance[l] = d;
+        out.escapeStep[l] = fe;
+        out.smoothIterations[l] = escaped ? fe + T(1) - lnRatio[l] * k.invLogDegree : maxIter;
+    }
+}
+
+template <typename T>
+HAMILTON_INLINE void dispatch(const KernelParams<T>& k, const BatchPoints<T>& in, BatchResult<T>& out)
+{
+    if (k.cube) {
+        if (k.escapeMode) run<T, true, true>(k, in, out);
+        else run<T, true, false>(k, in, out);
+    } else {
+        if (k.escapeMode) run<T, false, true>(k, in, out);
+        else run<T, false, false>(k, in, out);
+    }
+}
+
+} // namespace
+
+HAMILTON_CLONES void evaluateBatch(const KernelParams<float>& k, const BatchPoints<float>& in,
+                                   BatchResult<float>& out)
+{
+    dispatch(k, in, out);
+}
+
+HAMILTON_CLONES void evaluateBatch(const KernelParams<double>& k, const BatchPoints<double>& in,
+                                   BatchResult<double>& out)
+{
+    dispatch(k, in, out);
+}
+
+HAMILTON_CLONES void logArray(const float* x, float* out, int n)
+{
+    alignas(64) float a[B], r[B];
+    for (int i = 0; i < n; i += B) {
+        const int m = n - i < B ? n - i : B;
+        for (int l = 0; l < B; ++l) a[l] = l < m ? x[i + l] : 1.0f;
+        logLanes(a, r);
+        for (int l = 0; l < m; ++l) out[i + l] = r[l];
+    }
+}
+
+} // namespace hamilton::fractal

@@ -1,0 +1,79 @@
+#pragma once
+/// \file julia_batch.h
+/// The batched Julia kernel: kBatchSize points at once, in structure-of-arrays form,
+/// written so that GCC vectorises every lane loop (no early exit inside a lane loop:
+/// lanes that escaped are frozen by selects; the batch stops when every lane has).
+/// It performs the operations of the scalar reference kernel (julia.h) in the same
+/// order; in double it matches it to rounding (FMA contraction in the AVX2 clone is
+/// the only difference), in float to float precision. The builder uses float, and
+/// double where float could overflow (see needsDouble). The implementation
+/// (julia_batch.cpp) is compiled twice, for AVX2 + FMA and for baseline x86-64,
+/// and picks one at load time (GCC target_clones).
+///
+/// Per point it returns the signed value that the volume stores before subtracting
+/// ε (distance mode: the distance estimate ½ |z| ln|z| / |z'| when the point escapes,
+/// the interior distance min(0, |z_N| ln(|z_N| / R) / |z'_N|) otherwise; escape mode:
+/// |z_N| ln(|z_N| / R) / |z'_N| after exactly N steps), the smooth escape count, and
+/// the step at which it escaped (0: never).
+
+#include "core/params.h"
+
+#include <cstdint>
+
+namespace hamilton::fractal {
+
+/// Points per batch: a 4³ block of voxels.
+inline constexpr int kBatchSize = 64;
+
+/// The orbit radius past which the escape mode freezes an orbit as "far outside".
+inline constexpr double kEscapeFreezeRadius = 1e12;
+
+/// The constants of one fractal, in the kernel's precision.
+template <typename T>
+struct KernelParams {
+    T c[4] = {0, 0, 0, 0};       ///< Julia constant (w, x, y, z)
+    T slice = 0;                 ///< w of the 3D slice
+    T left[4] = {1, 0, 0, 0};    ///< slice rotation p4 ↦ l · p4 · r
+    T right[4] = {1, 0, 0, 0};
+    bool identitySlice = true;
+    bool cube = false;           ///< z³ + c instead of z² + c
+    bool escapeMode = false;     ///< SurfaceMode::Escape
+    int maxIterations = 10;
+    T bailout = 4;               ///< R
+    T bailout2 = 16;             ///< R²
+    T logBailout = 0;            ///< ln R
+    T invLogDegree = 0;          ///< 1 / ln k
+
+    static KernelParams make(const FractalParams& f);
+};
+
+/// Input points, world units.
+template <typename T>
+struct alignas(64) BatchPoints {
+    T x[kBatchSize];
+    T y[kBatchSize];
+    T z[kBatchSize];
+};
+
+/// Per-point results.
+template <typename T>
+struct alignas(64) BatchResult {
+    T distance[kBatchSize];         ///< signed value before ε (world units; see above)
+    T smoothIterations[kBatchSize]; ///< continuous escape count; max_iterations if never
+    T escapeStep[kBatchSize];       ///< step (1..N) at which |z| > R first; 0: never
+};
+
+/// Evaluates all kBatchSize points (pad unused lanes with any finite point).
+void evaluateBatch(const KernelParams<float>& k, const BatchPoints<float>& in, BatchResult<float>& out);
+void evaluateBatch(const KernelParams<double>& k, const BatchPoints<double>& in,
+                   BatchResult<double>& out);
+
+/// True when |z'| may leave the float range within max_iterations (the builder then
+/// uses the double kernel): the bound (k R^(k−1))^N · (freeze radius growth) > 1e30.
+bool needsDouble(const FractalParams& f);
+
+/// ln x for float, vectorisable (Cephes logf: |error| ≤ 2 ulp on normal numbers);
+/// ln 0 = −∞, ln ∞ = ∞, negative or NaN → NaN. Denormals are inaccurate but ≤ −87.
+void logArray(const float* x, float* out, int n);
+
+} // namespace hamilton::fractal

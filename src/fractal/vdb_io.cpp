@@ -1,0 +1,170 @@
+// Writing and reading the fractal volume as a .vdb file (see volume.h).
+//
+// Blosc compression (OpenVDB skips zip for level sets and fog volumes anyway),
+// optional half floats, and the frame's parameters as metadata on the file and on
+// every grid (Blender and vdb_print show grid metadata). The creator string is
+// "hamilton <version>": Blender rotates volumes whose creator starts with "Houdini".
+
+#include "fractal/volume.h"
+
+#include "core/atomic_file.h"
+#include "core/error.h"
+#include "hamilton/version.h"
+
+#include <openvdb/io/File.h>
+
+#include <cmath>
+
+namespace hamilton::fractal {
+
+namespace {
+
+const char* formulaName(Formula f) { return f == Formula::Z3 ? "z3" : "z2"; }
+const char* surfaceName(SurfaceMode m) { return m == SurfaceMode::Escape ? "escape" : "distance"; }
+
+openvdb::Vec4d toVec4(const Quatd& q) { return {q.w, q.x, q.y, q.z}; }
+Quatd toQuat(const openvdb::Vec4d& v) { return {v[0], v[1], v[2], v[3]}; }
+
+/// The frame's parameters as OpenVDB metadata.
+void addMetadata(openvdb::MetaMap& m, const VdbMetadata& meta, double voxelSize)
+{
+    const FractalParams& f = meta.fractal;
+    m.insertMeta("creator", openvdb::StringMetadata(std::string("hamilton ") + kVersion));
+    m.insertMeta("c", openvdb::Vec4DMetadata(toVec4(f.c)));
+    m.insertMeta("slice", openvdb::DoubleMetadata(f.slice));
+    m.insertMeta("slice_left", openvdb::Vec4DMetadata(toVec4(f.sliceLeft)));
+    m.insertMeta("slice_right", openvdb::Vec4DMetadata(toVec4(f.sliceRight)));
+    m.insertMeta("formula", openvdb::StringMetadata(formulaName(f.formula)));
+    m.insertMeta("surface_mode", openvdb::StringMetadata(surfaceName(f.surface)));
+    m.insertMeta("max_iterations", openvdb::Int32Metadata(f.maxIterations));
+    m.insertMeta("bailout", openvdb::DoubleMetadata(f.bailout));
+    m.insertMeta("epsilon", openvdb::DoubleMetadata(f.epsilonFor(voxelSize)));
+    m.insertMeta("voxel_size", openvdb::DoubleMetadata(voxelSize));
+    m.insertMeta("band", openvdb::Int32Metadata(meta.volume.band));
+    const Vec3d& a = meta.volume.boundsMin;
+    const Vec3d& b = meta.volume.boundsMax;
+    m.insertMeta("bounds_min", openvdb::Vec3DMetadata(openvdb::Vec3d(a.x, a.y, a.z)));
+    m.insertMeta("bounds_max", openvdb::Vec3DMetadata(openvdb::Vec3d(b.x, b.y, b.z)));
+    m.insertMeta("frame", openvdb::Int32Metadata(meta.frame));
+}
+
+template <typename MetaT, typename V>
+bool readMeta(const openvdb::MetaMap& m, const char* name, V& out)
+{
+    const typename MetaT::ConstPtr p = m.getMetadata<MetaT>(name);
+    if (!p) return false;
+    out = p->value();
+    return true;
+}
+
+} // namespace
+
+void writeVdb(const std::string& path, const Volume& volume, const VdbMetadata& metadata)
+{
+    if (!volume.surface) throw IoError("cannot write '" + path + "': the volume has no surface grid");
+    openvdb::initialize();
+    openvdb::GridPtrVec grids;
+    for (const openvdb::FloatGrid::Ptr& g : {volume.surface, volume.density, volume.iterations}) {
+        if (!g) continue;
+        // A shallow copy shares the tree; metadata and the half flag stay ours.
+        openvdb::FloatGrid::Ptr copy = g->copy();
+        addMetadata(*copy, metadata, volume.voxelSize);
+        copy->setSaveFloatAsHalf(metadata.volume.halfFloat);
+        grids.push_back(copy);
+    }
+    openvdb::MetaMap fileMeta;
+    addMetadata(fileMeta, metadata, volume.voxelSize);
+
+    AtomicOutput out(path);
+    try {
+        openvdb::io::File file(out.temporaryPath());
+        uint32_t compression = openvdb::io::COMPRESS_ACTIVE_MASK;
+        if (openvdb::io::Archive::hasBloscCompression()) compression |= openvdb::io::COMPRESS_BLOSC;
+        else compression |= openvdb::io::COMPRESS_ZIP;
+        file.setCompression(compression);
+        file.write(grids, fileMeta);
+        file.close();
+    } catch (const openvdb::Exception& e) {
+        throw IoError("cannot write '" + path + "': " + e.what());
+    }
+    out.commit();
+}
+
+Volume readVdb(const std::string& path)
+{
+    openvdb::initialize();
+    Volume v;
+    try {
+        openvdb::io::File file(path);
+        file.open();
+        auto get = [&](const char* name) -> openvdb::FloatGrid::Ptr {
+            if (!file.hasGrid(name)) return nullptr;
+            openvdb::FloatGrid::Ptr g = openvdb::gridPtrCast<openvdb::FloatGrid>(file.readGrid(name));
+            if (!g) throw IoError("cannot read '" + path + "': grid '" + name + "' is not a float grid");
+            return g;
+        };
+        v.surface = get("surface");
+        if (!v.surface) throw IoError("cannot read '" + path + "': it has no grid named 'surface'");
+        v.density = get("density");
+        v.iterations = get("iterations");
+        file.close();
+    } catch (const openvdb::Exception& e) {
+        throw IoError("cannot read '" + path + "': " + e.what());
+    }
+    v.voxelSize = v.surface->voxelSize()[0];
+    openvdb::Vec3d a, b;
+    if (readMeta<openvdb::Vec3DMetadata>(*v.surface, "bounds_min", a) &&
+        readMeta<openvdb::Vec3DMetadata>(*v.surface, "bounds_max", b)) {
+        VolumeParams p;
+        p.boundsMin = {a[0], a[1], a[2]};
+        p.boundsMax = {b[0], b[1], b[2]};
+        p.voxelSize = v.voxelSize;
+        v.indexBounds = indexBoundsFor(p);
+    } else {
+        v.indexBounds = v.surface->evalActiveVoxelBoundingBox();
+    }
+    v.stats.activeVoxels = v.surface->activeVoxelCount();
+    v.stats.leafCount = v.surface->tree().leafCount();
+    v.stats.memoryBytes = v.surface->memUsage() + (v.density ? v.density->memUsage() : 0) +
+                          (v.iterations ? v.iterations->memUsage() : 0);
+    return v;
+}
+
+VdbMetadata readVdbMetadata(const std::string& path)
+{
+    openvdb::initialize();
+    openvdb::MetaMap::Ptr m;
+    try {
+        openvdb::io::File file(path);
+        file.open();
+        m = file.getMetadata();
+        file.close();
+    } catch (const openvdb::Exception& e) {
+        throw IoError("cannot read '" + path + "': " + e.what());
+    }
+    VdbMetadata meta;
+    openvdb::Vec4d q;
+    std::string s;
+    if (!readMeta<openvdb::StringMetadata>(*m, "creator", s) || s.rfind("hamilton", 0) != 0)
+        throw IoError("cannot read '" + path + "': it was not written by hamilton");
+    if (readMeta<openvdb::Vec4DMetadata>(*m, "c", q)) meta.fractal.c = toQuat(q);
+    if (readMeta<openvdb::Vec4DMetadata>(*m, "slice_left", q)) meta.fractal.sliceLeft = toQuat(q);
+    if (readMeta<openvdb::Vec4DMetadata>(*m, "slice_right", q)) meta.fractal.sliceRight = toQuat(q);
+    readMeta<openvdb::DoubleMetadata>(*m, "slice", meta.fractal.slice);
+    if (readMeta<openvdb::StringMetadata>(*m, "formula", s))
+        meta.fractal.formula = s == "z3" ? Formula::Z3 : Formula::Z2;
+    if (readMeta<openvdb::StringMetadata>(*m, "surface_mode", s))
+        meta.fractal.surface = s == "escape" ? SurfaceMode::Escape : SurfaceMode::Distance;
+    readMeta<openvdb::Int32Metadata>(*m, "max_iterations", meta.fractal.maxIterations);
+    readMeta<openvdb::DoubleMetadata>(*m, "bailout", meta.fractal.bailout);
+    readMeta<openvdb::DoubleMetadata>(*m, "epsilon", meta.fractal.epsilon);
+    readMeta<openvdb::DoubleMetadata>(*m, "voxel_size", meta.volume.voxelSize);
+    readMeta<openvdb::Int32Metadata>(*m, "band", meta.volume.band);
+    openvdb::Vec3d a, b;
+    if (readMeta<openvdb::Vec3DMetadata>(*m, "bounds_min", a)) meta.volume.boundsMin = {a[0], a[1], a[2]};
+    if (readMeta<openvdb::Vec3DMetadata>(*m, "bounds_max", b)) meta.volume.boundsMax = {b[0], b[1], b[2]};
+    readMeta<openvdb::Int32Metadata>(*m, "frame", meta.frame);
+    return meta;
+}
+
+} // namespace hamilton::fractal
