@@ -194,6 +194,8 @@ std::string Report::html() const
           "section { background: #fff; margin: 12px 0; padding: 8px 12px; border-left: 8px solid #999; }\n"
           ".PASS { border-color: #2a2; } .WARN { border-color: #e90; } .FAIL { border-color: #d22; }\n"
           ".ERROR { border-color: #808; }\n"
+          "table.index tr.PASS td { color: #171; } table.index tr.FAIL td, table.index tr.ERROR td { color: #b11; }\n"
+          "table.index tr.WARN td { color: #a60; }\n"
           ".images { display: grid; grid-template-columns: repeat(3, 1fr); gap: 8px; }\n"
           "figure { margin: 0; } figure img { width: 100%; image-rendering: pixelated; display: block; }\n"
           "figcaption { font-size: 12px; word-break: break-all; }\n"
@@ -207,10 +209,28 @@ std::string Report::html() const
        << short6(mThresholds.warnPercent) << ", hardwarn " << short6(mThresholds.hardWarn) << "</p>\n<p>"
        << s.frames << (s.frames == 1 ? " comparison: " : " comparisons: ") << s.pass << " pass, " << s.warn
        << " warn, " << s.fail << " fail, " << s.error << " cannot compare</p>\n";
+    if (mResults.size() > 1) {
+        // An index of the frames, each linking to its section.
+        os << "<table class=\"index\">\n<tr><th>frame</th><th>status</th><th>max</th><th>RMS</th>"
+              "<th>&gt; fail</th><th>SSIM</th></tr>\n";
+        for (size_t i = 0; i < mResults.size(); ++i) {
+            const FrameResult& r = mResults[i];
+            os << "<tr class=\"" << r.status() << "\"><th><a href=\"#f" << i << "\">"
+               << (r.frame ? std::to_string(*r.frame) : std::to_string(i + 1)) << "</a></th><td>" << r.status()
+               << "</td>";
+            if (r.comparison)
+                os << "<td>" << short6(r.comparison->all.max) << "</td><td>" << short6(r.comparison->all.rms)
+                   << "</td><td>" << short6(r.comparison->all.failPercent) << "%</td><td>"
+                   << short6(r.comparison->ssim) << "</td></tr>\n";
+            else
+                os << "<td colspan=\"4\">" << escapeHtml(r.error) << "</td></tr>\n";
+        }
+        os << "</table>\n";
+    }
     for (size_t i = 0; i < mResults.size(); ++i) {
         const FrameResult& r = mResults[i];
         const Pictures& p = mPictures[i];
-        os << "<section class=\"" << r.status() << "\">\n<h2>"
+        os << "<section id=\"f" << i << "\" class=\"" << r.status() << "\">\n<h2>"
            << (r.frame ? "frame " + std::to_string(*r.frame) + ": " : std::string()) << r.status() << "</h2>\n";
         if (!r.comparison) {
             os << "<p>cannot compare: " << escapeHtml(r.error) << "</p>\n</section>\n";

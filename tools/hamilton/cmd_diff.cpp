@@ -55,7 +55,9 @@ with the colours (linear) and the raw error as channel error.Y; give the option
 twice to write both. For sequences OUT needs a frame pattern.
 --report DIR writes DIR/index.html (self-contained: images embedded as PNG) and
 DIR/report.json. --json FILE writes the JSON alone ('-': to stdout, instead of
-the table).)";
+the table); JSON lacks infinities, so non-finite numbers are the strings "inf",
+"-inf" and "nan" (the PSNR of identical images is "inf").
+)";
 
 enum class InputKind { File, Pattern, Directory };
 
