@@ -18,6 +18,7 @@
 #include <memory>
 #include <optional>
 #include <sstream>
+#include <sys/resource.h>
 #include <unistd.h>
 
 namespace hamilton::render {
@@ -67,6 +68,15 @@ private:
 };
 
 using Clock = std::chrono::steady_clock;
+
+/// CPU seconds of this process so far (all threads, user + system).
+double processCpuSeconds()
+{
+    rusage usage{};
+    getrusage(RUSAGE_SELF, &usage);
+    const auto seconds = [](const timeval& t) { return double(t.tv_sec) + 1e-6 * double(t.tv_usec); };
+    return seconds(usage.ru_utime) + seconds(usage.ru_stime);
+}
 double secondsSince(Clock::time_point start)
 {
     return std::chrono::duration<double>(Clock::now() - start).count();
@@ -170,8 +180,10 @@ BatchSummary renderBatch(const Scene& scene, const BatchOptions& options)
             progress.update(0, "build");
             volume.reset(); // free the old grids before building the new ones
             const Clock::time_point start = Clock::now();
+            const double cpu = processCpuSeconds();
             volume = fractal::buildVolume(params.fractal, params.volume);
             summary.buildSeconds += secondsSince(start);
+            summary.buildCpuSeconds += processCpuSeconds() - cpu;
             volumeParams = params;
             ++summary.volumeBuilds;
         }
@@ -181,11 +193,14 @@ BatchSummary renderBatch(const Scene& scene, const BatchOptions& options)
         if (options.interactive && options.progress)
             renderOptions.progress = [&](double fraction) { progress.update(fraction, "render"); };
         Clock::time_point start = Clock::now();
+        double cpu = processCpuSeconds();
         const Framebuffer fb = renderFrame(params, options.direct ? nullptr : &*volume, renderOptions);
         const double renderSeconds = secondsSince(start);
         summary.renderSeconds += renderSeconds;
+        summary.renderCpuSeconds += processCpuSeconds() - cpu;
 
         start = Clock::now();
+        cpu = processCpuSeconds();
         char seconds[32];
         std::snprintf(seconds, sizeof seconds, "%.3f", renderSeconds);
         writeExr(imagePath, fb,
@@ -197,10 +212,13 @@ BatchSummary renderBatch(const Scene& scene, const BatchOptions& options)
                  frame);
         if (!vdbPath.empty()) fractal::writeVdb(vdbPath, *volume, {params.fractal, params.volume, frame});
         summary.writeSeconds += secondsSince(start);
+        summary.writeCpuSeconds += processCpuSeconds() - cpu;
 
         ++summary.rendered;
         summary.lastFrame = frame;
-        progress.endFrame(secondsSince(frameStart));
+        const double frameSeconds = secondsSince(frameStart);
+        summary.frameSeconds.emplace_back(frame, frameSeconds);
+        progress.endFrame(frameSeconds);
     }
     progress.finish();
     summary.interrupted = gStop != 0 && summary.rendered + summary.skipped < summary.frames;

@@ -21,6 +21,7 @@
 #include <functional>
 #include <ostream>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace hamilton::render {
@@ -46,8 +47,13 @@ struct BatchSummary {
     double buildSeconds = 0; ///< fractal::buildVolume
     double renderSeconds = 0; ///< renderFrame
     double writeSeconds = 0; ///< EXR and VDB output
+    /// CPU seconds of the whole process (all threads, user + system) in each stage:
+    /// independent of other load on the machine, unlike the wall-clock times.
+    double buildCpuSeconds = 0, renderCpuSeconds = 0, writeCpuSeconds = 0;
     bool interrupted = false; ///< stopped by SIGINT/SIGTERM before the last frame
     int lastFrame = 0;       ///< the last frame finished (rendered or skipped)
+    /// Each rendered frame: its number and wall-clock seconds (build + render + write).
+    std::vector<std::pair<int, double>> frameSeconds;
 };
 
 std::ostream& operator<<(std::ostream& os, const BatchSummary& s);
