@@ -87,10 +87,10 @@ bool parsePositive(const std::string& text, int* value)
     return true;
 }
 
-std::string outputArguments(const SlurmRequest& r, bool withVdb)
+std::string outputArguments(const SlurmRequest& r)
 {
     std::string args = " --output " + shellQuote(r.output);
-    if (withVdb && !r.vdb.empty()) args += " --vdb " + shellQuote(r.vdb);
+    if (!r.vdb.empty()) args += " --vdb " + shellQuote(r.vdb);
     for (const std::string& o : r.overrides) args += " --set " + shellQuote(o);
     return args;
 }
@@ -178,7 +178,7 @@ std::string arrayScript(const SlurmRequest& r)
       << "echo \"hamilton farm: task $SLURM_ARRAY_TASK_ID of job $SLURM_ARRAY_JOB_ID renders frames $frames on "
          "$(hostname)\" >&2\n"
       << "exec " << shellQuote(r.hamilton) << " render " << shellQuote(r.scene) << " --frames \"$frames\""
-      << outputArguments(r, true) << " --resume --threads \"${SLURM_CPUS_PER_TASK:-1}\"\n";
+      << outputArguments(r) << " --resume --threads \"${SLURM_CPUS_PER_TASK:-1}\"\n";
     return s.str();
 }
 
@@ -194,7 +194,7 @@ std::string summaryScript(const SlurmRequest& r)
       << "#SBATCH --output=" << r.logDir << "/%j.summary.log\n"
       << commonDirectives(r) << "set -euo pipefail\n"
       << "exec " << shellQuote(r.hamilton) << " farm status " << shellQuote(r.scene) << " --frames "
-      << shellQuote(r.frames) << outputArguments(r, false)
+      << shellQuote(r.frames) << outputArguments(r)
       << " --chunk " << (r.chunks.empty() ? 1 : r.chunks.front().size()) << " --summary " << shellQuote(r.summary)
       << "\n";
     return s.str();

@@ -66,7 +66,8 @@ std::string jobNameFor(const SlurmRequest& request, int chunkSize);
 /// PATTERN [--vdb PATTERN] [--set k=v]... --resume --threads ${SLURM_CPUS_PER_TASK:-1}`.
 std::string arrayScript(const SlurmRequest& request);
 
-/// The summary job's script: `hamilton farm status ... --chunk N --summary FILE`
+/// The summary job's script: `hamilton farm status SCENE --frames LIST --output
+/// PATTERN [--vdb PATTERN] [--set k=v]... --chunk N --summary FILE`
 /// over the whole frame list (N, the chunk size, lets it time frames from file
 /// mtimes); it fails (and Slurm records the failure) when frames are missing.
 std::string summaryScript(const SlurmRequest& request);
@@ -115,9 +116,10 @@ std::vector<QueuedTask> parseSqueueTasks(const std::string& text);
 
 /// The state of one output frame.
 enum class FrameState {
-    Done,        ///< the EXR exists and its header names this scene hash and frame
-    Missing,     ///< no file
-    Incomplete,  ///< a file that cannot be read, or names another scene or frame
+    Done,        ///< complete as `hamilton render --resume` decides (render/farm_status.h)
+    Missing,     ///< no EXR
+    Incomplete,  ///< an EXR that does not read back, names another scene, frame or render
+                 ///< mode, or lacks its requested VDB
 };
 const char* frameStateName(FrameState state);
 

@@ -1,6 +1,7 @@
 #include "render/farm_status.h"
 
 #include "core/frames.h"
+#include "render/batch.h"
 
 #include <OpenImageIO/imageio.h>
 
@@ -21,25 +22,23 @@ std::unique_ptr<OIIO::ImageInput> openHeader(const std::string& path)
 
 } // namespace
 
-farm::FrameState exrFrameState(const std::string& path, const std::string& sceneHash, int frame)
+farm::FrameState exrFrameState(const std::string& path, const std::string& sceneHash, int frame,
+                               const std::string& vdbPath)
 {
     std::error_code ec;
     if (!std::filesystem::exists(path, ec)) return farm::FrameState::Missing;
-    const auto in = openHeader(path);
-    if (!in) return farm::FrameState::Incomplete;
-    const OIIO::ImageSpec& spec = in->spec();
-    const bool sameScene = spec.get_string_attribute("hamilton:scene_hash") == sceneHash;
-    const OIIO::ParamValue* f = spec.find_attribute("hamilton:frame", OIIO::TypeDesc::INT);
-    const bool sameFrame = f && f->get_int() == frame;
-    in->close();
-    return sameScene && sameFrame ? farm::FrameState::Done : farm::FrameState::Incomplete;
+    const bool complete = isFrameComplete(path, sceneHash, frame, "volume") &&
+                          (vdbPath.empty() || std::filesystem::is_regular_file(vdbPath, ec));
+    return complete ? farm::FrameState::Done : farm::FrameState::Incomplete;
 }
 
 farm::SequenceStatus exrSequenceStatus(const std::string& pattern, const std::vector<int>& frames,
-                                       const std::string& sceneHash)
+                                       const std::string& sceneHash, const std::string& vdbPattern)
 {
-    return farm::sequenceStatus(
-        frames, [&](int f) { return exrFrameState(expandFramePattern(pattern, f), sceneHash, f); });
+    return farm::sequenceStatus(frames, [&](int f) {
+        return exrFrameState(expandFramePattern(pattern, f), sceneHash, f,
+                             vdbPattern.empty() ? "" : expandFramePattern(vdbPattern, f));
+    });
 }
 
 std::optional<double> exrRenderSeconds(const std::string& path)

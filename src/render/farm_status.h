@@ -1,11 +1,11 @@
 #pragma once
 /// \file farm_status.h
-/// Which frames of a sequence are on disk, decided from the EXR headers in the
-/// same way as `hamilton render --resume`: a frame is done when its file opens as
-/// an image whose header names this scene (string attribute "hamilton:scene_hash")
-/// and this frame (int attribute "hamilton:frame"). Frames are written to a
-/// temporary and renamed (core/atomic_file.h), so a file that exists is whole; only
-/// the header is read.
+/// Which frames of a sequence are on disk, decided exactly as `hamilton render
+/// --resume` decides (render::isFrameComplete, batch.h): a frame is done when its
+/// EXR exists, reads back whole, and its header names this scene hash
+/// ("hamilton:scene_hash"), this frame ("hamilton:frame") and the volume render
+/// mode, and its VDB exists when one is requested. `hamilton farm status` and the
+/// re-run of `hamilton farm slurm` use it.
 
 #include "core/farm.h"
 
@@ -15,12 +15,16 @@
 
 namespace hamilton::render {
 
-/// The state of the EXR at `path` for `frame` of the scene with hash `sceneHash`.
-farm::FrameState exrFrameState(const std::string& path, const std::string& sceneHash, int frame);
+/// The state of `frame` of the scene with hash `sceneHash`: Missing when there is no
+/// EXR at `path`, Done when it is complete (and the VDB at `vdbPath` exists, unless
+/// vdbPath is empty), else Incomplete.
+farm::FrameState exrFrameState(const std::string& path, const std::string& sceneHash, int frame,
+                               const std::string& vdbPath = "");
 
-/// The states of every frame of `pattern` (expandFramePattern) for `frames`.
+/// The states of `frames` of the EXR pattern `pattern` (and VDB pattern `vdbPattern`,
+/// "" for none), patterns as expandFramePattern reads them.
 farm::SequenceStatus exrSequenceStatus(const std::string& pattern, const std::vector<int>& frames,
-                                       const std::string& sceneHash);
+                                       const std::string& sceneHash, const std::string& vdbPattern = "");
 
 /// The render time of one frame as its EXR header records it (float or string
 /// attribute "hamilton:render_seconds", wall-clock seconds), or nothing.

@@ -30,10 +30,11 @@ protected:
     }
     void TearDown() override { fs::remove_all(mDir); }
 
-    void write(int frame, const std::string& hash, int headerFrame,
+    void write(int frame, const std::string& hash, int headerFrame, const std::string& mode = "volume",
                std::vector<std::pair<std::string, std::string>> extra = {})
     {
         extra.emplace_back("scene_hash", hash);
+        extra.emplace_back("render_mode", mode);
         writeExr(expandFramePattern(mPattern, frame), Framebuffer(4, 3), extra, headerFrame);
     }
 
@@ -49,11 +50,21 @@ TEST_F(FarmStatus, DoneMissingIncomplete)
     write(3, "fedcba9876543210", 3);  // another scene (or other --set values)
     write(4, hash, 5);                // a file renamed from another frame
     std::ofstream(expandFramePattern(mPattern, 5)) << "not an image";
+    write(8, hash, 8, "direct");  // --resume would not take a direct-mode frame either
+
     EXPECT_EQ(exrFrameState(expandFramePattern(mPattern, 1), hash, 1), farm::FrameState::Done);
     EXPECT_EQ(exrFrameState(expandFramePattern(mPattern, 3), hash, 3), farm::FrameState::Incomplete);
     EXPECT_EQ(exrFrameState(expandFramePattern(mPattern, 4), hash, 4), farm::FrameState::Incomplete);
     EXPECT_EQ(exrFrameState(expandFramePattern(mPattern, 5), hash, 5), farm::FrameState::Incomplete);
     EXPECT_EQ(exrFrameState(expandFramePattern(mPattern, 6), hash, 6), farm::FrameState::Missing);
+    EXPECT_EQ(exrFrameState(expandFramePattern(mPattern, 8), hash, 8), farm::FrameState::Incomplete);
+    // A requested VDB must exist too.
+    const std::string vdb = (mDir / "v.####.vdb").string();
+    EXPECT_EQ(exrFrameState(expandFramePattern(mPattern, 1), hash, 1, expandFramePattern(vdb, 1)),
+              farm::FrameState::Incomplete);
+    std::ofstream(expandFramePattern(vdb, 1)) << "vdb";
+    EXPECT_EQ(exrFrameState(expandFramePattern(mPattern, 1), hash, 1, expandFramePattern(vdb, 1)),
+              farm::FrameState::Done);
 
     const farm::SequenceStatus s = exrSequenceStatus(mPattern, parseFrameList("1-7"), hash);
     std::ostringstream os;
@@ -64,7 +75,7 @@ TEST_F(FarmStatus, DoneMissingIncomplete)
 
 TEST_F(FarmStatus, RenderSecondsFromTheHeader)
 {
-    write(1, "h", 1, {{"render_seconds", "1.25"}});
+    write(1, "h", 1, "volume", {{"render_seconds", "1.25"}});
     write(2, "h", 2);
     EXPECT_EQ(exrRenderSeconds(expandFramePattern(mPattern, 1)), std::optional<double>(1.25));
     EXPECT_EQ(exrRenderSeconds(expandFramePattern(mPattern, 2)), std::nullopt);

@@ -69,8 +69,9 @@ wait_until() {
 }
 
 scene=$source_dir/scenes/slice-sweep.toml
-settings=(--set render.width=64 --set render.height=48 --set volume.voxel_size=0.03)
-farm=(farm slurm "$scene" --frames 1-12 --chunk 3 --output "$tmp/farm/f.####.exr" "${settings[@]}")
+settings=(--set render.width=64 --set render.height=48)
+request=(farm slurm "$scene" --frames 1-12 --output "$tmp/farm/f.####.exr" "${settings[@]}")
+farm=("${request[@]}" --chunk 3)
 
 echo "== local reference render"
 "$hamilton" render "$scene" --frames 1-12 --output "$tmp/local/f.####.exr" "${settings[@]}" --threads 2
@@ -88,13 +89,13 @@ expect_refusal() {
     local expected=$1
     shift
     local out rc=0
-    out=$("$hamilton" "${farm[@]}" "$@" --submit 2>&1) || rc=$?
+    out=$("$hamilton" "${request[@]}" "$@" --submit 2>&1) || rc=$?
     ((rc != 0)) || fail "accepted: $*"
     [[ $out == *"hamilton: $expected"* ]] || fail "for $*: expected 'hamilton: $expected', got: $out"
 }
 expect_refusal "--cpus-per-task $((cpus + 1)) exceeds every node of partition 'debug' (at most $cpus CPUs): \
-Slurm would leave the job pending forever" --cpus-per-task $((cpus + 1))
-expect_refusal "unknown Slurm partition 'gpu' (partitions: debug)" --partition gpu
+Slurm would leave the job pending forever" --chunk 3 --cpus-per-task $((cpus + 1))
+expect_refusal "unknown Slurm partition 'gpu' (partitions: debug)" --chunk 3 --partition gpu
 expect_refusal "--chunk must be at least 1 (got 0)" --chunk 0
 [[ -z $(squeue -h -t all) ]] || fail "a refused request reached the queue"
 
@@ -162,7 +163,7 @@ summary_file=$tmp/farm/logs/$jobname.summary.txt
 cat "$summary_file"
 grep -qx 'complete: yes' "$summary_file" || fail "summary does not say complete"
 grep -qx 'done: 12 (1-12)' "$summary_file" || fail "summary does not count 12 frames done"
-grep -q '^time_per_frame: ' "$summary_file" || fail "summary has no time per frame"
+grep -q '^time_per_frame: median ' "$summary_file" || fail "summary has no time per frame"
 if ((!chunk_done)); then
     # The first summary depended on the array with the cancelled task (afterok and
     # --kill-on-invalid-dep=yes): Slurm cancelled it instead of leaving it pending.

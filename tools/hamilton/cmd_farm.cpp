@@ -166,6 +166,7 @@ struct SequenceOptions {
     std::string scene;
     std::string frames;
     std::string output;
+    std::string vdb;
     std::vector<std::string> overrides;
 };
 
@@ -174,6 +175,7 @@ void addSequenceOptions(CLI::App* app, SequenceOptions& o)
     app->add_option("SCENE", o.scene, "the scene file (TOML)")->required();
     app->add_option("--frames", o.frames, "frame list, e.g. 1-1000 or 1-120x2 (default: the scene's animation)");
     app->add_option("--output", o.output, "EXR frame pattern, e.g. out/julia.####.exr")->required();
+    app->add_option("--vdb", o.vdb, "VDB frame pattern, as for hamilton render (default: the scene's output.vdb)");
     app->add_option("--set", o.overrides, "override a scene parameter, key=value (repeatable)");
 }
 
@@ -182,6 +184,8 @@ struct Sequence {
     std::string hash;
     std::vector<int> frames;
     std::string frameText;  ///< the frame list as passed on (compact)
+    std::string output;     ///< the EXR pattern, absolute
+    std::string vdb;        ///< the VDB pattern, absolute; "" for none
 };
 
 Sequence loadSequence(const SequenceOptions& o)
@@ -191,6 +195,10 @@ Sequence loadSequence(const SequenceOptions& o)
     s.hash = sceneHash(s.scene);
     s.frames = o.frames.empty() ? defaultFrames(s.scene) : parseFrameList(o.frames);
     s.frameText = o.frames.empty() ? farm::formatFrameList(s.frames) : o.frames;
+    s.output = absolutePath(o.output);
+    // A VDB pattern in the scene file is written (and required by --resume) too.
+    const std::string sceneVdb = evaluateFrame(s.scene, s.frames.front()).output.vdb;
+    s.vdb = !o.vdb.empty() ? absolutePath(o.vdb) : sceneVdb.empty() ? "" : absolutePath(sceneVdb);
     return s;
 }
 
@@ -220,15 +228,15 @@ std::vector<double> mtimeIntervals(const std::string& pattern, const std::vector
     return intervals;
 }
 
-std::string timeLine(const std::vector<double>& seconds, const std::string& source)
+std::string timeLine(const char* key, const std::vector<double>& seconds, const std::string& source)
 {
-    if (seconds.empty()) return "time_per_frame: unknown (" + source + ": no samples)\n";
+    if (seconds.empty()) return std::string(key) + ": unknown (" + source + ": no samples)\n";
     std::vector<double> s = seconds;
     std::sort(s.begin(), s.end());
     double sum = 0;
     for (double v : s) sum += v;
     std::ostringstream os;
-    os << std::fixed << std::setprecision(3) << "time_per_frame: median " << s[s.size() / 2] << " s, mean "
+    os << std::fixed << std::setprecision(3) << key << ": median " << s[s.size() / 2] << " s, mean "
        << sum / double(s.size()) << " s, min " << s.front() << " s, max " << s.back() << " s over " << s.size()
        << " frames (" << source << ")\n";
     return os.str();
@@ -237,22 +245,23 @@ std::string timeLine(const std::vector<double>& seconds, const std::string& sour
 int runStatus(const SequenceOptions& o, const std::string& summaryPath, int chunk)
 {
     const Sequence seq = loadSequence(o);
-    const std::string output = absolutePath(o.output);
-    const farm::SequenceStatus status = render::exrSequenceStatus(output, seq.frames, seq.hash);
+    const std::string& output = seq.output;
+    const farm::SequenceStatus status = render::exrSequenceStatus(output, seq.frames, seq.hash, seq.vdb);
     std::cout << status;
     if (!summaryPath.empty()) {
+        // Whole frames (volume build, render, write) from file mtimes; the renderer's
+        // own time from the EXR headers when they record it.
+        const std::set<int> done(status.done.begin(), status.done.end());
+        const auto chunks = farm::chunkFrames(seq.frames, std::max(chunk, 1));
+        std::string timing = timeLine("time_per_frame", mtimeIntervals(output, chunks, done),
+                                      "build, render and write: file mtimes of consecutive frames within a chunk");
         std::vector<double> seconds;
         for (int f : status.done) {
-            if (auto s = render::exrRenderSeconds(expandFramePattern(output, f))) seconds.push_back(*s);
+            if (auto t = render::exrRenderSeconds(expandFramePattern(output, f))) seconds.push_back(*t);
         }
-        std::string timing;
         if (!seconds.empty()) {
-            timing = timeLine(seconds, "EXR attribute hamilton:render_seconds");
-        } else {
-            const std::set<int> done(status.done.begin(), status.done.end());
-            const auto chunks = farm::chunkFrames(seq.frames, std::max(chunk, 1));
-            timing = timeLine(mtimeIntervals(output, chunks, done),
-                              "file mtimes of consecutive frames within a chunk");
+            timing += timeLine("render_time_per_frame", seconds, "ray marching and shading: EXR attribute "
+                                                                 "hamilton:render_seconds");
         }
         std::ostringstream text;
         std::vector<int> failed = status.missing;
@@ -278,7 +287,6 @@ int runStatus(const SequenceOptions& o, const std::string& summaryPath, int chun
 
 struct SlurmOptions {
     int chunk = 10;
-    std::string vdb;
     std::string partition;
     int cpusPerTask = 1;
     int maxRunning = 0;
@@ -295,8 +303,8 @@ int runSlurmCommand(const SequenceOptions& o, const SlurmOptions& so)
     farm::SlurmRequest r;
     r.hamilton = selfExecutable();
     r.scene = absolutePath(o.scene);
-    r.output = absolutePath(o.output);
-    r.vdb = so.vdb.empty() ? "" : absolutePath(so.vdb);
+    r.output = seq.output;
+    r.vdb = o.vdb.empty() ? "" : seq.vdb;  // a scene's own output.vdb needs no option
     r.overrides = o.overrides;
     r.frames = seq.frameText;
     r.chunks = farm::chunkFrames(seq.frames, so.chunk);
@@ -334,7 +342,7 @@ int runSlurmCommand(const SequenceOptions& o, const SlurmOptions& so)
 
     // What is left to do: chunks with a frame not done, less those still queued or
     // running under this request's job name.
-    const farm::SequenceStatus status = render::exrSequenceStatus(r.output, seq.frames, seq.hash);
+    const farm::SequenceStatus status = render::exrSequenceStatus(r.output, seq.frames, seq.hash, seq.vdb);
     std::vector<int> todo = farm::chunksToRender(r.chunks, status);
     std::set<std::string> earlierJobs;
     if (sinfo.status == 0) {
@@ -409,7 +417,6 @@ int runFarm(int argc, char** argv)
     CLI::App* slurm = app.add_subcommand("slurm", "write (and --submit) a Slurm job array for a frame list");
     addSequenceOptions(slurm, slurmSeq);
     slurm->add_option("--chunk", so.chunk, "frames per array task")->capture_default_str();
-    slurm->add_option("--vdb", so.vdb, "also write each frame's volume to this VDB pattern");
     slurm->add_option("--partition", so.partition, "Slurm partition (default: the cluster's default)");
     slurm->add_option("--cpus-per-task", so.cpusPerTask, "CPUs and render threads per array task")
         ->capture_default_str();
