@@ -12,7 +12,12 @@
 # (far larger than float rounding) the camera was moved by 1e-4 world units
 # (camera.position z -3.2 -> -3.2001, 3e-5 relative); measured here:
 #   colour max 0.035, 0.010 % over 0.01, 0.34 % over 0.002; depth 0.005 % over 0.01; normals 0.021 % over 0.05, 0.125 % over 0.01.
-# The failing budgets below are at least 5x those figures, while real changes fail by far:
+# A real instance of such a change: the volume builder's rewrite onto the batched
+# kernel, run here as its AVX2/FMA clone (commit d588505; a CPU without AVX2 runs the
+# baseline clone, with other rounding) changed this render by
+#   colour 0.16 % of pixels over 0.01 (1.6 % over 0.002: a warning), depth
+#   0.04 % over 0.01, normals 0.10 % over 0.05.
+# The failing budgets below are at least 3x those figures, while real changes fail by far:
 #   a 10 % brighter specular (material.specular 0.33): 3.1 % of colour pixels over 0.01; fractal.slice 0.01: 16 % colour, 4.2 % depth, 17 % normals; the direct mode instead of the volume: 21 % colour.
 #
 # Usage: classic_test.sh HAMILTON_BIN SOURCE_DIR BUILD_DIR  (exit 77: skipped, no reference yet)

@@ -12,7 +12,12 @@
 # (far larger than float rounding) the camera was moved by 1e-4 world units
 # (camera.position z -3.2 -> -3.2001, 3e-5 relative); measured here:
 #   colour max 0.018, 0.005 % over 0.01, 0.51 % over 0.002; depth 0.016 % over 0.01; normals 0.021 % over 0.05, 0.083 % over 0.01.
-# The failing budgets below are at least 5x those figures, while real changes fail by far:
+# A real instance of such a change: the volume builder's rewrite onto the batched
+# kernel, run here as its AVX2/FMA clone (commit d588505; a CPU without AVX2 runs the
+# baseline clone, with other rounding) changed this render by
+#   colour 0.16 % of pixels over 0.01 (1.5 % over 0.002: a warning), depth
+#   0.04 % over 0.01, normals 0.06 % over 0.05.
+# The failing budgets below are at least 3x those figures, while real changes fail by far:
 #   frame 41 instead of 40 (the track evaluated one frame off): 20 % of colour pixels, 7.7 % depth, 23 % normals.
 #
 # Usage: slice_sweep_f40_test.sh HAMILTON_BIN SOURCE_DIR BUILD_DIR  (exit 77: skipped, no reference yet)

@@ -12,7 +12,12 @@
 # (far larger than float rounding) the camera was moved by 1e-4 world units
 # (camera.orbit_distance 3.2 -> 3.2001, 3e-5 relative); measured here:
 #   colour max 0.16, 0.010 % over 0.01, 0.27 % over 0.002; depth 0.026 % over 0.01; normals 0.036 % over 0.05, 0.13 % over 0.01.
-# The failing budgets below are at least 5x those figures, while real changes fail by far:
+# A real instance of such a change: the volume builder's rewrite onto the batched
+# kernel, run here as its AVX2/FMA clone (commit d588505; a CPU without AVX2 runs the
+# baseline clone, with other rounding) changed this render by
+#   colour 0.05 % of pixels over 0.01 (0.5 % over 0.002), depth 0.06 % over
+#   0.01, normals 0.09 % over 0.05.
+# The failing budgets below are at least 3x those figures, while real changes fail by far:
 #   frame 21 instead of 20 (3 degrees further round): 6.4 % of colour pixels, 41 % depth, 40 % normals.
 #
 # Usage: turntable_f20_test.sh HAMILTON_BIN SOURCE_DIR BUILD_DIR  (exit 77: skipped, no reference yet)
