@@ -633,7 +633,7 @@ Scene parse(const std::string& text, const std::string& name, const std::vector<
         const std::string table(key.str());
         if (table == "light") {
             const toml::array* array = node.as_array();
-            if (!array || !array->is_array_of_tables())
+            if (!array || !(array->empty() || array->is_array_of_tables()))
                 fail(origin, node.source(), "light: expected an array of tables [[light]], got " + describe(node));
             continue;
         }

@@ -168,6 +168,20 @@ TEST(Animation, EulerModeInterpolatesTheAngles)
     EXPECT_NEAR(degrees(slerpPath), 20.0, 1e-6);
 }
 
+TEST(Animation, EulerModeConvertsQuaternionKeys)
+{
+    // Keys written as quaternions are converted to the track's order: the same
+    // path as keys written as those Euler angles.
+    const Vec3d a(radians(10.0), radians(20.0), radians(30.0)), b(radians(-40.0), radians(50.0), radians(60.0));
+    const Quatd qa = quatFromEuler(a, EulerOrder::ZYX, EulerFrame::Intrinsic);
+    const Quatd qb = quatFromEuler(b, EulerOrder::ZYX, EulerFrame::Intrinsic);
+    Track t = orientationTrack(Interpolation::Euler, {{1, qa}, {5, qb}});
+    t.order = "zyx";
+    const Vec3d mid = (a + b) * 0.5;
+    EXPECT_NEAR(degrees(angleBetween(quatAt(t, 3), quatFromEuler(mid, EulerOrder::ZYX, EulerFrame::Intrinsic))), 0.0,
+                1e-9);
+}
+
 TEST(Animation, InterpolationNamesRoundTrip)
 {
     for (const InterpolationInfo& info : interpolationTable()) EXPECT_STREQ(interpolationName(info.mode), info.name);

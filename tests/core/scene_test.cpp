@@ -113,6 +113,16 @@ TEST(Scene, EmptySceneIsTheDefaultsAndAStill)
     EXPECT_EQ(defaultFrames(s), std::vector<int>{1});
 }
 
+TEST(Scene, NoLightsRoundTrips)
+{
+    const Scene s = parseScene("light = []\n", "scene.toml");
+    EXPECT_TRUE(s.base.lights.empty());
+    const std::string text = toToml(s);
+    EXPECT_NE(text.find("light = []\n"), std::string::npos);
+    EXPECT_TRUE(parseScene(text, "check.toml").base.lights.empty());
+    EXPECT_EQ(errorOf("light = [1, 2]\n"), "scene.toml:1:9: light: expected an array of tables [[light]], got an array");
+}
+
 TEST(Scene, EvaluatesTracksAndResolvesPaths)
 {
     const Scene s = parseScene(kClassic, "scene.toml", {}, "/scenes");

@@ -4,6 +4,7 @@
 
 #include "render/batch.h"
 
+#include "core/progress.h"
 #include "core/scene.h"
 
 #include <OpenImageIO/imageio.h>
@@ -267,4 +268,44 @@ TEST(Batch, SigintStopsCleanlyAndSaysHowToResume)
         << log;
     EXPECT_TRUE(temporaries(dir).empty());
     EXPECT_FALSE(fs::exists(frameFile(dir, 400)));
+}
+
+TEST(Progress, OneLinePerFrameWithEtaWhenNotATerminal)
+{
+    std::ostringstream os;
+    Progress p(4, os, false);
+    p.beginFrame(10);
+    p.endFrame(2.0);
+    p.beginFrame(11);
+    p.endFrame(0, "complete on disk, skipped");
+    p.beginFrame(12);
+    p.endFrame(4.0);
+    EXPECT_EQ(p.etaSeconds(), 3.0); // mean of the rendered frames (2 s, 4 s) × 1 left
+    p.finish();
+    EXPECT_EQ(os.str(),
+              "frame 10 (1 of 4) 2.00 s  ETA 0:06\n"
+              "frame 11 (2 of 4) complete on disk, skipped\n"
+              "frame 12 (3 of 4) 4.00 s  ETA 0:03\n");
+}
+
+TEST(Progress, RedrawsInPlaceOnATerminal)
+{
+    std::ostringstream os;
+    Progress p(2, os, true);
+    p.beginFrame(1);
+    p.update(0.5, "render");
+    p.endFrame(1.0);
+    p.finish();
+    EXPECT_EQ(os.str(),
+              "\rframe 1 (1 of 2) start   0%  ETA 0:00\x1b[K"
+              "\rframe 1 (1 of 2) render  50%  ETA 0:00\x1b[K"
+              "\rframe 1 (1 of 2) 1.00 s  ETA 0:01\x1b[K\n");
+}
+
+TEST(Progress, FormatDuration)
+{
+    EXPECT_EQ(formatDuration(65), "1:05");
+    EXPECT_EQ(formatDuration(3723), "1:02:03");
+    EXPECT_EQ(formatDuration(-1), "0:00");
+    EXPECT_EQ(formatDuration(0.4), "0:00");
 }
