@@ -52,7 +52,7 @@
 // thickness; 1.5 a: mean width of a cube); each leaf costs about 2.1 KB per grid,
 // for three grids plus the fog conversion's copy, plus internal nodes. A fractal's
 // area grows as h shrinks (finer ε), so the estimate is multiplied by
-// kAreaSafety = 2. While building, the number of leaves is also counted against the
+// kAreaSafety = 1.5. While building, the number of leaves is also counted against the
 // limit, so an underestimate still stops with ResourceError before memory runs out.
 
 #include "fractal/volume.h"
@@ -87,7 +87,7 @@ using LeafT = openvdb::FloatTree::LeafNodeType;
 
 constexpr int kBlockSize = 32;              ///< voxels per side of a parallel work unit
 constexpr double kLipschitzSafety = 2.0;    ///< L of the culling bound (see above)
-constexpr double kAreaSafety = 2.0;         ///< memory estimate: fractal area growth
+constexpr double kAreaSafety = 1.5;         ///< memory estimate: fractal area growth
 constexpr int kProbeSamples = 32;           ///< memory probe: samples along the longest axis
 
 std::string fmtNumber(double v)
@@ -97,10 +97,12 @@ std::string fmtNumber(double v)
     return os.str();
 }
 
-std::string fmtGiB(double bytes)
+/// Bytes as "12.34 GiB", or "56.7 MiB" below 1 GiB.
+std::string fmtBytes(double bytes)
 {
     char buf[64];
-    std::snprintf(buf, sizeof(buf), "%.2f GiB", bytes / double(1ull << 30));
+    if (bytes >= double(1ull << 30)) std::snprintf(buf, sizeof(buf), "%.2f GiB", bytes / double(1ull << 30));
+    else std::snprintf(buf, sizeof(buf), "%.1f MiB", bytes / double(1ull << 20));
     return buf;
 }
 
@@ -333,8 +335,8 @@ BuildContext makeContext(const FractalParams& fractal, const VolumeParams& volum
     return ctx;
 }
 
-/// Bytes of one leaf node of a float tree (values, masks, origin).
-constexpr size_t kLeafBytes = sizeof(LeafT);
+/// Bytes of one leaf node of a float tree (the node, and its value buffer on the heap).
+constexpr size_t kLeafBytes = sizeof(LeafT) + LeafT::SIZE * sizeof(float);
 
 } // namespace
 
@@ -455,8 +457,8 @@ Volume buildVolume(const FractalParams& fractal, const VolumeParams& volume, con
     if (options.checkMemory) {
         estimate = estimateVolumeBytes(fractal, volume);
         if (estimate > limit)
-            throw ResourceError("volume: the build needs an estimated " + fmtGiB(double(estimate)) +
-                                ", above the memory limit of " + fmtGiB(double(limit)) +
+            throw ResourceError("volume: the build needs an estimated " + fmtBytes(double(estimate)) +
+                                ", above the memory limit of " + fmtBytes(double(limit)) +
                                 " (volume.memory_limit; default half the physical memory)");
     }
     std::atomic<size_t> leafCount{0};
