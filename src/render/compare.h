@@ -64,7 +64,7 @@ struct ErrorStats {
     double mean = 0;                    ///< mean of e over pixels and channels
     double rms = 0;                     ///< sqrt(mean of e²)
     double max = 0;                     ///< largest e
-    int maxX = -1, maxY = -1;           ///< its first pixel in scan order (-1: all zero)
+    int maxX = -1, maxY = -1;           ///< its first pixel in scan order, x from the left, y from the top (-1: all zero)
     std::string maxChannel;             ///< and its channel
     double psnr = std::numeric_limits<double>::infinity();  ///< 10 log10(1/MSE), dB
     std::size_t warnPixels = 0;         ///< pixels with some e > warn

@@ -245,6 +245,21 @@ TEST_F(DiffCli, DiffImagesInBothFormats)
     EXPECT_GT(png.at(0, 0, 1), png.at(100, 0, 1) + 0.5f);  // bright where it differs
 }
 
+TEST_F(DiffCli, PngInputsAndJsonFile)
+{
+    // Any format OIIO reads: the heat maps written above are PNGs; 8-bit values
+    // differ by multiples of 1/255.
+    ASSERT_EQ(diff("a.exr b.exr --diff-image p/one.png").code, 2);
+    ASSERT_EQ(diff("a.exr a.exr --diff-image p/zero.png").code, 0);
+    Outcome r = diff("p/one.png p/one.png");
+    EXPECT_EQ(r.code, 0) << r.err;
+    r = diff("p/zero.png p/one.png --json p/out.json");
+    EXPECT_EQ(r.code, 2);
+    EXPECT_NE(r.out.find("3 channels compared"), std::string::npos) << r.out;  // the table still goes to stdout
+    const std::string json = slurp(sDir + "/p/out.json");
+    EXPECT_NE(json.find("\"fail_pixels\": 4800, \"fail_percent\": 25}"), std::string::npos) << json;
+}
+
 TEST_F(DiffCli, HtmlReportRendersInChromium)
 {
     const Outcome r = diff("a.exr b.exr --report rep");

@@ -49,8 +49,11 @@ different sizes or channel sets, a frame missing from one sequence, bad
 arguments, an output that could not be written). A sequence exits with the worst
 code of its frames.
 
---diff-image OUT writes the difference heat map (black 0 to bright yellow at the
-largest error, or at --diff-scale): OUT ending .png gets an 8-bit PNG, .exr an EXR
+--diff-image OUT writes the difference heat map of the largest error over the
+compared channels per pixel (black 0 to bright yellow at the largest finite error,
+or at --diff-scale; with Z compared, one silhouette pixel against the far-depth
+background dominates, so select channels or give --diff-scale): OUT ending .png
+gets an 8-bit PNG, .exr an EXR
 with the colours (linear) and the raw error as channel error.Y; give the option
 twice to write both. For sequences OUT needs a frame pattern.
 --report DIR writes DIR/index.html (self-contained: images embedded as PNG) and
