@@ -108,7 +108,8 @@ summary1=$(sed -n 's/^summary_job: //p' <<<"$first")
 jobname=$(squeue -h -j "$job" -o %j | head -n 1)
 
 running_task() { squeue -h -r -j "$job" -t running -o %K | head -n 1; }
-wait_until 60 "a running array task" test -n "$(running_task)"
+has_running_task() { [[ -n $(running_task) ]]; }
+wait_until 60 "a running array task" has_running_task
 cancelled=$(running_task)
 scancel "${job}_${cancelled}"
 echo "cancelled task $cancelled"
