@@ -53,9 +53,9 @@ code of its frames.
 compared channels per pixel (black 0 to bright yellow at the largest finite error,
 or at --diff-scale; with Z compared, one silhouette pixel against the far-depth
 background dominates, so select channels or give --diff-scale): OUT ending .png
-gets an 8-bit PNG, .exr an EXR
-with the colours (linear) and the raw error as channel error.Y; give the option
-twice to write both. For sequences OUT needs a frame pattern.
+gets an 8-bit PNG, .exr an EXR with the colours (linear) and the raw error as
+channel error.Y; give the option twice to write both. For sequences OUT needs a
+frame pattern.
 --report DIR writes DIR/index.html (self-contained: images embedded as PNG) and
 DIR/report.json. --json FILE writes the JSON alone ('-': to stdout, instead of
 the table); JSON lacks infinities, so non-finite numbers are the strings "inf",
