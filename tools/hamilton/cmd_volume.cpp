@@ -1,7 +1,65 @@
+// hamilton volume SCENE --output FILE.vdb [--frame N] [--set key=value]... [--half] [--threads N]
+// Builds one frame's fractal volume and writes it as OpenVDB (fractal/volume.h does the work).
+
 #include "commands.h"
+
+#include "core/scene.h"
+#include "fractal/parallel.h"
+#include "fractal/volume.h"
+
+#include <CLI/CLI.hpp>
+
+#include <cstdio>
+#include <filesystem>
+#include <iostream>
 
 namespace hamilton::cli {
 
-int runVolume(int, char**) { return notYetBuilt("volume"); }
+int runVolume(int argc, char** argv)
+{
+    std::string scenePath, output;
+    std::vector<std::string> overrides;
+    int frame = 1, threads = 0;
+    bool half = false;
+    CLI::App app("Build one frame's volume (level set 'surface', fog 'density', smooth escape count "
+                 "'iterations') and write it as an OpenVDB file.",
+                 "hamilton volume");
+    app.add_option("SCENE", scenePath, "the scene file (TOML)")->required();
+    app.add_option("--output", output, "the .vdb file to write")->required();
+    app.add_option("--frame", frame, "the frame whose parameters to use (default 1)");
+    app.add_option("--set", overrides, "override a scene parameter, key=value (repeatable)")
+        ->allow_extra_args(false);
+    app.add_flag("--half", half, "store the grids as half floats (same as --set volume.half_float=true)");
+    app.add_option("--threads", threads, "worker threads; 0: every core")->check(CLI::NonNegativeNumber);
+    try {
+        app.parse(argc, argv);
+    } catch (const CLI::CallForHelp&) {
+        std::cout << app.help();
+        return 0;
+    } catch (const CLI::ParseError& e) {
+        std::cerr << "hamilton: volume: " << e.what() << " (see 'hamilton volume --help')\n";
+        return 2;
+    }
+
+    const Scene scene = loadScene(scenePath, overrides);
+    FrameParams params = evaluateFrame(scene, frame);
+    if (half) params.volume.halfFloat = true;
+
+    const ThreadLimit limit(threads);
+    const fractal::Volume volume = fractal::buildVolume(params.fractal, params.volume);
+    fractal::VdbMetadata meta;
+    meta.fractal = params.fractal;
+    meta.volume = params.volume;
+    meta.frame = frame;
+    fractal::writeVdb(output, volume, meta);
+
+    const fractal::BuildStats& s = volume.stats;
+    char line[256];
+    std::snprintf(line, sizeof(line), "hamilton: volume: frame %d: %zu active voxels, %.2f s, %.1f MiB -> %s\n",
+                  frame, s.activeVoxels, s.seconds, double(s.memoryBytes) / double(1 << 20),
+                  std::filesystem::path(output).lexically_normal().c_str());
+    std::cerr << line;
+    return 0;
+}
 
 } // namespace hamilton::cli
