@@ -2,11 +2,13 @@
 
 #include "core/error.h"
 #include "fractal/parallel.h"
+#include "render/memory.h"
 
 #include <embree3/rtcore.h>
 #include <x86intrin.h>
 
 #include <algorithm>
+#include <cstdint>
 #include <cmath>
 #include <limits>
 #include <string>
@@ -16,11 +18,40 @@ namespace hamilton::render {
 
 namespace {
 
-/// One box of the scene: world bounds (float).
+/// A brick: the (8 + 1)³ voxel values from a leaf's origin to the next leaf's first
+/// voxels, so the trilinear field over the leaf's 8³ cells needs no tree look-ups.
+constexpr int kBrickCells = 8;                 ///< cells per axis (one leaf)
+constexpr int kBrickDim = kBrickCells + 1;     ///< values per axis
+constexpr int kBrickValues = kBrickDim * kBrickDim * kBrickDim;
+
+/// One box of the scene: the cells of one brick, in world bounds (float), with the
+/// index-space position of its first value and its values' offset in `bricks`.
 struct Box {
     float lo[3];
     float hi[3];
+    float origin[3];
+    std::uint32_t offset;
 };
+
+/// Trilinear interpolation inside a brick at brick-local index coordinates in
+/// [0, 8]³. The marcher only asks for points of the ray clipped to the box, so up to
+/// rounding (a coordinate of −1e-6 or 8 + 1e-6: truncation and the min keep the cell
+/// in range, and the weight is off by the same 1e-6).
+inline float brickSample(const float* b, float x, float y, float z)
+{
+    const int i = std::min(int(x), kBrickCells - 1), j = std::min(int(y), kBrickCells - 1),
+              k = std::min(int(z), kBrickCells - 1);
+    const float u = x - float(i), v = y - float(j), w = z - float(k);
+    const float* c = b + (i * kBrickDim + j) * kBrickDim + k;
+    constexpr int sx = kBrickDim * kBrickDim, sy = kBrickDim;
+    const float c00 = c[0] + w * (c[1] - c[0]);
+    const float c01 = c[sy] + w * (c[sy + 1] - c[sy]);
+    const float c10 = c[sx] + w * (c[sx + 1] - c[sx]);
+    const float c11 = c[sx + sy] + w * (c[sx + sy + 1] - c[sx + sy]);
+    const float c0 = c00 + v * (c01 - c00);
+    const float c1 = c10 + v * (c11 - c10);
+    return c0 + u * (c1 - c0);
+}
 
 using IterAccessor = openvdb::tree::ValueAccessor<const openvdb::FloatTree>;
 
@@ -48,6 +79,10 @@ struct Accelerator::Impl {
     openvdb::FloatGrid::ConstPtr surface, iterations;
     Marcher marcher;
     std::vector<Box> boxes;
+    struct FreeLarge {
+        void operator()(float* p) const noexcept { freeLarge(p); }
+    };
+    std::unique_ptr<float[], FreeLarge> bricks; ///< kBrickValues per box (uninitialised until filled)
     RTCDevice device = nullptr;
     RTCScene scene = nullptr;
 
@@ -84,10 +119,16 @@ struct Accelerator::Impl {
         float t0, t1;
         if (!clip(boxes[primID], org, dir, tnear, tfar, &t0, &t1)) return false;
         const unsigned long long c0 = ctx.counters.timing ? __rdtsc() : 0;
-        const Vec3f o = marcher.indexFromWorld(Vec3f(org[0], org[1], org[2]));
+        const Box& box = boxes[primID];
+        const Vec3f o = marcher.indexFromWorld(Vec3f(org[0], org[1], org[2])) -
+                        Vec3f(box.origin[0], box.origin[1], box.origin[2]);
         const float inv = 1.0f / marcher.voxelSize();
         const Vec3f d(dir[0] * inv, dir[1] * inv, dir[2] * inv);
-        const bool hit = marcher.march(ctx.acc, o, d, t0, t1, tHit);
+        const float* brick = bricks.get() + box.offset;
+        const bool hit = march::sphereTrace(
+            [&](float t) { return brickSample(brick, o.x + d.x * t, o.y + d.y * t, o.z + d.z * t); },
+            t0, t1, marcher.voxelSize(), tHit, &ctx.counters.steps);
+        ++ctx.counters.boxes;
         if (ctx.counters.timing) ctx.counters.marchCycles += __rdtsc() - c0;
         return hit;
     }
@@ -140,33 +181,104 @@ struct Accelerator::Impl {
             ray.tfar = -std::numeric_limits<float>::infinity();
     }
 
+    /// Fills the brick whose first value is at index `origin` (a leaf origin); returns
+    /// true when it holds both signs (s ≤ 0 and s > 0), i.e. it may hold surface.
+    static bool fillBrick(Marcher::Accessor& acc, const openvdb::Coord& origin, float* out)
+    {
+        const float* leaves[2][2][2];
+        float tiles[2][2][2];
+        for (int a = 0; a < 2; ++a)
+            for (int b = 0; b < 2; ++b)
+                for (int c = 0; c < 2; ++c) {
+                    const openvdb::Coord q = origin.offsetBy(a * kBrickCells, b * kBrickCells, c * kBrickCells);
+                    const Marcher::LeafType* leaf = acc.probeConstLeaf(q);
+                    leaves[a][b][c] = leaf ? leaf->buffer().data() : nullptr;
+                    tiles[a][b][c] = leaf ? 0.0f : acc.getValue(q);
+                }
+        float lo = std::numeric_limits<float>::max(), hi = -lo;
+        float* o = out;
+        for (int i = 0; i < kBrickDim; ++i)
+            for (int j = 0; j < kBrickDim; ++j) {
+                const int a = i >> 3, b = j >> 3;
+                const float* row0 = leaves[a][b][0];
+                const float* row1 = leaves[a][b][1];
+                const int base = ((i & 7) << 6) | ((j & 7) << 3);
+                for (int k = 0; k < kBrickCells; ++k) o[k] = row0 ? row0[base + k] : tiles[a][b][0];
+                o[kBrickCells] = row1 ? row1[base] : tiles[a][b][1];
+                for (int k = 0; k < kBrickDim; ++k) {
+                    lo = std::min(lo, o[k]);
+                    hi = std::max(hi, o[k]);
+                }
+                o += kBrickDim;
+            }
+        return lo <= 0.0f && hi > 0.0f;
+    }
+
     void collectBoxes()
     {
-        const openvdb::math::Transform& xform = surface->transform();
-        auto addBox = [&](const openvdb::CoordBBox& bbox) {
-            // Footprint of the voxels: index bounds ± ½ voxel, to world.
-            const openvdb::Vec3d lo = xform.indexToWorld(bbox.min().asVec3d() - openvdb::Vec3d(0.5));
-            const openvdb::Vec3d hi = xform.indexToWorld(bbox.max().asVec3d() + openvdb::Vec3d(0.5));
-            Box b;
-            for (int a = 0; a < 3; ++a) {
-                b.lo[a] = float(std::min(lo[a], hi[a]));
-                b.hi[a] = float(std::max(lo[a], hi[a]));
-            }
-            boxes.push_back(b);
-        };
         const openvdb::FloatTree& tree = surface->tree();
-        boxes.reserve(tree.leafCount());
-        for (auto leaf = tree.cbeginLeaf(); leaf; ++leaf)
-            if (!leaf->isEmpty()) addBox(leaf->getNodeBoundingBox());
-        // Active tiles (rare in a narrow band; a box each).
-        auto it = tree.cbeginValueOn();
-        it.setMaxDepth(openvdb::FloatTree::ValueOnCIter::LEAF_DEPTH - 1); // tiles only
-        for (; it; ++it)
-            if (it.isTileValue()) {
-                openvdb::CoordBBox bbox;
-                it.getBoundingBox(bbox);
-                addBox(bbox);
-            }
+        // Candidate bricks: every leaf, and the leaf-sized blocks below it on −x/−y/−z
+        // that are outside tiles (s > 0) when the leaf holds s ≤ 0: a crossing
+        // between such a tile and the leaf's first layer lies in the cells of the
+        // block below. (Interior tiles next to interior voxels hold no crossing.)
+        std::vector<const Marcher::LeafType*> leaves;
+        leaves.reserve(tree.leafCount());
+        for (auto leaf = tree.cbeginLeaf(); leaf; ++leaf) leaves.push_back(leaf.getLeaf());
+        std::vector<openvdb::Coord> candidates(leaves.size());
+        std::vector<unsigned char> keep(leaves.size(), 0);
+        tbb::enumerable_thread_specific<std::vector<openvdb::Coord>> extra;
+        tbb::parallel_for(tbb::blocked_range<std::size_t>(0, leaves.size(), 64),
+                          [&](const tbb::blocked_range<std::size_t>& r) {
+                              Marcher::Accessor acc(tree);
+                              std::vector<float> scratch(kBrickValues);
+                              auto& more = extra.local();
+                              for (std::size_t i = r.begin(); i != r.end(); ++i) {
+                                  const Marcher::LeafType& leaf = *leaves[i];
+                                  const openvdb::Coord o = leaf.origin();
+                                  candidates[i] = o;
+                                  const float* data = leaf.buffer().data();
+                                  const auto [lo, hi] = std::minmax_element(data, data + Marcher::LeafType::SIZE);
+                                  // Both signs in the leaf: keep without filling; else the
+                                  // crossing can only be in the last layer of cells.
+                                  keep[i] = (*lo <= 0.0f && *hi > 0.0f) || fillBrick(acc, o, scratch.data());
+                                  if (*lo > 0.0f) continue;
+                                  for (int d = 1; d < 8; ++d) {
+                                      const openvdb::Coord q = o.offsetBy(-(d & 1) * kBrickCells,
+                                                                          -((d >> 1) & 1) * kBrickCells,
+                                                                          -((d >> 2) & 1) * kBrickCells);
+                                      if (!acc.probeConstLeaf(q) && acc.getValue(q) > 0.0f &&
+                                          fillBrick(acc, q, scratch.data()))
+                                          more.push_back(q);
+                                  }
+                              }
+                          });
+        std::vector<openvdb::Coord> kept;
+        for (std::size_t i = 0; i < candidates.size(); ++i)
+            if (keep[i]) kept.push_back(candidates[i]);
+        for (const auto& more : extra) kept.insert(kept.end(), more.begin(), more.end());
+        std::sort(kept.begin(), kept.end()); // one order for any thread count
+        kept.erase(std::unique(kept.begin(), kept.end()), kept.end());
+        boxes.resize(kept.size());
+        // Not value-initialised: the parallel fill below touches (and faults in) the pages.
+        bricks.reset(static_cast<float*>(allocateLarge(kept.size() * sizeof(float) * kBrickValues)));
+        const openvdb::math::Transform& xform = surface->transform();
+        tbb::parallel_for(tbb::blocked_range<std::size_t>(0, kept.size(), 256),
+                          [&](const tbb::blocked_range<std::size_t>& r) {
+                              Marcher::Accessor acc(tree);
+                              for (std::size_t i = r.begin(); i != r.end(); ++i) {
+                                  Box& b = boxes[i];
+                                  b.offset = std::uint32_t(i * kBrickValues);
+                                  fillBrick(acc, kept[i], bricks.get() + b.offset);
+                                  const openvdb::Vec3d lo = xform.indexToWorld(kept[i].asVec3d());
+                                  const openvdb::Vec3d hi =
+                                      xform.indexToWorld(kept[i].asVec3d() + openvdb::Vec3d(kBrickCells));
+                                  for (int a = 0; a < 3; ++a) {
+                                      b.lo[a] = float(std::min(lo[a], hi[a]));
+                                      b.hi[a] = float(std::max(lo[a], hi[a]));
+                                      b.origin[a] = float(kept[i][a]);
+                                  }
+                              }
+                          });
     }
 
     void buildScene()
@@ -244,7 +356,22 @@ bool Accelerator::intersect(Context& base, const Ray& ray, float tMin, float tMa
         hit->t = rh.ray.tfar;
         hit->position = ray.at(hit->t);
         const Vec3f index = m.indexFromWorld(hit->position);
-        hit->normal = m.normal(ctx.acc, index);
+        const Box& box = mImpl->boxes[rh.hit.primID];
+        const Vec3f local = index - Vec3f(box.origin[0], box.origin[1], box.origin[2]);
+        constexpr float lo = 0.5f, hi = float(kBrickCells) - 0.5f;
+        if (local.x >= lo && local.y >= lo && local.z >= lo && local.x <= hi && local.y <= hi && local.z <= hi) {
+            // Central differences (±½ voxel) inside the brick: the same values as
+            // Marcher::normal, without the tree.
+            const float* b = mImpl->bricks.get() + box.offset;
+            const float x = local.x, y = local.y, z = local.z;
+            const Vec3f g(brickSample(b, x + 0.5f, y, z) - brickSample(b, x - 0.5f, y, z),
+                          brickSample(b, x, y + 0.5f, z) - brickSample(b, x, y - 0.5f, z),
+                          brickSample(b, x, y, z + 0.5f) - brickSample(b, x, y, z - 0.5f));
+            const float len = length(g);
+            hit->normal = len > 0.0f ? g / len : -ray.direction;
+        } else {
+            hit->normal = m.normal(ctx.acc, index);
+        }
         hit->iterations = ctx.iterAcc ? Marcher::trilinearOf(*ctx.iterAcc, index.x, index.y, index.z)
                                       : 0.0f;
         if (ctx.counters.timing) ctx.counters.marchCycles += __rdtsc() - c1;

@@ -1,16 +1,23 @@
 #pragma once
 /// \file accelerator.h
-/// The volume path's Tracer: an Embree scene of user-geometry boxes, one per active
-/// leaf and per active tile of the `surface` level set, with the marcher (marcher.h)
-/// as the boxes' intersect and occluded callbacks. Internal to src/render (it
-/// includes OpenVDB; Embree stays inside accelerator.cpp).
+/// The volume path's Tracer: an Embree scene of user-geometry boxes over the leaves
+/// of the `surface` level set, with the marcher (marcher.h) as the boxes' intersect
+/// and occluded callbacks. Internal to src/render (it includes OpenVDB; Embree stays
+/// inside accelerator.cpp).
+///
+/// One box per leaf-sized block of 8³ trilinear cells (from a leaf's first voxel
+/// centre to the next leaf's) whose 9³ corner values hold both signs: the cells that
+/// can hold surface. Blocks of one sign (the outer band, interior leaves) get no box,
+/// and neither do active tiles (one value: no crossing inside; crossings at their
+/// faces lie in the blocks of the neighbouring leaves, which are candidates too).
+/// Each box keeps a copy of its 9³ values (a brick, 2.9 KB), so marching inside a
+/// box reads one contiguous array and never the tree.
 ///
 /// Embree's BVH traversal finds the boxes a ray enters, nearest first as far as its
 /// BVH order allows; the callback clips the ray to the box, marches from the box's
 /// entry to its exit, and on a hit shrinks ray.tfar, so farther boxes are culled and
-/// the nearest hit wins whatever the order. A box spans its voxels' footprints
-/// (index bounds ± ½), so the boxes cover every zero crossing of the trilinear field.
-/// Shadow and ambient-occlusion rays go through rtcOccluded1 and the same marcher.
+/// the nearest hit wins whatever the order. Shadow and ambient-occlusion rays go
+/// through rtcOccluded1 and the same marcher.
 
 #include "render/marcher.h"
 #include "render/ray.h"

@@ -10,6 +10,11 @@ Framebuffer::Framebuffer(int width_, int height_) : width(width_), height(height
         planes[c].assign(pixelCount(), c == int(Channel::Z) ? kFarDepth : 0.0f);
 }
 
+Framebuffer::Framebuffer(int width_, int height_, Uninitialised) : width(width_), height(height_)
+{
+    for (int c = 0; c < kChannelCount; ++c) planes[c].resize(pixelCount());
+}
+
 bool Framebuffer::isIdentical(const Framebuffer& other) const
 {
     if (width != other.width || height != other.height) return false;

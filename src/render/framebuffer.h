@@ -3,9 +3,14 @@
 /// The AOV framebuffer of one frame: planar float channels, row-major with row 0 at
 /// the top of the image (as EXR stores it).
 
+#include "render/memory.h"
+
 #include <array>
 #include <cstddef>
 #include <limits>
+#include <memory>
+#include <new>
+#include <utility>
 #include <ostream>
 #include <vector>
 
@@ -33,23 +38,58 @@ constexpr std::array<const char*, kChannelCount> kChannelNames = {
 /// compositing treats the background as infinitely far and no NaN/inf enters a file.
 constexpr float kFarDepth = std::numeric_limits<float>::max();
 
+/// An allocator that default-initialises (leaves floats uninitialised), so that a
+/// renderer can allocate a frame's planes and let its tiles write (and fault in) the
+/// pages in parallel, once, instead of zeroing 60 bytes per pixel serially first;
+/// large planes come on huge pages (memory.h).
+template <typename T>
+struct DefaultInitAllocator : std::allocator<T> {
+    template <typename U>
+    struct rebind {
+        using other = DefaultInitAllocator<U>;
+    };
+    DefaultInitAllocator() = default;
+    template <typename U>
+    DefaultInitAllocator(const DefaultInitAllocator<U>&) noexcept {}
+    T* allocate(std::size_t n) { return static_cast<T*>(allocateLarge(n * sizeof(T))); }
+    void deallocate(T* p, std::size_t) noexcept { freeLarge(p); }
+    template <typename U>
+    void construct(U* p) noexcept
+    {
+        ::new (static_cast<void*>(p)) U;
+    }
+    template <typename U, typename... Args>
+    void construct(U* p, Args&&... args)
+    {
+        ::new (static_cast<void*>(p)) U(std::forward<Args>(args)...);
+    }
+};
+
+/// One channel: width × height floats, row-major, row 0 at the top.
+using Plane = std::vector<float, DefaultInitAllocator<float>>;
+
 /// A width × height image of kChannelCount float planes.
 struct Framebuffer {
     int width = 0;
     int height = 0;
-    std::array<std::vector<float>, kChannelCount> planes;
+    std::array<Plane, kChannelCount> planes;
+
+    /// Tag for the constructor that leaves the planes uninitialised.
+    struct Uninitialised {};
 
     Framebuffer() = default;
     /// A cleared framebuffer: background values everywhere (Z = kFarDepth, others 0).
     Framebuffer(int width_, int height_);
+    /// Planes of the right size with unspecified values: the caller writes every value.
+    Framebuffer(int width_, int height_, Uninitialised);
 
     std::size_t pixelCount() const { return std::size_t(width) * std::size_t(height); }
     std::size_t index(int x, int y) const { return std::size_t(y) * std::size_t(width) + std::size_t(x); }
 
     float& at(Channel c, int x, int y) { return planes[int(c)][index(x, y)]; }
     float at(Channel c, int x, int y) const { return planes[int(c)][index(x, y)]; }
-    std::vector<float>& plane(Channel c) { return planes[int(c)]; }
-    const std::vector<float>& plane(Channel c) const { return planes[int(c)]; }
+    Plane& plane(Channel c) { return planes[int(c)]; }
+    const Plane& plane(Channel c) const { return planes[int(c)]; }
 
     /// Bitwise equality of every plane (the thread-count determinism test).
     bool isIdentical(const Framebuffer& other) const;

@@ -17,7 +17,78 @@
 
 #include <openvdb/openvdb.h>
 
+#include <algorithm>
+#include <cmath>
+
 namespace hamilton::render {
+
+namespace march {
+constexpr float kSafety = 0.9f;     ///< κ: fraction of s stepped
+constexpr float kMinStep = 0.5f;    ///< voxels
+constexpr float kBracket = 0.01f;   ///< voxels: root bracket width to stop at
+constexpr float kResidual = 0.005f; ///< voxels: |s| to stop at
+constexpr int kMaxRefine = 24;
+
+/// Illinois false position on [a, b] with f(a) = fa > 0 ≥ fb = f(b); halving the
+/// retained end's value when the same end is kept twice makes it superlinear.
+template <typename SampleFn>
+inline float refine(const SampleFn& f, float a, float fa, float b, float fb, float voxelSize)
+{
+    const float bracket = kBracket * voxelSize;
+    const float residual = kResidual * voxelSize;
+    int side = 0;
+    for (int i = 0; i < kMaxRefine && b - a > bracket; ++i) {
+        float m = b - fb * (b - a) / (fb - fa);
+        if (!(m > a && m < b)) m = 0.5f * (a + b);
+        const float fm = f(m);
+        if (std::fabs(fm) < residual) return m;
+        if (fm <= 0.0f) {
+            b = m;
+            fb = fm;
+            if (side == -1) fa *= 0.5f;
+            side = -1;
+        } else {
+            a = m;
+            fa = fm;
+            if (side == 1) fb *= 0.5f;
+            side = 1;
+        }
+    }
+    return fa - fb > 0.0f ? b - fb * (b - a) / (fb - fa) : b;
+}
+
+/// The sphere trace of the file comment over [t0, t1] of s(t) = f(t) (world units).
+/// `steps` counts samples.
+template <typename SampleFn>
+inline bool sphereTrace(const SampleFn& f, float t0, float t1, float voxelSize, float* tHit,
+                        unsigned* steps)
+{
+    float t = t0;
+    float s = f(t);
+    unsigned n = 1;
+    bool hit = false;
+    if (s <= 0.0f) {
+        *tHit = t;
+        hit = true;
+    } else {
+        const float minStep = kMinStep * voxelSize;
+        while (t < t1) {
+            const float tn = std::min(t + std::max(kSafety * s, minStep), t1);
+            const float sn = f(tn);
+            ++n;
+            if (sn <= 0.0f) {
+                *tHit = refine(f, t, s, tn, sn, voxelSize);
+                hit = true;
+                break;
+            }
+            t = tn;
+            s = sn;
+        }
+    }
+    *steps += n;
+    return hit;
+}
+} // namespace march
 
 class Marcher {
 public:
@@ -54,7 +125,13 @@ public:
     /// index space as `originIndex` = indexFromWorld(o) and `dirIndex` = d / voxel size
     /// (t stays in world units). A ray starting inside (s(t0) ≤ 0) hits at t0.
     bool march(Accessor& acc, const Vec3f& originIndex, const Vec3f& dirIndex, float t0, float t1,
-               float* tHit) const;
+               float* tHit) const
+    {
+        unsigned steps = 0;
+        return march::sphereTrace(
+            [&](float t) { return sample(acc, originIndex + dirIndex * t); }, t0, t1, mVoxelSize, tHit,
+            &steps);
+    }
 
     /// Outward unit normal at an index-space point: central differences of the
     /// trilinear field, ±½ voxel.
@@ -70,8 +147,6 @@ private:
     {
         return trilinearOf(acc, x, y, z);
     }
-    float refine(Accessor& acc, const Vec3f& o, const Vec3f& d, float a, float fa, float b,
-                 float fb) const;
 
     const GridType* mGrid;
     Vec3f mOrigin;          ///< world position of index (0, 0, 0)

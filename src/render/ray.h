@@ -40,6 +40,8 @@ struct TraceCounters {
     bool timing = false;           ///< measure cycles (costs ~10 ns per box)
     unsigned long long marchCycles = 0;
     unsigned long long traceCycles = 0; ///< whole intersect/occluded calls, marching included
+    unsigned boxes = 0;            ///< boxes marched (volume path)
+    unsigned steps = 0;            ///< samples of s taken while marching
 };
 
 /// Finds surface hits along rays. Implementations are immutable after construction

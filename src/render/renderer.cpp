@@ -109,6 +109,9 @@ void FrameJob::renderTile(Tracer::Context& ctx, int x0, int y0, int x1, int y1, 
                 fb.plane(Channel::AlbedoG)[i] = albedo.y * invH;
                 fb.plane(Channel::AlbedoB)[i] = albedo.z * invH;
                 fb.plane(Channel::Iterations)[i] = iterations * invH;
+            } else {
+                fb.plane(Channel::Z)[i] = kFarDepth;
+                for (int c = int(Channel::NX); c < kChannelCount; ++c) fb.planes[c][i] = 0.0f;
             }
             if (timing) ts->pixelCycles += __rdtsc() - c0;
         }
@@ -122,7 +125,7 @@ std::ostream& operator<<(std::ostream& os, const RenderStats& s)
               << " s, traversal " << s.traversalSeconds << " s, march " << s.marchSeconds
               << " s, shade " << s.shadeSeconds << " s, primary " << s.primaryRays << ", shadow "
               << s.shadowRays << ", ao " << s.aoRays << ", hits " << s.hits << ", boxes "
-              << s.boxes << ')';
+              << s.boxes << ", box visits " << s.boxVisits << ", steps " << s.marchSteps << ')';
 }
 
 Framebuffer renderFrame(const FrameParams& params, const fractal::Volume* volume,
@@ -160,7 +163,7 @@ Framebuffer renderFrame(const FrameParams& params, const fractal::Volume* volume
         inside = tracer->isInside(*ctx, Vec3f(camera.position()));
     }
 
-    Framebuffer fb(rs.width, rs.height);
+    Framebuffer fb(rs.width, rs.height, Framebuffer::Uninitialised{}); // tiles write every value
     const FrameJob job{params, camera, *tracer, shader, fb, inside, stats != nullptr};
     const int tilesX = (rs.width + kTileSize - 1) / kTileSize;
     const int tilesY = (rs.height + kTileSize - 1) / kTileSize;
@@ -195,6 +198,8 @@ Framebuffer renderFrame(const FrameParams& params, const fractal::Volume* volume
         total.pixelCycles += ts.pixelCycles;
         traced.marchCycles += ctx->counters.marchCycles;
         traced.traceCycles += ctx->counters.traceCycles;
+        traced.boxes += ctx->counters.boxes;
+        traced.steps += ctx->counters.steps;
     });
 
     if (stats) {
@@ -214,6 +219,8 @@ Framebuffer renderFrame(const FrameParams& params, const fractal::Volume* volume
         stats->aoRays = total.shade.aoRays;
         stats->hits = total.hits;
         stats->boxes = boxes;
+        stats->boxVisits = traced.boxes;
+        stats->marchSteps = traced.steps;
     }
     return fb;
 }

@@ -55,6 +55,8 @@ struct RenderStats {
     std::size_t aoRays = 0;
     std::size_t hits = 0;         ///< primary rays that hit the surface
     std::size_t boxes = 0;        ///< boxes in the Embree scene (0 in direct mode)
+    std::size_t boxVisits = 0;    ///< boxes marched, all rays (volume path)
+    std::size_t marchSteps = 0;   ///< samples of the level set taken while marching
 };
 
 std::ostream& operator<<(std::ostream& os, const RenderStats& s);

@@ -1,0 +1,30 @@
+#include "render/memory.h"
+
+#include <sys/mman.h>
+
+#include <cstdlib>
+#include <new>
+
+namespace hamilton::render {
+
+namespace {
+constexpr std::size_t kHugePage = std::size_t(2) << 20;
+}
+
+void* allocateLarge(std::size_t bytes)
+{
+    if (bytes < kHugePage) {
+        void* p = std::malloc(bytes ? bytes : 1);
+        if (!p) throw std::bad_alloc();
+        return p;
+    }
+    const std::size_t rounded = (bytes + kHugePage - 1) / kHugePage * kHugePage;
+    void* p = std::aligned_alloc(kHugePage, rounded);
+    if (!p) throw std::bad_alloc();
+    madvise(p, rounded, MADV_HUGEPAGE); // advice only: failure is harmless
+    return p;
+}
+
+void freeLarge(void* p) noexcept { std::free(p); }
+
+} // namespace hamilton::render
