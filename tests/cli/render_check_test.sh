@@ -18,6 +18,12 @@ for scene in "$src"/scenes/*.toml; do
   cmp -s a.toml b.toml || fail "check round trip of $scene differs"
 done
 
+# --set may come before the scene and be repeated; each takes one value.
+"$bin" check --set fractal.slice=0.2 --set fractal.max_iterations=7 "$src/scenes/classic.toml" > set.toml \
+  || fail "check with --set before SCENE"
+grep -qx 'slice = 0.2' set.toml || fail "--set fractal.slice=0.2 not applied"
+grep -qx 'max_iterations = 7' set.toml || fail "--set fractal.max_iterations=7 not applied"
+
 # 2. Errors: exact message, exit code 2, nothing on stdout.
 printf '[fractal]\nmax_iteration = 12\n' > typo.toml
 out=$("$bin" check typo.toml 2> err.txt); rc=$?

@@ -21,7 +21,8 @@ int runCheck(int argc, char** argv)
                  "scene.",
                  "hamilton check");
     app.add_option("SCENE", scenePath, "the scene file (TOML)");
-    app.add_option("--set", overrides, "override a scene parameter, key=value (repeatable)");
+    app.add_option("--set", overrides, "override a scene parameter, key=value (repeatable)")
+        ->allow_extra_args(false);
     app.add_flag("--param-table", paramTable, "print the Markdown parameter table of scenes/README.md")
         ->group(""); // hidden
     try {

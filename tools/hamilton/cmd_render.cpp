@@ -57,7 +57,8 @@ int runRender(int argc, char** argv)
     app.add_option("SCENE", scenePath, "the scene file (TOML)")->required();
     app.add_option("--frames", frameList, "frame list: 5, 1-120x2, 1-10,20-30");
     app.add_option("--output", output, "EXR frame pattern (# per digit or %04d); default: the scene's output.image");
-    app.add_option("--set", overrides, "override a scene parameter, key=value (repeatable)");
+    app.add_option("--set", overrides, "override a scene parameter, key=value (repeatable)")
+        ->allow_extra_args(false);
     app.add_flag("--resume", resume, "skip frames whose EXR is complete and names this scene and frame");
     app.add_option("--threads", threads, "worker threads; 0: every core")->check(CLI::NonNegativeNumber);
     app.add_option("--vdb", vdb, "also write each frame's volume to this frame pattern (julia_####.vdb)");
