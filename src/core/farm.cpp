@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cstdint>
 #include <cstdio>
+#include <iomanip>
 #include <set>
 #include <sstream>
 
@@ -321,6 +322,20 @@ std::ostream& operator<<(std::ostream& os, const SequenceStatus& s)
     line("missing", s.missing);
     line("incomplete", s.incomplete);
     return os;
+}
+
+std::string timingLine(const std::string& key, const std::vector<double>& seconds, const std::string& source)
+{
+    if (seconds.empty()) return key + ": unknown (" + source + ": no samples)\n";
+    std::vector<double> s = seconds;
+    std::sort(s.begin(), s.end());
+    double sum = 0;
+    for (double v : s) sum += v;
+    std::ostringstream os;
+    os << std::fixed << std::setprecision(3) << key << ": median " << s[s.size() / 2] << " s, mean "
+       << sum / double(s.size()) << " s, min " << s.front() << " s, max " << s.back() << " s over " << s.size()
+       << " frames (" << source << ")\n";
+    return os.str();
 }
 
 std::vector<int> chunksToRender(const std::vector<std::vector<int>>& chunks, const SequenceStatus& status)

@@ -149,6 +149,10 @@ SequenceStatus sequenceStatus(const std::vector<int>& frames, StateOf&& state)
 /// (an empty list prints no parentheses).
 std::ostream& operator<<(std::ostream& os, const SequenceStatus& s);
 
+/// One line of the summary: "KEY: median M s, mean A s, min L s, max H s over N
+/// frames (SOURCE)\n" (3 decimals), or "KEY: unknown (SOURCE: no samples)\n".
+std::string timingLine(const std::string& key, const std::vector<double>& seconds, const std::string& source);
+
 /// The indices of the chunks holding a frame that is not done.
 std::vector<int> chunksToRender(const std::vector<std::vector<int>>& chunks,
                                 const SequenceStatus& status);

@@ -223,5 +223,12 @@ TEST(FarmStatus, CountsListsAndChunksToRender)
     EXPECT_STREQ(frameStateName(FrameState::Incomplete), "incomplete");
 }
 
+TEST(FarmStatus, TimingLine)
+{
+    EXPECT_EQ(timingLine("time_per_frame", {3.0, 1.0, 2.0, 10.0}, "mtimes"),
+              "time_per_frame: median 3.000 s, mean 4.000 s, min 1.000 s, max 10.000 s over 4 frames (mtimes)\n");
+    EXPECT_EQ(timingLine("time_per_frame", {}, "mtimes"), "time_per_frame: unknown (mtimes: no samples)\n");
+}
+
 } // namespace
 } // namespace hamilton::farm

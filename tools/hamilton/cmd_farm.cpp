@@ -19,7 +19,6 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
-#include <iomanip>
 #include <iostream>
 #include <map>
 #include <optional>
@@ -148,8 +147,8 @@ std::string selfExecutable()
     return self.string();
 }
 
-/// Writes `text` to `path` (atomically), executable.
-void writeScript(const std::string& path, const std::string& text)
+/// Writes `text` to `path` atomically, with permissions `mode`.
+void writeTextFile(const std::string& path, const std::string& text, mode_t mode = 0644)
 {
     AtomicOutput out(path);
     {
@@ -157,7 +156,9 @@ void writeScript(const std::string& path, const std::string& text)
         file << text;
         if (!file.flush()) throw IoError("cannot write " + path);
     }
-    ::chmod(out.temporaryPath().c_str(), 0755);
+    if (::chmod(out.temporaryPath().c_str(), mode) != 0) {
+        throw IoError("cannot make " + path + " executable: " + std::strerror(errno));
+    }
     out.commit();
 }
 
@@ -228,20 +229,6 @@ std::vector<double> mtimeIntervals(const std::string& pattern, const std::vector
     return intervals;
 }
 
-std::string timeLine(const char* key, const std::vector<double>& seconds, const std::string& source)
-{
-    if (seconds.empty()) return std::string(key) + ": unknown (" + source + ": no samples)\n";
-    std::vector<double> s = seconds;
-    std::sort(s.begin(), s.end());
-    double sum = 0;
-    for (double v : s) sum += v;
-    std::ostringstream os;
-    os << std::fixed << std::setprecision(3) << key << ": median " << s[s.size() / 2] << " s, mean "
-       << sum / double(s.size()) << " s, min " << s.front() << " s, max " << s.back() << " s over " << s.size()
-       << " frames (" << source << ")\n";
-    return os.str();
-}
-
 int runStatus(const SequenceOptions& o, const std::string& summaryPath, int chunk)
 {
     const Sequence seq = loadSequence(o);
@@ -253,14 +240,14 @@ int runStatus(const SequenceOptions& o, const std::string& summaryPath, int chun
         // own time from the EXR headers when they record it.
         const std::set<int> done(status.done.begin(), status.done.end());
         const auto chunks = farm::chunkFrames(seq.frames, std::max(chunk, 1));
-        std::string timing = timeLine("time_per_frame", mtimeIntervals(output, chunks, done),
+        std::string timing = farm::timingLine("time_per_frame", mtimeIntervals(output, chunks, done),
                                       "build, render and write: file mtimes of consecutive frames within a chunk");
         std::vector<double> seconds;
         for (int f : status.done) {
             if (auto t = render::exrRenderSeconds(expandFramePattern(output, f))) seconds.push_back(*t);
         }
         if (!seconds.empty()) {
-            timing += timeLine("render_time_per_frame", seconds, "ray marching and shading: EXR attribute "
+            timing += farm::timingLine("render_time_per_frame", seconds, "ray marching and shading: EXR attribute "
                                                                  "hamilton:render_seconds");
         }
         std::ostringstream text;
@@ -273,13 +260,7 @@ int runStatus(const SequenceOptions& o, const std::string& summaryPath, int chun
              << status << "failed: " << (failed.empty() ? "none" : farm::formatFrameList(failed)) << "\n"
              << "complete: " << (status.isComplete() ? "yes" : "no") << "\n"
              << timing;
-        AtomicOutput out(absolutePath(summaryPath));
-        {
-            std::ofstream file(out.temporaryPath(), std::ios::binary);
-            file << text.str();
-            if (!file.flush()) throw IoError("cannot write " + summaryPath);
-        }
-        out.commit();
+        writeTextFile(absolutePath(summaryPath), text.str());
         std::cerr << "hamilton: farm: wrote " << summaryPath << "\n";
     }
     return status.isComplete() ? 0 : 1;
@@ -374,8 +355,8 @@ int runSlurmCommand(const SequenceOptions& o, const SlurmOptions& so)
     r.submit = todo;
 
     createDirectories(r.logDir);  // sbatch does not create --output's directory
-    writeScript(scriptPath, farm::arrayScript(r));
-    writeScript(summaryScriptPath, farm::summaryScript(r));
+    writeTextFile(scriptPath, farm::arrayScript(r), 0755);
+    writeTextFile(summaryScriptPath, farm::summaryScript(r), 0755);
     const std::vector<std::string> earlier(earlierJobs.begin(), earlierJobs.end());
 
     if (!so.submit) {
