@@ -31,7 +31,8 @@ const Command kCommands[] = {
     {"check", hamilton::cli::runCheck, "SCENE [--set key=value]...",
      "validate a scene and print the effective scene"},
     {"farm", hamilton::cli::runFarm,
-     "slurm SCENE --frames 1-1000 --chunk 10 --output PATTERN [--submit]",
+     "slurm SCENE --frames 1-1000 --chunk 10 --output PATTERN [--submit]\n"
+     "          hamilton farm status SCENE --frames 1-1000 --output PATTERN",
      "render frame ranges on a Slurm cluster by job arrays"},
 };
 
