@@ -37,7 +37,7 @@ struct Box {
 /// [0, 8]³. The marcher only asks for points of the ray clipped to the box, so up to
 /// rounding (a coordinate of −1e-6 or 8 + 1e-6: truncation and the min keep the cell
 /// in range, and the weight is off by the same 1e-6).
-inline float brickSample(const float* b, float x, float y, float z)
+__attribute__((always_inline)) inline float brickSample(const float* b, float x, float y, float z)
 {
     const int i = std::min(int(x), kBrickCells - 1), j = std::min(int(y), kBrickCells - 1),
               k = std::min(int(z), kBrickCells - 1);

@@ -206,7 +206,7 @@ int main(int argc, char** argv)
         printRow("vdb_render (same VDB, diffuse, incl. file load)", w, h, vdb, off);
 
         Timing pov;
-        const double precision = 100;
+        const double precision = 200; // mean |Δ| vs 400 halves per doubling: 0.0036 (50), 0.0015 (100), 0.0007 (200)
         if (!(quick && big) && hasProgram("/usr/bin/povray")) {
             const std::string pov_path = dir + "/classic_" + std::to_string(w) + ".pov";
             std::ofstream(pov_path) << povScene(w, h, precision);
@@ -218,7 +218,7 @@ int main(int argc, char** argv)
         } else if (!hasProgram("/usr/bin/povray")) {
             std::printf("  povray not found (Debian povray): skipped\n");
         }
-        printRow("POV-Ray 3.7 julia_fractal, precision 100, shadows", w, h, pov, on);
+        printRow("POV-Ray 3.7 julia_fractal, precision 200, shadows", w, h, pov, on);
 
         Timing direct;
         if (!(quick && big)) direct = timeOurs(classicScene(w, h, true), nullptr, 1, nullptr, true);
