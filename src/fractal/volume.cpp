@@ -6,9 +6,10 @@
 //     dropped. The leaves that survive are the candidates.
 //  2. Surface following from the outside: the candidates that touch (by a face) a
 //     culled leaf or the edge of the lattice are the seeds; a wave of leaves is
-//     evaluated in parallel, and every evaluated leaf that is not wholly inside
-//     (some voxel above −band) adds its 26 neighbours among the candidates to the
-//     next wave. Candidates that no wave reaches lie behind a closed layer of wholly
+//     evaluated in parallel, and every evaluated leaf adds to the next wave those of
+//     its 26 neighbours (among the candidates) whose shared face, edge or corner
+//     holds a voxel above −band: the region above −band, 26-connected, can only
+//     continue there. Candidates that no wave reaches lie behind a closed layer of wholly
 //     inside leaves and are never evaluated; the signed flood fill makes them
 //     interior. (A band component enclosed by interior on every side, a pocket of
 //     escaping points inside the set that reaches infinity only through the fourth
@@ -149,15 +150,14 @@ double blockValue(const BuildContext& ctx, const Vec3d& p, double r)
     const double freeze2 = escapeMode ? kEscapeFreezeRadius * kEscapeFreezeRadius : f.bailout * f.bailout;
     Quatd z = slicePoint(f, p);
     Quatd dz(1, 0, 0, 0);
-    double logPenalty = 0;
+    double penalty = 1;
     bool escaped = false;
     for (int n = 0; n < f.maxIterations; ++n) {
         // |z_n(q)| ≥ |z_n| − |z'_n| r over the ball, so the factor |z|^(k−1) of the
         // derivative can grow by at most (1 + r |z'_n| / |z_n|)^(k−1) and, from
         // there on, d shrink by that factor.
-        const double zn = std::sqrt(normSquared(z));
-        const double dzn = std::sqrt(normSquared(dz));
-        logPenalty += (cube ? 2.0 : 1.0) * std::log1p(r * dzn / zn);
+        const double growth = 1.0 + r * std::sqrt(normSquared(dz) / normSquared(z));
+        penalty *= cube ? growth * growth : growth;
         if (!cube) {
             dz = (z + z) * dz;
             z = square(z) + f.c;
@@ -180,7 +180,7 @@ double blockValue(const BuildContext& ctx, const Vec3d& p, double r)
     } else {
         return -std::numeric_limits<double>::infinity(); // inside K_N: never culled as outside
     }
-    return v > 0 ? v * std::exp(-logPenalty) : v;
+    return v > 0 ? v / penalty : v;
 }
 
 /// True when the bound proves the block of `size` voxels per side at index
@@ -202,11 +202,11 @@ bool isOutside(const BuildContext& ctx, const openvdb::Coord& origin, int size, 
     return outside;
 }
 
-/// Evaluates the 4³ voxels at `origin` (inside `leaf`) and stores them. Returns
-/// true when some voxel of the box is above −band (not inside).
+/// Evaluates the 4³ voxels at `origin` (inside `leaf`) and stores them; marks the
+/// voxels of the box above −band (not inside) in `notInside`.
 template <typename T>
-bool evaluateSubBlock(const BuildContext& ctx, const KernelParams<T>& kernel,
-                      const openvdb::Coord& origin, LeafT& leaf, LeafT* iterLeaf, TaskStats& stats)
+void evaluateSubBlock(const BuildContext& ctx, const KernelParams<T>& kernel, const openvdb::Coord& origin,
+                      LeafT& leaf, LeafT* iterLeaf, LeafT::NodeMaskType& notInside, TaskStats& stats)
 {
     BatchPoints<T> in;
     BatchResult<T> res;
@@ -220,7 +220,6 @@ bool evaluateSubBlock(const BuildContext& ctx, const KernelParams<T>& kernel,
     evaluateBatch(kernel, in, res);
     stats.voxelEvaluations += kBatchSize;
     const float bg = ctx.bandF;
-    bool notInside = false;
     for (int a = 0, l = 0; a < 4; ++a)
         for (int b = 0; b < 4; ++b)
             for (int c = 0; c < 4; ++c, ++l) {
@@ -231,21 +230,20 @@ bool evaluateSubBlock(const BuildContext& ctx, const KernelParams<T>& kernel,
                 if (s < bg && s > -bg) {
                     leaf.setValueOn(offset, s);
                     if (iterLeaf) iterLeaf->setValueOn(offset, float(res.smoothIterations[l]));
-                    notInside = true;
+                    notInside.setOn(offset);
                 } else if (s <= -bg) {
                     leaf.setValueOnly(offset, -bg);
                 } else {
-                    notInside = true; // outside (the leaf's fill value)
+                    notInside.setOn(offset); // outside (the leaf's fill value)
                 }
             }
-    return notInside;
 }
 
 /// What evaluating one leaf gave.
 struct LeafResult {
     LeafT* surface = nullptr;    ///< null when no voxel is active
     LeafT* iterations = nullptr;
-    bool notInside = false;      ///< some voxel is above −band: keep following
+    uint32_t neighbours = 0;     ///< bit 9(dx+1) + 3(dy+1) + (dz+1): continue into that neighbour
     TaskStats stats;
 };
 
@@ -255,20 +253,40 @@ LeafResult evaluateLeaf(const BuildContext& ctx, const openvdb::Coord& origin)
     LeafResult r;
     std::unique_ptr<LeafT> leaf(new LeafT(origin, ctx.bandF, false));
     std::unique_ptr<LeafT> iterLeaf(ctx.buildIterations ? new LeafT(origin, 0.0f, false) : nullptr);
+    LeafT::NodeMaskType notInside; // voxels of the box above −band
     for (int a = 0; a < 8; a += 4)
         for (int b = 0; b < 8; b += 4)
             for (int c = 0; c < 8; c += 4) {
                 const openvdb::Coord o = origin.offsetBy(a, b, c);
                 if (!ctx.box.hasOverlap(openvdb::CoordBBox(o, o.offsetBy(3)))) continue;
                 if (isOutside(ctx, o, 4, r.stats)) {
-                    r.notInside = true;
+                    for (int i = 0; i < 4; ++i)
+                        for (int j = 0; j < 4; ++j)
+                            for (int k = 0; k < 4; ++k) {
+                                const openvdb::Coord ijk = o.offsetBy(i, j, k);
+                                if (ctx.box.isInside(ijk)) notInside.setOn(LeafT::coordToOffset(ijk));
+                            }
                     continue;
                 }
-                const bool notInside =
-                    ctx.useDouble ? evaluateSubBlock(ctx, ctx.kernelD, o, *leaf, iterLeaf.get(), r.stats)
-                                  : evaluateSubBlock(ctx, ctx.kernelF, o, *leaf, iterLeaf.get(), r.stats);
-                r.notInside = r.notInside || notInside;
+                if (ctx.useDouble)
+                    evaluateSubBlock(ctx, ctx.kernelD, o, *leaf, iterLeaf.get(), notInside, r.stats);
+                else
+                    evaluateSubBlock(ctx, ctx.kernelF, o, *leaf, iterLeaf.get(), notInside, r.stats);
             }
+    // The neighbours (faces, edges, corners) into which the region above −band,
+    // 26-connected, can continue: those whose shared boundary holds such a voxel.
+    for (int d = 0; d < 27; ++d) {
+        const int dx = d / 9 - 1, dy = (d / 3) % 3 - 1, dz = d % 3 - 1;
+        if (d == 13) continue; // the leaf itself
+        const int x0 = dx < 0 ? 0 : (dx > 0 ? 7 : 0), x1 = dx < 0 ? 0 : 7;
+        const int y0 = dy < 0 ? 0 : (dy > 0 ? 7 : 0), y1 = dy < 0 ? 0 : 7;
+        const int z0 = dz < 0 ? 0 : (dz > 0 ? 7 : 0), z1 = dz < 0 ? 0 : 7;
+        bool any = false;
+        for (int x = x0; x <= x1 && !any; ++x)
+            for (int y = y0; y <= y1 && !any; ++y)
+                for (int z = z0; z <= z1 && !any; ++z) any = notInside.isOn(uint32_t((x << 6) | (y << 3) | z));
+        if (any) r.neighbours |= uint32_t(1) << d;
+    }
     if (leaf->isEmpty()) return r; // no active voxel
     if (ctx.leafCount->fetch_add(1) + 1 > ctx.leafLimit)
         throw ResourceError("volume: the build exceeded its memory budget of " +
@@ -539,20 +557,21 @@ Volume buildVolume(const FractalParams& fractal, const VolumeParams& volume, con
         }
         std::vector<size_t> next;
         for (size_t w = 0; w < wave.size(); ++w) {
-            if (!waveResults[w].notInside) continue;
+            const uint32_t neighbours = waveResults[w].neighbours;
+            if (!neighbours) continue;
             const size_t idx = wave[w];
             const int i = int(idx / (size_t(lattice.ny) * lattice.nz));
             const int j = int((idx / lattice.nz) % lattice.ny);
             const int k = int(idx % lattice.nz);
-            for (int a = i - 1; a <= i + 1; ++a)
-                for (int b = j - 1; b <= j + 1; ++b)
-                    for (int c = k - 1; c <= k + 1; ++c) {
-                        if (!lattice.contains(a, b, c)) continue;
-                        uint8_t& st = lattice.state[lattice.index(a, b, c)];
-                        if (st != LeafLattice::Candidate) continue;
-                        st = LeafLattice::Visited;
-                        next.push_back(lattice.index(a, b, c));
-                    }
+            for (int d = 0; d < 27; ++d) {
+                if (!(neighbours & (uint32_t(1) << d))) continue;
+                const int a = i + d / 9 - 1, b = j + (d / 3) % 3 - 1, c = k + d % 3 - 1;
+                if (!lattice.contains(a, b, c)) continue;
+                uint8_t& st = lattice.state[lattice.index(a, b, c)];
+                if (st != LeafLattice::Candidate) continue;
+                st = LeafLattice::Visited;
+                next.push_back(lattice.index(a, b, c));
+            }
         }
         for (LeafResult& r : waveResults) results.push_back(r);
         wave.swap(next);
@@ -583,7 +602,7 @@ Volume buildVolume(const FractalParams& fractal, const VolumeParams& volume, con
         stats.voxelEvaluations += r.stats.voxelEvaluations;
         stats.blockEvaluations += r.stats.blockEvaluations;
         stats.blocksCulledOutside += r.stats.culledOutside;
-        if (!r.notInside) ++stats.leavesWhollyInside;
+        if (!r.surface && !r.neighbours) ++stats.leavesWhollyInside;
     }
     for (uint8_t st : lattice.state)
         if (st == LeafLattice::Candidate) ++stats.leavesSkippedInside;

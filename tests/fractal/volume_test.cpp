@@ -62,6 +62,8 @@ struct CullCase {
     Quatd left{1, 0, 0, 0};
 };
 
+void PrintTo(const CullCase& c, std::ostream* os) { *os << c.name; }
+
 class CulledEqualsDense : public ::testing::TestWithParam<CullCase> {};
 
 // The culling bound (volume.cpp) is validated here: the culled build must have
