@@ -36,7 +36,14 @@
 //    to first order, so |z'_N| can grow by at most ∏_n (1 + r |z'_n| / |z_n|)^(k−1);
 //    the test uses d(p) divided by that product (blockValue);
 //  - the safety factor L = kLipschitzSafety = 2, twice the slope of a true
-//    distance; a non-finite value (an orbit through 0) gives no information.
+//    distance; a non-finite value (an orbit through 0) gives no information;
+//  - d estimates the distance to the set K, not to K_N (points that survive N
+//    steps but would escape later, stored as inside): the block must also be
+//    farther than L_K r from K_N, for which we use the linearised distance to
+//    {q : |z_n(q)| ≤ R} at the escape step n, |z_n| ln(|z_n| / R) / |z'_n|, with
+//    the same penalty (without it, 0.02% of the active voxels at 1024³ were lost).
+//    L_K = kKnSafety = 1: at 1024³ L_K = 1 and 2 give the same grid, 0.5 loses
+//    17 voxels.
 // With the penalty, the culled == dense tests pass down to L = 1 (and fail for z³
 // at L = 0.5, all sets at L = 0.25), so L = 2 leaves a margin of 2 to 4.
 // The bound is validated, not proved: tests/fractal/volume_test.cpp builds several
@@ -88,6 +95,7 @@ using LeafT = openvdb::FloatTree::LeafNodeType;
 
 constexpr int kBlockSize = 32;              ///< voxels per side of a parallel work unit
 constexpr double kLipschitzSafety = 2.0;    ///< L of the culling bound (see above)
+constexpr double kKnSafety = 1.0;           ///< L of the distance-to-K_N condition (see above)
 constexpr double kAreaSafety = 1.5;         ///< memory estimate: fractal area growth
 constexpr int kProbeSamples = 32;           ///< memory probe: samples along the longest axis
 
@@ -141,8 +149,10 @@ struct TaskStats {
 
 /// The culling value of a block: the stored value before ε at the centre p, divided
 /// by the first-order growth of |z'| over the ball of radius r (see the file
-/// comment), in double. Non-finite when there is no information.
-double blockValue(const BuildContext& ctx, const Vec3d& p, double r)
+/// comment), in double. Non-finite when there is no information. `toKN` receives
+/// the (penalised) linearised distance to {q : |z_n(q)| ≤ R} at the escape step n,
+/// a bound on the distance to K_N (the escape-time set, which d does not see).
+double blockValue(const BuildContext& ctx, const Vec3d& p, double r, double* toKN)
 {
     const FractalParams& f = ctx.fractal;
     const bool cube = f.formula == Formula::Z3;
@@ -172,14 +182,10 @@ double blockValue(const BuildContext& ctx, const Vec3d& p, double r)
         }
     }
     const double zn = std::sqrt(normSquared(z)), dzn = std::sqrt(normSquared(dz));
-    double v;
-    if (escapeMode) {
-        v = zn * (std::log(zn) - std::log(f.bailout)) / dzn;
-    } else if (escaped) {
-        v = 0.5 * zn * std::log(zn) / dzn;
-    } else {
-        return -std::numeric_limits<double>::infinity(); // inside K_N: never culled as outside
-    }
+    const double kn = zn * (std::log(zn) - std::log(f.bailout)) / dzn;
+    *toKN = kn > 0 ? kn / penalty : kn;
+    if (!escaped && !escapeMode) return -std::numeric_limits<double>::infinity(); // in K_N: never outside
+    const double v = escapeMode ? kn : 0.5 * zn * std::log(zn) / dzn;
     return v > 0 ? v / penalty : v;
 }
 
@@ -194,10 +200,13 @@ bool isOutside(const BuildContext& ctx, const openvdb::Coord& origin, int size, 
     const Vec3d centre((origin.x() + c) * ctx.h, (origin.y() + c) * ctx.h, (origin.z() + c) * ctx.h);
     const double halfDiagonal = std::sqrt(3.0) * c * ctx.h;
     ++stats.blockEvaluations;
-    const double v = blockValue(ctx, centre, halfDiagonal);
+    double toKN = 0;
+    const double v = blockValue(ctx, centre, halfDiagonal, &toKN);
     if (value) *value = v;
-    if (!std::isfinite(v)) return false;
-    const bool outside = v - ctx.epsilon >= ctx.band + kLipschitzSafety * halfDiagonal;
+    if (!std::isfinite(v) || !std::isfinite(toKN)) return false;
+    // Every voxel escapes (no point of K_N within L r) and every d is above the band.
+    const bool outside = toKN >= kKnSafety * halfDiagonal &&
+                         v - ctx.epsilon >= ctx.band + kLipschitzSafety * halfDiagonal;
     if (outside) ++stats.culledOutside;
     return outside;
 }
