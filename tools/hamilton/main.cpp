@@ -26,7 +26,8 @@ const Command kCommands[] = {
      "render frames of a scene to multi-layer EXR"},
     {"volume", hamilton::cli::runVolume, "SCENE [--frame N] --output FILE.vdb [--set key=value]...",
      "build one frame's volume and write it as OpenVDB"},
-    {"diff", hamilton::cli::runDiff, "A B [--fail X] [--failpercent P] [--warn X] [--report DIR]",
+    {"diff", hamilton::cli::runDiff, "A B [--fail X] [--failpercent P] [--hardfail X] [--warn X] [--warnpercent P]\n"
+     "          [--channels R,G,B,A] [--diff-image OUT] [--report DIR] [--json FILE]",
      "compare two images or sequences"},
     {"check", hamilton::cli::runCheck, "SCENE [--set key=value]...",
      "validate a scene and print the effective scene"},
