@@ -88,18 +88,7 @@ bool DirectTracer::march(const Ray& ray, double tMin, double tMax, double* tHit)
         const double tn = std::min(t + std::max(kSafety * s, minStep), t1);
         const double sn = signedValue(o + d * tn);
         if (sn <= 0) {
-            // Bisection: s jumps where points stop escaping, so no secant steps.
-            double a = t, bb = tn;
-            while (bb - a > kBracket * mVoxelSize) {
-                const double m = 0.5 * (a + bb);
-                const double sm = signedValue(o + d * m);
-                if (std::fabs(sm) < kResidual * mVoxelSize) {
-                    a = bb = m;
-                    break;
-                }
-                (sm <= 0 ? bb : a) = m;
-            }
-            *tHit = 0.5 * (a + bb);
+            *tHit = bisect(o, d, t, tn);
             return true;
         }
         t = tn;
@@ -108,23 +97,47 @@ bool DirectTracer::march(const Ray& ray, double tMin, double tMax, double* tHit)
     return false;
 }
 
+double DirectTracer::bisect(const Vec3d& o, const Vec3d& d, double a, double b) const
+{
+    // s(a) > 0 ≥ s(b). Bisection: s jumps where points stop escaping, so no secant steps.
+    while (b - a > kBracket * mVoxelSize) {
+        const double m = 0.5 * (a + b);
+        const double sm = signedValue(o + d * m);
+        if (std::fabs(sm) < kResidual * mVoxelSize) return m;
+        (sm <= 0 ? b : a) = m;
+    }
+    return 0.5 * (a + b);
+}
+
+void DirectTracer::fillHit(const Ray& ray, double t, Hit* hit) const
+{
+    const Vec3d p = Vec3d(ray.origin) + Vec3d(ray.direction) * t;
+    const double h = 0.5 * mVoxelSize;
+    const Vec3d g(signedValue(p + Vec3d(h, 0, 0)) - signedValue(p - Vec3d(h, 0, 0)),
+                  signedValue(p + Vec3d(0, h, 0)) - signedValue(p - Vec3d(0, h, 0)),
+                  signedValue(p + Vec3d(0, 0, h)) - signedValue(p - Vec3d(0, 0, h)));
+    const double len = length(g);
+    hit->t = float(t);
+    hit->position = Vec3f(p);
+    hit->normal = len > 0 ? Vec3f(g / len) : -ray.direction;
+    hit->iterations = float(fractal::sample(mFractal, p).smoothIterations);
+}
+
+bool DirectTracer::refine(const Ray& ray, double window, Hit* hit) const
+{
+    const Vec3d o(ray.origin), d(ray.direction);
+    const double a = std::max(0.0, double(hit->t) - window), b = double(hit->t) + window;
+    if (!(signedValue(o + d * a) > 0) || signedValue(o + d * b) > 0) return false;
+    fillHit(ray, bisect(o, d, a, b), hit);
+    return true;
+}
+
 bool DirectTracer::intersect(Context& ctx, const Ray& ray, float tMin, float tMax, Hit* hit) const
 {
     const unsigned long long c0 = ctx.counters.timing ? __rdtsc() : 0;
     double t;
     const bool found = march(ray, tMin, tMax, &t);
-    if (found) {
-        const Vec3d p = Vec3d(ray.origin) + Vec3d(ray.direction) * t;
-        const double h = 0.5 * mVoxelSize;
-        const Vec3d g(signedValue(p + Vec3d(h, 0, 0)) - signedValue(p - Vec3d(h, 0, 0)),
-                      signedValue(p + Vec3d(0, h, 0)) - signedValue(p - Vec3d(0, h, 0)),
-                      signedValue(p + Vec3d(0, 0, h)) - signedValue(p - Vec3d(0, 0, h)));
-        const double len = length(g);
-        hit->t = float(t);
-        hit->position = Vec3f(p);
-        hit->normal = len > 0 ? Vec3f(g / len) : -ray.direction;
-        hit->iterations = float(fractal::sample(mFractal, p).smoothIterations);
-    }
+    if (found) fillHit(ray, t, hit);
     if (ctx.counters.timing) {
         const unsigned long long c = __rdtsc() - c0;
         ctx.counters.marchCycles += c;

@@ -35,10 +35,20 @@ public:
 
     /// s(p), world units.
     double signedValue(const Vec3d& p) const;
+
+    /// Refines a volume hit with the analytic estimate: looks for the root of s along
+    /// the ray within `window` (world units) of hit->t (a sign change of s at the ends,
+    /// bisected to 1/100 voxel) and, when found, replaces the hit's distance,
+    /// position, normal and iteration count with the analytic ones. Returns false
+    /// (and leaves the hit) when s has no sign change there (detail the volume
+    /// smoothed away, or added).
+    bool refine(const Ray& ray, double window, Hit* hit) const;
     double boundingRadius() const { return mRadius; }
 
 private:
     bool march(const Ray& ray, double tMin, double tMax, double* tHit) const;
+    double bisect(const Vec3d& o, const Vec3d& d, double a, double b) const;
+    void fillHit(const Ray& ray, double t, Hit* hit) const;
 
     FractalParams mFractal;
     double mVoxelSize;

@@ -37,6 +37,7 @@ struct FrameJob {
     const FrameParams& params;
     const Camera& camera;
     const Tracer& tracer;
+    const DirectTracer* refiner; ///< non-null: refine volume hits with the analytic estimate
     const Shader& shader;
     Framebuffer& fb;
     bool cameraInside;
@@ -74,6 +75,8 @@ void FrameJob::renderTile(Tracer::Context& ctx, int x0, int y0, int x1, int y1, 
                     shaded.albedo = shader.albedoAt(0.0f);
                     shaded.color = shaded.albedo * float(params.material.ambient);
                 } else if (tracer.intersect(ctx, ray, 0.0f, far, &hit)) {
+                    // Refinement: the analytic root within 2 voxels of the volume's.
+                    if (refiner) refiner->refine(ray, 2.0 * tracer.voxelSize(), &hit);
                     shaded = shader.shade(hit, ray, tracer, ctx, pixel, k, &ts->shade);
                 } else {
                     rgb += background;
@@ -164,7 +167,13 @@ Framebuffer renderFrame(const FrameParams& params, const fractal::Volume* volume
     }
 
     Framebuffer fb(rs.width, rs.height, Framebuffer::Uninitialised{}); // tiles write every value
-    const FrameJob job{params, camera, *tracer, shader, fb, inside, stats != nullptr};
+    std::unique_ptr<DirectTracer> refiner;
+    if (rs.refine && boxes > 0) {
+        VolumeParams vp = params.volume;
+        vp.voxelSize = tracer->voxelSize();
+        refiner = std::make_unique<DirectTracer>(params.fractal, vp);
+    }
+    const FrameJob job{params, camera, *tracer, refiner.get(), shader, fb, inside, stats != nullptr};
     const int tilesX = (rs.width + kTileSize - 1) / kTileSize;
     const int tilesY = (rs.height + kTileSize - 1) / kTileSize;
     const int tileCount = tilesX * tilesY;

@@ -11,6 +11,11 @@
 ///   estimate s(p) = d(p) − ε of the scalar kernel inside a bounding sphere
 ///   (direct.h). It needs no volume and is the reference the volume path must match.
 ///
+/// With params.render.refine, each volume hit is refined by the analytic estimate:
+/// the root of s within ±2 voxels of the volume's hit, bisected to 1/100 voxel, with
+/// the analytic normal (detail finer than the voxel size); where s has no root in that
+/// window the volume's hit stays.
+///
 /// Depth (`Z`) is the camera distance along the primary ray, |hit − camera| in world
 /// units; background pixels get kFarDepth. A camera inside the solid (s < 0 at the
 /// camera) sees the surface at distance 0 on every pixel (Z = 0, normal = −ray).

@@ -45,6 +45,47 @@ TEST(JuliaRender, ZeroConstantHitsTheBallAtTheAnalyticDistance)
     EXPECT_NEAR(direct.at(Channel::Z, 0, 0), expected, 0.01 * h);
 }
 
+TEST(JuliaRender, RefinementRecoversTheAnalyticRootFromACoarseVolume)
+{
+    // At 64 voxels across, the volume's trilinear s is off the analytic root by its
+    // curvature over a cell; the refinement bisects the analytic s itself, stopping
+    // at |s| < 1/200 voxel or a 1/100-voxel bracket. |∇s| = ½(1 + ln r) ≈ ½ here, so
+    // the refined root lies within 0.01 voxel of the surface across it (the error
+    // along the ray, times cos θ). Compared on a grid of off-axis rays.
+    openvdb::initialize();
+    FrameParams p;
+    p.fractal.c = Quatd(0, 0, 0, 0);
+    p.volume.voxelSize = 3.0 / 64.0;
+    p.render.width = 16;
+    p.render.height = 12;
+    p.render.shadows = false;
+    p.camera.position = {-3, 0.4, 0.3};
+    p.camera.lookAt = {0, 0, 0};
+    const fractal::Volume vol = fractal::buildVolume(p.fractal, p.volume);
+    const double h = vol.voxelSize;
+    const double r = ballRadius(p.fractal.epsilonFor(h));
+    const Framebuffer coarse = renderFrame(p, &vol);
+    p.render.refine = true;
+    const Framebuffer refined = renderFrame(p, &vol);
+    const Camera cam(p.camera, p.render.width, p.render.height);
+    double worstCoarse = 0, worstRefined = 0;
+    int hits = 0;
+    for (int y = 0; y < p.render.height; ++y)
+        for (int x = 0; x < p.render.width; ++x) {
+            const Ray ray = cam.ray(x + 0.5, y + 0.5);
+            const Vec3d o(ray.origin), d(ray.direction);
+            const double b = dot(o, d), disc = b * b - (dot(o, o) - r * r);
+            if (disc < 0.05 || refined.at(Channel::A, x, y) == 0.0f) continue; // grazing rays
+            const double t = -b - std::sqrt(disc), cosine = std::sqrt(disc) / r;
+            ++hits;
+            worstCoarse = std::max(worstCoarse, std::fabs(coarse.at(Channel::Z, x, y) - t) * cosine / h);
+            worstRefined = std::max(worstRefined, std::fabs(refined.at(Channel::Z, x, y) - t) * cosine / h);
+        }
+    EXPECT_GT(hits, 20);
+    EXPECT_LT(worstRefined, 0.0105) << "voxels across the surface";
+    EXPECT_LT(worstRefined, worstCoarse) << worstCoarse;
+}
+
 TEST(JuliaRender, VolumeMatchesDirectModeOnTheClassicSet)
 {
     openvdb::initialize();

@@ -152,6 +152,7 @@ int main(int argc, char** argv)
             return 2;
         }
     }
+    std::setvbuf(stdout, nullptr, _IOLBF, 0); // rows appear as they are measured
     const ThreadLimit limit(threads);
     const std::string dir = keep.empty() ? std::filesystem::temp_directory_path().string() +
                                                "/hamilton_bench_render_" + std::to_string(getpid())
