@@ -120,6 +120,63 @@ inline double signedDistance(const JuliaSample& s, double bailout)
     return s.escaped ? s.distance : std::min(interiorDistance(s, bailout), 0.0);
 }
 
+/// The escape mode (`fractal.surface = "escape"`): the signed linearised distance
+/// to the boundary of K_N = {p : |z_k| ≤ R for k = 1..N}. Every point is iterated
+/// exactly N steps (no early exit at R); an orbit past 1e6 (kEscapeFreezeRadius,
+/// julia_batch.h) is frozen there as far outside. With f(p) = ln|z_N| − ln R, which
+/// is ≤ 0 exactly on K_N, and |∇f| ≈ |z'_N| / |z_N|, one Newton step gives
+///     s(p) = f / |∇f| = |z_N| ln(|z_N| / R) / |z'_N|,
+/// negative exactly on K_N and a first-order distance near ∂K_N, so the zero
+/// crossing of the sampled grid is sub-voxel accurate. For c = 0:
+/// s = r (ln r − ln R / 2^N), zero at r = R^(1/2^N) (4^(1/1024) ≈ 1.001355).
+/// In the returned sample, `distance` is s, `escaped`/`iterations` refer to the
+/// first step with |z| > R, and the smooth count is taken at that step.
+inline JuliaSample iterateEscape(const Quatd& z0, const FractalParams& f)
+{
+    constexpr double freeze = 1e6; // kEscapeFreezeRadius
+    Quatd z = z0;
+    Quatd dz(1, 0, 0, 0);
+    const double bailout2 = f.bailout * f.bailout;
+    JuliaSample s;
+    double escapeNorm2 = 0;
+    for (int n = 1; n <= f.maxIterations; ++n) {
+        if (f.formula == Formula::Z2) {
+            dz = (z + z) * dz;
+            z = square(z) + f.c;
+        } else {
+            const Quatd z2 = square(z);
+            dz = z2 * dz + z * dz * z + dz * z2;
+            z = z2 * z + f.c;
+        }
+        const double r2 = normSquared(z);
+        if (!s.escaped && r2 > bailout2) {
+            s.escaped = true;
+            s.iterations = n;
+            escapeNorm2 = r2;
+        }
+        if (r2 > freeze * freeze) break;
+    }
+    s.zNorm = std::sqrt(normSquared(z));
+    s.dzNorm = std::sqrt(normSquared(dz));
+    const double e = s.zNorm * (std::log(s.zNorm) - std::log(f.bailout)) / s.dzNorm;
+    s.distance = std::isnan(e) ? -std::numeric_limits<double>::infinity() : e;
+    if (s.escaped) {
+        const double degree = f.formula == Formula::Z2 ? 2.0 : 3.0;
+        s.smoothIterations = double(s.iterations) + 1.0 -
+                             std::log(std::log(std::sqrt(escapeNorm2)) / std::log(f.bailout)) / std::log(degree);
+    } else {
+        s.iterations = f.maxIterations;
+        s.smoothIterations = double(f.maxIterations);
+    }
+    return s;
+}
+
+/// The escape-mode value s(p) of a volume point (world units); see iterateEscape.
+inline double escapeDistance(const FractalParams& f, const Vec3d& p)
+{
+    return iterateEscape(slicePoint(f, p), f).distance;
+}
+
 /// The Julia sample of a volume point (world units) under the scene's slice.
 inline JuliaSample sample(const FractalParams& f, const Vec3d& p)
 {

@@ -53,7 +53,7 @@ bool needsDouble(const FractalParams& f)
     const double k = f.formula == Formula::Z3 ? 3.0 : 2.0;
     const double perStep = std::log10(k) + (k - 1) * std::log10(std::max(f.bailout, 1.0));
     double total = f.maxIterations * perStep;
-    if (f.surface == SurfaceMode::Escape) total += (k - 1) * 12.0 + 2.0;
+    if (f.surface == SurfaceMode::Escape) total += (k - 1) * 6.0 + 2.0;
     return total > 30.0;
 }
 

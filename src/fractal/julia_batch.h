@@ -25,8 +25,9 @@ namespace hamilton::fractal {
 /// Points per batch: a 4³ block of voxels.
 inline constexpr int kBatchSize = 64;
 
-/// The orbit radius past which the escape mode freezes an orbit as "far outside".
-inline constexpr double kEscapeFreezeRadius = 1e12;
+/// The orbit radius past which the escape mode freezes an orbit as "far outside"
+/// (1e6: one more squaring stays far inside the float range, |z|² ≤ 1e24).
+inline constexpr double kEscapeFreezeRadius = 1e6;
 
 /// The constants of one fractal, in the kernel's precision.
 template <typename T>

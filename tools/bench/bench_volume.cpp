@@ -225,6 +225,27 @@ int main(int argc, char** argv)
                             std::log(rows[j].seconds / rows[i].seconds) / std::log(double(rows[j].n) / rows[i].n),
                             std::log(rows[j].cpu / rows[i].cpu) / std::log(double(rows[j].n) / rows[i].n),
                             std::log(double(rows[j].active) / rows[i].active) / std::log(double(rows[j].n) / rows[i].n));
+    // Issue 8: the escape mode (boundary of K_N) against the distance mode, same run.
+    std::printf("\nescape mode (fractal.surface = \"escape\") against distance mode, best of %d:\n", repeat);
+    for (int n = 512; n <= std::min(maxN, 1024); n *= 2) {
+        FractalParams e = f;
+        e.surface = SurfaceMode::Escape;
+        double best[2] = {1e30, 1e30}, cpu[2] = {1e30, 1e30};
+        size_t active[2] = {0, 0}, evals[2] = {0, 0};
+        for (int rep = 0; rep < repeat; ++rep)
+            for (int m = 0; m < 2; ++m) {
+                const double c0 = cpuSeconds();
+                const Volume vol = buildVolume(m ? e : f, cube(n));
+                cpu[m] = std::min(cpu[m], cpuSeconds() - c0);
+                best[m] = std::min(best[m], vol.stats.seconds);
+                active[m] = vol.stats.activeVoxels;
+                evals[m] = vol.stats.voxelEvaluations;
+            }
+        std::printf("  %4d^3  distance %.3f s (cpu %.3f s, %zu active, %zu evaluations)  escape %.3f s (cpu %.3f s, "
+                    "%zu active, %zu evaluations)  escape/distance %.2fx (cpu %.2fx)\n",
+                    n, best[0], cpu[0], active[0], evals[0], best[1], cpu[1], active[1], evals[1],
+                    best[1] / best[0], cpu[1] / cpu[0]);
+    }
     kernelBenchmark();
     return 0;
 }
