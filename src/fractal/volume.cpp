@@ -53,6 +53,11 @@
 // falls to −∞ wherever an orbit passes near 0, right beside the surface), which is
 // why interior blocks are found by surface following and not by a test at a point.
 //
+// Escape mode (fractal.surface = "escape"): v is the linearised distance to ∂K_N
+// after exactly N steps (julia.h, iterateEscape), ε = 0, and the same test applies
+// to v itself (v/P ≥ b + L r and v/P ≥ L_K r); escape_test.cpp checks culled ==
+// dense at 128³.
+//
 // The memory guard. Before building, a probe evaluates v on a 32-per-axis lattice
 // of spacing H over the bounds; the samples with |v − ε| < H/2 lie in a shell of
 // thickness ≈ H around the surface, so the area is A ≈ count · H². A surface of
