@@ -289,16 +289,18 @@ LeafResult evaluateLeaf(const BuildContext& ctx, const openvdb::Coord& origin)
             }
     // The neighbours (faces, edges, corners) into which the region above −band,
     // 26-connected, can continue: those whose shared boundary holds such a voxel.
+    // Word w of the mask holds x = w; bit 8 y + z within it.
+    uint64_t words[8];
+    for (int w = 0; w < 8; ++w) words[w] = notInside.getWord<uint64_t>(w);
+    const uint64_t yMask[3] = {0xffull, ~0ull, 0xffull << 56};
+    const uint64_t zMask[3] = {0x0101010101010101ull, ~0ull, 0x8080808080808080ull};
     for (int d = 0; d < 27; ++d) {
-        const int dx = d / 9 - 1, dy = (d / 3) % 3 - 1, dz = d % 3 - 1;
         if (d == 13) continue; // the leaf itself
-        const int x0 = dx < 0 ? 0 : (dx > 0 ? 7 : 0), x1 = dx < 0 ? 0 : 7;
-        const int y0 = dy < 0 ? 0 : (dy > 0 ? 7 : 0), y1 = dy < 0 ? 0 : 7;
-        const int z0 = dz < 0 ? 0 : (dz > 0 ? 7 : 0), z1 = dz < 0 ? 0 : 7;
+        const int dx = d / 9, dy = (d / 3) % 3, dz = d % 3; // 0, 1, 2 for −1, 0, +1
+        const uint64_t m = yMask[dy] & zMask[dz];
+        const int x0 = dx == 2 ? 7 : 0, x1 = dx == 0 ? 0 : 7;
         bool any = false;
-        for (int x = x0; x <= x1 && !any; ++x)
-            for (int y = y0; y <= y1 && !any; ++y)
-                for (int z = z0; z <= z1 && !any; ++z) any = notInside.isOn(uint32_t((x << 6) | (y << 3) | z));
+        for (int x = x0; x <= x1 && !any; ++x) any = (words[x] & m) != 0;
         if (any) r.neighbours |= uint32_t(1) << d;
     }
     if (leaf->isEmpty()) return r; // no active voxel
