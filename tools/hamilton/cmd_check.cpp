@@ -6,7 +6,7 @@
 
 #include "core/scene.h"
 
-#include <CLI/CLI.hpp>
+#include "arguments.h"
 
 #include <iostream>
 
@@ -25,16 +25,10 @@ int runCheck(int argc, char** argv)
         ->allow_extra_args(false);
     app.add_flag("--param-table", paramTable, "print the Markdown parameter table of scenes/README.md")
         ->group(""); // hidden
-    try {
-        app.parse(argc, argv);
-        if (!paramTable && scenePath.empty()) throw CLI::RequiredError("SCENE");
-    } catch (const CLI::CallForHelp&) {
-        std::cout << app.help();
-        return 0;
-    } catch (const CLI::ParseError& e) {
-        std::cerr << "hamilton: check: " << e.what() << " (see 'hamilton check --help')\n";
-        return 2;
-    }
+    if (auto code = parseArguments(app, argc, argv, "check", 2, [&] {
+            if (!paramTable && scenePath.empty()) throw CLI::RequiredError("SCENE");
+        }))
+        return *code;
     if (paramTable) {
         std::cout << parameterTableMarkdown();
         return 0;

@@ -10,7 +10,7 @@
 #include "render/image_io.h"
 #include "render/report.h"
 
-#include <CLI/CLI.hpp>
+#include "arguments.h"
 
 #include <algorithm>
 #include <cctype>
@@ -328,15 +328,7 @@ int runDiff(int argc, char** argv)
     app.add_option("--report", opt.reportDir, "write DIR/index.html and DIR/report.json");
     app.add_option("--json", opt.jsonPath, "write the JSON report to FILE ('-': stdout)");
     app.add_flag("!--no-ssim", opt.compare.ssim, "skip SSIM");
-    try {
-        app.parse(argc, argv);
-    } catch (const CLI::CallForHelp&) {
-        std::cout << app.help();
-        return 0;
-    } catch (const CLI::ParseError& e) {
-        std::cerr << "hamilton: diff: " << e.what() << " (see 'hamilton diff --help')\n";
-        return 3;
-    }
+    if (auto code = parseArguments(app, argc, argv, "diff", 3)) return *code;
     try {
         for (auto [name, value] : {std::pair<const char*, double>{"--fail", t.fail}, {"--warn", t.warn},
                                    {"--failpercent", t.failPercent}, {"--warnpercent", t.warnPercent},

@@ -12,7 +12,7 @@
 #include "core/scene.h"
 #include "render/farm_status.h"
 
-#include <CLI/CLI.hpp>
+#include "arguments.h"
 
 #include <algorithm>
 #include <chrono>
@@ -414,15 +414,7 @@ int runFarm(int argc, char** argv)
     status->add_option("--summary", summary, "also write a summary (frames, failures, time per frame) to FILE");
     status->add_option("--chunk", statusChunk,
                        "frames per task, to time frames from file mtimes when the EXRs hold no render time");
-    try {
-        app.parse(argc, argv);
-    } catch (const CLI::CallForHelp&) {
-        std::cout << app.help();
-        return 0;
-    } catch (const CLI::ParseError& e) {
-        std::cerr << "hamilton: farm: " << e.what() << " (see 'hamilton farm --help')\n";
-        return 2;
-    }
+    if (auto code = parseArguments(app, argc, argv, "farm")) return *code;
     if (slurm->parsed()) return runSlurmCommand(slurmSeq, so);
     return runStatus(statusSeq, summary, statusChunk);
 }

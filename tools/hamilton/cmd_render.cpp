@@ -10,7 +10,7 @@
 #include "fractal/parallel.h"
 #include "render/batch.h"
 
-#include <CLI/CLI.hpp>
+#include "arguments.h"
 
 #include <filesystem>
 #include <iostream>
@@ -63,15 +63,7 @@ int runRender(int argc, char** argv)
     app.add_option("--threads", threads, "worker threads; 0: every core")->check(CLI::NonNegativeNumber);
     app.add_option("--vdb", vdb, "also write each frame's volume to this frame pattern (julia_####.vdb)");
     app.add_flag("--direct", direct, "render the analytic distance estimate (no volume)");
-    try {
-        app.parse(argc, argv);
-    } catch (const CLI::CallForHelp&) {
-        std::cout << app.help();
-        return 0;
-    } catch (const CLI::ParseError& e) {
-        std::cerr << "hamilton: render: " << e.what() << " (see 'hamilton render --help')\n";
-        return 2;
-    }
+    if (auto code = parseArguments(app, argc, argv, "render")) return *code;
 
     Scene scene = loadScene(scenePath, overrides);
     // The hash names the scene and its --set overrides, not where the frames go

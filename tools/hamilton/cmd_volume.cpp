@@ -7,7 +7,7 @@
 #include "fractal/parallel.h"
 #include "fractal/volume.h"
 
-#include <CLI/CLI.hpp>
+#include "arguments.h"
 
 #include <cstdio>
 #include <filesystem>
@@ -31,15 +31,7 @@ int runVolume(int argc, char** argv)
         ->allow_extra_args(false);
     app.add_flag("--half", half, "store the grids as half floats (same as --set volume.half_float=true)");
     app.add_option("--threads", threads, "worker threads; 0: every core")->check(CLI::NonNegativeNumber);
-    try {
-        app.parse(argc, argv);
-    } catch (const CLI::CallForHelp&) {
-        std::cout << app.help();
-        return 0;
-    } catch (const CLI::ParseError& e) {
-        std::cerr << "hamilton: volume: " << e.what() << " (see 'hamilton volume --help')\n";
-        return 2;
-    }
+    if (auto code = parseArguments(app, argc, argv, "volume")) return *code;
 
     const Scene scene = loadScene(scenePath, overrides);
     FrameParams params = evaluateFrame(scene, frame);
