@@ -10,7 +10,8 @@
 namespace hamilton::render {
 
 namespace {
-constexpr double kSafety = 0.9;
+constexpr double kSafety = 0.9;        ///< κ, on d − ε (distance mode)
+constexpr double kEscapeSafety = 0.45; ///< κ_e, on the escape-mode s (direct.h)
 constexpr double kMinStep = 0.1;   ///< voxels
 constexpr double kBracket = 0.01;  ///< voxels
 constexpr double kResidual = 0.005; ///< voxels
@@ -49,11 +50,15 @@ DirectTracer::DirectTracer(const FractalParams& fractal, const VolumeParams& vol
     if (!(mVoxelSize > 0) || !std::isfinite(mVoxelSize))
         throw ValueError("render: direct mode needs a positive voxel size, got " +
                          std::to_string(mVoxelSize));
-    mRadius = escapeRadius(fractal) + 8.0 * mEpsilon + 2.0 * mVoxelSize;
+    mEscape = fractal.surface == SurfaceMode::Escape;
+    mStepFactor = mEscape ? kEscapeSafety : kSafety;
+    mRadius = mEscape ? escapeRadius(fractal) + 2.0 * mVoxelSize
+                      : escapeRadius(fractal) + 8.0 * mEpsilon + 2.0 * mVoxelSize;
 }
 
 double DirectTracer::signedValue(const Vec3d& p) const
 {
+    if (mEscape) return fractal::escapeDistance(mFractal, p);
     const fractal::JuliaSample s = fractal::sample(mFractal, p);
     return std::max(s.distance, 0.0) - mEpsilon;
 }
@@ -85,7 +90,7 @@ bool DirectTracer::march(const Ray& ray, double tMin, double tMax, double* tHit)
     }
     const double minStep = kMinStep * mVoxelSize;
     while (t < t1) {
-        const double tn = std::min(t + std::max(kSafety * s, minStep), t1);
+        const double tn = std::min(t + std::max(mStepFactor * s, minStep), t1);
         const double sn = signedValue(o + d * tn);
         if (sn <= 0) {
             *tHit = bisect(o, d, t, tn);
@@ -120,7 +125,9 @@ void DirectTracer::fillHit(const Ray& ray, double t, Hit* hit) const
     hit->t = float(t);
     hit->position = Vec3f(p);
     hit->normal = len > 0 ? Vec3f(g / len) : -ray.direction;
-    hit->iterations = float(fractal::sample(mFractal, p).smoothIterations);
+    const fractal::JuliaSample s = mEscape ? fractal::iterateEscape(fractal::slicePoint(mFractal, p), mFractal)
+                                           : fractal::sample(mFractal, p);
+    hit->iterations = float(s.smoothIterations);
 }
 
 bool DirectTracer::refine(const Ray& ray, double window, Hit* hit) const

@@ -15,6 +15,18 @@
 /// Steps are t ← t + max(κ·s, ⅒ voxel) with κ = 0.9 (the estimate is the lower bound
 /// of the Hubbard–Douady distance bounds only asymptotically), and a sign change is
 /// bisected to 1/100 voxel.
+///
+/// Escape mode (FractalParams::surface == SurfaceMode::Escape, issue 8): s(p) is the
+/// fractal's fractal::escapeDistance, |z_N| ln(|z_N|/R) / |z′_N| after exactly N steps
+/// (orbits past 1e6 frozen), negative exactly on K_N = {p : |z_k| ≤ R, k ≤ N}; no ε.
+/// Far from the set s ≈ (1 − ln R / ln|z|) |z| ln|z| / |z′| ≈ 1.8 d at the freeze
+/// radius (d the estimate above), and near ∂K_N it is one Newton step on ln|z_N|,
+/// which overshoots where ln|z_N| is concave along the ray; so the step is κ_e·s with
+/// κ_e = 0.45 (= 0.9/2: the distance mode's step on d where s ≈ 2d, shorter near the
+/// boundary), again at least ⅒ voxel, and the first point with s ≤ 0 is bisected on
+/// the sign of s to 1/100 voxel. The bounding sphere is r_N + 2 voxels (K_N lies in
+/// r_N by the same argument). A feature thinner than ⅒ voxel along the ray can be
+/// stepped over, as in the distance mode; the volume cannot hold it either.
 
 #include "core/params.h"
 #include "render/ray.h"
@@ -33,7 +45,7 @@ public:
     bool isInside(Context&, const Vec3f& p) const override;
     float voxelSize() const override { return float(mVoxelSize); }
 
-    /// s(p), world units.
+    /// s(p), world units: max(d, 0) − ε, or the escape-mode value (see above).
     double signedValue(const Vec3d& p) const;
 
     /// Refines a volume hit with the analytic estimate: looks for the root of s along
@@ -54,6 +66,8 @@ private:
     double mVoxelSize;
     double mEpsilon;
     double mRadius;
+    double mStepFactor; ///< κ or κ_e
+    bool mEscape;       ///< SurfaceMode::Escape
     Vec3d mBoundsMin, mBoundsMax;
 };
 
