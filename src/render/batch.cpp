@@ -155,6 +155,7 @@ BatchSummary renderBatch(const Scene& scene, const BatchOptions& options)
 
     std::optional<fractal::Volume> volume;
     std::optional<FrameParams> volumeParams; ///< the parameters `volume` was built from
+    ExrScratch exrScratch;                   ///< reused by every frame's writeExr
 
     for (int frame : frames) {
         if (gStop) break;
@@ -209,7 +210,7 @@ BatchSummary renderBatch(const Scene& scene, const BatchOptions& options)
                   {"scene", scene.path},
                   {"creator", std::string("hamilton ") + kVersion},
                   {"render_seconds", seconds}},
-                 frame);
+                 frame, &exrScratch);
         if (!vdbPath.empty()) fractal::writeVdb(vdbPath, *volume, {params.fractal, params.volume, frame});
         summary.writeSeconds += secondsSince(start);
         summary.writeCpuSeconds += processCpuSeconds() - cpu;

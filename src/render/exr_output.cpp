@@ -1,17 +1,33 @@
 /// \file exr_output.cpp
 /// writeExr (declared in renderer.h): the framebuffer as one multi-channel EXR.
+///
+/// Cost. ZIP (zlib, 16-scanline blocks) dominates: OpenEXR compresses blocks on its
+/// global thread pool, which we size to TBB's thread count (OIIO "exr_threads").
+/// The planes are interleaved once, in parallel, straight into the file's per-channel
+/// types (half or float), so OIIO hands the buffer to OpenEXR without a conversion
+/// pass, and the whole image goes to one write_scanlines call. The zlib level is 1
+/// (OIIO's default for OpenEXR ≥ 3.1.3 is 4): on these channels it compresses
+/// about as well (most bytes are float mantissas) in well under half the time; the
+/// file is ordinary ZIP_COMPRESSION for every reader.
 
 #include "core/atomic_file.h"
 #include "core/error.h"
+#include "fractal/parallel.h"
 #include "render/renderer.h"
 
 #include <OpenImageIO/imageio.h>
+#include <Imath/half.h>
 
+#include <algorithm>
+#include <array>
+#include <cstring>
 #include <memory>
 
 namespace hamilton::render {
 
 namespace {
+
+constexpr const char* kCompression = "zip:1";
 
 bool isHalfChannel(int c)
 {
@@ -19,10 +35,34 @@ bool isHalfChannel(int c)
            c == int(Channel::AlbedoB);
 }
 
+/// Byte offset of each channel inside an interleaved native pixel, and the pixel size.
+struct NativeLayout {
+    std::array<std::size_t, kChannelCount> offset{};
+    std::size_t pixelBytes = 0;
+    NativeLayout()
+    {
+        for (int c = 0; c < kChannelCount; ++c) {
+            offset[c] = pixelBytes;
+            pixelBytes += isHalfChannel(c) ? sizeof(Imath::half) : sizeof(float);
+        }
+    }
+};
+
+/// Sizes OpenEXR's compression pool to the threads TBB may use now (`--threads`).
+/// OIIO applies "exr_threads" when an EXR ImageOutput is created.
+void setExrThreads()
+{
+    const int threads = std::max(1, tbb::this_task_arena::max_concurrency());
+    int current = 0;
+    if (!OIIO::getattribute("exr_threads", current) || current != threads)
+        OIIO::attribute("exr_threads", threads);
+}
+
 } // namespace
 
 void writeExr(const std::string& path, const Framebuffer& fb,
-              const std::vector<std::pair<std::string, std::string>>& stringAttributes, int frame)
+              const std::vector<std::pair<std::string, std::string>>& stringAttributes, int frame,
+              ExrScratch* scratch)
 {
     if (fb.width <= 0 || fb.height <= 0)
         throw ValueError("writeExr: empty framebuffer for " + path);
@@ -35,22 +75,46 @@ void writeExr(const std::string& path, const Framebuffer& fb,
     }
     spec.alpha_channel = int(Channel::A);
     spec.z_channel = int(Channel::Z);
-    spec.attribute("compression", "zip");
+    spec.attribute("compression", kCompression);
     spec.attribute("oiio:ColorSpace", "Linear");
     spec.attribute("hamilton:frame", frame);
     for (const auto& [key, value] : stringAttributes) spec.attribute("hamilton:" + key, value);
 
-    // Interleave the planes (OIIO converts each channel to its format on write).
-    std::vector<float> pixels(fb.pixelCount() * kChannelCount);
-    for (std::size_t i = 0; i < fb.pixelCount(); ++i)
-        for (int c = 0; c < kChannelCount; ++c) pixels[i * kChannelCount + c] = fb.planes[c][i];
+    // Interleave the planes in the file's own types (rows in parallel).
+    static const NativeLayout layout;
+    ExrScratch local;
+    ExrScratch& buffer = scratch ? *scratch : local;
+    const std::size_t rowBytes = layout.pixelBytes * std::size_t(fb.width);
+    buffer.bytes.resize(rowBytes * std::size_t(fb.height));
+    unsigned char* const pixels = buffer.bytes.data();
+    tbb::parallel_for(tbb::blocked_range<int>(0, fb.height, 8), [&](const tbb::blocked_range<int>& r) {
+        for (int y = r.begin(); y != r.end(); ++y) {
+            unsigned char* row = pixels + rowBytes * std::size_t(y);
+            const std::size_t first = fb.index(0, y);
+            for (int c = 0; c < kChannelCount; ++c) {
+                const float* src = fb.planes[c].data() + first;
+                unsigned char* dst = row + layout.offset[c];
+                if (isHalfChannel(c)) {
+                    for (int x = 0; x < fb.width; ++x, dst += layout.pixelBytes) {
+                        const Imath::half h(src[x]);
+                        std::memcpy(dst, &h, sizeof h);
+                    }
+                } else {
+                    for (int x = 0; x < fb.width; ++x, dst += layout.pixelBytes)
+                        std::memcpy(dst, src + x, sizeof(float));
+                }
+            }
+        }
+    });
 
+    setExrThreads();
     AtomicOutput out(path);
     std::unique_ptr<OIIO::ImageOutput> writer = OIIO::ImageOutput::create(out.temporaryPath());
     if (!writer) throw IoError("cannot write " + path + ": " + OIIO::geterror());
     if (!writer->open(out.temporaryPath(), spec))
         throw IoError("cannot write " + path + ": " + writer->geterror());
-    if (!writer->write_image(OIIO::TypeDesc::FLOAT, pixels.data()))
+    // Native data (TypeDesc::UNKNOWN): no conversion; all scanlines in one call.
+    if (!writer->write_scanlines(0, fb.height, 0, OIIO::TypeDesc::UNKNOWN, pixels))
         throw IoError("cannot write " + path + ": " + writer->geterror());
     if (!writer->close()) throw IoError("cannot write " + path + ": " + writer->geterror());
     writer.reset();

@@ -74,12 +74,20 @@ std::ostream& operator<<(std::ostream& os, const RenderStats& s);
 Framebuffer renderFrame(const FrameParams& params, const fractal::Volume* volume,
                         const RenderOptions& options = {}, RenderStats* stats = nullptr);
 
+/// Staging memory of writeExr (the interleaved pixels in the file's types), kept by a
+/// caller that writes many frames so that each write reuses it.
+struct ExrScratch {
+    std::vector<unsigned char, DefaultInitAllocator<unsigned char>> bytes;
+};
+
 /// Writes `fb` to `path` as one EXR (written to a temporary beside it and renamed):
 /// ZIP compression; R,G,B,A half (premultiplied); Z, N.X/Y/Z, P.X/Y/Z, iterations.Y
 /// float; albedo.R/G/B half (a colour). `frame` is stored as the int attribute
 /// "hamilton:frame", each (key, value) as the string attribute "hamilton:<key>".
-/// Throws IoError when the file cannot be written.
+/// Compression runs on as many threads as TBB may use. `scratch` (may be null) is
+/// reused between calls. Throws IoError when the file cannot be written.
 void writeExr(const std::string& path, const Framebuffer& fb,
-              const std::vector<std::pair<std::string, std::string>>& stringAttributes, int frame);
+              const std::vector<std::pair<std::string, std::string>>& stringAttributes, int frame,
+              ExrScratch* scratch = nullptr);
 
 } // namespace hamilton::render
