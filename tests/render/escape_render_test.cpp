@@ -110,16 +110,23 @@ double iou(const std::vector<char>& a, const std::vector<char>& b)
     return either ? double(both) / double(either) : 1.0;
 }
 
-/// POV-Ray's julia_fractal (source/core/shape/fractal*.cpp, 3.7): for i = 1..M it
-/// first tests |z_{i−1}|² > Exit_Value (4 by default) and only then iterates, so a
-/// point is inside when |z_k| ≤ 2 for k = 0..M−1: z_M is computed but never tested.
-/// Ours is inside when |z_k| ≤ R for k = 1..N. So max_iteration M matches our
-/// bailout R = 2 with N = M − 1 (the k = 0 test is implied: |p4| > 2 lies beyond the
-/// radius r_b < 2 where orbits grow, so such a point also escapes at step 1 here).
-/// For c = 0 both give the ball 2^(1/2^(M−1)); with c ≠ 0 the defaults (R = 4,
-/// N = M) would give a visibly different set.
-/// POV-Ray's escape radius for a quaternion julia_fractal (Fractal::Compute_BBox):
-/// R = min(1 + |c| + 1e-7, 2), Exit_Value = R² + 1e-7, tested as |z|² > Exit_Value.
+/// How POV-Ray 3.7's julia_fractal decides "inside" (source/core/math/quaternion.cpp
+/// and source/core/shape/fractal.cpp), and how we match it:
+/// - Iterate(): for i = 1..M it first tests |z_{i−1}|² > Exit_Value and only then
+///   iterates, so a point is inside when |z_k|² ≤ Exit_Value for k = 0..M−1; z_M is
+///   computed but never tested. Ours is inside when |z_k| ≤ R for k = 1..N: so our
+///   N = M − 1.
+/// - Compute_BBox(), quaternions: R = min(1 + |c| + 1e-7, 2), Exit_Value = R² + 1e-7
+///   (not a fixed 4: the bailout depends on c; for c = 0 the object is the unit
+///   ball), and the bounding sphere has radius R. R ≥ r_b (the root of r² − r = |c|)
+///   beyond which orbits grow, so its k = 0 test and its sphere are implied: such a
+///   point escapes at step 1 in ours too.
+/// - The surface is found by stepping its distance estimate, at least 1/precision,
+///   then bisecting the inside test: with precision 400 that is 0.0025 world units,
+///   a sixth of a pixel at 200×150.
+/// Measured at 200×150 (the test prints them): IoU 0.9998–1.0000 on all four sets;
+/// our defaults (R = 4, N = M) give 0.997–0.9996 at M = 10 (nearly converged sets)
+/// but 0.967 at M = 5; the x-mirrored image 0.27–0.53 (the view is not mirrored).
 double povBailout(const Quatd& c)
 {
     const double tolerance = 1e-7; // Fractal_Tolerance
