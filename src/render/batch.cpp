@@ -156,6 +156,7 @@ BatchSummary renderBatch(const Scene& scene, const BatchOptions& options)
     std::optional<fractal::Volume> volume;
     std::optional<FrameParams> volumeParams; ///< the parameters `volume` was built from
     ExrScratch exrScratch;                   ///< reused by every frame's writeExr
+    Framebuffer fb;                          ///< reused by every frame (no page faults after the first)
 
     for (int frame : frames) {
         if (gStop) break;
@@ -195,7 +196,7 @@ BatchSummary renderBatch(const Scene& scene, const BatchOptions& options)
             renderOptions.progress = [&](double fraction) { progress.update(fraction, "render"); };
         Clock::time_point start = Clock::now();
         double cpu = processCpuSeconds();
-        const Framebuffer fb = renderFrame(params, options.direct ? nullptr : &*volume, renderOptions);
+        renderFrameInto(fb, params, options.direct ? nullptr : &*volume, renderOptions);
         const double renderSeconds = secondsSince(start);
         summary.renderSeconds += renderSeconds;
         summary.renderCpuSeconds += processCpuSeconds() - cpu;

@@ -15,6 +15,13 @@ Framebuffer::Framebuffer(int width_, int height_, Uninitialised) : width(width_)
     for (int c = 0; c < kChannelCount; ++c) planes[c].resize(pixelCount());
 }
 
+void Framebuffer::reshape(int width_, int height_, Uninitialised)
+{
+    width = width_;
+    height = height_;
+    for (int c = 0; c < kChannelCount; ++c) planes[c].resize(pixelCount()); // default-init: no fill
+}
+
 bool Framebuffer::isIdentical(const Framebuffer& other) const
 {
     if (width != other.width || height != other.height) return false;

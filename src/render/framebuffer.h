@@ -83,6 +83,10 @@ struct Framebuffer {
     /// Planes of the right size with unspecified values: the caller writes every value.
     Framebuffer(int width_, int height_, Uninitialised);
 
+    /// Makes this a width × height framebuffer with unspecified values, keeping the
+    /// planes' memory (already faulted in) when the pixel count is unchanged.
+    void reshape(int width_, int height_, Uninitialised);
+
     std::size_t pixelCount() const { return std::size_t(width) * std::size_t(height); }
     std::size_t index(int x, int y) const { return std::size_t(y) * std::size_t(width) + std::size_t(x); }
 

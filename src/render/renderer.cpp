@@ -134,6 +134,14 @@ std::ostream& operator<<(std::ostream& os, const RenderStats& s)
 Framebuffer renderFrame(const FrameParams& params, const fractal::Volume* volume,
                         const RenderOptions& options, RenderStats* stats)
 {
+    Framebuffer fb;
+    renderFrameInto(fb, params, volume, options, stats);
+    return fb;
+}
+
+void renderFrameInto(Framebuffer& fb, const FrameParams& params, const fractal::Volume* volume,
+                     const RenderOptions& options, RenderStats* stats)
+{
     const auto wall0 = std::chrono::steady_clock::now();
     const unsigned long long tsc0 = __rdtsc();
     const RenderSettings& rs = params.render;
@@ -166,7 +174,7 @@ Framebuffer renderFrame(const FrameParams& params, const fractal::Volume* volume
         inside = tracer->isInside(*ctx, Vec3f(camera.position()));
     }
 
-    Framebuffer fb(rs.width, rs.height, Framebuffer::Uninitialised{}); // tiles write every value
+    fb.reshape(rs.width, rs.height, Framebuffer::Uninitialised{}); // tiles write every value
     std::unique_ptr<DirectTracer> refiner;
     if (rs.refine && boxes > 0) {
         VolumeParams vp = params.volume;
@@ -231,7 +239,6 @@ Framebuffer renderFrame(const FrameParams& params, const fractal::Volume* volume
         stats->boxVisits = traced.boxes;
         stats->marchSteps = traced.steps;
     }
-    return fb;
 }
 
 } // namespace hamilton::render

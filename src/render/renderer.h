@@ -74,6 +74,12 @@ std::ostream& operator<<(std::ostream& os, const RenderStats& s);
 Framebuffer renderFrame(const FrameParams& params, const fractal::Volume* volume,
                         const RenderOptions& options = {}, RenderStats* stats = nullptr);
 
+/// renderFrame into `fb`, whose planes are reused when they already hold as many
+/// pixels: a batch renders every frame into one framebuffer, so its 60 bytes per
+/// pixel are allocated and faulted in once. Same pixels as renderFrame.
+void renderFrameInto(Framebuffer& fb, const FrameParams& params, const fractal::Volume* volume,
+                     const RenderOptions& options = {}, RenderStats* stats = nullptr);
+
 /// Staging memory of writeExr (the interleaved pixels in the file's types), kept by a
 /// caller that writes many frames so that each write reuses it.
 struct ExrScratch {
