@@ -62,6 +62,13 @@ struct VolumeContext final : Tracer::Context {
         RTCIntersectContext rtc;
         VolumeContext* self;
     } embree;
+    /// The ray being traced, as the box callbacks need it (set once per ray, not per
+    /// box): index-space origin, direction in voxels per world unit, and 1/direction.
+    struct RayForm {
+        Vec3f originIndex;
+        Vec3f dirIndex;
+        float invDir[3];
+    } ray;
     Marcher::Accessor acc;
     std::unique_ptr<IterAccessor> iterAcc;
     explicit VolumeContext(Marcher::Accessor a) : acc(std::move(a)) {}
@@ -96,13 +103,14 @@ struct Accelerator::Impl {
         if (device) rtcReleaseDevice(device);
     }
 
-    /// Clips the ray to the box: [t0, t1] ∩ [tnear, tfar]; false when empty.
-    static bool clip(const Box& b, const float org[3], const float dir[3], float tnear,
+    /// Clips the ray to the box: [t0, t1] ∩ [tnear, tfar]; false when empty. `invDir`
+    /// is 1/dir (±inf for an axis-parallel ray: the slab test still holds).
+    static bool clip(const Box& b, const float org[3], const float invDir[3], float tnear,
                      float tfar, float* t0, float* t1)
     {
         float lo = tnear, hi = tfar;
         for (int a = 0; a < 3; ++a) {
-            const float inv = 1.0f / dir[a]; // ±inf for an axis-parallel ray: the slab test still holds
+            const float inv = invDir[a];
             float ta = (b.lo[a] - org[a]) * inv, tb = (b.hi[a] - org[a]) * inv;
             if (ta > tb) std::swap(ta, tb);
             lo = std::max(lo, ta);
@@ -113,21 +121,21 @@ struct Accelerator::Impl {
         return lo <= hi;
     }
 
-    bool marchBox(VolumeContext& ctx, unsigned primID, const float org[3], const float dir[3],
-                  float tnear, float tfar, float* tHit) const
+    /// Marches the context's ray (world origin `org`) through box `primID` over
+    /// [tnear, tfar]; `anyHit`: stop at the first sign change, unrefined.
+    bool marchBox(VolumeContext& ctx, unsigned primID, const float org[3], float tnear, float tfar,
+                  float* tHit, bool anyHit) const
     {
         float t0, t1;
-        if (!clip(boxes[primID], org, dir, tnear, tfar, &t0, &t1)) return false;
+        if (!clip(boxes[primID], org, ctx.ray.invDir, tnear, tfar, &t0, &t1)) return false;
         const unsigned long long c0 = ctx.counters.timing ? __rdtsc() : 0;
         const Box& box = boxes[primID];
-        const Vec3f o = marcher.indexFromWorld(Vec3f(org[0], org[1], org[2])) -
-                        Vec3f(box.origin[0], box.origin[1], box.origin[2]);
-        const float inv = 1.0f / marcher.voxelSize();
-        const Vec3f d(dir[0] * inv, dir[1] * inv, dir[2] * inv);
+        const Vec3f o = ctx.ray.originIndex - Vec3f(box.origin[0], box.origin[1], box.origin[2]);
+        const Vec3f d = ctx.ray.dirIndex;
         const float* brick = bricks.get() + box.offset;
         const bool hit = march::sphereTrace(
             [&](float t) { return brickSample(brick, o.x + d.x * t, o.y + d.y * t, o.z + d.z * t); },
-            t0, t1, marcher.voxelSize(), tHit, &ctx.counters.steps);
+            t0, t1, marcher.voxelSize(), tHit, &ctx.counters.steps, anyHit);
         ++ctx.counters.boxes;
         if (ctx.counters.timing) ctx.counters.marchCycles += __rdtsc() - c0;
         return hit;
@@ -154,9 +162,8 @@ struct Accelerator::Impl {
         RTCRayHit* rh = reinterpret_cast<RTCRayHit*>(args->rayhit); // N == 1 (rtcIntersect1)
         RTCRay& ray = rh->ray;
         const float org[3] = {ray.org_x, ray.org_y, ray.org_z};
-        const float dir[3] = {ray.dir_x, ray.dir_y, ray.dir_z};
         float t;
-        if (self->marchBox(ctx, args->primID, org, dir, ray.tnear, ray.tfar, &t) && t < ray.tfar) {
+        if (self->marchBox(ctx, args->primID, org, ray.tnear, ray.tfar, &t, false) && t < ray.tfar) {
             ray.tfar = t;
             rh->hit.geomID = args->geomID;
             rh->hit.primID = args->primID;
@@ -175,9 +182,8 @@ struct Accelerator::Impl {
         VolumeContext& ctx = *reinterpret_cast<VolumeContext::Embree*>(args->context)->self;
         RTCRay& ray = *reinterpret_cast<RTCRay*>(args->ray);
         const float org[3] = {ray.org_x, ray.org_y, ray.org_z};
-        const float dir[3] = {ray.dir_x, ray.dir_y, ray.dir_z};
         float t;
-        if (self->marchBox(ctx, args->primID, org, dir, ray.tnear, ray.tfar, &t))
+        if (self->marchBox(ctx, args->primID, org, ray.tnear, ray.tfar, &t, true))
             ray.tfar = -std::numeric_limits<float>::infinity();
     }
 
@@ -303,8 +309,15 @@ struct Accelerator::Impl {
         if (rtcGetDeviceError(device) != RTC_ERROR_NONE) throwEmbree(device, "scene commit");
     }
 
-    static void initRay(RTCRay& r, const Ray& ray, float tMin, float tMax)
+    /// Sets the Embree ray and the context's form of it for the box callbacks.
+    void initRay(VolumeContext& ctx, RTCRay& r, const Ray& ray, float tMin, float tMax) const
     {
+        ctx.ray.originIndex = marcher.indexFromWorld(ray.origin);
+        const float inv = 1.0f / marcher.voxelSize();
+        ctx.ray.dirIndex = Vec3f(ray.direction.x * inv, ray.direction.y * inv, ray.direction.z * inv);
+        ctx.ray.invDir[0] = 1.0f / ray.direction.x;
+        ctx.ray.invDir[1] = 1.0f / ray.direction.y;
+        ctx.ray.invDir[2] = 1.0f / ray.direction.z;
         r.org_x = ray.origin.x;
         r.org_y = ray.origin.y;
         r.org_z = ray.origin.z;
@@ -345,7 +358,7 @@ bool Accelerator::intersect(Context& base, const Ray& ray, float tMin, float tMa
     if (mImpl->boxes.empty()) return false;
     const unsigned long long c0 = ctx.counters.timing ? __rdtsc() : 0;
     RTCRayHit rh;
-    Impl::initRay(rh.ray, ray, tMin, tMax);
+    mImpl->initRay(ctx, rh.ray, ray, tMin, tMax);
     rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
     rh.hit.primID = RTC_INVALID_GEOMETRY_ID;
     rtcIntersect1(mImpl->scene, &ctx.embree.rtc, &rh);
@@ -386,7 +399,7 @@ bool Accelerator::isOccluded(Context& base, const Ray& ray, float tMin, float tM
     if (mImpl->boxes.empty()) return false;
     const unsigned long long c0 = ctx.counters.timing ? __rdtsc() : 0;
     RTCRay r;
-    Impl::initRay(r, ray, tMin, tMax);
+    mImpl->initRay(ctx, r, ray, tMin, tMax);
     rtcOccluded1(mImpl->scene, &ctx.embree.rtc, &r);
     if (ctx.counters.timing) ctx.counters.traceCycles += __rdtsc() - c0;
     return r.tfar < 0.0f;

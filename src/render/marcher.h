@@ -58,10 +58,11 @@ inline float refine(const SampleFn& f, float a, float fa, float b, float fb, flo
 }
 
 /// The sphere trace of the file comment over [t0, t1] of s(t) = f(t) (world units).
-/// `steps` counts samples.
+/// `steps` counts samples. With `anyHit` (shadow and AO rays) the first sign change
+/// ends the trace unrefined: *tHit is then only the end of the bracketing step.
 template <typename SampleFn>
 inline bool sphereTrace(const SampleFn& f, float t0, float t1, float voxelSize, float* tHit,
-                        unsigned* steps)
+                        unsigned* steps, bool anyHit = false)
 {
     float t = t0;
     float s = f(t);
@@ -77,7 +78,7 @@ inline bool sphereTrace(const SampleFn& f, float t0, float t1, float voxelSize, 
             const float sn = f(tn);
             ++n;
             if (sn <= 0.0f) {
-                *tHit = refine(f, t, s, tn, sn, voxelSize);
+                *tHit = anyHit ? tn : refine(f, t, s, tn, sn, voxelSize);
                 hit = true;
                 break;
             }
