@@ -86,19 +86,19 @@ TEST(JuliaRender, RefinementRecoversTheAnalyticRootFromACoarseVolume)
     EXPECT_LT(worstRefined, worstCoarse) << worstCoarse;
 }
 
-TEST(JuliaRender, VolumeMatchesDirectModeOnTheClassicSet)
+/// Renders the classic set from a volume (resolution voxels across [-1.5, 1.5]³,
+/// dense or culled build) and in direct mode, and checks that they agree.
+void expectVolumeMatchesDirectMode(int resolution, bool dense)
 {
     openvdb::initialize();
     FrameParams p; // the classic scene's defaults: c, camera, light
-    p.volume.voxelSize = 3.0 / 256.0;
+    p.volume.voxelSize = 3.0 / resolution;
     p.render.width = 160;
     p.render.height = 120;
     p.render.shadows = false;
-    // A dense build (every voxel evaluated): this tests the renderer, not the
-    // builder's culling.
-    fractal::BuildOptions dense;
-    dense.dense = true;
-    const fractal::Volume vol = fractal::buildVolume(p.fractal, p.volume, dense);
+    fractal::BuildOptions options;
+    options.dense = dense;
+    const fractal::Volume vol = fractal::buildVolume(p.fractal, p.volume, options);
     const Framebuffer volumeFb = renderFrame(p, &vol);
     const Framebuffer directFb = renderFrame(p, nullptr);
     const double h = vol.voxelSize;
@@ -130,9 +130,37 @@ TEST(JuliaRender, VolumeMatchesDirectModeOnTheClassicSet)
         }
     const double n = double(volumeFb.pixelCount());
     EXPECT_GT(hits, volumeFb.pixelCount() / 10); // the set fills a good part of the frame
-    EXPECT_GE(agree / n, 0.99) << agree << " of " << n;
-    EXPECT_GT(both, std::size_t(hits * 3 / 4));
+    EXPECT_GE(agree / n, 0.99) << agree << " of " << n << " at " << resolution << "³, dense " << dense;
+    EXPECT_GT(both, std::size_t(hits * 3 / 4)) << resolution << "³, dense " << dense;
     EXPECT_GE(double(depthOk) / double(both), 0.99) << depthOk << " of " << both;
+}
+
+TEST(JuliaRender, VolumeMatchesDirectModeOnTheClassicSet)
+{
+    // A dense build (every voxel evaluated) tests the renderer alone...
+    expectVolumeMatchesDirectMode(256, /*dense=*/true);
+}
+
+TEST(JuliaRender, CulledVolumeMatchesDirectModeOnTheClassicSet)
+{
+    // ...and the default, culled build is what users render: the builder's culling
+    // must not open holes that the renderer would show.
+    expectVolumeMatchesDirectMode(256, /*dense=*/false);
+}
+
+TEST(JuliaRender, CulledAndDenseVolumesRenderTheSameImageAt512)
+{
+    // At the default 512³ the culled build must give the very picture of the
+    // dense one (the builder promises equal values on every active voxel).
+    openvdb::initialize();
+    FrameParams p;
+    p.render.width = 160;
+    p.render.height = 120;
+    fractal::BuildOptions dense;
+    dense.dense = true;
+    const fractal::Volume culledVol = fractal::buildVolume(p.fractal, p.volume);
+    const fractal::Volume denseVol = fractal::buildVolume(p.fractal, p.volume, dense);
+    EXPECT_TRUE(renderFrame(p, &culledVol).isIdentical(renderFrame(p, &denseVol)));
 }
 
 } // namespace
