@@ -4,6 +4,8 @@
 #include "core/error.h"
 #include "core/quat.h"
 
+#include "quat_testing.h"
+
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -14,6 +16,8 @@
 #include <string>
 
 using namespace hamilton;
+using hamilton::testing::expectValueError;
+using hamilton::testing::maxAbsDiff;
 
 namespace {
 
@@ -27,31 +31,11 @@ static_assert(normSquared(Quatd(1, 2, 3, 4)) == 30.0, "|q|^2");
 static_assert(dot(Quatd(1, 2, 3, 4), Quatd(5, 6, 7, 8)) == 70.0, "dot");
 static_assert(Quatd::zero().isZero() && !Quatd::identity().isZero(), "isZero");
 
-/// Runs f and expects a ValueError whose what() is exactly `message`.
-void expectValueError(const std::function<void()>& f, const std::string& message)
-{
-    try {
-        f();
-        ADD_FAILURE() << "no exception, expected: " << message;
-    } catch (const ValueError& e) {
-        EXPECT_EQ(std::string(e.what()), message);
-    } catch (const std::exception& e) {
-        ADD_FAILURE() << "wrong exception type: " << e.what();
-    }
-}
-
 template <typename T>
 Quat<T> randomQuat(std::mt19937_64& rng)
 {
     std::uniform_real_distribution<double> d(-1.0, 1.0);
     return Quat<T>(T(d(rng)), T(d(rng)), T(d(rng)), T(d(rng)));
-}
-
-template <typename T>
-T maxAbsDiff(const Quat<T>& a, const Quat<T>& b)
-{
-    return std::max(std::max(std::abs(a.w - b.w), std::abs(a.x - b.x)),
-                    std::max(std::abs(a.y - b.y), std::abs(a.z - b.z)));
 }
 
 template <typename T>

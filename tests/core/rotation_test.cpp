@@ -7,6 +7,8 @@
 #include "core/rotation.h"
 
 #include <Imath/ImathQuat.h>
+#include "quat_testing.h"
+
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -17,37 +19,14 @@
 #include <string>
 
 using namespace hamilton;
+using hamilton::testing::expectValueError;
+using hamilton::testing::maxAbsDiff;
 
 namespace {
 
 constexpr double kPi = 3.14159265358979323846;
 constexpr double kEps = std::numeric_limits<double>::epsilon();
 constexpr EulerFrame kFrames[2] = {EulerFrame::Intrinsic, EulerFrame::Extrinsic};
-
-void expectValueError(const std::function<void()>& f, const std::string& message)
-{
-    try {
-        f();
-        ADD_FAILURE() << "no exception, expected: " << message;
-    } catch (const ValueError& e) {
-        EXPECT_EQ(std::string(e.what()), message);
-    } catch (const std::exception& e) {
-        ADD_FAILURE() << "wrong exception type: " << e.what();
-    }
-}
-
-template <typename T>
-T maxAbsDiff(const Quat<T>& a, const Quat<T>& b)
-{
-    return std::max(std::max(std::abs(a.w - b.w), std::abs(a.x - b.x)),
-                    std::max(std::abs(a.y - b.y), std::abs(a.z - b.z)));
-}
-
-template <typename T>
-T maxAbsDiff(const Vec3<T>& a, const Vec3<T>& b)
-{
-    return std::max(std::max(std::abs(a.x - b.x), std::abs(a.y - b.y)), std::abs(a.z - b.z));
-}
 
 /// A rotation uniformly distributed over SO(3) (a normalised 4D Gaussian), w >= 0.
 Quatd randomRotation(std::mt19937_64& rng)
