@@ -60,6 +60,20 @@ constexpr Quat<T> square(const Quat<T>& z)
     return {z.w * z.w - z.x * z.x - z.y * z.y - z.z * z.z, w2 * z.x, w2 * z.y, w2 * z.z};
 }
 
+/// One step of the iteration with its derivative: z ← z² + c, z' ← 2 z z' (or, for
+/// the cube, z ← z³ + c, z' ← z² z' + z z' z + z' z², since quaternions do not commute).
+inline void juliaStep(Quatd& z, Quatd& dz, const Quatd& c, bool cube)
+{
+    if (!cube) {
+        dz = (z + z) * dz;
+        z = square(z) + c;
+    } else {
+        const Quatd z2 = square(z);
+        dz = z2 * dz + z * dz * z + dz * z2;
+        z = z2 * z + c;
+    }
+}
+
 /// Iterates z ← z^k + c from z0 (k = 2 or 3) with the derivative, as documented above.
 /// For the cube, the derivative of z³ in the direction z' is z² z' + z z' z + z' z²
 /// (quaternions do not commute); its norm is what the distance estimate needs.
@@ -71,14 +85,7 @@ inline JuliaSample iterate(const Quatd& z0, const FractalParams& f)
     JuliaSample s;
     int n = 0;
     for (; n < f.maxIterations; ++n) {
-        if (f.formula == Formula::Z2) {
-            dz = (z + z) * dz;
-            z = square(z) + f.c;
-        } else {
-            const Quatd z2 = square(z);
-            dz = z2 * dz + z * dz * z + dz * z2;
-            z = z2 * z + f.c;
-        }
+        juliaStep(z, dz, f.c, f.formula == Formula::Z3);
         if (normSquared(z) > bailout2) {
             s.escaped = true;
             ++n;
@@ -140,14 +147,7 @@ inline JuliaSample iterateEscape(const Quatd& z0, const FractalParams& f)
     JuliaSample s;
     double escapeNorm2 = 0;
     for (int n = 1; n <= f.maxIterations; ++n) {
-        if (f.formula == Formula::Z2) {
-            dz = (z + z) * dz;
-            z = square(z) + f.c;
-        } else {
-            const Quatd z2 = square(z);
-            dz = z2 * dz + z * dz * z + dz * z2;
-            z = z2 * z + f.c;
-        }
+        juliaStep(z, dz, f.c, f.formula == Formula::Z3);
         const double r2 = normSquared(z);
         if (!s.escaped && r2 > bailout2) {
             s.escaped = true;

@@ -173,14 +173,7 @@ double blockValue(const BuildContext& ctx, const Vec3d& p, double r, double* toK
         // there on, d shrink by that factor.
         const double growth = 1.0 + r * std::sqrt(normSquared(dz) / normSquared(z));
         penalty *= cube ? growth * growth : growth;
-        if (!cube) {
-            dz = (z + z) * dz;
-            z = square(z) + f.c;
-        } else {
-            const Quatd z2 = square(z);
-            dz = z2 * dz + z * dz * z + dz * z2;
-            z = z2 * z + f.c;
-        }
+        juliaStep(z, dz, f.c, cube);
         if (normSquared(z) > freeze2) {
             escaped = true;
             break;
