@@ -53,6 +53,57 @@ __attribute__((always_inline)) inline float brickSample(const float* b, float x,
     return c0 + u * (c1 - c0);
 }
 
+/// Empty-space masks of a brick: 8³ bits (word i = cell row x, bit 8·y + z), one per
+/// skip distance. A cell is "solid" when one of its 8 corner values is ≤ 0 (only such
+/// cells can hold a point with s ≤ 0: trilinear values are convex combinations of the
+/// corners). near[m] holds the cells within chessboard distance kSkipCells[m] of a
+/// solid cell (the solid set dilated by that many 3³ cubes); from a point in a cell
+/// outside near[m], every point within kSkipCells[m] cells (max norm) is outside any
+/// solid cell, so the march may step that far (clipped to the box) without sampling.
+constexpr int kSkipLevels = 3;
+constexpr int kSkipCells[kSkipLevels] = {1, 2, 4};
+struct SkipMasks {
+    std::uint64_t near[kSkipLevels][kBrickCells];
+};
+
+/// One 3³-cube dilation of an 8³ mask.
+inline void dilate(std::uint64_t m[kBrickCells])
+{
+    std::uint64_t r[kBrickCells];
+    for (int i = 0; i < kBrickCells; ++i) {
+        std::uint64_t w = m[i];
+        w |= ((w << 1) & 0xFEFEFEFEFEFEFEFEull) | ((w >> 1) & 0x7F7F7F7F7F7F7F7Full); // z
+        w |= (w << 8) | (w >> 8);                                                     // y
+        r[i] = w;
+    }
+    for (int i = 0; i < kBrickCells; ++i)                                             // x
+        m[i] = r[i] | (i > 0 ? r[i - 1] : 0) | (i + 1 < kBrickCells ? r[i + 1] : 0);
+}
+
+/// The masks of a brick from its values' signs: `neg[i * 9 + j]` has bit k set when
+/// value (i, j, k) ≤ 0.
+inline void buildSkipMasks(const std::uint16_t* neg, SkipMasks* out)
+{
+    std::uint64_t m[kBrickCells];
+    for (int i = 0; i < kBrickCells; ++i) {
+        std::uint64_t w = 0;
+        for (int j = 0; j < kBrickCells; ++j) {
+            const unsigned rows = neg[i * kBrickDim + j] | neg[i * kBrickDim + j + 1] |
+                                  neg[(i + 1) * kBrickDim + j] | neg[(i + 1) * kBrickDim + j + 1];
+            w |= std::uint64_t((rows | (rows >> 1)) & 0xFFu) << (8 * j);
+        }
+        m[i] = w;
+    }
+    int level = 0;
+    for (int d = 1; level < kSkipLevels; ++d) {
+        dilate(m);
+        if (d == kSkipCells[level]) {
+            std::copy(m, m + kBrickCells, out->near[level]);
+            ++level;
+        }
+    }
+}
+
 using IterAccessor = openvdb::tree::ValueAccessor<const openvdb::FloatTree>;
 
 /// Per-thread state: the Embree context first (the callbacks cast it back), then
@@ -68,6 +119,7 @@ struct VolumeContext final : Tracer::Context {
         Vec3f originIndex;
         Vec3f dirIndex;
         float invDir[3];
+        float invMaxDirIndex; ///< world units per index unit along the ray's major axis
     } ray;
     Marcher::Accessor acc;
     std::unique_ptr<IterAccessor> iterAcc;
@@ -90,6 +142,7 @@ struct Accelerator::Impl {
         void operator()(float* p) const noexcept { freeLarge(p); }
     };
     std::unique_ptr<float[], FreeLarge> bricks; ///< kBrickValues per box (uninitialised until filled)
+    std::vector<SkipMasks> skipMasks;           ///< per box
     RTCDevice device = nullptr;
     RTCScene scene = nullptr;
 
@@ -133,9 +186,20 @@ struct Accelerator::Impl {
         const Vec3f o = ctx.ray.originIndex - Vec3f(box.origin[0], box.origin[1], box.origin[2]);
         const Vec3f d = ctx.ray.dirIndex;
         const float* brick = bricks.get() + box.offset;
+        const SkipMasks& masks = skipMasks[primID];
+        const float invMaxDir = ctx.ray.invMaxDirIndex;
+        const auto skip = [&](float t) {
+            const int i = std::min(int(o.x + d.x * t), kBrickCells - 1),
+                      j = std::min(int(o.y + d.y * t), kBrickCells - 1),
+                      k = std::min(int(o.z + d.z * t), kBrickCells - 1);
+            const int bit = 8 * j + k;
+            for (int m = kSkipLevels - 1; m >= 0; --m)
+                if (!((masks.near[m][i] >> bit) & 1u)) return (float(kSkipCells[m]) - 1e-3f) * invMaxDir;
+            return 0.0f;
+        };
         const bool hit = march::sphereTrace(
             [&](float t) { return brickSample(brick, o.x + d.x * t, o.y + d.y * t, o.z + d.z * t); },
-            t0, t1, marcher.voxelSize(), tHit, &ctx.counters.steps, anyHit);
+            t0, t1, marcher.voxelSize(), tHit, &ctx.counters.steps, anyHit, skip);
         ++ctx.counters.boxes;
         if (ctx.counters.timing) ctx.counters.marchCycles += __rdtsc() - c0;
         return hit;
@@ -189,7 +253,8 @@ struct Accelerator::Impl {
 
     /// Fills the brick whose first value is at index `origin` (a leaf origin); returns
     /// true when it holds both signs (s ≤ 0 and s > 0), i.e. it may hold surface.
-    static bool fillBrick(Marcher::Accessor& acc, const openvdb::Coord& origin, float* out)
+    static bool fillBrick(Marcher::Accessor& acc, const openvdb::Coord& origin, float* out,
+                          std::uint16_t* neg = nullptr)
     {
         const float* leaves[2][2][2];
         float tiles[2][2][2];
@@ -214,6 +279,11 @@ struct Accelerator::Impl {
                 for (int k = 0; k < kBrickDim; ++k) {
                     lo = std::min(lo, o[k]);
                     hi = std::max(hi, o[k]);
+                }
+                if (neg) {
+                    unsigned bits = 0;
+                    for (int k = 0; k < kBrickDim; ++k) bits |= unsigned(o[k] <= 0.0f) << k;
+                    neg[i * kBrickDim + j] = std::uint16_t(bits);
                 }
                 o += kBrickDim;
             }
@@ -265,6 +335,7 @@ struct Accelerator::Impl {
         std::sort(kept.begin(), kept.end()); // one order for any thread count
         kept.erase(std::unique(kept.begin(), kept.end()), kept.end());
         boxes.resize(kept.size());
+        skipMasks.resize(kept.size());
         // Not value-initialised: the parallel fill below touches (and faults in) the pages.
         bricks.reset(static_cast<float*>(allocateLarge(kept.size() * sizeof(float) * kBrickValues)));
         const openvdb::math::Transform& xform = surface->transform();
@@ -274,7 +345,9 @@ struct Accelerator::Impl {
                               for (std::size_t i = r.begin(); i != r.end(); ++i) {
                                   Box& b = boxes[i];
                                   b.offset = std::uint32_t(i * kBrickValues);
-                                  fillBrick(acc, kept[i], bricks.get() + b.offset);
+                                  std::uint16_t neg[kBrickDim * kBrickDim];
+                                  fillBrick(acc, kept[i], bricks.get() + b.offset, neg);
+                                  buildSkipMasks(neg, &skipMasks[i]);
                                   const openvdb::Vec3d lo = xform.indexToWorld(kept[i].asVec3d());
                                   const openvdb::Vec3d hi =
                                       xform.indexToWorld(kept[i].asVec3d() + openvdb::Vec3d(kBrickCells));
@@ -315,6 +388,9 @@ struct Accelerator::Impl {
         ctx.ray.originIndex = marcher.indexFromWorld(ray.origin);
         const float inv = 1.0f / marcher.voxelSize();
         ctx.ray.dirIndex = Vec3f(ray.direction.x * inv, ray.direction.y * inv, ray.direction.z * inv);
+        ctx.ray.invMaxDirIndex =
+            1.0f / std::max(std::fabs(ctx.ray.dirIndex.x), std::max(std::fabs(ctx.ray.dirIndex.y),
+                                                                   std::fabs(ctx.ray.dirIndex.z)));
         ctx.ray.invDir[0] = 1.0f / ray.direction.x;
         ctx.ray.invDir[1] = 1.0f / ray.direction.y;
         ctx.ray.invDir[2] = 1.0f / ray.direction.z;

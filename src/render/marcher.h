@@ -57,12 +57,19 @@ inline float refine(const SampleFn& f, float a, float fa, float b, float fb, flo
     return fa - fb > 0.0f ? b - fb * (b - a) / (fb - fa) : b;
 }
 
+/// No empty-space skipping (see sphereTrace).
+struct NoSkip {
+    float operator()(float) const { return 0.0f; }
+};
+
 /// The sphere trace of the file comment over [t0, t1] of s(t) = f(t) (world units).
 /// `steps` counts samples. With `anyHit` (shadow and AO rays) the first sign change
 /// ends the trace unrefined: *tHit is then only the end of the bracketing step.
-template <typename SampleFn>
+/// `skip(t)` is a step (world units) known to cross no point with s ≤ 0 from t (e.g.
+/// from cells whose corners are all positive); the trace steps at least that far.
+template <typename SampleFn, typename SkipFn = NoSkip>
 inline bool sphereTrace(const SampleFn& f, float t0, float t1, float voxelSize, float* tHit,
-                        unsigned* steps, bool anyHit = false)
+                        unsigned* steps, bool anyHit = false, const SkipFn& skip = NoSkip{})
 {
     float t = t0;
     float s = f(t);
@@ -74,7 +81,7 @@ inline bool sphereTrace(const SampleFn& f, float t0, float t1, float voxelSize, 
     } else {
         const float minStep = kMinStep * voxelSize;
         while (t < t1) {
-            const float tn = std::min(t + std::max(kSafety * s, minStep), t1);
+            const float tn = std::min(t + std::max(std::max(kSafety * s, minStep), skip(t)), t1);
             const float sn = f(tn);
             ++n;
             if (sn <= 0.0f) {
