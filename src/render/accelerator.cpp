@@ -290,6 +290,43 @@ struct Accelerator::Impl {
         return lo <= 0.0f && hi > 0.0f;
     }
 
+    /// For a brick whose first 8³ values (the block at `origin`) all have one sign:
+    /// true when one of its other values (the layers i = 8, j = 8 or k = 8, from the
+    /// neighbouring leaves or tiles) has the other sign: ≤ 0 when `negative`, else > 0.
+    /// The same answer as fillBrick's for such a brick, reading 217 values, not 729.
+    static bool faceHasSign(Marcher::Accessor& acc, const openvdb::Coord& origin, bool negative)
+    {
+        const auto opposite = [negative](float v) { return negative ? v <= 0.0f : v > 0.0f; };
+        const float* leaves[2][2][2];
+        float tiles[2][2][2];
+        for (int a = 0; a < 2; ++a)
+            for (int b = 0; b < 2; ++b)
+                for (int c = 0; c < 2; ++c) {
+                    if (a + b + c == 0) continue; // the block itself: one sign
+                    const openvdb::Coord q = origin.offsetBy(a * kBrickCells, b * kBrickCells, c * kBrickCells);
+                    const Marcher::LeafType* leaf = acc.probeConstLeaf(q);
+                    leaves[a][b][c] = leaf ? leaf->buffer().data() : nullptr;
+                    tiles[a][b][c] = leaf ? 0.0f : acc.getValue(q);
+                }
+        for (int i = 0; i < kBrickDim; ++i)
+            for (int j = 0; j < kBrickDim; ++j) {
+                const int a = i >> 3, b = j >> 3;
+                const int base = ((i & 7) << 6) | ((j & 7) << 3);
+                if (a + b > 0) {
+                    const float* row0 = leaves[a][b][0];
+                    if (row0) {
+                        for (int k = 0; k < kBrickCells; ++k)
+                            if (opposite(row0[base + k])) return true;
+                    } else if (opposite(tiles[a][b][0])) {
+                        return true;
+                    }
+                }
+                const float* row1 = leaves[a][b][1];
+                if (opposite(row1 ? row1[base] : tiles[a][b][1])) return true;
+            }
+        return false;
+    }
+
     void collectBoxes()
     {
         const openvdb::FloatTree& tree = surface->tree();
@@ -306,7 +343,6 @@ struct Accelerator::Impl {
         tbb::parallel_for(tbb::blocked_range<std::size_t>(0, leaves.size(), 64),
                           [&](const tbb::blocked_range<std::size_t>& r) {
                               Marcher::Accessor acc(tree);
-                              std::vector<float> scratch(kBrickValues);
                               auto& more = extra.local();
                               for (std::size_t i = r.begin(); i != r.end(); ++i) {
                                   const Marcher::LeafType& leaf = *leaves[i];
@@ -316,14 +352,14 @@ struct Accelerator::Impl {
                                   const auto [lo, hi] = std::minmax_element(data, data + Marcher::LeafType::SIZE);
                                   // Both signs in the leaf: keep without filling; else the
                                   // crossing can only be in the last layer of cells.
-                                  keep[i] = (*lo <= 0.0f && *hi > 0.0f) || fillBrick(acc, o, scratch.data());
+                                  keep[i] = (*lo <= 0.0f && *hi > 0.0f) || faceHasSign(acc, o, *lo > 0.0f);
                                   if (*lo > 0.0f) continue;
                                   for (int d = 1; d < 8; ++d) {
                                       const openvdb::Coord q = o.offsetBy(-(d & 1) * kBrickCells,
                                                                           -((d >> 1) & 1) * kBrickCells,
                                                                           -((d >> 2) & 1) * kBrickCells);
                                       if (!acc.probeConstLeaf(q) && acc.getValue(q) > 0.0f &&
-                                          fillBrick(acc, q, scratch.data()))
+                                          faceHasSign(acc, q, true))
                                           more.push_back(q);
                                   }
                               }

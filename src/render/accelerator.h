@@ -11,7 +11,9 @@
 /// and neither do active tiles (one value: no crossing inside; crossings at their
 /// faces lie in the blocks of the neighbouring leaves, which are candidates too).
 /// Each box keeps a copy of its 9³ values (a brick, 2.9 KB), so marching inside a
-/// box reads one contiguous array and never the tree.
+/// box reads one contiguous array and never the tree, and three 8³ bit masks of the
+/// cells near a cell with a corner ≤ 0 (within 1, 2, 4 cells), so the march steps
+/// over cells that cannot hold the surface without sampling them.
 ///
 /// Embree's BVH traversal finds the boxes a ray enters, nearest first as far as its
 /// BVH order allows; the callback clips the ray to the box, marches from the box's
