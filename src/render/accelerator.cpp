@@ -121,6 +121,7 @@ struct VolumeContext final : Tracer::Context {
         float invDir[3];
         float invMaxDirIndex; ///< world units per index unit along the ray's major axis
     } ray;
+    bool packet = false; ///< inside rtcIntersect8: the callbacks derive `ray` from each lane
     Marcher::Accessor acc;
     std::unique_ptr<IterAccessor> iterAcc;
     explicit VolumeContext(Marcher::Accessor a) : acc(std::move(a)) {}
@@ -220,9 +221,37 @@ struct Accelerator::Impl {
 
     static void intersectCallback(const RTCIntersectFunctionNArguments* args)
     {
-        if (!args->valid[0]) return;
         const Impl* self = static_cast<const Impl*>(args->geometryUserPtr);
         VolumeContext& ctx = *reinterpret_cast<VolumeContext::Embree*>(args->context)->self;
+        if (ctx.packet) {
+            // A packet (rtcIntersect8): each valid lane in turn, its form from its ray
+            // (the same arithmetic as initRay, so the same hits as rtcIntersect1).
+            const unsigned n = args->N;
+            RTCRayN* rays = RTCRayHitN_RayN(args->rayhit, n);
+            RTCHitN* hits = RTCRayHitN_HitN(args->rayhit, n);
+            for (unsigned i = 0; i < n; ++i) {
+                if (!args->valid[i]) continue;
+                const float org[3] = {RTCRayN_org_x(rays, n, i), RTCRayN_org_y(rays, n, i),
+                                      RTCRayN_org_z(rays, n, i)};
+                const Vec3f dir(RTCRayN_dir_x(rays, n, i), RTCRayN_dir_y(rays, n, i), RTCRayN_dir_z(rays, n, i));
+                self->setRayForm(ctx, Vec3f(org[0], org[1], org[2]), dir);
+                float& tfar = RTCRayN_tfar(rays, n, i);
+                float t;
+                if (self->marchBox(ctx, args->primID, org, RTCRayN_tnear(rays, n, i), tfar, &t, false) &&
+                    t < tfar) {
+                    tfar = t;
+                    RTCHitN_geomID(hits, n, i) = args->geomID;
+                    RTCHitN_primID(hits, n, i) = args->primID;
+                    RTCHitN_instID(hits, n, i, 0) = RTC_INVALID_GEOMETRY_ID;
+                    RTCHitN_u(hits, n, i) = RTCHitN_v(hits, n, i) = 0.0f;
+                    RTCHitN_Ng_x(hits, n, i) = -dir.x;
+                    RTCHitN_Ng_y(hits, n, i) = -dir.y;
+                    RTCHitN_Ng_z(hits, n, i) = -dir.z;
+                }
+            }
+            return;
+        }
+        if (!args->valid[0]) return;
         RTCRayHit* rh = reinterpret_cast<RTCRayHit*>(args->rayhit); // N == 1 (rtcIntersect1)
         RTCRay& ray = rh->ray;
         const float org[3] = {ray.org_x, ray.org_y, ray.org_z};
@@ -418,18 +447,52 @@ struct Accelerator::Impl {
         if (rtcGetDeviceError(device) != RTC_ERROR_NONE) throwEmbree(device, "scene commit");
     }
 
-    /// Sets the Embree ray and the context's form of it for the box callbacks.
-    void initRay(VolumeContext& ctx, RTCRay& r, const Ray& ray, float tMin, float tMax) const
+    /// The context's form of the ray (origin, direction) for the box callbacks.
+    void setRayForm(VolumeContext& ctx, const Vec3f& origin, const Vec3f& direction) const
     {
-        ctx.ray.originIndex = marcher.indexFromWorld(ray.origin);
+        ctx.ray.originIndex = marcher.indexFromWorld(origin);
         const float inv = 1.0f / marcher.voxelSize();
-        ctx.ray.dirIndex = Vec3f(ray.direction.x * inv, ray.direction.y * inv, ray.direction.z * inv);
+        ctx.ray.dirIndex = Vec3f(direction.x * inv, direction.y * inv, direction.z * inv);
         ctx.ray.invMaxDirIndex =
             1.0f / std::max(std::fabs(ctx.ray.dirIndex.x), std::max(std::fabs(ctx.ray.dirIndex.y),
                                                                    std::fabs(ctx.ray.dirIndex.z)));
-        ctx.ray.invDir[0] = 1.0f / ray.direction.x;
-        ctx.ray.invDir[1] = 1.0f / ray.direction.y;
-        ctx.ray.invDir[2] = 1.0f / ray.direction.z;
+        ctx.ray.invDir[0] = 1.0f / direction.x;
+        ctx.ray.invDir[1] = 1.0f / direction.y;
+        ctx.ray.invDir[2] = 1.0f / direction.z;
+    }
+
+    /// The hit record of a ray that hit box `primID` at distance t: position,
+    /// normal (central differences in the brick, or through the tree at its edges)
+    /// and iteration count.
+    void finishHit(VolumeContext& ctx, const Ray& ray, float t, unsigned primID, Hit* hit) const
+    {
+        hit->t = t;
+        hit->position = ray.at(hit->t);
+        const Vec3f index = marcher.indexFromWorld(hit->position);
+        const Box& box = boxes[primID];
+        const Vec3f local = index - Vec3f(box.origin[0], box.origin[1], box.origin[2]);
+        constexpr float lo = 0.5f, hi = float(kBrickCells) - 0.5f;
+        if (local.x >= lo && local.y >= lo && local.z >= lo && local.x <= hi && local.y <= hi && local.z <= hi) {
+            // Central differences (±½ voxel) inside the brick: the same values as
+            // Marcher::normal, without the tree.
+            const float* b = bricks.get() + box.offset;
+            const float x = local.x, y = local.y, z = local.z;
+            const Vec3f g(brickSample(b, x + 0.5f, y, z) - brickSample(b, x - 0.5f, y, z),
+                          brickSample(b, x, y + 0.5f, z) - brickSample(b, x, y - 0.5f, z),
+                          brickSample(b, x, y, z + 0.5f) - brickSample(b, x, y, z - 0.5f));
+            const float len = length(g);
+            hit->normal = len > 0.0f ? g / len : -ray.direction;
+        } else {
+            hit->normal = marcher.normal(ctx.acc, index);
+        }
+        hit->iterations = ctx.iterAcc ? Marcher::trilinearOf(*ctx.iterAcc, index.x, index.y, index.z)
+                                      : 0.0f;
+    }
+
+    /// Sets the Embree ray and the context's form of it for the box callbacks.
+    void initRay(VolumeContext& ctx, RTCRay& r, const Ray& ray, float tMin, float tMax) const
+    {
+        setRayForm(ctx, ray.origin, ray.direction);
         r.org_x = ray.origin.x;
         r.org_y = ray.origin.y;
         r.org_z = ray.origin.z;
@@ -477,32 +540,57 @@ bool Accelerator::intersect(Context& base, const Ray& ray, float tMin, float tMa
     bool found = rh.hit.geomID != RTC_INVALID_GEOMETRY_ID;
     if (found) {
         const unsigned long long c1 = ctx.counters.timing ? __rdtsc() : 0;
-        const Marcher& m = mImpl->marcher;
-        hit->t = rh.ray.tfar;
-        hit->position = ray.at(hit->t);
-        const Vec3f index = m.indexFromWorld(hit->position);
-        const Box& box = mImpl->boxes[rh.hit.primID];
-        const Vec3f local = index - Vec3f(box.origin[0], box.origin[1], box.origin[2]);
-        constexpr float lo = 0.5f, hi = float(kBrickCells) - 0.5f;
-        if (local.x >= lo && local.y >= lo && local.z >= lo && local.x <= hi && local.y <= hi && local.z <= hi) {
-            // Central differences (±½ voxel) inside the brick: the same values as
-            // Marcher::normal, without the tree.
-            const float* b = mImpl->bricks.get() + box.offset;
-            const float x = local.x, y = local.y, z = local.z;
-            const Vec3f g(brickSample(b, x + 0.5f, y, z) - brickSample(b, x - 0.5f, y, z),
-                          brickSample(b, x, y + 0.5f, z) - brickSample(b, x, y - 0.5f, z),
-                          brickSample(b, x, y, z + 0.5f) - brickSample(b, x, y, z - 0.5f));
-            const float len = length(g);
-            hit->normal = len > 0.0f ? g / len : -ray.direction;
-        } else {
-            hit->normal = m.normal(ctx.acc, index);
-        }
-        hit->iterations = ctx.iterAcc ? Marcher::trilinearOf(*ctx.iterAcc, index.x, index.y, index.z)
-                                      : 0.0f;
+        mImpl->finishHit(ctx, ray, rh.ray.tfar, rh.hit.primID, hit);
         if (ctx.counters.timing) ctx.counters.marchCycles += __rdtsc() - c1;
     }
     if (ctx.counters.timing) ctx.counters.traceCycles += __rdtsc() - c0;
     return found;
+}
+
+void Accelerator::intersect8(Context& base, const Ray* rays, int count, float tMax, Hit* hits,
+                             bool* found) const
+{
+    auto& ctx = static_cast<VolumeContext&>(base);
+    if (mImpl->boxes.empty()) {
+        std::fill(found, found + count, false);
+        return;
+    }
+    const unsigned long long c0 = ctx.counters.timing ? __rdtsc() : 0;
+    alignas(32) int valid[8];
+    alignas(32) RTCRayHit8 rh;
+    for (int i = 0; i < 8; ++i) {
+        const Ray& ray = rays[i < count ? i : 0]; // idle lanes copy lane 0
+        valid[i] = i < count ? -1 : 0;
+        rh.ray.org_x[i] = ray.origin.x;
+        rh.ray.org_y[i] = ray.origin.y;
+        rh.ray.org_z[i] = ray.origin.z;
+        rh.ray.dir_x[i] = ray.direction.x;
+        rh.ray.dir_y[i] = ray.direction.y;
+        rh.ray.dir_z[i] = ray.direction.z;
+        rh.ray.tnear[i] = 0.0f;
+        rh.ray.tfar[i] = tMax;
+        rh.ray.time[i] = 0.0f;
+        rh.ray.mask[i] = 0xffffffffu;
+        rh.ray.id[i] = unsigned(i);
+        rh.ray.flags[i] = 0;
+        rh.hit.geomID[i] = RTC_INVALID_GEOMETRY_ID;
+        rh.hit.primID[i] = RTC_INVALID_GEOMETRY_ID;
+    }
+    ctx.packet = true;
+    ctx.embree.rtc.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
+    rtcIntersect8(valid, mImpl->scene, &ctx.embree.rtc, &rh);
+    ctx.embree.rtc.flags = RTC_INTERSECT_CONTEXT_FLAG_INCOHERENT;
+    ctx.packet = false;
+    const unsigned long long c1 = ctx.counters.timing ? __rdtsc() : 0;
+    for (int i = 0; i < count; ++i) {
+        found[i] = rh.hit.geomID[i] != RTC_INVALID_GEOMETRY_ID;
+        if (found[i]) mImpl->finishHit(ctx, rays[i], rh.ray.tfar[i], rh.hit.primID[i], &hits[i]);
+    }
+    if (ctx.counters.timing) {
+        const unsigned long long c2 = __rdtsc();
+        ctx.counters.marchCycles += c2 - c1;
+        ctx.counters.traceCycles += c2 - c0;
+    }
 }
 
 bool Accelerator::isOccluded(Context& base, const Ray& ray, float tMin, float tMax) const

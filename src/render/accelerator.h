@@ -44,6 +44,9 @@ public:
     bool intersect(Context&, const Ray&, float tMin, float tMax, Hit* hit) const override;
     bool isOccluded(Context&, const Ray&, float tMin, float tMax) const override;
     bool isInside(Context&, const Vec3f& p) const override;
+    /// intersect for `count` ≤ 8 rays at once over [0, tMax] (one Embree packet, for
+    /// coherent primary rays): the same hits, bitwise, as intersect on each ray.
+    void intersect8(Context&, const Ray* rays, int count, float tMax, Hit* hits, bool* found) const;
     float voxelSize() const override;
 
     /// Boxes in the Embree scene.

@@ -19,6 +19,7 @@
 #include <cmath>
 #include <limits>
 #include <mutex>
+#include <vector>
 
 namespace hamilton::render {
 
@@ -39,6 +40,7 @@ struct FrameJob {
     const Tracer& tracer;
     const DirectTracer* refiner; ///< non-null: refine volume hits with the analytic estimate
     const Shader& shader;
+    const Accelerator* packets; ///< non-null: primary rays go to it in packets of 8
     Framebuffer& fb;
     bool cameraInside;
     bool timing;
@@ -52,71 +54,105 @@ void FrameJob::renderTile(Tracer::Context& ctx, int x0, int y0, int x1, int y1, 
     const float invN = 1.0f / float(n);
     const Vec3f background(params.render.background);
     const float far = std::numeric_limits<float>::infinity();
+    constexpr int kRun = 8; ///< pixels of a row whose primary rays share packets
+    const bool usePackets = packets && !cameraInside;
+    std::vector<Ray> runRays(usePackets ? std::size_t(kRun * n) : 0);
+    std::vector<Hit> runHits(runRays.size());
+    std::vector<char> runFound(runRays.size());
+    const auto packetHit = [&](std::size_t slot, Hit* hit) {
+        if (!runFound[slot]) return false;
+        *hit = runHits[slot];
+        return true;
+    };
+    const auto primaryRay = [&](int x, int y, std::uint64_t pixel, int k) {
+        float dx, dy;
+        stratifiedOffset(k, n, random01(params.frame, pixel, k, 0), random01(params.frame, pixel, k, 1), &dx, &dy);
+        return camera.ray(double(x) + dx, double(y) + dy);
+    };
     for (int y = y0; y < y1; ++y)
-        for (int x = x0; x < x1; ++x) {
-            const unsigned long long c0 = timing ? __rdtsc() : 0;
-            const std::uint64_t pixel = fb.index(x, y);
-            Vec3f rgb, normal, position, albedo;
-            float iterations = 0, zMin = kFarDepth;
-            int hits = 0;
-            for (int k = 0; k < n; ++k) {
-                float dx, dy;
-                stratifiedOffset(k, n, random01(params.frame, pixel, k, 0),
-                                 random01(params.frame, pixel, k, 1), &dx, &dy);
-                const Ray ray = camera.ray(double(x) + dx, double(y) + dy);
-                Hit hit;
-                ShadeResult shaded;
-                if (cameraInside) {
-                    // The camera is embedded in the solid: the surface is at the lens,
-                    // unlit (no light reaches the inside).
-                    hit.t = 0;
-                    hit.position = ray.origin;
-                    hit.normal = -ray.direction;
-                    shaded.albedo = shader.albedoAt(0.0f);
-                    shaded.color = shaded.albedo * float(params.material.ambient);
-                } else if (tracer.intersect(ctx, ray, 0.0f, far, &hit)) {
-                    // Refinement: the analytic root within 2 voxels of the volume's.
-                    if (refiner) refiner->refine(ray, 2.0 * tracer.voxelSize(), &hit);
-                    shaded = shader.shade(hit, ray, tracer, ctx, pixel, k, &ts->shade);
-                } else {
-                    rgb += background;
-                    continue;
+        for (int xr = x0; xr < x1; xr += kRun) {
+            const int xEnd = std::min(xr + kRun, x1), count = xEnd - xr;
+            const unsigned long long cRun = timing && usePackets ? __rdtsc() : 0;
+            if (usePackets) {
+                // The run's primary rays, sample by sample, one packet each: the same
+                // hits as one ray at a time (Accelerator::intersect8).
+                Ray rays[kRun];
+                Hit hits8[kRun];
+                bool found8[kRun];
+                for (int k = 0; k < n; ++k) {
+                    for (int i = 0; i < count; ++i) rays[i] = primaryRay(xr + i, y, fb.index(xr + i, y), k);
+                    packets->intersect8(ctx, rays, count, far, hits8, found8);
+                    for (int i = 0; i < count; ++i) {
+                        runRays[std::size_t(i * n + k)] = rays[i];
+                        runHits[std::size_t(i * n + k)] = hits8[i];
+                        runFound[std::size_t(i * n + k)] = found8[i];
+                    }
                 }
-                ++hits;
-                rgb += shaded.color;
-                albedo += shaded.albedo;
-                normal += hit.normal;
-                position += hit.position;
-                iterations += hit.iterations;
-                zMin = std::min(zMin, hit.t);
             }
-            ts->primaryRays += std::size_t(n);
-            ts->hits += std::size_t(hits);
-            const std::size_t i = pixel;
-            fb.plane(Channel::R)[i] = rgb.x * invN;
-            fb.plane(Channel::G)[i] = rgb.y * invN;
-            fb.plane(Channel::B)[i] = rgb.z * invN;
-            fb.plane(Channel::A)[i] = float(hits) * invN;
-            if (hits > 0) {
-                const float invH = 1.0f / float(hits);
-                const float nl = length(normal);
-                const Vec3f nn = nl > 0 ? normal / nl : Vec3f(0, 0, 0);
-                fb.plane(Channel::Z)[i] = zMin;
-                fb.plane(Channel::NX)[i] = nn.x;
-                fb.plane(Channel::NY)[i] = nn.y;
-                fb.plane(Channel::NZ)[i] = nn.z;
-                fb.plane(Channel::PX)[i] = position.x * invH;
-                fb.plane(Channel::PY)[i] = position.y * invH;
-                fb.plane(Channel::PZ)[i] = position.z * invH;
-                fb.plane(Channel::AlbedoR)[i] = albedo.x * invH;
-                fb.plane(Channel::AlbedoG)[i] = albedo.y * invH;
-                fb.plane(Channel::AlbedoB)[i] = albedo.z * invH;
-                fb.plane(Channel::Iterations)[i] = iterations * invH;
-            } else {
-                fb.plane(Channel::Z)[i] = kFarDepth;
-                for (int c = int(Channel::NX); c < kChannelCount; ++c) fb.planes[c][i] = 0.0f;
+            for (int x = xr; x < xEnd; ++x) {
+                const unsigned long long c0 = timing && !usePackets ? __rdtsc() : 0;
+                const std::uint64_t pixel = fb.index(x, y);
+                Vec3f rgb, normal, position, albedo;
+                float iterations = 0, zMin = kFarDepth;
+                int hits = 0;
+                for (int k = 0; k < n; ++k) {
+                    const std::size_t slot = std::size_t((x - xr) * n + k);
+                    const Ray ray = usePackets ? runRays[slot] : primaryRay(x, y, pixel, k);
+                    Hit hit;
+                    ShadeResult shaded;
+                    if (cameraInside) {
+                        // The camera is embedded in the solid: the surface is at the lens,
+                        // unlit (no light reaches the inside).
+                        hit.t = 0;
+                        hit.position = ray.origin;
+                        hit.normal = -ray.direction;
+                        shaded.albedo = shader.albedoAt(0.0f);
+                        shaded.color = shaded.albedo * float(params.material.ambient);
+                    } else if (usePackets ? packetHit(slot, &hit) : tracer.intersect(ctx, ray, 0.0f, far, &hit)) {
+                        // Refinement: the analytic root within 2 voxels of the volume's.
+                        if (refiner) refiner->refine(ray, 2.0 * tracer.voxelSize(), &hit);
+                        shaded = shader.shade(hit, ray, tracer, ctx, pixel, k, &ts->shade);
+                    } else {
+                        rgb += background;
+                        continue;
+                    }
+                    ++hits;
+                    rgb += shaded.color;
+                    albedo += shaded.albedo;
+                    normal += hit.normal;
+                    position += hit.position;
+                    iterations += hit.iterations;
+                    zMin = std::min(zMin, hit.t);
+                }
+                ts->primaryRays += std::size_t(n);
+                ts->hits += std::size_t(hits);
+                const std::size_t i = pixel;
+                fb.plane(Channel::R)[i] = rgb.x * invN;
+                fb.plane(Channel::G)[i] = rgb.y * invN;
+                fb.plane(Channel::B)[i] = rgb.z * invN;
+                fb.plane(Channel::A)[i] = float(hits) * invN;
+                if (hits > 0) {
+                    const float invH = 1.0f / float(hits);
+                    const float nl = length(normal);
+                    const Vec3f nn = nl > 0 ? normal / nl : Vec3f(0, 0, 0);
+                    fb.plane(Channel::Z)[i] = zMin;
+                    fb.plane(Channel::NX)[i] = nn.x;
+                    fb.plane(Channel::NY)[i] = nn.y;
+                    fb.plane(Channel::NZ)[i] = nn.z;
+                    fb.plane(Channel::PX)[i] = position.x * invH;
+                    fb.plane(Channel::PY)[i] = position.y * invH;
+                    fb.plane(Channel::PZ)[i] = position.z * invH;
+                    fb.plane(Channel::AlbedoR)[i] = albedo.x * invH;
+                    fb.plane(Channel::AlbedoG)[i] = albedo.y * invH;
+                    fb.plane(Channel::AlbedoB)[i] = albedo.z * invH;
+                    fb.plane(Channel::Iterations)[i] = iterations * invH;
+                } else {
+                    fb.plane(Channel::Z)[i] = kFarDepth;
+                    for (int c = int(Channel::NX); c < kChannelCount; ++c) fb.planes[c][i] = 0.0f;
+                }
+                if (timing && !usePackets) ts->pixelCycles += __rdtsc() - c0;
             }
-            if (timing) ts->pixelCycles += __rdtsc() - c0;
+            if (timing && usePackets) ts->pixelCycles += __rdtsc() - cRun;
         }
 }
 
@@ -181,7 +217,8 @@ void renderFrameInto(Framebuffer& fb, const FrameParams& params, const fractal::
         vp.voxelSize = tracer->voxelSize();
         refiner = std::make_unique<DirectTracer>(params.fractal, vp);
     }
-    const FrameJob job{params, camera, *tracer, refiner.get(), shader, fb, inside, stats != nullptr};
+    const auto* packets = dynamic_cast<const Accelerator*>(tracer.get());
+    const FrameJob job{params, camera, *tracer, refiner.get(), shader, packets, fb, inside, stats != nullptr};
     const int tilesX = (rs.width + kTileSize - 1) / kTileSize;
     const int tilesY = (rs.height + kTileSize - 1) / kTileSize;
     const int tileCount = tilesX * tilesY;
