@@ -52,7 +52,8 @@ struct NativeLayout {
 /// OIIO applies "exr_threads" when an EXR ImageOutput is created.
 void setExrThreads()
 {
-    const int threads = std::max(1, tbb::this_task_arena::max_concurrency());
+    // The global_control limit (`--threads`), which the arena's size does not reflect.
+    const int threads = std::max(1, std::min(threadCount(), tbb::this_task_arena::max_concurrency()));
     int current = 0;
     if (!OIIO::getattribute("exr_threads", current) || current != threads)
         OIIO::attribute("exr_threads", threads);

@@ -12,6 +12,8 @@
 /// the bracket is narrower than 1/100 voxel or |s| < 1/200 voxel. The ½-voxel floor
 /// bounds the steps through a box (its size in voxels × 2 at most); it can step over
 /// slivers thinner than half a voxel, which the volume does not resolve anyway.
+/// Inside a brick the step is also at least the distance that the brick's skip masks
+/// prove free of cells with a corner ≤ 0 (accelerator.cpp), an exact bound.
 
 #include "core/vec3.h"
 
