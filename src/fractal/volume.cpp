@@ -87,6 +87,10 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
+#include <algorithm>
+#include <iterator>
+#include <memory>
 #include <limits>
 #include <mutex>
 #include <sstream>
@@ -209,11 +213,20 @@ bool isOutside(const BuildContext& ctx, const openvdb::Coord& origin, int size, 
     return outside;
 }
 
-/// Evaluates the 4³ voxels at `origin` (inside `leaf`) and stores them; marks the
-/// voxels of the box above −band (not inside) in `notInside`.
+/// The values of one leaf while it is evaluated, on the stack: the leaf nodes are
+/// allocated only for leaves with an active voxel, filled by one copy (no fill
+/// value written first, no allocation and free for the many leaves that end empty).
+struct LeafScratch {
+    alignas(64) float values[LeafT::SIZE];     ///< surface values (background +band)
+    alignas(64) float iterations[LeafT::SIZE]; ///< smooth escape count (background 0)
+    LeafT::NodeMaskType active;                ///< active voxels (|s| < band)
+};
+
+/// Evaluates the 4³ voxels at `origin` (inside the leaf of `leaf`) and stores them;
+/// marks the voxels of the box above −band (not inside) in `notInside`.
 template <typename T>
 void evaluateSubBlock(const BuildContext& ctx, const KernelParams<T>& kernel, const openvdb::Coord& origin,
-                      LeafT& leaf, LeafT* iterLeaf, LeafT::NodeMaskType& notInside, TaskStats& stats)
+                      LeafScratch& leaf, LeafT::NodeMaskType& notInside, TaskStats& stats)
 {
     BatchPoints<T> in;
     BatchResult<T> res;
@@ -235,11 +248,12 @@ void evaluateSubBlock(const BuildContext& ctx, const KernelParams<T>& kernel, co
                 const openvdb::Index offset = LeafT::coordToOffset(ijk);
                 const float s = float(res.distance[l]) - ctx.epsilonF;
                 if (s < bg && s > -bg) {
-                    leaf.setValueOn(offset, s);
-                    if (iterLeaf) iterLeaf->setValueOn(offset, float(res.smoothIterations[l]));
+                    leaf.values[offset] = s;
+                    leaf.iterations[offset] = float(res.smoothIterations[l]);
+                    leaf.active.setOn(offset);
                     notInside.setOn(offset);
                 } else if (s <= -bg) {
-                    leaf.setValueOnly(offset, -bg);
+                    leaf.values[offset] = -bg;
                 } else {
                     notInside.setOn(offset); // outside (the leaf's fill value)
                 }
@@ -258,8 +272,10 @@ struct LeafResult {
 LeafResult evaluateLeaf(const BuildContext& ctx, const openvdb::Coord& origin)
 {
     LeafResult r;
-    std::unique_ptr<LeafT> leaf(new LeafT(origin, ctx.bandF, false));
-    std::unique_ptr<LeafT> iterLeaf(ctx.buildIterations ? new LeafT(origin, 0.0f, false) : nullptr);
+    thread_local LeafScratch leaf;
+    std::fill(std::begin(leaf.values), std::end(leaf.values), ctx.bandF);
+    if (ctx.buildIterations) std::fill(std::begin(leaf.iterations), std::end(leaf.iterations), 0.0f);
+    leaf.active.setOff();
     LeafT::NodeMaskType notInside; // voxels of the box above −band
     for (int a = 0; a < 8; a += 4)
         for (int b = 0; b < 8; b += 4)
@@ -276,9 +292,9 @@ LeafResult evaluateLeaf(const BuildContext& ctx, const openvdb::Coord& origin)
                     continue;
                 }
                 if (ctx.useDouble)
-                    evaluateSubBlock(ctx, ctx.kernelD, o, *leaf, iterLeaf.get(), notInside, r.stats);
+                    evaluateSubBlock(ctx, ctx.kernelD, o, leaf, notInside, r.stats);
                 else
-                    evaluateSubBlock(ctx, ctx.kernelF, o, *leaf, iterLeaf.get(), notInside, r.stats);
+                    evaluateSubBlock(ctx, ctx.kernelF, o, leaf, notInside, r.stats);
             }
     // The neighbours (faces, edges, corners) into which the region above −band,
     // 26-connected, can continue: those whose shared boundary holds such a voxel.
@@ -296,14 +312,22 @@ LeafResult evaluateLeaf(const BuildContext& ctx, const openvdb::Coord& origin)
         for (int x = x0; x <= x1 && !any; ++x) any = (words[x] & m) != 0;
         if (any) r.neighbours |= uint32_t(1) << d;
     }
-    if (leaf->isEmpty()) return r; // no active voxel
+    if (leaf.active.isOff()) return r; // no active voxel
     if (ctx.leafCount->fetch_add(1) + 1 > ctx.leafLimit)
         throw ResourceError("volume: the build exceeded its memory budget of " +
                             std::to_string(ctx.leafLimit) +
                             " leaf nodes (the limit is set by volume.memory_limit); "
                             "use a coarser voxel size or smaller bounds");
-    r.surface = leaf.release();
-    r.iterations = iterLeaf.release();
+    auto makeLeaf = [&](const float* values, float background) {
+        std::unique_ptr<LeafT> node(new LeafT(openvdb::PartialCreate(), origin, background, false));
+        node->buffer().allocate(); // uninitialised: every value is copied below
+        std::memcpy(node->buffer().data(), values, sizeof(float) * LeafT::SIZE);
+        node->setValueMask(leaf.active);
+        return node;
+    };
+    std::unique_ptr<LeafT> surface = makeLeaf(leaf.values, ctx.bandF);
+    if (ctx.buildIterations) r.iterations = makeLeaf(leaf.iterations, 0.0f).release();
+    r.surface = surface.release();
     return r;
 }
 

@@ -140,6 +140,50 @@ TEST(Volume, SameForOneThreadAndAllThreads)
     }
 }
 
+// The leaves are filled from a per-thread scratch buffer by one copy: every value of
+// a leaf (the inactive −band inside and +band outside included) and every value
+// mask must be those of a build with the other grids switched off, and the
+// iterations leaves must hold 0 at their inactive voxels.
+TEST(Volume, LeafBuffersAreCompleteAndIndependentOfTheOtherGrids)
+{
+    FractalParams f;
+    f.c = kClassic;
+    const VolumeParams v = cube(96);
+    const Volume full = buildVolume(f, v);
+    BuildOptions o;
+    o.buildDensity = false;
+    o.buildIterations = false;
+    const Volume bare = buildVolume(f, v, o);
+    ASSERT_TRUE(full.iterations);
+    EXPECT_FALSE(bare.iterations);
+    EXPECT_FALSE(bare.density);
+    const float band = float(v.band * v.voxelSize);
+    size_t leaves = 0, inside = 0, outside = 0;
+    for (auto it = full.surface->tree().cbeginLeaf(); it; ++it) {
+        ++leaves;
+        const auto* other = bare.surface->tree().probeConstLeaf(it->origin());
+        ASSERT_NE(other, nullptr) << it->origin();
+        EXPECT_TRUE(it->getValueMask() == other->getValueMask()) << it->origin();
+        const auto* iter = full.iterations->tree().probeConstLeaf(it->origin());
+        ASSERT_NE(iter, nullptr) << it->origin();
+        EXPECT_TRUE(iter->getValueMask() == it->getValueMask()) << it->origin();
+        for (openvdb::Index n = 0; n < it->SIZE; ++n) {
+            ASSERT_EQ(it->getValue(n), other->getValue(n)) << it->origin() << " offset " << n;
+            if (it->isValueOn(n)) {
+                EXPECT_LT(std::fabs(it->getValue(n)), band);
+            } else {
+                ASSERT_EQ(iter->getValue(n), 0.0f) << it->origin() << " offset " << n;
+                ASSERT_EQ(std::fabs(it->getValue(n)), band) << it->origin() << " offset " << n;
+                (it->getValue(n) < 0 ? inside : outside) += 1;
+            }
+        }
+    }
+    EXPECT_EQ(leaves, bare.surface->tree().leafCount());
+    EXPECT_EQ(full.iterations->tree().leafCount(), leaves);
+    EXPECT_GT(inside, 0u);
+    EXPECT_GT(outside, 0u);
+}
+
 // c = 0: the set is the unit ball and d = ½ r ln r, so the ε surface is the sphere
 // of radius r0 with ½ r0 ln r0 = ε. Along each half axis the grid's values at
 // consecutive voxels change sign once; linear interpolation between them (what

@@ -3,12 +3,16 @@
 //   build/bench/bench_volume [--max 2048] [--repeat 3] [--no-dense]
 //
 // For the classic set (c = (−0.291, −0.399, 0.339, 0.437), w = 0, N = 10) over
-// [−1.5, 1.5]³ at 256³ .. --max voxels: build time (best of --repeat, no file
-// write), peak memory (growth of getrusage ru_maxrss across the first build of that
-// size, and OpenVDB memUsage of the three grids), active voxels, voxel evaluations,
-// and the dense build (every voxel evaluated) in the same run where it fits
-// (256³, 512³). Then the time-growth exponent from 512³ up, and the kernel: points
-// per second on one core, batched (float, 8 lanes) against the scalar reference
+// [−1.5, 1.5]³ at 256³ .. --max voxels: build time (best of --repeat, two builds at
+// 2048³; no file write) and the time of the first build at each size, which also
+// pays the page faults of memory the process maps for the first time (compare
+// first with first and best with best: one cold 2048³ build against the best of
+// three at 512³ overstated the growth exponent), peak memory (growth of getrusage
+// ru_maxrss across the first build of that size, and OpenVDB memUsage of the three
+// grids), active voxels, voxel evaluations, and the dense build (every voxel
+// evaluated) in the same run where it fits (256³, 512³). Then the time-growth
+// exponents from 512³ up, and the kernel: points per second on one core, batched
+// (float, 8 lanes) against the scalar reference
 // (double), and the batched kernel's flop rate against the core's peak.
 
 #include "fractal/julia.h"
@@ -77,6 +81,7 @@ VolumeParams cube(int n)
 struct Row {
     int n = 0;
     double seconds = 0, cpu = 0, rssMiB = 0, gridMiB = 0, estimateMiB = 0;
+    double firstSeconds = 0, firstCpu = 0; ///< the first build at this size (memory not yet mapped)
     size_t active = 0, evaluations = 0, leaves = 0;
     double denseSeconds = 0;
     size_t denseEvaluations = 0;
@@ -177,7 +182,8 @@ int main(int argc, char** argv)
     }
     const FractalParams f = classic();
     std::printf("bench_volume: classic set over [-1.5, 1.5]^3, %d threads, best of %d\n", threadCount(), repeat);
-    std::printf("%6s %9s %9s %10s %9s %9s %12s %12s %8s %10s %8s\n", "voxels", "build s", "cpu s", "rss MiB", "grids MiB",
+    std::printf("%6s %9s %9s %9s %10s %9s %9s %12s %12s %8s %10s %8s\n", "voxels", "build s", "cpu s", "first s",
+                "rss MiB", "grids MiB",
                 "est MiB", "active", "evaluations", "eval/act", "dense s", "speedup");
     std::vector<Row> rows;
     for (int n = 256; n <= maxN; n *= 2) {
@@ -187,11 +193,14 @@ int main(int argc, char** argv)
         r.estimateMiB = double(estimateVolumeBytes(f, v)) / (1 << 20);
         const double rss0 = maxRssMiB();
         r.seconds = r.cpu = 1e30;
-        for (int rep = 0; rep < (n >= 2048 ? 1 : repeat); ++rep) {
+        // 2048^3: two builds (the first, and one on memory the allocator already holds).
+        for (int rep = 0; rep < (n >= 2048 ? std::min(repeat, 2) : repeat); ++rep) {
             const double c0 = cpuSeconds();
             const Volume vol = buildVolume(f, v);
             r.cpu = std::min(r.cpu, cpuSeconds() - c0);
             if (rep == 0) {
+                r.firstSeconds = vol.stats.seconds;
+                r.firstCpu = cpuSeconds() - c0;
                 r.rssMiB = maxRssMiB() - rss0;
                 r.gridMiB = double(vol.stats.memoryBytes) / (1 << 20);
                 r.active = vol.stats.activeVoxels;
@@ -207,16 +216,18 @@ int main(int argc, char** argv)
             r.denseSeconds = vol.stats.seconds;
             r.denseEvaluations = vol.stats.voxelEvaluations;
         }
-        std::printf("%5d^3 %9.3f %9.3f %10.1f %9.1f %9.1f %12zu %12zu %8.2f", n, r.seconds, r.cpu, r.rssMiB, r.gridMiB,
+        std::printf("%5d^3 %9.3f %9.3f %9.3f %10.1f %9.1f %9.1f %12zu %12zu %8.2f", n, r.seconds, r.cpu, r.firstSeconds,
+                    r.rssMiB, r.gridMiB,
                     r.estimateMiB, r.active, r.evaluations, double(r.evaluations) / double(r.active));
         if (r.denseSeconds > 0) std::printf(" %10.3f %7.1fx\n", r.denseSeconds, r.denseSeconds / r.seconds);
         else std::printf(" %10s %8s\n", "-", "-");
         std::fflush(stdout);
         rows.push_back(r);
     }
-    std::printf("(build s: wall clock; cpu s: user + system CPU of the build, all threads; rss MiB: growth of "
-                "ru_maxrss during the first build at that size; grids MiB: memUsage of surface + density + "
-                "iterations)\n");
+    std::printf("(build s: wall clock, best of the builds at that size; cpu s: user + system CPU of the build, all "
+                "threads, best; first s: wall clock of the first build at that size, which also pays the page faults "
+                "of memory the process has not used before; rss MiB: growth of ru_maxrss during the first build at "
+                "that size; grids MiB: memUsage of surface + density + iterations)\n");
     for (size_t i = 0; i < rows.size(); ++i)
         for (size_t j = i + 1; j < rows.size(); ++j)
             if (rows[i].n >= 512)
@@ -225,6 +236,15 @@ int main(int argc, char** argv)
                             std::log(rows[j].seconds / rows[i].seconds) / std::log(double(rows[j].n) / rows[i].n),
                             std::log(rows[j].cpu / rows[i].cpu) / std::log(double(rows[j].n) / rows[i].n),
                             std::log(double(rows[j].active) / rows[i].active) / std::log(double(rows[j].n) / rows[i].n));
+    // Like for like: first builds against first builds (each maps new memory).
+    for (size_t i = 0; i < rows.size(); ++i)
+        for (size_t j = i + 1; j < rows.size(); ++j)
+            if (rows[i].n >= 512)
+                std::printf("growth %d^3 -> %d^3, first builds: wall time resolution^%.2f, cpu time ^%.2f\n", rows[i].n,
+                            rows[j].n,
+                            std::log(rows[j].firstSeconds / rows[i].firstSeconds) /
+                                std::log(double(rows[j].n) / rows[i].n),
+                            std::log(rows[j].firstCpu / rows[i].firstCpu) / std::log(double(rows[j].n) / rows[i].n));
     // Issue 8: the escape mode (boundary of K_N) against the distance mode, same run.
     std::printf("\nescape mode (fractal.surface = \"escape\") against distance mode, best of %d:\n", repeat);
     for (int n = 512; n <= std::min(maxN, 1024); n *= 2) {
