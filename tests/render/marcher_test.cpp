@@ -3,9 +3,9 @@
 #include "fractal/volume.h"
 #include "render/camera.h"
 #include "render/renderer.h"
+#include "sphere_volume.h"
 
 #include <openvdb/tools/Composite.h>
-#include <openvdb/tools/LevelSetSphere.h>
 
 #include <gtest/gtest.h>
 
@@ -19,12 +19,7 @@ constexpr double kVoxel = 0.02; // 50 voxels per radius
 
 fractal::Volume sphereVolume(double radius = kRadius, openvdb::Vec3f centre = {0, 0, 0})
 {
-    openvdb::initialize();
-    fractal::Volume v;
-    v.surface = openvdb::tools::createLevelSetSphere<openvdb::FloatGrid>(float(radius), centre,
-                                                                        float(kVoxel), 3.0f);
-    v.voxelSize = kVoxel;
-    return v;
+    return testing::sphereVolume(radius, centre, kVoxel);
 }
 
 FrameParams sphereScene(int width, int height)

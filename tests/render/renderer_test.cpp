@@ -7,10 +7,10 @@
 #include "render/accelerator.h"
 #include "render/renderer.h"
 #include "render/shading.h"
+#include "sphere_volume.h"
 
 #include <OpenImageIO/imageio.h>
 #include <openvdb/tools/Composite.h>
-#include <openvdb/tools/LevelSetSphere.h>
 #include <openvdb/tools/MeshToVolume.h>
 
 #include <gtest/gtest.h>
@@ -26,12 +26,7 @@ constexpr double kVoxel = 0.02;
 
 fractal::Volume sphereVolume(double radius, openvdb::Vec3f centre)
 {
-    openvdb::initialize();
-    fractal::Volume v;
-    v.surface = openvdb::tools::createLevelSetSphere<openvdb::FloatGrid>(float(radius), centre,
-                                                                        float(kVoxel), 3.0f);
-    v.voxelSize = kVoxel;
-    return v;
+    return testing::sphereVolume(radius, centre, kVoxel);
 }
 
 FrameParams smallScene(int width, int height)
