@@ -4,6 +4,7 @@
 #include "fractal/julia.h"
 #include "fractal/julia_batch.h"
 #include "fractal/volume.h"
+#include "volume_testing.h"
 
 #include <gtest/gtest.h>
 
@@ -16,6 +17,8 @@
 
 using namespace hamilton;
 using namespace hamilton::fractal;
+using hamilton::fractal::testing::axisZeroCrossing;
+using hamilton::fractal::testing::cube;
 
 namespace {
 
@@ -27,13 +30,6 @@ FractalParams escapeParams(const Quatd& c, double slice = 0, Formula formula = F
     f.formula = formula;
     f.surface = SurfaceMode::Escape;
     return f;
-}
-
-VolumeParams cube(int voxels)
-{
-    VolumeParams v;
-    v.voxelSize = 3.0 / voxels;
-    return v;
 }
 
 } // namespace
@@ -112,22 +108,9 @@ TEST(EscapeMode, UnitBallZeroCrossingAtTheEscapeRadius)
     const double h = v.voxelSize;
     const double r0 = std::pow(4.0, 1.0 / 1024);
     const Volume vol = buildVolume(f, v);
-    auto acc = vol.surface->getConstAccessor();
     for (int axis = 0; axis < 3; ++axis)
-        for (int sign : {-1, 1}) {
-            double crossing = -1;
-            for (int i = 0; i < 63; ++i) {
-                openvdb::Coord a(0), b(0);
-                a[axis] = sign * i;
-                b[axis] = sign * (i + 1);
-                const double sa = acc.getValue(a), sb = acc.getValue(b);
-                if (sa < 0 && sb >= 0) {
-                    crossing = (i + sa / (sa - sb)) * h;
-                    break;
-                }
-            }
-            EXPECT_NEAR(crossing, r0, 0.1 * h) << "axis " << axis << " sign " << sign;
-        }
+        for (int sign : {-1, 1})
+            EXPECT_NEAR(axisZeroCrossing(vol, axis, sign), r0, 0.1 * h) << "axis " << axis << " sign " << sign;
 }
 
 struct EscapeCase {

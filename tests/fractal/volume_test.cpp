@@ -6,6 +6,7 @@
 #include "core/error.h"
 #include "fractal/julia.h"
 #include "fractal/parallel.h"
+#include "volume_testing.h"
 
 #include <gtest/gtest.h>
 #include <openvdb/tools/Interpolation.h>
@@ -18,19 +19,12 @@
 
 using namespace hamilton;
 using namespace hamilton::fractal;
+using hamilton::fractal::testing::axisZeroCrossing;
+using hamilton::fractal::testing::cube;
 
 namespace {
 
 const Quatd kClassic(-0.291, -0.399, 0.339, 0.437);
-
-VolumeParams cube(int voxels, double half = 1.5)
-{
-    VolumeParams v;
-    v.boundsMin = {-half, -half, -half};
-    v.boundsMax = {half, half, half};
-    v.voxelSize = 2 * half / voxels;
-    return v;
-}
 
 /// Every active voxel of `a` is active in `b` with the same value, and vice versa;
 /// returns the number of active voxels compared.
@@ -199,23 +193,10 @@ TEST(Volume, UnitBallZeroCrossingOnEveryAxis)
         double r0 = 1.0 + 2 * f.epsilon; // Newton on ½ r ln r = ε
         for (int i = 0; i < 50; ++i) r0 -= (0.5 * r0 * std::log(r0) - f.epsilon) / (0.5 * (std::log(r0) + 1));
         const Volume vol = buildVolume(f, v);
-        auto acc = vol.surface->getConstAccessor();
         for (int axis = 0; axis < 3; ++axis)
-            for (int sign : {-1, 1}) {
-                double crossing = -1;
-                for (int i = 0; i < 63; ++i) {
-                    openvdb::Coord a(0, 0, 0), b(0, 0, 0);
-                    a[axis] = sign * i;
-                    b[axis] = sign * (i + 1);
-                    const double sa = acc.getValue(a), sb = acc.getValue(b);
-                    if (sa < 0 && sb >= 0) {
-                        crossing = (i + sa / (sa - sb)) * h;
-                        break;
-                    }
-                }
-                EXPECT_NEAR(crossing, r0, 0.1 * h)
+            for (int sign : {-1, 1})
+                EXPECT_NEAR(axisZeroCrossing(vol, axis, sign), r0, 0.1 * h)
                     << "axis " << axis << " sign " << sign << " epsilon " << epsilonVoxels << " voxels";
-            }
     }
 }
 
