@@ -16,6 +16,8 @@
 #include "fractal/parallel.h"
 #include "render/batch.h"
 
+#include "bench_rusage.h"
+
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -27,7 +29,6 @@
 #include <iostream>
 #include <map>
 #include <string>
-#include <sys/resource.h>
 #include <sys/wait.h>
 #include <unistd.h>
 #include <vector>
@@ -68,22 +69,6 @@ Options parseArguments(int argc, char** argv)
         else usage(("unknown option " + a).c_str());
     }
     return o;
-}
-
-double peakRssMiB(int who)
-{
-    rusage usage{};
-    getrusage(who, &usage);
-    return double(usage.ru_maxrss) / 1024.0; // ru_maxrss is in KiB on Linux
-}
-
-/// CPU seconds (user + system) of the children that have been waited for.
-double childCpuSeconds()
-{
-    rusage usage{};
-    getrusage(RUSAGE_CHILDREN, &usage);
-    const auto seconds = [](const timeval& t) { return double(t.tv_sec) + 1e-6 * double(t.tv_usec); };
-    return seconds(usage.ru_utime) + seconds(usage.ru_stime);
 }
 
 /// Runs a command (argv) with its output discarded; its exit status.
@@ -171,7 +156,7 @@ int main(int argc, char** argv)
             options.progress = false;
             s = render::renderBatch(scene, options);
         }
-        const double rss = peakRssMiB(RUSAGE_SELF);
+        const double rss = bench::peakRssMiB();
         const double perFrame = s.totalSeconds / s.rendered;
         std::printf("hamilton: %d frames in %.2f s = %.3f s/frame; build %.2f s (%.3f s/frame, %d volumes), "
                     "render %.2f s (%.3f s/frame), write %.2f s (%.3f s/frame); peak RSS %.0f MiB\n",
@@ -189,7 +174,7 @@ int main(int argc, char** argv)
         const int povFrames = std::min<int>(o.povrayFrames, int(frames.size()));
         std::map<int, double> hamiltonSeconds(s.frameSeconds.begin(), s.frameSeconds.end());
         double povTotal = 0, hamiltonTotal = 0;
-        const double childCpuBefore = childCpuSeconds();
+        const double childCpuBefore = bench::cpuSeconds(RUSAGE_CHILDREN);
         bool povOk = povFrames > 0;
         if (povFrames > 0 && runQuietly({"povray", "--version"}) == 127) {
             std::printf("povray: not installed; comparison skipped\n");
@@ -229,7 +214,7 @@ int main(int argc, char** argv)
                         "hamilton is %.1fx faster\n",
                         povFrames, hamiltonTotal / povFrames, povTotal / povFrames, o.threads,
                         povTotal / hamiltonTotal);
-            const double povCpu = (childCpuSeconds() - childCpuBefore) / povFrames;
+            const double povCpu = (bench::cpuSeconds(RUSAGE_CHILDREN) - childCpuBefore) / povFrames;
             const double hamiltonCpu = (s.buildCpuSeconds + s.renderCpuSeconds + s.writeCpuSeconds) / s.rendered;
             std::printf("CPU per frame (all threads): hamilton %.3f s (mean of all frames), povray %.3f s: "
                         "ratio %.1fx\n",

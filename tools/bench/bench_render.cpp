@@ -12,6 +12,8 @@
 #include "fractal/volume.h"
 #include "render/renderer.h"
 
+#include "bench_rusage.h"
+
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -19,21 +21,12 @@
 #include <filesystem>
 #include <fstream>
 #include <string>
-#include <sys/resource.h>
 #include <unistd.h>
 #include <vector>
 
 using namespace hamilton;
 
 namespace {
-
-/// CPU seconds (user + system) of this process's threads, or of its waited-for children.
-double cpuSeconds(int who)
-{
-    rusage u{};
-    getrusage(who, &u);
-    return double(u.ru_utime.tv_sec + u.ru_stime.tv_sec) + 1e-6 * double(u.ru_utime.tv_usec + u.ru_stime.tv_usec);
-}
 
 /// A timing: wall-clock seconds and CPU seconds (best of the runs, each).
 struct Timing {
@@ -74,9 +67,9 @@ Timing timeCommand(const std::string& cmd, int repeat)
 {
     Timing best{1e30, 1e30};
     for (int i = 0; i < repeat; ++i) {
-        const double t0 = now(), c0 = cpuSeconds(RUSAGE_CHILDREN);
+        const double t0 = now(), c0 = bench::cpuSeconds(RUSAGE_CHILDREN);
         const int rc = std::system(cmd.c_str());
-        const double t = now() - t0, c = cpuSeconds(RUSAGE_CHILDREN) - c0;
+        const double t = now() - t0, c = bench::cpuSeconds(RUSAGE_CHILDREN) - c0;
         if (rc != 0) {
             std::fprintf(stderr, "bench_render: command failed (%d): %s\n", rc, cmd.c_str());
             return {};
@@ -97,10 +90,10 @@ Timing timeOurs(const FrameParams& p, const fractal::Volume* vol, int repeat, re
     // run faults its pages in; the best run is a later one).
     render::Framebuffer fb;
     for (int i = 0; i < repeat; ++i) {
-        const double t0 = now(), c0 = cpuSeconds(RUSAGE_SELF);
+        const double t0 = now(), c0 = bench::cpuSeconds(RUSAGE_SELF);
         render::renderFrameInto(fb, p, vol, options);
         best.wall = std::min(best.wall, now() - t0);
-        best.cpu = std::min(best.cpu, cpuSeconds(RUSAGE_SELF) - c0);
+        best.cpu = std::min(best.cpu, bench::cpuSeconds(RUSAGE_SELF) - c0);
     }
     if (stats) render::renderFrameInto(fb, p, vol, options, stats); // a separate, instrumented run
     return best;

@@ -20,8 +20,9 @@
 #include "fractal/parallel.h"
 #include "fractal/volume.h"
 
+#include "bench_rusage.h"
+
 #include <benchmark/benchmark.h>
-#include <sys/resource.h>
 
 #include <algorithm>
 #include <chrono>
@@ -39,21 +40,6 @@ using namespace hamilton;
 using namespace hamilton::fractal;
 
 namespace {
-
-double maxRssMiB()
-{
-    rusage u{};
-    getrusage(RUSAGE_SELF, &u);
-    return double(u.ru_maxrss) / 1024.0; // ru_maxrss is in KiB on Linux
-}
-
-/// User + system CPU seconds of this process so far.
-double cpuSeconds()
-{
-    rusage u{};
-    getrusage(RUSAGE_SELF, &u);
-    return double(u.ru_utime.tv_sec + u.ru_stime.tv_sec) + 1e-6 * double(u.ru_utime.tv_usec + u.ru_stime.tv_usec);
-}
 
 double cpuMHz()
 {
@@ -191,17 +177,17 @@ int main(int argc, char** argv)
         r.n = n;
         const VolumeParams v = cube(n);
         r.estimateMiB = double(estimateVolumeBytes(f, v)) / (1 << 20);
-        const double rss0 = maxRssMiB();
+        const double rss0 = bench::peakRssMiB();
         r.seconds = r.cpu = 1e30;
         // 2048^3: two builds (the first, and one on memory the allocator already holds).
         for (int rep = 0; rep < (n >= 2048 ? std::min(repeat, 2) : repeat); ++rep) {
-            const double c0 = cpuSeconds();
+            const double c0 = bench::cpuSeconds();
             const Volume vol = buildVolume(f, v);
-            r.cpu = std::min(r.cpu, cpuSeconds() - c0);
+            r.cpu = std::min(r.cpu, bench::cpuSeconds() - c0);
             if (rep == 0) {
                 r.firstSeconds = vol.stats.seconds;
-                r.firstCpu = cpuSeconds() - c0;
-                r.rssMiB = maxRssMiB() - rss0;
+                r.firstCpu = bench::cpuSeconds() - c0;
+                r.rssMiB = bench::peakRssMiB() - rss0;
                 r.gridMiB = double(vol.stats.memoryBytes) / (1 << 20);
                 r.active = vol.stats.activeVoxels;
                 r.evaluations = vol.stats.voxelEvaluations;
@@ -254,9 +240,9 @@ int main(int argc, char** argv)
         size_t active[2] = {0, 0}, evals[2] = {0, 0};
         for (int rep = 0; rep < repeat; ++rep)
             for (int m = 0; m < 2; ++m) {
-                const double c0 = cpuSeconds();
+                const double c0 = bench::cpuSeconds();
                 const Volume vol = buildVolume(m ? e : f, cube(n));
-                cpu[m] = std::min(cpu[m], cpuSeconds() - c0);
+                cpu[m] = std::min(cpu[m], bench::cpuSeconds() - c0);
                 best[m] = std::min(best[m], vol.stats.seconds);
                 active[m] = vol.stats.activeVoxels;
                 evals[m] = vol.stats.voxelEvaluations;
