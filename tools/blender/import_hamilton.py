@@ -174,32 +174,31 @@ def makeLights(scene, camera):
     scene.world = world
 
 
-def surfaceMaterial(color):
-    mat = bpy.data.materials.new("HamiltonSurface")
+def shaderMaterial(name, shaderType, outputSocket, materialSocket):
+    """A node material holding one shader node wired to the material output."""
+    mat = bpy.data.materials.new(name)
     mat.use_nodes = True
     nodes = mat.node_tree.nodes
     for n in list(nodes):
         nodes.remove(n)
     out = nodes.new("ShaderNodeOutputMaterial")
-    bsdf = nodes.new("ShaderNodeBsdfPrincipled")
+    shader = nodes.new(shaderType)
+    mat.node_tree.links.new(shader.outputs[outputSocket], out.inputs[materialSocket])
+    return mat, shader
+
+
+def surfaceMaterial(color):
+    mat, bsdf = shaderMaterial("HamiltonSurface", "ShaderNodeBsdfPrincipled", "BSDF", "Surface")
     bsdf.inputs["Base Color"].default_value = (*color, 1.0)
     bsdf.inputs["Roughness"].default_value = 0.4
-    mat.node_tree.links.new(bsdf.outputs["BSDF"], out.inputs["Surface"])
     return mat
 
 
 def fogMaterial(color, densityScale):
-    mat = bpy.data.materials.new("HamiltonFog")
-    mat.use_nodes = True
-    nodes = mat.node_tree.nodes
-    for n in list(nodes):
-        nodes.remove(n)
-    out = nodes.new("ShaderNodeOutputMaterial")
-    vol = nodes.new("ShaderNodeVolumePrincipled")
+    mat, vol = shaderMaterial("HamiltonFog", "ShaderNodeVolumePrincipled", "Volume", "Volume")
     vol.inputs["Color"].default_value = (*color, 1.0)
     vol.inputs["Density"].default_value = densityScale
     vol.inputs["Density Attribute"].default_value = "density"
-    mat.node_tree.links.new(vol.outputs["Volume"], out.inputs["Volume"])
     return mat
 
 
