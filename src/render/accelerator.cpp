@@ -106,6 +106,29 @@ inline void buildSkipMasks(const std::uint16_t* neg, SkipMasks* out)
 
 using IterAccessor = openvdb::tree::ValueAccessor<const openvdb::FloatTree>;
 
+/// The least and greatest of n finite values (n a multiple of 16), four lanes at a
+/// time in four independent pairs of accumulators: GCC does not vectorise a float
+/// min/max reduction itself (NaN ordering), and a scalar loop is bound by its
+/// dependency chain (it was 8 % of a 1920×1080 frame over 19 000 leaves).
+inline void valueRange(const float* v, std::size_t n, float* lo, float* hi)
+{
+    __m128 mn[4], mx[4];
+    for (int a = 0; a < 4; ++a) mn[a] = mx[a] = _mm_loadu_ps(v + 4 * a);
+    for (std::size_t i = 16; i < n; i += 16)
+        for (int a = 0; a < 4; ++a) {
+            const __m128 x = _mm_loadu_ps(v + i + 4 * a);
+            mn[a] = _mm_min_ps(mn[a], x);
+            mx[a] = _mm_max_ps(mx[a], x);
+        }
+    const __m128 m = _mm_min_ps(_mm_min_ps(mn[0], mn[1]), _mm_min_ps(mn[2], mn[3]));
+    const __m128 M = _mm_max_ps(_mm_max_ps(mx[0], mx[1]), _mm_max_ps(mx[2], mx[3]));
+    alignas(16) float a[4], b[4];
+    _mm_store_ps(a, m);
+    _mm_store_ps(b, M);
+    *lo = std::min(std::min(a[0], a[1]), std::min(a[2], a[3]));
+    *hi = std::max(std::max(b[0], b[1]), std::max(b[2], b[3]));
+}
+
 /// Per-thread state: the Embree context first (the callbacks cast it back), then
 /// the accessor and the ray's index-space form.
 struct VolumeContext final : Tracer::Context {
@@ -144,6 +167,13 @@ struct Accelerator::Impl {
     };
     std::unique_ptr<float[], FreeLarge> bricks; ///< kBrickValues per box (uninitialised until filled)
     std::vector<SkipMasks> skipMasks;           ///< per box
+    /// Per box: the `iterations` leaves (or tile values) of the 2³ leaf blocks from the
+    /// box's origin, so that the colour look-up at a hit needs no tree walk.
+    struct IterationBlocks {
+        const float* leaf[8]; ///< block (a, b, c) at 4a + 2b + c; null for a tile
+        float tile[8];        ///< the tile's value where leaf is null
+    };
+    std::vector<IterationBlocks> iterationBlocks;
     RTCDevice device = nullptr;
     RTCScene scene = nullptr;
 
@@ -189,7 +219,7 @@ struct Accelerator::Impl {
         const float* brick = bricks.get() + box.offset;
         const SkipMasks& masks = skipMasks[primID];
         const float invMaxDir = ctx.ray.invMaxDirIndex;
-        const auto skip = [&](float t) {
+        const auto skip = [&](float t) __attribute__((always_inline)) {
             const int i = std::min(int(o.x + d.x * t), kBrickCells - 1),
                       j = std::min(int(o.y + d.y * t), kBrickCells - 1),
                       k = std::min(int(o.z + d.z * t), kBrickCells - 1);
@@ -199,7 +229,7 @@ struct Accelerator::Impl {
             return 0.0f;
         };
         const bool hit = march::sphereTrace(
-            [&](float t) { return brickSample(brick, o.x + d.x * t, o.y + d.y * t, o.z + d.z * t); },
+            [&](float t) __attribute__((always_inline)) { return brickSample(brick, o.x + d.x * t, o.y + d.y * t, o.z + d.z * t); },
             t0, t1, marcher.voxelSize(), tHit, &ctx.counters.steps, anyHit, skip);
         ++ctx.counters.boxes;
         if (ctx.counters.timing) ctx.counters.marchCycles += __rdtsc() - c0;
@@ -365,7 +395,7 @@ struct Accelerator::Impl {
         // block below. (Interior tiles next to interior voxels hold no crossing.)
         std::vector<const Marcher::LeafType*> leaves;
         leaves.reserve(tree.leafCount());
-        for (auto leaf = tree.cbeginLeaf(); leaf; ++leaf) leaves.push_back(leaf.getLeaf());
+        tree.getNodes(leaves); // the tree's order, as its leaf iterator (faster than it)
         std::vector<openvdb::Coord> candidates(leaves.size());
         std::vector<unsigned char> keep(leaves.size(), 0);
         tbb::enumerable_thread_specific<std::vector<openvdb::Coord>> extra;
@@ -378,11 +408,12 @@ struct Accelerator::Impl {
                                   const openvdb::Coord o = leaf.origin();
                                   candidates[i] = o;
                                   const float* data = leaf.buffer().data();
-                                  const auto [lo, hi] = std::minmax_element(data, data + Marcher::LeafType::SIZE);
+                                  float lo, hi;
+                                  valueRange(data, Marcher::LeafType::SIZE, &lo, &hi);
                                   // Both signs in the leaf: keep without filling; else the
                                   // crossing can only be in the last layer of cells.
-                                  keep[i] = (*lo <= 0.0f && *hi > 0.0f) || faceHasSign(acc, o, *lo > 0.0f);
-                                  if (*lo > 0.0f) continue;
+                                  keep[i] = (lo <= 0.0f && hi > 0.0f) || faceHasSign(acc, o, lo > 0.0f);
+                                  if (lo > 0.0f) continue;
                                   for (int d = 1; d < 8; ++d) {
                                       const openvdb::Coord q = o.offsetBy(-(d & 1) * kBrickCells,
                                                                           -((d >> 1) & 1) * kBrickCells,
@@ -401,13 +432,27 @@ struct Accelerator::Impl {
         kept.erase(std::unique(kept.begin(), kept.end()), kept.end());
         boxes.resize(kept.size());
         skipMasks.resize(kept.size());
+        if (iterations) iterationBlocks.resize(kept.size());
         // Not value-initialised: the parallel fill below touches (and faults in) the pages.
         bricks.reset(static_cast<float*>(allocateLarge(kept.size() * sizeof(float) * kBrickValues)));
         const openvdb::math::Transform& xform = surface->transform();
         tbb::parallel_for(tbb::blocked_range<std::size_t>(0, kept.size(), 256),
                           [&](const tbb::blocked_range<std::size_t>& r) {
                               Marcher::Accessor acc(tree);
+                              std::unique_ptr<IterAccessor> iterAcc;
+                              if (iterations) iterAcc = std::make_unique<IterAccessor>(iterations->tree());
                               for (std::size_t i = r.begin(); i != r.end(); ++i) {
+                                  if (iterAcc) {
+                                      IterationBlocks& blocks = iterationBlocks[i];
+                                      for (int n = 0; n < 8; ++n) {
+                                          const openvdb::Coord q =
+                                              kept[i].offsetBy((n >> 2) * kBrickCells, ((n >> 1) & 1) * kBrickCells,
+                                                               (n & 1) * kBrickCells);
+                                          const auto* leaf = iterAcc->probeConstLeaf(q);
+                                          blocks.leaf[n] = leaf ? leaf->buffer().data() : nullptr;
+                                          blocks.tile[n] = leaf ? 0.0f : iterAcc->getValue(q);
+                                      }
+                                  }
                                   Box& b = boxes[i];
                                   b.offset = std::uint32_t(i * kBrickValues);
                                   std::uint16_t neg[kBrickDim * kBrickDim];
@@ -471,22 +516,46 @@ struct Accelerator::Impl {
         const Vec3f index = marcher.indexFromWorld(hit->position);
         const Box& box = boxes[primID];
         const Vec3f local = index - Vec3f(box.origin[0], box.origin[1], box.origin[2]);
-        constexpr float lo = 0.5f, hi = float(kBrickCells) - 0.5f;
-        if (local.x >= lo && local.y >= lo && local.z >= lo && local.x <= hi && local.y <= hi && local.z <= hi) {
-            // Central differences (±½ voxel) inside the brick: the same values as
-            // Marcher::normal, without the tree.
-            const float* b = bricks.get() + box.offset;
-            const float x = local.x, y = local.y, z = local.z;
-            const Vec3f g(brickSample(b, x + 0.5f, y, z) - brickSample(b, x - 0.5f, y, z),
-                          brickSample(b, x, y + 0.5f, z) - brickSample(b, x, y - 0.5f, z),
-                          brickSample(b, x, y, z + 0.5f) - brickSample(b, x, y, z - 0.5f));
-            const float len = length(g);
-            hit->normal = len > 0.0f ? g / len : -ray.direction;
-        } else {
-            hit->normal = marcher.normal(ctx.acc, index);
+        // Central differences (±½ voxel), as Marcher::normal: each sample from the
+        // brick when it lies in the brick's cells, else through the tree (near a face
+        // of the brick, one sample of a pair at most).
+        const float* b = bricks.get() + box.offset;
+        const auto sample = [&](float dx, float dy, float dz) {
+            const float x = local.x + dx, y = local.y + dy, z = local.z + dz;
+            constexpr float top = float(kBrickCells);
+            if (x >= 0.0f && y >= 0.0f && z >= 0.0f && x <= top && y <= top && z <= top)
+                return brickSample(b, x, y, z);
+            return marcher.sample(ctx.acc, Vec3f(index.x + dx, index.y + dy, index.z + dz));
+        };
+        const Vec3f g(sample(0.5f, 0, 0) - sample(-0.5f, 0, 0), sample(0, 0.5f, 0) - sample(0, -0.5f, 0),
+                      sample(0, 0, 0.5f) - sample(0, 0, -0.5f));
+        const float len = length(g);
+        hit->normal = len > 0.0f ? g / len : -ray.direction;
+        hit->iterations = ctx.iterAcc ? iterationsAt(ctx, primID, index) : 0.0f;
+    }
+
+    /// The trilinear `iterations` value at an index-space point of box `primID`: from
+    /// the box's leaf when the cell's eight corners lie in it (the arithmetic of
+    /// Marcher::trilinearOf, so the same value), else through the tree.
+    float iterationsAt(VolumeContext& ctx, unsigned primID, const Vec3f& index) const
+    {
+        const float fx = std::floor(index.x), fy = std::floor(index.y), fz = std::floor(index.z);
+        const Box& box = boxes[primID];
+        const int i = int(fx) - int(box.origin[0]), j = int(fy) - int(box.origin[1]),
+                  k = int(fz) - int(box.origin[2]);
+        if (unsigned(i) >= unsigned(kBrickCells) || unsigned(j) >= unsigned(kBrickCells) ||
+            unsigned(k) >= unsigned(kBrickCells))
+            return Marcher::trilinearOf(*ctx.iterAcc, index.x, index.y, index.z);
+        const IterationBlocks& blocks = iterationBlocks[primID];
+        float c[8];
+        for (int n = 0; n < 8; ++n) {
+            const int x = i + (n >> 2), y = j + ((n >> 1) & 1), z = k + (n & 1);
+            const int block = ((x >> 3) << 2) | ((y >> 3) << 1) | (z >> 3);
+            const float* leaf = blocks.leaf[block];
+            c[n] = leaf ? leaf[((x & 7) << 6) | ((y & 7) << 3) | (z & 7)] : blocks.tile[block];
         }
-        hit->iterations = ctx.iterAcc ? Marcher::trilinearOf(*ctx.iterAcc, index.x, index.y, index.z)
-                                      : 0.0f;
+        return Marcher::lerpCorners(c[0], c[1], c[2], c[3], c[4], c[5], c[6], c[7], index.x - fx, index.y - fy,
+                                    index.z - fz);
     }
 
     /// Sets the Embree ray and the context's form of it for the box callbacks.

@@ -152,6 +152,20 @@ public:
     template <typename AccessorT>
     static float trilinearOf(AccessorT& acc, float x, float y, float z);
 
+    /// Trilinear blend of a cell's corners c_xyz (first index x) at weights (u, v, w),
+    /// z first, then y, then x: the one order every sampler here uses.
+    static float lerpCorners(float c000, float c001, float c010, float c011, float c100, float c101,
+                             float c110, float c111, float u, float v, float w)
+    {
+        const float c00 = c000 + w * (c001 - c000);
+        const float c01 = c010 + w * (c011 - c010);
+        const float c10 = c100 + w * (c101 - c100);
+        const float c11 = c110 + w * (c111 - c110);
+        const float c0 = c00 + v * (c01 - c00);
+        const float c1 = c10 + v * (c11 - c10);
+        return c0 + u * (c1 - c0);
+    }
+
 private:
     float trilinear(Accessor& acc, float x, float y, float z) const
     {
@@ -200,13 +214,7 @@ inline float Marcher::trilinearOf(AccessorT& acc, float x, float y, float z)
         c[6] = acc.getValue(ijk.offsetBy(1, 1, 0));
         c[7] = acc.getValue(ijk.offsetBy(1, 1, 1));
     }
-    const float c00 = c[0] + w * (c[1] - c[0]);
-    const float c01 = c[2] + w * (c[3] - c[2]);
-    const float c10 = c[4] + w * (c[5] - c[4]);
-    const float c11 = c[6] + w * (c[7] - c[6]);
-    const float c0 = c00 + v * (c01 - c00);
-    const float c1 = c10 + v * (c11 - c10);
-    return c0 + u * (c1 - c0);
+    return lerpCorners(c[0], c[1], c[2], c[3], c[4], c[5], c[6], c[7], u, v, w);
 }
 
 } // namespace hamilton::render
