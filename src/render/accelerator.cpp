@@ -300,9 +300,26 @@ struct Accelerator::Impl {
 
     static void occludedCallback(const RTCOccludedFunctionNArguments* args)
     {
-        if (!args->valid[0]) return;
         const Impl* self = static_cast<const Impl*>(args->geometryUserPtr);
         VolumeContext& ctx = *reinterpret_cast<VolumeContext::Embree*>(args->context)->self;
+        if (ctx.packet) {
+            // A packet (rtcOccluded8): each valid lane in turn, as rtcOccluded1 would.
+            const unsigned n = args->N;
+            RTCRayN* rays = args->ray;
+            for (unsigned i = 0; i < n; ++i) {
+                if (!args->valid[i]) continue;
+                const float org[3] = {RTCRayN_org_x(rays, n, i), RTCRayN_org_y(rays, n, i),
+                                      RTCRayN_org_z(rays, n, i)};
+                const Vec3f dir(RTCRayN_dir_x(rays, n, i), RTCRayN_dir_y(rays, n, i), RTCRayN_dir_z(rays, n, i));
+                self->setRayForm(ctx, Vec3f(org[0], org[1], org[2]), dir);
+                float& tfar = RTCRayN_tfar(rays, n, i);
+                float t;
+                if (self->marchBox(ctx, args->primID, org, RTCRayN_tnear(rays, n, i), tfar, &t, true))
+                    tfar = -std::numeric_limits<float>::infinity();
+            }
+            return;
+        }
+        if (!args->valid[0]) return;
         RTCRay& ray = *reinterpret_cast<RTCRay*>(args->ray);
         const float org[3] = {ray.org_x, ray.org_y, ray.org_z};
         float t;
@@ -672,6 +689,42 @@ bool Accelerator::isOccluded(Context& base, const Ray& ray, float tMin, float tM
     rtcOccluded1(mImpl->scene, &ctx.embree.rtc, &r);
     if (ctx.counters.timing) ctx.counters.traceCycles += __rdtsc() - c0;
     return r.tfar < 0.0f;
+}
+
+void Accelerator::occluded8(Context& base, const Ray* rays, const float* tMax, int count, bool* occluded) const
+{
+    auto& ctx = static_cast<VolumeContext&>(base);
+    if (mImpl->boxes.empty()) {
+        std::fill(occluded, occluded + count, false);
+        return;
+    }
+    const unsigned long long c0 = ctx.counters.timing ? __rdtsc() : 0;
+    alignas(32) int valid[8];
+    alignas(32) RTCRay8 r;
+    for (int i = 0; i < 8; ++i) {
+        const int src = i < count ? i : 0; // idle lanes copy lane 0
+        const Ray& ray = rays[src];
+        valid[i] = i < count ? -1 : 0;
+        r.org_x[i] = ray.origin.x;
+        r.org_y[i] = ray.origin.y;
+        r.org_z[i] = ray.origin.z;
+        r.dir_x[i] = ray.direction.x;
+        r.dir_y[i] = ray.direction.y;
+        r.dir_z[i] = ray.direction.z;
+        r.tnear[i] = 0.0f;
+        r.tfar[i] = tMax[src];
+        r.time[i] = 0.0f;
+        r.mask[i] = 0xffffffffu;
+        r.id[i] = unsigned(i);
+        r.flags[i] = 0;
+    }
+    ctx.packet = true;
+    ctx.embree.rtc.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
+    rtcOccluded8(valid, mImpl->scene, &ctx.embree.rtc, &r);
+    ctx.embree.rtc.flags = RTC_INTERSECT_CONTEXT_FLAG_INCOHERENT;
+    ctx.packet = false;
+    for (int i = 0; i < count; ++i) occluded[i] = r.tfar[i] < 0.0f;
+    if (ctx.counters.timing) ctx.counters.traceCycles += __rdtsc() - c0;
 }
 
 bool Accelerator::isInside(Context& base, const Vec3f& p) const

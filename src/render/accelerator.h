@@ -19,7 +19,8 @@
 /// BVH order allows; the callback clips the ray to the box, marches from the box's
 /// entry to its exit, and on a hit shrinks ray.tfar, so farther boxes are culled and
 /// the nearest hit wins whatever the order. Shadow and ambient-occlusion rays go
-/// through rtcOccluded1 and the same marcher.
+/// through rtcOccluded1 (or rtcOccluded8 for the shadow rays of a packet of primary
+/// rays) and the same marcher.
 
 #include "render/marcher.h"
 #include "render/ray.h"
@@ -47,6 +48,11 @@ public:
     /// intersect for `count` ≤ 8 rays at once over [0, tMax] (one Embree packet, for
     /// coherent primary rays): the same hits, bitwise, as intersect on each ray.
     void intersect8(Context&, const Ray* rays, int count, float tMax, Hit* hits, bool* found) const;
+    /// isOccluded for `count` ≤ 8 rays at once, ray i over [0, tMax[i]] (one Embree
+    /// packet, e.g. the shadow rays of neighbouring pixels towards one light): the
+    /// same answers as isOccluded on each ray (any box with a crossing occludes,
+    /// whatever the order Embree visits them in).
+    void occluded8(Context&, const Ray* rays, const float* tMax, int count, bool* occluded) const;
     float voxelSize() const override;
 
     /// Boxes in the Embree scene.

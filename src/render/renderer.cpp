@@ -59,6 +59,12 @@ void FrameJob::renderTile(Tracer::Context& ctx, int x0, int y0, int x1, int y1, 
     std::vector<Ray> runRays(usePackets ? std::size_t(kRun * n) : 0);
     std::vector<Hit> runHits(runRays.size());
     std::vector<char> runFound(runRays.size());
+    // Shadow answers of the run's hits, traced in packets of 8 (one per light and
+    // sample) for the first kPacketLights lights; −1: the shader traces it itself.
+    constexpr std::size_t kPacketLights = 4;
+    const std::size_t lights = shader.lightCount();
+    const std::size_t packetLights = std::min(lights, kPacketLights);
+    std::vector<signed char> runShadowed(runRays.size() * lights, -1);
     const auto packetHit = [&](std::size_t slot, Hit* hit) {
         if (!runFound[slot]) return false;
         *hit = runHits[slot];
@@ -83,9 +89,30 @@ void FrameJob::renderTile(Tracer::Context& ctx, int x0, int y0, int x1, int y1, 
                     for (int i = 0; i < count; ++i) rays[i] = primaryRay(xr + i, y, fb.index(xr + i, y), k);
                     packets->intersect8(ctx, rays, count, far, hits8, found8);
                     for (int i = 0; i < count; ++i) {
+                        // Refinement here, before the shadow rays leave the hit.
+                        if (found8[i] && refiner) refiner->refine(rays[i], 2.0 * tracer.voxelSize(), &hits8[i]);
                         runRays[std::size_t(i * n + k)] = rays[i];
                         runHits[std::size_t(i * n + k)] = hits8[i];
                         runFound[std::size_t(i * n + k)] = found8[i];
+                    }
+                    for (std::size_t li = 0; li < packetLights; ++li) {
+                        Ray shadowRays[kRun];
+                        float shadowMax[kRun];
+                        int lane[kRun];
+                        int m = 0;
+                        for (int i = 0; i < count; ++i) {
+                            const std::size_t slot = std::size_t(i * n + k);
+                            runShadowed[slot * lights + li] = -1;
+                            if (found8[i] &&
+                                shader.shadowRay(hits8[i], li, tracer.voxelSize(), &shadowRays[m], &shadowMax[m]))
+                                lane[m++] = i;
+                        }
+                        if (m == 0) continue;
+                        bool occluded[kRun];
+                        packets->occluded8(ctx, shadowRays, shadowMax, m, occluded);
+                        ts->shade.shadowRays += std::size_t(m);
+                        for (int j = 0; j < m; ++j)
+                            runShadowed[std::size_t(lane[j] * n + k) * lights + li] = occluded[j] ? 1 : 0;
                     }
                 }
             }
@@ -108,7 +135,15 @@ void FrameJob::renderTile(Tracer::Context& ctx, int x0, int y0, int x1, int y1, 
                         hit.normal = -ray.direction;
                         shaded.albedo = shader.albedoAt(0.0f);
                         shaded.color = shaded.albedo * float(params.material.ambient);
-                    } else if (usePackets ? packetHit(slot, &hit) : tracer.intersect(ctx, ray, 0.0f, far, &hit)) {
+                    } else if (usePackets) {
+                        if (!packetHit(slot, &hit)) {
+                            rgb += background;
+                            continue;
+                        }
+                        // Refined and shadow-tested above, in the packet.
+                        shaded = shader.shade(hit, ray, tracer, ctx, pixel, k, &ts->shade,
+                                              runShadowed.data() + slot * lights);
+                    } else if (tracer.intersect(ctx, ray, 0.0f, far, &hit)) {
                         // Refinement: the analytic root within 2 voxels of the volume's.
                         if (refiner) refiner->refine(ray, 2.0 * tracer.voxelSize(), &hit);
                         shaded = shader.shade(hit, ray, tracer, ctx, pixel, k, &ts->shade);

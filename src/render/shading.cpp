@@ -54,8 +54,35 @@ Vec3f Shader::albedoAt(float iterations) const
     return mPalette[i] * (1.0f - f) + mPalette[i + 1] * f;
 }
 
+bool Shader::towards(const Light& light, const Vec3f& p, Vec3f* l, float* distance)
+{
+    if (light.isPoint) {
+        const Vec3f toLight = light.position - p;
+        *distance = length(toLight);
+        if (!(*distance > 0)) return false;
+        *l = toLight / *distance;
+    } else {
+        *l = light.toLight;
+        *distance = std::numeric_limits<float>::infinity();
+    }
+    return true;
+}
+
+bool Shader::shadowRay(const Hit& hit, std::size_t light, float voxelSize, Ray* ray, float* tMax) const
+{
+    Vec3f l;
+    float distance;
+    if (!mShadows || !towards(mLights[light], hit.position, &l, &distance) || dot(hit.normal, l) <= 0.0f)
+        return false;
+    const float offset = kRayOffset * voxelSize;
+    *ray = Ray{hit.position + hit.normal * offset, l};
+    *tMax = distance - offset;
+    return true;
+}
+
 ShadeResult Shader::shade(const Hit& hit, const Ray& ray, const Tracer& tracer, Tracer::Context& ctx,
-                          std::uint64_t pixel, int sample, ShadeCounters* counters) const
+                          std::uint64_t pixel, int sample, ShadeCounters* counters,
+                          const signed char* shadowed) const
 {
     const Vec3f n = hit.normal;
     const Vec3f v = -ray.direction;
@@ -77,23 +104,21 @@ ShadeResult Shader::shade(const Hit& hit, const Ray& ray, const Tracer& tracer, 
     }
 
     Vec3f color = albedo * (mAmbient * ao);
-    for (const Light& light : mLights) {
+    for (std::size_t li = 0; li < mLights.size(); ++li) {
+        const Light& light = mLights[li];
         Vec3f l;
         float distance;
-        if (light.isPoint) {
-            const Vec3f toLight = light.position - hit.position;
-            distance = length(toLight);
-            if (!(distance > 0)) continue;
-            l = toLight / distance;
-        } else {
-            l = light.toLight;
-            distance = std::numeric_limits<float>::infinity();
-        }
+        if (!towards(light, hit.position, &l, &distance)) continue;
         const float nl = dot(n, l);
         if (nl <= 0.0f) continue; // facing away: no light, no shadow ray needed
         if (mShadows) {
-            if (counters) ++counters->shadowRays;
-            if (tracer.isOccluded(ctx, Ray{origin, l}, 0.0f, distance - offset)) continue;
+            if (shadowed && shadowed[li] >= 0) {
+                if (shadowed[li]) continue;
+            } else {
+                // The ray of shadowRay (the same arithmetic).
+                if (counters) ++counters->shadowRays;
+                if (tracer.isOccluded(ctx, Ray{origin, l}, 0.0f, distance - offset)) continue;
+            }
         }
         const Vec3f hv = v + l;
         const float hlen = length(hv);

@@ -37,14 +37,28 @@ public:
     explicit Shader(const FrameParams& params);
 
     /// The surface colour at the hit; `pixel` and `sample` seed the AO rays.
+    /// `shadowed`, when given, holds per light the answer of its shadow ray already
+    /// traced (1 occluded, 0 not; −1: trace it here), e.g. in a packet of rays.
     ShadeResult shade(const Hit& hit, const Ray& ray, const Tracer& tracer, Tracer::Context& ctx,
-                      std::uint64_t pixel, int sample, ShadeCounters* counters) const;
+                      std::uint64_t pixel, int sample, ShadeCounters* counters,
+                      const signed char* shadowed = nullptr) const;
+
+    std::size_t lightCount() const { return mLights.size(); }
+
+    /// The shadow ray that shade traces towards light `light` from the hit, over
+    /// [0, *tMax]; false when it traces none (shadows off, or the surface faces away).
+    bool shadowRay(const Hit& hit, std::size_t light, float voxelSize, Ray* ray, float* tMax) const;
 
     /// The albedo at a smooth iteration count: flat, or the palette interpolated
     /// linearly over [0, max_iterations].
     Vec3f albedoAt(float iterations) const;
 
 private:
+    struct Light;
+    /// Unit vector and distance from p to the light (infinite for a directional
+    /// light); false when a point light sits at p.
+    static bool towards(const Light& light, const Vec3f& p, Vec3f* l, float* distance);
+
     struct Light {
         bool isPoint;
         Vec3f position;   ///< point lights
