@@ -236,6 +236,180 @@ struct Accelerator::Impl {
         return hit;
     }
 
+    /// One lane of a packet for marchBox4: its world origin, direction and [tnear, tfar].
+    struct Lane {
+        float org[3];
+        Vec3f dir;
+        float tnear, tfar;
+    };
+
+    /// marchBox for up to four lanes of a packet in one box, in SSE lockstep: the
+    /// sphere traces are chains of dependent loads and arithmetic, and four of them
+    /// side by side overlap where one alone waits. Every lane computes what marchBox
+    /// computes for it, operation for operation (the same roundings: no FMA, the
+    /// same order; max/min on positive finite values), so its hit is marchBox's,
+    /// bitwise; tests/render/accelerator_test.cpp checks packets against single rays.
+    void marchBox4(VolumeContext& ctx, unsigned primID, const Lane* lanes, int count, bool anyHit, bool* hit,
+                   float* tHit) const
+    {
+        const Box& box = boxes[primID];
+        const float* brick = bricks.get() + box.offset;
+        const SkipMasks& masks = skipMasks[primID];
+        const float voxel = marcher.voxelSize();
+        const unsigned long long c0 = ctx.counters.timing ? __rdtsc() : 0;
+        alignas(16) float ox[4] = {}, oy[4] = {}, oz[4] = {}, dx[4] = {}, dy[4] = {}, dz[4] = {};
+        alignas(16) float t[4] = {}, t1[4] = {}, invMaxDir[4] = {};
+        bool active[4] = {false, false, false, false};
+        for (int l = 0; l < count; ++l) {
+            hit[l] = false;
+            const VolumeContext::RayForm f = rayForm(Vec3f(lanes[l].org[0], lanes[l].org[1], lanes[l].org[2]),
+                                                     lanes[l].dir);
+            float a, b;
+            if (!clip(box, lanes[l].org, f.invDir, lanes[l].tnear, lanes[l].tfar, &a, &b)) continue;
+            const Vec3f o = f.originIndex - Vec3f(box.origin[0], box.origin[1], box.origin[2]);
+            ox[l] = o.x, oy[l] = o.y, oz[l] = o.z;
+            dx[l] = f.dirIndex.x, dy[l] = f.dirIndex.y, dz[l] = f.dirIndex.z;
+            t[l] = a, t1[l] = b, invMaxDir[l] = f.invMaxDirIndex;
+            active[l] = true;
+            ++ctx.counters.boxes;
+        }
+        const __m128 vox = _mm_load_ps(ox), voy = _mm_load_ps(oy), voz = _mm_load_ps(oz);
+        const __m128 vdx = _mm_load_ps(dx), vdy = _mm_load_ps(dy), vdz = _mm_load_ps(dz);
+        const __m128i seven = _mm_set1_epi32(kBrickCells - 1);
+        alignas(16) int ci[4], cj[4], ck[4];
+        // s at t for the active lanes (0 for the others), and their cells in ci/cj/ck.
+        const auto sample4 = [&](__m128 vt) __attribute__((always_inline)) {
+            const __m128 x = _mm_add_ps(vox, _mm_mul_ps(vdx, vt));
+            const __m128 y = _mm_add_ps(voy, _mm_mul_ps(vdy, vt));
+            const __m128 z = _mm_add_ps(voz, _mm_mul_ps(vdz, vt));
+            const auto cell = [&](__m128 q) {
+                const __m128i i = _mm_cvttps_epi32(q);
+                const __m128i over = _mm_cmpgt_epi32(i, seven);
+                return _mm_or_si128(_mm_and_si128(over, seven), _mm_andnot_si128(over, i)); // min(i, 7)
+            };
+            const __m128i i = cell(x), j = cell(y), k = cell(z);
+            const __m128 u = _mm_sub_ps(x, _mm_cvtepi32_ps(i)), v = _mm_sub_ps(y, _mm_cvtepi32_ps(j)),
+                         w = _mm_sub_ps(z, _mm_cvtepi32_ps(k));
+            _mm_store_si128(reinterpret_cast<__m128i*>(ci), i);
+            _mm_store_si128(reinterpret_cast<__m128i*>(cj), j);
+            _mm_store_si128(reinterpret_cast<__m128i*>(ck), k);
+            constexpr int sx = kBrickDim * kBrickDim, sy = kBrickDim;
+            alignas(16) float c[8][4] = {};
+            for (int l = 0; l < 4; ++l) {
+                if (!active[l]) continue;
+                const float* p = brick + (ci[l] * kBrickDim + cj[l]) * kBrickDim + ck[l];
+                c[0][l] = p[0], c[1][l] = p[1], c[2][l] = p[sy], c[3][l] = p[sy + 1];
+                c[4][l] = p[sx], c[5][l] = p[sx + 1], c[6][l] = p[sx + sy], c[7][l] = p[sx + sy + 1];
+            }
+            const auto lerp = [](__m128 a, __m128 b, __m128 f) { return _mm_add_ps(a, _mm_mul_ps(f, _mm_sub_ps(b, a))); };
+            const __m128 c00 = lerp(_mm_load_ps(c[0]), _mm_load_ps(c[1]), w);
+            const __m128 c01 = lerp(_mm_load_ps(c[2]), _mm_load_ps(c[3]), w);
+            const __m128 c10 = lerp(_mm_load_ps(c[4]), _mm_load_ps(c[5]), w);
+            const __m128 c11 = lerp(_mm_load_ps(c[6]), _mm_load_ps(c[7]), w);
+            return lerp(lerp(c00, c01, v), lerp(c10, c11, v), u);
+        };
+        __m128 vt = _mm_load_ps(t);
+        const __m128 vt1 = _mm_load_ps(t1);
+        alignas(16) float sv[4], tn[4], snv[4], skip[4];
+        _mm_store_ps(sv, sample4(vt));
+        unsigned steps = 0;
+        int live = 0;
+        for (int l = 0; l < 4; ++l) {
+            if (!active[l]) continue;
+            ++steps;
+            if (sv[l] <= 0.0f) { // starts inside: hit at the entry
+                hit[l] = true;
+                tHit[l] = t[l];
+                active[l] = false;
+            } else if (!(t[l] < t1[l])) {
+                active[l] = false;
+            } else {
+                ++live;
+            }
+        }
+        const __m128 safety = _mm_set1_ps(march::kSafety), minStep = _mm_set1_ps(march::kMinStep * voxel);
+        while (live > 0) {
+            // Skip distances of the current points' cells (ci/cj/ck hold them).
+            for (int l = 0; l < 4; ++l) {
+                skip[l] = 0.0f;
+                if (!active[l]) continue;
+                const int bit = 8 * cj[l] + ck[l];
+                for (int m = kSkipLevels - 1; m >= 0; --m)
+                    if (!((masks.near[m][ci[l]] >> bit) & 1u)) {
+                        skip[l] = (float(kSkipCells[m]) - 1e-3f) * invMaxDir[l];
+                        break;
+                    }
+            }
+            const __m128 s4 = _mm_load_ps(sv);
+            const __m128 step = _mm_max_ps(_mm_max_ps(_mm_mul_ps(safety, s4), minStep), _mm_load_ps(skip));
+            const __m128 vtn = _mm_min_ps(_mm_add_ps(vt, step), vt1);
+            _mm_store_ps(tn, vtn);
+            _mm_store_ps(snv, sample4(vtn));
+            _mm_store_ps(t, vt);
+            for (int l = 0; l < 4; ++l) {
+                if (!active[l]) continue;
+                ++steps;
+                if (snv[l] <= 0.0f) {
+                    hit[l] = true;
+                    if (anyHit) {
+                        tHit[l] = tn[l];
+                    } else {
+                        const float ol[3] = {ox[l], oy[l], oz[l]}, dl[3] = {dx[l], dy[l], dz[l]};
+                        tHit[l] = march::refine(
+                            [&](float q) {
+                                return brickSample(brick, ol[0] + dl[0] * q, ol[1] + dl[1] * q, ol[2] + dl[2] * q);
+                            },
+                            t[l], sv[l], tn[l], snv[l], voxel);
+                    }
+                    active[l] = false;
+                    --live;
+                    continue;
+                }
+                t[l] = tn[l];
+                sv[l] = snv[l];
+                if (!(t[l] < t1[l])) {
+                    active[l] = false;
+                    --live;
+                }
+            }
+            vt = _mm_load_ps(t);
+        }
+        ctx.counters.steps += steps;
+        if (ctx.counters.timing) ctx.counters.marchCycles += __rdtsc() - c0;
+    }
+
+    /// Marches the valid lanes of a packet of n rays through box primID in groups
+    /// of four and calls onHit(lane, t) for each lane that hits.
+    template <typename OnHit>
+    void forLaneGroups(VolumeContext& ctx, const int* valid, unsigned n, RTCRayN* rays, unsigned primID,
+                       bool anyHit, const OnHit& onHit) const
+    {
+        Lane lanes[4];
+        unsigned index[4];
+        int count = 0;
+        const auto flush = [&] {
+            bool hit[4];
+            float t[4];
+            marchBox4(ctx, primID, lanes, count, anyHit, hit, t);
+            for (int l = 0; l < count; ++l)
+                if (hit[l]) onHit(index[l], t[l]);
+            count = 0;
+        };
+        for (unsigned i = 0; i < n; ++i) {
+            if (!valid[i]) continue;
+            Lane& lane = lanes[count];
+            lane.org[0] = RTCRayN_org_x(rays, n, i);
+            lane.org[1] = RTCRayN_org_y(rays, n, i);
+            lane.org[2] = RTCRayN_org_z(rays, n, i);
+            lane.dir = Vec3f(RTCRayN_dir_x(rays, n, i), RTCRayN_dir_y(rays, n, i), RTCRayN_dir_z(rays, n, i));
+            lane.tnear = RTCRayN_tnear(rays, n, i);
+            lane.tfar = RTCRayN_tfar(rays, n, i);
+            index[count++] = i;
+            if (count == 4) flush();
+        }
+        if (count > 0) flush();
+    }
+
     static void boundsCallback(const RTCBoundsFunctionArguments* args)
     {
         const Impl* self = static_cast<const Impl*>(args->geometryUserPtr);
@@ -254,31 +428,22 @@ struct Accelerator::Impl {
         const Impl* self = static_cast<const Impl*>(args->geometryUserPtr);
         VolumeContext& ctx = *reinterpret_cast<VolumeContext::Embree*>(args->context)->self;
         if (ctx.packet) {
-            // A packet (rtcIntersect8): each valid lane in turn, its form from its ray
-            // (the same arithmetic as initRay, so the same hits as rtcIntersect1).
+            // A packet (rtcIntersect8): its valid lanes, four at a time (marchBox4).
             const unsigned n = args->N;
             RTCRayN* rays = RTCRayHitN_RayN(args->rayhit, n);
             RTCHitN* hits = RTCRayHitN_HitN(args->rayhit, n);
-            for (unsigned i = 0; i < n; ++i) {
-                if (!args->valid[i]) continue;
-                const float org[3] = {RTCRayN_org_x(rays, n, i), RTCRayN_org_y(rays, n, i),
-                                      RTCRayN_org_z(rays, n, i)};
-                const Vec3f dir(RTCRayN_dir_x(rays, n, i), RTCRayN_dir_y(rays, n, i), RTCRayN_dir_z(rays, n, i));
-                self->setRayForm(ctx, Vec3f(org[0], org[1], org[2]), dir);
+            self->forLaneGroups(ctx, args->valid, n, rays, args->primID, false, [&](unsigned i, float t) {
                 float& tfar = RTCRayN_tfar(rays, n, i);
-                float t;
-                if (self->marchBox(ctx, args->primID, org, RTCRayN_tnear(rays, n, i), tfar, &t, false) &&
-                    t < tfar) {
-                    tfar = t;
-                    RTCHitN_geomID(hits, n, i) = args->geomID;
-                    RTCHitN_primID(hits, n, i) = args->primID;
-                    RTCHitN_instID(hits, n, i, 0) = RTC_INVALID_GEOMETRY_ID;
-                    RTCHitN_u(hits, n, i) = RTCHitN_v(hits, n, i) = 0.0f;
-                    RTCHitN_Ng_x(hits, n, i) = -dir.x;
-                    RTCHitN_Ng_y(hits, n, i) = -dir.y;
-                    RTCHitN_Ng_z(hits, n, i) = -dir.z;
-                }
-            }
+                if (!(t < tfar)) return;
+                tfar = t;
+                RTCHitN_geomID(hits, n, i) = args->geomID;
+                RTCHitN_primID(hits, n, i) = args->primID;
+                RTCHitN_instID(hits, n, i, 0) = RTC_INVALID_GEOMETRY_ID;
+                RTCHitN_u(hits, n, i) = RTCHitN_v(hits, n, i) = 0.0f;
+                RTCHitN_Ng_x(hits, n, i) = -RTCRayN_dir_x(rays, n, i);
+                RTCHitN_Ng_y(hits, n, i) = -RTCRayN_dir_y(rays, n, i);
+                RTCHitN_Ng_z(hits, n, i) = -RTCRayN_dir_z(rays, n, i);
+            });
             return;
         }
         if (!args->valid[0]) return;
@@ -303,20 +468,12 @@ struct Accelerator::Impl {
         const Impl* self = static_cast<const Impl*>(args->geometryUserPtr);
         VolumeContext& ctx = *reinterpret_cast<VolumeContext::Embree*>(args->context)->self;
         if (ctx.packet) {
-            // A packet (rtcOccluded8): each valid lane in turn, as rtcOccluded1 would.
+            // A packet (rtcOccluded8): its valid lanes, four at a time (marchBox4).
             const unsigned n = args->N;
             RTCRayN* rays = args->ray;
-            for (unsigned i = 0; i < n; ++i) {
-                if (!args->valid[i]) continue;
-                const float org[3] = {RTCRayN_org_x(rays, n, i), RTCRayN_org_y(rays, n, i),
-                                      RTCRayN_org_z(rays, n, i)};
-                const Vec3f dir(RTCRayN_dir_x(rays, n, i), RTCRayN_dir_y(rays, n, i), RTCRayN_dir_z(rays, n, i));
-                self->setRayForm(ctx, Vec3f(org[0], org[1], org[2]), dir);
-                float& tfar = RTCRayN_tfar(rays, n, i);
-                float t;
-                if (self->marchBox(ctx, args->primID, org, RTCRayN_tnear(rays, n, i), tfar, &t, true))
-                    tfar = -std::numeric_limits<float>::infinity();
-            }
+            self->forLaneGroups(ctx, args->valid, n, rays, args->primID, true, [&](unsigned i, float) {
+                RTCRayN_tfar(rays, n, i) = -std::numeric_limits<float>::infinity();
+            });
             return;
         }
         if (!args->valid[0]) return;
@@ -512,15 +669,21 @@ struct Accelerator::Impl {
     /// The context's form of the ray (origin, direction) for the box callbacks.
     void setRayForm(VolumeContext& ctx, const Vec3f& origin, const Vec3f& direction) const
     {
-        ctx.ray.originIndex = marcher.indexFromWorld(origin);
+        ctx.ray = rayForm(origin, direction);
+    }
+
+    VolumeContext::RayForm rayForm(const Vec3f& origin, const Vec3f& direction) const
+    {
+        VolumeContext::RayForm f;
+        f.originIndex = marcher.indexFromWorld(origin);
         const float inv = 1.0f / marcher.voxelSize();
-        ctx.ray.dirIndex = Vec3f(direction.x * inv, direction.y * inv, direction.z * inv);
-        ctx.ray.invMaxDirIndex =
-            1.0f / std::max(std::fabs(ctx.ray.dirIndex.x), std::max(std::fabs(ctx.ray.dirIndex.y),
-                                                                   std::fabs(ctx.ray.dirIndex.z)));
-        ctx.ray.invDir[0] = 1.0f / direction.x;
-        ctx.ray.invDir[1] = 1.0f / direction.y;
-        ctx.ray.invDir[2] = 1.0f / direction.z;
+        f.dirIndex = Vec3f(direction.x * inv, direction.y * inv, direction.z * inv);
+        f.invMaxDirIndex =
+            1.0f / std::max(std::fabs(f.dirIndex.x), std::max(std::fabs(f.dirIndex.y), std::fabs(f.dirIndex.z)));
+        f.invDir[0] = 1.0f / direction.x;
+        f.invDir[1] = 1.0f / direction.y;
+        f.invDir[2] = 1.0f / direction.z;
+        return f;
     }
 
     /// The hit record of a ray that hit box `primID` at distance t: position,

@@ -211,11 +211,25 @@ int main(int argc, char** argv)
             std::snprintf(cmd, sizeof cmd,
                           "povray +I%s +O%s/pov_%d.png +W%d +H%d -A +WT%d -D -V -GA +FN >/dev/null 2>&1",
                           pov_path.c_str(), dir.c_str(), w, w, h, threads);
-            pov = timeCommand(cmd, big ? 1 : repeat);
+            pov = timeCommand(cmd, repeat);
         } else if (!hasProgram("/usr/bin/povray")) {
             std::printf("  povray not found (Debian povray): skipped\n");
         }
         printRow("POV-Ray 3.7 julia_fractal, precision 200, shadows", w, h, pov, on);
+        if (pov.wall > 0 && big) {
+            // What of POV-Ray's time is its fixed start-up (parsing, its front end's
+            // polling of the render threads): the same scene at 16x9.
+            std::ofstream(dir + "/classic_tiny.pov") << povScene(16, 9, precision);
+            char cmd[1024];
+            std::snprintf(cmd, sizeof cmd,
+                          "povray +I%s/classic_tiny.pov +O%s/pov_tiny.png +W16 +H9 -A +WT%d -D -V -GA +FN "
+                          ">/dev/null 2>&1",
+                          dir.c_str(), dir.c_str(), threads);
+            const Timing tiny = timeCommand(cmd, repeat);
+            std::printf("    POV-Ray's fixed cost (the same scene at 16x9): %.3f s wall, %.3f s CPU; "
+                        "without it POV-Ray takes %.2fx ours\n",
+                        tiny.wall, tiny.cpu, (pov.wall - tiny.wall) / on.wall);
+        }
 
         Timing direct;
         if (!(quick && big)) direct = timeOurs(classicScene(w, h, true), nullptr, 1, nullptr, true);
