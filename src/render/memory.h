@@ -10,10 +10,7 @@ namespace hamilton::render {
 
 /// At least `bytes` bytes, uninitialised; never null (throws std::bad_alloc).
 void* allocateLarge(std::size_t bytes);
-/// Frees memory from allocateLarge (nullptr is ignored). Blocks of 2 MiB and more are
-/// kept (a few, up to 512 MiB in all) for the next allocateLarge of about their size:
-/// their pages are already faulted in, so the next frame's planes and bricks cost no
-/// page faults. The contents of a reused block are whatever was there.
+/// Frees memory from allocateLarge (nullptr is ignored).
 void freeLarge(void* p) noexcept;
 
 } // namespace hamilton::render
