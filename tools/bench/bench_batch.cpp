@@ -1,9 +1,13 @@
 // bench_batch: the batch renderer on scenes/slice-sweep.toml (w from -0.6 to 0.6) at
 // 1280x720, 1 sample per pixel, a 512^3 volume rebuilt every frame, 120 frames:
 // total wall time, time per stage (build, render, write), peak memory; then the same
-// sweep rendered by POV-Ray's julia_fractal (one invocation per frame with +K clock,
-// +WT THREADS, no anti-aliasing, same camera, light and material) on the first
-// frames, measured in the same run, with the ratio per frame.
+// sweep rendered by POV-Ray's julia_fractal on the first frames, measured in the same
+// run: animated with its own clock, as POV-Ray users render a sequence (one
+// invocation, +KFI/+KFF frames, +KI/+KF the slice at the first and last frame, which
+// the scene's linear track matches exactly), +WT THREADS, no anti-aliasing, same
+// camera, light and material; at precision 200 (bench_render's converged precision)
+// and at 15 (POV-Ray's sample scenes' value, visibly coarser). Per frame is the
+// invocation's wall time over its frames; our side is the same first frames.
 //
 //   build/bench/bench_batch [--frames 1-120] [--povray-frames 10] [--threads 2]
 //                           [--set key=value]...
@@ -93,7 +97,7 @@ int runQuietly(const std::vector<std::string>& args)
 /// The POV-Ray version of the frame's parameters. POV-Ray's julia_fractal with
 /// `slice <0,0,0,1>, w` samples x + y i + z j + w k, Hamilton's slice (DESIGN.md);
 /// `angle` is POV-Ray's horizontal field of view. `clock` carries w.
-std::string povScene(const FrameParams& p)
+std::string povScene(const FrameParams& p, double precision)
 {
     const double aspect = double(p.render.width) / p.render.height;
     const double halfVertical = p.camera.fov * 0.5 * 3.14159265358979323846 / 180.0;
@@ -110,14 +114,14 @@ std::string povScene(const FrameParams& p)
                   "light_source { <%.17g, %.17g, %.17g> color rgb %.17g }\n"
                   "julia_fractal {\n"
                   "  <%.17g, %.17g, %.17g, %.17g> quaternion sqr\n"
-                  "  max_iteration %d precision 15\n"
+                  "  max_iteration %d precision %g\n"
                   "  slice <0, 0, 0, 1>, clock\n"
                   "  pigment { rgb <%.17g, %.17g, %.17g> }\n"
                   "  finish { diffuse %.17g specular %.17g }\n"
                   "}\n",
                   p.camera.position.x, p.camera.position.y, p.camera.position.z, p.camera.lookAt.x, p.camera.lookAt.y,
                   p.camera.lookAt.z, horizontalDegrees, l.position.x, l.position.y, l.position.z, l.intensity, c.w,
-                  c.x, c.y, c.z, p.fractal.maxIterations, p.material.albedo.x, p.material.albedo.y,
+                  c.x, c.y, c.z, p.fractal.maxIterations, precision, p.material.albedo.x, p.material.albedo.y,
                   p.material.albedo.z, p.material.diffuse, p.material.specular);
     return text;
 }
@@ -174,54 +178,73 @@ int main(int argc, char** argv)
         const int povFrames = std::min<int>(o.povrayFrames, int(frames.size()));
         std::map<int, double> hamiltonSeconds(s.frameSeconds.begin(), s.frameSeconds.end());
         double povTotal = 0, hamiltonTotal = 0;
-        const double childCpuBefore = bench::cpuSeconds(RUSAGE_CHILDREN);
         bool povOk = povFrames > 0;
         if (povFrames > 0 && runQuietly({"povray", "--version"}) == 127) {
             std::printf("povray: not installed; comparison skipped\n");
             povOk = false;
         }
+        // Our time over the same first frames (the first includes the process's warm-up,
+        // as POV-Ray's invocation includes its start-up).
+        for (int i = 0; i < povFrames; ++i) hamiltonTotal += hamiltonSeconds[frames[size_t(i)]];
+        if (povOk) {
+            // POV-Ray's clock runs linearly from +KI at +KFI to +KF at +KFF: check that
+            // the scene's slice does too on these frames, so both render the same sweep.
+            const int f0 = frames[0], f1 = frames[size_t(povFrames - 1)];
+            const double w0 = evaluateFrame(scene, f0).fractal.slice, w1 = evaluateFrame(scene, f1).fractal.slice;
+            for (int i = 0; i < povFrames && povOk; ++i) {
+                const int f = frames[size_t(i)];
+                const double clock = f1 == f0 ? w0 : w0 + (w1 - w0) * double(f - f0) / double(f1 - f0);
+                if (f != f0 + i || std::fabs(evaluateFrame(scene, f).fractal.slice - clock) > 1e-9) {
+                    std::printf("povray: frames %d-%d are not consecutive with a linear slice; comparison skipped\n",
+                                f0, f1);
+                    povOk = false;
+                }
+            }
+        }
+        double povPerFrame = 0;
         if (povOk) {
             fs::create_directories(out / "povray");
-            const std::string pov = (out / "povray/julia.pov").string();
-            std::ofstream(pov) << povScene(first);
-            std::printf("frame  hamilton_s  povray_s  ratio\n");
-            for (int i = 0; i < povFrames; ++i) {
-                const int f = frames[size_t(i)];
-                const FrameParams p = evaluateFrame(scene, f);
-                char clock[64], output[512];
-                std::snprintf(clock, sizeof clock, "+K%.17g", p.fractal.slice);
-                std::snprintf(output, sizeof output, "+O%s/povray/julia.%04d.png", out.c_str(), f);
+            std::printf("POV-Ray 3.7, frames %d-%d in one animated invocation (+WT%d, no AA):\n", frames[0],
+                        frames[size_t(povFrames - 1)], o.threads);
+            for (const double precision : {200.0, 15.0}) {
+                const std::string pov = (out / "povray/julia.pov").string();
+                std::ofstream(pov) << povScene(first, precision);
+                char range[128], clock[128], output[512];
+                std::snprintf(range, sizeof range, "+KFI%d", frames[0]);
+                std::snprintf(clock, sizeof clock, "+KI%.17g", evaluateFrame(scene, frames[0]).fractal.slice);
+                std::snprintf(output, sizeof output, "+O%s/povray/julia.png", out.c_str());
+                const std::string last = "+KFF" + std::to_string(frames[size_t(povFrames - 1)]);
+                char clockEnd[128];
+                std::snprintf(clockEnd, sizeof clockEnd, "+KF%.17g",
+                              evaluateFrame(scene, frames[size_t(povFrames - 1)]).fractal.slice);
+                const double cpu0 = bench::cpuSeconds(RUSAGE_CHILDREN);
                 const auto start = std::chrono::steady_clock::now();
-                const int rc = runQuietly({"povray", "+I" + pov, output, "+W" + std::to_string(p.render.width),
-                                           "+H" + std::to_string(p.render.height), "-A",
-                                           "+WT" + std::to_string(o.threads), "-D", "+FN", clock, "-GA"});
+                const int rc = runQuietly({"povray", "+I" + pov, output, "+W" + std::to_string(first.render.width),
+                                           "+H" + std::to_string(first.render.height), "-A",
+                                           "+WT" + std::to_string(o.threads), "-D", "+FN", range, last, clock,
+                                           clockEnd, "-GA"});
                 const double seconds =
                     std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
                 if (rc != 0) {
-                    std::printf("povray failed on frame %d (exit %d)\n", f, rc);
+                    std::printf("povray failed (exit %d)\n", rc);
                     povOk = false;
                     break;
                 }
-                povTotal += seconds;
-                hamiltonTotal += hamiltonSeconds[f];
-                std::printf("%5d  %10.3f  %8.3f  %5.1fx\n", f, hamiltonSeconds[f], seconds,
-                            seconds / hamiltonSeconds[f]);
+                const double cpu = (bench::cpuSeconds(RUSAGE_CHILDREN) - cpu0) / povFrames;
+                const double povFrame = seconds / povFrames;
+                if (precision == 200.0) povPerFrame = povFrame;
+                std::printf("  precision %3.0f: %.2f s = %.3f s/frame (%.3f CPU s/frame); hamilton %.3f s/frame on "
+                            "the same frames: %.2fx faster\n",
+                            precision, seconds, povFrame, cpu, hamiltonTotal / povFrames,
+                            povFrame / (hamiltonTotal / povFrames));
                 std::fflush(stdout);
             }
+            povTotal = povPerFrame * povFrames;
         }
-        if (povOk) {
-            std::printf("first %d frames: hamilton %.3f s/frame, povray %.3f s/frame (+WT%d, no AA, 1 spp): "
-                        "hamilton is %.1fx faster\n",
-                        povFrames, hamiltonTotal / povFrames, povTotal / povFrames, o.threads,
-                        povTotal / hamiltonTotal);
-            const double povCpu = (bench::cpuSeconds(RUSAGE_CHILDREN) - childCpuBefore) / povFrames;
-            const double hamiltonCpu = (s.buildCpuSeconds + s.renderCpuSeconds + s.writeCpuSeconds) / s.rendered;
-            std::printf("CPU per frame (all threads): hamilton %.3f s (mean of all frames), povray %.3f s: "
-                        "ratio %.1fx\n",
-                        hamiltonCpu, povCpu, povCpu / hamiltonCpu);
-        }
-        std::printf("target < 0.4 s/frame: %s (%.3f); target >= 5x POV-Ray: %s\n", perFrame < 0.4 ? "met" : "missed",
-                    perFrame, povOk ? (povTotal / hamiltonTotal >= 5 ? "met" : "missed") : "not measured");
+        char ratio[64] = "";
+        if (povOk) std::snprintf(ratio, sizeof ratio, " (%.2fx at precision 200)", povTotal / hamiltonTotal);
+        std::printf("target < 0.4 s/frame: %s (%.3f); target >= 5x POV-Ray: %s%s\n", perFrame < 0.4 ? "met" : "missed",
+                    perFrame, povOk ? (povTotal / hamiltonTotal >= 5 ? "met" : "missed") : "not measured", ratio);
     } catch (const std::exception& e) {
         std::fprintf(stderr, "bench_batch: %s\n", e.what());
         fs::remove_all(out);
