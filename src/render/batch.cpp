@@ -178,12 +178,17 @@ BatchSummary renderBatch(const Scene& scene, const BatchOptions& options)
         }
 
         const bool needVolume = !options.direct || !vdbPath.empty();
-        if (needVolume && !(volume && volumeParams && isSameVolume(*volumeParams, params))) {
+        // The fog grid is only written, never rendered: build it for --vdb frames only.
+        const bool needDensity = !vdbPath.empty();
+        if (needVolume && !(volume && volumeParams && isSameVolume(*volumeParams, params) &&
+                            (volume->density || !needDensity))) {
             progress.update(0, "build");
             volume.reset(); // free the old grids before building the new ones
             const Clock::time_point start = Clock::now();
             const double cpu = processCpuSeconds();
-            volume = fractal::buildVolume(params.fractal, params.volume);
+            fractal::BuildOptions build;
+            build.buildDensity = needDensity;
+            volume = fractal::buildVolume(params.fractal, params.volume, build);
             summary.buildSeconds += secondsSince(start);
             summary.buildCpuSeconds += processCpuSeconds() - cpu;
             volumeParams = params;
