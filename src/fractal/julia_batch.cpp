@@ -19,6 +19,7 @@
 
 #define HAMILTON_CLONES __attribute__((target_clones("arch=x86-64-v3", "default")))
 #define HAMILTON_INLINE inline __attribute__((always_inline))
+#define HAMILTON_INLINE_LAMBDA __attribute__((always_inline))
 
 namespace hamilton::fractal {
 
@@ -108,25 +109,25 @@ HAMILTON_INLINE void logLanes(const double* x, double* out)
     for (int l = 0; l < B; ++l) out[l] = std::log(x[l]);
 }
 
-/// The orbit state of a batch: z, z', and the bookkeeping of frozen lanes.
-template <typename T>
+/// The orbit state of a batch of N lanes: z, z', and the bookkeeping of frozen lanes.
+template <typename T, int N = B>
 struct alignas(64) Lanes {
-    T zw[B], zx[B], zy[B], zz[B];
-    T dw[B], dx[B], dy[B], dz[B];
-    T stop[B];     // step at which the lane froze (0: running)
-    T firstEsc[B]; // step at which |z| > R first (escape mode)
-    T escR2[B];    // |z|² at that step (escape mode)
+    T zw[N], zx[N], zy[N], zz[N];
+    T dw[N], dx[N], dy[N], dz[N];
+    T stop[N];     // step at which the lane froze (0: running)
+    T firstEsc[N]; // step at which |z| > R first (escape mode)
+    T escR2[N];    // |z|² at that step (escape mode)
 };
 
 /// One step of every lane, from `a` into `b` (two buffers: GCC if-converts the
 /// selects only when the stores do not go back to the arrays just read).
-template <typename T, bool Cube, bool Escape>
-HAMILTON_INLINE void stepLanes(const KernelParams<T>& k, const Lanes<T>& a, Lanes<T>& b, T step)
+template <typename T, bool Cube, bool Escape, int N = B>
+HAMILTON_INLINE void stepLanes(const KernelParams<T>& k, const Lanes<T, N>& a, Lanes<T, N>& b, T step)
 {
     const T cw = k.c[0], cx = k.c[1], cy = k.c[2], cz = k.c[3];
     const T limit2 = Escape ? T(kEscapeFreezeRadius * kEscapeFreezeRadius) : k.bailout2;
     const T bailout2 = k.bailout2;
-    for (int l = 0; l < B; ++l) {
+    for (int l = 0; l < N; ++l) {
         const T w = a.zw[l], x = a.zx[l], y = a.zy[l], z = a.zz[l];
         const T aw = a.dw[l], ax = a.dx[l], ay = a.dy[l], az = a.dz[l];
         T nw, nx, ny, nz, ndw, ndx, ndy, ndz;
@@ -196,12 +197,47 @@ HAMILTON_INLINE void stepLanes(const KernelParams<T>& k, const Lanes<T>& a, Lane
 }
 
 /// True while some lane runs.
-template <typename T>
-HAMILTON_INLINE bool anyRunning(const Lanes<T>& a)
+template <typename T, int N = B>
+HAMILTON_INLINE bool anyRunning(const Lanes<T, N>& a)
 {
     int running = 0;
-    for (int l = 0; l < B; ++l) running |= int(a.stop[l] == T(0));
+    for (int l = 0; l < N; ++l) running |= int(a.stop[l] == T(0));
     return running != 0;
+}
+
+/// The start of N orbits: z₀ the slice point of (x, y, z), z'₀ = 1.
+template <typename T, int N>
+HAMILTON_INLINE void startLanes(const KernelParams<T>& k, const T* px, const T* py, const T* pz, Lanes<T, N>& s)
+{
+    // The slice: (x, y, z) ↦ l · (x + y i + z j + w k) · r.
+    if (k.identitySlice) {
+        for (int l = 0; l < N; ++l) {
+            s.zw[l] = px[l];
+            s.zx[l] = py[l];
+            s.zy[l] = pz[l];
+            s.zz[l] = k.slice;
+        }
+    } else {
+        const T lw = k.left[0], lx = k.left[1], ly = k.left[2], lz = k.left[3];
+        const T rw = k.right[0], rx = k.right[1], ry = k.right[2], rz = k.right[3];
+        for (int l = 0; l < N; ++l) {
+            const T pw = px[l], qx0 = py[l], qy0 = pz[l], qz0 = k.slice;
+            // q = l · p (Hamilton product, as Quat::operator*)
+            const T qw = lw * pw - lx * qx0 - ly * qy0 - lz * qz0;
+            const T qx = lw * qx0 + lx * pw + ly * qz0 - lz * qy0;
+            const T qy = lw * qy0 - lx * qz0 + ly * pw + lz * qx0;
+            const T qz = lw * qz0 + lx * qy0 - ly * qx0 + lz * pw;
+            s.zw[l] = qw * rw - qx * rx - qy * ry - qz * rz;
+            s.zx[l] = qw * rx + qx * rw + qy * rz - qz * ry;
+            s.zy[l] = qw * ry - qx * rz + qy * rw + qz * rx;
+            s.zz[l] = qw * rz + qx * ry - qy * rx + qz * rw;
+        }
+    }
+    for (int l = 0; l < N; ++l) {
+        s.dw[l] = 1;
+        s.dx[l] = s.dy[l] = s.dz[l] = 0;
+        s.stop[l] = s.firstEsc[l] = s.escR2[l] = 0;
+    }
 }
 
 /// The iteration of one batch. Cube: z³ + c. Escape: iterate N steps, freezing an
@@ -210,37 +246,7 @@ template <typename T, bool Cube, bool Escape>
 HAMILTON_INLINE void run(const KernelParams<T>& k, const BatchPoints<T>& in, BatchResult<T>& out)
 {
     Lanes<T> bufA, bufB;
-    Lanes<T>& s = bufA;
-
-    // The slice: (x, y, z) ↦ l · (x + y i + z j + w k) · r.
-    if (k.identitySlice) {
-        for (int l = 0; l < B; ++l) {
-            s.zw[l] = in.x[l];
-            s.zx[l] = in.y[l];
-            s.zy[l] = in.z[l];
-            s.zz[l] = k.slice;
-        }
-    } else {
-        const T lw = k.left[0], lx = k.left[1], ly = k.left[2], lz = k.left[3];
-        const T rw = k.right[0], rx = k.right[1], ry = k.right[2], rz = k.right[3];
-        for (int l = 0; l < B; ++l) {
-            const T pw = in.x[l], px = in.y[l], py = in.z[l], pz = k.slice;
-            // q = l · p (Hamilton product, as Quat::operator*)
-            const T qw = lw * pw - lx * px - ly * py - lz * pz;
-            const T qx = lw * px + lx * pw + ly * pz - lz * py;
-            const T qy = lw * py - lx * pz + ly * pw + lz * px;
-            const T qz = lw * pz + lx * py - ly * px + lz * pw;
-            s.zw[l] = qw * rw - qx * rx - qy * ry - qz * rz;
-            s.zx[l] = qw * rx + qx * rw + qy * rz - qz * ry;
-            s.zy[l] = qw * ry - qx * rz + qy * rw + qz * rx;
-            s.zz[l] = qw * rz + qx * ry - qy * rx + qz * rw;
-        }
-    }
-    for (int l = 0; l < B; ++l) {
-        s.dw[l] = 1;
-        s.dx[l] = s.dy[l] = s.dz[l] = 0;
-        s.stop[l] = s.firstEsc[l] = s.escR2[l] = 0;
-    }
+    startLanes(k, in.x, in.y, in.z, bufA);
 
     // Two steps per round, A → B → A, so the state ends in bufA or bufB.
     const Lanes<T>* last = &bufA;
@@ -289,6 +295,50 @@ HAMILTON_INLINE void run(const KernelParams<T>& k, const BatchPoints<T>& in, Bat
     }
 }
 
+/// The culling bound of kBoundBatch blocks (julia_batch.h, evaluateBounds): the
+/// orbit of each centre with the penalty ∏ (1 + r |z'_n| / |z_n|)^(k−1) of its
+/// running lanes, frozen at the bailout (the freeze radius in escape mode).
+template <bool Cube, bool Escape>
+HAMILTON_INLINE void runBounds(const KernelParams<double>& k, const BoundPoints& in, double r, BoundResult& out)
+{
+    constexpr int N = kBoundBatch;
+    Lanes<double, N> bufA, bufB;
+    startLanes(k, in.x, in.y, in.z, bufA);
+    alignas(64) double penalty[N];
+    for (int l = 0; l < N; ++l) penalty[l] = 1.0;
+    const auto grow = [&](const Lanes<double, N>& a) HAMILTON_INLINE_LAMBDA {
+        for (int l = 0; l < N; ++l) {
+            const double dz2 = a.dw[l] * a.dw[l] + a.dx[l] * a.dx[l] + a.dy[l] * a.dy[l] + a.dz[l] * a.dz[l];
+            const double z2 = a.zw[l] * a.zw[l] + a.zx[l] * a.zx[l] + a.zy[l] * a.zy[l] + a.zz[l] * a.zz[l];
+            const double growth = 1.0 + r * std::sqrt(dz2 / z2);
+            const double factor = Cube ? growth * growth : growth;
+            penalty[l] = a.stop[l] == 0.0 ? penalty[l] * factor : penalty[l];
+        }
+    };
+    const Lanes<double, N>* last = &bufA;
+    for (int n = 1; n <= k.maxIterations; n += 2) {
+        grow(bufA);
+        stepLanes<double, Cube, Escape, N>(k, bufA, bufB, double(n));
+        last = &bufB;
+        if (!anyRunning(bufB) || n + 1 > k.maxIterations) break;
+        grow(bufB);
+        stepLanes<double, Cube, Escape, N>(k, bufB, bufA, double(n + 1));
+        last = &bufA;
+        if (!anyRunning(bufA)) break;
+    }
+    const Lanes<double, N>& f = *last;
+    for (int l = 0; l < N; ++l) {
+        const double zn = std::sqrt(f.zw[l] * f.zw[l] + f.zx[l] * f.zx[l] + f.zy[l] * f.zy[l] + f.zz[l] * f.zz[l]);
+        const double dzn = std::sqrt(f.dw[l] * f.dw[l] + f.dx[l] * f.dx[l] + f.dy[l] * f.dy[l] + f.dz[l] * f.dz[l]);
+        const double lnz = std::log(zn);
+        const double kn = zn * (lnz - k.logBailout) / dzn;
+        out.toKN[l] = kn > 0 ? kn / penalty[l] : kn;
+        const bool escaped = f.stop[l] > 0.0;
+        const double v = Escape ? kn : 0.5 * zn * lnz / dzn;
+        out.value[l] = !escaped && !Escape ? -std::numeric_limits<double>::infinity() : v > 0 ? v / penalty[l] : v;
+    }
+}
+
 template <typename T>
 HAMILTON_INLINE void dispatch(const KernelParams<T>& k, const BatchPoints<T>& in, BatchResult<T>& out)
 {
@@ -313,6 +363,18 @@ HAMILTON_CLONES void evaluateBatch(const KernelParams<double>& k, const BatchPoi
                                    BatchResult<double>& out)
 {
     dispatch(k, in, out);
+}
+
+HAMILTON_CLONES void evaluateBounds(const KernelParams<double>& k, const BoundPoints& in, double r,
+                                    BoundResult& out)
+{
+    if (k.cube) {
+        if (k.escapeMode) runBounds<true, true>(k, in, r, out);
+        else runBounds<true, false>(k, in, r, out);
+    } else {
+        if (k.escapeMode) runBounds<false, true>(k, in, r, out);
+        else runBounds<false, false>(k, in, r, out);
+    }
 }
 
 HAMILTON_CLONES void logArray(const float* x, float* out, int n)

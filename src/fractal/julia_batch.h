@@ -69,6 +69,28 @@ void evaluateBatch(const KernelParams<float>& k, const BatchPoints<float>& in, B
 void evaluateBatch(const KernelParams<double>& k, const BatchPoints<double>& in,
                    BatchResult<double>& out);
 
+/// Blocks per call of evaluateBounds: the eight 4³ sub-blocks of a leaf.
+inline constexpr int kBoundBatch = 8;
+
+/// Block centres for evaluateBounds, world units.
+struct alignas(64) BoundPoints {
+    double x[kBoundBatch];
+    double y[kBoundBatch];
+    double z[kBoundBatch];
+};
+
+/// The culling bound of each block (the builder's blockValue, volume.cpp).
+struct alignas(64) BoundResult {
+    double value[kBoundBatch]; ///< stored value before ε at the centre over the orbit penalty; −∞ in K_N
+    double toKN[kBoundBatch];  ///< penalised linearised distance to K_N
+};
+
+/// The volume builder's culling bound (volume.cpp, blockValue) for kBoundBatch
+/// blocks of half-diagonal r at once, in double, lanes frozen by selects like
+/// evaluateBatch; the same formula as blockValue (to rounding: FMA contraction in
+/// the AVX2 clone). Pad unused lanes with any finite point.
+void evaluateBounds(const KernelParams<double>& k, const BoundPoints& in, double r, BoundResult& out);
+
 /// True when |z'| may leave the float range within max_iterations (the builder then
 /// uses the double kernel): the bound (k R^(k−1))^N · (freeze radius growth) > 1e30.
 bool needsDouble(const FractalParams& f);

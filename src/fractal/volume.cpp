@@ -191,6 +191,15 @@ double blockValue(const BuildContext& ctx, const Vec3d& p, double r, double* toK
     return v > 0 ? v / penalty : v;
 }
 
+/// The test of the file comment on a block's bound: every voxel escapes (no point of
+/// K_N within L_K r) and every d is above the band. A non-finite value (an orbit
+/// through 0) gives no information.
+bool boundIsOutside(const BuildContext& ctx, double v, double toKN, double halfDiagonal)
+{
+    if (!std::isfinite(v) || !std::isfinite(toKN)) return false;
+    return toKN >= kKnSafety * halfDiagonal && v - ctx.epsilon >= ctx.band + kLipschitzSafety * halfDiagonal;
+}
+
 /// True when the bound proves the block of `size` voxels per side at index
 /// `origin` outside the band (see the file comment). `value` receives the
 /// block value (> 0: the centre lies outside the set).
@@ -205,10 +214,7 @@ bool isOutside(const BuildContext& ctx, const openvdb::Coord& origin, int size, 
     double toKN = 0;
     const double v = blockValue(ctx, centre, halfDiagonal, &toKN);
     if (value) *value = v;
-    if (!std::isfinite(v) || !std::isfinite(toKN)) return false;
-    // Every voxel escapes (no point of K_N within L r) and every d is above the band.
-    const bool outside = toKN >= kKnSafety * halfDiagonal &&
-                         v - ctx.epsilon >= ctx.band + kLipschitzSafety * halfDiagonal;
+    const bool outside = boundIsOutside(ctx, v, toKN, halfDiagonal);
     if (outside) ++stats.culledOutside;
     return outside;
 }
@@ -277,12 +283,36 @@ LeafResult evaluateLeaf(const BuildContext& ctx, const openvdb::Coord& origin)
     if (ctx.buildIterations) std::fill(std::begin(leaf.iterations), std::end(leaf.iterations), 0.0f);
     leaf.active.setOff();
     LeafT::NodeMaskType notInside; // voxels of the box above −band
+    // The bound of the eight 4³ sub-blocks, in one batch (isOutside's test).
+    bool inBox[kBoundBatch], outside[kBoundBatch] = {};
+    {
+        BoundPoints centres;
+        for (int n = 0; n < kBoundBatch; ++n) {
+            const openvdb::Coord o = origin.offsetBy(4 * (n >> 2), 4 * ((n >> 1) & 1), 4 * (n & 1));
+            inBox[n] = ctx.box.hasOverlap(openvdb::CoordBBox(o, o.offsetBy(3)));
+            centres.x[n] = (o.x() + 1.5) * ctx.h;
+            centres.y[n] = (o.y() + 1.5) * ctx.h;
+            centres.z[n] = (o.z() + 1.5) * ctx.h;
+        }
+        if (!ctx.dense) {
+            const double halfDiagonal = std::sqrt(3.0) * 1.5 * ctx.h;
+            BoundResult bound;
+            evaluateBounds(ctx.kernelD, centres, halfDiagonal, bound);
+            for (int n = 0; n < kBoundBatch; ++n) {
+                if (!inBox[n]) continue;
+                ++r.stats.blockEvaluations;
+                outside[n] = boundIsOutside(ctx, bound.value[n], bound.toKN[n], halfDiagonal);
+                if (outside[n]) ++r.stats.culledOutside;
+            }
+        }
+    }
     for (int a = 0; a < 8; a += 4)
         for (int b = 0; b < 8; b += 4)
             for (int c = 0; c < 8; c += 4) {
                 const openvdb::Coord o = origin.offsetBy(a, b, c);
-                if (!ctx.box.hasOverlap(openvdb::CoordBBox(o, o.offsetBy(3)))) continue;
-                if (isOutside(ctx, o, 4, r.stats)) {
+                const int n = (a / 4) * 4 + (b / 4) * 2 + c / 4;
+                if (!inBox[n]) continue;
+                if (outside[n]) {
                     for (int i = 0; i < 4; ++i)
                         for (int j = 0; j < 4; ++j)
                             for (int k = 0; k < 4; ++k) {
