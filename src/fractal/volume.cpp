@@ -266,6 +266,62 @@ void evaluateSubBlock(const BuildContext& ctx, const KernelParams<T>& kernel, co
             }
 }
 
+/// evaluateSubBlock for a sub-block wholly inside the box: every one of its 64 voxels
+/// is written (value clamped to ±band, iterations where active, 0 elsewhere) and its
+/// mask bits set a word at a time, without a branch per voxel. The same values and
+/// masks as evaluateSubBlock (with the leaf filled before): NaN stays outside (bg).
+template <typename T>
+void evaluateWholeSubBlock(const BuildContext& ctx, const KernelParams<T>& kernel, const openvdb::Coord& origin,
+                           LeafScratch& leaf, LeafT::NodeMaskType& notInside, TaskStats& stats)
+{
+    BatchPoints<T> in;
+    BatchResult<T> res;
+    for (int a = 0, l = 0; a < 4; ++a)
+        for (int b = 0; b < 4; ++b)
+            for (int c = 0; c < 4; ++c, ++l) {
+                in.x[l] = T(double(origin.x() + a) * ctx.h);
+                in.y[l] = T(double(origin.y() + b) * ctx.h);
+                in.z[l] = T(double(origin.z() + c) * ctx.h);
+            }
+    evaluateBatch(kernel, in, res);
+    stats.voxelEvaluations += kBatchSize;
+    const float bg = ctx.bandF;
+    const int x0 = origin.x() & 7, y0 = origin.y() & 7, z0 = origin.z() & 7;
+    for (int a = 0, l = 0; a < 4; ++a) {
+        uint64_t active = 0, above = 0; // bit 8 y + z of word x0 + a
+        for (int b = 0; b < 4; ++b) {
+            const int base = ((x0 + a) << 6) | ((y0 + b) << 3) | z0;
+            for (int c = 0; c < 4; ++c, ++l) {
+                const float s = float(res.distance[l]) - ctx.epsilonF;
+                const bool isActive = s < bg && s > -bg;
+                const bool below = s <= -bg;
+                leaf.values[base + c] = below ? -bg : isActive ? s : bg;
+                leaf.iterations[base + c] = isActive ? float(res.smoothIterations[l]) : 0.0f;
+                const int bit = ((y0 + b) << 3) | (z0 + c);
+                active |= uint64_t(isActive) << bit;
+                above |= uint64_t(!below) << bit;
+            }
+        }
+        leaf.active.template getWord<uint64_t>(x0 + a) |= active;
+        notInside.template getWord<uint64_t>(x0 + a) |= above;
+    }
+}
+
+/// Sets the 4³ sub-block at `origin` of the scratch leaf to the background (+band,
+/// iterations 0), as a fresh leaf holds it.
+void fillSubBlock(const BuildContext& ctx, const openvdb::Coord& origin, LeafScratch& leaf)
+{
+    const int x0 = origin.x() & 7, y0 = origin.y() & 7, z0 = origin.z() & 7;
+    for (int a = 0; a < 4; ++a)
+        for (int b = 0; b < 4; ++b) {
+            const int base = ((x0 + a) << 6) | ((y0 + b) << 3) | z0;
+            for (int c = 0; c < 4; ++c) {
+                leaf.values[base + c] = ctx.bandF;
+                leaf.iterations[base + c] = 0.0f;
+            }
+        }
+}
+
 /// What evaluating one leaf gave.
 struct LeafResult {
     LeafT* surface = nullptr;    ///< null when no voxel is active
@@ -279,9 +335,7 @@ LeafResult evaluateLeaf(const BuildContext& ctx, const openvdb::Coord& origin)
 {
     LeafResult r;
     thread_local LeafScratch leaf;
-    std::fill(std::begin(leaf.values), std::end(leaf.values), ctx.bandF);
-    if (ctx.buildIterations) std::fill(std::begin(leaf.iterations), std::end(leaf.iterations), 0.0f);
-    leaf.active.setOff();
+    leaf.active.setOff(); // the values: every sub-block below is written or filled
     LeafT::NodeMaskType notInside; // voxels of the box above −band
     // The bound of the eight 4³ sub-blocks, in one batch (isOutside's test).
     bool inBox[kBoundBatch], outside[kBoundBatch] = {};
@@ -311,6 +365,14 @@ LeafResult evaluateLeaf(const BuildContext& ctx, const openvdb::Coord& origin)
             for (int c = 0; c < 8; c += 4) {
                 const openvdb::Coord o = origin.offsetBy(a, b, c);
                 const int n = (a / 4) * 4 + (b / 4) * 2 + c / 4;
+                if (inBox[n] && !outside[n] && ctx.box.isInside(openvdb::CoordBBox(o, o.offsetBy(3)))) {
+                    if (ctx.useDouble)
+                        evaluateWholeSubBlock(ctx, ctx.kernelD, o, leaf, notInside, r.stats);
+                    else
+                        evaluateWholeSubBlock(ctx, ctx.kernelF, o, leaf, notInside, r.stats);
+                    continue;
+                }
+                fillSubBlock(ctx, o, leaf);
                 if (!inBox[n]) continue;
                 if (outside[n]) {
                     for (int i = 0; i < 4; ++i)
