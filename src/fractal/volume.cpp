@@ -228,14 +228,13 @@ struct LeafScratch {
     LeafT::NodeMaskType active;                ///< active voxels (|s| < band)
 };
 
-/// Evaluates the 4³ voxels at `origin` (inside the leaf of `leaf`) and stores them;
-/// marks the voxels of the box above −band (not inside) in `notInside`.
+/// The kernel's results for the 4³ voxels at `origin`, lane a·16 + b·4 + c for voxel
+/// origin + (a, b, c).
 template <typename T>
-void evaluateSubBlock(const BuildContext& ctx, const KernelParams<T>& kernel, const openvdb::Coord& origin,
-                      LeafScratch& leaf, LeafT::NodeMaskType& notInside, TaskStats& stats)
+void evaluateSubBlockPoints(const BuildContext& ctx, const KernelParams<T>& kernel, const openvdb::Coord& origin,
+                            BatchResult<T>& res, TaskStats& stats)
 {
     BatchPoints<T> in;
-    BatchResult<T> res;
     for (int a = 0, l = 0; a < 4; ++a)
         for (int b = 0; b < 4; ++b)
             for (int c = 0; c < 4; ++c, ++l) {
@@ -245,6 +244,16 @@ void evaluateSubBlock(const BuildContext& ctx, const KernelParams<T>& kernel, co
             }
     evaluateBatch(kernel, in, res);
     stats.voxelEvaluations += kBatchSize;
+}
+
+/// Evaluates the 4³ voxels at `origin` (inside the leaf of `leaf`) and stores them;
+/// marks the voxels of the box above −band (not inside) in `notInside`.
+template <typename T>
+void evaluateSubBlock(const BuildContext& ctx, const KernelParams<T>& kernel, const openvdb::Coord& origin,
+                      LeafScratch& leaf, LeafT::NodeMaskType& notInside, TaskStats& stats)
+{
+    BatchResult<T> res;
+    evaluateSubBlockPoints(ctx, kernel, origin, res, stats);
     const float bg = ctx.bandF;
     for (int a = 0, l = 0; a < 4; ++a)
         for (int b = 0; b < 4; ++b)
@@ -274,17 +283,8 @@ template <typename T>
 void evaluateWholeSubBlock(const BuildContext& ctx, const KernelParams<T>& kernel, const openvdb::Coord& origin,
                            LeafScratch& leaf, LeafT::NodeMaskType& notInside, TaskStats& stats)
 {
-    BatchPoints<T> in;
     BatchResult<T> res;
-    for (int a = 0, l = 0; a < 4; ++a)
-        for (int b = 0; b < 4; ++b)
-            for (int c = 0; c < 4; ++c, ++l) {
-                in.x[l] = T(double(origin.x() + a) * ctx.h);
-                in.y[l] = T(double(origin.y() + b) * ctx.h);
-                in.z[l] = T(double(origin.z() + c) * ctx.h);
-            }
-    evaluateBatch(kernel, in, res);
-    stats.voxelEvaluations += kBatchSize;
+    evaluateSubBlockPoints(ctx, kernel, origin, res, stats);
     const float bg = ctx.bandF;
     const int x0 = origin.x() & 7, y0 = origin.y() & 7, z0 = origin.z() & 7;
     for (int a = 0, l = 0; a < 4; ++a) {

@@ -150,6 +150,45 @@ struct VolumeContext final : Tracer::Context {
     explicit VolumeContext(Marcher::Accessor a) : acc(std::move(a)) {}
 };
 
+/// An Embree packet of `count` ≤ 8 rays over [0, tMax[i]]; idle lanes copy lane 0
+/// and are invalid.
+void packRays8(const Ray* rays, const float* tMax, int count, int valid[8], RTCRay8& r)
+{
+    for (int i = 0; i < 8; ++i) {
+        const int src = i < count ? i : 0;
+        const Ray& ray = rays[src];
+        valid[i] = i < count ? -1 : 0;
+        r.org_x[i] = ray.origin.x;
+        r.org_y[i] = ray.origin.y;
+        r.org_z[i] = ray.origin.z;
+        r.dir_x[i] = ray.direction.x;
+        r.dir_y[i] = ray.direction.y;
+        r.dir_z[i] = ray.direction.z;
+        r.tnear[i] = 0.0f;
+        r.tfar[i] = tMax[src];
+        r.time[i] = 0.0f;
+        r.mask[i] = 0xffffffffu; // masks are compiled into Debian's Embree
+        r.id[i] = unsigned(i);
+        r.flags[i] = 0;
+    }
+}
+
+/// While alive, the context's callbacks take their rays from the packet's lanes
+/// and Embree treats the rays as coherent.
+struct PacketScope {
+    VolumeContext& ctx;
+    explicit PacketScope(VolumeContext& c) : ctx(c)
+    {
+        ctx.packet = true;
+        ctx.embree.rtc.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
+    }
+    ~PacketScope()
+    {
+        ctx.embree.rtc.flags = RTC_INTERSECT_CONTEXT_FLAG_INCOHERENT;
+        ctx.packet = false;
+    }
+};
+
 void throwEmbree(RTCDevice device, const char* what)
 {
     const RTCError e = rtcGetDeviceError(device);
@@ -807,29 +846,16 @@ void Accelerator::intersect8(Context& base, const Ray* rays, int count, float tM
     const unsigned long long c0 = ctx.counters.timing ? __rdtsc() : 0;
     alignas(32) int valid[8];
     alignas(32) RTCRayHit8 rh;
+    const float far[8] = {tMax, tMax, tMax, tMax, tMax, tMax, tMax, tMax};
+    packRays8(rays, far, count, valid, rh.ray);
     for (int i = 0; i < 8; ++i) {
-        const Ray& ray = rays[i < count ? i : 0]; // idle lanes copy lane 0
-        valid[i] = i < count ? -1 : 0;
-        rh.ray.org_x[i] = ray.origin.x;
-        rh.ray.org_y[i] = ray.origin.y;
-        rh.ray.org_z[i] = ray.origin.z;
-        rh.ray.dir_x[i] = ray.direction.x;
-        rh.ray.dir_y[i] = ray.direction.y;
-        rh.ray.dir_z[i] = ray.direction.z;
-        rh.ray.tnear[i] = 0.0f;
-        rh.ray.tfar[i] = tMax;
-        rh.ray.time[i] = 0.0f;
-        rh.ray.mask[i] = 0xffffffffu;
-        rh.ray.id[i] = unsigned(i);
-        rh.ray.flags[i] = 0;
         rh.hit.geomID[i] = RTC_INVALID_GEOMETRY_ID;
         rh.hit.primID[i] = RTC_INVALID_GEOMETRY_ID;
     }
-    ctx.packet = true;
-    ctx.embree.rtc.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
-    rtcIntersect8(valid, mImpl->scene, &ctx.embree.rtc, &rh);
-    ctx.embree.rtc.flags = RTC_INTERSECT_CONTEXT_FLAG_INCOHERENT;
-    ctx.packet = false;
+    {
+        const PacketScope scope(ctx);
+        rtcIntersect8(valid, mImpl->scene, &ctx.embree.rtc, &rh);
+    }
     const unsigned long long c1 = ctx.counters.timing ? __rdtsc() : 0;
     for (int i = 0; i < count; ++i) {
         found[i] = rh.hit.geomID[i] != RTC_INVALID_GEOMETRY_ID;
@@ -864,28 +890,11 @@ void Accelerator::occluded8(Context& base, const Ray* rays, const float* tMax, i
     const unsigned long long c0 = ctx.counters.timing ? __rdtsc() : 0;
     alignas(32) int valid[8];
     alignas(32) RTCRay8 r;
-    for (int i = 0; i < 8; ++i) {
-        const int src = i < count ? i : 0; // idle lanes copy lane 0
-        const Ray& ray = rays[src];
-        valid[i] = i < count ? -1 : 0;
-        r.org_x[i] = ray.origin.x;
-        r.org_y[i] = ray.origin.y;
-        r.org_z[i] = ray.origin.z;
-        r.dir_x[i] = ray.direction.x;
-        r.dir_y[i] = ray.direction.y;
-        r.dir_z[i] = ray.direction.z;
-        r.tnear[i] = 0.0f;
-        r.tfar[i] = tMax[src];
-        r.time[i] = 0.0f;
-        r.mask[i] = 0xffffffffu;
-        r.id[i] = unsigned(i);
-        r.flags[i] = 0;
+    packRays8(rays, tMax, count, valid, r);
+    {
+        const PacketScope scope(ctx);
+        rtcOccluded8(valid, mImpl->scene, &ctx.embree.rtc, &r);
     }
-    ctx.packet = true;
-    ctx.embree.rtc.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
-    rtcOccluded8(valid, mImpl->scene, &ctx.embree.rtc, &r);
-    ctx.embree.rtc.flags = RTC_INTERSECT_CONTEXT_FLAG_INCOHERENT;
-    ctx.packet = false;
     for (int i = 0; i < count; ++i) occluded[i] = r.tfar[i] < 0.0f;
     if (ctx.counters.timing) ctx.counters.traceCycles += __rdtsc() - c0;
 }
