@@ -87,11 +87,10 @@ ShadeResult Shader::shade(const Hit& hit, const Ray& ray, const Tracer& tracer, 
     const Vec3f n = hit.normal;
     const Vec3f v = -ray.direction;
     const Vec3f albedo = albedoAt(hit.iterations);
-    const float offset = kRayOffset * tracer.voxelSize();
-    const Vec3f origin = hit.position + n * offset;
-
     float ao = 1.0f;
     if (mAoRays > 0) {
+        const float offset = kRayOffset * tracer.voxelSize();
+        const Vec3f origin = hit.position + n * offset; // as shadowRay's
         int occluded = 0;
         for (int k = 0; k < mAoRays; ++k) {
             const float u1 = random01(mFrame, pixel, sample, 2 * k + 16);
@@ -115,9 +114,12 @@ ShadeResult Shader::shade(const Hit& hit, const Ray& ray, const Tracer& tracer, 
             if (shadowed && shadowed[li] >= 0) {
                 if (shadowed[li]) continue;
             } else {
-                // The ray of shadowRay (the same arithmetic).
-                if (counters) ++counters->shadowRays;
-                if (tracer.isOccluded(ctx, Ray{origin, l}, 0.0f, distance - offset)) continue;
+                Ray shadow;
+                float tMax;
+                if (shadowRay(hit, li, tracer.voxelSize(), &shadow, &tMax)) { // always, here: nl > 0
+                    if (counters) ++counters->shadowRays;
+                    if (tracer.isOccluded(ctx, shadow, 0.0f, tMax)) continue;
+                }
             }
         }
         const Vec3f hv = v + l;
