@@ -909,4 +909,10 @@ float Accelerator::voxelSize() const { return mImpl->marcher.voxelSize(); }
 
 std::size_t Accelerator::boxCount() const { return mImpl->boxes.size(); }
 
+bool Accelerator::isOver(const openvdb::FloatGrid::ConstPtr& surface,
+                         const openvdb::FloatGrid::ConstPtr& iterations) const
+{
+    return mImpl->surface == surface && mImpl->iterations == iterations;
+}
+
 } // namespace hamilton::render

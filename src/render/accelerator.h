@@ -57,6 +57,8 @@ public:
 
     /// Boxes in the Embree scene.
     std::size_t boxCount() const;
+    /// True when built over exactly these grid objects.
+    bool isOver(const openvdb::FloatGrid::ConstPtr& surface, const openvdb::FloatGrid::ConstPtr& iterations) const;
 
 private:
     struct Impl;

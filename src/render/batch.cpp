@@ -157,6 +157,7 @@ BatchSummary renderBatch(const Scene& scene, const BatchOptions& options)
     std::optional<FrameParams> volumeParams; ///< the parameters `volume` was built from
     ExrScratch exrScratch;                   ///< reused by every frame's writeExr
     Framebuffer fb;                          ///< reused by every frame (no page faults after the first)
+    SceneCache sceneCache;                   ///< the volume's Embree scene, while the volume holds
 
     for (int frame : frames) {
         if (gStop) break;
@@ -183,7 +184,8 @@ BatchSummary renderBatch(const Scene& scene, const BatchOptions& options)
         if (needVolume && !(volume && volumeParams && isSameVolume(*volumeParams, params) &&
                             (volume->density || !needDensity))) {
             progress.update(0, "build");
-            volume.reset(); // free the old grids before building the new ones
+            sceneCache.clear(); // free the old grids (and the scene over them) before
+            volume.reset();     // building the new ones
             const Clock::time_point start = Clock::now();
             const double cpu = processCpuSeconds();
             fractal::BuildOptions build;
@@ -197,6 +199,7 @@ BatchSummary renderBatch(const Scene& scene, const BatchOptions& options)
 
         RenderOptions renderOptions;
         renderOptions.direct = options.direct;
+        renderOptions.sceneCache = &sceneCache;
         if (options.interactive && options.progress)
             renderOptions.progress = [&](double fraction) { progress.update(fraction, "render"); };
         Clock::time_point start = Clock::now();

@@ -202,6 +202,21 @@ std::ostream& operator<<(std::ostream& os, const RenderStats& s)
               << s.boxes << ", box visits " << s.boxVisits << ", steps " << s.marchSteps << ')';
 }
 
+SceneCache::SceneCache() = default;
+SceneCache::~SceneCache() = default;
+
+void SceneCache::clear() { mScene.reset(); }
+
+const Accelerator& SceneCache::sceneFor(const fractal::Volume& volume)
+{
+    if (!mScene || !mScene->isOver(volume.surface, volume.iterations)) {
+        mScene.reset(); // the old scene's memory first
+        mScene = std::make_unique<Accelerator>(volume.surface, volume.iterations);
+        ++mBuilds;
+    }
+    return *mScene;
+}
+
 Framebuffer renderFrame(const FrameParams& params, const fractal::Volume* volume,
                         const RenderOptions& options, RenderStats* stats)
 {
@@ -227,16 +242,24 @@ void renderFrameInto(Framebuffer& fb, const FrameParams& params, const fractal::
     const Camera camera(params.camera, rs.width, rs.height);
     const Shader shader(params);
 
-    std::unique_ptr<Tracer> tracer;
+    std::unique_ptr<Tracer> ownTracer; // unless the scene cache keeps it
+    const Tracer* tracer = nullptr;
     std::size_t boxes = 0;
     if (volume && !options.direct) {
         if (!volume->surface) throw ValueError("render: the volume has no surface grid");
-        auto acc = std::make_unique<Accelerator>(volume->surface, volume->iterations);
-        boxes = acc->boxCount();
-        tracer = std::move(acc);
+        if (options.sceneCache) {
+            const Accelerator& acc = options.sceneCache->sceneFor(*volume);
+            boxes = acc.boxCount();
+            tracer = &acc;
+        } else {
+            auto acc = std::make_unique<Accelerator>(volume->surface, volume->iterations);
+            boxes = acc->boxCount();
+            ownTracer = std::move(acc);
+        }
     } else {
-        tracer = std::make_unique<DirectTracer>(params.fractal, params.volume);
+        ownTracer = std::make_unique<DirectTracer>(params.fractal, params.volume);
     }
+    if (!tracer) tracer = ownTracer.get();
     const auto wallSetup = std::chrono::steady_clock::now();
 
     bool inside;
@@ -252,7 +275,7 @@ void renderFrameInto(Framebuffer& fb, const FrameParams& params, const fractal::
         vp.voxelSize = tracer->voxelSize();
         refiner = std::make_unique<DirectTracer>(params.fractal, vp);
     }
-    const auto* packets = dynamic_cast<const Accelerator*>(tracer.get());
+    const auto* packets = dynamic_cast<const Accelerator*>(tracer);
     const FrameJob job{params, camera, *tracer, refiner.get(), shader, packets, fb, inside, stats != nullptr};
     const int tilesX = (rs.width + kTileSize - 1) / kTileSize;
     const int tilesY = (rs.height + kTileSize - 1) / kTileSize;

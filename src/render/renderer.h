@@ -27,6 +27,7 @@
 
 #include <cstddef>
 #include <functional>
+#include <memory>
 #include <ostream>
 #include <string>
 #include <utility>
@@ -38,10 +39,38 @@ struct Volume;
 
 namespace hamilton::render {
 
+class Accelerator;
+
+/// The volume's Embree scene (its boxes, bricks and BVH) kept from one frame to the
+/// next: frames that render the same volume (a camera, light or colour move) build it
+/// once. It holds the volume's grids; clear it before a volume is dropped so that
+/// their memory goes.
+class SceneCache {
+public:
+    SceneCache();
+    ~SceneCache();
+    SceneCache(const SceneCache&) = delete;
+    SceneCache& operator=(const SceneCache&) = delete;
+
+    void clear();
+    /// Scenes built through this cache so far.
+    int builds() const { return mBuilds; }
+
+    /// The scene over this volume's grids: the kept one when it was built from the
+    /// same grid objects, else a new one (which replaces it).
+    const Accelerator& sceneFor(const fractal::Volume& volume);
+
+private:
+    std::unique_ptr<Accelerator> mScene;
+    int mBuilds = 0;
+};
+
 struct RenderOptions {
     /// Sphere-trace the analytic distance estimate instead of the volume, even when a
     /// volume is given (`--direct`).
     bool direct = false;
+    /// Where the volume's scene is kept between frames (may be null: built per frame).
+    SceneCache* sceneCache = nullptr;
     /// Called with the fraction of tiles done (0..1], serialised (never two at once),
     /// from whichever thread finished a tile; the last call reports 1.
     std::function<void(double fraction)> progress;

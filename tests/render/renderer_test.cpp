@@ -114,6 +114,33 @@ TEST(Renderer, SameImageForOneAndTwoThreads)
     EXPECT_GT(partial, 10);
 }
 
+TEST(Renderer, SceneCacheBuildsOncePerVolumeAndRendersTheSamePixels)
+{
+    const fractal::Volume a = sphereVolume(1.0, {0, 0, 0});
+    const fractal::Volume b = sphereVolume(0.8, {0.1, 0, 0});
+    FrameParams p = smallScene(48, 36);
+    p.render.shadows = true;
+    SceneCache cache;
+    RenderOptions cached;
+    cached.sceneCache = &cache;
+    FrameParams moved = p; // a camera move: same volume, other pixels
+    moved.camera.position = {-0.4, 0.3, -3.0};
+    const Framebuffer first = renderFrame(p, &a, cached);
+    const Framebuffer second = renderFrame(moved, &a, cached);
+    EXPECT_EQ(cache.builds(), 1);
+    EXPECT_TRUE(first.isIdentical(renderFrame(p, &a)));
+    EXPECT_TRUE(second.isIdentical(renderFrame(moved, &a)));
+    EXPECT_FALSE(first.isIdentical(second));
+    // Another volume (other grid objects) replaces the kept scene.
+    const Framebuffer other = renderFrame(p, &b, cached);
+    EXPECT_EQ(cache.builds(), 2);
+    EXPECT_TRUE(other.isIdentical(renderFrame(p, &b)));
+    EXPECT_FALSE(other.isIdentical(first));
+    cache.clear();
+    renderFrame(p, &b, cached);
+    EXPECT_EQ(cache.builds(), 3);
+}
+
 TEST(Renderer, ProgressIsSerialisedMonotonicAndEndsAtOne)
 {
     const fractal::Volume vol = sphereVolume(1.0, {0, 0, 0});
