@@ -705,12 +705,7 @@ struct Accelerator::Impl {
         if (rtcGetDeviceError(device) != RTC_ERROR_NONE) throwEmbree(device, "scene commit");
     }
 
-    /// The context's form of the ray (origin, direction) for the box callbacks.
-    void setRayForm(VolumeContext& ctx, const Vec3f& origin, const Vec3f& direction) const
-    {
-        ctx.ray = rayForm(origin, direction);
-    }
-
+    /// The form of the ray (origin, direction) that the box callbacks march with.
     VolumeContext::RayForm rayForm(const Vec3f& origin, const Vec3f& direction) const
     {
         VolumeContext::RayForm f;
@@ -735,7 +730,7 @@ struct Accelerator::Impl {
         const Vec3f index = marcher.indexFromWorld(hit->position);
         const Box& box = boxes[primID];
         const Vec3f local = index - Vec3f(box.origin[0], box.origin[1], box.origin[2]);
-        // Central differences (±½ voxel), as Marcher::normal: each sample from the
+        // Central differences (±½ voxel) of the trilinear field: each sample from the
         // brick when it lies in the brick's cells, else through the tree (near a face
         // of the brick, one sample of a pair at most).
         const float* b = bricks.get() + box.offset;
@@ -780,7 +775,7 @@ struct Accelerator::Impl {
     /// Sets the Embree ray and the context's form of it for the box callbacks.
     void initRay(VolumeContext& ctx, RTCRay& r, const Ray& ray, float tMin, float tMax) const
     {
-        setRayForm(ctx, ray.origin, ray.direction);
+        ctx.ray = rayForm(ray.origin, ray.direction);
         r.org_x = ray.origin.x;
         r.org_y = ray.origin.y;
         r.org_z = ray.origin.z;

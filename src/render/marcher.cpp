@@ -19,14 +19,4 @@ Marcher::Marcher(const GridType& surface) : mGrid(&surface)
     mInvVoxel = 1.0f / mVoxelSize;
 }
 
-Vec3f Marcher::normal(Accessor& acc, const Vec3f& p) const
-{
-    constexpr float h = 0.5f;
-    const Vec3f g(trilinear(acc, p.x + h, p.y, p.z) - trilinear(acc, p.x - h, p.y, p.z),
-                  trilinear(acc, p.x, p.y + h, p.z) - trilinear(acc, p.x, p.y - h, p.z),
-                  trilinear(acc, p.x, p.y, p.z + h) - trilinear(acc, p.x, p.y, p.z - h));
-    const float len = length(g);
-    return len > 0.0f ? g / len : Vec3f(0, 0, 1);
-}
-
 } // namespace hamilton::render

@@ -143,10 +143,6 @@ public:
             &steps);
     }
 
-    /// Outward unit normal at an index-space point: central differences of the
-    /// trilinear field, ±½ voxel.
-    Vec3f normal(Accessor& acc, const Vec3f& index) const;
-
     /// Trilinear interpolation of the tree behind `acc` (any float tree, e.g. the
     /// iterations grid with the same transform).
     template <typename AccessorT>
