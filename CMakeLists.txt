@@ -2,13 +2,28 @@ cmake_minimum_required(VERSION 3.22)
 project(hamilton VERSION 0.1.0 LANGUAGES CXX)
 
 # Hamilton: an offscreen renderer for 3D slices of 4D quaternion Julia sets.
-# One static library per src/ folder (core <- fractal <- render <- tools), the
-# `hamilton` command, GoogleTest tests under tests/, benchmarks under tools/bench/.
+# One static library per src/ folder, the `hamilton` command, GoogleTest tests
+# under tests/ (mirroring src/), benchmarks under tools/bench/. docs/DESIGN.md
+# describes the architecture. The libraries and what each may link (arrows
+# point from a library to what it uses; nothing points upward):
+#
+#   util     <- TBB                     TBB door, atomic files, errors, frame lists,
+#                                       progress, memory, number formatting, processes
+#   core     -> util, toml++            quaternions, rotations, interpolation,
+#                                       animation, the scene model and loader
+#   fractal  -> core, OpenVDB           Julia kernels, the tiled volume builder, VDB I/O
+#   render   -> fractal, Embree, OIIO   camera, accelerator, marcher, shading,
+#               OpenEXR                 renderer, framebuffer, EXR output
+#   image    -> util, OIIO              image I/O, comparison, reports, sequences
+#                                       (no OpenVDB, no Embree)
+#   batch    -> render                  the batch driver: frames, volume cache, resume
+#   farm     -> batch                   Slurm scripts, sinfo/squeue, submission, status
+#   tools/hamilton -> farm, image       argument parsing and printing only
 #
 # Sources are collected per folder with CONFIGURE_DEPENDS globs, so adding a file
 # to a folder needs no edit here: every tests/**/NAME_test.cpp becomes one test
-# program, every tests/**/NAME_test.sh one shell test, every tools/bench/NAME.cpp
-# one benchmark program.
+# program (linked to the library of its folder), every tests/**/NAME_test.sh one
+# shell test, every tools/bench/NAME.cpp one benchmark program.
 
 set(CMAKE_CXX_STANDARD 17)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
@@ -68,8 +83,11 @@ function(hamilton_library name folder)
   target_link_libraries(${name} PRIVATE hamilton_warnings)
 endfunction()
 
+hamilton_library(hamilton_util util)
+target_link_libraries(hamilton_util PUBLIC TBB::tbb Threads::Threads)
+
 hamilton_library(hamilton_core core)
-target_link_libraries(hamilton_core PUBLIC tomlplusplus::tomlplusplus Threads::Threads)
+target_link_libraries(hamilton_core PUBLIC hamilton_util tomlplusplus::tomlplusplus)
 
 hamilton_library(hamilton_fractal fractal)
 target_link_libraries(hamilton_fractal PUBLIC hamilton_core OpenVDB::openvdb TBB::tbb)
@@ -83,9 +101,22 @@ hamilton_library(hamilton_render render)
 target_link_libraries(hamilton_render PUBLIC hamilton_fractal embree OpenImageIO::OpenImageIO
   OpenEXR::OpenEXR Imath::Imath TBB::tbb)
 
+hamilton_library(hamilton_image image)
+target_link_libraries(hamilton_image PUBLIC hamilton_util OpenImageIO::OpenImageIO)
+
+hamilton_library(hamilton_batch batch)
+target_link_libraries(hamilton_batch PUBLIC hamilton_render OpenImageIO::OpenImageIO)
+
+hamilton_library(hamilton_farm farm)
+target_link_libraries(hamilton_farm PUBLIC hamilton_batch)
+
+# Everything, for the command, end-to-end tests and benchmarks.
+add_library(hamilton_all INTERFACE)
+target_link_libraries(hamilton_all INTERFACE hamilton_farm hamilton_image)
+
 file(GLOB _tool_sources CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/tools/hamilton/*.cpp)
 add_executable(hamilton ${_tool_sources})
-target_link_libraries(hamilton PRIVATE hamilton_render hamilton_warnings)
+target_link_libraries(hamilton PRIVATE hamilton_all hamilton_warnings)
 if(TARGET CLI11::CLI11)
   target_link_libraries(hamilton PRIVATE CLI11::CLI11)
 endif()
@@ -102,7 +133,17 @@ if(HAMILTON_BUILD_TESTS)
     get_filename_component(_dir ${_rel} DIRECTORY)
     set(_target ${_dir}_${_name})
     add_executable(${_target} ${_test})
-    target_link_libraries(${_target} PRIVATE hamilton_render hamilton_warnings GTest::gtest GTest::gtest_main)
+    # A test links the library of the folder it mirrors, and so needs only what
+    # that library needs (tests/image builds without OpenVDB and Embree).
+    set(_library hamilton_${_dir})
+    if(NOT TARGET ${_library} OR _dir STREQUAL "all")
+      set(_library hamilton_all)
+    endif()
+    # Renderer tests also read images back (POV-Ray's, the golden EXRs).
+    if(_dir STREQUAL "render")
+      list(APPEND _library hamilton_image)
+    endif()
+    target_link_libraries(${_target} PRIVATE ${_library} hamilton_warnings GTest::gtest GTest::gtest_main)
     target_compile_definitions(${_target} PRIVATE
       HAMILTON_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
       HAMILTON_BINARY_DIR="${CMAKE_BINARY_DIR}"
@@ -132,7 +173,7 @@ if(HAMILTON_BUILD_BENCHMARKS)
   foreach(_bench ${_benches})
     get_filename_component(_name ${_bench} NAME_WE)
     add_executable(${_name} ${_bench})
-    target_link_libraries(${_name} PRIVATE hamilton_render hamilton_warnings benchmark::benchmark)
+    target_link_libraries(${_name} PRIVATE hamilton_all hamilton_warnings benchmark::benchmark)
     target_compile_definitions(${_name} PRIVATE HAMILTON_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
       HAMILTON_EXECUTABLE="$<TARGET_FILE:hamilton>")
     set_target_properties(${_name} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bench)

@@ -19,7 +19,7 @@
 /// (the keys' Euler angles in the track's `order`, interpolated linearly and
 /// converted back: the gimbal-lock artefact, kept for comparison).
 
-#include "core/error.h"
+#include "util/error.h"
 #include "core/quat.h"
 
 #include <string>

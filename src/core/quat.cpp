@@ -3,7 +3,7 @@
 
 #include "core/quat.h"
 
-#include "core/error.h"
+#include "util/error.h"
 
 #include <sstream>
 

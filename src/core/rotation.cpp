@@ -4,7 +4,7 @@
 
 #include "core/rotation.h"
 
-#include "core/error.h"
+#include "util/error.h"
 
 #include <algorithm>
 #include <cmath>

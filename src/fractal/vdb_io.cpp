@@ -7,8 +7,8 @@
 
 #include "fractal/volume.h"
 
-#include "core/atomic_file.h"
-#include "core/error.h"
+#include "util/atomic_file.h"
+#include "util/error.h"
 #include "hamilton/version.h"
 
 #include <openvdb/io/File.h>

@@ -70,11 +70,11 @@
 
 #include "fractal/volume.h"
 
-#include "core/atomic_file.h"
-#include "core/error.h"
+#include "util/atomic_file.h"
+#include "util/error.h"
 #include "fractal/julia.h"
 #include "fractal/julia_batch.h"
-#include "fractal/parallel.h"
+#include "util/parallel.h"
 #include "hamilton/version.h"
 
 #include <openvdb/io/File.h>

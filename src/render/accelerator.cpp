@@ -1,8 +1,8 @@
 #include "render/accelerator.h"
 
-#include "core/error.h"
-#include "fractal/parallel.h"
-#include "render/memory.h"
+#include "util/error.h"
+#include "util/parallel.h"
+#include "util/memory.h"
 
 #include <embree3/rtcore.h>
 #include <x86intrin.h>

@@ -1,6 +1,6 @@
 #include "render/camera.h"
 
-#include "core/error.h"
+#include "util/error.h"
 
 #include <cmath>
 #include <sstream>

@@ -1,6 +1,6 @@
 #include "render/direct.h"
 
-#include "core/error.h"
+#include "util/error.h"
 #include "fractal/julia.h"
 
 #include <algorithm>

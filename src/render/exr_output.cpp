@@ -14,9 +14,9 @@
 /// the byte split, the predictor and zlib) for a file 1.4 % larger, and scanline
 /// readers (Nuke) decode no more than the line they ask for.
 
-#include "core/atomic_file.h"
-#include "core/error.h"
-#include "fractal/parallel.h"
+#include "util/atomic_file.h"
+#include "util/error.h"
+#include "util/parallel.h"
 #include "render/renderer.h"
 
 #include <OpenImageIO/imageio.h>

@@ -3,7 +3,7 @@
 /// The AOV framebuffer of one frame: planar float channels, row-major with row 0 at
 /// the top of the image (as EXR stores it).
 
-#include "render/memory.h"
+#include "util/memory.h"
 
 #include <array>
 #include <cstddef>

@@ -1,6 +1,6 @@
 #include "render/marcher.h"
 
-#include "core/error.h"
+#include "util/error.h"
 
 #include <algorithm>
 #include <cmath>

@@ -1,7 +1,7 @@
 #include "render/renderer.h"
 
-#include "core/error.h"
-#include "fractal/parallel.h"
+#include "util/error.h"
+#include "util/parallel.h"
 #include "fractal/volume.h"
 #include "render/accelerator.h"
 #include "render/camera.h"

@@ -1,6 +1,6 @@
 #include "render/shading.h"
 
-#include "core/error.h"
+#include "util/error.h"
 #include "render/sampling.h"
 
 #include <algorithm>

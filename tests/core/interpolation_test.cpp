@@ -2,7 +2,7 @@
 // speed, shortest arc, Imath as oracle, nearly parallel and opposite inputs), nlerp,
 // squad, the C¹ orientation spline through non-uniform keys, scalar helpers, bad input.
 
-#include "core/error.h"
+#include "util/error.h"
 #include "core/interpolation.h"
 #include "core/rotation.h"
 

@@ -1,7 +1,7 @@
 // The quaternion algebra of quat.h: Hamilton's table, the group laws on random
 // quaternions, inverse, division, normalize, exp/log/pow, and every bad input.
 
-#include "core/error.h"
+#include "util/error.h"
 #include "core/quat.h"
 
 #include "quat_testing.h"

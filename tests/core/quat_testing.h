@@ -2,7 +2,7 @@
 /// \file quat_testing.h
 /// Helpers shared by the quaternion, rotation and interpolation tests.
 
-#include "core/error.h"
+#include "util/error.h"
 #include "core/quat.h"
 
 #include <gtest/gtest.h>

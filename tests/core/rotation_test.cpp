@@ -3,7 +3,7 @@
 // all 12 orders, intrinsic and extrinsic, up to and at the singularities, gimbal lock
 // (the Jacobian rank drops to 2), the angle between orientations, and bad input.
 
-#include "core/error.h"
+#include "util/error.h"
 #include "core/rotation.h"
 
 #include <Imath/ImathQuat.h>

@@ -3,7 +3,7 @@
 
 #include "fractal/volume.h"
 
-#include "core/error.h"
+#include "util/error.h"
 #include "hamilton/version.h"
 
 #include <gtest/gtest.h>

@@ -3,9 +3,9 @@
 
 #include "fractal/volume.h"
 
-#include "core/error.h"
+#include "util/error.h"
 #include "fractal/julia.h"
-#include "fractal/parallel.h"
+#include "util/parallel.h"
 #include "volume_testing.h"
 
 #include <gtest/gtest.h>

@@ -4,7 +4,7 @@
 // renderer of the same set; skipped when /usr/bin/povray is absent).
 
 #include "fractal/volume.h"
-#include "render/image_io.h"
+#include "image/image_io.h"
 #include "render/renderer.h"
 
 #include <gtest/gtest.h>
@@ -183,7 +183,7 @@ TEST(EscapeRender, SilhouettesMatchPovRay)
                                 ".png +W" + std::to_string(width) + " +H" + std::to_string(height) +
                                 " -A +UA +FN +WT2 -D -V -GA >/dev/null 2>&1";
         ASSERT_EQ(std::system(cmd.c_str()), 0) << cmd;
-        const FloatImage pov = readImage(dir + "/" + set.name + ".png");
+        const image::FloatImage pov = image::readImage(dir + "/" + set.name + ".png");
         ASSERT_EQ(pov.width, width);
         ASSERT_EQ(pov.height, height);
         const int alpha = pov.channelIndex("A");

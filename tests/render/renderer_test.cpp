@@ -1,8 +1,8 @@
 // The renderer's contracts: EXR layout read back through OIIO, thread-count
 // determinism, camera validation, progress, and ambient occlusion's expectation.
 
-#include "core/error.h"
-#include "fractal/parallel.h"
+#include "util/error.h"
+#include "util/parallel.h"
 #include "fractal/volume.h"
 #include "render/accelerator.h"
 #include "render/renderer.h"

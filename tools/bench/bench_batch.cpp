@@ -15,10 +15,10 @@
 // Targets (2 cores): < 0.4 s per frame on average including the volume rebuild, and
 // at least 5x faster per frame than POV-Ray.
 
-#include "core/frames.h"
+#include "util/frames.h"
 #include "core/scene.h"
-#include "fractal/parallel.h"
-#include "render/batch.h"
+#include "util/parallel.h"
+#include "batch/batch.h"
 
 #include "bench_rusage.h"
 
@@ -151,14 +151,14 @@ int main(int argc, char** argv)
         double load = 0;
         getloadavg(&load, 1);
         // --- Hamilton -------------------------------------------------------------
-        render::BatchSummary s;
+        batch::BatchSummary s;
         {
             const ThreadLimit limit(o.threads);
-            render::BatchOptions options;
+            batch::BatchOptions options;
             options.frames = frames;
             options.interactive = false;
             options.progress = false;
-            s = render::renderBatch(scene, options);
+            s = batch::renderBatch(scene, options);
         }
         const double rss = bench::peakRssMiB();
         const double perFrame = s.totalSeconds / s.rendered;

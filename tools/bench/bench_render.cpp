@@ -8,7 +8,7 @@
 //
 // --quick skips 1920×1080 for the slow peers (direct mode, POV-Ray).
 
-#include "fractal/parallel.h"
+#include "util/parallel.h"
 #include "fractal/volume.h"
 #include "render/renderer.h"
 

@@ -17,7 +17,7 @@
 
 #include "fractal/julia.h"
 #include "fractal/julia_batch.h"
-#include "fractal/parallel.h"
+#include "util/parallel.h"
 #include "fractal/volume.h"
 
 #include "bench_rusage.h"

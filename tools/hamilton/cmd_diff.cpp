@@ -1,14 +1,14 @@
 // hamilton diff: compare two images or two sequences with idiff's thresholds.
 // Argument parsing, input matching and printing only; the comparison lives in
-// render/compare.h, the JSON/HTML report in render/report.h.
+// image/compare.h, the JSON/HTML report in image/report.h.
 
 #include "commands.h"
 
-#include "core/error.h"
-#include "core/frames.h"
-#include "render/compare.h"
-#include "render/image_io.h"
-#include "render/report.h"
+#include "util/error.h"
+#include "util/frames.h"
+#include "image/compare.h"
+#include "image/image_io.h"
+#include "image/report.h"
 
 #include "arguments.h"
 
@@ -29,7 +29,7 @@ namespace hamilton::cli {
 namespace {
 
 namespace fs = std::filesystem;
-using render::IncomparableError;
+using image::IncomparableError;
 
 const char* kDescription = R"(Compare two images (any format OpenImageIO reads) or two sequences: frame
 patterns with # (one digit each) or %04d, or two directories whose image files
@@ -139,13 +139,13 @@ std::map<int, std::string> listFrames(const std::string& input, InputKind kind)
 
 std::string num(double v, const char* format = "%.6g")
 {
-    if (!std::isfinite(v)) return render::formatNumber(v);
+    if (!std::isfinite(v)) return image::formatNumber(v);
     char buf[40];
     std::snprintf(buf, sizeof buf, format, v);
     return buf;
 }
 
-void printStatsRow(std::ostream& os, const std::string& label, const render::ErrorStats& s)
+void printStatsRow(std::ostream& os, const std::string& label, const image::ErrorStats& s)
 {
     char buf[256];
     const std::string at =
@@ -157,9 +157,9 @@ void printStatsRow(std::ostream& os, const std::string& label, const render::Err
     os << buf;
 }
 
-void printTable(std::ostream& os, const render::FrameResult& r)
+void printTable(std::ostream& os, const image::FrameResult& r)
 {
-    const render::Comparison& c = *r.comparison;
+    const image::Comparison& c = *r.comparison;
     os << "A: " << r.pathA << "\nB: " << r.pathB << "\n"
        << c.width << "x" << c.height << ", " << c.pixelCount() << " pixels, " << c.channels.size()
        << " channels compared\n";
@@ -174,7 +174,7 @@ void printTable(std::ostream& os, const render::FrameResult& r)
        << verdictName(c.verdict) << ": " << c.reason << "\n";
 }
 
-std::string frameLine(const render::FrameResult& r)
+std::string frameLine(const image::FrameResult& r)
 {
     char buf[512];
     if (!r.comparison) {
@@ -182,7 +182,7 @@ std::string frameLine(const render::FrameResult& r)
                       r.error.c_str());
         return buf;
     }
-    const render::Comparison& c = *r.comparison;
+    const image::Comparison& c = *r.comparison;
     std::snprintf(buf, sizeof buf,
                   "frame %6d  %-5s  max %-12s mean %-12s rms %-12s psnr %-8s >fail %zu (%s%%)  >warn %zu (%s%%)  "
                   "ssim %s\n",
@@ -195,7 +195,7 @@ std::string frameLine(const render::FrameResult& r)
 
 struct Options {
     std::string a, b;
-    render::CompareOptions compare;
+    image::CompareOptions compare;
     std::vector<std::string> diffImages;
     std::optional<double> diffScale;
     std::string reportDir;
@@ -243,21 +243,21 @@ int runComparisons(const Options& opt)
         }
     }
 
-    render::Report report(opt.a, opt.b, opt.compare.thresholds, !opt.reportDir.empty());
+    image::Report report(opt.a, opt.b, opt.compare.thresholds, !opt.reportDir.empty());
     for (const Pair& p : pairs) {
-        render::FrameResult r;
+        image::FrameResult r;
         r.frame = p.frame;
         r.pathA = p.a;
         r.pathB = p.b;
-        std::optional<render::FloatImage> a, b;
+        std::optional<image::FloatImage> a, b;
         if (!p.missing.empty()) {
             r.error = p.missing;
         } else {
             try {
-                a = render::readImage(p.a);
-                b = render::readImage(p.b);
-                r.comparison = render::compareImages(*a, *b, opt.compare, p.a, p.b);
-                r.heatScale = opt.diffScale ? *opt.diffScale : render::heatScale(*r.comparison);
+                a = image::readImage(p.a);
+                b = image::readImage(p.b);
+                r.comparison = image::compareImages(*a, *b, opt.compare, p.a, p.b);
+                r.heatScale = opt.diffScale ? *opt.diffScale : image::heatScale(*r.comparison);
             } catch (const IncomparableError& e) {
                 r.error = e.reason();
             } catch (const IoError& e) {
@@ -275,13 +275,13 @@ int runComparisons(const Options& opt)
         if (r.comparison)
             for (const std::string& d : opt.diffImages) {
                 const std::string path = p.frame ? expandFramePattern(d, *p.frame) : d;
-                render::writeDiffImage(*r.comparison, r.heatScale, path);
+                image::writeDiffImage(*r.comparison, r.heatScale, path);
                 std::cerr << "hamilton: wrote " << path << "\n";
             }
         report.add(r, a ? &*a : nullptr, b ? &*b : nullptr);
     }
 
-    const render::Summary s = render::summarize(report.results());
+    const image::Summary s = image::summarize(report.results());
     if (sequence && !jsonToStdout) {
         double worst = -1;
         int worstFrame = 0;
@@ -297,7 +297,7 @@ int runComparisons(const Options& opt)
         out << "; " << verdict << "\n";
     }
     if (jsonToStdout) out << report.json();
-    else if (!opt.jsonPath.empty()) render::writeTextFile(opt.jsonPath, report.json());
+    else if (!opt.jsonPath.empty()) image::writeTextFile(opt.jsonPath, report.json());
     if (!opt.reportDir.empty()) {
         report.write(opt.reportDir);
         std::cerr << "hamilton: wrote " << opt.reportDir << "/index.html and " << opt.reportDir
@@ -311,7 +311,7 @@ int runComparisons(const Options& opt)
 int runDiff(int argc, char** argv)
 {
     Options opt;
-    render::Thresholds& t = opt.compare.thresholds;
+    image::Thresholds& t = opt.compare.thresholds;
     CLI::App app(kDescription, "hamilton diff");
     app.add_option("A", opt.a, "first image, frame pattern or directory")->required();
     app.add_option("B", opt.b, "second image, frame pattern or directory")->required();
@@ -334,9 +334,9 @@ int runDiff(int argc, char** argv)
                                    {"--failpercent", t.failPercent}, {"--warnpercent", t.warnPercent},
                                    {"--hardfail", t.hardFail}, {"--hardwarn", t.hardWarn}})
             if (!(value >= 0))
-                throw ValueError(std::string(name) + " must be >= 0, got " + render::formatNumber(value));
+                throw ValueError(std::string(name) + " must be >= 0, got " + image::formatNumber(value));
         if (opt.diffScale && !(*opt.diffScale > 0 && std::isfinite(*opt.diffScale)))
-            throw ValueError("--diff-scale must be a positive number, got " + render::formatNumber(*opt.diffScale));
+            throw ValueError("--diff-scale must be a positive number, got " + image::formatNumber(*opt.diffScale));
         return runComparisons(opt);
     } catch (const IncomparableError& e) {
         std::cerr << "hamilton: " << e.what() << "\n";

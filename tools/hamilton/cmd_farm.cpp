@@ -1,16 +1,16 @@
 // hamilton farm slurm|status: render a frame list on a Slurm cluster by job arrays,
 // and report which frames of a sequence are on disk. The scripts, chunking and
-// checks live in core/farm.h, the EXR completeness test in render/farm_status.h;
+// checks live in farm/slurm.h, the EXR completeness test in farm/status.h;
 // this file parses the command line, runs sinfo/squeue/sbatch and writes files.
 
 #include "commands.h"
 
-#include "core/atomic_file.h"
-#include "core/error.h"
-#include "core/farm.h"
-#include "core/frames.h"
+#include "util/atomic_file.h"
+#include "util/error.h"
+#include "farm/slurm.h"
+#include "util/frames.h"
 #include "core/scene.h"
-#include "render/farm_status.h"
+#include "farm/status.h"
 
 #include "arguments.h"
 
@@ -232,7 +232,7 @@ int runStatus(const SequenceOptions& o, const std::string& summaryPath, int chun
 {
     const Sequence seq = loadSequence(o);
     const std::string& output = seq.output;
-    const farm::SequenceStatus status = render::exrSequenceStatus(output, seq.frames, seq.hash, seq.vdb);
+    const farm::SequenceStatus status = farm::exrSequenceStatus(output, seq.frames, seq.hash, seq.vdb);
     std::cout << status;
     if (!summaryPath.empty()) {
         // Whole frames (volume build, render, write) from file mtimes; the renderer's
@@ -243,7 +243,7 @@ int runStatus(const SequenceOptions& o, const std::string& summaryPath, int chun
                                       "build, render and write: file mtimes of consecutive frames within a chunk");
         std::vector<double> seconds;
         for (int f : status.done) {
-            if (auto t = render::exrRenderSeconds(expandFramePattern(output, f))) seconds.push_back(*t);
+            if (auto t = farm::exrRenderSeconds(expandFramePattern(output, f))) seconds.push_back(*t);
         }
         if (!seconds.empty()) {
             timing += farm::timingLine("render_time_per_frame", seconds, "ray marching and shading: EXR attribute "
@@ -322,7 +322,7 @@ int runSlurmCommand(const SequenceOptions& o, const SlurmOptions& so)
 
     // What is left to do: chunks with a frame not done, less those still queued or
     // running under this request's job name.
-    const farm::SequenceStatus status = render::exrSequenceStatus(r.output, seq.frames, seq.hash, seq.vdb);
+    const farm::SequenceStatus status = farm::exrSequenceStatus(r.output, seq.frames, seq.hash, seq.vdb);
     std::vector<int> todo = farm::chunksToRender(r.chunks, status);
     std::set<std::string> earlierJobs;
     if (sinfo.status == 0) {

@@ -1,14 +1,14 @@
 // hamilton render SCENE [--frames 1-120x2] [--output PATTERN] [--set key=value]...
 //                       [--resume] [--threads N] [--vdb PATTERN] [--direct]
-// Renders frames of a scene to multi-layer EXR (render/batch.h does the work).
+// Renders frames of a scene to multi-layer EXR (batch/batch.h does the work).
 
 #include "commands.h"
 
-#include "core/frames.h"
-#include "core/progress.h"
+#include "util/frames.h"
+#include "util/progress.h"
 #include "core/scene.h"
-#include "fractal/parallel.h"
-#include "render/batch.h"
+#include "util/parallel.h"
+#include "batch/batch.h"
 
 #include "arguments.h"
 
@@ -72,7 +72,7 @@ int runRender(int argc, char** argv)
     // --output and --vdb are relative to the working directory, not the scene.
     if (!output.empty()) scene.base.output.image = absolute(output);
     if (!vdb.empty()) scene.base.output.vdb = absolute(vdb);
-    render::BatchOptions options;
+    batch::BatchOptions options;
     options.frames = frameList.empty() ? defaultFrames(scene) : parseFrameList(frameList);
     for (const std::string* pattern : {&scene.base.output.image, &scene.base.output.vdb}) {
         if (!pattern->empty() && !hasFramePattern(*pattern) && options.frames.size() > 1)
@@ -84,7 +84,7 @@ int runRender(int argc, char** argv)
     options.direct = direct;
     options.interactive = Progress::isStderrTerminal();
     const ThreadLimit limit(threads);
-    const render::BatchSummary summary = render::renderBatch(scene, options);
+    const batch::BatchSummary summary = batch::renderBatch(scene, options);
     if (summary.interrupted) {
         std::cerr << "hamilton: interrupted after " << summary.rendered + summary.skipped << " of " << summary.frames
                   << " frames; temporary files removed. Resume with:\n  " << resumeCommand(argc, argv) << "\n";

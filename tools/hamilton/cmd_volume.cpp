@@ -4,7 +4,7 @@
 #include "commands.h"
 
 #include "core/scene.h"
-#include "fractal/parallel.h"
+#include "util/parallel.h"
 #include "fractal/volume.h"
 
 #include "arguments.h"

@@ -3,7 +3,7 @@
 
 #include "commands.h"
 
-#include "core/error.h"
+#include "util/error.h"
 #include "hamilton/version.h"
 
 #include <cstring>

@@ -1,4 +1,4 @@
-#include "core/atomic_file.h"
+#include "util/atomic_file.h"
 
 #include <gtest/gtest.h>
 

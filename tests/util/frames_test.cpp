@@ -1,5 +1,5 @@
-#include "core/error.h"
-#include "core/frames.h"
+#include "util/error.h"
+#include "util/frames.h"
 
 #include <gtest/gtest.h>
 

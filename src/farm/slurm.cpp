@@ -1,6 +1,6 @@
-#include "core/farm.h"
+#include "farm/slurm.h"
 
-#include "core/error.h"
+#include "util/error.h"
 
 #include <algorithm>
 #include <cstdint>

@@ -1,7 +1,7 @@
-#include "render/image_io.h"
+#include "image/image_io.h"
 
-#include "core/atomic_file.h"
-#include "core/error.h"
+#include "util/atomic_file.h"
+#include "util/error.h"
 
 #include <OpenImageIO/filesystem.h>
 #include <OpenImageIO/imageio.h>
@@ -10,7 +10,7 @@
 #include <cmath>
 #include <filesystem>
 
-namespace hamilton::render {
+namespace hamilton::image {
 
 FloatImage::FloatImage(int w, int h, std::vector<std::string> names, float fill)
     : width(w), height(h), channels(std::move(names)),
@@ -179,4 +179,4 @@ std::string base64Encode(const std::vector<unsigned char>& bytes)
     return out;
 }
 
-} // namespace hamilton::render
+} // namespace hamilton::image

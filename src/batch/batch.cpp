@@ -1,8 +1,8 @@
-#include "render/batch.h"
+#include "batch/batch.h"
 
-#include "core/atomic_file.h"
-#include "core/frames.h"
-#include "core/progress.h"
+#include "util/atomic_file.h"
+#include "util/frames.h"
+#include "util/progress.h"
 #include "fractal/volume.h"
 #include "hamilton/version.h"
 #include "render/renderer.h"
@@ -21,7 +21,7 @@
 #include <sys/resource.h>
 #include <unistd.h>
 
-namespace hamilton::render {
+namespace hamilton::batch {
 
 namespace {
 
@@ -155,9 +155,9 @@ BatchSummary renderBatch(const Scene& scene, const BatchOptions& options)
 
     std::optional<fractal::Volume> volume;
     std::optional<FrameParams> volumeParams; ///< the parameters `volume` was built from
-    ExrScratch exrScratch;                   ///< reused by every frame's writeExr
-    Framebuffer fb;                          ///< reused by every frame (no page faults after the first)
-    SceneCache sceneCache;                   ///< the volume's Embree scene, while the volume holds
+    render::ExrScratch exrScratch;                   ///< reused by every frame's render::writeExr
+    render::Framebuffer fb;                          ///< reused by every frame (no page faults after the first)
+    render::SceneCache sceneCache;                   ///< the volume's Embree scene, while the volume holds
 
     for (int frame : frames) {
         if (gStop) break;
@@ -197,14 +197,14 @@ BatchSummary renderBatch(const Scene& scene, const BatchOptions& options)
             ++summary.volumeBuilds;
         }
 
-        RenderOptions renderOptions;
+        render::RenderOptions renderOptions;
         renderOptions.direct = options.direct;
         renderOptions.sceneCache = &sceneCache;
         if (options.interactive && options.progress)
             renderOptions.progress = [&](double fraction) { progress.update(fraction, "render"); };
         Clock::time_point start = Clock::now();
         double cpu = processCpuSeconds();
-        renderFrameInto(fb, params, options.direct ? nullptr : &*volume, renderOptions);
+        render::renderFrameInto(fb, params, options.direct ? nullptr : &*volume, renderOptions);
         const double renderSeconds = secondsSince(start);
         summary.renderSeconds += renderSeconds;
         summary.renderCpuSeconds += processCpuSeconds() - cpu;
@@ -213,7 +213,7 @@ BatchSummary renderBatch(const Scene& scene, const BatchOptions& options)
         cpu = processCpuSeconds();
         char seconds[32];
         std::snprintf(seconds, sizeof seconds, "%.3f", renderSeconds);
-        writeExr(imagePath, fb,
+        render::writeExr(imagePath, fb,
                  {{"scene_hash", hash},
                   {"render_mode", mode},
                   {"scene", scene.path},
@@ -238,4 +238,4 @@ BatchSummary renderBatch(const Scene& scene, const BatchOptions& options)
     return summary;
 }
 
-} // namespace hamilton::render
+} // namespace hamilton::batch

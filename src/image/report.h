@@ -9,14 +9,14 @@
 /// double; non-finite numbers, which JSON lacks, are written as the strings "inf",
 /// "-inf" and "nan" (the PSNR of identical images is "inf").
 
-#include "render/compare.h"
-#include "render/image_io.h"
+#include "image/compare.h"
+#include "image/image_io.h"
 
 #include <optional>
 #include <string>
 #include <vector>
 
-namespace hamilton::render {
+namespace hamilton::image {
 
 /// One compared pair.
 struct FrameResult {
@@ -81,4 +81,4 @@ private:
 /// Writes `text` to `path` through AtomicOutput. Throws IoError.
 void writeTextFile(const std::string& path, const std::string& text);
 
-} // namespace hamilton::render
+} // namespace hamilton::image

@@ -2,9 +2,9 @@
 // deleted, truncated and half-written frames, after SIGKILL of a running batch, and
 // SIGINT (exit 130, temporaries removed, the resume command printed).
 
-#include "render/batch.h"
+#include "batch/batch.h"
 
-#include "core/progress.h"
+#include "util/progress.h"
 #include "core/scene.h"
 
 #include <OpenImageIO/imageio.h>
@@ -59,9 +59,9 @@ std::string makeDir(const std::string& name)
     return dir.string();
 }
 
-render::BatchOptions quietOptions(std::vector<int> frames = {})
+batch::BatchOptions quietOptions(std::vector<int> frames = {})
 {
-    render::BatchOptions o;
+    batch::BatchOptions o;
     o.frames = std::move(frames);
     o.progress = false;
     o.handleSignals = false;
@@ -149,7 +149,7 @@ const std::string& referenceDir()
     static const std::string dir = [] {
         const std::string d =
             makeDir(std::string("reference-") + ::testing::UnitTest::GetInstance()->current_test_info()->name());
-        render::renderBatch(loadScene(d + "/scene.toml"), quietOptions());
+        batch::renderBatch(loadScene(d + "/scene.toml"), quietOptions());
         return d;
     }();
     return dir;
@@ -171,7 +171,7 @@ TEST(Batch, VolumesAreRebuiltOnlyWhenTheFractalChanges)
 {
     const std::string dir = referenceDir();
     const std::string again = makeDir("cache");
-    const render::BatchSummary s = render::renderBatch(loadScene(again + "/scene.toml"), quietOptions());
+    const batch::BatchSummary s = batch::renderBatch(loadScene(again + "/scene.toml"), quietOptions());
     EXPECT_EQ(s.frames, 6);
     EXPECT_EQ(s.rendered, 6);
     EXPECT_EQ(s.volumeBuilds, 4); // frames 1, 2, 3, 4; 5 and 6 hold frame 4's slice
@@ -184,16 +184,16 @@ target = "camera.position"
 keys = [{ frame = 1, value = [0, 0, -3.2] }, { frame = 3, value = [0, 1, -3.2] }]
 )",
                                    "orbit.toml", {"animation.track[0].interpolation=step"}, again);
-    EXPECT_EQ(render::renderBatch(orbit, quietOptions({1, 2, 3})).volumeBuilds, 1);
+    EXPECT_EQ(batch::renderBatch(orbit, quietOptions({1, 2, 3})).volumeBuilds, 1);
     auto direct = quietOptions({1, 2});
     direct.direct = true;
-    EXPECT_EQ(render::renderBatch(orbit, direct).volumeBuilds, 0);
+    EXPECT_EQ(batch::renderBatch(orbit, direct).volumeBuilds, 0);
 }
 
 TEST(Batch, AFrameInABatchIsIdenticalToTheFrameAlone)
 {
     const std::string dir = makeDir("alone");
-    render::renderBatch(loadScene(dir + "/scene.toml"), quietOptions({5}));
+    batch::renderBatch(loadScene(dir + "/scene.toml"), quietOptions({5}));
     // Frame 5 alone builds its own volume; in the reference batch it reused frame 4's.
     expectSameFrames(dir, {5});
     EXPECT_FALSE(fs::exists(frameFile(dir, 4)));
@@ -203,23 +203,23 @@ TEST(Batch, HeaderNamesSceneFrameAndMode)
 {
     const std::string dir = referenceDir();
     const std::string hash = sceneHash(loadScene(dir + "/scene.toml"));
-    EXPECT_TRUE(render::isFrameComplete(frameFile(dir, 2), hash, 2, "volume"));
-    EXPECT_FALSE(render::isFrameComplete(frameFile(dir, 2), hash, 3, "volume"));
-    EXPECT_FALSE(render::isFrameComplete(frameFile(dir, 2), hash, 2, "direct"));
-    EXPECT_FALSE(render::isFrameComplete(frameFile(dir, 2), "0000000000000000", 2, "volume"));
-    EXPECT_FALSE(render::isFrameComplete(dir + "/out/none.exr", hash, 2, "volume"));
+    EXPECT_TRUE(batch::isFrameComplete(frameFile(dir, 2), hash, 2, "volume"));
+    EXPECT_FALSE(batch::isFrameComplete(frameFile(dir, 2), hash, 3, "volume"));
+    EXPECT_FALSE(batch::isFrameComplete(frameFile(dir, 2), hash, 2, "direct"));
+    EXPECT_FALSE(batch::isFrameComplete(frameFile(dir, 2), "0000000000000000", 2, "volume"));
+    EXPECT_FALSE(batch::isFrameComplete(dir + "/out/none.exr", hash, 2, "volume"));
 }
 
 TEST(Batch, ResumeRedoesMissingTruncatedAndStaleFrames)
 {
     const std::string dir = makeDir("resume");
     const Scene scene = loadScene(dir + "/scene.toml");
-    render::renderBatch(scene, quietOptions());
+    batch::renderBatch(scene, quietOptions());
     // Damage: frame 2 deleted, frame 3 truncated, frame 4 from another scene,
     // and a temporary left by a process that no longer exists beside frame 5.
     fs::remove(frameFile(dir, 2));
     fs::resize_file(frameFile(dir, 3), fs::file_size(frameFile(dir, 3)) / 2);
-    render::renderBatch(loadScene(dir + "/scene.toml", {"render.shadows=false"}), quietOptions({4}));
+    batch::renderBatch(loadScene(dir + "/scene.toml", {"render.shadows=false"}), quietOptions({4}));
     const pid_t dead = ::fork();
     if (dead == 0) ::_exit(0);
     waitExit(dead);
@@ -228,7 +228,7 @@ TEST(Batch, ResumeRedoesMissingTruncatedAndStaleFrames)
 
     auto options = quietOptions();
     options.resume = true;
-    const render::BatchSummary s = render::renderBatch(scene, options);
+    const batch::BatchSummary s = batch::renderBatch(scene, options);
     EXPECT_EQ(s.rendered, 3); // 2, 3, 4
     EXPECT_EQ(s.skipped, 3);  // 1, 5, 6
     expectSameFrames(dir, {1, 2, 3, 4, 5, 6});

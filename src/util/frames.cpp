@@ -1,6 +1,6 @@
-#include "core/frames.h"
+#include "util/frames.h"
 
-#include "core/error.h"
+#include "util/error.h"
 
 #include <algorithm>
 #include <cctype>

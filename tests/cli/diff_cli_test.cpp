@@ -3,7 +3,7 @@
 // directories), difference images, the JSON report, and the HTML report rendered
 // by headless Chromium (skipped when Chromium is absent).
 
-#include "render/image_io.h"
+#include "image/image_io.h"
 
 #include <gtest/gtest.h>
 
@@ -16,7 +16,7 @@
 #include <fstream>
 #include <sstream>
 
-using namespace hamilton::render;
+using namespace hamilton::image;
 namespace fs = std::filesystem;
 
 namespace {

@@ -1,19 +1,19 @@
 #pragma once
-/// \file farm_status.h
+/// \file status.h
 /// Which frames of a sequence are on disk, decided exactly as `hamilton render
-/// --resume` decides (render::isFrameComplete, batch.h): a frame is done when its
+/// --resume` decides (batch::isFrameComplete, batch.h): a frame is done when its
 /// EXR exists, reads back whole, and its header names this scene hash
 /// ("hamilton:scene_hash"), this frame ("hamilton:frame") and the volume render
 /// mode, and its VDB exists when one is requested. `hamilton farm status` and the
 /// re-run of `hamilton farm slurm` use it.
 
-#include "core/farm.h"
+#include "farm/slurm.h"
 
 #include <optional>
 #include <string>
 #include <vector>
 
-namespace hamilton::render {
+namespace hamilton::farm {
 
 /// The state of `frame` of the scene with hash `sceneHash`: Missing when there is no
 /// EXR at `path`, Done when it is complete (and the VDB at `vdbPath` exists, unless
@@ -30,4 +30,4 @@ farm::SequenceStatus exrSequenceStatus(const std::string& pattern, const std::ve
 /// attribute "hamilton:render_seconds", wall-clock seconds), or nothing.
 std::optional<double> exrRenderSeconds(const std::string& path);
 
-} // namespace hamilton::render
+} // namespace hamilton::farm

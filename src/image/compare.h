@@ -26,8 +26,8 @@
 /// [0, 1]; for HDR or depth channels it is only a relative figure); +inf when
 /// identical.
 
-#include "core/error.h"
-#include "render/image_io.h"
+#include "util/error.h"
+#include "image/image_io.h"
 
 #include <cstddef>
 #include <limits>
@@ -35,7 +35,7 @@
 #include <string>
 #include <vector>
 
-namespace hamilton::render {
+namespace hamilton::image {
 
 /// Thresholds with idiff's names and defaults (absolute errors; percentages of
 /// all pixels).
@@ -162,4 +162,4 @@ double heatScale(const Comparison& comparison);
 /// the same colours) plus the raw per-pixel error as channel "error.Y".
 void writeDiffImage(const Comparison& comparison, double scale, const std::string& path);
 
-} // namespace hamilton::render
+} // namespace hamilton::image

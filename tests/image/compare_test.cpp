@@ -3,9 +3,9 @@
 // messages of incomparable inputs, SSIM against Wang et al.'s formula, and the
 // image and report I/O.
 
-#include "render/compare.h"
-#include "render/image_io.h"
-#include "render/report.h"
+#include "image/compare.h"
+#include "image/image_io.h"
+#include "image/report.h"
 
 #include <gtest/gtest.h>
 
@@ -15,7 +15,7 @@
 #include <limits>
 
 using namespace hamilton;
-using namespace hamilton::render;
+using namespace hamilton::image;
 
 namespace {
 

@@ -6,11 +6,11 @@
 
 #include <cstddef>
 
-namespace hamilton::render {
+namespace hamilton {
 
 /// At least `bytes` bytes, uninitialised; never null (throws std::bad_alloc).
 void* allocateLarge(std::size_t bytes);
 /// Frees memory from allocateLarge (nullptr is ignored).
 void freeLarge(void* p) noexcept;
 
-} // namespace hamilton::render
+} // namespace hamilton

@@ -1,6 +1,6 @@
-#include "render/compare.h"
+#include "image/compare.h"
 
-#include "fractal/parallel.h"
+#include "util/parallel.h"
 
 #include <OpenImageIO/imagebuf.h>
 #include <OpenImageIO/imagebufalgo.h>
@@ -11,7 +11,7 @@
 #include <set>
 #include <sstream>
 
-namespace hamilton::render {
+namespace hamilton::image {
 
 namespace {
 
@@ -454,4 +454,4 @@ void writeDiffImage(const Comparison& comparison, double scale, const std::strin
     writeImage(out, path);
 }
 
-} // namespace hamilton::render
+} // namespace hamilton::image

@@ -1,10 +1,10 @@
 // Chunking, the job-array and summary scripts, and the checks and parsers of
-// `hamilton farm slurm` (src/core/farm.h). The scripts run on a real Slurm in
-// tests/farm/slurm_test.sh.
+// `hamilton farm slurm` (src/farm/slurm.h). The scripts run on a real Slurm in
+// tests/farm/slurm_cluster_test.sh.
 
-#include "core/error.h"
-#include "core/farm.h"
-#include "core/frames.h"
+#include "util/error.h"
+#include "farm/slurm.h"
+#include "util/frames.h"
 
 #include <gtest/gtest.h>
 

@@ -10,7 +10,7 @@
 #include <string>
 #include <vector>
 
-namespace hamilton::render {
+namespace hamilton::image {
 
 /// An image of float channels, interleaved, rows from the top. Channel names are
 /// those of the file (EXR: "R", "G", "B", "A", "Z", "N.X", ...).
@@ -70,4 +70,4 @@ std::vector<unsigned char> encodePng(const FloatImage& image);
 /// RFC 4648 base64 of `bytes` (with '=' padding), for data: URIs.
 std::string base64Encode(const std::vector<unsigned char>& bytes);
 
-} // namespace hamilton::render
+} // namespace hamilton::image

@@ -1,11 +1,11 @@
-#include "render/memory.h"
+#include "util/memory.h"
 
 #include <sys/mman.h>
 
 #include <cstdlib>
 #include <new>
 
-namespace hamilton::render {
+namespace hamilton {
 
 namespace {
 constexpr std::size_t kHugePage = std::size_t(2) << 20;
@@ -27,4 +27,4 @@ void* allocateLarge(std::size_t bytes)
 
 void freeLarge(void* p) noexcept { std::free(p); }
 
-} // namespace hamilton::render
+} // namespace hamilton

@@ -1,7 +1,7 @@
-#include "render/farm_status.h"
+#include "farm/status.h"
 
-#include "core/frames.h"
-#include "render/batch.h"
+#include "util/frames.h"
+#include "batch/batch.h"
 
 #include <OpenImageIO/imageio.h>
 
@@ -9,7 +9,7 @@
 #include <filesystem>
 #include <memory>
 
-namespace hamilton::render {
+namespace hamilton::farm {
 
 namespace {
 
@@ -27,7 +27,7 @@ farm::FrameState exrFrameState(const std::string& path, const std::string& scene
 {
     std::error_code ec;
     if (!std::filesystem::exists(path, ec)) return farm::FrameState::Missing;
-    const bool complete = isFrameComplete(path, sceneHash, frame, "volume") &&
+    const bool complete = batch::isFrameComplete(path, sceneHash, frame, "volume") &&
                           (vdbPath.empty() || std::filesystem::is_regular_file(vdbPath, ec));
     return complete ? farm::FrameState::Done : farm::FrameState::Incomplete;
 }
@@ -58,4 +58,4 @@ std::optional<double> exrRenderSeconds(const std::string& path)
     return seconds;
 }
 
-} // namespace hamilton::render
+} // namespace hamilton::farm

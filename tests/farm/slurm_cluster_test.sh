@@ -5,7 +5,7 @@
 # missing frames), then every frame checked pixel-identical to a local batch render,
 # the summary job's report read, and exactly the daemons this test started stopped.
 #
-#   bash tests/farm/slurm_test.sh HAMILTON_BIN SOURCE_DIR BUILD_DIR
+#   bash tests/farm/slurm_cluster_test.sh HAMILTON_BIN SOURCE_DIR BUILD_DIR
 # Exit 77 (skipped) only when Slurm or munge is not installed, or root is unavailable.
 set -euo pipefail
 

@@ -5,7 +5,7 @@
 ///
 /// - Volumes are cached: a frame whose fractal and volume parameters equal the
 ///   previous frame's reuses its volume (a camera-only animation builds one).
-/// - Every file is written to a temporary and renamed (core/atomic_file.h).
+/// - Every file is written to a temporary and renamed (util/atomic_file.h).
 /// - Resume: a frame is skipped when its EXR exists, reads back whole, and its header
 ///   names the same scene hash ("hamilton:scene_hash"), frame ("hamilton:frame") and
 ///   render mode ("hamilton:render_mode": "volume" or "direct"), and its VDB (when one
@@ -24,7 +24,7 @@
 #include <utility>
 #include <vector>
 
-namespace hamilton::render {
+namespace hamilton::batch {
 
 struct BatchOptions {
     std::vector<int> frames;      ///< frames to render, in order; empty: defaultFrames(scene)
@@ -71,4 +71,4 @@ bool isFrameComplete(const std::string& path, const std::string& sceneHash, int 
 /// The number of the signal that asked the running batch to stop, or 0.
 int stopRequested();
 
-} // namespace hamilton::render
+} // namespace hamilton::batch

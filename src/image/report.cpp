@@ -1,7 +1,7 @@
-#include "render/report.h"
+#include "image/report.h"
 
-#include "core/atomic_file.h"
-#include "core/error.h"
+#include "util/atomic_file.h"
+#include "util/error.h"
 #include "hamilton/version.h"
 
 #include <charconv>
@@ -11,7 +11,7 @@
 #include <fstream>
 #include <sstream>
 
-namespace hamilton::render {
+namespace hamilton::image {
 
 namespace {
 
@@ -277,4 +277,4 @@ void Report::write(const std::string& dir) const
     writeTextFile(dir + "/index.html", html());
 }
 
-} // namespace hamilton::render
+} // namespace hamilton::image

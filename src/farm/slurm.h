@@ -4,7 +4,7 @@
 /// job-array and summary scripts, checks against the cluster, and the reading of
 /// Slurm's answers. Standard library only; running sbatch/sinfo/squeue and reading
 /// the EXR files happen at the edges (tools/hamilton/cmd_farm.cpp,
-/// render/farm_status.h).
+/// farm/status.h).
 ///
 /// Array task i renders chunks[i], a run of consecutive frames of the requested
 /// list; the mapping is written into the script as a bash array, so a task's log
@@ -116,7 +116,7 @@ std::vector<QueuedTask> parseSqueueTasks(const std::string& text);
 
 /// The state of one output frame.
 enum class FrameState {
-    Done,        ///< complete as `hamilton render --resume` decides (render/farm_status.h)
+    Done,        ///< complete as `hamilton render --resume` decides (farm/status.h)
     Missing,     ///< no EXR
     Incomplete,  ///< an EXR that does not read back, names another scene, frame or render
                  ///< mode, or lacks its requested VDB

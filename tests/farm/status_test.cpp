@@ -1,8 +1,8 @@
-// Which frames of a sequence are done (render/farm_status.h): EXR headers that name
+// Which frames of a sequence are done (farm/status.h): EXR headers that name
 // the scene hash and the frame, as `hamilton render --resume` decides.
 
-#include "core/frames.h"
-#include "render/farm_status.h"
+#include "util/frames.h"
+#include "farm/status.h"
 #include "render/framebuffer.h"
 #include "render/renderer.h"
 
@@ -14,7 +14,7 @@
 
 #include <unistd.h>
 
-namespace hamilton::render {
+namespace hamilton::farm {
 namespace {
 
 namespace fs = std::filesystem;
@@ -35,7 +35,7 @@ protected:
     {
         extra.emplace_back("scene_hash", hash);
         extra.emplace_back("render_mode", mode);
-        writeExr(expandFramePattern(mPattern, frame), Framebuffer(4, 3), extra, headerFrame);
+        render::writeExr(expandFramePattern(mPattern, frame), render::Framebuffer(4, 3), extra, headerFrame);
     }
 
     fs::path mDir;
@@ -83,4 +83,4 @@ TEST_F(FarmStatus, RenderSecondsFromTheHeader)
 }
 
 } // namespace
-} // namespace hamilton::render
+} // namespace hamilton::farm

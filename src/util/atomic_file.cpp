@@ -1,6 +1,6 @@
-#include "core/atomic_file.h"
+#include "util/atomic_file.h"
 
-#include "core/error.h"
+#include "util/error.h"
 
 #include <atomic>
 #include <cerrno>
