@@ -84,8 +84,13 @@ std::string padded(int frame, int digits)
 
 std::vector<int> parseFrameList(const std::string& text)
 {
-    std::vector<int> frames;
-    std::set<int> seen;
+    struct Item {
+        int first, last, step;
+    };
+    // Parse every item and count the frames before listing any, so that a
+    // runaway request ("1-1000000000") is refused at once, not after gigabytes.
+    std::vector<Item> items;
+    long long count = 0;
     if (text.empty()) badFrames(text, text);
     size_t start = 0;
     while (start <= text.size()) {
@@ -102,15 +107,28 @@ std::vector<int> parseFrameList(const std::string& text)
             size_t x = rest.find('x');
             if (!parseInt(item.substr(0, dash), &first) ||
                 !parseInt(rest.substr(0, x), &last) ||
-                (x != std::string::npos && !parseInt(rest.substr(x + 1), &step)) || step <= 0 ||
-                last < first)
+                (x != std::string::npos && !parseInt(rest.substr(x + 1), &step)) || step <= 0)
                 badFrames(text, item);
+            if (last < first)
+                throw ValueError("invalid frame list '" + text + "' at '" + item + "': the range is reversed (" +
+                                 std::to_string(first) + " > " + std::to_string(last) + "); write " +
+                                 std::to_string(last) + "-" + std::to_string(first));
         }
-        for (long long f = first; f <= last; f += step) {
-            if (seen.insert(int(f)).second) frames.push_back(int(f));
-        }
+        items.push_back({first, last, step});
+        count += (static_cast<long long>(last) - first) / step + 1;
+        if (count > kMaxFrameListSize)
+            throw ValueError("frame list '" + text + "' asks for more than " + std::to_string(kMaxFrameListSize) +
+                             " frames (the most one command renders); split it into several commands or a farm");
         if (comma == std::string::npos) break;
         start = comma + 1;
+    }
+    std::vector<int> frames;
+    frames.reserve(size_t(count));
+    std::set<int> seen;
+    for (const Item& it : items) {
+        for (long long f = it.first; f <= it.last; f += it.step) {
+            if (seen.insert(int(f)).second) frames.push_back(int(f));
+        }
     }
     return frames;
 }

@@ -8,9 +8,15 @@
 
 namespace hamilton {
 
+/// The most frames one frame list may hold (about 11.5 hours at 24 fps).
+constexpr long long kMaxFrameListSize = 1000000;
+
 /// Parses a frame list: comma-separated items, each `N`, `A-B` or `A-BxS` (step S > 0).
-/// Frames are returned in the order given, duplicates removed. Throws ValueError
-/// with the offending text on malformed input.
+/// Frames are returned in the order given, duplicates removed. Negative frames are
+/// allowed ("-5", "-10--1"; expandFramePattern writes them as "-0005"). Throws
+/// ValueError with the offending text on malformed input, on a reversed range
+/// ("5-1"), and on a list of more than kMaxFrameListSize frames (counted before
+/// any is listed, so a runaway request costs nothing).
 std::vector<int> parseFrameList(const std::string& text);
 
 /// True when `pattern` holds a frame placeholder (a run of '#' or a printf `%0Nd`/`%d`).

@@ -31,6 +31,48 @@ TEST(FrameList, MalformedIsAnErrorNamingTheItem)
     }
 }
 
+TEST(FrameList, ReversedRangeSaysSo)
+{
+    try {
+        parseFrameList("1-3,5-1");
+        FAIL();
+    } catch (const ValueError& e) {
+        EXPECT_STREQ(e.what(), "invalid frame list '1-3,5-1' at '5-1': the range is reversed (5 > 1); write 1-5");
+    }
+}
+
+TEST(FrameList, RunawayListIsRefusedBeforeAnyFrameIsListed)
+{
+    // 10^9 frames would take 4 GB as a vector (and four times that as a set):
+    // the count is checked before anything is allocated.
+    try {
+        parseFrameList("1-1000000000");
+        FAIL();
+    } catch (const ValueError& e) {
+        EXPECT_STREQ(e.what(), "frame list '1-1000000000' asks for more than 1000000 frames (the most one "
+                               "command renders); split it into several commands or a farm");
+    }
+    // The limit counts items together, and the limit itself is allowed.
+    EXPECT_THROW(parseFrameList("1-600000,600001-1200000"), ValueError);
+    EXPECT_EQ(parseFrameList("1-1000000").size(), size_t(kMaxFrameListSize));
+    EXPECT_EQ(parseFrameList("0-1999998x2").size(), size_t(kMaxFrameListSize));
+}
+
+TEST(FrameList, NegativeFramesRoundTripThroughPatterns)
+{
+    // Negative frames are supported on purpose (Blender and Nuke allow them):
+    // the sign stands before the padded digits, and matching inverts it.
+    const std::vector<int> frames = parseFrameList("-3-1");
+    EXPECT_EQ(frames, (std::vector<int>{-3, -2, -1, 0, 1}));
+    for (int f : frames) {
+        const std::string name = expandFramePattern("f.####.exr", f);
+        int back = 99;
+        ASSERT_TRUE(matchFramePattern("f.####.exr", name, &back)) << name;
+        EXPECT_EQ(back, f);
+    }
+    EXPECT_EQ(expandFramePattern("f.####.exr", -5), "f.-0005.exr");
+}
+
 TEST(FramePattern, HashesAndPrintf)
 {
     EXPECT_EQ(expandFramePattern("out/a.####.exr", 7), "out/a.0007.exr");
