@@ -79,13 +79,13 @@ struct alignas(64) BoundPoints {
     double z[kBoundBatch];
 };
 
-/// The culling bound of each block (the builder's blockValue, volume.cpp).
+/// The culling bound of each block (the builder's blockValue, culling.cpp).
 struct alignas(64) BoundResult {
     double value[kBoundBatch]; ///< stored value before ε at the centre over the orbit penalty; −∞ in K_N
     double toKN[kBoundBatch];  ///< penalised linearised distance to K_N
 };
 
-/// The volume builder's culling bound (volume.cpp, blockValue) for kBoundBatch
+/// The volume builder's culling bound (culling.cpp, blockValue) for kBoundBatch
 /// blocks of half-diagonal r at once, in double, lanes frozen by selects like
 /// evaluateBatch; the same formula as blockValue (to rounding: FMA contraction in
 /// the AVX2 clone). Pad unused lanes with any finite point.

@@ -18,8 +18,9 @@
 /// - `density`: fog volume, 0 outside to 1 inside (tools::sdfToFogVolume).
 /// - `iterations`: smooth escape count on the active voxels of the band
 ///   (max_iterations where a point never escapes), background 0.
-/// The culling bound, its safety factor and the surface following that skips the
-/// interior are documented in volume.cpp.
+/// The builder's passes are outlined in volume.cpp; the culling bound and its safety
+/// factor are derived in culling.cpp, the surface following that skips the interior
+/// in surface_following.cpp.
 
 #include "core/params.h"
 
@@ -72,7 +73,7 @@ openvdb::CoordBBox indexBoundsFor(const VolumeParams& volume);
 
 /// The memory guard's estimate of the bytes a build of these parameters needs
 /// (three grids plus build temporaries), from a coarse probe of the surface area
-/// (the heuristic is documented in volume.cpp). Validates the parameters.
+/// (the heuristic is documented in memory_guard.cpp). Validates the parameters.
 size_t estimateVolumeBytes(const FractalParams& fractal, const VolumeParams& volume);
 
 /// The memory limit for builds: volume.memoryLimitGiB when > 0, else half of the

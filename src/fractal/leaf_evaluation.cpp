@@ -1,0 +1,239 @@
+// Evaluating one leaf of the volume (leaf_evaluation.h): pass 3 of the builder.
+//
+// Inside an evaluated leaf, each 4³ sub-block (one kernel batch of 64 voxels) is
+// tested with the culling bound (culling.cpp; the eight in one batch) and skipped
+// when outside. Leaves are filled directly (no accessor per voxel): the values are
+// written to a scratch leaf on the stack and copied once into a leaf node, which is
+// allocated only when a voxel is active. The leaf also reports the neighbours into
+// which the region above −band can continue, for the surface following.
+
+#include "fractal/leaf_evaluation.h"
+
+#include "fractal/culling.h"
+#include "fractal/julia_batch.h"
+#include "util/error.h"
+
+#include <cmath>
+#include <cstring>
+#include <string>
+
+namespace hamilton::fractal::detail {
+
+namespace {
+
+/// The values of one leaf while it is evaluated, on the stack: the leaf nodes are
+/// allocated only for leaves with an active voxel, filled by one copy (no fill
+/// value written first, no allocation and free for the many leaves that end empty).
+struct LeafScratch {
+    alignas(64) float values[LeafT::SIZE];     ///< surface values (background +band)
+    alignas(64) float iterations[LeafT::SIZE]; ///< smooth escape count (background 0)
+    LeafT::NodeMaskType active;                ///< active voxels (|s| < band)
+};
+
+/// The kernel's results for the 4³ voxels at `origin`, lane a·16 + b·4 + c for voxel
+/// origin + (a, b, c).
+template <typename T>
+void evaluateSubBlockPoints(const BuildContext& ctx, const KernelParams<T>& kernel, const openvdb::Coord& origin,
+                            BatchResult<T>& res, TaskStats& stats)
+{
+    BatchPoints<T> in;
+    for (int a = 0, l = 0; a < 4; ++a)
+        for (int b = 0; b < 4; ++b)
+            for (int c = 0; c < 4; ++c, ++l) {
+                in.x[l] = T(double(origin.x() + a) * ctx.h);
+                in.y[l] = T(double(origin.y() + b) * ctx.h);
+                in.z[l] = T(double(origin.z() + c) * ctx.h);
+            }
+    evaluateBatch(kernel, in, res);
+    stats.voxelEvaluations += kBatchSize;
+}
+
+/// Evaluates the 4³ voxels at `origin` (inside the leaf of `leaf`) and stores them;
+/// marks the voxels of the box above −band (not inside) in `notInside`.
+template <typename T>
+void evaluateSubBlock(const BuildContext& ctx, const KernelParams<T>& kernel, const openvdb::Coord& origin,
+                      LeafScratch& leaf, LeafT::NodeMaskType& notInside, TaskStats& stats)
+{
+    BatchResult<T> res;
+    evaluateSubBlockPoints(ctx, kernel, origin, res, stats);
+    const float bg = ctx.bandF;
+    for (int a = 0, l = 0; a < 4; ++a)
+        for (int b = 0; b < 4; ++b)
+            for (int c = 0; c < 4; ++c, ++l) {
+                const openvdb::Coord ijk(origin.x() + a, origin.y() + b, origin.z() + c);
+                if (!ctx.box.isInside(ijk)) continue;
+                const openvdb::Index offset = LeafT::coordToOffset(ijk);
+                const float s = float(res.distance[l]) - ctx.epsilonF;
+                if (s < bg && s > -bg) {
+                    leaf.values[offset] = s;
+                    leaf.iterations[offset] = float(res.smoothIterations[l]);
+                    leaf.active.setOn(offset);
+                    notInside.setOn(offset);
+                } else if (s <= -bg) {
+                    leaf.values[offset] = -bg;
+                } else {
+                    notInside.setOn(offset); // outside (the leaf's fill value)
+                }
+            }
+}
+
+/// evaluateSubBlock for a sub-block wholly inside the box: every one of its 64 voxels
+/// is written (value clamped to ±band, iterations where active, 0 elsewhere) and its
+/// mask bits set a word at a time, without a branch per voxel. The same values and
+/// masks as evaluateSubBlock (with the leaf filled before): NaN stays outside (bg).
+template <typename T>
+void evaluateWholeSubBlock(const BuildContext& ctx, const KernelParams<T>& kernel, const openvdb::Coord& origin,
+                           LeafScratch& leaf, LeafT::NodeMaskType& notInside, TaskStats& stats)
+{
+    BatchResult<T> res;
+    evaluateSubBlockPoints(ctx, kernel, origin, res, stats);
+    const float bg = ctx.bandF;
+    const int x0 = origin.x() & 7, y0 = origin.y() & 7, z0 = origin.z() & 7;
+    for (int a = 0, l = 0; a < 4; ++a) {
+        uint64_t active = 0, above = 0; // bit 8 y + z of word x0 + a
+        for (int b = 0; b < 4; ++b) {
+            const int base = ((x0 + a) << 6) | ((y0 + b) << 3) | z0;
+            for (int c = 0; c < 4; ++c, ++l) {
+                const float s = float(res.distance[l]) - ctx.epsilonF;
+                const bool isActive = s < bg && s > -bg;
+                const bool below = s <= -bg;
+                leaf.values[base + c] = below ? -bg : isActive ? s : bg;
+                leaf.iterations[base + c] = isActive ? float(res.smoothIterations[l]) : 0.0f;
+                const int bit = ((y0 + b) << 3) | (z0 + c);
+                active |= uint64_t(isActive) << bit;
+                above |= uint64_t(!below) << bit;
+            }
+        }
+        leaf.active.template getWord<uint64_t>(x0 + a) |= active;
+        notInside.template getWord<uint64_t>(x0 + a) |= above;
+    }
+}
+
+/// Sets the 4³ sub-block at `origin` of the scratch leaf to the background (+band,
+/// iterations 0), as a fresh leaf holds it.
+void fillSubBlock(const BuildContext& ctx, const openvdb::Coord& origin, LeafScratch& leaf)
+{
+    const int x0 = origin.x() & 7, y0 = origin.y() & 7, z0 = origin.z() & 7;
+    for (int a = 0; a < 4; ++a)
+        for (int b = 0; b < 4; ++b) {
+            const int base = ((x0 + a) << 6) | ((y0 + b) << 3) | z0;
+            for (int c = 0; c < 4; ++c) {
+                leaf.values[base + c] = ctx.bandF;
+                leaf.iterations[base + c] = 0.0f;
+            }
+        }
+}
+
+/// Which of the eight 4³ sub-blocks of the leaf at `origin` overlap the index box
+/// (`inBox`) and which of those the culling bound proves outside (`outside`), in one
+/// batch (lane n: sub-block origin + 4 (n >> 2, (n >> 1) & 1, n & 1)).
+void boundSubBlocks(const BuildContext& ctx, const openvdb::Coord& origin, bool inBox[kBoundBatch],
+                    bool outside[kBoundBatch], TaskStats& stats)
+{
+    BoundPoints centres;
+    for (int n = 0; n < kBoundBatch; ++n) {
+        const openvdb::Coord o = origin.offsetBy(4 * (n >> 2), 4 * ((n >> 1) & 1), 4 * (n & 1));
+        inBox[n] = ctx.box.hasOverlap(openvdb::CoordBBox(o, o.offsetBy(3)));
+        outside[n] = false;
+        centres.x[n] = (o.x() + 1.5) * ctx.h;
+        centres.y[n] = (o.y() + 1.5) * ctx.h;
+        centres.z[n] = (o.z() + 1.5) * ctx.h;
+    }
+    if (ctx.dense) return;
+    const double halfDiagonal = std::sqrt(3.0) * 1.5 * ctx.h;
+    BoundResult bound;
+    evaluateBounds(ctx.kernelD, centres, halfDiagonal, bound);
+    for (int n = 0; n < kBoundBatch; ++n) {
+        if (!inBox[n]) continue;
+        ++stats.blockEvaluations;
+        outside[n] = boundIsOutside(ctx, bound.value[n], bound.toKN[n], halfDiagonal);
+        if (outside[n]) ++stats.culledOutside;
+    }
+}
+
+/// The neighbours (faces, edges, corners) into which the region above −band,
+/// 26-connected, can continue: those whose shared boundary holds such a voxel.
+/// Bit 9(dx+1) + 3(dy+1) + (dz+1) as LeafResult::neighbours.
+uint32_t neighboursAbove(const LeafT::NodeMaskType& notInside)
+{
+    // Word w of the mask holds x = w; bit 8 y + z within it.
+    uint64_t words[8];
+    for (int w = 0; w < 8; ++w) words[w] = notInside.getWord<uint64_t>(w);
+    const uint64_t yMask[3] = {0xffull, ~0ull, 0xffull << 56};
+    const uint64_t zMask[3] = {0x0101010101010101ull, ~0ull, 0x8080808080808080ull};
+    uint32_t neighbours = 0;
+    for (int d = 0; d < 27; ++d) {
+        if (d == 13) continue; // the leaf itself
+        const int dx = d / 9, dy = (d / 3) % 3, dz = d % 3; // 0, 1, 2 for −1, 0, +1
+        const uint64_t m = yMask[dy] & zMask[dz];
+        const int x0 = dx == 2 ? 7 : 0, x1 = dx == 0 ? 0 : 7;
+        bool any = false;
+        for (int x = x0; x <= x1 && !any; ++x) any = (words[x] & m) != 0;
+        if (any) neighbours |= uint32_t(1) << d;
+    }
+    return neighbours;
+}
+
+/// A leaf node at `origin` holding `values` (LeafT::SIZE of them) with the scratch
+/// leaf's active mask.
+std::unique_ptr<LeafT> makeLeaf(const openvdb::Coord& origin, const float* values, float background,
+                                const LeafT::NodeMaskType& active)
+{
+    std::unique_ptr<LeafT> node(new LeafT(openvdb::PartialCreate(), origin, background, false));
+    node->buffer().allocate(); // uninitialised: every value is copied below
+    std::memcpy(node->buffer().data(), values, sizeof(float) * LeafT::SIZE);
+    node->setValueMask(active);
+    return node;
+}
+
+} // namespace
+
+LeafResult evaluateLeaf(const BuildContext& ctx, const openvdb::Coord& origin)
+{
+    LeafResult r;
+    thread_local LeafScratch leaf;
+    leaf.active.setOff(); // the values: every sub-block below is written or filled
+    LeafT::NodeMaskType notInside; // voxels of the box above −band
+    bool inBox[kBoundBatch], outside[kBoundBatch];
+    boundSubBlocks(ctx, origin, inBox, outside, r.stats);
+    for (int a = 0; a < 8; a += 4)
+        for (int b = 0; b < 8; b += 4)
+            for (int c = 0; c < 8; c += 4) {
+                const openvdb::Coord o = origin.offsetBy(a, b, c);
+                const int n = (a / 4) * 4 + (b / 4) * 2 + c / 4;
+                if (inBox[n] && !outside[n] && ctx.box.isInside(openvdb::CoordBBox(o, o.offsetBy(3)))) {
+                    if (ctx.useDouble)
+                        evaluateWholeSubBlock(ctx, ctx.kernelD, o, leaf, notInside, r.stats);
+                    else
+                        evaluateWholeSubBlock(ctx, ctx.kernelF, o, leaf, notInside, r.stats);
+                    continue;
+                }
+                fillSubBlock(ctx, o, leaf);
+                if (!inBox[n]) continue;
+                if (outside[n]) {
+                    for (int i = 0; i < 4; ++i)
+                        for (int j = 0; j < 4; ++j)
+                            for (int k = 0; k < 4; ++k) {
+                                const openvdb::Coord ijk = o.offsetBy(i, j, k);
+                                if (ctx.box.isInside(ijk)) notInside.setOn(LeafT::coordToOffset(ijk));
+                            }
+                    continue;
+                }
+                if (ctx.useDouble)
+                    evaluateSubBlock(ctx, ctx.kernelD, o, leaf, notInside, r.stats);
+                else
+                    evaluateSubBlock(ctx, ctx.kernelF, o, leaf, notInside, r.stats);
+            }
+    r.neighbours = neighboursAbove(notInside);
+    if (leaf.active.isOff()) return r; // no active voxel
+    if (ctx.leafCount->fetch_add(1) + 1 > ctx.leafLimit)
+        throw ResourceError("volume: the build exceeded its memory budget of " +
+                            std::to_string(ctx.leafLimit) +
+                            " leaf nodes (the limit is set by volume.memory_limit); "
+                            "use a coarser voxel size or smaller bounds");
+    r.surface = makeLeaf(origin, leaf.values, ctx.bandF, leaf.active);
+    if (ctx.buildIterations) r.iterations = makeLeaf(origin, leaf.iterations, 0.0f, leaf.active);
+    return r;
+}
+
+} // namespace hamilton::fractal::detail
