@@ -1,7 +1,6 @@
 #include "core/scene_params.h"
 
 #include <algorithm>
-#include <charconv>
 #include <cmath>
 #include <limits>
 
@@ -323,17 +322,6 @@ std::string nearestName(const std::string& word, const std::vector<std::string>&
         }
     }
     return best;
-}
-
-std::string formatReal(double value)
-{
-    if (std::isnan(value)) return "nan";
-    if (std::isinf(value)) return value > 0 ? "inf" : "-inf";
-    char buffer[64];
-    const auto result = std::to_chars(buffer, buffer + sizeof buffer, value);
-    std::string s(buffer, result.ptr);
-    if (s.find_first_of(".e") == std::string::npos) s += ".0";
-    return s;
 }
 
 } // namespace hamilton

@@ -92,8 +92,4 @@ int editDistance(const std::string& a, const std::string& b);
 /// The candidate nearest `word` within a distance of max(1, |word| / 3), or "".
 std::string nearestName(const std::string& word, const std::vector<std::string>& candidates);
 
-/// Shortest decimal that reads back as the same double, always with a '.' or an
-/// exponent (a TOML float), independent of the locale.
-std::string formatReal(double value);
-
 } // namespace hamilton

@@ -4,6 +4,7 @@
 #include "core/scene.h"
 
 #include "core/scene_params.h"
+#include "util/format.h"
 
 #include <cstdint>
 #include <cstdio>

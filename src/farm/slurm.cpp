@@ -331,8 +331,10 @@ std::string timingLine(const std::string& key, const std::vector<double>& second
     std::sort(s.begin(), s.end());
     double sum = 0;
     for (double v : s) sum += v;
+    const std::size_t mid = s.size() / 2;
+    const double median = s.size() % 2 ? s[mid] : 0.5 * (s[mid - 1] + s[mid]);
     std::ostringstream os;
-    os << std::fixed << std::setprecision(3) << key << ": median " << s[s.size() / 2] << " s, mean "
+    os << std::fixed << std::setprecision(3) << key << ": median " << median << " s, mean "
        << sum / double(s.size()) << " s, min " << s.front() << " s, max " << s.back() << " s over " << s.size()
        << " frames (" << source << ")\n";
     return os.str();

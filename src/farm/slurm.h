@@ -3,8 +3,7 @@
 /// Rendering a frame sequence on a Slurm cluster with job arrays: chunking, the
 /// job-array and summary scripts, checks against the cluster, and the reading of
 /// Slurm's answers. Standard library only; running sbatch/sinfo/squeue and reading
-/// the EXR files happen at the edges (tools/hamilton/cmd_farm.cpp,
-/// farm/status.h).
+/// the EXR files happen beside it (farm/submit.h, farm/status.h).
 ///
 /// Array task i renders chunks[i], a run of consecutive frames of the requested
 /// list; the mapping is written into the script as a bash array, so a task's log
@@ -150,7 +149,8 @@ SequenceStatus sequenceStatus(const std::vector<int>& frames, StateOf&& state)
 std::ostream& operator<<(std::ostream& os, const SequenceStatus& s);
 
 /// One line of the summary: "KEY: median M s, mean A s, min L s, max H s over N
-/// frames (SOURCE)\n" (3 decimals), or "KEY: unknown (SOURCE: no samples)\n".
+/// frames (SOURCE)\n" (3 decimals), or "KEY: unknown (SOURCE: no samples)\n". The
+/// median of an even count is the mean of the two middle values.
 std::string timingLine(const std::string& key, const std::vector<double>& seconds, const std::string& source);
 
 /// The indices of the chunks holding a frame that is not done.

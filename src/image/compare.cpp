@@ -1,5 +1,6 @@
 #include "image/compare.h"
 
+#include "util/format.h"
 #include "util/parallel.h"
 
 #include <OpenImageIO/imagebuf.h>
@@ -17,13 +18,6 @@ namespace {
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
 
-std::string num(double v)
-{
-    std::ostringstream os;
-    os << v;
-    return os.str();
-}
-
 std::string joined(const std::vector<std::string>& items)
 {
     std::string s;
@@ -38,7 +32,8 @@ struct ChannelAccumulator {
     std::size_t warnCount = 0, failCount = 0;
 };
 
-/// Per-row results, reduced in row order so that sums do not depend on threads.
+/// The results of one row, or of all rows once reduced (in row order, so that sums
+/// do not depend on threads).
 struct RowAccumulator {
     std::vector<ChannelAccumulator> channels;
     std::vector<std::size_t> layerWarn, layerFail;
@@ -55,6 +50,282 @@ std::vector<std::string> selectChannels(const FloatImage& image, const std::stri
     return out;
 }
 
+/// Throws IncomparableError "NAME_A is WxH, NAME_B is WxH" unless `a` and `b` have
+/// the same size.
+void checkSameSize(const FloatImage& a, const FloatImage& b, const std::string& nameA, const std::string& nameB)
+{
+    if (a.width != b.width || a.height != b.height)
+        throw IncomparableError(nameA + " is " + std::to_string(a.width) + "x" +
+                                std::to_string(a.height) + ", " + nameB + " is " +
+                                std::to_string(b.width) + "x" + std::to_string(b.height));
+}
+
+/// Every channel, in A's order, when both images have the same channel set.
+std::vector<std::string> allChannels(const FloatImage& a, const FloatImage& b, const std::string& nameA,
+                                     const std::string& nameB)
+{
+    std::vector<std::string> onlyA, onlyB;
+    for (const std::string& c : a.channels)
+        if (b.channelIndex(c) < 0) onlyA.push_back(c);
+    for (const std::string& c : b.channels)
+        if (a.channelIndex(c) < 0) onlyB.push_back(c);
+    if (!onlyA.empty() || !onlyB.empty()) {
+        std::string msg = "channels differ:";
+        if (!onlyA.empty()) msg += " only in " + nameA + ": " + joined(onlyA);
+        if (!onlyA.empty() && !onlyB.empty()) msg += ";";
+        if (!onlyB.empty()) msg += " only in " + nameB + ": " + joined(onlyB);
+        throw IncomparableError(msg);
+    }
+    return a.channels;
+}
+
+/// The channels that `requests` (channel or layer names) select, in A's order;
+/// each must be in both images.
+std::vector<std::string> requestedChannels(const FloatImage& a, const FloatImage& b,
+                                           const std::vector<std::string>& requests,
+                                           const std::string& nameA, const std::string& nameB)
+{
+    std::set<std::string> wanted;
+    for (const std::string& request : requests) {
+        const std::vector<std::string> inA = selectChannels(a, request);
+        if (inA.empty()) throw IncomparableError("channel " + request + " is not in " + nameA);
+        if (selectChannels(b, request).empty())
+            throw IncomparableError("channel " + request + " is not in " + nameB);
+        wanted.insert(inA.begin(), inA.end());
+    }
+    std::vector<std::string> names;
+    for (const std::string& c : a.channels)
+        if (wanted.count(c)) {
+            if (b.channelIndex(c) < 0) throw IncomparableError("channel " + c + " is not in " + nameB);
+            names.push_back(c);
+        }
+    return names;
+}
+
+/// The compared channels, where they are in both images, and their layers.
+struct ChannelPlan {
+    std::vector<std::string> names;       ///< in A's order
+    std::vector<int> indexA, indexB;      ///< per compared channel
+    std::vector<int> layerIndex;          ///< per compared channel, into layerNames
+    std::vector<std::string> layerNames;  ///< in order of first channel
+
+    int channelCount() const { return int(names.size()); }
+    int layerCount() const { return int(layerNames.size()); }
+};
+
+/// The plan for comparing channels `names` of `a` and `b`.
+ChannelPlan planChannels(const FloatImage& a, const FloatImage& b, std::vector<std::string> names)
+{
+    ChannelPlan plan;
+    plan.names = std::move(names);
+    for (const std::string& name : plan.names) {
+        plan.indexA.push_back(a.channelIndex(name));
+        plan.indexB.push_back(b.channelIndex(name));
+        const std::string layer = layerOf(name);
+        auto it = std::find(plan.layerNames.begin(), plan.layerNames.end(), layer);
+        plan.layerIndex.push_back(int(it - plan.layerNames.begin()));
+        if (it == plan.layerNames.end()) plan.layerNames.push_back(layer);
+    }
+    return plan;
+}
+
+/// The error statistics of row `y`; writes the row's part of `errorMap` (the
+/// largest error of each pixel). `layerWarned` and `layerFailed` are scratch space
+/// of one entry per layer.
+void accumulateRow(const FloatImage& a, const FloatImage& b, const ChannelPlan& plan, const Thresholds& t,
+                   int y, RowAccumulator& row, std::vector<float>& errorMap, std::vector<char>& layerWarned,
+                   std::vector<char>& layerFailed)
+{
+    const int nch = plan.channelCount(), nlayers = plan.layerCount();
+    row.channels.assign(size_t(nch), {});
+    row.layerWarn.assign(size_t(nlayers), 0);
+    row.layerFail.assign(size_t(nlayers), 0);
+    for (int x = 0; x < a.width; ++x) {
+        std::fill(layerWarned.begin(), layerWarned.end(), 0);
+        std::fill(layerFailed.begin(), layerFailed.end(), 0);
+        double pixelMax = 0;
+        for (int c = 0; c < nch; ++c) {
+            const double e = valueError(a.at(x, y, plan.indexA[size_t(c)]), b.at(x, y, plan.indexB[size_t(c)]));
+            ChannelAccumulator& acc = row.channels[size_t(c)];
+            acc.sum += e;
+            acc.sumSquares += e * e;
+            if (e > acc.max) {
+                acc.max = e;
+                acc.maxX = x;
+                acc.maxY = y;
+            }
+            if (e > t.warn) {
+                ++acc.warnCount;
+                layerWarned[size_t(plan.layerIndex[size_t(c)])] = 1;
+            }
+            if (e > t.fail) {
+                ++acc.failCount;
+                layerFailed[size_t(plan.layerIndex[size_t(c)])] = 1;
+            }
+            pixelMax = std::max(pixelMax, e);
+        }
+        bool warned = false, failed = false;
+        for (int l = 0; l < nlayers; ++l) {
+            row.layerWarn[size_t(l)] += layerWarned[size_t(l)];
+            row.layerFail[size_t(l)] += layerFailed[size_t(l)];
+            warned = warned || layerWarned[size_t(l)];
+            failed = failed || layerFailed[size_t(l)];
+        }
+        row.warn += warned;
+        row.fail += failed;
+        errorMap[size_t(y) * a.width + x] = float(pixelMax);
+    }
+}
+
+/// Every row's statistics, rows in parallel; fills `errorMap` (width × height).
+std::vector<RowAccumulator> accumulateRows(const FloatImage& a, const FloatImage& b, const ChannelPlan& plan,
+                                           const Thresholds& t, std::vector<float>& errorMap)
+{
+    std::vector<RowAccumulator> rows(size_t(a.height));
+    const size_t nlayers = size_t(plan.layerCount());
+    tbb::parallel_for(tbb::blocked_range<int>(0, a.height), [&](const tbb::blocked_range<int>& r) {
+        std::vector<char> layerWarned(nlayers), layerFailed(nlayers);
+        for (int y = r.begin(); y != r.end(); ++y)
+            accumulateRow(a, b, plan, t, y, rows[size_t(y)], errorMap, layerWarned, layerFailed);
+    });
+    return rows;
+}
+
+/// The rows reduced in row order (so that sums do not depend on threads): one
+/// accumulator per channel, warning and failing pixel counts per layer and overall.
+RowAccumulator reduceRows(const std::vector<RowAccumulator>& rows, const ChannelPlan& plan)
+{
+    const int nch = plan.channelCount(), nlayers = plan.layerCount();
+    RowAccumulator total;
+    total.channels.assign(size_t(nch), {});
+    total.layerWarn.assign(size_t(nlayers), 0);
+    total.layerFail.assign(size_t(nlayers), 0);
+    for (const RowAccumulator& row : rows) {
+        for (int c = 0; c < nch; ++c) {
+            const ChannelAccumulator& r = row.channels[size_t(c)];
+            ChannelAccumulator& acc = total.channels[size_t(c)];
+            acc.sum += r.sum;
+            acc.sumSquares += r.sumSquares;
+            if (r.max > acc.max) {
+                acc.max = r.max;
+                acc.maxX = r.maxX;
+                acc.maxY = r.maxY;
+            }
+            acc.warnCount += r.warnCount;
+            acc.failCount += r.failCount;
+        }
+        for (int l = 0; l < nlayers; ++l) {
+            total.layerWarn[size_t(l)] += row.layerWarn[size_t(l)];
+            total.layerFail[size_t(l)] += row.layerFail[size_t(l)];
+        }
+        total.warn += row.warn;
+        total.fail += row.fail;
+    }
+    return total;
+}
+
+/// The statistics over the compared channels `members` (indices into plan.names)
+/// of an image of `pixels` pixels.
+ErrorStats statsOf(const std::string& name, const std::vector<int>& members, std::size_t warnPixels,
+                   std::size_t failPixels, const RowAccumulator& total, const ChannelPlan& plan, double pixels)
+{
+    ErrorStats s;
+    s.name = name;
+    double sum = 0, sumSquares = 0;
+    for (int c : members) {
+        const ChannelAccumulator& acc = total.channels[size_t(c)];
+        s.channels.push_back(plan.names[size_t(c)]);
+        sum += acc.sum;
+        sumSquares += acc.sumSquares;
+        // The largest error; ties go to the earlier pixel in scan order.
+        const bool better = acc.max > s.max ||
+                            (acc.max == s.max && acc.maxY >= 0 &&
+                             (s.maxY < 0 || acc.maxY < s.maxY || (acc.maxY == s.maxY && acc.maxX < s.maxX)));
+        if (better) {
+            s.max = acc.max;
+            s.maxX = acc.maxX;
+            s.maxY = acc.maxY;
+            s.maxChannel = plan.names[size_t(c)];
+        }
+    }
+    const double count = pixels * double(members.size());
+    s.mean = sum / count;
+    const double mse = sumSquares / count;
+    s.rms = std::sqrt(mse);
+    s.psnr = mse > 0 ? 10.0 * std::log10(1.0 / mse) : kInf;
+    s.warnPixels = warnPixels;
+    s.failPixels = failPixels;
+    s.warnPercent = 100.0 * double(warnPixels) / pixels;
+    s.failPercent = 100.0 * double(failPixels) / pixels;
+    return s;
+}
+
+/// Fills result.channels, result.layers and result.all from the reduced rows.
+void setStatistics(Comparison& result, const RowAccumulator& total, const ChannelPlan& plan)
+{
+    const double n = double(result.pixelCount());
+    std::vector<int> allMembers;
+    for (int c = 0; c < plan.channelCount(); ++c) {
+        const ChannelAccumulator& acc = total.channels[size_t(c)];
+        result.channels.push_back(
+            statsOf(plan.names[size_t(c)], {c}, acc.warnCount, acc.failCount, total, plan, n));
+        allMembers.push_back(c);
+    }
+    for (int l = 0; l < plan.layerCount(); ++l) {
+        std::vector<int> members;
+        for (int c = 0; c < plan.channelCount(); ++c)
+            if (plan.layerIndex[size_t(c)] == l) members.push_back(c);
+        result.layers.push_back(statsOf(plan.layerNames[size_t(l)], members, total.layerWarn[size_t(l)],
+                                        total.layerFail[size_t(l)], total, plan, n));
+    }
+    result.all = statsOf("all", allMembers, total.warn, total.fail, total, plan, n);
+}
+
+/// Sets result.verdict and result.reason from result.all, as idiff decides (but
+/// returning WARN whenever it applies).
+void decideVerdict(Comparison& result, const Thresholds& t)
+{
+    const ErrorStats& all = result.all;
+    const double n = double(result.pixelCount());
+    auto num = [](double v) { return formatNumber(v, 6); };
+    auto where = [&] {
+        return " at (" + std::to_string(all.maxX) + "," + std::to_string(all.maxY) + ") in " + all.maxChannel;
+    };
+    auto over = [&](std::size_t pixels, double percent, const char* flag, double threshold,
+                    const char* percentFlag, double limit) {
+        return std::to_string(pixels) + " pixels (" + num(percent) + "%) over " + flag + " " + num(threshold) +
+               ", more than " + percentFlag + " " + num(limit);
+    };
+    if (double(all.failPixels) * 100.0 > t.failPercent * n) {
+        result.verdict = Verdict::Fail;
+        result.reason = over(all.failPixels, all.failPercent, "--fail", t.fail, "--failpercent", t.failPercent);
+    } else if (all.max > t.hardFail) {
+        result.verdict = Verdict::Fail;
+        result.reason = "max error " + num(all.max) + where() + " over --hardfail " + num(t.hardFail);
+    } else if (double(all.warnPixels) * 100.0 > t.warnPercent * n) {
+        result.verdict = Verdict::Warn;
+        result.reason = over(all.warnPixels, all.warnPercent, "--warn", t.warn, "--warnpercent", t.warnPercent);
+    } else if (all.max > t.hardWarn) {
+        result.verdict = Verdict::Warn;
+        result.reason = "max error " + num(all.max) + where() + " over --hardwarn " + num(t.hardWarn);
+    } else {
+        result.verdict = Verdict::Pass;
+        result.reason = "max error " + num(all.max) + (all.max > 0 ? where() : std::string()) + ", " +
+                        std::to_string(all.warnPixels) + " pixels over --warn " + num(t.warn) + ", " +
+                        std::to_string(all.failPixels) + " over --fail " + num(t.fail);
+    }
+}
+
+/// Mean SSIM of luminance when asked for, R, G and B or Y are compared, and the
+/// images are 11×11 or larger; else NaN.
+double ssimIfApplicable(const FloatImage& a, const FloatImage& b, const std::vector<std::string>& names,
+                        bool wanted)
+{
+    if (!wanted || a.width < 11 || a.height < 11) return std::numeric_limits<double>::quiet_NaN();
+    auto has = [&](const char* c) { return std::count(names.begin(), names.end(), c) > 0; };
+    if (!(has("R") && has("G") && has("B")) && !has("Y")) return std::numeric_limits<double>::quiet_NaN();
+    return meanSsim(ssimLuminance(a), ssimLuminance(b), a.width, a.height);
+}
 /// Mean SSIM over the rows of the valid region, in row order.
 double ssimFromMoments(const std::array<std::vector<double>, 5>& h, int outWidth, int height,
                        const std::array<double, 11>& g)
@@ -129,228 +400,21 @@ double valueError(float a, float b)
 Comparison compareImages(const FloatImage& a, const FloatImage& b, const CompareOptions& options,
                          const std::string& nameA, const std::string& nameB)
 {
-    if (a.width != b.width || a.height != b.height)
-        throw IncomparableError(nameA + " is " + std::to_string(a.width) + "x" +
-                                std::to_string(a.height) + ", " + nameB + " is " +
-                                std::to_string(b.width) + "x" + std::to_string(b.height));
-
-    // The compared channels, in A's order, and their indices in both images.
-    std::vector<std::string> names;
-    if (options.channels.empty()) {
-        std::vector<std::string> onlyA, onlyB;
-        for (const std::string& c : a.channels)
-            if (b.channelIndex(c) < 0) onlyA.push_back(c);
-        for (const std::string& c : b.channels)
-            if (a.channelIndex(c) < 0) onlyB.push_back(c);
-        if (!onlyA.empty() || !onlyB.empty()) {
-            std::string msg = "channels differ:";
-            if (!onlyA.empty()) msg += " only in " + nameA + ": " + joined(onlyA);
-            if (!onlyA.empty() && !onlyB.empty()) msg += ";";
-            if (!onlyB.empty()) msg += " only in " + nameB + ": " + joined(onlyB);
-            throw IncomparableError(msg);
-        }
-        names = a.channels;
-    } else {
-        std::set<std::string> wanted;
-        for (const std::string& request : options.channels) {
-            const std::vector<std::string> inA = selectChannels(a, request);
-            if (inA.empty()) throw IncomparableError("channel " + request + " is not in " + nameA);
-            if (selectChannels(b, request).empty())
-                throw IncomparableError("channel " + request + " is not in " + nameB);
-            wanted.insert(inA.begin(), inA.end());
-        }
-        for (const std::string& c : a.channels)
-            if (wanted.count(c)) {
-                if (b.channelIndex(c) < 0)
-                    throw IncomparableError("channel " + c + " is not in " + nameB);
-                names.push_back(c);
-            }
-    }
+    checkSameSize(a, b, nameA, nameB);
+    std::vector<std::string> names = options.channels.empty()
+                                         ? allChannels(a, b, nameA, nameB)
+                                         : requestedChannels(a, b, options.channels, nameA, nameB);
     if (names.empty()) throw IncomparableError(nameA + " has no channels");
-
-    const int nch = int(names.size());
-    std::vector<int> indexA(static_cast<size_t>(nch)), indexB(static_cast<size_t>(nch)),
-        layerIndex(static_cast<size_t>(nch));
-    std::vector<std::string> layerNames;
-    for (int c = 0; c < nch; ++c) {
-        indexA[size_t(c)] = a.channelIndex(names[size_t(c)]);
-        indexB[size_t(c)] = b.channelIndex(names[size_t(c)]);
-        const std::string layer = layerOf(names[size_t(c)]);
-        auto it = std::find(layerNames.begin(), layerNames.end(), layer);
-        layerIndex[size_t(c)] = int(it - layerNames.begin());
-        if (it == layerNames.end()) layerNames.push_back(layer);
-    }
-    const int nlayers = int(layerNames.size());
-    const Thresholds& t = options.thresholds;
+    const ChannelPlan plan = planChannels(a, b, std::move(names));
 
     Comparison result;
     result.width = a.width;
     result.height = a.height;
     result.errorMap.assign(result.pixelCount(), 0.0f);
-
-    std::vector<RowAccumulator> rows(size_t(a.height));
-    tbb::parallel_for(tbb::blocked_range<int>(0, a.height), [&](const tbb::blocked_range<int>& r) {
-        std::vector<char> layerWarned(static_cast<size_t>(nlayers)), layerFailed(static_cast<size_t>(nlayers));
-        for (int y = r.begin(); y != r.end(); ++y) {
-            RowAccumulator& row = rows[size_t(y)];
-            row.channels.assign(size_t(nch), {});
-            row.layerWarn.assign(size_t(nlayers), 0);
-            row.layerFail.assign(size_t(nlayers), 0);
-            for (int x = 0; x < a.width; ++x) {
-                std::fill(layerWarned.begin(), layerWarned.end(), 0);
-                std::fill(layerFailed.begin(), layerFailed.end(), 0);
-                double pixelMax = 0;
-                for (int c = 0; c < nch; ++c) {
-                    const double e = valueError(a.at(x, y, indexA[size_t(c)]), b.at(x, y, indexB[size_t(c)]));
-                    ChannelAccumulator& acc = row.channels[size_t(c)];
-                    acc.sum += e;
-                    acc.sumSquares += e * e;
-                    if (e > acc.max) {
-                        acc.max = e;
-                        acc.maxX = x;
-                        acc.maxY = y;
-                    }
-                    if (e > t.warn) {
-                        ++acc.warnCount;
-                        layerWarned[size_t(layerIndex[size_t(c)])] = 1;
-                    }
-                    if (e > t.fail) {
-                        ++acc.failCount;
-                        layerFailed[size_t(layerIndex[size_t(c)])] = 1;
-                    }
-                    pixelMax = std::max(pixelMax, e);
-                }
-                bool warned = false, failed = false;
-                for (int l = 0; l < nlayers; ++l) {
-                    row.layerWarn[size_t(l)] += layerWarned[size_t(l)];
-                    row.layerFail[size_t(l)] += layerFailed[size_t(l)];
-                    warned = warned || layerWarned[size_t(l)];
-                    failed = failed || layerFailed[size_t(l)];
-                }
-                row.warn += warned;
-                row.fail += failed;
-                result.errorMap[size_t(y) * a.width + x] = float(pixelMax);
-            }
-        }
-    });
-
-    // Reduce rows in order.
-    const double n = double(result.pixelCount());
-    std::vector<ChannelAccumulator> total(static_cast<size_t>(nch));
-    std::vector<std::size_t> layerWarn(static_cast<size_t>(nlayers), 0),
-        layerFail(static_cast<size_t>(nlayers), 0);
-    std::size_t warnAll = 0, failAll = 0;
-    for (const RowAccumulator& row : rows) {
-        for (int c = 0; c < nch; ++c) {
-            const ChannelAccumulator& r = row.channels[size_t(c)];
-            ChannelAccumulator& acc = total[size_t(c)];
-            acc.sum += r.sum;
-            acc.sumSquares += r.sumSquares;
-            if (r.max > acc.max) {
-                acc.max = r.max;
-                acc.maxX = r.maxX;
-                acc.maxY = r.maxY;
-            }
-            acc.warnCount += r.warnCount;
-            acc.failCount += r.failCount;
-        }
-        for (int l = 0; l < nlayers; ++l) {
-            layerWarn[size_t(l)] += row.layerWarn[size_t(l)];
-            layerFail[size_t(l)] += row.layerFail[size_t(l)];
-        }
-        warnAll += row.warn;
-        failAll += row.fail;
-    }
-
-    // Statistics over a set of channels.
-    auto statsOf = [&](const std::string& name, const std::vector<int>& members, std::size_t warnPixels,
-                       std::size_t failPixels) {
-        ErrorStats s;
-        s.name = name;
-        double sum = 0, sumSquares = 0;
-        for (int c : members) {
-            const ChannelAccumulator& acc = total[size_t(c)];
-            s.channels.push_back(names[size_t(c)]);
-            sum += acc.sum;
-            sumSquares += acc.sumSquares;
-            // The largest error; ties go to the earlier pixel in scan order.
-            const bool better = acc.max > s.max ||
-                                (acc.max == s.max && acc.maxY >= 0 &&
-                                 (s.maxY < 0 || acc.maxY < s.maxY ||
-                                  (acc.maxY == s.maxY && acc.maxX < s.maxX)));
-            if (better) {
-                s.max = acc.max;
-                s.maxX = acc.maxX;
-                s.maxY = acc.maxY;
-                s.maxChannel = names[size_t(c)];
-            }
-        }
-        const double count = n * double(members.size());
-        s.mean = sum / count;
-        const double mse = sumSquares / count;
-        s.rms = std::sqrt(mse);
-        s.psnr = mse > 0 ? 10.0 * std::log10(1.0 / mse) : kInf;
-        s.warnPixels = warnPixels;
-        s.failPixels = failPixels;
-        s.warnPercent = 100.0 * double(warnPixels) / n;
-        s.failPercent = 100.0 * double(failPixels) / n;
-        return s;
-    };
-
-    std::vector<int> allMembers;
-    for (int c = 0; c < nch; ++c) {
-        result.channels.push_back(statsOf(names[size_t(c)], {c}, total[size_t(c)].warnCount,
-                                          total[size_t(c)].failCount));
-        allMembers.push_back(c);
-    }
-    for (int l = 0; l < nlayers; ++l) {
-        std::vector<int> members;
-        for (int c = 0; c < nch; ++c)
-            if (layerIndex[size_t(c)] == l) members.push_back(c);
-        result.layers.push_back(statsOf(layerNames[size_t(l)], members, layerWarn[size_t(l)],
-                                        layerFail[size_t(l)]));
-    }
-    result.all = statsOf("all", allMembers, warnAll, failAll);
-
-    // The verdict, as idiff decides it (but returning WARN whenever it applies).
-    const ErrorStats& all = result.all;
-    auto where = [&] {
-        return " at (" + std::to_string(all.maxX) + "," + std::to_string(all.maxY) + ") in " +
-               all.maxChannel;
-    };
-    auto over = [&](std::size_t pixels, double percent, const char* flag, double threshold,
-                    const char* percentFlag, double limit) {
-        return std::to_string(pixels) + " pixels (" + num(percent) + "%) over " + flag + " " +
-               num(threshold) + ", more than " + percentFlag + " " + num(limit);
-    };
-    if (double(all.failPixels) * 100.0 > t.failPercent * n) {
-        result.verdict = Verdict::Fail;
-        result.reason = over(all.failPixels, all.failPercent, "--fail", t.fail, "--failpercent", t.failPercent);
-    } else if (all.max > t.hardFail) {
-        result.verdict = Verdict::Fail;
-        result.reason = "max error " + num(all.max) + where() + " over --hardfail " + num(t.hardFail);
-    } else if (double(all.warnPixels) * 100.0 > t.warnPercent * n) {
-        result.verdict = Verdict::Warn;
-        result.reason = over(all.warnPixels, all.warnPercent, "--warn", t.warn, "--warnpercent", t.warnPercent);
-    } else if (all.max > t.hardWarn) {
-        result.verdict = Verdict::Warn;
-        result.reason = "max error " + num(all.max) + where() + " over --hardwarn " + num(t.hardWarn);
-    } else {
-        result.verdict = Verdict::Pass;
-        result.reason = "max error " + num(all.max) +
-                        (all.max > 0 ? where() : std::string()) + ", " + std::to_string(all.warnPixels) +
-                        " pixels over --warn " + num(t.warn) + ", " + std::to_string(all.failPixels) +
-                        " over --fail " + num(t.fail);
-    }
-
-    if (options.ssim && a.width >= 11 && a.height >= 11) {
-        const bool rgb = std::count(names.begin(), names.end(), "R") &&
-                         std::count(names.begin(), names.end(), "G") &&
-                         std::count(names.begin(), names.end(), "B");
-        const bool luminance = std::count(names.begin(), names.end(), "Y") > 0;
-        if (rgb || luminance)
-            result.ssim = meanSsim(ssimLuminance(a), ssimLuminance(b), a.width, a.height);
-    }
+    const RowAccumulator total = reduceRows(accumulateRows(a, b, plan, options.thresholds, result.errorMap), plan);
+    setStatistics(result, total, plan);
+    decideVerdict(result, options.thresholds);
+    result.ssim = ssimIfApplicable(a, b, plan.names, options.ssim);
     return result;
 }
 

@@ -2,13 +2,12 @@
 
 #include "util/atomic_file.h"
 #include "util/error.h"
+#include "util/format.h"
 #include "hamilton/version.h"
 
-#include <charconv>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
-#include <fstream>
 #include <sstream>
 
 namespace hamilton::image {
@@ -59,13 +58,7 @@ std::string escapeHtml(const std::string& s)
 }
 
 /// A number for the HTML table: six significant digits.
-std::string short6(double v)
-{
-    if (!std::isfinite(v)) return formatNumber(v);
-    char buf[32];
-    std::snprintf(buf, sizeof buf, "%.6g", v);
-    return buf;
-}
+std::string short6(double v) { return formatNumber(v, 6); }
 
 void statsJson(std::ostream& os, const ErrorStats& s)
 {
@@ -89,17 +82,6 @@ void statsRow(std::ostream& os, const ErrorStats& s, const char* cls)
 }
 
 } // namespace
-
-std::string formatNumber(double v)
-{
-    if (std::isnan(v)) return "nan";
-    if (std::isinf(v)) return v > 0 ? "inf" : "-inf";
-    // The shortest representation that reads back to the same double.
-    char buf[64];
-    const auto end = std::to_chars(buf, buf + sizeof buf, v).ptr;
-    *end = '\0';
-    return buf;
-}
 
 Summary summarize(const std::vector<FrameResult>& results)
 {
@@ -256,18 +238,6 @@ std::string Report::html() const
     }
     os << "</body>\n</html>\n";
     return os.str();
-}
-
-void writeTextFile(const std::string& path, const std::string& text)
-{
-    AtomicOutput out(path);
-    {
-        std::ofstream file(out.temporaryPath(), std::ios::binary);
-        file << text;
-        file.close();
-        if (!file) throw IoError("cannot write '" + path + "'");
-    }
-    out.commit();
 }
 
 void Report::write(const std::string& dir) const

@@ -6,8 +6,9 @@
 /// side by side, the heat map and the metrics table.
 ///
 /// JSON numbers are written in the shortest form that reads back to the same
-/// double; non-finite numbers, which JSON lacks, are written as the strings "inf",
-/// "-inf" and "nan" (the PSNR of identical images is "inf").
+/// double (formatNumber, util/format.h); non-finite numbers, which JSON lacks, are
+/// written as the strings "inf", "-inf" and "nan" (the PSNR of identical images is
+/// "inf"). The HTML tables show six significant digits.
 
 #include "image/compare.h"
 #include "image/image_io.h"
@@ -38,11 +39,8 @@ struct Summary {
     int exitCode = 0;
 };
 
+/// The counts of `results` and their exit code.
 Summary summarize(const std::vector<FrameResult>& results);
-
-/// The shortest decimal form of `v` that reads back exactly ("0.1", "24.08...");
-/// "inf", "-inf", "nan" for non-finite values.
-std::string formatNumber(double v);
 
 /// Collects results and renders them as JSON and HTML.
 class Report {
@@ -77,8 +75,5 @@ private:
     std::vector<FrameResult> mResults;
     std::vector<Pictures> mPictures;
 };
-
-/// Writes `text` to `path` through AtomicOutput. Throws IoError.
-void writeTextFile(const std::string& path, const std::string& text);
 
 } // namespace hamilton::image

@@ -1,26 +1,25 @@
 // hamilton diff: compare two images or two sequences with idiff's thresholds.
-// Argument parsing, input matching and printing only; the comparison lives in
-// image/compare.h, the JSON/HTML report in image/report.h.
+// Argument parsing and printing only; the comparison lives in image/compare.h,
+// the matching of sequences in image/sequence.h, the JSON/HTML report in
+// image/report.h.
 
 #include "commands.h"
 
+#include "util/atomic_file.h"
 #include "util/error.h"
+#include "util/format.h"
 #include "util/frames.h"
 #include "image/compare.h"
 #include "image/image_io.h"
 #include "image/report.h"
+#include "image/sequence.h"
 
 #include "arguments.h"
 
-#include <algorithm>
-#include <cctype>
 #include <cmath>
 #include <cstdio>
-#include <filesystem>
 #include <iostream>
-#include <map>
 #include <optional>
-#include <set>
 #include <string>
 #include <vector>
 
@@ -28,7 +27,6 @@ namespace hamilton::cli {
 
 namespace {
 
-namespace fs = std::filesystem;
 using image::IncomparableError;
 
 const char* kDescription = R"(Compare two images (any format OpenImageIO reads) or two sequences: frame
@@ -62,98 +60,15 @@ the table); JSON lacks infinities, so non-finite numbers are the strings "inf",
 "-inf" and "nan" (the PSNR of identical images is "inf").
 )";
 
-enum class InputKind { File, Pattern, Directory };
-
-InputKind kindOf(const std::string& input)
-{
-    if (hasFramePattern(input)) return InputKind::Pattern;
-    std::error_code ec;
-    if (fs::is_directory(input, ec)) return InputKind::Directory;
-    return InputKind::File;
-}
-
-bool isImageFile(const fs::path& p)
-{
-    static const std::set<std::string> kExtensions = {
-        ".exr", ".png", ".tif", ".tiff", ".jpg", ".jpeg", ".hdr", ".dpx", ".tga",
-        ".bmp", ".webp", ".pfm", ".ppm", ".pgm", ".sgi", ".rgb", ".tx", ".cin"};
-    std::string ext = p.extension().string();
-    std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return char(std::tolower(c)); });
-    return kExtensions.count(ext) > 0;
-}
-
-/// The frames of a pattern: files in its directory that match it.
-std::map<int, std::string> listPattern(const std::string& pattern)
-{
-    std::map<int, std::string> frames;
-    const fs::path parent = fs::path(pattern).parent_path();
-    const std::string prefix = parent.empty() ? std::string() : parent.string() + "/";
-    std::error_code ec;
-    for (fs::directory_iterator it(parent.empty() ? fs::path(".") : parent, ec), end; !ec && it != end;
-         it.increment(ec)) {
-        const std::string candidate = prefix + it->path().filename().string();
-        int frame = 0;
-        if (matchFramePattern(pattern, candidate, &frame)) frames[frame] = candidate;
-    }
-    return frames;
-}
-
-/// The frames of a directory: image files keyed by the last run of digits in their stem.
-std::map<int, std::string> listDirectory(const std::string& dir)
-{
-    std::map<int, std::string> frames;
-    std::error_code ec;
-    std::vector<fs::path> files;
-    for (fs::directory_iterator it(dir, ec), end; !ec && it != end; it.increment(ec)) {
-        const std::string name = it->path().filename().string();
-        if (name.empty() || name[0] == '.' || !isImageFile(it->path())) continue;
-        files.push_back(it->path());
-    }
-    std::sort(files.begin(), files.end());
-    for (const fs::path& p : files) {
-        const std::string stem = p.stem().string();
-        size_t end = stem.find_last_of("0123456789");
-        if (end == std::string::npos) continue;
-        size_t begin = end;
-        while (begin > 0 && std::isdigit(static_cast<unsigned char>(stem[begin - 1]))) --begin;
-        const std::string digits = stem.substr(begin, end + 1 - begin);
-        if (digits.size() > 9) continue;
-        const int frame = std::stoi(digits);
-        auto [it, inserted] = frames.emplace(frame, p.string());
-        if (!inserted)
-            throw IncomparableError(dir + " holds two files for frame " + std::to_string(frame) + ": " +
-                                    fs::path(it->second).filename().string() + " and " +
-                                    p.filename().string());
-    }
-    return frames;
-}
-
-std::map<int, std::string> listFrames(const std::string& input, InputKind kind)
-{
-    std::map<int, std::string> frames = kind == InputKind::Pattern ? listPattern(input) : listDirectory(input);
-    if (frames.empty())
-        throw IncomparableError(kind == InputKind::Pattern ? "no files match " + input
-                                                           : "no numbered image files in " + input);
-    return frames;
-}
-
-std::string num(double v, const char* format = "%.6g")
-{
-    if (!std::isfinite(v)) return image::formatNumber(v);
-    char buf[40];
-    std::snprintf(buf, sizeof buf, format, v);
-    return buf;
-}
-
 void printStatsRow(std::ostream& os, const std::string& label, const image::ErrorStats& s)
 {
     char buf[256];
     const std::string at =
         s.maxX >= 0 ? "(" + std::to_string(s.maxX) + "," + std::to_string(s.maxY) + ") " + s.maxChannel : "-";
     std::snprintf(buf, sizeof buf, "%-14s %12s %12s %12s  %-18s %9s %9zu %8s %9zu %8s\n", label.c_str(),
-                  num(s.mean).c_str(), num(s.rms).c_str(), num(s.max).c_str(), at.c_str(),
-                  num(s.psnr, "%.4g").c_str(), s.warnPixels, num(s.warnPercent, "%.4g").c_str(),
-                  s.failPixels, num(s.failPercent, "%.4g").c_str());
+                  formatNumber(s.mean, 6).c_str(), formatNumber(s.rms, 6).c_str(), formatNumber(s.max, 6).c_str(),
+                  at.c_str(), formatNumber(s.psnr, 4).c_str(), s.warnPixels, formatNumber(s.warnPercent, 4).c_str(),
+                  s.failPixels, formatNumber(s.failPercent, 4).c_str());
     os << buf;
 }
 
@@ -170,7 +85,7 @@ void printTable(std::ostream& os, const image::FrameResult& r)
     for (const auto& s : c.channels) printStatsRow(os, s.name, s);
     for (const auto& s : c.layers) printStatsRow(os, "layer " + s.name, s);
     printStatsRow(os, "all", c.all);
-    os << "SSIM (luminance, 11x11 Gaussian): " << num(c.ssim) << "\n"
+    os << "SSIM (luminance, 11x11 Gaussian): " << formatNumber(c.ssim, 6) << "\n"
        << verdictName(c.verdict) << ": " << c.reason << "\n";
 }
 
@@ -186,10 +101,10 @@ std::string frameLine(const image::FrameResult& r)
     std::snprintf(buf, sizeof buf,
                   "frame %6d  %-5s  max %-12s mean %-12s rms %-12s psnr %-8s >fail %zu (%s%%)  >warn %zu (%s%%)  "
                   "ssim %s\n",
-                  r.frame.value_or(0), verdictName(c.verdict), num(c.all.max).c_str(), num(c.all.mean).c_str(),
-                  num(c.all.rms).c_str(), num(c.all.psnr, "%.4g").c_str(), c.all.failPixels,
-                  num(c.all.failPercent, "%.4g").c_str(), c.all.warnPixels, num(c.all.warnPercent, "%.4g").c_str(),
-                  num(c.ssim).c_str());
+                  r.frame.value_or(0), verdictName(c.verdict), formatNumber(c.all.max, 6).c_str(),
+                  formatNumber(c.all.mean, 6).c_str(), formatNumber(c.all.rms, 6).c_str(),
+                  formatNumber(c.all.psnr, 4).c_str(), c.all.failPixels, formatNumber(c.all.failPercent, 4).c_str(),
+                  c.all.warnPixels, formatNumber(c.all.warnPercent, 4).c_str(), formatNumber(c.ssim, 6).c_str());
     return buf;
 }
 
@@ -204,17 +119,14 @@ struct Options {
 
 int runComparisons(const Options& opt)
 {
-    const InputKind kindA = kindOf(opt.a), kindB = kindOf(opt.b);
+    using image::InputKind;
+    const InputKind kindA = image::kindOf(opt.a), kindB = image::kindOf(opt.b);
     const bool sequence = kindA != InputKind::File || kindB != InputKind::File;
     const bool jsonToStdout = opt.jsonPath == "-";
     std::ostream& out = std::cout;
 
-    // The pairs to compare: (frame, pathA, pathB, error when one side is missing).
-    struct Pair {
-        std::optional<int> frame;
-        std::string a, b, missing;
-    };
-    std::vector<Pair> pairs;
+    // The pairs to compare, each with the error when one side is missing.
+    std::vector<image::FramePair> pairs;
     if (!sequence) {
         pairs.push_back({std::nullopt, opt.a, opt.b, ""});
     } else {
@@ -226,25 +138,11 @@ int runComparisons(const Options& opt)
         for (const std::string& d : opt.diffImages)
             if (!hasFramePattern(d))
                 throw ValueError("--diff-image " + d + " needs a frame pattern (# or %04d) for sequences");
-        const std::map<int, std::string> framesA = listFrames(opt.a, kindA), framesB = listFrames(opt.b, kindB);
-        std::set<int> frames;
-        for (const auto& [f, p] : framesA) frames.insert(f);
-        for (const auto& [f, p] : framesB) frames.insert(f);
-        auto missing = [](const std::string& input, InputKind kind, int frame) {
-            return kind == InputKind::Pattern ? expandFramePattern(input, frame) + " does not exist"
-                                              : "no file for frame " + std::to_string(frame) + " in " + input;
-        };
-        for (int f : frames) {
-            auto ia = framesA.find(f), ib = framesB.find(f);
-            Pair p{f, ia != framesA.end() ? ia->second : "", ib != framesB.end() ? ib->second : "", ""};
-            if (ia == framesA.end()) p.missing = missing(opt.a, kindA, f);
-            if (ib == framesB.end()) p.missing = missing(opt.b, kindB, f);
-            pairs.push_back(p);
-        }
+        pairs = image::pairFrames(opt.a, kindA, opt.b, kindB);
     }
 
     image::Report report(opt.a, opt.b, opt.compare.thresholds, !opt.reportDir.empty());
-    for (const Pair& p : pairs) {
+    for (const image::FramePair& p : pairs) {
         image::FrameResult r;
         r.frame = p.frame;
         r.pathA = p.a;
@@ -293,11 +191,11 @@ int runComparisons(const Options& opt)
         const char* verdict = s.exitCode == 0 ? "PASS" : s.exitCode == 1 ? "WARN" : s.exitCode == 2 ? "FAIL" : "ERROR";
         out << "summary: " << s.frames << " frames: " << s.pass << " pass, " << s.warn << " warn, " << s.fail
             << " fail, " << s.error << " cannot compare";
-        if (worst >= 0) out << "; largest error " << num(worst) << " in frame " << worstFrame;
+        if (worst >= 0) out << "; largest error " << formatNumber(worst, 6) << " in frame " << worstFrame;
         out << "; " << verdict << "\n";
     }
     if (jsonToStdout) out << report.json();
-    else if (!opt.jsonPath.empty()) image::writeTextFile(opt.jsonPath, report.json());
+    else if (!opt.jsonPath.empty()) writeTextFile(opt.jsonPath, report.json());
     if (!opt.reportDir.empty()) {
         report.write(opt.reportDir);
         std::cerr << "hamilton: wrote " << opt.reportDir << "/index.html and " << opt.reportDir
@@ -334,9 +232,9 @@ int runDiff(int argc, char** argv)
                                    {"--failpercent", t.failPercent}, {"--warnpercent", t.warnPercent},
                                    {"--hardfail", t.hardFail}, {"--hardwarn", t.hardWarn}})
             if (!(value >= 0))
-                throw ValueError(std::string(name) + " must be >= 0, got " + image::formatNumber(value));
+                throw ValueError(std::string(name) + " must be >= 0, got " + formatNumber(value));
         if (opt.diffScale && !(*opt.diffScale > 0 && std::isfinite(*opt.diffScale)))
-            throw ValueError("--diff-scale must be a positive number, got " + image::formatNumber(*opt.diffScale));
+            throw ValueError("--diff-scale must be a positive number, got " + formatNumber(*opt.diffScale));
         return runComparisons(opt);
     } catch (const IncomparableError& e) {
         std::cerr << "hamilton: " << e.what() << "\n";
