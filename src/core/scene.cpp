@@ -5,6 +5,8 @@
 
 #include "core/rotation.h"
 #include "core/scene_params.h"
+#include "core/validate.h"
+#include "util/format.h"
 
 #include <toml++/toml.h>
 
@@ -258,8 +260,9 @@ std::vector<std::string> keysOf(const std::string& table)
     return keys;
 }
 
-void readTable(const Origin& origin, const toml::table& table, const std::string& name, int index, FrameParams& out)
+void readTable(const Origin& origin, const toml::table& table, const std::string& name, int index, Scene& scene)
 {
+    FrameParams& out = scene.base;
     const std::string where = name == "light" ? "[[light]]" : "[" + name + "]";
     checkKeys(origin, table, keysOf(name), where);
     for (const ParamInfo& info : sceneParameters()) {
@@ -268,6 +271,7 @@ void readTable(const Origin& origin, const toml::table& table, const std::string
         if (!node && info.alias) node = table.get(info.alias);
         if (!node) continue;
         info.set(out, index, readValue(origin, info, *node, info.path(index)));
+        scene.locations[info.path(index)] = origin.at(node->source());
     }
 }
 
@@ -612,6 +616,7 @@ void Loader::applyOverride(const std::string& text)
     const ParamValue v = readValue(origin, *info, value, info->path(std::max(p.index, 0)));
     if (isLight && p.index == int(lights.size())) lights.emplace_back();
     info->set(scene.base, std::max(p.index, 0), v);
+    scene.locations[info->path(std::max(p.index, 0))] = origin.at(none);
 }
 
 Scene parse(const std::string& text, const std::string& name, const std::vector<std::string>& overrides,
@@ -650,15 +655,16 @@ Scene parse(const std::string& text, const std::string& name, const std::vector<
             int index = 0;
             for (const toml::node& light : *node->as_array()) {
                 base.lights.emplace_back();
-                readTable(origin, *light.as_table(), "light", index++, base);
+                readTable(origin, *light.as_table(), "light", index++, loader.scene);
             }
         } else {
-            readTable(origin, *node->as_table(), table, 0, base);
+            readTable(origin, *node->as_table(), table, 0, loader.scene);
         }
     }
     if (const toml::node* animation = root.get("animation")) loader.readAnimation(origin, *animation->as_table());
     for (const std::string& o : overrides) loader.applyOverride(o);
     loader.resolveTracks();
+    validateScene(loader.scene);
     return std::move(loader.scene);
 }
 

@@ -11,7 +11,9 @@
 
 #include "core/animation.h"
 #include "core/params.h"
+#include "util/error.h"
 
+#include <map>
 #include <string>
 #include <vector>
 
@@ -23,6 +25,10 @@ struct Scene {
     std::string directory;   ///< directory that relative output paths are resolved against
     FrameParams base;        ///< static values (defaults, file, overrides), paths as written
     Animation animation;     ///< frame range, fps, tracks
+    /// Where each parameter that is not a default was set ("camera.up",
+    /// "light[1].direction" → file:line:col, or "--set KEY=VALUE"), for messages
+    /// about values that are valid one by one but not together (validate.h).
+    std::map<std::string, SourceLocation> locations;
 };
 
 /// Loads a scene file and applies overrides ("key=value", the value parsed as a TOML

@@ -1,67 +1,38 @@
 #include "render/camera.h"
 
+#include "core/validate.h"
+
 #include "util/error.h"
 
 #include <cmath>
-#include <sstream>
 
 namespace hamilton::render {
-
-namespace {
-
-std::string str(const Vec3d& v)
-{
-    std::ostringstream os;
-    os << v;
-    return os.str();
-}
-
-} // namespace
 
 Camera::Camera(const CameraParams& p, int width, int height) : mWidth(width), mHeight(height)
 {
     if (width <= 0 || height <= 0)
         throw ValueError("camera: image size must be positive, got " + std::to_string(width) +
                          "x" + std::to_string(height));
-    if (!std::isfinite(p.fov) || p.fov <= 0.0 || p.fov >= 180.0) {
-        std::ostringstream os;
-        os << "camera.fov: expected a vertical field of view in (0, 180) degrees, got " << p.fov;
-        throw ValueError(os.str());
-    }
-    if (!p.position.isFinite())
-        throw ValueError("camera.position: expected finite values, got " + str(p.position));
+    // Every check of the parameters together lives in core/validate.h, shared
+    // with the scene loader (so `hamilton check` refuses what render refuses).
+    if (const std::optional<Problem> problem = cameraProblem(p)) throw ValueError(problem->message);
     mPosition = p.position;
 
     if (p.hasOrientation) {
         const Quatd& q = p.orientation;
-        if (!q.isFinite())
-            throw ValueError("camera.orientation: expected finite values");
         const double n = norm(q);
-        if (n == 0.0)
-            throw ValueError("camera.orientation: the zero quaternion is not a rotation");
         const Quatd u = q / n;
         // The canonical camera looks along +z with +y up; right = forward × up = −x.
         mForward = normalize(rotate(u, Vec3d(0, 0, 1)));
         mUp = normalize(rotate(u, Vec3d(0, 1, 0)));
         mRight = normalize(cross(mForward, mUp));
     } else {
-        if (!p.lookAt.isFinite())
-            throw ValueError("camera.look_at: expected finite values, got " + str(p.lookAt));
-        if (!p.up.isFinite())
-            throw ValueError("camera.up: expected finite values, got " + str(p.up));
         const Vec3d view = p.lookAt - p.position;
         const double viewLength = length(view);
-        if (viewLength == 0.0)
-            throw ValueError("camera: position and look_at coincide at " + str(p.position));
         const double upLength = length(p.up);
-        if (upLength == 0.0)
-            throw ValueError("camera.up: the zero vector has no direction");
         mForward = view / viewLength;
         const Vec3d r = cross(mForward, p.up / upLength);
         const double rLength = length(r);
-        if (rLength < 1e-9)
-            throw ValueError("camera.up: " + str(p.up) + " is parallel to the view direction " +
-                             str(mForward));
         mRight = r / rLength;
         mUp = cross(mRight, mForward);
     }

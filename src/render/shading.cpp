@@ -1,5 +1,7 @@
 #include "render/shading.h"
 
+#include "core/validate.h"
+
 #include "util/error.h"
 #include "render/sampling.h"
 
@@ -27,13 +29,13 @@ Shader::Shader(const FrameParams& p)
         throw ValueError("render.ao_distance: expected a positive distance, got " +
                          std::to_string(mAoDistance));
     for (const LightParams& l : p.lights) {
+        if (const std::optional<Problem> problem = lightProblem(l, int(mLights.size())))
+            throw ValueError(problem->message);
         Light light;
         light.isPoint = l.type == LightType::Point;
         light.position = Vec3f(l.position);
         if (!light.isPoint) {
             const double len = length(l.direction);
-            if (!(len > 0) || !l.direction.isFinite())
-                throw ValueError("light.direction: a directional light needs a non-zero direction");
             light.toLight = Vec3f(-l.direction / len);
         }
         light.radiance = Vec3f(l.color * l.intensity);

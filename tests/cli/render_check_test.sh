@@ -35,6 +35,23 @@ expect_eq "$(cat err.txt)" "hamilton: typo.toml:2:1: unknown key 'max_iteration'
 expect_eq "$rc" 2 "exit code of a bad --set"
 expect_eq "$(cat err.txt)" "hamilton: --set camera.fov=0: camera.fov: expected a value in [0.001, 179.9], got 0" "bad --set message"
 
+# check refuses what render refuses (one validation, core/validate.h), at the value to blame.
+printf '[camera]\nposition = [0, 0, 0]\nlook_at = [0, 0, 0]\n' > coincide.toml
+printf '[camera]\nup = [0, 0, 0]\n' > zero-up.toml
+printf '[camera]\nposition = [0, 4, 0]\nup = [0, 1, 0]\n' > parallel-up.toml
+for cmd in check render; do
+  "$bin" $cmd coincide.toml > /dev/null 2> err.txt; rc=$?
+  expect_eq "$rc" 2 "exit code of $cmd with position = look_at"
+  expect_eq "$(cat err.txt)" "hamilton: coincide.toml:3:11: camera: position and look_at coincide at [0, 0, 0]" "$cmd position = look_at"
+  "$bin" $cmd zero-up.toml > /dev/null 2> err.txt; rc=$?
+  expect_eq "$rc" 2 "exit code of $cmd with a zero up"
+  expect_eq "$(cat err.txt)" "hamilton: zero-up.toml:2:6: camera.up: the zero vector has no direction" "$cmd zero up"
+  "$bin" $cmd parallel-up.toml > /dev/null 2> err.txt; rc=$?
+  expect_eq "$rc" 2 "exit code of $cmd with up along the view"
+  expect_eq "$(cat err.txt)" "hamilton: parallel-up.toml:3:6: camera.up: [0, 1, 0] is parallel to the view direction [0, -1, 0]" "$cmd parallel up"
+done
+[ ! -e "$work/out" ] || fail "a refused render created output"
+
 # 3. A failing render touches no output: no directory, no file.
 "$bin" render typo.toml --output "$work/never/julia.####.exr" > /dev/null 2>&1; rc=$?
 expect_eq "$rc" 2 "exit code of render with a bad scene"

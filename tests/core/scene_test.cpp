@@ -3,6 +3,7 @@
 
 #include "core/scene.h"
 #include "core/scene_params.h"
+#include "util/format.h"
 
 #include <gtest/gtest.h>
 
@@ -222,6 +223,30 @@ TEST(SceneErrors, OutOfRange)
               "scene.toml:2:9: fractal.slice: expected a finite number, got nan");
     EXPECT_EQ(errorOf("[camera]\norientation = [0, 0, 0, 0]\n"),
               "scene.toml:2:15: camera.orientation: expected a non-zero quaternion, got [0, 0, 0, 0]");
+}
+
+TEST(SceneErrors, ValuesThatAreValidAloneButNotTogether)
+{
+    // hamilton check and render load scenes through parseScene, so both refuse
+    // these, at the value to blame (core/validate.h).
+    EXPECT_EQ(errorOf("[camera]\nposition = [0, 0, 0]\nlook_at = [0, 0, 0]\n"),
+              "scene.toml:3:11: camera: position and look_at coincide at [0, 0, 0]");
+    EXPECT_EQ(errorOf("[camera]\nup = [0, 0, 0]\n"), "scene.toml:2:6: camera.up: the zero vector has no direction");
+    EXPECT_EQ(errorOf("[camera]\nposition = [0, 3, 0]\nup = [0, 2, 0]\n"),
+              "scene.toml:3:6: camera.up: [0, 2, 0] is parallel to the view direction [0, -1, 0]");
+    EXPECT_EQ(errorOf("[[light]]\ntype = \"point\"\n[[light]]\ntype = \"directional\"\ndirection = [0, 0, 0]\n"),
+              "scene.toml:5:13: light[1].direction: a directional light needs a finite, non-zero direction, got "
+              "[0, 0, 0]");
+    // From an override: the override is named; from a default: the file.
+    EXPECT_EQ(errorOf("", {"camera.look_at=[0, 0, -3.2]"}),
+              "--set camera.look_at=[0, 0, -3.2]: camera: position and look_at coincide at [0, 0, -3.2]");
+    EXPECT_EQ(errorOf("[camera]\nposition = [0, 5, 0]\n"),
+              "scene.toml: camera.up: [0, 1, 0] is parallel to the view direction [0, -1, 0]");
+    // Animated: the track is blamed, and the frame named.
+    EXPECT_EQ(errorOf("[animation]\nframes = [1, 3]\n[[animation.track]]\ntarget = \"camera.position\"\n"
+                      "keys = [{ frame = 1, value = [0, 0, -3] }, { frame = 3, value = [0, 0, 3] }]\n"
+                      "interpolation = \"linear\"\n"),
+              "scene.toml:3:1: camera: position and look_at coincide at [0, 0, 0] (at frame 2)");
 }
 
 TEST(SceneErrors, Animation)

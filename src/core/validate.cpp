@@ -1,0 +1,102 @@
+#include "core/validate.h"
+
+#include "core/scene.h"
+#include "util/error.h"
+#include "util/format.h"
+
+#include <algorithm>
+#include <cmath>
+#include <sstream>
+
+namespace hamilton {
+
+namespace {
+
+std::string text(const Vec3d& v)
+{
+    std::ostringstream os;
+    os << v;
+    return os.str();
+}
+
+Problem problem(const std::string& key, const std::string& what) { return {{key}, key + ": " + what}; }
+
+} // namespace
+
+std::optional<Problem> cameraProblem(const CameraParams& p)
+{
+    if (!std::isfinite(p.fov) || p.fov <= 0.0 || p.fov >= 180.0)
+        return problem("camera.fov", "expected a vertical field of view in (0, 180) degrees, got " +
+                                         formatNumber(p.fov, 6));
+    if (!p.position.isFinite()) return problem("camera.position", "expected finite values, got " + text(p.position));
+    if (p.hasOrientation) {
+        if (!p.orientation.isFinite()) return problem("camera.orientation", "expected finite values");
+        if (norm(p.orientation) == 0.0) return problem("camera.orientation", "the zero quaternion is not a rotation");
+        return std::nullopt;
+    }
+    if (!p.lookAt.isFinite()) return problem("camera.look_at", "expected finite values, got " + text(p.lookAt));
+    if (!p.up.isFinite()) return problem("camera.up", "expected finite values, got " + text(p.up));
+    const Vec3d view = p.lookAt - p.position;
+    const double viewLength = length(view);
+    if (viewLength == 0.0) return Problem{{"camera.look_at", "camera.position"}, "camera: position and look_at coincide at " + text(p.position)};
+    const double upLength = length(p.up);
+    if (upLength == 0.0) return problem("camera.up", "the zero vector has no direction");
+    const Vec3d forward = view / viewLength;
+    if (length(cross(forward, p.up / upLength)) < 1e-9)
+        return problem("camera.up", text(p.up) + " is parallel to the view direction " + text(forward));
+    return std::nullopt;
+}
+
+std::optional<Problem> lightProblem(const LightParams& light, int index)
+{
+    if (light.type != LightType::Directional) return std::nullopt;
+    const double len = length(light.direction);
+    if (!(len > 0) || !light.direction.isFinite())
+        return problem("light[" + std::to_string(index) + "].direction",
+                       "a directional light needs a finite, non-zero direction, got " + text(light.direction));
+    return std::nullopt;
+}
+
+std::optional<Problem> frameProblem(const FrameParams& params)
+{
+    if (auto p = cameraProblem(params.camera)) return p;
+    for (size_t i = 0; i < params.lights.size(); ++i)
+        if (auto p = lightProblem(params.lights[i], int(i))) return p;
+    return std::nullopt;
+}
+
+void validateFrame(const Scene& scene, const FrameParams& params)
+{
+    const std::optional<Problem> p = frameProblem(params);
+    if (!p) return;
+    SourceLocation where{scene.path, 0, 0};
+    bool animated = false;
+    for (const Track& track : scene.animation.tracks) {
+        if (!animated && std::find(p->keys.begin(), p->keys.end(), track.target) != p->keys.end()) {
+            where = track.where;
+            animated = true;
+        }
+    }
+    for (const std::string& key : p->keys) {
+        if (animated) break;
+        if (auto it = scene.locations.find(key); it != scene.locations.end()) {
+            where = it->second;
+            break;
+        }
+    }
+    std::string message = p->message;
+    if (animated || scene.animation.isAnimated) message += " (at frame " + std::to_string(params.frame) + ")";
+    throw SceneError(where, message);
+}
+
+void validateScene(const Scene& scene)
+{
+    if (!scene.animation.isAnimated) {
+        validateFrame(scene, evaluateFrame(scene, 1));
+        return;
+    }
+    for (int f = scene.animation.firstFrame; f <= scene.animation.lastFrame; ++f)
+        validateFrame(scene, evaluateFrame(scene, f));
+}
+
+} // namespace hamilton

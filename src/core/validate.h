@@ -1,0 +1,49 @@
+#pragma once
+/// \file validate.h
+/// Checks of values that are valid one by one but not together: a camera whose
+/// position is its look_at, an up vector along the view, a directional light
+/// with no direction. One place for them, used by the scene loader (so
+/// `hamilton check` and `hamilton render` refuse the same scenes, with the
+/// file:line:col of the value to blame) and by the renderer's own objects
+/// (Camera, Shader) for parameters built in code.
+
+#include "core/params.h"
+
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace hamilton {
+
+struct Scene;
+
+/// A problem found by a check: the parameters to blame, most likely first
+/// ("camera.up", "light[1].direction"; "camera.look_at" and "camera.position"
+/// when they coincide), and the message.
+struct Problem {
+    std::vector<std::string> keys;
+    std::string message;
+};
+
+/// The first problem of a camera, if any: non-finite values, a field of view
+/// outside (0, 180) degrees, a zero orientation, position equal to look_at,
+/// a zero up vector or one parallel to the view direction.
+std::optional<Problem> cameraProblem(const CameraParams& camera);
+
+/// The first problem of light number `index`, if any: a directional light with
+/// a zero or non-finite direction.
+std::optional<Problem> lightProblem(const LightParams& light, int index);
+
+/// The first problem of the parameters of one frame (camera, then lights).
+std::optional<Problem> frameProblem(const FrameParams& params);
+
+/// Throws SceneError for the first problem of `params` (a frame of `scene`), at
+/// the track that animates a blamed parameter, else where the first blamed
+/// parameter that is not a default was set, else the scene file; "at frame N"
+/// is added for animated scenes.
+void validateFrame(const Scene& scene, const FrameParams& params);
+
+/// validateFrame for every frame of the scene's animation range (or the still).
+void validateScene(const Scene& scene);
+
+} // namespace hamilton
