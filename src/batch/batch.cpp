@@ -1,10 +1,14 @@
 #include "batch/batch.h"
 
+#include "core/validate.h"
+
 #include "util/atomic_file.h"
 #include "util/frames.h"
 #include "util/progress.h"
+#include "fractal/vdb_check.h"
 #include "fractal/volume.h"
 #include "hamilton/version.h"
+#include "render/frame_checks.h"
 #include "render/renderer.h"
 
 #include <OpenImageIO/imageio.h>
@@ -127,6 +131,11 @@ bool isFrameComplete(const std::string& path, const std::string& sceneHash, int 
     return complete;
 }
 
+bool isVolumeFileComplete(const std::string& path)
+{
+    return !fractal::vdbFileProblem(path, {"surface", "density", "iterations"});
+}
+
 std::ostream& operator<<(std::ostream& os, const BatchSummary& s)
 {
     char buffer[400];
@@ -169,14 +178,20 @@ BatchSummary renderBatch(const Scene& scene, const BatchOptions& options)
 
         removeStaleTemporaries(imagePath);
         if (!vdbPath.empty()) removeStaleTemporaries(vdbPath);
-        std::error_code ec;
         if (options.resume && isFrameComplete(imagePath, hash, frame, mode) &&
-            (vdbPath.empty() || std::filesystem::is_regular_file(vdbPath, ec))) {
+            (vdbPath.empty() || isVolumeFileComplete(vdbPath))) {
             ++summary.skipped;
             summary.lastFrame = frame;
             progress.endFrame(0, "complete on disk, skipped");
             continue;
         }
+
+        // Refused before any work: what the loader could not see (frames outside
+        // the animation range) and what does not fit in memory.
+        validateFrame(scene, params);
+        render::checkFrameMemory(params);
+        render::checkFrameOutput(imagePath);
+        if (!vdbPath.empty()) checkOutputPath(vdbPath);
 
         const bool needVolume = !options.direct || !vdbPath.empty();
         // The fog grid is only written, never rendered: build it for --vdb frames only.

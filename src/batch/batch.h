@@ -68,6 +68,11 @@ BatchSummary renderBatch(const Scene& scene, const BatchOptions& options = {});
 bool isFrameComplete(const std::string& path, const std::string& sceneHash, int frame,
                      const std::string& renderMode);
 
+/// True when the VDB file at `path` is whole and holds the grids a `--vdb` frame
+/// writes (surface, density, iterations): fractal::vdbFileProblem finds nothing.
+/// A zero-length, random or cut-short file is not complete.
+bool isVolumeFileComplete(const std::string& path);
+
 /// The number of the signal that asked the running batch to stop, or 0.
 int stopRequested();
 

@@ -28,7 +28,7 @@ farm::FrameState exrFrameState(const std::string& path, const std::string& scene
     std::error_code ec;
     if (!std::filesystem::exists(path, ec)) return farm::FrameState::Missing;
     const bool complete = batch::isFrameComplete(path, sceneHash, frame, "volume") &&
-                          (vdbPath.empty() || std::filesystem::is_regular_file(vdbPath, ec));
+                          (vdbPath.empty() || batch::isVolumeFileComplete(vdbPath));
     return complete ? farm::FrameState::Done : farm::FrameState::Incomplete;
 }
 

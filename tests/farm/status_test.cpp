@@ -3,6 +3,7 @@
 
 #include "util/frames.h"
 #include "farm/status.h"
+#include "fractal/volume.h"
 #include "render/framebuffer.h"
 #include "render/renderer.h"
 
@@ -62,7 +63,14 @@ TEST_F(FarmStatus, DoneMissingIncomplete)
     const std::string vdb = (mDir / "v.####.vdb").string();
     EXPECT_EQ(exrFrameState(expandFramePattern(mPattern, 1), hash, 1, expandFramePattern(vdb, 1)),
               farm::FrameState::Incomplete);
+    // ... and read back: a file that merely exists is not a volume.
     std::ofstream(expandFramePattern(vdb, 1)) << "vdb";
+    EXPECT_EQ(exrFrameState(expandFramePattern(mPattern, 1), hash, 1, expandFramePattern(vdb, 1)),
+              farm::FrameState::Incomplete);
+    FractalParams f;
+    VolumeParams v;
+    v.voxelSize = 3.0 / 32;
+    fractal::writeVdb(expandFramePattern(vdb, 1), fractal::buildVolume(f, v), {f, v, 1});
     EXPECT_EQ(exrFrameState(expandFramePattern(mPattern, 1), hash, 1, expandFramePattern(vdb, 1)),
               farm::FrameState::Done);
 
