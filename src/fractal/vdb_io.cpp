@@ -5,8 +5,10 @@
 // every grid (Blender and vdb_print show grid metadata). The creator string is
 // "hamilton <version>": Blender rotates volumes whose creator starts with "Houdini".
 
+#include "fractal/vdb_check.h"
 #include "fractal/volume.h"
 
+#include "core/scene_params.h"
 #include "util/atomic_file.h"
 #include "util/error.h"
 #include "hamilton/version.h"
@@ -18,9 +20,6 @@
 namespace hamilton::fractal {
 
 namespace {
-
-const char* formulaName(Formula f) { return f == Formula::Z3 ? "z3" : "z2"; }
-const char* surfaceName(SurfaceMode m) { return m == SurfaceMode::Escape ? "escape" : "distance"; }
 
 openvdb::Vec4d toVec4(const Quatd& q) { return {q.w, q.x, q.y, q.z}; }
 Quatd toQuat(const openvdb::Vec4d& v) { return {v[0], v[1], v[2], v[3]}; }
@@ -34,8 +33,8 @@ void addMetadata(openvdb::MetaMap& m, const VdbMetadata& meta, double voxelSize)
     m.insertMeta("slice", openvdb::DoubleMetadata(f.slice));
     m.insertMeta("slice_left", openvdb::Vec4DMetadata(toVec4(f.sliceLeft)));
     m.insertMeta("slice_right", openvdb::Vec4DMetadata(toVec4(f.sliceRight)));
-    m.insertMeta("formula", openvdb::StringMetadata(formulaName(f.formula)));
-    m.insertMeta("surface_mode", openvdb::StringMetadata(surfaceName(f.surface)));
+    m.insertMeta("formula", openvdb::StringMetadata(formulaNames().nameOf(int(f.formula))));
+    m.insertMeta("surface_mode", openvdb::StringMetadata(surfaceModeNames().nameOf(int(f.surface))));
     m.insertMeta("max_iterations", openvdb::Int32Metadata(f.maxIterations));
     m.insertMeta("bailout", openvdb::DoubleMetadata(f.bailout));
     m.insertMeta("epsilon", openvdb::DoubleMetadata(f.epsilonFor(voxelSize)));
@@ -55,6 +54,21 @@ bool readMeta(const openvdb::MetaMap& m, const char* name, V& out)
     if (!p) return false;
     out = p->value();
     return true;
+}
+
+/// The value of the enum metadata `name` of the file at `path` by `table`, or
+/// `fallback` when the file has no such metadata; IoError for a name not in `table`.
+template <typename E>
+E readEnumMeta(const openvdb::MetaMap& m, const std::string& path, const char* name, const EnumTable& table,
+               E fallback)
+{
+    std::string s;
+    if (!readMeta<openvdb::StringMetadata>(m, name, s)) return fallback;
+    const int value = table.valueOf(s);
+    if (value < 0)
+        throw IoError("cannot read '" + path + "': metadata " + name + ": expected one of " + table.list() +
+                      ", got \"" + s + "\"");
+    return E(value);
 }
 
 } // namespace
@@ -85,8 +99,14 @@ void writeVdb(const std::string& path, const Volume& volume, const VdbMetadata& 
         file.write(grids, fileMeta);
         file.close();
     } catch (const openvdb::Exception& e) {
-        throw IoError("cannot write '" + path + "': " + e.what());
+        out.fail(e.what());
     }
+    // io::File::write does not check its stream after writing: a full disk
+    // leaves a short file and no error. Read the descriptors back instead.
+    std::vector<std::string> names;
+    for (const openvdb::GridBase::Ptr& g : grids) names.push_back(g->getName());
+    if (const std::optional<std::string> problem = vdbFileProblem(out.temporaryPath(), names))
+        out.fail("the file written does not read back: " + *problem);
     out.commit();
 }
 
@@ -151,10 +171,8 @@ VdbMetadata readVdbMetadata(const std::string& path)
     if (readMeta<openvdb::Vec4DMetadata>(*m, "slice_left", q)) meta.fractal.sliceLeft = toQuat(q);
     if (readMeta<openvdb::Vec4DMetadata>(*m, "slice_right", q)) meta.fractal.sliceRight = toQuat(q);
     readMeta<openvdb::DoubleMetadata>(*m, "slice", meta.fractal.slice);
-    if (readMeta<openvdb::StringMetadata>(*m, "formula", s))
-        meta.fractal.formula = s == "z3" ? Formula::Z3 : Formula::Z2;
-    if (readMeta<openvdb::StringMetadata>(*m, "surface_mode", s))
-        meta.fractal.surface = s == "escape" ? SurfaceMode::Escape : SurfaceMode::Distance;
+    meta.fractal.formula = readEnumMeta(*m, path, "formula", formulaNames(), meta.fractal.formula);
+    meta.fractal.surface = readEnumMeta(*m, path, "surface_mode", surfaceModeNames(), meta.fractal.surface);
     readMeta<openvdb::Int32Metadata>(*m, "max_iterations", meta.fractal.maxIterations);
     readMeta<openvdb::DoubleMetadata>(*m, "bailout", meta.fractal.bailout);
     readMeta<openvdb::DoubleMetadata>(*m, "epsilon", meta.fractal.epsilon);

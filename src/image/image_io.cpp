@@ -88,7 +88,18 @@ void writeImage(const FloatImage& image, const std::string& path)
     }
     if (!output->open(out.temporaryPath(), spec) ||
         !output->write_image(OIIO::TypeDesc::FLOAT, data) || !output->close())
-        throw IoError("cannot write '" + path + "': " + output->geterror());
+        out.fail(output->geterror());
+    // Some writers (PNG through libpng) do not see a failed write(2): a full disk
+    // leaves a short file and no error. The file must read back before it counts.
+    auto check = OIIO::ImageInput::open(out.temporaryPath());
+    std::vector<float> back(image.pixels.size());
+    if (!check || check->spec().width != image.width || check->spec().height != image.height ||
+        check->spec().nchannels != image.channelCount() ||
+        !check->read_image(0, 0, 0, image.channelCount(), OIIO::TypeDesc::FLOAT, back.data())) {
+        const std::string reason = check ? check->geterror() : OIIO::geterror();
+        out.fail("the file written does not read back (" + reason + ")");
+    }
+    check->close();
     out.commit();
 }
 

@@ -17,6 +17,7 @@
 #include "util/atomic_file.h"
 #include "util/error.h"
 #include "util/parallel.h"
+#include "render/frame_checks.h"
 #include "render/renderer.h"
 
 #include <OpenImageIO/imageio.h>
@@ -115,15 +116,23 @@ void writeExr(const std::string& path, const Framebuffer& fb,
     setExrThreads();
     AtomicOutput out(path);
     std::unique_ptr<OIIO::ImageOutput> writer = OIIO::ImageOutput::create(out.temporaryPath());
-    if (!writer) throw IoError("cannot write " + path + ": " + OIIO::geterror());
-    if (!writer->open(out.temporaryPath(), spec))
-        throw IoError("cannot write " + path + ": " + writer->geterror());
+    if (!writer) out.fail(OIIO::geterror());
+    if (!writer->open(out.temporaryPath(), spec)) out.fail(writer->geterror());
     // Native data (TypeDesc::UNKNOWN): no conversion; all scanlines in one call.
-    if (!writer->write_scanlines(0, fb.height, 0, OIIO::TypeDesc::UNKNOWN, pixels))
-        throw IoError("cannot write " + path + ": " + writer->geterror());
-    if (!writer->close()) throw IoError("cannot write " + path + ": " + writer->geterror());
+    if (!writer->write_scanlines(0, fb.height, 0, OIIO::TypeDesc::UNKNOWN, pixels)) out.fail(writer->geterror());
+    if (!writer->close()) out.fail(writer->geterror());
     writer.reset();
     out.commit();
+}
+
+} // namespace hamilton::render
+
+namespace hamilton::render {
+
+std::size_t exrPixelBytes()
+{
+    static const NativeLayout layout;
+    return layout.pixelBytes;
 }
 
 } // namespace hamilton::render

@@ -6,7 +6,9 @@
 #include <cerrno>
 #include <cstdio>
 #include <cstring>
+#include <fcntl.h>
 #include <filesystem>
+#include <fstream>
 #include <mutex>
 #include <unistd.h>
 
@@ -47,8 +49,43 @@ void createDirectories(const std::string& dir)
     if (ec) throw IoError("cannot create directory '" + dir + "': " + ec.message());
 }
 
+void checkOutputPath(const std::string& path)
+{
+    std::error_code ec;
+    const std::filesystem::file_status st = std::filesystem::status(path, ec);
+    if (std::filesystem::is_directory(st))
+        throw IoError("cannot write '" + path + "': it is a directory (expected a file name, such as '" +
+                      (std::filesystem::path(path) / "frame.####.exr").string() + "')");
+    if (std::filesystem::exists(st) && !std::filesystem::is_regular_file(st))
+        throw IoError("cannot write '" + path +
+                      "': it is not a regular file (a device or a pipe); outputs are written to a temporary "
+                      "beside the target and renamed onto it, so the target must be a file name");
+}
+
+std::string writeProbeFailure(const std::string& dir)
+{
+    const std::string probe = (std::filesystem::path(dir.empty() ? "." : dir) /
+                               (".hamilton-probe-" + std::to_string(::getpid()) + "-" + std::to_string(gCounter++)))
+                                  .string();
+    const int fd = ::open(probe.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0600);
+    if (fd < 0) return std::strerror(errno);
+    std::string reason;
+    static const std::string block(64 * 1024, '\0');
+    for (size_t done = 0; done < block.size() && reason.empty();) {
+        const ssize_t n = ::write(fd, block.data() + done, block.size() - done);
+        if (n < 0 && errno == EINTR) continue;
+        if (n <= 0) reason = std::strerror(n < 0 ? errno : ENOSPC);
+        else done += size_t(n);
+    }
+    if (reason.empty() && ::fsync(fd) != 0) reason = std::strerror(errno);
+    if (::close(fd) != 0 && reason.empty()) reason = std::strerror(errno);
+    ::unlink(probe.c_str());
+    return reason;
+}
+
 AtomicOutput::AtomicOutput(std::string path) : mPath(std::move(path))
 {
+    checkOutputPath(mPath);
     const std::filesystem::path target(mPath);
     createDirectories(target.parent_path().string());
     const std::string name = "." + target.stem().string() + ".tmp-" + std::to_string(::getpid()) +
@@ -63,6 +100,14 @@ AtomicOutput::~AtomicOutput()
     if (!mCommitted) std::remove(mTemporary.c_str());
 }
 
+void AtomicOutput::fail(const std::string& detail) const
+{
+    // The failed temporary still holds its space, so a full disk stays full
+    // for the probe.
+    const std::string reason = writeProbeFailure(std::filesystem::path(mPath).parent_path().string());
+    throw IoError("cannot write '" + mPath + "': " + (reason.empty() ? detail : reason));
+}
+
 void AtomicOutput::commit()
 {
     if (std::rename(mTemporary.c_str(), mPath.c_str()) != 0) {
@@ -71,6 +116,22 @@ void AtomicOutput::commit()
     }
     mCommitted = true;
     unregisterLive(mTemporary.c_str());
+}
+
+void writeTextFile(const std::string& path, const std::string& text, unsigned mode)
+{
+    AtomicOutput out(path);
+    // Create the temporary with the mode (the umask applies), then stream into it.
+    const int fd = ::open(out.temporaryPath().c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, mode_t(mode));
+    if (fd < 0) throw IoError("cannot write '" + path + "': " + std::strerror(errno));
+    ::close(fd);
+    {
+        std::ofstream file(out.temporaryPath(), std::ios::binary | std::ios::trunc);
+        file << text;
+        file.close();
+        if (!file) out.fail("the stream failed");
+    }
+    out.commit();
 }
 
 void removeAllTemporaries()

@@ -26,8 +26,17 @@ public:
     /// Where to write.
     const std::string& temporaryPath() const { return mTemporary; }
     const std::string& path() const { return mPath; }
-    /// Renames the temporary onto the target. Throws IoError on failure.
+    /// Renames the temporary onto the target. Call it only after the writer's
+    /// stream and close were checked (on failure call fail(): the destructor then
+    /// removes the temporary, never renamed). Throws IoError on failure. (No
+    /// fsync: write(2) reports a full disk at once on local file systems, and a
+    /// flush per frame would cost batches more than the frame's compression.)
     void commit();
+    /// For a writer that failed (OpenEXR's "File output failed", a short VDB):
+    /// throws IoError "cannot write 'PATH': REASON", where REASON is the system's
+    /// own words when writing beside the target fails now ("No space left on
+    /// device", "Permission denied", "Read-only file system"), else `detail`.
+    [[noreturn]] void fail(const std::string& detail) const;
 
 private:
     std::string mPath;
@@ -39,7 +48,22 @@ private:
 /// async-signal-safe: unlink only).
 void removeAllTemporaries();
 
+/// Throws IoError when `path` cannot be an output file: it is a directory, or
+/// something other than a regular file (a device such as /dev/null, a pipe),
+/// which cannot be replaced by renaming a temporary onto it.
+void checkOutputPath(const std::string& path);
+
+/// Why writing in `dir` fails now, in the system's words, or "" when a probe
+/// file of 64 KiB can be written, flushed and removed there.
+std::string writeProbeFailure(const std::string& dir);
+
 /// Creates `dir` and its parents (no error if it exists). Throws IoError.
 void createDirectories(const std::string& dir);
+
+/// Writes `text` to `path` through AtomicOutput: the temporary is created with
+/// permissions `mode` less the umask (as open(2) does; 0755 for a script), the
+/// stream and its close are checked, and only a complete file is renamed onto
+/// `path`. Throws IoError "cannot write 'PATH': REASON".
+void writeTextFile(const std::string& path, const std::string& text, unsigned mode = 0644);
 
 } // namespace hamilton

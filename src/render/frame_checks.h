@@ -1,0 +1,32 @@
+#pragma once
+/// \file frame_checks.h
+/// What a frame must satisfy before any work is done for it: its image fits in
+/// memory (the frame's memory guard, as the volume has its own) and its output
+/// can be written as asked. Each is refused with the reason before anything is
+/// built or rendered, not after (std::bad_alloc, a writer that fails at the end).
+
+#include "core/params.h"
+
+#include <cstddef>
+#include <string>
+
+namespace hamilton::render {
+
+/// Bytes per pixel of the interleaved EXR buffer (the file's own channel types).
+std::size_t exrPixelBytes();
+
+/// Bytes a width × height frame holds at its peak: the framebuffer's float
+/// planes and the interleaved EXR buffer they are written through.
+std::size_t frameMemoryBytes(int width, int height);
+
+/// Throws ResourceError when frameMemoryBytes(render.width, render.height)
+/// exceeds the memory limit (volume.memory_limit, or half the physical memory:
+/// fractal::memoryLimitBytes), naming both in GiB.
+void checkFrameMemory(const FrameParams& params);
+
+/// Throws IoError when `path` cannot receive a frame: a directory, a device or
+/// pipe (util/atomic_file.h), or a format other than OpenEXR (.exr), which is
+/// the only one that holds every layer of a frame.
+void checkFrameOutput(const std::string& path);
+
+} // namespace hamilton::render

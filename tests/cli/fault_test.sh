@@ -1,0 +1,118 @@
+#!/usr/bin/env bash
+# Nothing lost, every failure said (issue 14): full disks (a small tmpfs, as
+# root), corrupt volumes on --resume and farm status, runaway and impossible
+# requests, outputs that cannot be written. Each case failed before its fix:
+# a writer exited 0 and left a short file under its final name, resume trusted
+# any .vdb that existed, a 10^9-frame list ate memory, a 65536^2 image ended in
+# std::bad_alloc, a .jpg output wrote garbage.
+#   bash fault_test.sh HAMILTON_BIN SOURCE_DIR BUILD_DIR
+set -uo pipefail
+bin=$1 src=$2 build=$3
+work=$build/tests/cli/fault
+rm -rf "$work" && mkdir -p "$work" && cd "$work" || exit 1
+failures=0
+fail() { echo "FAIL: $*" >&2; failures=$((failures + 1)); }
+expect_eq() { [ "$1" == "$2" ] || fail "$3: expected [$2], got [$1]"; }
+expect_rc() { # expect_rc WANT MESSAGE-FILE-PATTERN DESCRIPTION
+  [ "$rc" == "$1" ] || fail "$3: exit code $rc, expected $1"
+  grep -q -- "$2" err.txt || fail "$3: stderr lacks [$2]: $(cat err.txt)"
+}
+no_temporaries() { [ -z "$(find "$1" -name '.*.tmp-*')" ] || fail "$2: temporaries left: $(find "$1" -name '.*.tmp-*')"; }
+
+# A small, fast scene: 64 voxels across, 64x48 pixels, three frames.
+cat > tiny.toml <<'TOML'
+# Fault test scene: small and quick.
+[volume]
+voxel_size = 0.046875
+[render]
+width = 64
+height = 48
+[animation]
+frames = [1, 3]
+[[animation.track]]
+target = "fractal.slice"
+keys = [{ frame = 1, value = -0.1 }, { frame = 3, value = 0.1 }]
+TOML
+
+# Paths in messages are the user's, as the command line resolved them
+# (--output relative to the working directory, made absolute).
+
+# 1. Full disks. Needs root for mount(8); a non-root run skips only this part.
+if [ "$(id -u)" = 0 ] && mkdir -p full && mount -t tmpfs -o size=160k tmpfs full 2> /dev/null; then
+  trap 'umount "$work/full" 2> /dev/null' EXIT
+  # render --vdb: the EXRs fit, the VDBs do not.
+  "$bin" render tiny.toml --output full/f.####.exr --vdb full/v.####.vdb > /dev/null 2> err.txt; rc=$?
+  expect_rc 2 "hamilton: cannot write '$work/full/v.0001.vdb': No space left on device" "render --vdb on a full disk"
+  [ ! -e full/v.0001.vdb ] || fail "a failed VDB was left under its final name ($(stat -c %s full/v.0001.vdb) bytes)"
+  [ ! -e full/v.0002.vdb ] || fail "render went on after a failed write"
+  no_temporaries full "render --vdb on a full disk"
+  rm -f full/*
+  # hamilton volume: the message names the user's path, nothing claims success.
+  "$bin" volume tiny.toml --output full/big.vdb > out.txt 2> err.txt; rc=$?
+  expect_rc 2 "hamilton: cannot write 'full/big.vdb': No space left on device" "volume on a full disk"
+  grep -q -- '->' err.txt out.txt && fail "volume on a full disk reported a written file"
+  [ ! -e full/big.vdb ] || fail "volume left a short file"
+  no_temporaries full "volume on a full disk"
+  # EXR frames on a disk that is already full.
+  head -c 200k /dev/zero > full/filler 2> /dev/null
+  "$bin" render tiny.toml --frames 1 --output full/f.####.exr > /dev/null 2> err.txt; rc=$?
+  expect_rc 2 "hamilton: cannot write '$work/full/f.0001.exr': No space left on device" "EXR on a full disk"
+  [ ! -e full/f.0001.exr ] || fail "a failed EXR was left under its final name"
+  no_temporaries full "EXR on a full disk"
+  # diff: the heat map (PNG), the report (HTML, JSON).
+  "$bin" render tiny.toml --frames 1 --output a.####.exr > /dev/null 2>&1 || fail "render a"
+  "$bin" render tiny.toml --frames 1 --set fractal.slice=0.05 --output b.####.exr > /dev/null 2>&1 || fail "render b"
+  "$bin" diff a.0001.exr b.0001.exr --diff-image full/heat.png > out.txt 2> err.txt; rc=$?
+  expect_rc 3 "cannot write 'full/heat.png': No space left on device" "diff --diff-image on a full disk"
+  grep -q "wrote" out.txt err.txt && fail "diff said it wrote the heat map"
+  [ ! -e full/heat.png ] || fail "diff left a heat map on a full disk"
+  "$bin" diff a.0001.exr b.0001.exr --report full/report > out.txt 2> err.txt; rc=$?
+  expect_rc 3 "No space left on device" "diff --report on a full disk"
+  [ ! -e full/report/index.html ] || fail "diff left a report on a full disk"
+  no_temporaries full "diff on a full disk"
+  umount full && trap - EXIT
+else
+  echo "fault_test: not root or no tmpfs mount here: skipping the full-disk cases" >&2
+fi
+
+# 2. --resume and farm status trust only VDB files that read back.
+"$bin" render tiny.toml --output seq/f.####.exr --vdb seq/v.####.vdb > /dev/null 2>&1 || fail "render seq"
+: > seq/v.0001.vdb                                              # zero length
+head -c 5000 /dev/urandom > seq/v.0002.vdb                      # random
+size=$(stat -c %s seq/v.0003.vdb); head -c $((size / 2)) seq/v.0003.vdb > cut && mv cut seq/v.0003.vdb # half
+"$bin" farm status tiny.toml --output seq/f.####.exr --vdb seq/v.####.vdb > status.txt 2> err.txt; rc=$?
+expect_eq "$rc" 1 "farm status of a sequence with broken VDBs"
+grep -qx "incomplete: 3 (1-3)" status.txt || fail "farm status did not count the 3 broken VDBs as incomplete: $(cat status.txt err.txt)"
+"$bin" render tiny.toml --output seq/f.####.exr --vdb seq/v.####.vdb --resume > /dev/null 2> err.txt \
+  || fail "resume: $(cat err.txt)"
+grep -q "skipped" err.txt && ! grep -q "(3 rendered, 0 skipped)" err.txt && fail "resume skipped a broken VDB: $(tail -1 err.txt)"
+grep -q "(3 rendered, 0 skipped)" err.txt || fail "resume did not re-render the 3 frames: $(tail -1 err.txt)"
+"$bin" farm status tiny.toml --output seq/f.####.exr --vdb seq/v.####.vdb > /dev/null 2>&1 \
+  || fail "farm status after the resume is not complete"
+
+# 3. Runaway and impossible requests are refused at once, before any output.
+"$bin" render tiny.toml --frames 1-1000000000 --output never/f.####.exr > /dev/null 2> err.txt; rc=$?
+expect_rc 2 "asks for more than 1000000 frames" "a runaway frame list"
+"$bin" render tiny.toml --frames 1 --set render.width=65536 --set render.height=65536 \
+  --output never/f.####.exr > /dev/null 2> err.txt; rc=$?
+expect_rc 2 "a 65536x65536 frame needs about 424.00 GiB" "an image too big for memory"
+grep -q "bad_alloc\|internal error" err.txt && fail "a huge image still ends as an internal error"
+[ ! -e never ] || fail "a refused request created output"
+
+# 4. Outputs that cannot be written as asked are refused before rendering.
+mkdir -p adir
+"$bin" render tiny.toml --frames 1 --output adir > /dev/null 2> err.txt; rc=$?
+expect_rc 2 "hamilton: cannot write '$work/adir': it is a directory" "--output naming a directory"
+"$bin" render tiny.toml --frames 1 --output /dev/null > /dev/null 2> err.txt; rc=$?
+expect_rc 2 "hamilton: cannot write '/dev/null': it is not a regular file" "--output /dev/null"
+for ext in jpg png tif; do
+  "$bin" render tiny.toml --frames 1 --output "img/f.####.$ext" > /dev/null 2> err.txt; rc=$?
+  expect_rc 2 "cannot write '$work/img/f.0001.$ext': frames are written as OpenEXR (.exr)" "--output .$ext"
+done
+[ ! -e img ] || fail "a refused format wrote something"
+
+if [ "$failures" -gt 0 ]; then
+  echo "fault_test: $failures failures" >&2
+  exit 1
+fi
+echo "fault_test: all cases passed"
