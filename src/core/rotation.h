@@ -2,7 +2,7 @@
 /// \file rotation.h
 /// Rotations as quaternions, 3×3 and 4×4 matrices, axis–angle and Euler angles.
 ///
-/// Conventions (see DESIGN.md): a unit quaternion q rotates v to q v q*; matrices act
+/// Conventions (docs/DESIGN.md §3.2): a unit quaternion q rotates v to q v q*; matrices act
 /// on column vectors, v' = M v, stored row-major (m[row][col]); angles are radians.
 /// Axis–angle (θ about unit u) is q = cos(θ/2) + sin(θ/2) u.
 ///

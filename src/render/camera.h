@@ -1,8 +1,8 @@
 #pragma once
 /// \file camera.h
 /// The pinhole camera. Screen-right is forward × up, so a camera at (0, 0, −3.2)
-/// looking at the origin with +y up sees world +x on the image's left (DESIGN.md,
-/// "World and camera"; as in OpenVDB's and Mandelbulber's cameras).
+/// looking at the origin with +y up sees world +x on the image's left (docs/DESIGN.md
+/// §3.5 "World, camera and handedness"; as in OpenVDB's and Mandelbulber's cameras).
 
 #include "core/params.h"
 #include "render/ray.h"

@@ -95,7 +95,7 @@ int runQuietly(const std::vector<std::string>& args)
 }
 
 /// The POV-Ray version of the frame's parameters. POV-Ray's julia_fractal with
-/// `slice <0,0,0,1>, w` samples x + y i + z j + w k, Hamilton's slice (DESIGN.md);
+/// `slice <0,0,0,1>, w` samples x + y i + z j + w k, Hamilton's slice (docs/DESIGN.md §3.4);
 /// `angle` is POV-Ray's horizontal field of view. `clock` carries w.
 std::string povScene(const FrameParams& p, double precision)
 {
