@@ -4,6 +4,7 @@
 
 #include "util/atomic_file.h"
 #include "util/frames.h"
+#include "util/interrupt.h"
 #include "util/progress.h"
 #include "fractal/vdb_check.h"
 #include "fractal/volume.h"
@@ -29,11 +30,11 @@ namespace hamilton::batch {
 
 namespace {
 
-std::atomic<int> gStop{0};
-
 extern "C" void onStopSignal(int signal)
 {
-    if (gStop.exchange(signal) != 0) {
+    // The request is polled between frames and, inside a frame, by the volume
+    // builder's and renderer's loops (util/interrupt.h).
+    if (requestInterrupt(signal) != 0) {
         // A second signal: leave now, without temporaries (async-signal-safe calls only).
         removeAllTemporaries();
         static const char message[] = "\nhamilton: interrupted again; stopped at once\n";
@@ -48,7 +49,7 @@ class SignalScope {
 public:
     explicit SignalScope(bool enabled) : mEnabled(enabled)
     {
-        gStop = 0;
+        clearInterrupt();
         if (!mEnabled) return;
         struct sigaction action {};
         action.sa_handler = onStopSignal;
@@ -106,7 +107,7 @@ void removeStaleTemporaries(const std::string& path)
 
 } // namespace
 
-int stopRequested() { return gStop.load(); }
+int stopRequested() { return interruptSignal(); }
 
 bool isFrameComplete(const std::string& path, const std::string& sceneHash, int frame, const std::string& renderMode)
 {
@@ -169,7 +170,7 @@ BatchSummary renderBatch(const Scene& scene, const BatchOptions& options)
     render::SceneCache sceneCache;                   ///< the volume's Embree scene, while the volume holds
 
     for (int frame : frames) {
-        if (gStop) break;
+        if (interruptSignal()) break;
         const FrameParams params = evaluateFrame(scene, frame);
         const std::string imagePath = expandFramePattern(params.output.image, frame);
         const std::string vdbPath = params.output.vdb.empty() ? "" : expandFramePattern(params.output.vdb, frame);
@@ -193,51 +194,57 @@ BatchSummary renderBatch(const Scene& scene, const BatchOptions& options)
         render::checkFrameOutput(imagePath);
         if (!vdbPath.empty()) checkOutputPath(vdbPath);
 
-        const bool needVolume = !options.direct || !vdbPath.empty();
-        // The fog grid is only written, never rendered: build it for --vdb frames only.
-        const bool needDensity = !vdbPath.empty();
-        if (needVolume && !(volume && volumeParams && isSameVolume(*volumeParams, params) &&
-                            (volume->density || !needDensity))) {
-            progress.update(0, "build");
-            sceneCache.clear(); // free the old grids (and the scene over them) before
-            volume.reset();     // building the new ones
-            const Clock::time_point start = Clock::now();
-            const double cpu = processCpuSeconds();
-            fractal::BuildOptions build;
-            build.buildDensity = needDensity;
-            volume = fractal::buildVolume(params.fractal, params.volume, build);
-            summary.buildSeconds += secondsSince(start);
-            summary.buildCpuSeconds += processCpuSeconds() - cpu;
-            volumeParams = params;
-            ++summary.volumeBuilds;
+        // A request to stop (SIGINT, SIGTERM) reaches into the build and the
+        // render (util/interrupt.h): the frame is abandoned, its temporaries go.
+        try {
+            const bool needVolume = !options.direct || !vdbPath.empty();
+            // The fog grid is only written, never rendered: build it for --vdb frames only.
+            const bool needDensity = !vdbPath.empty();
+            if (needVolume && !(volume && volumeParams && isSameVolume(*volumeParams, params) &&
+                                (volume->density || !needDensity))) {
+                progress.update(0, "build");
+                sceneCache.clear(); // free the old grids (and the scene over them) before
+                volume.reset();     // building the new ones
+                const Clock::time_point start = Clock::now();
+                const double cpu = processCpuSeconds();
+                fractal::BuildOptions build;
+                build.buildDensity = needDensity;
+                volume = fractal::buildVolume(params.fractal, params.volume, build);
+                summary.buildSeconds += secondsSince(start);
+                summary.buildCpuSeconds += processCpuSeconds() - cpu;
+                volumeParams = params;
+                ++summary.volumeBuilds;
+            }
+
+            render::RenderOptions renderOptions;
+            renderOptions.direct = options.direct;
+            renderOptions.sceneCache = &sceneCache;
+            if (options.interactive && options.progress)
+                renderOptions.progress = [&](double fraction) { progress.update(fraction, "render"); };
+            Clock::time_point start = Clock::now();
+            double cpu = processCpuSeconds();
+            render::renderFrameInto(fb, params, options.direct ? nullptr : &*volume, renderOptions);
+            const double renderSeconds = secondsSince(start);
+            summary.renderSeconds += renderSeconds;
+            summary.renderCpuSeconds += processCpuSeconds() - cpu;
+
+            start = Clock::now();
+            cpu = processCpuSeconds();
+            char seconds[32];
+            std::snprintf(seconds, sizeof seconds, "%.3f", renderSeconds);
+            render::writeExr(imagePath, fb,
+                     {{"scene_hash", hash},
+                      {"render_mode", mode},
+                      {"scene", scene.path},
+                      {"creator", std::string("hamilton ") + kVersion},
+                      {"render_seconds", seconds}},
+                     frame, &exrScratch);
+            if (!vdbPath.empty()) fractal::writeVdb(vdbPath, *volume, {params.fractal, params.volume, frame});
+            summary.writeSeconds += secondsSince(start);
+            summary.writeCpuSeconds += processCpuSeconds() - cpu;
+        } catch (const Interrupted&) {
+            break;
         }
-
-        render::RenderOptions renderOptions;
-        renderOptions.direct = options.direct;
-        renderOptions.sceneCache = &sceneCache;
-        if (options.interactive && options.progress)
-            renderOptions.progress = [&](double fraction) { progress.update(fraction, "render"); };
-        Clock::time_point start = Clock::now();
-        double cpu = processCpuSeconds();
-        render::renderFrameInto(fb, params, options.direct ? nullptr : &*volume, renderOptions);
-        const double renderSeconds = secondsSince(start);
-        summary.renderSeconds += renderSeconds;
-        summary.renderCpuSeconds += processCpuSeconds() - cpu;
-
-        start = Clock::now();
-        cpu = processCpuSeconds();
-        char seconds[32];
-        std::snprintf(seconds, sizeof seconds, "%.3f", renderSeconds);
-        render::writeExr(imagePath, fb,
-                 {{"scene_hash", hash},
-                  {"render_mode", mode},
-                  {"scene", scene.path},
-                  {"creator", std::string("hamilton ") + kVersion},
-                  {"render_seconds", seconds}},
-                 frame, &exrScratch);
-        if (!vdbPath.empty()) fractal::writeVdb(vdbPath, *volume, {params.fractal, params.volume, frame});
-        summary.writeSeconds += secondsSince(start);
-        summary.writeCpuSeconds += processCpuSeconds() - cpu;
 
         ++summary.rendered;
         summary.lastFrame = frame;
@@ -246,8 +253,8 @@ BatchSummary renderBatch(const Scene& scene, const BatchOptions& options)
         progress.endFrame(frameSeconds);
     }
     progress.finish();
-    summary.interrupted = gStop != 0 && summary.rendered + summary.skipped < summary.frames;
-    if (gStop) removeAllTemporaries();
+    summary.interrupted = interruptSignal() != 0 && summary.rendered + summary.skipped < summary.frames;
+    if (interruptSignal()) removeAllTemporaries();
     summary.totalSeconds = secondsSince(batchStart);
     if (options.progress) log << "hamilton: " << summary << "\n";
     return summary;

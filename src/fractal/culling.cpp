@@ -46,6 +46,8 @@
 
 #include "fractal/culling.h"
 
+#include "util/interrupt.h"
+
 #include "fractal/julia.h"
 #include "util/parallel.h"
 
@@ -146,6 +148,7 @@ std::vector<TaskStats> markCandidates(const BuildContext& ctx, LeafLattice& latt
     std::vector<TaskStats> blockStats(blocks.size());
     tbb::parallel_for(tbb::blocked_range<size_t>(0, blocks.size(), 1), [&](const tbb::blocked_range<size_t>& r) {
         for (size_t i = r.begin(); i != r.end(); ++i) {
+            checkInterrupt();
             markBlock(ctx, lattice, blocks[i], kBlockSize, blockStats[i]);
         }
     });

@@ -18,6 +18,8 @@
 
 #include "fractal/surface_following.h"
 
+#include "util/interrupt.h"
+
 #include "util/parallel.h"
 
 #include <cstddef>
@@ -63,6 +65,7 @@ std::vector<LeafResult> evaluateWave(const BuildContext& ctx, const LeafLattice&
     std::vector<LeafResult> results(wave.size());
     tbb::parallel_for(tbb::blocked_range<size_t>(0, wave.size(), 4), [&](const tbb::blocked_range<size_t>& r) {
         for (size_t w = r.begin(); w != r.end(); ++w) {
+            checkInterrupt();
             const openvdb::Coord p = lattice.position(wave[w]);
             results[w] = evaluateLeaf(ctx, lattice.leafOrigin(p.x(), p.y(), p.z()));
         }

@@ -270,6 +270,33 @@ TEST(Batch, SigintStopsCleanlyAndSaysHowToResume)
     EXPECT_FALSE(fs::exists(frameFile(dir, 400)));
 }
 
+TEST(Batch, SigintStopsInsideALongFrame)
+{
+    // One frame whose volume alone takes seconds on one thread (768 voxels
+    // across): the signal reaches into the build (util/interrupt.h), so the
+    // batch stops without finishing the frame. Before, it finished the frame,
+    // wrote it, and only then stopped.
+    const std::string dir = makeDir("sigint-long");
+    const std::string scene = dir + "/scene.toml";
+    const auto start = std::chrono::steady_clock::now();
+    const pid_t pid = spawn({"render", scene, "--frames", "1", "--threads", "1", "--set", "volume.voxel_size=0.00390625",
+                             "--set", "render.width=1920", "--set", "render.height=1080"},
+                            dir + "/run.log");
+    std::this_thread::sleep_for(std::chrono::milliseconds(1500)); // past start-up, into the build
+    const auto signalled = std::chrono::steady_clock::now();
+    ::kill(pid, SIGINT);
+    EXPECT_EQ(waitExit(pid), 130);
+    const auto stopped = std::chrono::steady_clock::now();
+    const std::string log = readText(dir + "/run.log");
+    EXPECT_NE(log.find("temporary files removed. Resume with:"), std::string::npos) << log;
+    EXPECT_FALSE(fs::exists(frameFile(dir, 1))) << "the frame was finished after the signal";
+    EXPECT_TRUE(temporaries(dir).empty());
+    // Reported, not asserted (shared machines are noisy): how long the stop took.
+    std::printf("SIGINT %.3f s after start: stopped %.3f s later\n",
+                std::chrono::duration<double>(signalled - start).count(),
+                std::chrono::duration<double>(stopped - signalled).count());
+}
+
 TEST(Progress, OneLinePerFrameWithEtaWhenNotATerminal)
 {
     std::ostringstream os;
