@@ -2,6 +2,7 @@
 
 #include <openvdb/io/Archive.h>
 #include <openvdb/io/GridDescriptor.h>
+#include <openvdb/io/io.h>
 #include <openvdb/openvdb.h>
 
 #include <algorithm>
@@ -16,6 +17,48 @@ namespace {
 /// grids: the header, the stream tags it implies, the file metadata and the
 /// grid descriptors. (File::open would do the same but skips from descriptor to
 /// descriptor without checking that the file holds the grids in between.)
+/// Reads a 32-bit length and skips that many bytes, when the file holds them.
+/// OpenVDB's readers allocate a string of the length they read before reading
+/// it, so a cut-short or random file would make them allocate gigabytes; the
+/// records are walked first with these bounded skips, then read for real.
+bool skipRecord(std::istream& is, std::int64_t fileSize)
+{
+    std::uint32_t n = 0;
+    if (!is.read(reinterpret_cast<char*>(&n), sizeof n)) return false;
+    const std::int64_t at = std::int64_t(is.tellg());
+    if (at < 0 || std::int64_t(n) > fileSize - at) return false;
+    is.seekg(std::int64_t(n), std::ios::cur);
+    return bool(is);
+}
+
+/// Whether the file metadata (a count, then name, type and sized value per
+/// entry) fits in the file.
+bool metadataFits(std::istream& is, std::int64_t fileSize)
+{
+    const std::streampos start = is.tellg();
+    std::int32_t count = 0;
+    bool ok = bool(is.read(reinterpret_cast<char*>(&count), sizeof count)) && count >= 0 &&
+              std::int64_t(count) * 12 <= fileSize;
+    for (std::int32_t i = 0; ok && i < count; ++i)
+        ok = skipRecord(is, fileSize) && skipRecord(is, fileSize) && skipRecord(is, fileSize);
+    is.clear();
+    is.seekg(start);
+    return ok;
+}
+
+/// Whether a grid descriptor's strings (unique name, type, and the instance
+/// parent from file format 216 on) fit in the file.
+bool descriptorFits(std::istream& is, std::int64_t fileSize)
+{
+    const std::streampos start = is.tellg();
+    const int strings = openvdb::io::getFormatVersion(is) >= openvdb::OPENVDB_FILE_VERSION_GRID_INSTANCING ? 3 : 2;
+    bool ok = true;
+    for (int i = 0; ok && i < strings; ++i) ok = skipRecord(is, fileSize);
+    is.clear();
+    is.seekg(start);
+    return ok;
+}
+
 class DescriptorReader : public openvdb::io::Archive {
 public:
     std::optional<std::string> check(std::istream& is, std::int64_t fileSize, const std::vector<std::string>& required)
@@ -25,13 +68,17 @@ public:
         setLibraryVersion(is);
         setDataCompression(is);
         if (!inputHasGridOffsets()) return std::string("it has no grid offsets (an OpenVDB file older than 2.0)");
+        if (!metadataFits(is, fileSize)) return std::string("its metadata is cut short or corrupt");
         openvdb::MetaMap meta;
         meta.readMeta(is);
         if (!is) return std::string("its metadata is cut short");
         const std::int32_t count = readGridCount(is);
-        if (!is || count < 0) return std::string("its grid count is missing");
+        if (!is || count < 0 || std::int64_t(count) * 36 > fileSize) return std::string("its grid count is missing");
         std::set<std::string> names;
         for (std::int32_t i = 0; i < count; ++i) {
+            if (!descriptorFits(is, fileSize))
+                return "the descriptor of grid " + std::to_string(i + 1) + " of " + std::to_string(count) +
+                       " is cut short or corrupt";
             openvdb::io::GridDescriptor gd;
             gd.read(is);
             if (!is) return "the descriptor of grid " + std::to_string(i + 1) + " of " + std::to_string(count) +

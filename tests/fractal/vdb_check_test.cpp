@@ -97,6 +97,20 @@ TEST(VdbCheck, EveryCutShortFileFails)
     EXPECT_EQ(checked, 9);
 }
 
+TEST(VdbCheck, HugeLengthsInACorruptFileAreRefusedWithoutReadingThem)
+{
+    // A header followed by 0xFF bytes: every length field reads as 4 GiB.
+    // OpenVDB's readers would allocate that before reading (a full disk left
+    // such a file, and the check took 78 s in memset); the walk is bounded.
+    const std::string dir = tempDir("huge");
+    std::string bytes = readBytes(writeRealVdb(dir));
+    for (size_t offset : {size_t(100), size_t(200), size_t(400)}) {
+        std::string corrupt = bytes.substr(0, offset) + std::string(4096, '\xff');
+        writeBytes(dir + "/corrupt.vdb", corrupt);
+        EXPECT_NE(vdbFileProblem(dir + "/corrupt.vdb", kGrids), std::nullopt) << offset;
+    }
+}
+
 TEST(VdbCheck, MissingGridFails)
 {
     openvdb::initialize();
