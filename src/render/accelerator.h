@@ -21,6 +21,10 @@
 /// the nearest hit wins whatever the order. Shadow and ambient-occlusion rays go
 /// through rtcOccluded1 (or rtcOccluded8 for the shadow rays of a packet of primary
 /// rays) and the same marcher.
+///
+/// The parts: brick.h builds the boxes and their bricks, brick_march.h marches
+/// inside one box, hit.h makes the hit record, and accelerator.cpp is the Embree
+/// glue (scene, callbacks, packets).
 
 #include "render/marcher.h"
 #include "render/ray.h"

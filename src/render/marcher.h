@@ -13,7 +13,7 @@
 /// bounds the steps through a box (its size in voxels × 2 at most); it can step over
 /// slivers thinner than half a voxel, which the volume does not resolve anyway.
 /// Inside a brick the step is also at least the distance that the brick's skip masks
-/// prove free of cells with a corner ≤ 0 (accelerator.cpp), an exact bound.
+/// prove free of cells with a corner ≤ 0 (brick.h), an exact bound.
 
 #include "core/vec3.h"
 
@@ -111,8 +111,8 @@ public:
     /// Throws ValueError otherwise. Keeps a reference: the grid must outlive the marcher.
     explicit Marcher(const GridType& surface);
 
+    /// A new accessor of the surface tree (one per thread).
     Accessor accessor() const { return Accessor(mGrid->tree()); }
-    const GridType& grid() const { return *mGrid; }
 
     float voxelSize() const { return mVoxelSize; } ///< world units
 
@@ -122,25 +122,11 @@ public:
         return Vec3f((p.x - mOrigin.x) * mInvVoxel, (p.y - mOrigin.y) * mInvVoxel,
                      (p.z - mOrigin.z) * mInvVoxel);
     }
-    /// World position of an index-space point.
-    Vec3f worldFromIndex(const Vec3f& i) const { return mOrigin + i * mVoxelSize; }
 
     /// s at an index-space point (world units), trilinear between voxel centres.
     float sample(Accessor& acc, const Vec3f& index) const
     {
-        return trilinear(acc, index.x, index.y, index.z);
-    }
-
-    /// The first t in [t0, t1] with s(o + t·d) ≤ 0 for the world ray (o, d), given in
-    /// index space as `originIndex` = indexFromWorld(o) and `dirIndex` = d / voxel size
-    /// (t stays in world units). A ray starting inside (s(t0) ≤ 0) hits at t0.
-    bool march(Accessor& acc, const Vec3f& originIndex, const Vec3f& dirIndex, float t0, float t1,
-               float* tHit) const
-    {
-        unsigned steps = 0;
-        return march::sphereTrace(
-            [&](float t) { return sample(acc, originIndex + dirIndex * t); }, t0, t1, mVoxelSize, tHit,
-            &steps);
+        return trilinearOf(acc, index.x, index.y, index.z);
     }
 
     /// Trilinear interpolation of the tree behind `acc` (any float tree, e.g. the
@@ -148,26 +134,35 @@ public:
     template <typename AccessorT>
     static float trilinearOf(AccessorT& acc, float x, float y, float z);
 
-    /// Trilinear blend of a cell's corners c_xyz (first index x) at weights (u, v, w),
-    /// z first, then y, then x: the one order every sampler here uses.
-    static float lerpCorners(float c000, float c001, float c010, float c011, float c100, float c101,
-                             float c110, float c111, float u, float v, float w)
+    /// The eight corners of the cell whose first corner is at `p` in an array with
+    /// strides `sx` (x), `sy` (y) and 1 (z), in lerpCorners' order: c[4x + 2y + z].
+    __attribute__((always_inline)) static void gatherCorners(const float* p, int sx, int sy, float c[8])
     {
-        const float c00 = c000 + w * (c001 - c000);
-        const float c01 = c010 + w * (c011 - c010);
-        const float c10 = c100 + w * (c101 - c100);
-        const float c11 = c110 + w * (c111 - c110);
+        c[0] = p[0];
+        c[1] = p[1];
+        c[2] = p[sy];
+        c[3] = p[sy + 1];
+        c[4] = p[sx];
+        c[5] = p[sx + 1];
+        c[6] = p[sx + sy];
+        c[7] = p[sx + sy + 1];
+    }
+
+    /// Trilinear blend of a cell's corners c[4x + 2y + z] at weights (u, v, w), z
+    /// first, then y, then x: the one order every sampler here uses (the batched one
+    /// in brick_march.h too), so that they all round alike.
+    __attribute__((always_inline)) static float lerpCorners(const float c[8], float u, float v, float w)
+    {
+        const float c00 = c[0] + w * (c[1] - c[0]);
+        const float c01 = c[2] + w * (c[3] - c[2]);
+        const float c10 = c[4] + w * (c[5] - c[4]);
+        const float c11 = c[6] + w * (c[7] - c[6]);
         const float c0 = c00 + v * (c01 - c00);
         const float c1 = c10 + v * (c11 - c10);
         return c0 + u * (c1 - c0);
     }
 
 private:
-    float trilinear(Accessor& acc, float x, float y, float z) const
-    {
-        return trilinearOf(acc, x, y, z);
-    }
-
     const GridType* mGrid;
     Vec3f mOrigin;          ///< world position of index (0, 0, 0)
     float mVoxelSize = 1;   ///< world units
@@ -191,15 +186,7 @@ inline float Marcher::trilinearOf(AccessorT& acc, float x, float y, float z)
         const float* data = leaf->buffer().data();
         const int o = ((ix & kMask) << (2 * LeafT::LOG2DIM)) | ((iy & kMask) << LeafT::LOG2DIM) |
                       (iz & kMask);
-        constexpr int sx = 1 << (2 * LeafT::LOG2DIM), sy = 1 << LeafT::LOG2DIM;
-        c[0] = data[o];
-        c[1] = data[o + 1];
-        c[2] = data[o + sy];
-        c[3] = data[o + sy + 1];
-        c[4] = data[o + sx];
-        c[5] = data[o + sx + 1];
-        c[6] = data[o + sx + sy];
-        c[7] = data[o + sx + sy + 1];
+        gatherCorners(data + o, 1 << (2 * LeafT::LOG2DIM), 1 << LeafT::LOG2DIM, c);
     } else {
         c[0] = acc.getValue(ijk);
         c[1] = acc.getValue(ijk.offsetBy(0, 0, 1));
@@ -210,7 +197,7 @@ inline float Marcher::trilinearOf(AccessorT& acc, float x, float y, float z)
         c[6] = acc.getValue(ijk.offsetBy(1, 1, 0));
         c[7] = acc.getValue(ijk.offsetBy(1, 1, 1));
     }
-    return lerpCorners(c[0], c[1], c[2], c[3], c[4], c[5], c[6], c[7], u, v, w);
+    return lerpCorners(c, u, v, w);
 }
 
 } // namespace hamilton::render

@@ -26,12 +26,41 @@ namespace hamilton::render {
 namespace {
 
 constexpr int kTileSize = 16; ///< pixels
+constexpr int kRun = 8;       ///< pixels of a row whose primary rays share packets
+/// Lights whose shadow rays from a run's hits are traced in packets; the shader
+/// traces those of further lights itself.
+constexpr std::size_t kPacketLights = 4;
+constexpr float kNoLimit = std::numeric_limits<float>::infinity(); ///< tMax of primary rays
 
 /// Per-tile sums merged into RenderStats.
 struct TileStats {
     std::size_t primaryRays = 0, hits = 0;
     ShadeCounters shade;
     unsigned long long pixelCycles = 0;
+};
+
+/// Sums over the samples of one pixel, for its framebuffer values.
+struct PixelSum {
+    Vec3f rgb, normal, position, albedo;
+    float iterations = 0, zMin = kFarDepth;
+    int hits = 0;
+};
+
+/// The samples of a run of up to kRun pixels of a row, traced in packets: slot
+/// i·n + k holds sample k of the run's pixel i (n samples per pixel).
+struct Run {
+    std::vector<Ray> rays;
+    std::vector<Hit> hits;
+    std::vector<char> found;
+    /// Shadow answers of the run's hits, at slot · lights + light, traced in packets
+    /// of 8 (one per light and sample) for the first kPacketLights lights; −1: the
+    /// shader traces it itself.
+    std::vector<signed char> shadowed;
+
+    Run(std::size_t slots, std::size_t lights)
+        : rays(slots), hits(slots), found(slots), shadowed(slots * lights, -1)
+    {
+    }
 };
 
 struct FrameJob {
@@ -45,150 +74,186 @@ struct FrameJob {
     bool cameraInside;
     bool timing;
 
+    /// Renders the pixels [x0, x1) × [y0, y1) into fb, row by row in runs of kRun.
     void renderTile(Tracer::Context& ctx, int x0, int y0, int x1, int y1, TileStats* ts) const;
+
+private:
+    /// True when primary rays go in packets (not from inside the solid).
+    bool usesPackets() const { return packets && !cameraInside; }
+    /// Sample k of pixel (x, y), whose framebuffer index is `pixel`.
+    Ray primaryRay(int x, int y, std::uint64_t pixel, int k) const;
+    /// Traces the primary and shadow rays of the `count` pixels from (xr, y) into `run`.
+    void traceRun(Tracer::Context& ctx, int xr, int y, int count, Run* run, TileStats* ts) const;
+    /// Traces, for sample k of a run, the shadow packets of its hits `hits8` (where
+    /// `found8`) towards the first kPacketLights lights into run->shadowed.
+    void traceShadows(Tracer::Context& ctx, const Hit* hits8, const bool* found8, int count, int k, Run* run,
+                      TileStats* ts) const;
+    /// Renders pixel (x, y) of the run that starts at xr.
+    void renderPixel(Tracer::Context& ctx, int x, int y, int xr, const Run& run, TileStats* ts) const;
+    /// The hit and shading of sample k of `pixel` along `ray` (slot `slot` of the
+    /// run when in packets); false on the background.
+    bool traceSample(Tracer::Context& ctx, const Run& run, std::size_t slot, const Ray& ray, std::uint64_t pixel,
+                     int k, TileStats* ts, Hit* hit, ShadeResult* shaded) const;
+    /// Writes the averages of a pixel's samples to its framebuffer values.
+    void writePixel(std::size_t i, const PixelSum& sum) const;
 };
 
 void FrameJob::renderTile(Tracer::Context& ctx, int x0, int y0, int x1, int y1, TileStats* ts) const
 {
-    const int n = params.render.samples;
-    const float invN = 1.0f / float(n);
-    const Vec3f background(params.render.background);
-    const float far = std::numeric_limits<float>::infinity();
-    constexpr int kRun = 8; ///< pixels of a row whose primary rays share packets
-    const bool usePackets = packets && !cameraInside;
-    std::vector<Ray> runRays(usePackets ? std::size_t(kRun * n) : 0);
-    std::vector<Hit> runHits(runRays.size());
-    std::vector<char> runFound(runRays.size());
-    // Shadow answers of the run's hits, traced in packets of 8 (one per light and
-    // sample) for the first kPacketLights lights; −1: the shader traces it itself.
-    constexpr std::size_t kPacketLights = 4;
-    const std::size_t lights = shader.lightCount();
-    const std::size_t packetLights = std::min(lights, kPacketLights);
-    std::vector<signed char> runShadowed(runRays.size() * lights, -1);
-    const auto packetHit = [&](std::size_t slot, Hit* hit) {
-        if (!runFound[slot]) return false;
-        *hit = runHits[slot];
-        return true;
-    };
-    const auto primaryRay = [&](int x, int y, std::uint64_t pixel, int k) {
-        float dx, dy;
-        stratifiedOffset(k, n, random01(params.frame, pixel, k, 0), random01(params.frame, pixel, k, 1), &dx, &dy);
-        return camera.ray(double(x) + dx, double(y) + dy);
-    };
+    const bool usePackets = usesPackets();
+    Run run(usePackets ? std::size_t(kRun * params.render.samples) : 0, shader.lightCount());
     for (int y = y0; y < y1; ++y)
         for (int xr = x0; xr < x1; xr += kRun) {
-            const int xEnd = std::min(xr + kRun, x1), count = xEnd - xr;
+            const int xEnd = std::min(xr + kRun, x1);
             const unsigned long long cRun = timing && usePackets ? __rdtsc() : 0;
-            if (usePackets) {
-                // The run's primary rays, sample by sample, one packet each: the same
-                // hits as one ray at a time (Accelerator::intersect8).
-                Ray rays[kRun];
-                Hit hits8[kRun];
-                bool found8[kRun];
-                for (int k = 0; k < n; ++k) {
-                    for (int i = 0; i < count; ++i) rays[i] = primaryRay(xr + i, y, fb.index(xr + i, y), k);
-                    packets->intersect8(ctx, rays, count, far, hits8, found8);
-                    for (int i = 0; i < count; ++i) {
-                        // Refinement here, before the shadow rays leave the hit.
-                        if (found8[i] && refiner) refiner->refine(rays[i], 2.0 * tracer.voxelSize(), &hits8[i]);
-                        runRays[std::size_t(i * n + k)] = rays[i];
-                        runHits[std::size_t(i * n + k)] = hits8[i];
-                        runFound[std::size_t(i * n + k)] = found8[i];
-                    }
-                    for (std::size_t li = 0; li < packetLights; ++li) {
-                        Ray shadowRays[kRun];
-                        float shadowMax[kRun];
-                        int lane[kRun];
-                        int m = 0;
-                        for (int i = 0; i < count; ++i) {
-                            const std::size_t slot = std::size_t(i * n + k);
-                            runShadowed[slot * lights + li] = -1;
-                            if (found8[i] &&
-                                shader.shadowRay(hits8[i], li, tracer.voxelSize(), &shadowRays[m], &shadowMax[m]))
-                                lane[m++] = i;
-                        }
-                        if (m == 0) continue;
-                        bool occluded[kRun];
-                        packets->occluded8(ctx, shadowRays, shadowMax, m, occluded);
-                        ts->shade.shadowRays += std::size_t(m);
-                        for (int j = 0; j < m; ++j)
-                            runShadowed[std::size_t(lane[j] * n + k) * lights + li] = occluded[j] ? 1 : 0;
-                    }
-                }
-            }
+            if (usePackets) traceRun(ctx, xr, y, xEnd - xr, &run, ts);
             for (int x = xr; x < xEnd; ++x) {
                 const unsigned long long c0 = timing && !usePackets ? __rdtsc() : 0;
-                const std::uint64_t pixel = fb.index(x, y);
-                Vec3f rgb, normal, position, albedo;
-                float iterations = 0, zMin = kFarDepth;
-                int hits = 0;
-                for (int k = 0; k < n; ++k) {
-                    const std::size_t slot = std::size_t((x - xr) * n + k);
-                    const Ray ray = usePackets ? runRays[slot] : primaryRay(x, y, pixel, k);
-                    Hit hit;
-                    ShadeResult shaded;
-                    if (cameraInside) {
-                        // The camera is embedded in the solid: the surface is at the lens,
-                        // unlit (no light reaches the inside).
-                        hit.t = 0;
-                        hit.position = ray.origin;
-                        hit.normal = -ray.direction;
-                        shaded.albedo = shader.albedoAt(0.0f);
-                        shaded.color = shaded.albedo * float(params.material.ambient);
-                    } else if (usePackets) {
-                        if (!packetHit(slot, &hit)) {
-                            rgb += background;
-                            continue;
-                        }
-                        // Refined and shadow-tested above, in the packet.
-                        shaded = shader.shade(hit, ray, tracer, ctx, pixel, k, &ts->shade,
-                                              runShadowed.data() + slot * lights);
-                    } else if (tracer.intersect(ctx, ray, 0.0f, far, &hit)) {
-                        // Refinement: the analytic root within 2 voxels of the volume's.
-                        if (refiner) refiner->refine(ray, 2.0 * tracer.voxelSize(), &hit);
-                        shaded = shader.shade(hit, ray, tracer, ctx, pixel, k, &ts->shade);
-                    } else {
-                        rgb += background;
-                        continue;
-                    }
-                    ++hits;
-                    rgb += shaded.color;
-                    albedo += shaded.albedo;
-                    normal += hit.normal;
-                    position += hit.position;
-                    iterations += hit.iterations;
-                    zMin = std::min(zMin, hit.t);
-                }
-                ts->primaryRays += std::size_t(n);
-                ts->hits += std::size_t(hits);
-                const std::size_t i = pixel;
-                fb.plane(Channel::R)[i] = rgb.x * invN;
-                fb.plane(Channel::G)[i] = rgb.y * invN;
-                fb.plane(Channel::B)[i] = rgb.z * invN;
-                fb.plane(Channel::A)[i] = float(hits) * invN;
-                if (hits > 0) {
-                    const float invH = 1.0f / float(hits);
-                    const float nl = length(normal);
-                    const Vec3f nn = nl > 0 ? normal / nl : Vec3f(0, 0, 0);
-                    fb.plane(Channel::Z)[i] = zMin;
-                    fb.plane(Channel::NX)[i] = nn.x;
-                    fb.plane(Channel::NY)[i] = nn.y;
-                    fb.plane(Channel::NZ)[i] = nn.z;
-                    fb.plane(Channel::PX)[i] = position.x * invH;
-                    fb.plane(Channel::PY)[i] = position.y * invH;
-                    fb.plane(Channel::PZ)[i] = position.z * invH;
-                    fb.plane(Channel::AlbedoR)[i] = albedo.x * invH;
-                    fb.plane(Channel::AlbedoG)[i] = albedo.y * invH;
-                    fb.plane(Channel::AlbedoB)[i] = albedo.z * invH;
-                    fb.plane(Channel::Iterations)[i] = iterations * invH;
-                } else {
-                    fb.plane(Channel::Z)[i] = kFarDepth;
-                    for (int c = int(Channel::NX); c < kChannelCount; ++c) fb.planes[c][i] = 0.0f;
-                }
+                renderPixel(ctx, x, y, xr, run, ts);
                 if (timing && !usePackets) ts->pixelCycles += __rdtsc() - c0;
             }
             if (timing && usePackets) ts->pixelCycles += __rdtsc() - cRun;
         }
+}
+
+inline Ray FrameJob::primaryRay(int x, int y, std::uint64_t pixel, int k) const // inline: per sample
+{
+    const int n = params.render.samples;
+    float dx, dy;
+    stratifiedOffset(k, n, random01(params.frame, pixel, k, 0), random01(params.frame, pixel, k, 1), &dx, &dy);
+    return camera.ray(double(x) + dx, double(y) + dy);
+}
+
+void FrameJob::traceRun(Tracer::Context& ctx, int xr, int y, int count, Run* run, TileStats* ts) const
+{
+    // The run's primary rays, sample by sample, one packet each: the same
+    // hits as one ray at a time (Accelerator::intersect8).
+    const int n = params.render.samples;
+    Ray rays[kRun];
+    Hit hits8[kRun];
+    bool found8[kRun];
+    for (int k = 0; k < n; ++k) {
+        for (int i = 0; i < count; ++i) rays[i] = primaryRay(xr + i, y, fb.index(xr + i, y), k);
+        packets->intersect8(ctx, rays, count, kNoLimit, hits8, found8);
+        for (int i = 0; i < count; ++i) {
+            // Refinement here, before the shadow rays leave the hit.
+            if (found8[i] && refiner) refiner->refine(rays[i], 2.0 * tracer.voxelSize(), &hits8[i]);
+            run->rays[std::size_t(i * n + k)] = rays[i];
+            run->hits[std::size_t(i * n + k)] = hits8[i];
+            run->found[std::size_t(i * n + k)] = found8[i];
+        }
+        traceShadows(ctx, hits8, found8, count, k, run, ts);
+    }
+}
+
+void FrameJob::traceShadows(Tracer::Context& ctx, const Hit* hits8, const bool* found8, int count, int k, Run* run,
+                            TileStats* ts) const
+{
+    const int n = params.render.samples;
+    const std::size_t lights = shader.lightCount();
+    const std::size_t packetLights = std::min(lights, kPacketLights);
+    for (std::size_t li = 0; li < packetLights; ++li) {
+        Ray shadowRays[kRun];
+        float shadowMax[kRun];
+        int lane[kRun];
+        int m = 0;
+        for (int i = 0; i < count; ++i) {
+            const std::size_t slot = std::size_t(i * n + k);
+            run->shadowed[slot * lights + li] = -1;
+            if (found8[i] && shader.shadowRay(hits8[i], li, tracer.voxelSize(), &shadowRays[m], &shadowMax[m]))
+                lane[m++] = i;
+        }
+        if (m == 0) continue;
+        bool occluded[kRun];
+        packets->occluded8(ctx, shadowRays, shadowMax, m, occluded);
+        ts->shade.shadowRays += std::size_t(m);
+        for (int j = 0; j < m; ++j)
+            run->shadowed[std::size_t(lane[j] * n + k) * lights + li] = occluded[j] ? 1 : 0;
+    }
+}
+
+void FrameJob::renderPixel(Tracer::Context& ctx, int x, int y, int xr, const Run& run, TileStats* ts) const
+{
+    const int n = params.render.samples;
+    const Vec3f background(params.render.background);
+    const std::uint64_t pixel = fb.index(x, y);
+    PixelSum sum;
+    for (int k = 0; k < n; ++k) {
+        const std::size_t slot = std::size_t((x - xr) * n + k);
+        const Ray ray = usesPackets() ? run.rays[slot] : primaryRay(x, y, pixel, k);
+        Hit hit;
+        ShadeResult shaded;
+        if (!traceSample(ctx, run, slot, ray, pixel, k, ts, &hit, &shaded)) {
+            sum.rgb += background;
+            continue;
+        }
+        ++sum.hits;
+        sum.rgb += shaded.color;
+        sum.albedo += shaded.albedo;
+        sum.normal += hit.normal;
+        sum.position += hit.position;
+        sum.iterations += hit.iterations;
+        sum.zMin = std::min(sum.zMin, hit.t);
+    }
+    ts->primaryRays += std::size_t(n);
+    ts->hits += std::size_t(sum.hits);
+    writePixel(pixel, sum);
+}
+
+bool FrameJob::traceSample(Tracer::Context& ctx, const Run& run, std::size_t slot, const Ray& ray,
+                           std::uint64_t pixel, int k, TileStats* ts, Hit* hit, ShadeResult* shaded) const
+{
+    if (cameraInside) {
+        // The camera is embedded in the solid: the surface is at the lens,
+        // unlit (no light reaches the inside).
+        hit->t = 0;
+        hit->position = ray.origin;
+        hit->normal = -ray.direction;
+        shaded->albedo = shader.albedoAt(0.0f);
+        shaded->color = shaded->albedo * float(params.material.ambient);
+        return true;
+    }
+    if (usesPackets()) {
+        if (!run.found[slot]) return false;
+        *hit = run.hits[slot];
+        // Refined and shadow-tested above, in the packet.
+        *shaded = shader.shade(*hit, ray, tracer, ctx, pixel, k, &ts->shade,
+                               run.shadowed.data() + slot * shader.lightCount());
+        return true;
+    }
+    if (!tracer.intersect(ctx, ray, 0.0f, kNoLimit, hit)) return false;
+    // Refinement: the analytic root within 2 voxels of the volume's.
+    if (refiner) refiner->refine(ray, 2.0 * tracer.voxelSize(), hit);
+    *shaded = shader.shade(*hit, ray, tracer, ctx, pixel, k, &ts->shade);
+    return true;
+}
+
+void FrameJob::writePixel(std::size_t i, const PixelSum& sum) const
+{
+    const float invN = 1.0f / float(params.render.samples);
+    fb.plane(Channel::R)[i] = sum.rgb.x * invN;
+    fb.plane(Channel::G)[i] = sum.rgb.y * invN;
+    fb.plane(Channel::B)[i] = sum.rgb.z * invN;
+    fb.plane(Channel::A)[i] = float(sum.hits) * invN;
+    if (sum.hits > 0) {
+        const float invH = 1.0f / float(sum.hits);
+        const float nl = length(sum.normal);
+        const Vec3f nn = nl > 0 ? sum.normal / nl : Vec3f(0, 0, 0);
+        fb.plane(Channel::Z)[i] = sum.zMin;
+        fb.plane(Channel::NX)[i] = nn.x;
+        fb.plane(Channel::NY)[i] = nn.y;
+        fb.plane(Channel::NZ)[i] = nn.z;
+        fb.plane(Channel::PX)[i] = sum.position.x * invH;
+        fb.plane(Channel::PY)[i] = sum.position.y * invH;
+        fb.plane(Channel::PZ)[i] = sum.position.z * invH;
+        fb.plane(Channel::AlbedoR)[i] = sum.albedo.x * invH;
+        fb.plane(Channel::AlbedoG)[i] = sum.albedo.y * invH;
+        fb.plane(Channel::AlbedoB)[i] = sum.albedo.z * invH;
+        fb.plane(Channel::Iterations)[i] = sum.iterations * invH;
+    } else {
+        fb.plane(Channel::Z)[i] = kFarDepth;
+        for (int c = int(Channel::NX); c < kChannelCount; ++c) fb.planes[c][i] = 0.0f;
+    }
 }
 
 } // namespace

@@ -1,0 +1,92 @@
+#pragma once
+/// \file brick.h
+/// The bricks under the accelerator's boxes (accelerator.h): for each leaf-sized block
+/// of 8³ trilinear cells that can hold surface, a copy of its 9³ values, its world
+/// bounds and its empty-space masks, built once per volume (brick.cpp) and read by
+/// the march (brick_march.h) and the hit record (hit.h). Internal to src/render.
+
+#include "render/marcher.h"
+
+#include <openvdb/openvdb.h>
+
+#include <algorithm>
+#include <cstdint>
+#include <memory>
+#include <vector>
+
+namespace hamilton::render::detail {
+
+/// A brick: the (8 + 1)³ voxel values from a leaf's origin to the next leaf's first
+/// voxels, so the trilinear field over the leaf's 8³ cells needs no tree look-ups.
+constexpr int kBrickCells = 8;                 ///< cells per axis (one leaf)
+constexpr int kBrickDim = kBrickCells + 1;     ///< values per axis
+constexpr int kBrickValues = kBrickDim * kBrickDim * kBrickDim;
+
+/// One box of the scene: the cells of one brick, in world bounds (float), with the
+/// index-space position of its first value and its values' offset in BrickSet::values.
+struct Box {
+    float lo[3];
+    float hi[3];
+    float origin[3];
+    std::uint32_t offset;
+};
+
+/// Empty-space masks of a brick: 8³ bits (word i = cell row x, bit 8·y + z), one per
+/// skip distance. A cell is "solid" when one of its 8 corner values is ≤ 0 (only such
+/// cells can hold a point with s ≤ 0: trilinear values are convex combinations of the
+/// corners). near[m] holds the cells within chessboard distance kSkipCells[m] of a
+/// solid cell (the solid set dilated by that many 3³ cubes); from a point in a cell
+/// outside near[m], every point within kSkipCells[m] cells (max norm) is outside any
+/// solid cell, so the march may step that far (clipped to the box) without sampling.
+constexpr int kSkipLevels = 3;
+constexpr int kSkipCells[kSkipLevels] = {1, 2, 4};
+struct SkipMasks {
+    std::uint64_t near[kSkipLevels][kBrickCells];
+};
+
+/// The 2³ leaf-sized blocks from a leaf origin (a brick's values span them): each
+/// block's leaf buffer, or its tile's value where there is no leaf.
+struct LeafBlocks {
+    const float* leaf[8]; ///< block (a, b, c) at 4a + 2b + c; null for a tile
+    float tile[8];        ///< the tile's value where leaf is null
+};
+
+/// Trilinear interpolation inside a brick at brick-local index coordinates in
+/// [0, 8]³. The marcher only asks for points of the ray clipped to the box, so up to
+/// rounding (a coordinate of −1e-6 or 8 + 1e-6: truncation and the min keep the cell
+/// in range, and the weight is off by the same 1e-6).
+__attribute__((always_inline)) inline float brickSample(const float* b, float x, float y, float z)
+{
+    const int i = std::min(int(x), kBrickCells - 1), j = std::min(int(y), kBrickCells - 1),
+              k = std::min(int(z), kBrickCells - 1);
+    const float u = x - float(i), v = y - float(j), w = z - float(k);
+    float c[8];
+    Marcher::gatherCorners(b + (i * kBrickDim + j) * kBrickDim + k, kBrickDim * kBrickDim, kBrickDim, c);
+    return Marcher::lerpCorners(c, u, v, w);
+}
+
+/// The boxes of a volume with their bricks, masks and iteration blocks, index for index.
+struct BrickSet {
+    /// Frees `values` (allocateLarge's memory).
+    struct FreeLarge {
+        void operator()(float* p) const noexcept;
+    };
+    std::vector<Box> boxes;
+    std::unique_ptr<float[], FreeLarge> values; ///< kBrickValues per box (uninitialised until filled)
+    std::vector<SkipMasks> skipMasks;           ///< per box
+    /// Per box when built with an `iterations` grid (else empty): its leaves (or tile
+    /// values) of the 2³ leaf blocks from the box's origin, so that the colour look-up
+    /// at a hit needs no tree walk.
+    std::vector<LeafBlocks> iterationBlocks;
+
+    /// The values of box `b`'s brick.
+    const float* brick(const Box& b) const { return values.get() + b.offset; }
+};
+
+/// The boxes over `surface` (sorted by origin: one order for any thread count) and,
+/// when `iterations` is not null, their iteration blocks. Candidate bricks: every
+/// leaf, and the leaf-sized blocks below it on −x/−y/−z that are outside tiles
+/// (s > 0) when the leaf holds s ≤ 0; kept are those whose 9³ values hold both signs.
+BrickSet buildBricks(const openvdb::FloatGrid& surface, const openvdb::FloatGrid* iterations);
+
+} // namespace hamilton::render::detail

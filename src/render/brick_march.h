@@ -1,0 +1,236 @@
+#pragma once
+/// \file brick_march.h
+/// The sphere trace of marcher.h inside one box's brick (brick.h): marchBox for one
+/// ray, and marchBox4, the batched kernel beside it, for four lanes of a packet in
+/// SSE lockstep with the same roundings. The accelerator's Embree callbacks call
+/// them for each box a ray enters (accelerator.cpp). Inline: they are the hot loop of
+/// a frame. Internal to src/render.
+
+#include "render/brick.h"
+#include "render/marcher.h"
+#include "render/ray.h"
+
+#include <x86intrin.h>
+
+#include <algorithm>
+#include <cmath>
+
+namespace hamilton::render::detail {
+
+/// The ray being traced, as the box marches need it (set once per ray, not per box):
+/// index-space origin, direction in voxels per world unit, and 1/direction.
+struct RayForm {
+    Vec3f originIndex;
+    Vec3f dirIndex;
+    float invDir[3];
+    float invMaxDirIndex; ///< world units per index unit along the ray's major axis
+};
+
+/// The form of the world ray (origin, direction) that the box marches march with.
+inline RayForm rayForm(const Marcher& marcher, const Vec3f& origin, const Vec3f& direction)
+{
+    RayForm f;
+    f.originIndex = marcher.indexFromWorld(origin);
+    const float inv = 1.0f / marcher.voxelSize();
+    f.dirIndex = Vec3f(direction.x * inv, direction.y * inv, direction.z * inv);
+    f.invMaxDirIndex =
+        1.0f / std::max(std::fabs(f.dirIndex.x), std::max(std::fabs(f.dirIndex.y), std::fabs(f.dirIndex.z)));
+    f.invDir[0] = 1.0f / direction.x;
+    f.invDir[1] = 1.0f / direction.y;
+    f.invDir[2] = 1.0f / direction.z;
+    return f;
+}
+
+/// Clips the ray to the box: [t0, t1] ∩ [tnear, tfar]; false when empty. `invDir`
+/// is 1/dir (±inf for an axis-parallel ray: the slab test still holds).
+inline bool clip(const Box& b, const float org[3], const float invDir[3], float tnear, float tfar, float* t0,
+                 float* t1)
+{
+    float lo = tnear, hi = tfar;
+    for (int a = 0; a < 3; ++a) {
+        const float inv = invDir[a];
+        float ta = (b.lo[a] - org[a]) * inv, tb = (b.hi[a] - org[a]) * inv;
+        if (ta > tb) std::swap(ta, tb);
+        lo = std::max(lo, ta);
+        hi = std::min(hi, tb);
+    }
+    *t0 = lo;
+    *t1 = hi;
+    return lo <= hi;
+}
+
+/// Marches the ray `ray` (world origin `org`) through box `primID` of `bricks` over
+/// [tnear, tfar]; `anyHit`: stop at the first sign change, unrefined. `voxelSize` in
+/// world units; `counters` gets the samples, the box and (when timing) the cycles.
+inline bool marchBox(const BrickSet& bricks, unsigned primID, const RayForm& ray, const float org[3], float tnear,
+                     float tfar, float voxelSize, bool anyHit, TraceCounters& counters, float* tHit)
+{
+    float t0, t1;
+    if (!clip(bricks.boxes[primID], org, ray.invDir, tnear, tfar, &t0, &t1)) return false;
+    const unsigned long long c0 = counters.timing ? __rdtsc() : 0;
+    const Box& box = bricks.boxes[primID];
+    const Vec3f o = ray.originIndex - Vec3f(box.origin[0], box.origin[1], box.origin[2]);
+    const Vec3f d = ray.dirIndex;
+    const float* brick = bricks.brick(box);
+    const SkipMasks& masks = bricks.skipMasks[primID];
+    const float invMaxDir = ray.invMaxDirIndex;
+    const auto skip = [&](float t) __attribute__((always_inline)) {
+        const int i = std::min(int(o.x + d.x * t), kBrickCells - 1),
+                  j = std::min(int(o.y + d.y * t), kBrickCells - 1),
+                  k = std::min(int(o.z + d.z * t), kBrickCells - 1);
+        const int bit = 8 * j + k;
+        for (int m = kSkipLevels - 1; m >= 0; --m)
+            if (!((masks.near[m][i] >> bit) & 1u)) return (float(kSkipCells[m]) - 1e-3f) * invMaxDir;
+        return 0.0f;
+    };
+    const bool hit = march::sphereTrace(
+        [&](float t) __attribute__((always_inline)) { return brickSample(brick, o.x + d.x * t, o.y + d.y * t, o.z + d.z * t); },
+        t0, t1, voxelSize, tHit, &counters.steps, anyHit, skip);
+    ++counters.boxes;
+    if (counters.timing) counters.marchCycles += __rdtsc() - c0;
+    return hit;
+}
+
+/// One lane of a packet for marchBox4: its world origin, direction and [tnear, tfar].
+struct Lane {
+    float org[3];
+    Vec3f dir;
+    float tnear, tfar;
+};
+
+/// marchBox for up to four lanes of a packet in one box, in SSE lockstep: the
+/// sphere traces are chains of dependent loads and arithmetic, and four of them
+/// side by side overlap where one alone waits. Every lane computes what marchBox
+/// computes for it, operation for operation (the same roundings: no FMA, the
+/// same order; max/min on positive finite values), so its hit is marchBox's,
+/// bitwise; tests/render/accelerator_test.cpp checks packets against single rays.
+inline void marchBox4(const BrickSet& bricks, const Marcher& marcher, unsigned primID, const Lane* lanes, int count,
+                      bool anyHit, TraceCounters& counters, bool* hit, float* tHit)
+{
+    const Box& box = bricks.boxes[primID];
+    const float* brick = bricks.brick(box);
+    const SkipMasks& masks = bricks.skipMasks[primID];
+    const float voxel = marcher.voxelSize();
+    const unsigned long long c0 = counters.timing ? __rdtsc() : 0;
+    alignas(16) float ox[4] = {}, oy[4] = {}, oz[4] = {}, dx[4] = {}, dy[4] = {}, dz[4] = {};
+    alignas(16) float t[4] = {}, t1[4] = {}, invMaxDir[4] = {};
+    bool active[4] = {false, false, false, false};
+    for (int l = 0; l < count; ++l) {
+        hit[l] = false;
+        const RayForm f = rayForm(marcher, Vec3f(lanes[l].org[0], lanes[l].org[1], lanes[l].org[2]), lanes[l].dir);
+        float a, b;
+        if (!clip(box, lanes[l].org, f.invDir, lanes[l].tnear, lanes[l].tfar, &a, &b)) continue;
+        const Vec3f o = f.originIndex - Vec3f(box.origin[0], box.origin[1], box.origin[2]);
+        ox[l] = o.x, oy[l] = o.y, oz[l] = o.z;
+        dx[l] = f.dirIndex.x, dy[l] = f.dirIndex.y, dz[l] = f.dirIndex.z;
+        t[l] = a, t1[l] = b, invMaxDir[l] = f.invMaxDirIndex;
+        active[l] = true;
+        ++counters.boxes;
+    }
+    const __m128 vox = _mm_load_ps(ox), voy = _mm_load_ps(oy), voz = _mm_load_ps(oz);
+    const __m128 vdx = _mm_load_ps(dx), vdy = _mm_load_ps(dy), vdz = _mm_load_ps(dz);
+    const __m128i seven = _mm_set1_epi32(kBrickCells - 1);
+    alignas(16) int ci[4], cj[4], ck[4];
+    // s at t for the active lanes (0 for the others), and their cells in ci/cj/ck:
+    // brickSample four wide, lerpCorners' order.
+    const auto sample4 = [&](__m128 vt) __attribute__((always_inline)) {
+        const __m128 x = _mm_add_ps(vox, _mm_mul_ps(vdx, vt));
+        const __m128 y = _mm_add_ps(voy, _mm_mul_ps(vdy, vt));
+        const __m128 z = _mm_add_ps(voz, _mm_mul_ps(vdz, vt));
+        const auto cell = [&](__m128 q) {
+            const __m128i i = _mm_cvttps_epi32(q);
+            const __m128i over = _mm_cmpgt_epi32(i, seven);
+            return _mm_or_si128(_mm_and_si128(over, seven), _mm_andnot_si128(over, i)); // min(i, 7)
+        };
+        const __m128i i = cell(x), j = cell(y), k = cell(z);
+        const __m128 u = _mm_sub_ps(x, _mm_cvtepi32_ps(i)), v = _mm_sub_ps(y, _mm_cvtepi32_ps(j)),
+                     w = _mm_sub_ps(z, _mm_cvtepi32_ps(k));
+        _mm_store_si128(reinterpret_cast<__m128i*>(ci), i);
+        _mm_store_si128(reinterpret_cast<__m128i*>(cj), j);
+        _mm_store_si128(reinterpret_cast<__m128i*>(ck), k);
+        alignas(16) float c[8][4] = {};
+        for (int l = 0; l < 4; ++l) {
+            if (!active[l]) continue;
+            float corners[8];
+            Marcher::gatherCorners(brick + (ci[l] * kBrickDim + cj[l]) * kBrickDim + ck[l], kBrickDim * kBrickDim,
+                                   kBrickDim, corners);
+            for (int n = 0; n < 8; ++n) c[n][l] = corners[n];
+        }
+        const auto lerp = [](__m128 a, __m128 b, __m128 f) { return _mm_add_ps(a, _mm_mul_ps(f, _mm_sub_ps(b, a))); };
+        const __m128 c00 = lerp(_mm_load_ps(c[0]), _mm_load_ps(c[1]), w);
+        const __m128 c01 = lerp(_mm_load_ps(c[2]), _mm_load_ps(c[3]), w);
+        const __m128 c10 = lerp(_mm_load_ps(c[4]), _mm_load_ps(c[5]), w);
+        const __m128 c11 = lerp(_mm_load_ps(c[6]), _mm_load_ps(c[7]), w);
+        return lerp(lerp(c00, c01, v), lerp(c10, c11, v), u);
+    };
+    __m128 vt = _mm_load_ps(t);
+    const __m128 vt1 = _mm_load_ps(t1);
+    alignas(16) float sv[4], tn[4], snv[4], skip[4];
+    _mm_store_ps(sv, sample4(vt));
+    unsigned steps = 0;
+    int live = 0;
+    for (int l = 0; l < 4; ++l) {
+        if (!active[l]) continue;
+        ++steps;
+        if (sv[l] <= 0.0f) { // starts inside: hit at the entry
+            hit[l] = true;
+            tHit[l] = t[l];
+            active[l] = false;
+        } else if (!(t[l] < t1[l])) {
+            active[l] = false;
+        } else {
+            ++live;
+        }
+    }
+    const __m128 safety = _mm_set1_ps(march::kSafety), minStep = _mm_set1_ps(march::kMinStep * voxel);
+    while (live > 0) {
+        // Skip distances of the current points' cells (ci/cj/ck hold them).
+        for (int l = 0; l < 4; ++l) {
+            skip[l] = 0.0f;
+            if (!active[l]) continue;
+            const int bit = 8 * cj[l] + ck[l];
+            for (int m = kSkipLevels - 1; m >= 0; --m)
+                if (!((masks.near[m][ci[l]] >> bit) & 1u)) {
+                    skip[l] = (float(kSkipCells[m]) - 1e-3f) * invMaxDir[l];
+                    break;
+                }
+        }
+        const __m128 s4 = _mm_load_ps(sv);
+        const __m128 step = _mm_max_ps(_mm_max_ps(_mm_mul_ps(safety, s4), minStep), _mm_load_ps(skip));
+        const __m128 vtn = _mm_min_ps(_mm_add_ps(vt, step), vt1);
+        _mm_store_ps(tn, vtn);
+        _mm_store_ps(snv, sample4(vtn));
+        _mm_store_ps(t, vt);
+        for (int l = 0; l < 4; ++l) {
+            if (!active[l]) continue;
+            ++steps;
+            if (snv[l] <= 0.0f) {
+                hit[l] = true;
+                if (anyHit) {
+                    tHit[l] = tn[l];
+                } else {
+                    const float ol[3] = {ox[l], oy[l], oz[l]}, dl[3] = {dx[l], dy[l], dz[l]};
+                    tHit[l] = march::refine(
+                        [&](float q) {
+                            return brickSample(brick, ol[0] + dl[0] * q, ol[1] + dl[1] * q, ol[2] + dl[2] * q);
+                        },
+                        t[l], sv[l], tn[l], snv[l], voxel);
+                }
+                active[l] = false;
+                --live;
+                continue;
+            }
+            t[l] = tn[l];
+            sv[l] = snv[l];
+            if (!(t[l] < t1[l])) {
+                active[l] = false;
+                --live;
+            }
+        }
+        vt = _mm_load_ps(t);
+    }
+    counters.steps += steps;
+    if (counters.timing) counters.marchCycles += __rdtsc() - c0;
+}
+
+} // namespace hamilton::render::detail

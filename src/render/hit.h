@@ -1,0 +1,20 @@
+#pragma once
+/// \file hit.h
+/// The hit record of a ray that the box march (brick_march.h) stopped in a box:
+/// position, the normal from the gradient of the trilinear field, and the
+/// `iterations` value for the colour. Internal to src/render.
+
+#include "render/brick.h"
+#include "render/marcher.h"
+#include "render/ray.h"
+
+namespace hamilton::render::detail {
+
+/// The hit record of `ray`, which hit box `primID` of `bricks` at distance t (world
+/// units): position, normal (central differences in the brick, or through the tree
+/// behind `acc` at its edges) and iteration count (0 when `iterAcc`, an accessor of
+/// the `iterations` tree that `bricks` was built with, is null).
+void finishHit(const BrickSet& bricks, const Marcher& marcher, Marcher::Accessor& acc, Marcher::Accessor* iterAcc,
+               const Ray& ray, float t, unsigned primID, Hit* hit);
+
+} // namespace hamilton::render::detail
