@@ -100,12 +100,7 @@ mkdir -p "$work/ours" "$work/vdb" "$work/blender"
 if ! "$hamilton" render "$work/scene.toml" --frames 2-4 --vdb "$work/vdb/julia_####.vdb" \
         --output "$work/ours/frame.####.exr" > "$work/render.out" 2> "$work/render.log"; then
     cat "$work/render.log" >&2
-    if grep -q "not built yet" "$work/render.log"; then
-        echo "blender_roundtrip: skipped: 'hamilton render --vdb' is not built yet"
-        rm -rf "$work"
-        trap - ERR
-        exit 77
-    fi
+    keep
     exit 1
 fi
 for f in 2 3 4; do

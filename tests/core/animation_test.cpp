@@ -9,6 +9,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <iterator>
 
 using namespace hamilton;
 
@@ -182,10 +183,35 @@ TEST(Animation, EulerModeConvertsQuaternionKeys)
                 1e-9);
 }
 
-TEST(Animation, InterpolationNamesRoundTrip)
+TEST(Animation, InterpolationTableHoldsTheDocumentedNames)
 {
-    for (const InterpolationInfo& info : interpolationTable()) EXPECT_STREQ(interpolationName(info.mode), info.name);
-    EXPECT_STREQ(interpolationName(Interpolation::CatmullRom), "catmull-rom");
+    // Written out from scenes/README.md, not read from the table: each mode's
+    // scene-file name, in declaration order, and the tracks it is allowed on.
+    struct Expected {
+        Interpolation mode;
+        const char* name;
+        bool numeric, orientation;
+    };
+    const Expected expected[] = {
+        {Interpolation::Step, "step", true, true},
+        {Interpolation::Linear, "linear", true, false},
+        {Interpolation::Smooth, "smooth", true, false},
+        {Interpolation::CatmullRom, "catmull-rom", true, false},
+        {Interpolation::Slerp, "slerp", false, true},
+        {Interpolation::Spline, "spline", false, true},
+        {Interpolation::Euler, "euler", false, true},
+    };
+    const std::vector<InterpolationInfo>& table = interpolationTable();
+    ASSERT_EQ(table.size(), std::size(expected));
+    for (size_t i = 0; i < table.size(); ++i) {
+        const Expected& e = expected[i];
+        EXPECT_EQ(int(table[i].mode), int(e.mode)) << e.name;
+        EXPECT_STREQ(table[i].name, e.name);
+        EXPECT_STREQ(interpolationName(e.mode), e.name);
+        EXPECT_EQ(table[i].numeric, e.numeric) << e.name;
+        EXPECT_EQ(table[i].orientation, e.orientation) << e.name;
+        EXPECT_STRNE(table[i].doc, "") << e.name;
+    }
 }
 
 TEST(ExampleAnimations, SliceSweepGoesFromMinusToPlusPointSix)

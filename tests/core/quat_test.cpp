@@ -248,3 +248,27 @@ TEST(Quat, BadInputThrowsValueErrorWithExactMessages)
     expectValueError([&] { quatPow(kI, nan); }, "quatPow: non-finite power nan");
     expectValueError([&] { quatPow(Quatd(nan, 1, 2, 3), 2.0); }, "quatPow: non-finite quaternion (nan, 1, 2, 3)");
 }
+
+// The shared worst-error helpers let no NaN through: std::max(worst, NaN) would
+// return worst, and a NaN error would pass any bound.
+TEST(TestingHelpers, NanReachesTheBound)
+{
+    using hamilton::testing::nanMax;
+    using hamilton::testing::nanMin;
+    const double nan = std::numeric_limits<double>::quiet_NaN();
+    EXPECT_TRUE(std::isnan(nanMax(0.0, nan)));
+    EXPECT_TRUE(std::isnan(nanMax(nan, 0.0)));
+    EXPECT_TRUE(std::isnan(nanMin(1.0, nan)));
+    EXPECT_TRUE(std::isnan(nanMin(nan, 1.0)));
+    EXPECT_EQ(nanMax(1.0, 2.0), 2.0);
+    EXPECT_EQ(nanMin(1.0, 2.0), 1.0);
+    for (int i = 0; i < 4; ++i) {
+        const Quatd q(i == 0 ? nan : 0, i == 1 ? nan : 0, i == 2 ? nan : 0, i == 3 ? nan : 0);
+        EXPECT_TRUE(std::isnan(maxAbsDiff(q, Quatd(0, 0, 0, 0)))) << "component " << i;
+        EXPECT_TRUE(std::isnan(maxAbsDiff(Quatd(0, 0, 0, 0), q))) << "component " << i;
+    }
+    for (int i = 0; i < 3; ++i) {
+        const Vec3d v(i == 0 ? nan : 0, i == 1 ? nan : 0, i == 2 ? nan : 0);
+        EXPECT_TRUE(std::isnan(maxAbsDiff(v, Vec3d(0, 0, 0)))) << "component " << i;
+    }
+}

@@ -59,7 +59,7 @@ double maxAbsDiff(const Mat3d& a, const Mat3d& b)
 {
     double e = 0;
     for (int i = 0; i < 3; ++i) {
-        for (int j = 0; j < 3; ++j) e = std::max(e, std::abs(a(i, j) - b(i, j)));
+        for (int j = 0; j < 3; ++j) e = hamilton::testing::nanMax(e, std::abs(a(i, j) - b(i, j)));
     }
     return e;
 }

@@ -6,27 +6,34 @@
 # the summary job's report read, and exactly the daemons this test started stopped.
 #
 #   bash tests/farm/slurm_cluster_test.sh HAMILTON_BIN SOURCE_DIR BUILD_DIR
-# Exit 77 (skipped) only when Slurm or munge is not installed, or root is unavailable.
+# Exit 77 (skipped) only when a peer is missing: Slurm or munge is not installed, or
+# root is unavailable to run slurmd. A missing idiff (tools/setup.sh installs it) or a
+# hamilton that lacks what the job scripts call is a failure.
 set -euo pipefail
 
 hamilton=$(realpath "$1")
 source_dir=$(realpath "$2")
 
-for program in slurmctld slurmd munged sbatch squeue scancel idiff; do
+for program in slurmctld slurmd munged sbatch squeue scancel; do
     if ! command -v "$program" >/dev/null; then
         echo "skipped: $program is not installed (tools/setup.sh installs slurmctld slurmd slurm-client munge)"
         exit 77
     fi
 done
+if ! command -v idiff >/dev/null; then
+    echo "FAIL: idiff is not installed (tools/setup.sh installs openimageio-tools)"
+    exit 1
+fi
 if [[ $(id -u) -ne 0 ]]; then
     # slurmd must run as root to start jobs; use passwordless sudo where there is one.
     if sudo -n true 2>/dev/null; then exec sudo -n bash "$0" "$@"; fi
     echo "skipped: needs root (or passwordless sudo) to run slurmd"
     exit 77
 fi
+# The array job's scripts call `hamilton render --resume`.
 if ! "$hamilton" render --help 2>&1 | grep -q -- '--resume'; then
-    echo "skipped: hamilton render --frames not available"
-    exit 77
+    echo "FAIL: hamilton render --help lists no --resume, which the job scripts call"
+    exit 1
 fi
 
 cluster=$source_dir/tools/farm/local-slurm.sh

@@ -225,8 +225,12 @@ TEST(FarmStatus, CountsListsAndChunksToRender)
 
 TEST(FarmStatus, TimingLine)
 {
+    // The median is the middle value of the sorted samples (odd count), or the mean
+    // of the two middle ones (even count): {1, 2, 3, 10} → (2 + 3) / 2.
     EXPECT_EQ(timingLine("time_per_frame", {3.0, 1.0, 2.0, 10.0}, "mtimes"),
-              "time_per_frame: median 3.000 s, mean 4.000 s, min 1.000 s, max 10.000 s over 4 frames (mtimes)\n");
+              "time_per_frame: median 2.500 s, mean 4.000 s, min 1.000 s, max 10.000 s over 4 frames (mtimes)\n");
+    EXPECT_EQ(timingLine("time_per_frame", {3.0, 1.0, 10.0}, "mtimes"),
+              "time_per_frame: median 3.000 s, mean 4.667 s, min 1.000 s, max 10.000 s over 3 frames (mtimes)\n");
     EXPECT_EQ(timingLine("time_per_frame", {}, "mtimes"), "time_per_frame: unknown (mtimes: no samples)\n");
 }
 

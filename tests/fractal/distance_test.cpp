@@ -2,6 +2,7 @@
 
 #include "fractal/julia.h"
 #include "fractal/julia_batch.h"
+#include "../core/quat_testing.h"
 
 #include <gtest/gtest.h>
 
@@ -15,6 +16,8 @@
 
 using namespace hamilton;
 using namespace hamilton::fractal;
+using hamilton::testing::nanMax;
+using hamilton::testing::nanMin;
 
 namespace {
 
@@ -138,8 +141,8 @@ TEST(DistanceEstimate, IsAUsableBoundNearTheClassicSet)
             best2 = std::min(best2, dot(d, d));
         }
         const double ratio = s.distance / std::sqrt(best2);
-        lo = std::min(lo, ratio);
-        hi = std::max(hi, ratio);
+        lo = nanMin(lo, ratio);
+        hi = nanMax(hi, ratio);
         ++tested;
     }
     std::printf("  d / D over %d points near the classic set: [%.3f, %.3f] (%zu samples of K_N)\n", tested, lo,

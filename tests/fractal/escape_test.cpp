@@ -5,6 +5,7 @@
 #include "fractal/julia_batch.h"
 #include "fractal/volume.h"
 #include "volume_testing.h"
+#include "../core/quat_testing.h"
 
 #include <gtest/gtest.h>
 
@@ -19,6 +20,7 @@ using namespace hamilton;
 using namespace hamilton::fractal;
 using hamilton::fractal::testing::axisZeroCrossing;
 using hamilton::fractal::testing::cube;
+using hamilton::testing::nanMax;
 
 namespace {
 
@@ -83,18 +85,19 @@ TEST(EscapeMode, BatchedMatchesScalar)
                 const JuliaSample s = iterateEscape(slicePoint(f, Vec3d(in.x[l], in.y[l], in.z[l])), f);
                 ASSERT_EQ(out.escapeStep[l], s.escaped ? s.iterations : 0);
                 const double scale = std::max(std::fabs(s.distance), 1e-3);
-                worstD = std::max(worstD, std::fabs(out.distance[l] - s.distance) / scale);
+                worstD = nanMax(worstD, std::fabs(out.distance[l] - s.distance) / scale);
                 if (double(outF.escapeStep[l]) != (s.escaped ? s.iterations : 0)) {
                     ++mismatchF;
                     continue;
                 }
                 if ((outF.distance[l] < 0) != (s.distance < 0) && std::fabs(s.distance) > 1e-4) ++mismatchF;
-                worstF = std::max(worstF, std::fabs(double(outF.distance[l]) - s.distance) / scale);
+                worstF = nanMax(worstF, std::fabs(double(outF.distance[l]) - s.distance) / scale);
             }
         }
         std::printf("  c %g: double max rel %.3g, float max rel %.3g, float mismatches %zu of %zu\n", c.w, worstD,
                     worstF, mismatchF, n);
         EXPECT_LT(worstD, 1e-10);
+        EXPECT_LT(worstF, 2e-3); // float rounding, as in the distance mode (measured: 1.6e-4)
         EXPECT_LE(mismatchF, n / 1000);
     }
 }

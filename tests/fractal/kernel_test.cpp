@@ -3,6 +3,7 @@
 
 #include "fractal/julia.h"
 #include "fractal/julia_batch.h"
+#include "../core/quat_testing.h"
 
 #include <gtest/gtest.h>
 
@@ -14,6 +15,7 @@
 
 using namespace hamilton;
 using namespace hamilton::fractal;
+using hamilton::testing::nanMax;
 
 namespace {
 
@@ -54,11 +56,13 @@ Comparison compare(const FractalParams& f, size_t count, double h, unsigned seed
             }
             const double d = signedDistance(s, f.bailout);
             const double db = double(out.distance[l]);
-            if (std::isfinite(d) || std::isfinite(db)) {
+            // Equal infinities (deep inside) agree; any other infinity or NaN on
+            // either side gives a NaN or infinite error, which fails the bound.
+            if (db != d) {
                 const double rel = std::fabs(db - d) / std::max(std::fabs(d), 1e-3);
-                c.maxRelDistance = std::max(c.maxRelDistance, rel);
+                c.maxRelDistance = nanMax(c.maxRelDistance, rel);
             }
-            c.maxSmooth = std::max(c.maxSmooth, std::fabs(double(out.smoothIterations[l]) - s.smoothIterations));
+            c.maxSmooth = nanMax(c.maxSmooth, std::fabs(double(out.smoothIterations[l]) - s.smoothIterations));
         }
     }
     std::printf("  %zu points: %zu step mismatches, max |Δd|/d %.3g, max |Δsmooth| %.3g\n", c.points,
@@ -130,7 +134,7 @@ TEST(BatchedKernel, LogArrayMatchesStdLog)
         const double ref = std::log(double(x[i]));
         const double ulp = std::max(std::fabs(double(std::nextafter(float(ref), 1e30f)) - double(float(ref))),
                                     double(std::numeric_limits<float>::denorm_min()));
-        worst = std::max(worst, std::fabs(double(y[i]) - ref) / ulp);
+        worst = nanMax(worst, std::fabs(double(y[i]) - ref) / ulp);
     }
     std::printf("  worst error %.2f ulp over %zu values\n", worst, x.size());
     EXPECT_LT(worst, 3.0);

@@ -2,11 +2,12 @@
 # hamilton volume writes a .vdb that OpenVDB's own tools read: vdb_print shows the
 # three grids with their classes and our metadata, vdb_render ray-traces `surface`
 # as a level set and sees the fractal (lit pixels in the middle of the image).
-# Arguments: HAMILTON_BIN SOURCE_DIR BUILD_DIR. Exit 77 (skipped) without the tools.
+# Arguments: HAMILTON_BIN SOURCE_DIR BUILD_DIR. No skip: tools/setup.sh installs the
+# tools with the build dependencies (libopenvdb-tools), so their absence fails.
 set -euo pipefail
 hamilton=$1 source=$2
-command -v vdb_print >/dev/null || { echo "vdb_print not installed (libopenvdb-tools)"; exit 77; }
-command -v vdb_render >/dev/null || { echo "vdb_render not installed (libopenvdb-tools)"; exit 77; }
+command -v vdb_print >/dev/null || { echo "FAIL: vdb_print not installed (tools/setup.sh installs libopenvdb-tools)"; exit 1; }
+command -v vdb_render >/dev/null || { echo "FAIL: vdb_render not installed (tools/setup.sh installs libopenvdb-tools)"; exit 1; }
 # No dot in the directory name: vdb_render takes the extension after the first dot.
 work=$(mktemp -d "${TMPDIR:-/tmp}/hamilton_vdb_XXXXXX")
 trap 'rm -rf "$work"' EXIT

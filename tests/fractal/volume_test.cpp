@@ -7,6 +7,7 @@
 #include "fractal/julia.h"
 #include "util/parallel.h"
 #include "volume_testing.h"
+#include "../core/quat_testing.h"
 
 #include <gtest/gtest.h>
 #include <openvdb/tools/Interpolation.h>
@@ -21,6 +22,8 @@ using namespace hamilton;
 using namespace hamilton::fractal;
 using hamilton::fractal::testing::axisZeroCrossing;
 using hamilton::fractal::testing::cube;
+using hamilton::testing::nanMax;
+using hamilton::testing::nanMin;
 
 namespace {
 
@@ -267,8 +270,8 @@ TEST(Volume, GridsNamesClassesAndTransform)
     // Density: 0 outside, 1 deep inside, in [0, 1] on the band.
     float lo = 1, hi = 0;
     for (auto it = vol.density->cbeginValueOn(); it; ++it) {
-        lo = std::min(lo, *it);
-        hi = std::max(hi, *it);
+        lo = nanMin(lo, *it);
+        hi = nanMax(hi, *it);
     }
     EXPECT_GE(lo, 0.0f);
     EXPECT_LE(hi, 1.0f);

@@ -12,10 +12,12 @@
 # (far larger than float rounding) the camera was moved by 1e-4 world units
 # (camera.position z -3.2 -> -3.2001, 3e-5 relative); measured here:
 #   colour max 1 (one silhouette pixel flips), 0.078 % over 0.01, 0.39 % over 0.002; depth 0.005 % over 0.01; normals 0.099 % over 0.05, 0.35 % over 0.01.
+#   iterations 1.3 % over 0.05, 2.1 % over 0.01; grossly off (the limits): colour 2, depth 1, normals 1, iterations 1 pixels.
 # The failing budgets below are at least 5x those figures, while real changes fail by far:
 #   the volume path instead of the direct mode: 21 % of colour pixels, 1.2 % depth, 25 % normals.
+#   iterations 5.6 % over 0.05 (the volume path); the limits: 60 colour pixels over 0.25, 28 depth over 0.25.
 #
-# Usage: classic_direct_test.sh HAMILTON_BIN SOURCE_DIR BUILD_DIR  (exit 77: skipped, no reference yet)
+# Usage: classic_direct_test.sh HAMILTON_BIN SOURCE_DIR BUILD_DIR  (no skip: a missing reference fails)
 set -euo pipefail
 # shellcheck source=golden_lib.sh
 source "$2/tests/golden/golden_lib.sh"
@@ -40,7 +42,29 @@ golden_compare depth Z,P --fail 0.01 --failpercent 0.5 --warn 0.002 --warnpercen
 
 # Normals (unit vectors, from the grid gradient or the distance estimate): fail beyond
 # 0.05 (about 3 degrees) on over 0.5 % of the pixels; normals are the most sensitive
-# channel at grazing spots and thin features. Warn beyond 0.01 on over 1 %.
-golden_compare normal N --fail 0.05 --failpercent 0.5 --warn 0.01 --warnpercent 1
+# channel at grazing spots and thin features. Warn beyond 0.01 on over 1 %. Two unit
+# vectors (or one and the background's 0) differ by at most 2 in a component: any
+# error beyond (--hardfail 2) is a normal that is not unit length.
+golden_compare normal N --fail 0.05 --failpercent 0.5 --hardfail 2 --warn 0.01 --warnpercent 1
+
+# Iterations (iterations.Y, the smooth escape count that the palette colour mode
+# colours by: 0 on the background, in [0, N + 1] = [0, 11] on hits): fail beyond 0.05
+# on over 4 % of the pixels, or any error beyond 11 (a value out of its range). The
+# budget is wide because the count jumps by about 1 across the boundary of K_N (a
+# point escaping at the last step counts about N + 1, one that never escapes N), and
+# surface hits lie on it: up to 1.3 % of the pixels jump under the perturbation above.
+# Warn beyond 0.01 on over 3 %.
+golden_compare iterations iterations.Y --fail 0.05 --failpercent 4 --hardfail 11 --warn 0.01 --warnpercent 3 \
+    --no-ssim
+
+# Hard limits. The budgets above let up to 0.5 % of the pixels (96) fail by any
+# amount, so a wholly wrong patch of 96 pixels would pass them. At most 0.05 % (9
+# pixels: silhouette flips) may be grossly wrong: off by more than 0.25 in colour,
+# 0.25 world units in depth, 0.75 in a normal component (about 45 degrees) or 1.5 in
+# the iteration count (beyond the jump of about 1 at the boundary of K_N).
+golden_limit colour RGBA,albedo 0.25 0.05
+golden_limit depth Z,P 0.25 0.05
+golden_limit normal N 0.75 0.05
+golden_limit iterations iterations.Y 1.5 0.05
 
 golden_end

@@ -4,10 +4,12 @@
 # A golden case renders one small frame (160x120) of a scene in scenes/ and compares
 # it with the reference EXR tests/golden/ref/NAME.exr through `hamilton diff`, one
 # call per group of channels with thresholds chosen for that group (each test script
-# states its thresholds and why). A WARN verdict passes but is reported and keeps the
-# output; FAIL (2) or cannot compare (3) fails the test and keeps, under
-# BUILD/golden/NAME/, the render (out.exr), the difference images (GROUP.diff.png and
-# .exr) and an HTML report (GROUP.report/index.html). A passing run removes them.
+# states its thresholds and why), and one more per group for its hard limit
+# (golden_limit: how many pixels may be grossly wrong). A WARN verdict passes but is
+# reported and keeps the output; FAIL (2) or cannot compare (3) fails the test and
+# keeps, under BUILD/golden/NAME/, the render (out.exr), the difference images
+# (GROUP.diff.png and .exr) and an HTML report (GROUP.report/index.html). A passing
+# run removes them.
 #
 # References change only deliberately: tools/update_golden.sh NAME re-renders them,
 # after which look at the difference (the script prints it) and say why in the commit.
@@ -50,7 +52,8 @@ golden_render() {
 }
 
 # golden_begin HAMILTON SOURCE_DIR BUILD_DIR NAME: renders the case into
-# BUILD/golden/NAME/out.exr; exits 77 (skipped) when there is no reference yet.
+# BUILD/golden/NAME/out.exr; fails (exit 1) when the reference is missing: a golden
+# test has no prerequisite to skip on.
 golden_begin() {
     golden_hamilton=$1
     golden_src=$2
@@ -59,8 +62,8 @@ golden_begin() {
     golden_dir="$3/golden/$golden_name"
     golden_status=0
     if [[ ! -f "$golden_ref" ]]; then
-        echo "golden $golden_name: skipped: no reference $golden_ref (create it deliberately with tools/update_golden.sh $golden_name)"
-        exit 77
+        echo "golden $golden_name: FAILED: no reference $golden_ref (create it deliberately with tools/update_golden.sh $golden_name)"
+        exit 1
     fi
     rm -rf "$golden_dir"
     mkdir -p "$golden_dir"
@@ -90,6 +93,17 @@ golden_compare() {
         *) echo "golden $golden_name $group: exit $code: $(grep -m1 '^hamilton: ' "$golden_dir/$group.err" || true)"
            golden_status=2 ;;
     esac
+}
+
+# golden_limit GROUP CHANNELS ERROR PERCENT: the hard limit of a group: it fails when
+# more than PERCENT % of the pixels are off by more than ERROR in CHANNELS. A group's
+# own budget (golden_compare's --failpercent) lets its failing pixels be off by any
+# amount; the limit caps how many of them may be grossly wrong (silhouette flips),
+# so that a small patch of wrong pixels fails. Kept, on failure, as GROUP-limit.*.
+golden_limit() {
+    local group=$1 channels=$2 error=$3 percent=$4
+    golden_compare "$group-limit" "$channels" --fail "$error" --failpercent "$percent" \
+        --warn "$error" --warnpercent "$percent" --no-ssim
 }
 
 # golden_end: the test's exit status; keeps the output on a warning or failure.

@@ -6,6 +6,7 @@
 #include "image/compare.h"
 #include "image/image_io.h"
 #include "image/report.h"
+#include "util/format.h"
 
 #include <gtest/gtest.h>
 
@@ -279,7 +280,7 @@ TEST(Ssim, ConstantOffsetMatchesWangFormula)
     const double ax = double(float(a)), ay = double(float(a + c));
     const double expected = (2 * ax * ay + C1) / (ax * ax + ay * ay + C1);  // 0.98361
     EXPECT_NEAR(meanSsim(x, y, kW, kH), expected, 1e-9);
-    EXPECT_NEAR(expected, 0.6001 / 0.6101, 1e-6);
+    EXPECT_NEAR(meanSsim(y, x, kW, kH), expected, 1e-9);  // symmetric in x and y
 }
 
 TEST(Ssim, OffsetOfATexturePreservesStructure)
@@ -329,6 +330,12 @@ TEST(HeatMap, ZeroIsDarkAndScaleIsBrightest)
     // Identical images: scale 1 and a uniformly dark map.
     const Comparison same = compareImages(grey(), grey(), {});
     EXPECT_EQ(heatScale(same), 1.0);
+    const FloatImage dark = heatMap(same, heatScale(same));
+    ASSERT_EQ(dark.width, kW);
+    ASSERT_EQ(dark.height, kH);
+    for (int y = 0; y < kH; ++y)
+        for (int x = 0; x < kW; ++x)
+            ASSERT_LT(dark.at(x, y, 0) + dark.at(x, y, 1) + dark.at(x, y, 2), 0.05f) << x << "," << y;
 }
 
 TEST(ImageIo, DiffImagesReadBack)
@@ -380,8 +387,11 @@ TEST(ImageIo, DisplayTransformIsClampedSrgb)
     EXPECT_NEAR(d.at(0, 0, 0), 1.055 * std::pow(0.5, 1 / 2.4) - 0.055, 1e-6);
     EXPECT_EQ(d.at(0, 0, 1), 1.0f);
     EXPECT_NEAR(d.at(0, 0, 2), 0.02584, 1e-6);
-    const FloatImage z = displayImage(FloatImage(1, 1, {"Z"}, 0.25f));  // grey from the first channel
-    EXPECT_EQ(z.at(0, 0, 0), z.at(0, 0, 2));
+    // Without R, G and B: grey from the first channel (0.25 → 0.5371), not the second.
+    FloatImage za(1, 1, {"Z", "A"}, 0.25f);
+    za.at(0, 0, 1) = 0.9f;
+    const FloatImage z = displayImage(za);
+    for (int c = 0; c < 3; ++c) EXPECT_NEAR(z.at(0, 0, c), 1.055 * std::pow(0.25, 1 / 2.4) - 0.055, 1e-6) << c;
 }
 
 TEST(Report, Base64AndNumbers)

@@ -171,6 +171,11 @@ TEST(EscapeRender, SilhouettesMatchPovRay)
     };
     // At M = 10 the sets have nearly converged, so the conventions differ little; at
     // M = 5 a mismatched one is far off.
+    // Measured 0.9998–1.0000 (see povBailout). The unmatched convention (R = 4,
+    // N = M) scores 0.9975–0.9996 at M = 10 and 0.967 at M = 5: it fails 0.999 on
+    // three sets (0.985 let it pass on three), and the check that the matched
+    // convention fits best catches it on the fourth.
+    constexpr double kMinIoU = 0.999;
     bool allPassed = true;
     for (const Set& set : {Set{"classic", kClassic, 0.0, 10, true}, Set{"dendrite", kDendrite, 0.0, 10, false},
                            Set{"classic_w0.2", kClassic, 0.2, 10, false},
@@ -214,9 +219,9 @@ TEST(EscapeRender, SilhouettesMatchPovRay)
                     set.name, score, iou(mirrored, b), povIterations, iou(other, b),
                     100.0 * double(covered) / double(b.size()));
         EXPECT_GT(covered, b.size() / 20) << set.name << ": the set should fill part of the frame";
-        EXPECT_GE(score, 0.985) << set.name << " (images kept in " << dir << ")";
+        EXPECT_GE(score, kMinIoU) << set.name << " (images kept in " << dir << ")";
         EXPECT_GT(score, iou(other, b)) << set.name << ": the matched convention should fit best";
-        allPassed = allPassed && score >= 0.985;
+        allPassed = allPassed && score >= kMinIoU;
         if (set.checkMirror) {
             EXPECT_LT(iou(mirrored, b), score - 0.05) << "the POV-Ray view is mirrored";
         }

@@ -4,6 +4,7 @@
 #include "fractal/volume.h"
 #include "render/camera.h"
 #include "render/renderer.h"
+#include "../core/quat_testing.h"
 
 #include <gtest/gtest.h>
 
@@ -11,6 +12,8 @@
 
 namespace hamilton::render {
 namespace {
+
+using hamilton::testing::nanMax;
 
 /// The radius of the c = 0 surface: ½ r ln r = ε (Newton from r = 1 + 2ε).
 double ballRadius(double eps)
@@ -78,8 +81,8 @@ TEST(JuliaRender, RefinementRecoversTheAnalyticRootFromACoarseVolume)
             if (disc < 0.05 || refined.at(Channel::A, x, y) == 0.0f) continue; // grazing rays
             const double t = -b - std::sqrt(disc), cosine = std::sqrt(disc) / r;
             ++hits;
-            worstCoarse = std::max(worstCoarse, std::fabs(coarse.at(Channel::Z, x, y) - t) * cosine / h);
-            worstRefined = std::max(worstRefined, std::fabs(refined.at(Channel::Z, x, y) - t) * cosine / h);
+            worstCoarse = nanMax(worstCoarse, std::fabs(coarse.at(Channel::Z, x, y) - t) * cosine / h);
+            worstRefined = nanMax(worstRefined, std::fabs(refined.at(Channel::Z, x, y) - t) * cosine / h);
         }
     EXPECT_GT(hits, 20);
     EXPECT_LT(worstRefined, 0.0105) << "voxels across the surface";

@@ -4,6 +4,7 @@
 #include "render/camera.h"
 #include "render/renderer.h"
 #include "sphere_volume.h"
+#include "../core/quat_testing.h"
 
 #include <openvdb/tools/Composite.h>
 
@@ -13,6 +14,8 @@
 
 namespace hamilton::render {
 namespace {
+
+using hamilton::testing::nanMax;
 
 constexpr double kRadius = 1.0;
 constexpr double kVoxel = 0.02; // 50 voxels per radius
@@ -79,15 +82,15 @@ TEST(Marcher, SphereDepthNormalsAndSilhouette)
             // bound therefore holds across the surface on every hit pixel, and along
             // the ray where cos θ ≥ 0.2 (all but the outermost ring of pixels).
             const double err = std::fabs(fb.at(Channel::Z, x, y) - t) / kVoxel;
-            worstNormalDepth = std::max(worstNormalDepth, err * cosine);
-            if (cosine >= 0.2) worstDepth = std::max(worstDepth, err);
+            worstNormalDepth = nanMax(worstNormalDepth, err * cosine);
+            if (cosine >= 0.2) worstDepth = nanMax(worstDepth, err);
             const Vec3d got(fb.at(Channel::NX, x, y), fb.at(Channel::NY, x, y), fb.at(Channel::NZ, x, y));
             // Grazing pixels excepted from the normal test: where the ray meets the
             // sphere at under 15°, a 0.05-voxel depth error moves the hit along the
             // tangent by 0.2 voxel, and the analytic normal there by 0.2 voxel / R.
             if (cosine < std::sin(15.0 * M_PI / 180.0)) continue;
             const double angle = std::acos(std::clamp(dot(n, got) / length(got), -1.0, 1.0)) * 180 / M_PI;
-            worstAngle = std::max(worstAngle, angle);
+            worstAngle = nanMax(worstAngle, angle);
             const Vec3d pos(fb.at(Channel::PX, x, y), fb.at(Channel::PY, x, y), fb.at(Channel::PZ, x, y));
             EXPECT_NEAR(length(pos), kRadius, 0.05 * kVoxel);
         }

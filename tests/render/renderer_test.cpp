@@ -229,7 +229,7 @@ TEST(Renderer, OrientationQuaternionMatchesLookAt)
 
 TEST(Renderer, WorldPlusXAppearsOnTheLeft)
 {
-    // DESIGN.md: from (0, 0, −3.2) looking at the origin, world +x is on the image's left.
+    // docs/DESIGN.md §3.5: from (0, 0, −3.2) looking at the origin, world +x is on the image's left.
     const fractal::Volume vol = sphereVolume(0.3, {1, 0, 0});
     FrameParams p = smallScene(40, 20);
     p.camera.position = {0, 0, -3.2};
