@@ -1,6 +1,7 @@
 #include "render/renderer.h"
 
 #include "util/error.h"
+#include "util/interrupt.h"
 #include "util/parallel.h"
 #include "fractal/volume.h"
 #include "render/accelerator.h"
@@ -358,6 +359,7 @@ void renderFrameInto(Framebuffer& fb, const FrameParams& params, const fractal::
         ctx->counters.timing = stats != nullptr;
         TileStats ts;
         for (int tile = r.begin(); tile != r.end(); ++tile) {
+            checkInterrupt(); // Ctrl-C stops within a tile (util/interrupt.h)
             const int x0 = (tile % tilesX) * kTileSize, y0 = (tile / tilesX) * kTileSize;
             job.renderTile(*ctx, x0, y0, std::min(x0 + kTileSize, rs.width),
                            std::min(y0 + kTileSize, rs.height), &ts);

@@ -297,6 +297,27 @@ TEST(Batch, SigintStopsInsideALongFrame)
                 std::chrono::duration<double>(stopped - signalled).count());
 }
 
+TEST(Batch, SigintStopsInsideALongRender)
+{
+    // Direct mode (no volume) at 1920x1080 on one thread renders for seconds:
+    // the renderer polls the request per tile.
+    const std::string dir = makeDir("sigint-render");
+    const std::string scene = dir + "/scene.toml";
+    const pid_t pid = spawn({"render", scene, "--frames", "1", "--threads", "1", "--direct", "--set",
+                             "render.width=1920", "--set", "render.height=1080"},
+                            dir + "/run.log");
+    std::this_thread::sleep_for(std::chrono::milliseconds(1500));
+    const auto signalled = std::chrono::steady_clock::now();
+    ::kill(pid, SIGINT);
+    EXPECT_EQ(waitExit(pid), 130);
+    const std::string log = readText(dir + "/run.log");
+    EXPECT_NE(log.find("temporary files removed. Resume with:"), std::string::npos) << log;
+    EXPECT_FALSE(fs::exists(frameFile(dir, 1))) << "the frame was finished after the signal";
+    EXPECT_TRUE(temporaries(dir).empty());
+    std::printf("SIGINT during the render: stopped %.3f s later\n",
+                std::chrono::duration<double>(std::chrono::steady_clock::now() - signalled).count());
+}
+
 TEST(Progress, OneLinePerFrameWithEtaWhenNotATerminal)
 {
     std::ostringstream os;
