@@ -52,24 +52,7 @@ golden_compare depth Z,P --fail 0.01 --failpercent 0.5 --warn 0.002 --warnpercen
 # error beyond (--hardfail 2) is a normal that is not unit length.
 golden_compare normal N --fail 0.05 --failpercent 0.5 --hardfail 2 --warn 0.01 --warnpercent 1
 
-# Iterations (iterations.Y, the smooth escape count that the palette colour mode
-# colours by: 0 on the background, in [0, N + 1] = [0, 11] on hits): fail beyond 0.05
-# on over 4 % of the pixels, or any error beyond 11 (a value out of its range). The
-# budget is wide because the count jumps by about 1 across the boundary of K_N (a
-# point escaping at the last step counts about N + 1, one that never escapes N), and
-# surface hits lie on it: up to 1.3 % of the pixels jump under the perturbation above.
-# Warn beyond 0.01 on over 3 %.
-golden_compare iterations iterations.Y --fail 0.05 --failpercent 4 --hardfail 11 --warn 0.01 --warnpercent 3 \
-    --no-ssim
-
-# Hard limits. The budgets above let up to 0.5 % of the pixels (96) fail by any
-# amount, so a wholly wrong patch of 96 pixels would pass them. At most 0.05 % (9
-# pixels: silhouette flips) may be grossly wrong: off by more than 0.25 in colour,
-# 0.25 world units in depth, 0.75 in a normal component (about 45 degrees) or 1.5 in
-# the iteration count (beyond the jump of about 1 at the boundary of K_N).
-golden_limit colour RGBA,albedo 0.25 0.05
-golden_limit depth Z,P 0.25 0.05
-golden_limit normal N 0.75 0.05
-golden_limit iterations iterations.Y 1.5 0.05
+# The iterations layer and the hard limits, the same for every scene (golden_lib.sh).
+golden_iterations_and_limits
 
 golden_end
