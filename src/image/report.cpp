@@ -83,6 +83,30 @@ void statsRow(std::ostream& os, const ErrorStats& s, const char* cls)
 
 } // namespace
 
+FrameResult compareFramePair(const FramePair& pair, const CompareOptions& options, std::optional<double> diffScale,
+                             std::optional<FloatImage>& a, std::optional<FloatImage>& b)
+{
+    FrameResult r;
+    r.frame = pair.frame;
+    r.pathA = pair.a;
+    r.pathB = pair.b;
+    if (!pair.missing.empty()) {
+        r.error = pair.missing;
+        return r;
+    }
+    try {
+        a = readImage(pair.a);
+        b = readImage(pair.b);
+        r.comparison = compareImages(*a, *b, options, pair.a, pair.b);
+        r.heatScale = diffScale ? *diffScale : heatScale(*r.comparison);
+    } catch (const IncomparableError& e) {
+        r.error = e.reason();
+    } catch (const IoError& e) {
+        r.error = e.what();
+    }
+    return r;
+}
+
 Summary summarize(const std::vector<FrameResult>& results)
 {
     Summary s;

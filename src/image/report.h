@@ -12,6 +12,7 @@
 
 #include "image/compare.h"
 #include "image/image_io.h"
+#include "image/sequence.h"
 
 #include <optional>
 #include <string>
@@ -32,6 +33,14 @@ struct FrameResult {
     /// "PASS", "WARN", "FAIL" or "ERROR".
     const char* status() const { return comparison ? verdictName(comparison->verdict) : "ERROR"; }
 };
+
+/// Reads the two images of `pair` and compares them: a missing side, an image that
+/// does not read, or images that cannot be compared (sizes, channel sets) give a
+/// result with `error` instead of a comparison, never an exception. The heat-map
+/// scale is `diffScale` when given, else heatScale of the comparison. The images
+/// read are left in `a` and `b` (for the report's pictures).
+FrameResult compareFramePair(const FramePair& pair, const CompareOptions& options, std::optional<double> diffScale,
+                             std::optional<FloatImage>& a, std::optional<FloatImage>& b);
 
 /// Counts of a set of results and the overall exit code (the largest of the frames').
 struct Summary {

@@ -143,25 +143,8 @@ int runComparisons(const Options& opt)
 
     image::Report report(opt.a, opt.b, opt.compare.thresholds, !opt.reportDir.empty());
     for (const image::FramePair& p : pairs) {
-        image::FrameResult r;
-        r.frame = p.frame;
-        r.pathA = p.a;
-        r.pathB = p.b;
         std::optional<image::FloatImage> a, b;
-        if (!p.missing.empty()) {
-            r.error = p.missing;
-        } else {
-            try {
-                a = image::readImage(p.a);
-                b = image::readImage(p.b);
-                r.comparison = image::compareImages(*a, *b, opt.compare, p.a, p.b);
-                r.heatScale = opt.diffScale ? *opt.diffScale : image::heatScale(*r.comparison);
-            } catch (const IncomparableError& e) {
-                r.error = e.reason();
-            } catch (const IoError& e) {
-                r.error = e.what();
-            }
-        }
+        const image::FrameResult r = image::compareFramePair(p, opt.compare, opt.diffScale, a, b);
         if (!r.comparison)
             std::cerr << "hamilton: cannot compare: "
                       << (p.frame ? "frame " + std::to_string(*p.frame) + ": " : std::string()) << r.error
