@@ -5,8 +5,8 @@
 ///
 /// Two paths share the camera, the shading and the output:
 /// - the volume path ray-marches the `surface` level set of a fractal::Volume through
-///   an Embree scene of boxes over its active leaves and tiles (accelerator.h,
-///   marcher.h);
+///   an Embree scene of boxes, one per brick (a leaf and its borders) whose
+///   values hold both signs, where the surface can be (accelerator.h, brick.h);
 /// - the direct mode (`volume == nullptr`) sphere-traces the analytic distance
 ///   estimate s(p) = d(p) − ε of the scalar kernel inside a bounding sphere
 ///   (direct.h). It needs no volume and is the reference the volume path must match.
