@@ -148,7 +148,11 @@ if(HAMILTON_BUILD_TESTS)
       HAMILTON_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
       HAMILTON_BINARY_DIR="${CMAKE_BINARY_DIR}"
       HAMILTON_EXECUTABLE="$<TARGET_FILE:hamilton>")
-    add_dependencies(${_target} hamilton)
+    # Only tests that run the command wait for it to be linked.
+    file(STRINGS ${_test} _runs_command REGEX "HAMILTON_EXECUTABLE")
+    if(_runs_command)
+      add_dependencies(${_target} hamilton)
+    endif()
     set_target_properties(${_target} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tests)
     gtest_discover_tests(${_target} TEST_PREFIX "${_dir}/" DISCOVERY_TIMEOUT 60
       WORKING_DIRECTORY ${CMAKE_BINARY_DIR}/tests)
@@ -178,4 +182,11 @@ if(HAMILTON_BUILD_BENCHMARKS)
       HAMILTON_EXECUTABLE="$<TARGET_FILE:hamilton>")
     set_target_properties(${_name} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bench)
   endforeach()
+endif()
+
+# Fuzzing: libFuzzer targets under tools/fuzz, built by tools/fuzz/run.sh with
+# clang, ASan and UBSan into build-fuzz (tests and benchmarks off there).
+option(HAMILTON_FUZZ "Build the libFuzzer targets under tools/fuzz (clang only)" OFF)
+if(HAMILTON_FUZZ)
+  add_subdirectory(tools/fuzz)
 endif()

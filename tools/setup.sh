@@ -5,14 +5,33 @@
 #   tools/setup.sh render     ... and render the default scene (scenes/classic.toml)
 #   tools/setup.sh test       ... and run the whole test suite (ctest)
 #   tools/setup.sh bench      ... and run the benchmarks under tools/bench
+#   tools/setup.sh sanitize   build the test suite with ASan+UBSan in build-sanitize
+#                             and run it there (ctest arguments may follow)
 # Running it twice is harmless and fast: packages already installed are skipped,
 # and Ninja rebuilds only what changed. Environment: BUILD_DIR (default build),
 # HAMILTON_SKIP_APT=1 to skip the package step.
 set -euo pipefail
 
 here=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
-build=${BUILD_DIR:-$here/build}
 action=${1:-build}
+build=${BUILD_DIR:-$here/build}
+cmake_args=(-DCMAKE_BUILD_TYPE=Release)
+if [ "$action" = sanitize ]; then
+  # AddressSanitizer + UndefinedBehaviorSanitizer (gcc), asserts on, no benchmarks.
+  # The options below are also needed at build time: gtest_discover_tests runs
+  # every test program once to list its tests.
+  build=${BUILD_DIR:-$here/build-sanitize}
+  sanitize_flags="-fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer"
+  cmake_args=(-DCMAKE_BUILD_TYPE=Sanitize -DHAMILTON_BUILD_BENCHMARKS=OFF
+    "-DCMAKE_CXX_FLAGS_SANITIZE=-O2 -g1 $sanitize_flags"
+    "-DCMAKE_EXE_LINKER_FLAGS_SANITIZE=$sanitize_flags")
+  export ASAN_OPTIONS=${ASAN_OPTIONS:-detect_leaks=1:abort_on_error=0:strict_string_checks=1:detect_stack_use_after_return=0}
+  export UBSAN_OPTIONS=${UBSAN_OPTIONS:-print_stacktrace=1:halt_on_error=1}
+  export LSAN_OPTIONS=${LSAN_OPTIONS:-suppressions=$here/tools/fuzz/lsan.supp:print_suppressions=0}
+  if [ -x /usr/lib/llvm-14/bin/llvm-symbolizer ]; then
+    export ASAN_SYMBOLIZER_PATH=/usr/lib/llvm-14/bin/llvm-symbolizer
+  fi
+fi
 
 # Build and run-time dependencies (all Debian 12 packages).
 packages=(
@@ -26,6 +45,9 @@ packages=(
 # Peers used by tests and benchmarks (Blender round trip, POV-Ray comparison,
 # the Slurm farm test, the HTML report screenshot).
 packages+=(blender povray slurmctld slurmd slurm-client munge chromium)
+# The fuzz targets (tools/fuzz/run.sh): clang with libFuzzer and the sanitizer
+# runtimes, llvm-symbolizer for readable stacks.
+packages+=(clang-14 libclang-rt-14-dev llvm-14)
 
 if [ "${HAMILTON_SKIP_APT:-0}" != 1 ]; then
   missing=()
@@ -41,7 +63,7 @@ if [ "${HAMILTON_SKIP_APT:-0}" != 1 ]; then
 fi
 
 if [ ! -f "$build/build.ninja" ]; then
-  cmake -S "$here" -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=Release >&2
+  cmake -S "$here" -B "$build" -G Ninja "${cmake_args[@]}" >&2
 fi
 # Two cores and OpenVDB's heavy headers: cap parallel compiles by memory too.
 jobs=${HAMILTON_JOBS:-$(nproc)}
@@ -57,6 +79,11 @@ case "$action" in
     cd "$build"
     ctest --output-on-failure -j "$jobs" --timeout 1500
     ;;
+  sanitize)
+    shift || true
+    cd "$build"
+    ctest --output-on-failure -j "$jobs" --timeout 3000 "$@"
+    ;;
   bench)
     for b in "$build"/bench/*; do
       [ -x "$b" ] || continue
@@ -65,7 +92,7 @@ case "$action" in
     done
     ;;
   *)
-    echo "setup: unknown action '$action' (expected build, render, test or bench)" >&2
+    echo "setup: unknown action '$action' (expected build, render, test, bench or sanitize)" >&2
     exit 2
     ;;
 esac

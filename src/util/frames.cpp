@@ -54,16 +54,14 @@ Placeholder findPlaceholder(const std::string& p)
     }
     for (size_t i = p.find('%'); i != std::string::npos; i = p.find('%', i + 1)) {
         size_t j = i + 1;
+        if (j < p.size() && p[j] == '0') ++j;
+        // The width. One wider than a file name can be (NAME_MAX, 255 bytes) is no
+        // placeholder; counting stops above it, so "%09999999999d" cannot overflow.
+        constexpr int kMaxWidth = 255;
         int digits = 0;
-        if (j < p.size() && p[j] == '0') {
-            ++j;
-            while (j < p.size() && std::isdigit(static_cast<unsigned char>(p[j])))
-                digits = digits * 10 + (p[j++] - '0');
-        } else {
-            while (j < p.size() && std::isdigit(static_cast<unsigned char>(p[j])))
-                digits = digits * 10 + (p[j++] - '0');
-        }
-        if (j < p.size() && p[j] == 'd') {
+        for (; j < p.size() && std::isdigit(static_cast<unsigned char>(p[j])); ++j)
+            digits = std::min(digits * 10 + (p[j] - '0'), kMaxWidth + 1);
+        if (j < p.size() && p[j] == 'd' && digits <= kMaxWidth) {
             ph.begin = i;
             ph.end = j + 1;
             ph.digits = digits;
