@@ -31,19 +31,37 @@ bool skipRecord(std::istream& is, std::int64_t fileSize)
     return bool(is);
 }
 
-/// Whether the file metadata (a count, then name, type and sized value per
-/// entry) fits in the file.
-bool metadataFits(std::istream& is, std::int64_t fileSize)
+/// Reads a 32-bit length and then that many bytes into `out`, when the file holds them.
+bool readRecord(std::istream& is, std::int64_t fileSize, std::string& out)
 {
-    const std::streampos start = is.tellg();
+    std::uint32_t n = 0;
+    if (!is.read(reinterpret_cast<char*>(&n), sizeof n)) return false;
+    const std::int64_t at = std::int64_t(is.tellg());
+    if (at < 0 || std::int64_t(n) > fileSize - at) return false;
+    out.resize(n);
+    return n == 0 || bool(is.read(&out[0], std::streamsize(n)));
+}
+
+/// Reads past the file metadata as MetaMap::readMeta does (a count, then per
+/// entry a name, a type name and the value: a sized record, except that a
+/// registered fixed-size type reads its own size whatever the record says),
+/// with every length checked against the file. False when it does not fit.
+bool skipMetadata(std::istream& is, std::int64_t fileSize)
+{
     std::int32_t count = 0;
-    bool ok = bool(is.read(reinterpret_cast<char*>(&count), sizeof count)) && count >= 0 &&
-              std::int64_t(count) * 12 <= fileSize;
-    for (std::int32_t i = 0; ok && i < count; ++i)
-        ok = skipRecord(is, fileSize) && skipRecord(is, fileSize) && skipRecord(is, fileSize);
-    is.clear();
-    is.seekg(start);
-    return ok;
+    if (!is.read(reinterpret_cast<char*>(&count), sizeof count) || count < 0 || std::int64_t(count) * 12 > fileSize)
+        return false;
+    std::string name, type;
+    for (std::int32_t i = 0; i < count; ++i) {
+        if (!readRecord(is, fileSize, name) || !readRecord(is, fileSize, type)) return false;
+        if (type != openvdb::StringMetadata::staticTypeName() && openvdb::Metadata::isRegisteredType(type)) {
+            openvdb::Metadata::createMetadata(type)->read(is); // sizeof(T) bytes, whatever the record says
+            if (!is) return false;
+        } else if (!skipRecord(is, fileSize)) {
+            return false; // strings and unknown types read the record's size
+        }
+    }
+    return true;
 }
 
 /// Whether a grid descriptor's strings (unique name, type, and the instance
@@ -68,10 +86,7 @@ public:
         setLibraryVersion(is);
         setDataCompression(is);
         if (!inputHasGridOffsets()) return std::string("it has no grid offsets (an OpenVDB file older than 2.0)");
-        if (!metadataFits(is, fileSize)) return std::string("its metadata is cut short or corrupt");
-        openvdb::MetaMap meta;
-        meta.readMeta(is);
-        if (!is) return std::string("its metadata is cut short");
+        if (!skipMetadata(is, fileSize)) return std::string("its metadata is cut short or corrupt");
         const std::int32_t count = readGridCount(is);
         if (!is || count < 0 || std::int64_t(count) * 36 > fileSize) return std::string("its grid count is missing");
         std::set<std::string> names;
