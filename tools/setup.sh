@@ -25,7 +25,10 @@ if [ "$action" = sanitize ]; then
   cmake_args=(-DCMAKE_BUILD_TYPE=Sanitize -DHAMILTON_BUILD_BENCHMARKS=OFF
     "-DCMAKE_CXX_FLAGS_SANITIZE=-O2 -g1 $sanitize_flags"
     "-DCMAKE_EXE_LINKER_FLAGS_SANITIZE=$sanitize_flags")
-  export ASAN_OPTIONS=${ASAN_OPTIONS:-detect_leaks=1:abort_on_error=0:strict_string_checks=1:detect_stack_use_after_return=0}
+  # No single allocation above 4 GiB: a test that goes astray fails at once instead
+  # of filling the machine's memory (a check reading a corrupt 4 GiB length under
+  # ASan took 23 GB before the kernel killed it).
+  export ASAN_OPTIONS=${ASAN_OPTIONS:-detect_leaks=1:strict_string_checks=1:max_allocation_size_mb=4096}
   export UBSAN_OPTIONS=${UBSAN_OPTIONS:-print_stacktrace=1:halt_on_error=1}
   export LSAN_OPTIONS=${LSAN_OPTIONS:-suppressions=$here/tools/fuzz/lsan.supp:print_suppressions=0}
   if [ -x /usr/lib/llvm-14/bin/llvm-symbolizer ]; then
