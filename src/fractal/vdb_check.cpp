@@ -2,6 +2,7 @@
 
 #include <openvdb/io/Archive.h>
 #include <openvdb/io/GridDescriptor.h>
+#include <openvdb/io/DelayedLoadMetadata.h>
 #include <openvdb/io/io.h>
 #include <openvdb/openvdb.h>
 
@@ -54,11 +55,23 @@ bool skipMetadata(std::istream& is, std::int64_t fileSize)
     std::string name, type;
     for (std::int32_t i = 0; i < count; ++i) {
         if (!readRecord(is, fileSize, name) || !readRecord(is, fileSize, type)) return false;
-        if (type != openvdb::StringMetadata::staticTypeName() && openvdb::Metadata::isRegisteredType(type)) {
-            openvdb::Metadata::createMetadata(type)->read(is); // sizeof(T) bytes, whatever the record says
+        // The value's record: a 32-bit size, then the value. Fixed-size typed values
+        // (float, int, vectors…) read their own size whatever the record says;
+        // strings, unknown types and the variable-length delayed-load metadata
+        // read the record's size, which must fit in the file.
+        const std::streampos value = is.tellg();
+        std::uint32_t declared = 0;
+        if (!is.read(reinterpret_cast<char*>(&declared), sizeof declared)) return false;
+        if (std::int64_t(declared) > fileSize - std::int64_t(is.tellg())) return false;
+        const bool variable = type == openvdb::StringMetadata::staticTypeName() ||
+                              type == openvdb::io::DelayedLoadMetadata::staticTypeName() ||
+                              !openvdb::Metadata::isRegisteredType(type);
+        is.seekg(value);
+        if (variable) {
+            if (!skipRecord(is, fileSize)) return false;
+        } else {
+            openvdb::Metadata::createMetadata(type)->read(is); // sizeof(T) bytes
             if (!is) return false;
-        } else if (!skipRecord(is, fileSize)) {
-            return false; // strings and unknown types read the record's size
         }
     }
     return true;
