@@ -59,14 +59,9 @@ bool skipMetadata(std::istream& is, std::int64_t fileSize)
         // (float, int, vectors…) read their own size whatever the record says;
         // strings, unknown types and the variable-length delayed-load metadata
         // read the record's size, which must fit in the file.
-        const std::streampos value = is.tellg();
-        std::uint32_t declared = 0;
-        if (!is.read(reinterpret_cast<char*>(&declared), sizeof declared)) return false;
-        if (std::int64_t(declared) > fileSize - std::int64_t(is.tellg())) return false;
         const bool variable = type == openvdb::StringMetadata::staticTypeName() ||
                               type == openvdb::io::DelayedLoadMetadata::staticTypeName() ||
                               !openvdb::Metadata::isRegisteredType(type);
-        is.seekg(value);
         if (variable) {
             if (!skipRecord(is, fileSize)) return false;
         } else {
