@@ -130,6 +130,10 @@ Volume readVdb(const std::string& path)
         file.close();
     } catch (const openvdb::Exception& e) {
         throw IoError("cannot read '" + path + "': " + e.what());
+    } catch (const std::bad_alloc&) {
+        // A corrupt size field (a Blosc block, a string length) that OpenVDB
+        // allocates without a bound: the file is damaged, not the machine full.
+        throw IoError("cannot read '" + path + "': a size in the file is beyond memory (the file is damaged)");
     }
     v.voxelSize = v.surface->voxelSize()[0];
     openvdb::Vec3d a, b;
@@ -161,6 +165,10 @@ VdbMetadata readVdbMetadata(const std::string& path)
         file.close();
     } catch (const openvdb::Exception& e) {
         throw IoError("cannot read '" + path + "': " + e.what());
+    } catch (const std::bad_alloc&) {
+        // A corrupt size field (a Blosc block, a string length) that OpenVDB
+        // allocates without a bound: the file is damaged, not the machine full.
+        throw IoError("cannot read '" + path + "': a size in the file is beyond memory (the file is damaged)");
     }
     VdbMetadata meta;
     openvdb::Vec4d q;

@@ -142,6 +142,24 @@ bool waitForFile(const std::string& path)
     return false;
 }
 
+/// Waits until process `pid` catches `signal` (the SigCgt mask of /proc/PID/status):
+/// the batch installs its handler just before the first frame, so a signal sent
+/// after this is handled by it, however long start-up took (under ASan, seconds).
+bool waitForHandler(pid_t pid, int signal)
+{
+    const std::string path = "/proc/" + std::to_string(pid) + "/status";
+    for (int i = 0; i < 6000; ++i) {
+        std::ifstream in(path);
+        std::string line;
+        while (std::getline(in, line))
+            if (line.rfind("SigCgt:", 0) == 0 &&
+                (std::stoull(line.substr(7), nullptr, 16) >> (signal - 1) & 1) != 0)
+                return true;
+        std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    }
+    return false;
+}
+
 /// The reference: all six frames rendered once, uninterrupted (built on first use,
 /// one per test, since ctest runs the tests of this file in parallel processes).
 const std::string& referenceDir()
@@ -282,7 +300,8 @@ TEST(Batch, SigintStopsInsideALongFrame)
     const pid_t pid = spawn({"render", scene, "--frames", "1", "--threads", "1", "--set", "volume.voxel_size=0.00390625",
                              "--set", "render.width=1920", "--set", "render.height=1080"},
                             dir + "/run.log");
-    std::this_thread::sleep_for(std::chrono::milliseconds(1500)); // past start-up, into the build
+    ASSERT_TRUE(waitForHandler(pid, SIGINT));
+    std::this_thread::sleep_for(std::chrono::milliseconds(300)); // into the build
     const auto signalled = std::chrono::steady_clock::now();
     ::kill(pid, SIGINT);
     EXPECT_EQ(waitExit(pid), 130);
@@ -306,7 +325,8 @@ TEST(Batch, SigintStopsInsideALongRender)
     const pid_t pid = spawn({"render", scene, "--frames", "1", "--threads", "1", "--direct", "--set",
                              "render.width=1920", "--set", "render.height=1080"},
                             dir + "/run.log");
-    std::this_thread::sleep_for(std::chrono::milliseconds(1500));
+    ASSERT_TRUE(waitForHandler(pid, SIGINT));
+    std::this_thread::sleep_for(std::chrono::milliseconds(300)); // into the render
     const auto signalled = std::chrono::steady_clock::now();
     ::kill(pid, SIGINT);
     EXPECT_EQ(waitExit(pid), 130);
