@@ -125,7 +125,8 @@ std::vector<int> parseFrameList(const std::string& text)
     for (const Item& it : items)
         for (long long f = it.first; f <= it.last; f += it.step) all.push_back(int(f));
     // Duplicates keep their first place. Sorting copies of (frame, place) costs a
-    // tenth of a std::set at the largest list (10^6 frames: 0.4 s against 4 s).
+    // quarter of a std::set at the largest list (10^6 frames: 0.09-0.12 s against
+    // 0.39 s, on this 2-core machine).
     std::vector<std::pair<int, std::size_t>> order(all.size());
     for (std::size_t i = 0; i < all.size(); ++i) order[i] = {all[i], i};
     std::sort(order.begin(), order.end());
