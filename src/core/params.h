@@ -16,7 +16,10 @@ namespace hamilton {
 enum class Formula { Z2, Z3 };           ///< z ← z² + c or z ← z³ + c
 enum class SurfaceMode { Distance, Escape }; ///< ε-offset surface or ∂K_N
 enum class LightType { Point, Directional };
-enum class ColorMode { Flat, Palette };
+enum class ColorMode { Flat, Palette, OrbitTrap }; ///< material.color_mode
+enum class TrapShape { Point, Plane };         ///< material.trap_shape
+enum class ViewTransform { Standard, Filmic }; ///< output.view: plain sRGB or a filmic tone curve
+enum class PixelFilter { Box, BlackmanHarris }; ///< render.filter
 
 /// The fractal: a 3D slice of the 4D quaternion Julia set of c.
 struct FractalParams {
@@ -57,6 +60,8 @@ struct CameraParams {
     /// look_at − orbitDistance · forward (an orbit about look_at), overriding position.
     /// Applied by evaluateFrame (scene.h); renderers just read position.
     double orbitDistance = 0.0;
+    double aperture = 0.0;                  ///< thin-lens radius, world units; 0: pinhole
+    double focusDistance = 0.0;             ///< world units, along forward; 0: |look_at − position|
 };
 
 struct LightParams {
@@ -65,6 +70,17 @@ struct LightParams {
     Vec3d direction{-3, -4, 5};             ///< directional lights: direction the light travels
     Vec3d color{1, 1, 1};
     double intensity = 1.0;
+    double radius = 0.0;                    ///< point lights: sphere radius, world units; 0: hard shadows
+    double angle = 0.0;                     ///< directional lights: disc diameter, degrees; 0: hard shadows
+};
+
+/// A sky dome: radiance intensity · lerp(ground, color, (1 + ω_y)/2) from direction ω
+/// (the colour alone without a ground), replacing material.ambient when intensity > 0.
+struct SkyParams {
+    double intensity = 0.0;                 ///< 0: off (material.ambient lights the scene)
+    Vec3d color{1, 1, 1};                   ///< linear RGB, straight up (+y)
+    bool hasGround = false;
+    Vec3d ground{1, 1, 1};                  ///< linear RGB, straight down; only when hasGround
 };
 
 struct MaterialParams {
@@ -74,7 +90,15 @@ struct MaterialParams {
     double shininess = 20.0;                ///< Blinn-Phong exponent
     double ambient = 0.1;
     ColorMode colorMode = ColorMode::Flat;
-    std::vector<Vec3d> palette;             ///< colours over the smooth iteration count
+    std::vector<Vec3d> palette;             ///< colours over the colour value (palette, orbit_trap modes)
+    /// The colour value mapped to the palette's first and last colour (smooth
+    /// iterations, or the trap distance in the orbit's 4D units); when absent, the volume's own
+    /// range (render/colour.h).
+    bool hasPaletteRange = false;
+    double paletteLow = 0.0, paletteHigh = 1.0;
+    TrapShape trapShape = TrapShape::Point;   ///< orbit trap: a point or a hyperplane of 4D space
+    Quatd trapPoint{0, 0, 0, 0};            ///< the trap point, or a point on the trap plane (w, x, y, z)
+    Quatd trapNormal{1, 0, 0, 0};           ///< normal of the trap plane (w, x, y, z); default: Re z = 0
 };
 
 struct RenderSettings {
@@ -85,12 +109,20 @@ struct RenderSettings {
     int ambientOcclusion = 0;               ///< AO rays per hit; 0 = off
     double aoDistance = 0.5;                ///< world units
     Vec3d background{0, 0, 0};              ///< linear RGB; alpha is 0 there
-    bool refine = false;                    ///< refine hits with the analytic distance estimate
+    bool refine = true;                     ///< refine volume hits with the analytic distance estimate (issue 15: on by default)
+    int shadowSamples = 1;                  ///< shadow rays per light and camera sample
+    double exposure = 0.0;                  ///< stops: the beauty (RGB) is multiplied by 2^exposure
+    double adaptiveThreshold = 0.0;         ///< adaptive sampling threshold (luminance); 0: off
+    int maxSamples = 64;                    ///< adaptive sampling cap, samples per pixel
+    PixelFilter filter = PixelFilter::Box;
 };
 
 struct OutputSettings {
     std::string image = "out/frame.####.exr"; ///< frame pattern (# or %04d)
     std::string vdb;                          ///< frame pattern for volumes; empty: none
+    std::string preview;                      ///< frame pattern of a picture beside each frame; empty: none
+    int previewWidth = 0;                     ///< pixels (height by aspect); 0: the frame's width
+    ViewTransform view = ViewTransform::Standard; ///< 8- and 16-bit outputs only
 };
 
 /// Everything one frame needs, after evaluating the animation at `frame`.
@@ -100,6 +132,7 @@ struct FrameParams {
     VolumeParams volume;
     CameraParams camera;
     std::vector<LightParams> lights{LightParams{}};
+    SkyParams sky;
     MaterialParams material;
     RenderSettings render;
     OutputSettings output;

@@ -65,6 +65,7 @@ std::string expectedType(ParamType type)
     case ParamType::String:
     case ParamType::Enum: return "a string";
     case ParamType::ColorList: return "an array of [r, g, b] colours";
+    case ParamType::Range: return "an array of 2 numbers [lo, hi]";
     }
     return "?";
 }
@@ -245,6 +246,13 @@ ParamValue readValue(const Origin& origin, const ParamInfo& info, const toml::no
         }
         break;
     }
+    case ParamType::Range:
+        v.numbers = readNumbers(origin, node, path, 2, info.minimum, info.maximum, expected);
+        if (!(v.numbers[0] < v.numbers[1]))
+            fail(origin, node.source(),
+                 path + ": expected lo < hi, got [" + formatReal(v.numbers[0]) + ", " + formatReal(v.numbers[1]) +
+                     "]");
+        break;
     }
     return v;
 }
@@ -735,7 +743,16 @@ FrameParams evaluateFrame(const Scene& scene, int frame)
     }
     p.output.image = resolve(scene, p.output.image);
     p.output.vdb = resolve(scene, p.output.vdb);
+    p.output.preview = resolve(scene, p.output.preview);
     return p;
+}
+
+/// Whether two materials ask the volume for the same `orbit_trap` grid (none, or the same trap).
+static bool sameOrbitTrap(const MaterialParams& a, const MaterialParams& b)
+{
+    const bool ta = a.colorMode == ColorMode::OrbitTrap, tb = b.colorMode == ColorMode::OrbitTrap;
+    if (ta != tb) return false;
+    return !ta || (a.trapShape == b.trapShape && a.trapPoint == b.trapPoint && a.trapNormal == b.trapNormal);
 }
 
 bool isSameVolume(const FrameParams& a, const FrameParams& b)
@@ -748,7 +765,7 @@ bool isSameVolume(const FrameParams& a, const FrameParams& b)
            f.formula == g.formula && f.maxIterations == g.maxIterations && f.bailout == g.bailout &&
            f.epsilon == g.epsilon && f.surface == g.surface && v.boundsMin == w.boundsMin &&
            v.boundsMax == w.boundsMax && v.voxelSize == w.voxelSize && v.band == w.band &&
-           v.halfFloat == w.halfFloat && v.memoryLimitGiB == w.memoryLimitGiB;
+           v.halfFloat == w.halfFloat && v.memoryLimitGiB == w.memoryLimitGiB && sameOrbitTrap(a.material, b.material);
 }
 
 } // namespace hamilton

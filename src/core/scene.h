@@ -61,7 +61,8 @@ std::string toToml(const Scene& scene);
 /// "Parameters" section).
 std::string parameterTableMarkdown();
 
-/// True when the fractal and volume parameters are identical, i.e. one volume
+/// True when the fractal and volume parameters are identical, and so is the orbit
+/// trap when either colours by it (the volume's `orbit_trap` grid), i.e. one volume
 /// serves both frames.
 bool isSameVolume(const FrameParams& a, const FrameParams& b);
 

@@ -99,7 +99,24 @@ const EnumTable& lightTypeNames()
 }
 const EnumTable& colorModeNames()
 {
-    static const EnumTable t{{{"flat", int(ColorMode::Flat)}, {"palette", int(ColorMode::Palette)}}};
+    static const EnumTable t{{{"flat", int(ColorMode::Flat)},
+                              {"palette", int(ColorMode::Palette)},
+                              {"orbit_trap", int(ColorMode::OrbitTrap)}}};
+    return t;
+}
+const EnumTable& trapShapeNames()
+{
+    static const EnumTable t{{{"point", int(TrapShape::Point)}, {"plane", int(TrapShape::Plane)}}};
+    return t;
+}
+const EnumTable& viewTransformNames()
+{
+    static const EnumTable t{{{"standard", int(ViewTransform::Standard)}, {"filmic", int(ViewTransform::Filmic)}}};
+    return t;
+}
+const EnumTable& pixelFilterNames()
+{
+    static const EnumTable t{{{"box", int(PixelFilter::Box)}, {"blackman-harris", int(PixelFilter::BlackmanHarris)}}};
     return t;
 }
 
@@ -134,6 +151,7 @@ int ParamInfo::arity() const
     case ParamType::Orientation: return 4;
     case ParamType::Bounds: return 6;
     case ParamType::ColorList: return -1;
+    case ParamType::Range: return 2;
     default: return 0;
     }
 }
@@ -205,6 +223,11 @@ const std::vector<ParamInfo>& sceneParameters()
         {"camera", "orbit_distance", T::Real, "world units",
          "> 0 with an orientation: camera at look_at − orbit_distance · forward (orbits look_at)", 0, kBig,
          nullptr, nullptr, HAMILTON_REAL(p.camera.orbitDistance)},
+        {"camera", "aperture", T::Real, "world units", "thin-lens radius (depth of field); 0: pinhole", 0, kBig,
+         nullptr, nullptr, HAMILTON_REAL(p.camera.aperture)},
+        {"camera", "focus_distance", T::Real, "world units",
+         "distance of the sharp plane along the view; 0: the distance from position to look_at", 0, kBig,
+         nullptr, nullptr, HAMILTON_REAL(p.camera.focusDistance)},
         // [[light]]
         {"light", "type", T::Enum, "", "point or directional", 0, 0, &lightTypeNames(), nullptr,
          HAMILTON_ENUM(p.lights[size_t(i)].type, LightType, lightTypeNames)},
@@ -216,6 +239,23 @@ const std::vector<ParamInfo>& sceneParameters()
          HAMILTON_VEC3(p.lights[size_t(i)].color)},
         {"light", "intensity", T::Real, "", "multiplies color", 0, kBig, nullptr, nullptr,
          HAMILTON_REAL(p.lights[size_t(i)].intensity)},
+        {"light", "radius", T::Real, "world units", "point light: sphere radius (soft shadows); 0: hard", 0, kBig,
+         nullptr, nullptr, HAMILTON_REAL(p.lights[size_t(i)].radius)},
+        {"light", "angle", T::Real, "degrees", "directional light: apparent diameter of its disc; 0: hard", 0, 90,
+         nullptr, nullptr, HAMILTON_REAL(p.lights[size_t(i)].angle)},
+        // [sky]
+        {"sky", "intensity", T::Real, "", "sky radiance scale; 0: off (material.ambient instead)", 0, kBig,
+         nullptr, nullptr, HAMILTON_REAL(p.sky.intensity)},
+        {"sky", "color", T::Vec3, "linear RGB", "sky colour straight up (+y)", 0, kBig, nullptr, nullptr,
+         HAMILTON_VEC3(p.sky.color)},
+        {"sky", "ground", T::Vec3, "linear RGB",
+         "colour straight down (−y), blended linearly by the up component; absent: color", 0, kBig, nullptr,
+         nullptr, [](const FrameParams& p, int) { return vec3Value(p.sky.ground); },
+         [](FrameParams& p, int, const ParamValue& v) {
+             p.sky.ground = toVec3(v);
+             p.sky.hasGround = true;
+         },
+         [](const FrameParams& p, int) { return p.sky.hasGround; }},
         // [material]
         {"material", "albedo", T::Vec3, "linear RGB", "flat surface colour (also spelled color)", 0, 1, nullptr,
          "color", HAMILTON_VEC3(p.material.albedo)},
@@ -227,7 +267,8 @@ const std::vector<ParamInfo>& sceneParameters()
          HAMILTON_REAL(p.material.shininess)},
         {"material", "ambient", T::Real, "", "ambient term weight", 0, 10, nullptr, nullptr,
          HAMILTON_REAL(p.material.ambient)},
-        {"material", "color_mode", T::Enum, "", "flat albedo or palette over the smooth iteration count", 0, 0,
+        {"material", "color_mode", T::Enum, "",
+         "flat albedo, palette over the smooth iteration count, or palette over the orbit trap distance", 0, 0,
          &colorModeNames(), nullptr, HAMILTON_ENUM(p.material.colorMode, ColorMode, colorModeNames)},
         {"material", "palette", T::ColorList, "linear RGB", "colours over the smooth iteration count", 0, kBig,
          nullptr, nullptr,
@@ -242,6 +283,23 @@ const std::vector<ParamInfo>& sceneParameters()
                  p.material.palette.push_back({v.numbers[k], v.numbers[k + 1], v.numbers[k + 2]});
          },
          always},
+        {"material", "palette_range", T::Range, "",
+         "colour values [lo, hi] at the first and last colour (smooth iterations, or trap distance); absent: "
+         "the volume's own range",
+         -kBig, kBig, nullptr, nullptr,
+         [](const FrameParams& p, int) { return numbers({p.material.paletteLow, p.material.paletteHigh}); },
+         [](FrameParams& p, int, const ParamValue& v) {
+             p.material.paletteLow = v.numbers[0];
+             p.material.paletteHigh = v.numbers[1];
+             p.material.hasPaletteRange = true;
+         },
+         [](const FrameParams& p, int) { return p.material.hasPaletteRange; }},
+        {"material", "trap_shape", T::Enum, "", "orbit trap: the distance of the orbit to a point or a plane", 0, 0,
+         &trapShapeNames(), nullptr, HAMILTON_ENUM(p.material.trapShape, TrapShape, trapShapeNames)},
+        {"material", "trap_point", T::Quat, "", "the trap point, or a point of the trap plane (w, x, y, z)", -kBig,
+         kBig, nullptr, nullptr, HAMILTON_QUAT(p.material.trapPoint)},
+        {"material", "trap_normal", T::Quat, "", "normal of the trap plane (w, x, y, z; not zero)", -kBig, kBig,
+         nullptr, nullptr, HAMILTON_QUAT(p.material.trapNormal)},
         // [render]
         {"render", "width", T::Int, "pixels", "image width", 1, 65536, nullptr, nullptr,
          HAMILTON_INT(p.render.width)},
@@ -259,11 +317,29 @@ const std::vector<ParamInfo>& sceneParameters()
          nullptr, HAMILTON_VEC3(p.render.background)},
         {"render", "refine", T::Bool, "", "refine hits with the analytic distance estimate", 0, 1, nullptr,
          nullptr, HAMILTON_BOOL(p.render.refine)},
+        {"render", "shadow_samples", T::Int, "rays", "shadow rays per light and camera sample", 1, 1024, nullptr,
+         nullptr, HAMILTON_INT(p.render.shadowSamples)},
+        {"render", "exposure", T::Real, "stops", "the beauty (RGB) is multiplied by 2^exposure", -64, 64, nullptr,
+         nullptr, HAMILTON_REAL(p.render.exposure)},
+        {"render", "adaptive_threshold", T::Real, "",
+         "more samples where a pixel's luminance error or contrast to a neighbour exceeds this; 0: off", 0, kBig,
+         nullptr, nullptr, HAMILTON_REAL(p.render.adaptiveThreshold)},
+        {"render", "max_samples", T::Int, "", "adaptive sampling cap, samples per pixel", 1, 65536, nullptr,
+         nullptr, HAMILTON_INT(p.render.maxSamples)},
+        {"render", "filter", T::Enum, "", "pixel filter: box (1 pixel) or blackman-harris (1.5 pixels)", 0, 0,
+         &pixelFilterNames(), nullptr, HAMILTON_ENUM(p.render.filter, PixelFilter, pixelFilterNames)},
         // [output]
-        {"output", "image", T::String, "path", "EXR frame pattern (# per digit or %04d), relative to the scene",
+        {"output", "image", T::String, "path", "frame pattern (# per digit or %04d; .exr, .png, .jpg, .tif, .hdr, ...), relative to the scene",
          0, 0, nullptr, nullptr, HAMILTON_STRING(p.output.image)},
         {"output", "vdb", T::String, "path", "VDB frame pattern, relative to the scene; empty: none", 0, 0,
          nullptr, nullptr, HAMILTON_STRING(p.output.vdb)},
+        {"output", "preview", T::String, "path",
+         "picture written beside every frame (PNG, JPEG, ...: the beauty in sRGB), relative to the scene; "
+         "empty: none", 0, 0, nullptr, nullptr, HAMILTON_STRING(p.output.preview)},
+        {"output", "preview_width", T::Int, "pixels", "preview width (height by aspect); 0: the frame's width", 0,
+         65536, nullptr, nullptr, HAMILTON_INT(p.output.previewWidth)},
+        {"output", "view", T::Enum, "", "view transform of 8- and 16-bit outputs: plain sRGB or a filmic tone curve",
+         0, 0, &viewTransformNames(), nullptr, HAMILTON_ENUM(p.output.view, ViewTransform, viewTransformNames)},
     };
     return params;
 }
@@ -286,42 +362,9 @@ const ParamInfo* findParameter(const std::string& table, const std::string& key)
 
 const std::vector<std::string>& sceneTables()
 {
-    static const std::vector<std::string> tables = {"fractal", "volume", "camera", "light",
+    static const std::vector<std::string> tables = {"fractal", "volume", "camera", "light", "sky",
                                                      "material", "render", "output"};
     return tables;
-}
-
-int editDistance(const std::string& a, const std::string& b)
-{
-    // Optimal string alignment: insertions, deletions, substitutions and
-    // transpositions of neighbours ("slrep" is one edit from "slerp").
-    const size_t n = a.size(), m = b.size();
-    std::vector<std::vector<int>> d(n + 1, std::vector<int>(m + 1));
-    for (size_t i = 0; i <= n; ++i) d[i][0] = int(i);
-    for (size_t j = 0; j <= m; ++j) d[0][j] = int(j);
-    for (size_t i = 1; i <= n; ++i) {
-        for (size_t j = 1; j <= m; ++j) {
-            d[i][j] = std::min({d[i - 1][j] + 1, d[i][j - 1] + 1, d[i - 1][j - 1] + (a[i - 1] == b[j - 1] ? 0 : 1)});
-            if (i > 1 && j > 1 && a[i - 1] == b[j - 2] && a[i - 2] == b[j - 1])
-                d[i][j] = std::min(d[i][j], d[i - 2][j - 2] + 1);
-        }
-    }
-    return d[n][m];
-}
-
-std::string nearestName(const std::string& word, const std::vector<std::string>& candidates)
-{
-    const int limit = std::max(1, int(word.size()) / 3);
-    std::string best;
-    int bestDistance = limit + 1;
-    for (const std::string& c : candidates) {
-        const int d = editDistance(word, c);
-        if (d < bestDistance) {
-            bestDistance = d;
-            best = c;
-        }
-    }
-    return best;
 }
 
 } // namespace hamilton

@@ -5,6 +5,7 @@
 /// FrameParams. Parsing, `--set`, printing and the docs table all read this list.
 
 #include "core/params.h"
+#include "util/spelling.h"  // editDistance, nearestName ("did you mean")
 
 #include <string>
 #include <vector>
@@ -22,7 +23,8 @@ enum class ParamType {
     Bounds,      ///< [[x, y, z], [x, y, z]], min < max per axis
     String,      ///< a string (paths: relative to the scene file)
     Enum,        ///< one of the names of an EnumTable
-    ColorList    ///< [[r, g, b], ...]
+    ColorList,   ///< [[r, g, b], ...]
+    Range        ///< [lo, hi], lo < hi
 };
 
 /// A string ↔ value table of one enum, shared by the parser, the printer and messages.
@@ -44,9 +46,12 @@ const EnumTable& formulaNames();
 const EnumTable& surfaceModeNames();
 const EnumTable& lightTypeNames();
 const EnumTable& colorModeNames();
+const EnumTable& trapShapeNames();
+const EnumTable& viewTransformNames();
+const EnumTable& pixelFilterNames();
 
 /// A parameter value as numbers (Bool: 0/1; Int, Real: 1; Vec3: 3; Quat and
-/// Orientation: 4; Bounds: 6 (min then max); ColorList: 3 per colour) or text.
+/// Orientation: 4; Bounds: 6 (min then max); ColorList: 3 per colour; Range: 2) or text.
 struct ParamValue {
     std::vector<double> numbers;
     std::string text;
@@ -84,12 +89,7 @@ struct ParamInfo {
 const std::vector<ParamInfo>& sceneParameters();
 /// The parameter `table.key` (or its alias), or nullptr.
 const ParamInfo* findParameter(const std::string& table, const std::string& key);
-/// The tables in order: "fractal", "volume", "camera", "light", "material", "render", "output".
+/// The tables in order: "fractal", "volume", "camera", "light", "sky", "material", "render", "output".
 const std::vector<std::string>& sceneTables();
-
-/// Edit distance with transpositions (optimal string alignment), for "did you mean".
-int editDistance(const std::string& a, const std::string& b);
-/// The candidate nearest `word` within a distance of max(1, |word| / 3), or "".
-std::string nearestName(const std::string& word, const std::vector<std::string>& candidates);
 
 } // namespace hamilton

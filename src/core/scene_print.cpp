@@ -54,6 +54,7 @@ std::string valueText(const ParamInfo& info, const ParamValue& v)
     case ParamType::Quat:
     case ParamType::Orientation: return list(v.numbers, 0, 4);
     case ParamType::Bounds: return "[" + list(v.numbers, 0, 3) + ", " + list(v.numbers, 3, 3) + "]";
+    case ParamType::Range: return list(v.numbers, 0, 2);
     case ParamType::String:
     case ParamType::Enum: return quoted(v.text);
     case ParamType::ColorList: {
@@ -162,6 +163,7 @@ std::string typeName(const ParamInfo& info)
     case ParamType::String: return "string";
     case ParamType::Enum: return info.enums->list();
     case ParamType::ColorList: return "[[r, g, b], ...]";
+    case ParamType::Range: return "[lo, hi]";
     }
     return "";
 }
@@ -175,6 +177,7 @@ std::string rangeCell(const ParamInfo& info)
     case ParamType::Quat:
     case ParamType::Bounds:
     case ParamType::ColorList:
+    case ParamType::Range:
         if (info.minimum <= -1e6 && info.maximum >= 1e6) return "";
         if (info.type == ParamType::Int)
             return std::to_string(static_cast<long long>(info.minimum)) + " … " +

@@ -57,11 +57,27 @@ std::optional<Problem> lightProblem(const LightParams& light, int index)
     return std::nullopt;
 }
 
+std::optional<Problem> materialProblem(const MaterialParams& m)
+{
+    const bool usesPalette = m.colorMode == ColorMode::Palette || m.colorMode == ColorMode::OrbitTrap;
+    if (usesPalette && m.palette.empty()) {
+        const char* mode = m.colorMode == ColorMode::Palette ? "palette" : "orbit_trap";
+        return Problem{{"material.palette", "material.color_mode"},
+                       std::string("material.palette: color_mode \"") + mode +
+                           "\" needs at least one colour, got an empty palette"};
+    }
+    if (m.colorMode == ColorMode::OrbitTrap && m.trapShape == TrapShape::Plane &&
+        !(norm(m.trapNormal) > 0 && std::isfinite(norm(m.trapNormal))))
+        return problem("material.trap_normal", "a trap plane needs a finite, non-zero normal");
+    return std::nullopt;
+}
+
 std::optional<Problem> frameProblem(const FrameParams& params)
 {
     if (auto p = cameraProblem(params.camera)) return p;
     for (size_t i = 0; i < params.lights.size(); ++i)
         if (auto p = lightProblem(params.lights[i], int(i))) return p;
+    if (auto p = materialProblem(params.material)) return p;
     return std::nullopt;
 }
 

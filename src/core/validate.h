@@ -34,7 +34,11 @@ std::optional<Problem> cameraProblem(const CameraParams& camera);
 /// a zero or non-finite direction.
 std::optional<Problem> lightProblem(const LightParams& light, int index);
 
-/// The first problem of the parameters of one frame (camera, then lights).
+/// The first problem of a material, if any: a palette or orbit_trap colour mode
+/// with an empty palette, an orbit-trap plane with a zero normal.
+std::optional<Problem> materialProblem(const MaterialParams& material);
+
+/// The first problem of the parameters of one frame (camera, lights, material).
 std::optional<Problem> frameProblem(const FrameParams& params);
 
 /// Throws SceneError for the first problem of `params` (a frame of `scene`), at

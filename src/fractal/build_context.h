@@ -34,6 +34,7 @@ struct BuildContext {
     openvdb::CoordBBox box; ///< sampled voxels, inclusive
     bool dense = false;
     bool buildIterations = true;
+    bool buildOrbitTrap = false; ///< the kernels have the trap set (BuildOptions::orbitTrap)
     size_t leafLimit = 0;   ///< the memory guard's leaf budget
     std::atomic<size_t>* leafCount = nullptr;
 };

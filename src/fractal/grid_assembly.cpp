@@ -3,7 +3,9 @@
 // The leaves go into one tree in the order of the waves, which depends only on the
 // parameters, so the grid is identical for any number of threads. The interior
 // tiles get their sign from a signed flood fill; `density` is the fog conversion
-// of a copy of `surface`, and `iterations` shares its active topology.
+// of a copy of `surface`, and `iterations` (and `orbit_trap`) share its active
+// topology. The value ranges are percentiles of a list collected in the leaves'
+// order and selected with nth_element, so they too are the same for any thread count.
 
 #include "fractal/grid_assembly.h"
 
@@ -12,11 +14,60 @@
 #include <openvdb/tools/LevelSetUtil.h>
 #include <openvdb/tools/SignedFloodFill.h>
 
+#include <algorithm>
+#include <cmath>
 #include <string>
 
 namespace hamilton::fractal::detail {
 
 namespace {
+
+constexpr double kRangeLow = 0.02, kRangeHigh = 0.98; ///< the percentiles of a value range
+
+/// The values of `grid` on the surface: at every crossing of s = 0 along a lattice
+/// edge between two active voxels of one leaf, the value interpolated linearly to
+/// the crossing (what a hit there interpolates; edges across leaves are left out).
+std::vector<float> surfaceValues(const std::vector<LeafResult>& leaves, std::unique_ptr<LeafT> LeafResult::*grid)
+{
+    std::vector<float> out;
+    for (const LeafResult& r : leaves) {
+        if (!r.surface || !(r.*grid)) continue;
+        const float* s = r.surface->buffer().data();
+        const float* v = (r.*grid)->buffer().data();
+        const LeafT::NodeMaskType& on = r.surface->getValueMask();
+        for (auto it = on.beginOn(); it; ++it) {
+            const openvdb::Index i = it.pos();
+            const int x = int(i >> 6), y = int((i >> 3) & 7), z = int(i & 7);
+            const int step[3] = {64, 8, 1};
+            const bool inside[3] = {x < 7, y < 7, z < 7};
+            for (int a = 0; a < 3; ++a) {
+                if (!inside[a]) continue;
+                const openvdb::Index j = i + openvdb::Index(step[a]);
+                if (!on.isOn(j) || (s[i] < 0) == (s[j] < 0)) continue;
+                const float t = s[i] / (s[i] - s[j]);
+                const float value = v[i] + t * (v[j] - v[i]);
+                if (std::isfinite(value)) out.push_back(value);
+            }
+        }
+    }
+    return out;
+}
+
+/// The 2nd and 98th percentiles of `values` (empty when there are none, or when they
+/// are equal).
+ValueRange robustRange(std::vector<float> values)
+{
+    ValueRange r;
+    if (values.empty()) return r;
+    const auto at = [&](double q) {
+        const size_t k = std::min(values.size() - 1, size_t(q * double(values.size() - 1) + 0.5));
+        std::nth_element(values.begin(), values.begin() + std::ptrdiff_t(k), values.end());
+        return double(values[k]);
+    };
+    r.low = at(kRangeLow);
+    r.high = at(kRangeHigh);
+    return r;
+}
 
 /// Sums the counters of pass 1 (per block) and of the evaluated leaves, in order,
 /// and counts the wholly inside and the skipped leaves.
@@ -62,10 +113,15 @@ Volume assembleVolume(const BuildContext& ctx, const BuildOptions& options, cons
     openvdb::FloatGrid::Ptr surface = openvdb::FloatGrid::create(ctx.bandF);
     openvdb::FloatGrid::Ptr iterations =
         options.buildIterations ? openvdb::FloatGrid::create(0.0f) : openvdb::FloatGrid::Ptr();
+    openvdb::FloatGrid::Ptr orbitTrap = ctx.buildOrbitTrap ? openvdb::FloatGrid::create(0.0f) : openvdb::FloatGrid::Ptr();
+    if (iterations) result.iterationsRange = robustRange(surfaceValues(leaves, &LeafResult::iterations));
+    if (orbitTrap) result.orbitTrapRange = robustRange(surfaceValues(leaves, &LeafResult::orbitTrap));
     for (LeafResult& r : leaves) {
         if (r.surface) surface->tree().addLeaf(r.surface.release());
         if (r.iterations && iterations) iterations->tree().addLeaf(r.iterations.release());
+        if (r.orbitTrap && orbitTrap) orbitTrap->tree().addLeaf(r.orbitTrap.release());
         r.iterations.reset();
+        r.orbitTrap.reset();
     }
     // Interior tiles: the sign of every tile from its neighbours; leaf values keep
     // the signs the kernel computed (minLevel 1).
@@ -77,6 +133,10 @@ Volume assembleVolume(const BuildContext& ctx, const BuildOptions& options, cons
     if (iterations) {
         describe(*iterations, "iterations", openvdb::GRID_UNKNOWN, xform->copy());
         result.iterations = iterations;
+    }
+    if (orbitTrap) {
+        describe(*orbitTrap, "orbit_trap", openvdb::GRID_UNKNOWN, xform->copy());
+        result.orbitTrap = orbitTrap;
     }
     if (options.buildDensity) {
         openvdb::FloatGrid::Ptr density = surface->deepCopy();
@@ -90,7 +150,8 @@ Volume assembleVolume(const BuildContext& ctx, const BuildOptions& options, cons
     stats.activeVoxels = surface->activeVoxelCount();
     stats.leafCount = surface->tree().leafCount();
     stats.memoryBytes = surface->memUsage() + (result.density ? result.density->memUsage() : 0) +
-                        (result.iterations ? result.iterations->memUsage() : 0);
+                        (result.iterations ? result.iterations->memUsage() : 0) +
+                        (result.orbitTrap ? result.orbitTrap->memUsage() : 0);
     return result;
 }
 

@@ -9,6 +9,19 @@
 ///     d(p) = ½ |z| ln|z| / |z'|
 /// evaluated at escape. With c = 0, z_n = p^(2^n) and |z'_n| = 2^n |p|^(2^n − 1), so
 /// d = ½ |p| ln|p^(2^n)| / 2^n = ½ r ln r exactly, at every iteration count.
+///
+/// Smooth escape count: μ = n + 1 − log_k(ln|z_n| / ln R) for a point that escapes at
+/// step n, and N + 1 for a point that never escapes. At |z_n| → R⁺ the formula gives
+/// n + 1, and a point just inside the next band escapes at n + 1 with |z_{n+1}| ≈ R²,
+/// which gives n + 1 too: μ is continuous across bands, and across ∂K_N (escape at
+/// step N with |z_N| → R⁺) when the interior value is N + 1, its limit there. (An
+/// interior value of N put a jump of 1 at ∂K_N, which is where the distance-mode
+/// surface lies over much of a set: the 10.0 / 10.999 salt and pepper of issue 15.)
+///
+/// Orbit trap (optional): the minimum over the iterates z_1 … z_n (n the last step
+/// taken: the escape step, or N) of the orbit's 4D distance to a point t,
+/// |z_k − t|, or to the hyperplane through t with unit normal u, |(z_k − t) · u|
+/// (the four-component dot product). Units: those of the orbit (quaternion space).
 
 #include "core/params.h"
 #include "core/quat.h"
@@ -19,15 +32,33 @@
 
 namespace hamilton::fractal {
 
+/// An orbit trap (see the file comment): a point, or the hyperplane through `point`
+/// with unit normal `normal`.
+struct OrbitTrap {
+    bool isPlane = false;
+    Quatd point{0, 0, 0, 0};
+    Quatd normal{1, 0, 0, 0}; ///< unit
+};
+
+/// The trap distance of one iterate.
+inline double trapDistance(const OrbitTrap& t, const Quatd& z)
+{
+    const Quatd d = z - t.point;
+    if (t.isPlane) return std::fabs(d.w * t.normal.w + d.x * t.normal.x + d.y * t.normal.y + d.z * t.normal.z);
+    return std::sqrt(normSquared(d));
+}
+
 /// The outcome of iterating one point.
 struct JuliaSample {
     int iterations = 0;       ///< steps taken (== max when it never escaped)
     bool escaped = false;
-    double smoothIterations = 0; ///< continuous escape count (max when it never escaped)
+    double smoothIterations = 0; ///< continuous escape count (max + 1 when it never escaped)
     double zNorm = 0;         ///< |z| at escape (or after the last step)
     double dzNorm = 0;        ///< |z'| at escape (or after the last step)
     /// ½ |z| ln|z| / |z'| when escaped (world units); −1 ("inside") otherwise.
     double distance = -1;
+    /// min over the iterates of the trap distance (+∞ when no trap was asked for).
+    double orbitTrap = std::numeric_limits<double>::infinity();
 };
 
 /// Maps a volume point (x, y, z) to the 4D point x + y i + z j + w k, rotated in
@@ -77,7 +108,8 @@ inline void juliaStep(Quatd& z, Quatd& dz, const Quatd& c, bool cube)
 /// Iterates z ← z^k + c from z0 (k = 2 or 3) with the derivative, as documented above.
 /// For the cube, the derivative of z³ in the direction z' is z² z' + z z' z + z' z²
 /// (quaternions do not commute); its norm is what the distance estimate needs.
-inline JuliaSample iterate(const Quatd& z0, const FractalParams& f)
+/// With `trap`, also the orbit trap (the other results are the same either way).
+inline JuliaSample iterate(const Quatd& z0, const FractalParams& f, const OrbitTrap* trap = nullptr)
 {
     Quatd z = z0;
     Quatd dz(1, 0, 0, 0);
@@ -86,6 +118,7 @@ inline JuliaSample iterate(const Quatd& z0, const FractalParams& f)
     int n = 0;
     for (; n < f.maxIterations; ++n) {
         juliaStep(z, dz, f.c, f.formula == Formula::Z3);
+        if (trap) s.orbitTrap = std::min(s.orbitTrap, trapDistance(*trap, z));
         if (normSquared(z) > bailout2) {
             s.escaped = true;
             ++n;
@@ -103,7 +136,7 @@ inline JuliaSample iterate(const Quatd& z0, const FractalParams& f)
         s.distance = s.dzNorm > 0 ? 0.5 * s.zNorm * std::log(s.zNorm) / s.dzNorm
                                   : std::numeric_limits<double>::infinity();
     } else {
-        s.smoothIterations = double(f.maxIterations);
+        s.smoothIterations = double(f.maxIterations) + 1.0; // the limit at ∂K_N (file comment)
         s.distance = -1.0;
     }
     return s;
@@ -138,7 +171,7 @@ inline double signedDistance(const JuliaSample& s, double bailout)
 /// s = r (ln r − ln R / 2^N), zero at r = R^(1/2^N) (4^(1/1024) ≈ 1.001355).
 /// In the returned sample, `distance` is s, `escaped`/`iterations` refer to the
 /// first step with |z| > R, and the smooth count is taken at that step.
-inline JuliaSample iterateEscape(const Quatd& z0, const FractalParams& f)
+inline JuliaSample iterateEscape(const Quatd& z0, const FractalParams& f, const OrbitTrap* trap = nullptr)
 {
     constexpr double freeze = 1e6; // kEscapeFreezeRadius
     Quatd z = z0;
@@ -148,6 +181,7 @@ inline JuliaSample iterateEscape(const Quatd& z0, const FractalParams& f)
     double escapeNorm2 = 0;
     for (int n = 1; n <= f.maxIterations; ++n) {
         juliaStep(z, dz, f.c, f.formula == Formula::Z3);
+        if (trap) s.orbitTrap = std::min(s.orbitTrap, trapDistance(*trap, z));
         const double r2 = normSquared(z);
         if (!s.escaped && r2 > bailout2) {
             s.escaped = true;
@@ -166,7 +200,7 @@ inline JuliaSample iterateEscape(const Quatd& z0, const FractalParams& f)
                              std::log(std::log(std::sqrt(escapeNorm2)) / std::log(f.bailout)) / std::log(degree);
     } else {
         s.iterations = f.maxIterations;
-        s.smoothIterations = double(f.maxIterations);
+        s.smoothIterations = double(f.maxIterations) + 1.0;
     }
     return s;
 }
@@ -178,9 +212,9 @@ inline double escapeDistance(const FractalParams& f, const Vec3d& p)
 }
 
 /// The Julia sample of a volume point (world units) under the scene's slice.
-inline JuliaSample sample(const FractalParams& f, const Vec3d& p)
+inline JuliaSample sample(const FractalParams& f, const Vec3d& p, const OrbitTrap* trap = nullptr)
 {
-    return iterate(slicePoint(f, p), f);
+    return iterate(slicePoint(f, p), f, trap);
 }
 
 } // namespace hamilton::fractal

@@ -44,6 +44,16 @@ KernelParams<T> KernelParams<T>::make(const FractalParams& f)
     return k;
 }
 
+template <typename T>
+void KernelParams<T>::setTrap(const OrbitTrap& t)
+{
+    trap = t.isPlane ? 2 : 1;
+    for (int i = 0; i < 4; ++i) {
+        trapPoint[i] = T(t.point[i]);
+        trapNormal[i] = T(t.normal[i]);
+    }
+}
+
 template struct KernelParams<float>;
 template struct KernelParams<double>;
 
@@ -117,11 +127,12 @@ struct alignas(64) Lanes {
     T stop[N];     // step at which the lane froze (0: running)
     T firstEsc[N]; // step at which |z| > R first (escape mode)
     T escR2[N];    // |z|² at that step (escape mode)
+    T trap[N];     // min trap distance so far (squared for a point trap)
 };
 
 /// One step of every lane, from `a` into `b` (two buffers: GCC if-converts the
 /// selects only when the stores do not go back to the arrays just read).
-template <typename T, bool Cube, bool Escape, int N = B>
+template <typename T, bool Cube, bool Escape, int Trap = 0, int N = B>
 HAMILTON_INLINE void stepLanes(const KernelParams<T>& k, const Lanes<T, N>& a, Lanes<T, N>& b, T step)
 {
     const T cw = k.c[0], cx = k.c[1], cy = k.c[2], cz = k.c[3];
@@ -194,6 +205,26 @@ HAMILTON_INLINE void stepLanes(const KernelParams<T>& k, const Lanes<T, N>& a, L
         }
         b.stop[l] = (live & (r2 > limit2)) ? step : st;
     }
+    if constexpr (Trap != 0) {
+        // The trap distance of the new iterate (squared for a point: one sqrt at the
+        // end), in a loop of its own so that the step above compiles to the same
+        // instructions with or without a trap (in one loop GCC contracted the orbit's
+        // products into FMAs differently). A frozen lane holds its last iterate, whose
+        // distance is already in the minimum.
+        for (int l = 0; l < N; ++l) {
+            const T tw = b.zw[l] - k.trapPoint[0], tx = b.zx[l] - k.trapPoint[1], ty = b.zy[l] - k.trapPoint[2],
+                    tz = b.zz[l] - k.trapPoint[3];
+            T m;
+            if constexpr (Trap == 1) {
+                m = tw * tw + tx * tx + ty * ty + tz * tz;
+            } else {
+                const T p = tw * k.trapNormal[0] + tx * k.trapNormal[1] + ty * k.trapNormal[2] + tz * k.trapNormal[3];
+                m = p < T(0) ? -p : p;
+            }
+            const T old = a.trap[l];
+            b.trap[l] = m < old ? m : old;
+        }
+    }
 }
 
 /// True while some lane runs.
@@ -237,12 +268,13 @@ HAMILTON_INLINE void startLanes(const KernelParams<T>& k, const T* px, const T* 
         s.dw[l] = 1;
         s.dx[l] = s.dy[l] = s.dz[l] = 0;
         s.stop[l] = s.firstEsc[l] = s.escR2[l] = 0;
+        s.trap[l] = std::numeric_limits<T>::infinity();
     }
 }
 
 /// The iteration of one batch. Cube: z³ + c. Escape: iterate N steps, freezing an
 /// orbit only past kEscapeFreezeRadius; otherwise freeze at the bailout.
-template <typename T, bool Cube, bool Escape>
+template <typename T, bool Cube, bool Escape, int Trap>
 HAMILTON_INLINE void run(const KernelParams<T>& k, const BatchPoints<T>& in, BatchResult<T>& out)
 {
     Lanes<T> bufA, bufB;
@@ -251,10 +283,10 @@ HAMILTON_INLINE void run(const KernelParams<T>& k, const BatchPoints<T>& in, Bat
     // Two steps per round, A → B → A, so the state ends in bufA or bufB.
     const Lanes<T>* last = &bufA;
     for (int n = 1; n <= k.maxIterations; n += 2) {
-        stepLanes<T, Cube, Escape>(k, bufA, bufB, T(n));
+        stepLanes<T, Cube, Escape, Trap>(k, bufA, bufB, T(n));
         last = &bufB;
         if (!anyRunning(bufB) || n + 1 > k.maxIterations) break;
-        stepLanes<T, Cube, Escape>(k, bufB, bufA, T(n + 1));
+        stepLanes<T, Cube, Escape, Trap>(k, bufB, bufA, T(n + 1));
         last = &bufA;
         if (!anyRunning(bufA)) break;
     }
@@ -275,7 +307,7 @@ HAMILTON_INLINE void run(const KernelParams<T>& k, const BatchPoints<T>& in, Bat
     }
     logLanes(ratio, lnRatio);
     const T inf = std::numeric_limits<T>::infinity();
-    const T maxIter = T(k.maxIterations);
+    const T interiorCount = T(k.maxIterations + 1); // julia.h: the limit of μ at ∂K_N
     for (int l = 0; l < B; ++l) {
         const T fe = Escape ? f.firstEsc[l] : f.stop[l];
         const bool escaped = fe > T(0);
@@ -291,8 +323,12 @@ HAMILTON_INLINE void run(const KernelParams<T>& k, const BatchPoints<T>& in, Bat
         }
         out.distance[l] = d;
         out.escapeStep[l] = fe;
-        out.smoothIterations[l] = escaped ? fe + T(1) - lnRatio[l] * k.invLogDegree : maxIter;
+        out.smoothIterations[l] = escaped ? fe + T(1) - lnRatio[l] * k.invLogDegree : interiorCount;
     }
+    if constexpr (Trap == 1)
+        for (int l = 0; l < B; ++l) out.orbitTrap[l] = std::sqrt(f.trap[l]);
+    if constexpr (Trap == 2)
+        for (int l = 0; l < B; ++l) out.orbitTrap[l] = f.trap[l];
 }
 
 /// The culling bound of kBoundBatch blocks (julia_batch.h, evaluateBounds): the
@@ -318,11 +354,11 @@ HAMILTON_INLINE void runBounds(const KernelParams<double>& k, const BoundPoints&
     const Lanes<double, N>* last = &bufA;
     for (int n = 1; n <= k.maxIterations; n += 2) {
         grow(bufA);
-        stepLanes<double, Cube, Escape, N>(k, bufA, bufB, double(n));
+        stepLanes<double, Cube, Escape, 0, N>(k, bufA, bufB, double(n));
         last = &bufB;
         if (!anyRunning(bufB) || n + 1 > k.maxIterations) break;
         grow(bufB);
-        stepLanes<double, Cube, Escape, N>(k, bufB, bufA, double(n + 1));
+        stepLanes<double, Cube, Escape, 0, N>(k, bufB, bufA, double(n + 1));
         last = &bufA;
         if (!anyRunning(bufA)) break;
     }
@@ -339,16 +375,24 @@ HAMILTON_INLINE void runBounds(const KernelParams<double>& k, const BoundPoints&
     }
 }
 
+template <typename T, int Trap>
+HAMILTON_INLINE void dispatchTrap(const KernelParams<T>& k, const BatchPoints<T>& in, BatchResult<T>& out)
+{
+    if (k.cube) {
+        if (k.escapeMode) run<T, true, true, Trap>(k, in, out);
+        else run<T, true, false, Trap>(k, in, out);
+    } else {
+        if (k.escapeMode) run<T, false, true, Trap>(k, in, out);
+        else run<T, false, false, Trap>(k, in, out);
+    }
+}
+
 template <typename T>
 HAMILTON_INLINE void dispatch(const KernelParams<T>& k, const BatchPoints<T>& in, BatchResult<T>& out)
 {
-    if (k.cube) {
-        if (k.escapeMode) run<T, true, true>(k, in, out);
-        else run<T, true, false>(k, in, out);
-    } else {
-        if (k.escapeMode) run<T, false, true>(k, in, out);
-        else run<T, false, false>(k, in, out);
-    }
+    if (k.trap == 1) dispatchTrap<T, 1>(k, in, out);
+    else if (k.trap == 2) dispatchTrap<T, 2>(k, in, out);
+    else dispatchTrap<T, 0>(k, in, out);
 }
 
 } // namespace

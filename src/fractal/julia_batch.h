@@ -14,9 +14,12 @@
 /// ε (distance mode: the distance estimate ½ |z| ln|z| / |z'| when the point escapes,
 /// the interior distance min(0, |z_N| ln(|z_N| / R) / |z'_N|) otherwise; escape mode:
 /// |z_N| ln(|z_N| / R) / |z'_N| after exactly N steps), the smooth escape count, and
-/// the step at which it escaped (0: never).
+/// the step at which it escaped (0: never); with a trap (KernelParams::setTrap), also
+/// the orbit trap of julia.h. The trap is a template switch of the kernel: without one
+/// the other results are computed by exactly the same instructions as before it existed.
 
 #include "core/params.h"
+#include "fractal/julia.h"
 
 #include <cstdint>
 
@@ -44,8 +47,13 @@ struct KernelParams {
     T bailout2 = 16;             ///< R²
     T logBailout = 0;            ///< ln R
     T invLogDegree = 0;          ///< 1 / ln k
+    int trap = 0;                ///< orbit trap: 0 none, 1 point, 2 plane
+    T trapPoint[4] = {0, 0, 0, 0};
+    T trapNormal[4] = {1, 0, 0, 0}; ///< unit
 
     static KernelParams make(const FractalParams& f);
+    /// Asks for the orbit trap `t` (normal already unit).
+    void setTrap(const OrbitTrap& t);
 };
 
 /// Input points, world units.
@@ -62,6 +70,7 @@ struct alignas(64) BatchResult {
     T distance[kBatchSize];         ///< signed value before ε (world units; see above)
     T smoothIterations[kBatchSize]; ///< continuous escape count; max_iterations if never
     T escapeStep[kBatchSize];       ///< step (1..N) at which |z| > R first; 0: never
+    T orbitTrap[kBatchSize];        ///< min trap distance over the orbit (written only with a trap)
 };
 
 /// Evaluates all kBatchSize points (pad unused lanes with any finite point).

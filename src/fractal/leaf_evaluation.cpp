@@ -6,6 +6,12 @@
 // written to a scratch leaf on the stack and copied once into a leaf node, which is
 // allocated only when a voxel is active. The leaf also reports the neighbours into
 // which the region above −band can continue, for the surface following.
+//
+// `iterations` (and `orbit_trap`, when asked for) hold the kernel's value on every
+// voxel the kernel evaluated, active or not: the renderer interpolates them
+// trilinearly at a hit, and a corner of the hit's cell can lie just outside the
+// band (where the estimate jumps at ∂K_N) or in the clamped interior. With the
+// background there instead, the gather mixed 0 into the hit's value (issue 15).
 
 #include "fractal/leaf_evaluation.h"
 
@@ -27,6 +33,7 @@ namespace {
 struct LeafScratch {
     alignas(64) float values[LeafT::SIZE];     ///< surface values (background +band)
     alignas(64) float iterations[LeafT::SIZE]; ///< smooth escape count (background 0)
+    alignas(64) float orbitTrap[LeafT::SIZE];  ///< orbit trap distance (background 0; ctx.buildOrbitTrap)
     LeafT::NodeMaskType active;                ///< active voxels (|s| < band)
 };
 
@@ -64,9 +71,10 @@ void evaluateSubBlock(const BuildContext& ctx, const KernelParams<T>& kernel, co
                 if (!ctx.box.isInside(ijk)) continue;
                 const openvdb::Index offset = LeafT::coordToOffset(ijk);
                 const float s = float(res.distance[l]) - ctx.epsilonF;
+                leaf.iterations[offset] = float(res.smoothIterations[l]);
+                if (ctx.buildOrbitTrap) leaf.orbitTrap[offset] = float(res.orbitTrap[l]);
                 if (s < bg && s > -bg) {
                     leaf.values[offset] = s;
-                    leaf.iterations[offset] = float(res.smoothIterations[l]);
                     leaf.active.setOn(offset);
                     notInside.setOn(offset);
                 } else if (s <= -bg) {
@@ -78,7 +86,7 @@ void evaluateSubBlock(const BuildContext& ctx, const KernelParams<T>& kernel, co
 }
 
 /// evaluateSubBlock for a sub-block wholly inside the box: every one of its 64 voxels
-/// is written (value clamped to ±band, iterations where active, 0 elsewhere) and its
+/// is written (value clamped to ±band, iterations and trap everywhere) and its
 /// mask bits set a word at a time, without a branch per voxel. The same values and
 /// masks as evaluateSubBlock (with the leaf filled before): NaN stays outside (bg).
 template <typename T>
@@ -98,7 +106,8 @@ void evaluateWholeSubBlock(const BuildContext& ctx, const KernelParams<T>& kerne
                 const bool isActive = s < bg && s > -bg;
                 const bool below = s <= -bg;
                 leaf.values[base + c] = below ? -bg : isActive ? s : bg;
-                leaf.iterations[base + c] = isActive ? float(res.smoothIterations[l]) : 0.0f;
+                leaf.iterations[base + c] = float(res.smoothIterations[l]);
+                if (ctx.buildOrbitTrap) leaf.orbitTrap[base + c] = float(res.orbitTrap[l]);
                 const int bit = ((y0 + b) << 3) | (z0 + c);
                 active |= uint64_t(isActive) << bit;
                 above |= uint64_t(!below) << bit;
@@ -120,6 +129,7 @@ void fillSubBlock(const BuildContext& ctx, const openvdb::Coord& origin, LeafScr
             for (int c = 0; c < 4; ++c) {
                 leaf.values[base + c] = ctx.bandF;
                 leaf.iterations[base + c] = 0.0f;
+                leaf.orbitTrap[base + c] = 0.0f;
             }
         }
 }
@@ -233,6 +243,7 @@ LeafResult evaluateLeaf(const BuildContext& ctx, const openvdb::Coord& origin)
                             "use a coarser voxel size or smaller bounds");
     r.surface = makeLeaf(origin, leaf.values, ctx.bandF, leaf.active);
     if (ctx.buildIterations) r.iterations = makeLeaf(origin, leaf.iterations, 0.0f, leaf.active);
+    if (ctx.buildOrbitTrap) r.orbitTrap = makeLeaf(origin, leaf.orbitTrap, 0.0f, leaf.active);
     return r;
 }
 

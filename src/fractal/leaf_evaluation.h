@@ -14,6 +14,7 @@ namespace hamilton::fractal::detail {
 struct LeafResult {
     std::unique_ptr<LeafT> surface;    ///< null when no voxel is active
     std::unique_ptr<LeafT> iterations; ///< null when no voxel is active or !ctx.buildIterations
+    std::unique_ptr<LeafT> orbitTrap;  ///< null when no voxel is active or !ctx.buildOrbitTrap
     uint32_t neighbours = 0;     ///< bit 9(dx+1) + 3(dy+1) + (dz+1): continue into that neighbour
     TaskStats stats;
 };

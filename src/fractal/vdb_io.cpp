@@ -47,6 +47,30 @@ void addMetadata(openvdb::MetaMap& m, const VdbMetadata& meta, double voxelSize)
     m.insertMeta("frame", openvdb::Int32Metadata(meta.frame));
 }
 
+/// The volume's non-empty value ranges as vec2d metadata (volume.h).
+void addRanges(openvdb::MetaMap& m, const Volume& v)
+{
+    if (!v.iterationsRange.isEmpty())
+        m.insertMeta("iterations_range",
+                     openvdb::Vec2DMetadata(openvdb::Vec2d(v.iterationsRange.low, v.iterationsRange.high)));
+    if (!v.orbitTrapRange.isEmpty())
+        m.insertMeta("orbit_trap_range",
+                     openvdb::Vec2DMetadata(openvdb::Vec2d(v.orbitTrapRange.low, v.orbitTrapRange.high)));
+}
+
+/// The range stored as `name`, empty when absent.
+ValueRange readRange(const openvdb::MetaMap& m, const char* name)
+{
+    ValueRange r;
+    openvdb::Vec2d v;
+    if (const auto p = m.getMetadata<openvdb::Vec2DMetadata>(name)) {
+        v = p->value();
+        r.low = v[0];
+        r.high = v[1];
+    }
+    return r;
+}
+
 template <typename MetaT, typename V>
 bool readMeta(const openvdb::MetaMap& m, const char* name, V& out)
 {
@@ -78,16 +102,18 @@ void writeVdb(const std::string& path, const Volume& volume, const VdbMetadata& 
     if (!volume.surface) throw IoError("cannot write '" + path + "': the volume has no surface grid");
     openvdb::initialize();
     openvdb::GridPtrVec grids;
-    for (const openvdb::FloatGrid::Ptr& g : {volume.surface, volume.density, volume.iterations}) {
+    for (const openvdb::FloatGrid::Ptr& g : {volume.surface, volume.density, volume.iterations, volume.orbitTrap}) {
         if (!g) continue;
         // A shallow copy shares the tree; metadata and the half flag stay ours.
         openvdb::FloatGrid::Ptr copy = g->copy();
         addMetadata(*copy, metadata, volume.voxelSize);
+        addRanges(*copy, volume);
         copy->setSaveFloatAsHalf(metadata.volume.halfFloat);
         grids.push_back(copy);
     }
     openvdb::MetaMap fileMeta;
     addMetadata(fileMeta, metadata, volume.voxelSize);
+    addRanges(fileMeta, volume);
 
     AtomicOutput out(path);
     try {
@@ -113,6 +139,11 @@ void writeVdb(const std::string& path, const Volume& volume, const VdbMetadata& 
 Volume readVdb(const std::string& path)
 {
     openvdb::initialize();
+    // OpenVDB's File::open allocates the lengths a header, a descriptor or a
+    // metadata value claims, unbounded (fuzzing found 4 GiB requests from 2 KB
+    // files): the bounded walk of vdb_check.h looks at them first.
+    if (const std::optional<std::string> problem = vdbFileProblem(path, {"surface"}))
+        throw IoError("cannot read '" + path + "': " + *problem);
     Volume v;
     try {
         openvdb::io::File file(path);
@@ -127,6 +158,7 @@ Volume readVdb(const std::string& path)
         if (!v.surface) throw IoError("cannot read '" + path + "': it has no grid named 'surface'");
         v.density = get("density");
         v.iterations = get("iterations");
+        v.orbitTrap = get("orbit_trap");
         file.close();
     } catch (const openvdb::Exception& e) {
         throw IoError("cannot read '" + path + "': " + e.what());
@@ -136,6 +168,8 @@ Volume readVdb(const std::string& path)
         throw IoError("cannot read '" + path + "': a size in the file is beyond memory (the file is damaged)");
     }
     v.voxelSize = v.surface->voxelSize()[0];
+    v.iterationsRange = readRange(*v.surface, "iterations_range");
+    v.orbitTrapRange = readRange(*v.surface, "orbit_trap_range");
     openvdb::Vec3d a, b;
     if (readMeta<openvdb::Vec3DMetadata>(*v.surface, "bounds_min", a) &&
         readMeta<openvdb::Vec3DMetadata>(*v.surface, "bounds_max", b)) {
@@ -150,13 +184,16 @@ Volume readVdb(const std::string& path)
     v.stats.activeVoxels = v.surface->activeVoxelCount();
     v.stats.leafCount = v.surface->tree().leafCount();
     v.stats.memoryBytes = v.surface->memUsage() + (v.density ? v.density->memUsage() : 0) +
-                          (v.iterations ? v.iterations->memUsage() : 0);
+                          (v.iterations ? v.iterations->memUsage() : 0) +
+                          (v.orbitTrap ? v.orbitTrap->memUsage() : 0);
     return v;
 }
 
 VdbMetadata readVdbMetadata(const std::string& path)
 {
     openvdb::initialize();
+    if (const std::optional<std::string> problem = vdbFileProblem(path, {}))
+        throw IoError("cannot read '" + path + "': " + *problem);
     openvdb::MetaMap::Ptr m;
     try {
         openvdb::io::File file(path);

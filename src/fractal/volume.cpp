@@ -31,6 +31,17 @@
 
 namespace hamilton::fractal {
 
+std::optional<OrbitTrap> orbitTrapFor(const MaterialParams& m)
+{
+    if (m.colorMode != ColorMode::OrbitTrap) return std::nullopt;
+    OrbitTrap t;
+    t.isPlane = m.trapShape == TrapShape::Plane;
+    t.point = m.trapPoint;
+    const double len = norm(m.trapNormal);
+    t.normal = len > 0 ? m.trapNormal / len : Quatd(1, 0, 0, 0);
+    return t;
+}
+
 Volume buildVolume(const FractalParams& fractal, const VolumeParams& volume, const BuildOptions& options)
 {
     const auto t0 = std::chrono::steady_clock::now();
@@ -38,6 +49,11 @@ Volume buildVolume(const FractalParams& fractal, const VolumeParams& volume, con
     detail::BuildContext ctx = detail::makeContext(fractal, volume);
     ctx.dense = options.dense;
     ctx.buildIterations = options.buildIterations;
+    if (options.orbitTrap) {
+        ctx.buildOrbitTrap = true;
+        ctx.kernelF.setTrap(*options.orbitTrap);
+        ctx.kernelD.setTrap(*options.orbitTrap);
+    }
 
     const size_t limit = memoryLimitBytes(volume);
     const size_t estimate = options.checkMemory ? detail::checkMemoryEstimate(fractal, volume, limit) : 0;

@@ -16,17 +16,26 @@
 ///   for points that never escape. Escape mode (issue 8): s is the linearised
 ///   distance to the boundary of K_N (ε not subtracted).
 /// - `density`: fog volume, 0 outside to 1 inside (tools::sdfToFogVolume).
-/// - `iterations`: smooth escape count on the active voxels of the band
-///   (max_iterations where a point never escapes), background 0.
+/// - `iterations`: smooth escape count (julia.h; max_iterations + 1 where a point
+///   never escapes), active on the band; inactive voxels of its leaves hold the
+///   kernel's value too (the renderer's trilinear gather reads them), background 0.
+/// - `orbit_trap` (only with BuildOptions::orbitTrap): the orbit trap distance
+///   (julia.h), laid out as `iterations`.
+/// The robust ranges of `iterations` and `orbit_trap` (the 2nd and 98th percentiles
+/// of the value on the surface: interpolated linearly to each crossing of s = 0 along
+/// a lattice edge between two active voxels of a leaf) are kept on the Volume and
+/// written as VDB metadata: the default palette range (render/colour.h).
 /// The builder's passes are outlined in volume.cpp; the culling bound and its safety
 /// factor are derived in culling.cpp, the surface following that skips the interior
 /// in surface_following.cpp.
 
 #include "core/params.h"
+#include "fractal/julia.h"
 
 #include <openvdb/openvdb.h>
 
 #include <cstddef>
+#include <optional>
 #include <string>
 
 namespace hamilton::fractal {
@@ -45,11 +54,20 @@ struct BuildStats {
     double seconds = 0;           ///< wall-clock build time, seconds
 };
 
+/// A range of values [low, high]; empty (not known) unless low < high.
+struct ValueRange {
+    double low = 0, high = 0;
+    bool isEmpty() const { return !(low < high); }
+};
+
 /// One frame's volume.
 struct Volume {
     openvdb::FloatGrid::Ptr surface;    ///< level set, world units
     openvdb::FloatGrid::Ptr density;    ///< fog, 0..1
     openvdb::FloatGrid::Ptr iterations; ///< smooth escape count on the band
+    openvdb::FloatGrid::Ptr orbitTrap;  ///< orbit trap distance on the band (null unless asked for)
+    ValueRange iterationsRange;         ///< robust range of `iterations` at the surface (file comment)
+    ValueRange orbitTrapRange;          ///< the same for `orbit_trap`
     double voxelSize = 0;               ///< world units
     openvdb::CoordBBox indexBounds;     ///< the voxels that were sampled (index space, inclusive)
     BuildStats stats;
@@ -60,8 +78,13 @@ struct BuildOptions {
     bool dense = false;       ///< evaluate every voxel in the bounds: no culling (reference for tests)
     bool buildDensity = true; ///< also build the `density` grid
     bool buildIterations = true; ///< also build the `iterations` grid
+    std::optional<OrbitTrap> orbitTrap; ///< also build the `orbit_trap` grid of this trap
     bool checkMemory = true;  ///< apply the memory guard (estimate vs limit) before building
 };
+
+/// The orbit trap a material colours by (normal made unit), or none when its colour
+/// mode is not orbit_trap.
+std::optional<OrbitTrap> orbitTrapFor(const MaterialParams& material);
 
 /// Throws ValueError when the parameters cannot describe a volume: voxel size ≤ 0 or
 /// not finite, empty or non-finite bounds, non-finite c or slice, max_iterations < 1,
@@ -93,14 +116,17 @@ struct VdbMetadata {
     int frame = 1;
 };
 
-/// Writes the grids that exist (surface, density, iterations) with Blosc compression
+/// Writes the grids that exist (surface, density, iterations, orbit_trap) with Blosc compression
 /// (half floats when metadata.volume.halfFloat) and the metadata: creator
 /// "hamilton <version>", c, slice, formula, max_iterations, bailout, epsilon (world
-/// units), voxel_size, band, frame. Atomic (temporary file, then rename). Throws IoError.
+/// units), voxel_size, band, frame, and the non-empty value ranges as vec2d
+/// `iterations_range` and `orbit_trap_range`. Atomic (temporary file, then rename).
+/// Throws IoError.
 void writeVdb(const std::string& path, const Volume& volume, const VdbMetadata& metadata);
 
-/// Reads a file written by writeVdb (grids by name; a missing `density` or
-/// `iterations` grid leaves that pointer null; `surface` is required). Throws IoError.
+/// Reads a file written by writeVdb (grids by name; a missing `density`,
+/// `iterations` or `orbit_trap` grid leaves that pointer null; `surface` is
+/// required) and the value ranges (empty when absent). Throws IoError.
 Volume readVdb(const std::string& path);
 
 /// Reads the metadata written by writeVdb back into parameters (slice rotation

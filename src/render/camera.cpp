@@ -3,6 +3,7 @@
 #include "core/validate.h"
 
 #include "util/error.h"
+#include "render/sampling.h"
 
 #include <cmath>
 
@@ -39,6 +40,15 @@ Camera::Camera(const CameraParams& p, int width, int height) : mWidth(width), mH
     mTanHalfFov = std::tan(0.5 * p.fov * M_PI / 180.0);
     mAspect = double(width) / double(height);
     mPixelAngle = 2.0 * std::atan(mTanHalfFov / double(height));
+    if (!(std::isfinite(p.aperture) && p.aperture >= 0))
+        throw ValueError("camera.aperture: expected a lens radius ≥ 0, got " + std::to_string(p.aperture));
+    if (!(std::isfinite(p.focusDistance) && p.focusDistance >= 0))
+        throw ValueError("camera.focus_distance: expected a distance ≥ 0, got " + std::to_string(p.focusDistance));
+    mAperture = p.aperture;
+    mFocusDistance = p.focusDistance > 0 ? p.focusDistance : length(p.lookAt - p.position);
+    if (mAperture > 0 && !(mFocusDistance > 0))
+        throw ValueError("camera.focus_distance: a lens (aperture > 0) needs a focus distance > 0; "
+                         "look_at is at the camera position");
 }
 
 Ray Camera::ray(double x, double y) const
@@ -47,6 +57,19 @@ Ray Camera::ray(double x, double y) const
     const double v = (1.0 - 2.0 * y / mHeight) * mTanHalfFov;
     const Vec3d d = normalize(mForward + mRight * u + mUp * v);
     return Ray{Vec3f(mPosition), Vec3f(d)};
+}
+
+Ray Camera::ray(double x, double y, float u1, float u2) const
+{
+    if (!(mAperture > 0)) return ray(x, y);
+    const double u = (2.0 * x / mWidth - 1.0) * mTanHalfFov * mAspect;
+    const double v = (1.0 - 2.0 * y / mHeight) * mTanHalfFov;
+    // f + u r + v u has unit length along f: the focal plane is at F along it.
+    const Vec3d focus = mPosition + (mForward + mRight * u + mUp * v) * mFocusDistance;
+    float dx, dy;
+    concentricDisc(u1, u2, &dx, &dy);
+    const Vec3d lens = mPosition + (mRight * double(dx) + mUp * double(dy)) * mAperture;
+    return Ray{Vec3f(lens), Vec3f(normalize(focus - lens))};
 }
 
 std::ostream& operator<<(std::ostream& os, const Camera& c)

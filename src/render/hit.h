@@ -3,6 +3,12 @@
 /// The hit record of a ray that the box march (brick_march.h) stopped in a box:
 /// position, the normal from the gradient of the trilinear field, and the
 /// `iterations` value for the colour. Internal to src/render.
+///
+/// The `iterations` value is the trilinear gather of the cell's eight corners. The
+/// builder stores the kernel's value on every evaluated voxel of a leaf, active or
+/// not (fractal/volume.h), so a corner just outside the band or clamped inside adds
+/// its own smooth count, not the background 0; with the interior count N + 1 (the
+/// limit at ∂K_N, fractal/julia.h) the gathered field is continuous across ∂K_N.
 
 #include "render/brick.h"
 #include "render/marcher.h"

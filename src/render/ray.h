@@ -23,6 +23,9 @@ struct Hit {
     Vec3f position;         ///< world units
     Vec3f normal;           ///< world-space unit normal, facing out of the solid
     float iterations = 0;   ///< smooth escape count at the hit
+    /// World units added to the secondary rays' offset (shading.h): on a refined hit, how
+    /// far refinement moved it from the volume's surface, which shadow rays still cross.
+    float surfaceError = 0;
 };
 
 inline std::ostream& operator<<(std::ostream& os, const Ray& r)

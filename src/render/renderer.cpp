@@ -45,7 +45,16 @@ struct PixelSum {
     Vec3f rgb, normal, position, albedo;
     float iterations = 0, zMin = kFarDepth;
     int hits = 0;
+    int count = 0;          ///< samples taken
+    float lum = 0, lum2 = 0; ///< Σ Y and Σ Y² of the samples' luminance clamped to [0, 1] (adaptive)
 };
+
+/// Rec. 709 luminance of a sample, clamped to the display range [0, 1]: the adaptive
+/// criterion's measure (a highlight above 1 is as converged as white).
+inline float sampleLuminance(const Vec3f& c)
+{
+    return std::clamp(0.2126f * c.x + 0.7152f * c.y + 0.0722f * c.z, 0.0f, 1.0f);
+}
 
 /// The samples of a run of up to kRun pixels of a row, traced in packets: slot
 /// i·n + k holds sample k of the run's pixel i (n samples per pixel).
@@ -74,6 +83,14 @@ struct FrameJob {
     Framebuffer& fb;
     bool cameraInside;
     bool timing;
+    /// Adaptive sampling: every pixel's sums, kept between rounds (null when off).
+    std::vector<PixelSum>* sums;
+    float exposureScale; ///< 2^exposure
+
+    /// Adds samples [k0, k1) to the pixels of [x0, x1) × [y0, y1) whose `refine` flag
+    /// is set (an adaptive round), one ray at a time, and rewrites their values.
+    void refineTile(Tracer::Context& ctx, int x0, int y0, int x1, int y1, int k0, int k1,
+                    const std::vector<char>& refine, TileStats* ts) const;
 
     /// Renders the pixels [x0, x1) × [y0, y1) into fb, row by row in runs of kRun.
     void renderTile(Tracer::Context& ctx, int x0, int y0, int x1, int y1, TileStats* ts) const;
@@ -87,14 +104,25 @@ private:
     void traceRun(Tracer::Context& ctx, int xr, int y, int count, Run* run, TileStats* ts) const;
     /// Traces, for sample k of a run, the shadow packets of its hits `hits8` (where
     /// `found8`) towards the first kPacketLights lights into run->shadowed.
-    void traceShadows(Tracer::Context& ctx, const Hit* hits8, const bool* found8, int count, int k, Run* run,
-                      TileStats* ts) const;
+    void traceShadows(Tracer::Context& ctx, int xr, int y, const Hit* hits8, const bool* found8, int count, int k,
+                      Run* run, TileStats* ts) const;
     /// Renders pixel (x, y) of the run that starts at xr.
     void renderPixel(Tracer::Context& ctx, int x, int y, int xr, const Run& run, TileStats* ts) const;
     /// The hit and shading of sample k of `pixel` along `ray` (slot `slot` of the
-    /// run when in packets); false on the background.
-    bool traceSample(Tracer::Context& ctx, const Run& run, std::size_t slot, const Ray& ray, std::uint64_t pixel,
-                     int k, TileStats* ts, Hit* hit, ShadeResult* shaded) const;
+    /// run when `fromRun`: traced in packets); false on the background.
+    bool traceSample(Tracer::Context& ctx, const Run& run, bool fromRun, std::size_t slot, const Ray& ray,
+                     std::uint64_t pixel, int k, TileStats* ts, Hit* hit, ShadeResult* shaded) const;
+    /// Adds sample k along `ray` to `sum`.
+    void addSample(Tracer::Context& ctx, const Run& run, bool fromRun, std::size_t slot, const Ray& ray,
+                   std::uint64_t pixel, int k, TileStats* ts, PixelSum* sum) const;
+    /// Refines a volume hit on the analytic estimate (within 2 voxels) and records how far
+    /// it moved in hit->surfaceError: the volume's local error, which the shadow and sky
+    /// rays must clear as they leave through the volume's surface (no shadow acne).
+    void refineHit(const Ray& ray, Hit* hit) const
+    {
+        const float t0 = hit->t;
+        hit->surfaceError = refiner->refine(ray, 2.0 * tracer.voxelSize(), hit) ? std::fabs(hit->t - t0) : 0.0f;
+    }
     /// Writes the averages of a pixel's samples to its framebuffer values.
     void writePixel(std::size_t i, const PixelSum& sum) const;
 };
@@ -121,8 +149,31 @@ inline Ray FrameJob::primaryRay(int x, int y, std::uint64_t pixel, int k) const 
 {
     const int n = params.render.samples;
     float dx, dy;
-    stratifiedOffset(k, n, random01(params.frame, pixel, k, 0), random01(params.frame, pixel, k, 1), &dx, &dy);
-    return camera.ray(double(x) + dx, double(y) + dy);
+    const float jx = random01(params.frame, pixel, k, 0), jy = random01(params.frame, pixel, k, 1);
+    if (k < n) {
+        stratifiedOffset(k, n, jx, jy, &dx, &dy);
+    } else {
+        // Adaptive round [m, e): m = n·2^r ≤ k < 2m, e = min(2m, max_samples); its
+        // e − m samples are stratified on their own (one sample: jittered over the pixel).
+        int m = n;
+        while (k >= 2 * m) m *= 2;
+        const int count = std::min(2 * m, params.render.maxSamples) - m;
+        if (count <= 1) {
+            dx = jx;
+            dy = jy;
+        } else {
+            stratifiedOffset(k - m, count, jx, jy, &dx, &dy);
+        }
+    }
+    if (params.render.filter == PixelFilter::BlackmanHarris) {
+        dx = blackmanHarrisOffset(dx);
+        dy = blackmanHarrisOffset(dy);
+    }
+    if (!camera.hasLens()) return camera.ray(double(x) + dx, double(y) + dy);
+    // Lens samples: the pixel's R2 points (sampling.h), shifted per pixel.
+    float u1, u2;
+    r2Point(std::uint32_t(k), random01(params.frame, pixel, 0, 2), random01(params.frame, pixel, 0, 3), &u1, &u2);
+    return camera.ray(double(x) + dx, double(y) + dy, u1, u2);
 }
 
 void FrameJob::traceRun(Tracer::Context& ctx, int xr, int y, int count, Run* run, TileStats* ts) const
@@ -138,17 +189,17 @@ void FrameJob::traceRun(Tracer::Context& ctx, int xr, int y, int count, Run* run
         packets->intersect8(ctx, rays, count, kNoLimit, hits8, found8);
         for (int i = 0; i < count; ++i) {
             // Refinement here, before the shadow rays leave the hit.
-            if (found8[i] && refiner) refiner->refine(rays[i], 2.0 * tracer.voxelSize(), &hits8[i]);
+            if (found8[i] && refiner) refineHit(rays[i], &hits8[i]);
             run->rays[std::size_t(i * n + k)] = rays[i];
             run->hits[std::size_t(i * n + k)] = hits8[i];
             run->found[std::size_t(i * n + k)] = found8[i];
         }
-        traceShadows(ctx, hits8, found8, count, k, run, ts);
+        traceShadows(ctx, xr, y, hits8, found8, count, k, run, ts);
     }
 }
 
-void FrameJob::traceShadows(Tracer::Context& ctx, const Hit* hits8, const bool* found8, int count, int k, Run* run,
-                            TileStats* ts) const
+void FrameJob::traceShadows(Tracer::Context& ctx, int xr, int y, const Hit* hits8, const bool* found8, int count,
+                            int k, Run* run, TileStats* ts) const
 {
     const int n = params.render.samples;
     const std::size_t lights = shader.lightCount();
@@ -161,7 +212,8 @@ void FrameJob::traceShadows(Tracer::Context& ctx, const Hit* hits8, const bool* 
         for (int i = 0; i < count; ++i) {
             const std::size_t slot = std::size_t(i * n + k);
             run->shadowed[slot * lights + li] = -1;
-            if (found8[i] && shader.shadowRay(hits8[i], li, tracer.voxelSize(), &shadowRays[m], &shadowMax[m]))
+            if (found8[i] && shader.shadowRay(hits8[i], li, tracer.voxelSize(), fb.index(xr + i, y), k, 0,
+                                              &shadowRays[m], &shadowMax[m]))
                 lane[m++] = i;
         }
         if (m == 0) continue;
@@ -176,32 +228,69 @@ void FrameJob::traceShadows(Tracer::Context& ctx, const Hit* hits8, const bool* 
 void FrameJob::renderPixel(Tracer::Context& ctx, int x, int y, int xr, const Run& run, TileStats* ts) const
 {
     const int n = params.render.samples;
-    const Vec3f background(params.render.background);
     const std::uint64_t pixel = fb.index(x, y);
     PixelSum sum;
     for (int k = 0; k < n; ++k) {
         const std::size_t slot = std::size_t((x - xr) * n + k);
         const Ray ray = usesPackets() ? run.rays[slot] : primaryRay(x, y, pixel, k);
-        Hit hit;
-        ShadeResult shaded;
-        if (!traceSample(ctx, run, slot, ray, pixel, k, ts, &hit, &shaded)) {
-            sum.rgb += background;
-            continue;
-        }
-        ++sum.hits;
-        sum.rgb += shaded.color;
-        sum.albedo += shaded.albedo;
-        sum.normal += hit.normal;
-        sum.position += hit.position;
-        sum.iterations += hit.iterations;
-        sum.zMin = std::min(sum.zMin, hit.t);
+        addSample(ctx, run, usesPackets(), slot, ray, pixel, k, ts, &sum);
     }
     ts->primaryRays += std::size_t(n);
     ts->hits += std::size_t(sum.hits);
     writePixel(pixel, sum);
+    if (sums) (*sums)[pixel] = sum;
 }
 
-bool FrameJob::traceSample(Tracer::Context& ctx, const Run& run, std::size_t slot, const Ray& ray,
+void FrameJob::refineTile(Tracer::Context& ctx, int x0, int y0, int x1, int y1, int k0, int k1,
+                          const std::vector<char>& refine, TileStats* ts) const
+{
+    const Run none(0, 0);
+    for (int y = y0; y < y1; ++y)
+        for (int x = x0; x < x1; ++x) {
+            const std::uint64_t pixel = fb.index(x, y);
+            if (!refine[pixel]) continue;
+            const unsigned long long c0 = timing ? __rdtsc() : 0;
+            PixelSum& sum = (*sums)[pixel];
+            const int hits0 = sum.hits;
+            for (int k = k0; k < k1; ++k) addSample(ctx, none, false, 0, primaryRay(x, y, pixel, k), pixel, k, ts, &sum);
+            ts->primaryRays += std::size_t(k1 - k0);
+            ts->hits += std::size_t(sum.hits - hits0);
+            writePixel(pixel, sum);
+            if (timing) ts->pixelCycles += __rdtsc() - c0;
+        }
+}
+
+void FrameJob::addSample(Tracer::Context& ctx, const Run& run, bool fromRun, std::size_t slot, const Ray& ray,
+                         std::uint64_t pixel, int k, TileStats* ts, PixelSum* sum) const
+{
+    Hit hit;
+    ShadeResult shaded;
+    ++sum->count;
+    if (!traceSample(ctx, run, fromRun, slot, ray, pixel, k, ts, &hit, &shaded)) {
+        const Vec3f background(params.render.background);
+        sum->rgb += background;
+        if (sums) {
+            const float l = sampleLuminance(background * exposureScale);
+            sum->lum += l;
+            sum->lum2 += l * l;
+        }
+        return;
+    }
+    ++sum->hits;
+    sum->rgb += shaded.color;
+    sum->albedo += shaded.albedo;
+    sum->normal += hit.normal;
+    sum->position += hit.position;
+    sum->iterations += hit.iterations;
+    sum->zMin = std::min(sum->zMin, hit.t);
+    if (sums) {
+        const float l = sampleLuminance(shaded.color * exposureScale);
+        sum->lum += l;
+        sum->lum2 += l * l;
+    }
+}
+
+bool FrameJob::traceSample(Tracer::Context& ctx, const Run& run, bool fromRun, std::size_t slot, const Ray& ray,
                            std::uint64_t pixel, int k, TileStats* ts, Hit* hit, ShadeResult* shaded) const
 {
     if (cameraInside) {
@@ -210,11 +299,11 @@ bool FrameJob::traceSample(Tracer::Context& ctx, const Run& run, std::size_t slo
         hit->t = 0;
         hit->position = ray.origin;
         hit->normal = -ray.direction;
-        shaded->albedo = shader.albedoAt(0.0f);
+        shaded->albedo = shader.colouring().insideAlbedo();
         shaded->color = shaded->albedo * float(params.material.ambient);
         return true;
     }
-    if (usesPackets()) {
+    if (fromRun) {
         if (!run.found[slot]) return false;
         *hit = run.hits[slot];
         // Refined and shadow-tested above, in the packet.
@@ -224,17 +313,24 @@ bool FrameJob::traceSample(Tracer::Context& ctx, const Run& run, std::size_t slo
     }
     if (!tracer.intersect(ctx, ray, 0.0f, kNoLimit, hit)) return false;
     // Refinement: the analytic root within 2 voxels of the volume's.
-    if (refiner) refiner->refine(ray, 2.0 * tracer.voxelSize(), hit);
+    if (refiner) refineHit(ray, hit);
     *shaded = shader.shade(*hit, ray, tracer, ctx, pixel, k, &ts->shade);
     return true;
 }
 
 void FrameJob::writePixel(std::size_t i, const PixelSum& sum) const
 {
-    const float invN = 1.0f / float(params.render.samples);
-    fb.plane(Channel::R)[i] = sum.rgb.x * invN;
-    fb.plane(Channel::G)[i] = sum.rgb.y * invN;
-    fb.plane(Channel::B)[i] = sum.rgb.z * invN;
+    const float invN = 1.0f / float(sum.count);
+    if (exposureScale != 1.0f) {
+        // render.exposure: the beauty only (not alpha, not the AOVs).
+        fb.plane(Channel::R)[i] = sum.rgb.x * invN * exposureScale;
+        fb.plane(Channel::G)[i] = sum.rgb.y * invN * exposureScale;
+        fb.plane(Channel::B)[i] = sum.rgb.z * invN * exposureScale;
+    } else {
+        fb.plane(Channel::R)[i] = sum.rgb.x * invN;
+        fb.plane(Channel::G)[i] = sum.rgb.y * invN;
+        fb.plane(Channel::B)[i] = sum.rgb.z * invN;
+    }
     fb.plane(Channel::A)[i] = float(sum.hits) * invN;
     if (sum.hits > 0) {
         const float invH = 1.0f / float(sum.hits);
@@ -255,6 +351,36 @@ void FrameJob::writePixel(std::size_t i, const PixelSum& sum) const
         fb.plane(Channel::Z)[i] = kFarDepth;
         for (int c = int(Channel::NX); c < kChannelCount; ++c) fb.planes[c][i] = 0.0f;
     }
+}
+
+/// The pixels an adaptive round refines: those with `count` samples (all earlier rounds
+/// refined them) whose error estimate max(s, c) / √count exceeds the threshold, s the
+/// standard deviation of their samples' luminance and c the largest difference of their
+/// mean luminance from a 4-neighbour's (an edge's spread before its samples show it).
+/// Reads the sums of the whole frame after the previous round: the same for any tiling.
+std::vector<char> pixelsToRefine(const std::vector<PixelSum>& sums, int width, int height, int count,
+                                 float threshold)
+{
+    std::vector<char> refine(sums.size(), 0);
+    auto mean = [&](std::size_t i) { return sums[i].lum / float(sums[i].count); };
+    tbb::parallel_for(tbb::blocked_range<int>(0, height), [&](const tbb::blocked_range<int>& rows) {
+        for (int y = rows.begin(); y != rows.end(); ++y)
+            for (int x = 0; x < width; ++x) {
+                const std::size_t i = std::size_t(y) * std::size_t(width) + std::size_t(x);
+                const PixelSum& p = sums[i];
+                if (p.count != count) continue;
+                const float m = mean(i);
+                float spread = 0;
+                if (p.count > 1)
+                    spread = std::sqrt(std::max(0.0f, (p.lum2 - float(p.count) * m * m) / float(p.count - 1)));
+                if (x > 0) spread = std::max(spread, std::fabs(m - mean(i - 1)));
+                if (x + 1 < width) spread = std::max(spread, std::fabs(m - mean(i + 1)));
+                if (y > 0) spread = std::max(spread, std::fabs(m - mean(i - std::size_t(width))));
+                if (y + 1 < height) spread = std::max(spread, std::fabs(m - mean(i + std::size_t(width))));
+                refine[i] = spread / std::sqrt(float(p.count)) > threshold;
+            }
+    });
+    return refine;
 }
 
 } // namespace
@@ -305,8 +431,17 @@ void renderFrameInto(Framebuffer& fb, const FrameParams& params, const fractal::
                          std::to_string(rs.samples));
     if (!rs.background.isFinite()) throw ValueError("render.background: expected finite values");
 
+    if (!(rs.adaptiveThreshold >= 0) || !std::isfinite(rs.adaptiveThreshold))
+        throw ValueError("render.adaptive_threshold: expected a finite value ≥ 0, got " +
+                         std::to_string(rs.adaptiveThreshold));
+    if (rs.adaptiveThreshold > 0 && rs.maxSamples < rs.samples)
+        throw ValueError("render.max_samples: expected at least render.samples (" + std::to_string(rs.samples) +
+                         "), got " + std::to_string(rs.maxSamples));
+    if (!std::isfinite(rs.exposure) || std::fabs(rs.exposure) > 64)
+        throw ValueError("render.exposure: expected stops in [-64, 64], got " + std::to_string(rs.exposure));
+
     const Camera camera(params.camera, rs.width, rs.height);
-    const Shader shader(params);
+    const Shader shader(withVolumeRanges(params, options.direct ? nullptr : volume)); // colour.h
 
     std::unique_ptr<Tracer> ownTracer; // unless the scene cache keeps it
     const Tracer* tracer = nullptr;
@@ -341,8 +476,11 @@ void renderFrameInto(Framebuffer& fb, const FrameParams& params, const fractal::
         vp.voxelSize = tracer->voxelSize();
         refiner = std::make_unique<DirectTracer>(params.fractal, vp);
     }
+    const bool adaptive = rs.adaptiveThreshold > 0 && rs.maxSamples > rs.samples;
+    std::vector<PixelSum> sums(adaptive ? fb.pixelCount() : 0);
     const auto* packets = dynamic_cast<const Accelerator*>(tracer);
-    const FrameJob job{params, camera, *tracer, refiner.get(), shader, packets, fb, inside, stats != nullptr};
+    const FrameJob job{params, camera, *tracer, refiner.get(), shader, packets, fb, inside, stats != nullptr,
+                       adaptive ? &sums : nullptr, float(std::exp2(rs.exposure))};
     const int tilesX = (rs.width + kTileSize - 1) / kTileSize;
     const int tilesY = (rs.height + kTileSize - 1) / kTileSize;
     const int tileCount = tilesX * tilesY;
@@ -351,7 +489,15 @@ void renderFrameInto(Framebuffer& fb, const FrameParams& params, const fractal::
     int tilesDone = 0;
     TileStats total;
     TraceCounters traced;
-    tbb::parallel_for(tbb::blocked_range<int>(0, tileCount, 1), [&](const tbb::blocked_range<int>& r) {
+    // Adaptive rounds after the first pass: [m, min(2m, max_samples)) for m = n, 2n, …
+    // Progress counts a tile once per pass (rounds included).
+    std::vector<std::pair<int, int>> rounds;
+    if (adaptive)
+        for (int m = rs.samples; m < rs.maxSamples; m *= 2) rounds.emplace_back(m, std::min(2 * m, rs.maxSamples));
+    const int passes = 1 + int(rounds.size());
+    std::vector<char> refine;
+    int round = -1; // the pass below: -1 the first, else rounds[round]
+    auto pass = [&](const tbb::blocked_range<int>& r) {
         // Embree wants flush-to-zero and denormals-are-zero on every thread.
         _MM_SET_FLUSH_ZERO_MODE(_MM_FLUSH_ZERO_ON);
         _MM_SET_DENORMALS_ZERO_MODE(_MM_DENORMALS_ZERO_ON);
@@ -361,12 +507,16 @@ void renderFrameInto(Framebuffer& fb, const FrameParams& params, const fractal::
         for (int tile = r.begin(); tile != r.end(); ++tile) {
             checkInterrupt(); // Ctrl-C stops within a tile (util/interrupt.h)
             const int x0 = (tile % tilesX) * kTileSize, y0 = (tile / tilesX) * kTileSize;
-            job.renderTile(*ctx, x0, y0, std::min(x0 + kTileSize, rs.width),
-                           std::min(y0 + kTileSize, rs.height), &ts);
+            const int x1 = std::min(x0 + kTileSize, rs.width), y1 = std::min(y0 + kTileSize, rs.height);
+            if (round < 0)
+                job.renderTile(*ctx, x0, y0, x1, y1, &ts);
+            else
+                job.refineTile(*ctx, x0, y0, x1, y1, rounds[std::size_t(round)].first,
+                               rounds[std::size_t(round)].second, refine, &ts);
             if (options.progress) {
                 std::lock_guard<std::mutex> lock(mutex);
                 ++tilesDone;
-                options.progress(double(tilesDone) / double(tileCount));
+                options.progress(double(tilesDone) / double(tileCount * passes));
             }
         }
         std::lock_guard<std::mutex> lock(mutex);
@@ -379,7 +529,19 @@ void renderFrameInto(Framebuffer& fb, const FrameParams& params, const fractal::
         traced.traceCycles += ctx->counters.traceCycles;
         traced.boxes += ctx->counters.boxes;
         traced.steps += ctx->counters.steps;
-    });
+    };
+    tbb::parallel_for(tbb::blocked_range<int>(0, tileCount, 1), pass);
+    for (round = 0; round < int(rounds.size()); ++round) {
+        refine = pixelsToRefine(sums, rs.width, rs.height, rounds[std::size_t(round)].first,
+                                float(rs.adaptiveThreshold));
+        const bool any = std::find(refine.begin(), refine.end(), char(1)) != refine.end();
+        if (any) tbb::parallel_for(tbb::blocked_range<int>(0, tileCount, 1), pass);
+        else if (options.progress) {
+            std::lock_guard<std::mutex> lock(mutex);
+            tilesDone += tileCount;
+            options.progress(double(tilesDone) / double(tileCount * passes));
+        }
+    }
 
     if (stats) {
         const auto wall1 = std::chrono::steady_clock::now();

@@ -96,10 +96,28 @@ struct RenderStats {
 std::ostream& operator<<(std::ostream& os, const RenderStats& s);
 
 /// Renders `params` at params.render.width × height with params.render.samples
-/// stratified samples per pixel (box filter). `volume == nullptr` (or options.direct)
-/// selects the direct mode. Throws ValueError for a degenerate camera (zero or
-/// parallel up vector, fov outside (0, 180) degrees, non-finite values), a
-/// non-positive image size or sample count, and a volume without a surface grid.
+/// stratified samples per pixel. `volume == nullptr` (or options.direct) selects the
+/// direct mode.
+///
+/// Film (docs/DESIGN.md §6, "Lights, sky, lens and sampling"):
+/// - Pixel filter: `box` (the default) places a pixel's samples in its own square;
+///   `blackman-harris` (width 1.5 pixels) maps the same stratified offsets through the
+///   filter's inverse CDF (filter importance sampling, sampling.h), so every sample has
+///   weight 1 and a pixel stays the mean of its own samples.
+/// - Adaptive sampling (render.adaptive_threshold > 0): after the first pass, rounds
+///   add samples [m, min(2m, max_samples)) for m = samples, 2·samples, … to the pixels
+///   whose error estimate max(s, c)/√m exceeds the threshold (s: the standard deviation
+///   of the pixel's sample luminance, clamped to [0, 1]; c: the largest difference of its
+///   mean from a 4-neighbour's). Each round reads the whole frame after the previous
+///   one, so the choice does not depend on tiles or threads.
+/// - Exposure: R, G, B (the beauty, background included) are multiplied by
+///   2^render.exposure; alpha and the AOVs are not. The EXR stays scene-linear.
+/// - Thin lens: camera.aperture > 0 (camera.h), lens samples from the pixel's R2 points.
+///
+/// Throws ValueError for a degenerate camera (zero or parallel up vector, fov outside
+/// (0, 180) degrees, non-finite values, a lens with no focus distance), a non-positive
+/// image size or sample count, max_samples below samples with adaptive sampling on,
+/// and a volume without a surface grid.
 Framebuffer renderFrame(const FrameParams& params, const fractal::Volume* volume,
                         const RenderOptions& options = {}, RenderStats* stats = nullptr);
 

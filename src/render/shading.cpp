@@ -12,15 +12,20 @@
 namespace hamilton::render {
 
 namespace {
-constexpr float kRayOffset = 2.0f; ///< voxels
+/// random01 indices of the per-pixel shifts of the R2 sequences (sample 0): far above
+/// the per-sample indices (0–1 pixel jitter, 2–3 lens, 16–2063 AO rays).
+constexpr int kLightShiftIndex = 0x100000; ///< + 2 · light
+constexpr int kSkyShiftIndex = 0x200000;
 }
 
 Shader::Shader(const FrameParams& p)
-    : mAlbedo(p.material.albedo), mDiffuse(float(p.material.diffuse)),
+    : mColouring(p), mDiffuse(float(p.material.diffuse)),
       mSpecular(float(p.material.specular)), mShininess(float(p.material.shininess)),
-      mAmbient(float(p.material.ambient)), mMaxIterations(float(p.fractal.maxIterations)),
+      mAmbient(float(p.material.ambient)),
       mShadows(p.render.shadows), mAoRays(p.render.ambientOcclusion),
-      mAoDistance(float(p.render.aoDistance)), mFrame(p.frame)
+      mAoDistance(float(p.render.aoDistance)), mFrame(p.frame), mShadowSamples(p.render.shadowSamples),
+      mSky(p.sky.intensity > 0), mSkyUp(p.sky.color * p.sky.intensity),
+      mSkyDown((p.sky.hasGround ? p.sky.ground : p.sky.color) * p.sky.intensity)
 {
     if (mAoRays < 0)
         throw ValueError("render.ambient_occlusion: expected a ray count ≥ 0, got " +
@@ -28,9 +33,18 @@ Shader::Shader(const FrameParams& p)
     if (mAoRays > 0 && !(mAoDistance > 0))
         throw ValueError("render.ao_distance: expected a positive distance, got " +
                          std::to_string(mAoDistance));
+    if (mShadowSamples < 1)
+        throw ValueError("render.shadow_samples: expected at least 1 ray, got " + std::to_string(mShadowSamples));
+    if (!(p.sky.intensity >= 0) || !std::isfinite(p.sky.intensity))
+        throw ValueError("sky.intensity: expected a finite value ≥ 0, got " + std::to_string(p.sky.intensity));
     for (const LightParams& l : p.lights) {
         if (const std::optional<Problem> problem = lightProblem(l, int(mLights.size())))
             throw ValueError(problem->message);
+        const std::string name = "light[" + std::to_string(mLights.size()) + "]";
+        if (!(l.radius >= 0) || !std::isfinite(l.radius))
+            throw ValueError(name + ".radius: expected a radius ≥ 0, got " + std::to_string(l.radius));
+        if (!(l.angle >= 0 && l.angle <= 90))
+            throw ValueError(name + ".angle: expected degrees in [0, 90], got " + std::to_string(l.angle));
         Light light;
         light.isPoint = l.type == LightType::Point;
         light.position = Vec3f(l.position);
@@ -39,21 +53,10 @@ Shader::Shader(const FrameParams& p)
             light.toLight = Vec3f(-l.direction / len);
         }
         light.radiance = Vec3f(l.color * l.intensity);
+        light.radius = light.isPoint ? float(l.radius) : 0.0f;
+        light.cosHalfAngle = light.isPoint ? 1.0f : float(std::cos(0.5 * l.angle * M_PI / 180.0));
         mLights.push_back(light);
     }
-    if (p.material.colorMode == ColorMode::Palette)
-        for (const Vec3d& c : p.material.palette) mPalette.emplace_back(c);
-}
-
-Vec3f Shader::albedoAt(float iterations) const
-{
-    if (mPalette.empty()) return mAlbedo;
-    if (mPalette.size() == 1) return mPalette[0];
-    const float u = std::clamp(iterations / std::max(mMaxIterations, 1.0f), 0.0f, 1.0f) *
-                    float(mPalette.size() - 1);
-    const std::size_t i = std::min(std::size_t(u), mPalette.size() - 2);
-    const float f = u - float(i);
-    return mPalette[i] * (1.0f - f) + mPalette[i + 1] * f;
 }
 
 bool Shader::towards(const Light& light, const Vec3f& p, Vec3f* l, float* distance)
@@ -70,16 +73,76 @@ bool Shader::towards(const Light& light, const Vec3f& p, Vec3f* l, float* distan
     return true;
 }
 
-bool Shader::shadowRay(const Hit& hit, std::size_t light, float voxelSize, Ray* ray, float* tMax) const
+float Shader::coneCos(const Light& light, float distance) const
+{
+    if (!light.isPoint) return light.cosHalfAngle;
+    if (!(light.radius > 0) || distance <= light.radius) return 1.0f; // inside: its centre
+    const float s = light.radius / distance;
+    return std::sqrt(std::max(0.0f, 1.0f - s * s));
+}
+
+void Shader::coneDirection(const Light& light, std::size_t index, const Vec3f& axis, float distance, float cosMax,
+                           std::uint64_t pixel, int sample, int j, Vec3f* w, float* t) const
+{
+    float u1, u2;
+    const int shift = kLightShiftIndex + 2 * int(index);
+    r2Point(std::uint32_t(sample) * std::uint32_t(mShadowSamples) + std::uint32_t(j),
+            random01(mFrame, pixel, 0, shift), random01(mFrame, pixel, 0, shift + 1), &u1, &u2);
+    *w = uniformCone(axis, cosMax, u1, u2);
+    if (!light.isPoint) {
+        *t = std::numeric_limits<float>::infinity();
+        return;
+    }
+    // The near intersection with the sphere: t = D cos γ − √(R² − D² sin² γ).
+    const float c = dot(*w, axis);
+    const float disc = light.radius * light.radius - distance * distance * std::max(0.0f, 1.0f - c * c);
+    *t = distance * c - std::sqrt(std::max(0.0f, disc));
+}
+
+bool Shader::shadowRay(const Hit& hit, std::size_t light, float voxelSize, std::uint64_t pixel, int sample, int j,
+                       Ray* ray, float* tMax) const
 {
     Vec3f l;
     float distance;
-    if (!mShadows || !towards(mLights[light], hit.position, &l, &distance) || dot(hit.normal, l) <= 0.0f)
-        return false;
-    const float offset = kRayOffset * voxelSize;
-    *ray = Ray{hit.position + hit.normal * offset, l};
-    *tMax = distance - offset;
+    if (!mShadows || !towards(mLights[light], hit.position, &l, &distance)) return false;
+    const float cosMax = coneCos(mLights[light], distance);
+    const float offset = offsetFor(hit, voxelSize);
+    if (cosMax >= 1.0f) { // a hard light
+        if (dot(hit.normal, l) <= 0.0f) return false;
+        *ray = Ray{hit.position + hit.normal * offset, l};
+        *tMax = distance - offset;
+        return true;
+    }
+    Vec3f w;
+    float t;
+    coneDirection(mLights[light], light, l, distance, cosMax, pixel, sample, j, &w, &t);
+    if (dot(hit.normal, w) <= 0.0f) return false;
+    *ray = Ray{hit.position + hit.normal * offset, w};
+    *tMax = t - offset;
     return true;
+}
+
+Vec3f Shader::skyRadiance(const Vec3f& w) const
+{
+    if (!mSky) return Vec3f(0, 0, 0);
+    const float up = 0.5f * (1.0f + w.y);
+    return mSkyDown + (mSkyUp - mSkyDown) * up;
+}
+
+Vec3f Shader::skyIrradiance(const Vec3f& n) const
+{
+    if (!mSky) return Vec3f(0, 0, 0);
+    return (mSkyUp + mSkyDown) * 0.5f + (mSkyUp - mSkyDown) * (n.y / 3.0f);
+}
+
+Vec3f Shader::lit(const Vec3f& n, const Vec3f& v, const Vec3f& l, const Vec3f& albedo) const
+{
+    const float nl = dot(n, l);
+    const Vec3f hv = v + l;
+    const float hlen = length(hv);
+    const float nh = hlen > 0 ? std::max(0.0f, dot(n, hv / hlen)) : 0.0f;
+    const float spec = mSpecular > 0 ? mSpecular * std::pow(nh, mShininess) : 0.0f;
+    return albedo * (mDiffuse * nl) + Vec3f(spec, spec, spec);
 }
 
 ShadeResult Shader::shade(const Hit& hit, const Ray& ray, const Tracer& tracer, Tracer::Context& ctx,
@@ -88,28 +151,76 @@ ShadeResult Shader::shade(const Hit& hit, const Ray& ray, const Tracer& tracer, 
 {
     const Vec3f n = hit.normal;
     const Vec3f v = -ray.direction;
-    const Vec3f albedo = albedoAt(hit.iterations);
-    float ao = 1.0f;
-    if (mAoRays > 0) {
-        const float offset = kRayOffset * tracer.voxelSize();
-        const Vec3f origin = hit.position + n * offset; // as shadowRay's
-        int occluded = 0;
-        for (int k = 0; k < mAoRays; ++k) {
-            const float u1 = random01(mFrame, pixel, sample, 2 * k + 16);
-            const float u2 = random01(mFrame, pixel, sample, 2 * k + 17);
-            const Ray aoRay{origin, cosineHemisphere(n, u1, u2)};
-            if (tracer.isOccluded(ctx, aoRay, 0.0f, mAoDistance)) ++occluded;
+    const Vec3f albedo = mColouring.albedoAt(hit);
+    const float rayOffset = offsetFor(hit, tracer.voxelSize());
+    Vec3f color;
+    if (mSky) {
+        // The analytic open-sky term less what the occluders hide (see the header).
+        Vec3f ambient = skyIrradiance(n);
+        if (mAoRays > 0) {
+            const Vec3f origin = hit.position + n * rayOffset;
+            const float sx = random01(mFrame, pixel, 0, kSkyShiftIndex);
+            const float sy = random01(mFrame, pixel, 0, kSkyShiftIndex + 1);
+            Vec3f hidden(0, 0, 0);
+            for (int k = 0; k < mAoRays; ++k) {
+                float u1, u2;
+                r2Point(std::uint32_t(sample) * std::uint32_t(mAoRays) + std::uint32_t(k), sx, sy, &u1, &u2);
+                const Vec3f w = cosineHemisphere(n, u1, u2);
+                if (tracer.isOccluded(ctx, Ray{origin, w}, 0.0f, mAoDistance)) hidden += skyRadiance(w);
+            }
+            if (counters) counters->aoRays += std::size_t(mAoRays);
+            ambient -= hidden / float(mAoRays);
+            ambient = Vec3f(std::max(0.0f, ambient.x), std::max(0.0f, ambient.y), std::max(0.0f, ambient.z));
         }
-        if (counters) counters->aoRays += std::size_t(mAoRays);
-        ao = 1.0f - float(occluded) / float(mAoRays);
+        color = albedo * ambient;
+    } else {
+        float ao = 1.0f;
+        if (mAoRays > 0) {
+            const float offset = rayOffset;
+            const Vec3f origin = hit.position + n * offset; // as shadowRay's
+            int occluded = 0;
+            for (int k = 0; k < mAoRays; ++k) {
+                const float u1 = random01(mFrame, pixel, sample, 2 * k + 16);
+                const float u2 = random01(mFrame, pixel, sample, 2 * k + 17);
+                const Ray aoRay{origin, cosineHemisphere(n, u1, u2)};
+                if (tracer.isOccluded(ctx, aoRay, 0.0f, mAoDistance)) ++occluded;
+            }
+            if (counters) counters->aoRays += std::size_t(mAoRays);
+            ao = 1.0f - float(occluded) / float(mAoRays);
+        }
+        color = albedo * (mAmbient * ao);
     }
 
-    Vec3f color = albedo * (mAmbient * ao);
     for (std::size_t li = 0; li < mLights.size(); ++li) {
         const Light& light = mLights[li];
         Vec3f l;
         float distance;
         if (!towards(light, hit.position, &l, &distance)) continue;
+        const float cosMax = coneCos(light, distance);
+        if (cosMax < 1.0f) {
+            // A soft light: N directions over its cone (see the header).
+            const float sinMax = std::sqrt(std::max(0.0f, 1.0f - cosMax * cosMax));
+            if (dot(n, l) <= -sinMax) continue; // the whole cone below the surface
+            Vec3f sum(0, 0, 0);
+            for (int j = 0; j < mShadowSamples; ++j) {
+                Vec3f w;
+                float t;
+                coneDirection(light, li, l, distance, cosMax, pixel, sample, j, &w, &t);
+                if (dot(n, w) <= 0.0f) continue;
+                if (mShadows) {
+                    if (j == 0 && shadowed && shadowed[li] >= 0) {
+                        if (shadowed[li]) continue;
+                    } else {
+                        if (counters) ++counters->shadowRays;
+                        if (tracer.isOccluded(ctx, Ray{hit.position + n * rayOffset, w}, 0.0f, t - rayOffset))
+                            continue;
+                    }
+                }
+                sum += lit(n, v, w, albedo);
+            }
+            color += light.radiance * (sum * (2.0f / ((1.0f + cosMax) * float(mShadowSamples))));
+            continue;
+        }
         const float nl = dot(n, l);
         if (nl <= 0.0f) continue; // facing away: no light, no shadow ray needed
         if (mShadows) {
@@ -118,7 +229,8 @@ ShadeResult Shader::shade(const Hit& hit, const Ray& ray, const Tracer& tracer, 
             } else {
                 Ray shadow;
                 float tMax;
-                if (shadowRay(hit, li, tracer.voxelSize(), &shadow, &tMax)) { // always, here: nl > 0
+                // always, here: nl > 0
+                if (shadowRay(hit, li, tracer.voxelSize(), pixel, sample, 0, &shadow, &tMax)) {
                     if (counters) ++counters->shadowRays;
                     if (tracer.isOccluded(ctx, shadow, 0.0f, tMax)) continue;
                 }

@@ -1,19 +1,62 @@
 #pragma once
 /// \file shading.h
-/// Blinn-Phong shading of a hit: point and directional lights with hard shadows,
-/// ambient occlusion, and a flat colour or a palette over the smooth iteration count.
+/// Blinn-Phong shading of a hit: point (sphere) and directional (disc) lights with
+/// hard or soft shadows, a sky or a flat ambient term with ambient occlusion, and a
+/// flat colour or a palette over the smooth iteration count.
 ///
-///   colour = albedo · ambient · AO
-///          + Σ_lights V · intensity · colour_L · (k_d · albedo · max(0, n·l)
-///                                                + k_s · max(0, n·h)^shininess)
-/// with h = normalize(l + v), v towards the camera, V ∈ {0, 1} the shadow test. Lights
-/// do not fall off with distance (intensity is the irradiance at the surface).
-/// AO = 1 − (occluded rays)/N over N cosine-weighted rays of length ao_distance (the
-/// cosine-weighted visibility, Zhukov et al. 1998), 1 when AO is off. Shadow and AO
-/// rays start 2 voxels above the hit along n, so they leave the surface's band of
-/// trilinear error before the marcher looks for a crossing.
+///   colour = albedo · A
+///          + Σ_lights intensity · colour_L · S_L
+/// with, for a hard light (radius 0, angle 0) towards the unit vector l,
+///   S_L = V · (k_d · albedo · max(0, n·l) + k_s · max(0, n·h)^shininess),
+/// h = normalize(l + v), v towards the camera, V ∈ {0, 1} the shadow test. Lights do not
+/// fall off with distance: intensity is the irradiance at normal incidence.
+///
+/// Soft lights. A point light of radius R at distance D subtends the cone of half-angle
+/// θ with sin θ = R / D; a directional light of `angle` degrees the cone of half-angle
+/// angle / 2. The light's radiance is uniform over the cone and scaled so that an
+/// unoccluded surface facing it receives `intensity`: L = E / (π sin²θ), since
+/// ∫_cone cos dω = π sin²θ about the axis. Then
+///   S_L = (1 / (π sin²θ)) ∫_cone V(ω) (k_d · albedo + k_s · (n·h_ω)^s / (n·ω)) (n·ω)⁺ dω,
+/// estimated with N = render.shadow_samples directions ω_j uniform in solid angle over
+/// the cone (pdf 1 / Ω, Ω = 2π (1 − cos θ)), one shadow ray each:
+///   S_L ≈ (2 / (1 + cos θ)) · (1/N) Σ_j V_j (k_d · albedo (n·ω_j)⁺ + k_s (n·h_j)^s [n·ω_j > 0]),
+/// unbiased (Ω / (π sin²θ) = 2 / (1 + cos θ)); as θ → 0 it is the hard light's term.
+/// A hit inside a sphere light sees it as a hard light at its centre. Hard lights trace
+/// one ray whatever shadow_samples is.
+///
+/// The ambient term A. With the sky off (sky.intensity = 0) it is today's
+///   A = ambient · AO, AO = 1 − (occluded rays)/M
+/// over M = render.ambient_occlusion cosine-weighted rays of length ao_distance
+/// (Zhukov et al. 1998), 1 when M = 0. With the sky on, the same rays are the sky's
+/// visibility: the sky's radiance is L(ω) = I · (g + (c − g)(1 + ω_y)/2) (I the
+/// intensity, c the colour, g the ground colour, c when absent), and
+///   A = (1/π) ∫_H L(ω) V(ω) (n·ω) dω
+///     = I · ((c + g)/2 + (c − g) n_y / 3) − (1/M) Σ_k L(ω_k) (1 − V_k)
+/// with ω_k cosine-weighted (pdf (n·ω)/π): the unoccluded integral is analytic
+/// (∫_H ω (n·ω) dω = 2π n / 3) and the rays estimate only what occluders take away (a
+/// control variate: unbiased, no noise on open surfaces). A ray that travels
+/// ao_distance unoccluded sees the sky. material.ambient is then unused; an open
+/// surface under a uniform sky of intensity a looks as ambient = a did.
+///
+/// Samples. Shadow and sky directions come from the R2 low-discrepancy sequence
+/// (sampling.h) at index sample · N + j, shifted per pixel, light and purpose by
+/// random01(frame, pixel, 0, index): a pixel's samples together cover the cone or
+/// hemisphere evenly, and every number derives from (frame, pixel, sample, index). The
+/// AO rays with the sky off keep their original per-ray hashes (bitwise the old pictures).
+///
+/// Ray offset. Shadow, sky and AO rays start 2 voxels + hit.surfaceError above the hit
+/// along n. 2 voxels is the volume's trilinear error band, which the marcher must leave
+/// before it looks for a crossing. A refined hit lies on the analytic surface, which can
+/// be up to the refine window (2 voxels) inside or outside the volume's surface that the
+/// shadow rays are traced through; the renderer records how far refinement moved the hit
+/// (surfaceError), so the rays start as far outside the volume's surface as unrefined
+/// ones do (surfaceError is 0 on unrefined hits: their offset is unchanged). In direct mode shadow
+/// rays march the same analytic estimate as the hit (exact to 1/100 voxel); the offset
+/// stays 2 voxels of the direct tracer, well above that tolerance and the march's
+/// 1/10-voxel minimum step.
 
 #include "core/params.h"
+#include "render/colour.h"
 #include "render/ray.h"
 
 #include <cstdint>
@@ -29,51 +72,71 @@ struct ShadeResult {
 /// Counts of secondary rays (per thread, summed by the renderer).
 struct ShadeCounters {
     std::size_t shadowRays = 0;
-    std::size_t aoRays = 0;
+    std::size_t aoRays = 0;     ///< AO or sky rays
 };
 
 class Shader {
 public:
     explicit Shader(const FrameParams& params);
 
-    /// The surface colour at the hit; `pixel` and `sample` seed the AO rays.
-    /// `shadowed`, when given, holds per light the answer of its shadow ray already
-    /// traced (1 occluded, 0 not; −1: trace it here), e.g. in a packet of rays.
+    /// The surface colour at the hit; `pixel` and `sample` seed the shadow, sky and AO
+    /// rays. `shadowed`, when given, holds per light the answer of its first shadow ray
+    /// (j = 0) already traced (1 occluded, 0 not; −1: trace it here), e.g. in a packet.
     ShadeResult shade(const Hit& hit, const Ray& ray, const Tracer& tracer, Tracer::Context& ctx,
                       std::uint64_t pixel, int sample, ShadeCounters* counters,
                       const signed char* shadowed = nullptr) const;
 
     std::size_t lightCount() const { return mLights.size(); }
 
-    /// The shadow ray that shade traces towards light `light` from the hit, over
-    /// [0, *tMax]; false when it traces none (shadows off, or the surface faces away).
-    bool shadowRay(const Hit& hit, std::size_t light, float voxelSize, Ray* ray, float* tMax) const;
+    /// Shadow ray j of light `light` from the hit for camera sample `sample` of `pixel`,
+    /// over [0, *tMax]; false when it traces none (shadows off, or the light's whole
+    /// cone lies below the surface, or this direction does). `voxelSize`: the tracer's.
+    bool shadowRay(const Hit& hit, std::size_t light, float voxelSize, std::uint64_t pixel, int sample, int j,
+                   Ray* ray, float* tMax) const;
 
-    /// The albedo at a smooth iteration count: flat, or the palette interpolated
-    /// linearly over [0, max_iterations].
-    Vec3f albedoAt(float iterations) const;
+
+    /// The albedo of hits (colour.h).
+    const Colouring& colouring() const { return mColouring; }
+
+    /// The sky's radiance towards direction w (unit), linear RGB; zero when off.
+    Vec3f skyRadiance(const Vec3f& w) const;
+    /// (1/π) ∫_H(n) L(ω) (n·ω) dω: the unoccluded sky's ambient term at normal n.
+    Vec3f skyIrradiance(const Vec3f& n) const;
 
 private:
     struct Light;
-    /// Unit vector and distance from p to the light (infinite for a directional
+    /// Unit vector and distance from p to the light's centre (infinite for a directional
     /// light); false when a point light sits at p.
     static bool towards(const Light& light, const Vec3f& p, Vec3f* l, float* distance);
+    /// The cone of a soft light seen from p: cos of its half-angle (1: a hard light).
+    float coneCos(const Light& light, float distance) const;
+    /// Direction j of the light's cone for this sample, and the distance to the light
+    /// along it.
+    void coneDirection(const Light& light, std::size_t index, const Vec3f& axis, float distance, float cosMax,
+                       std::uint64_t pixel, int sample, int j, Vec3f* w, float* t) const;
+    /// Secondary rays' offset along n, world units (see the header).
+    static float offsetFor(const Hit& hit, float voxelSize) { return 2.0f * voxelSize + hit.surfaceError; }
+    /// The Blinn-Phong term of a direction l (unit, n·l > 0).
+    Vec3f lit(const Vec3f& n, const Vec3f& v, const Vec3f& l, const Vec3f& albedo) const;
 
     struct Light {
         bool isPoint;
         Vec3f position;   ///< point lights
         Vec3f toLight;    ///< directional lights: unit vector towards the light
         Vec3f radiance;   ///< colour · intensity
+        float radius;     ///< point lights, world units
+        float cosHalfAngle; ///< directional lights: cos(angle / 2); 1: hard
     };
     std::vector<Light> mLights;
-    std::vector<Vec3f> mPalette;
-    Vec3f mAlbedo;
+    Colouring mColouring;
     float mDiffuse, mSpecular, mShininess, mAmbient;
-    float mMaxIterations;
     bool mShadows;
     int mAoRays;
     float mAoDistance;
     int mFrame;
+    int mShadowSamples;
+    bool mSky;
+    Vec3f mSkyUp, mSkyDown; ///< I·c and I·g
 };
 
 } // namespace hamilton::render

@@ -140,7 +140,9 @@ TEST(Volume, SameForOneThreadAndAllThreads)
 // The leaves are filled from a per-thread scratch buffer by one copy: every value of
 // a leaf (the inactive −band inside and +band outside included) and every value
 // mask must be those of a build with the other grids switched off, and the
-// iterations leaves must hold 0 at their inactive voxels.
+// iterations leaves must hold, at their inactive voxels, the kernel's smooth count
+// where the voxel was evaluated (the renderer's trilinear gather reads them, issue 15)
+// and 0 where its 4³ sub-block was culled.
 TEST(Volume, LeafBuffersAreCompleteAndIndependentOfTheOtherGrids)
 {
     FractalParams f;
@@ -155,7 +157,7 @@ TEST(Volume, LeafBuffersAreCompleteAndIndependentOfTheOtherGrids)
     EXPECT_FALSE(bare.iterations);
     EXPECT_FALSE(bare.density);
     const float band = float(v.band * v.voxelSize);
-    size_t leaves = 0, inside = 0, outside = 0;
+    size_t leaves = 0, inside = 0, outside = 0, evaluated = 0;
     for (auto it = full.surface->tree().cbeginLeaf(); it; ++it) {
         ++leaves;
         const auto* other = bare.surface->tree().probeConstLeaf(it->origin());
@@ -169,7 +171,14 @@ TEST(Volume, LeafBuffersAreCompleteAndIndependentOfTheOtherGrids)
             if (it->isValueOn(n)) {
                 EXPECT_LT(std::fabs(it->getValue(n)), band);
             } else {
-                ASSERT_EQ(iter->getValue(n), 0.0f) << it->origin() << " offset " << n;
+                if (const float mu = iter->getValue(n); mu != 0.0f) {
+                    // The float kernel against the scalar one: 2e-3 where the escape
+                    // steps agree (kernel_test), μ continuous where they do not.
+                    const openvdb::Coord c = iter->offsetToGlobalCoord(n);
+                    const double h = v.voxelSize;
+                    ASSERT_NEAR(mu, sample(f, Vec3d(c.x() * h, c.y() * h, c.z() * h)).smoothIterations, 0.05) << c;
+                    ++evaluated;
+                }
                 ASSERT_EQ(std::fabs(it->getValue(n)), band) << it->origin() << " offset " << n;
                 (it->getValue(n) < 0 ? inside : outside) += 1;
             }
@@ -179,6 +188,7 @@ TEST(Volume, LeafBuffersAreCompleteAndIndependentOfTheOtherGrids)
     EXPECT_EQ(full.iterations->tree().leafCount(), leaves);
     EXPECT_GT(inside, 0u);
     EXPECT_GT(outside, 0u);
+    EXPECT_GT(evaluated, 0u);
 }
 
 // c = 0: the set is the unit ball and d = ½ r ln r, so the ε surface is the sphere

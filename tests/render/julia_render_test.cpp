@@ -67,6 +67,7 @@ TEST(JuliaRender, RefinementRecoversTheAnalyticRootFromACoarseVolume)
     const fractal::Volume vol = fractal::buildVolume(p.fractal, p.volume);
     const double h = vol.voxelSize;
     const double r = ballRadius(p.fractal.epsilonFor(h));
+    p.render.refine = false; // the volume's own hits (refine is on by default since issue 15)
     const Framebuffer coarse = renderFrame(p, &vol);
     p.render.refine = true;
     const Framebuffer refined = renderFrame(p, &vol);

@@ -34,6 +34,9 @@ FrameParams sphereScene(int width, int height)
     p.render.width = width;
     p.render.height = height;
     p.render.shadows = false;
+    // The volume is a sphere, not the fractal: refining its hits on the fractal's
+    // distance estimate (on by default since issue 15) would move them off it.
+    p.render.refine = false;
     p.volume.voxelSize = kVoxel;
     return p;
 }

@@ -49,6 +49,9 @@ void expectPaletteAtIterations(bool fromVolume)
     p.material.ambient = 0.5;
     p.material.colorMode = ColorMode::Palette;
     p.material.palette = rampPalette(p.fractal.maxIterations);
+    p.material.hasPaletteRange = true; // the range rampAt is written for: [0, N]
+    p.material.paletteLow = 0;
+    p.material.paletteHigh = p.fractal.maxIterations;
     openvdb::initialize();
     const fractal::Volume vol = fromVolume ? fractal::buildVolume(p.fractal, p.volume) : fractal::Volume();
     const Framebuffer fb = renderFrame(p, fromVolume ? &vol : nullptr);

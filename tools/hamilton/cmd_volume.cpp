@@ -38,7 +38,9 @@ int runVolume(int argc, char** argv)
     if (half) params.volume.halfFloat = true;
 
     const ThreadLimit limit(threads);
-    const fractal::Volume volume = fractal::buildVolume(params.fractal, params.volume);
+    fractal::BuildOptions build;
+    build.orbitTrap = fractal::orbitTrapFor(params.material); // the orbit_trap grid, when coloured by it
+    const fractal::Volume volume = fractal::buildVolume(params.fractal, params.volume, build);
     fractal::VdbMetadata meta;
     meta.fractal = params.fractal;
     meta.volume = params.volume;

@@ -1,0 +1,255 @@
+// Film and sampling: the Blackman–Harris filter's sampling, adaptive sampling against
+// uniform sampling, exposure, thread-count determinism with every new feature on, and
+// the range errors of the new parameters.
+
+#include "core/scene.h"
+#include "util/error.h"
+#include "util/parallel.h"
+#include "fractal/volume.h"
+#include "render/renderer.h"
+#include "render/sampling.h"
+#include "sphere_volume.h"
+
+#include <openvdb/tools/Composite.h>
+#include <openvdb/tools/MeshToVolume.h>
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+namespace hamilton::render {
+namespace {
+
+constexpr double kVoxel = 0.02;
+
+double blackmanHarris(double x) // x in pixels from the centre, width 1.5
+{
+    const double t = x / 1.5 + 0.5, tau = 2 * M_PI;
+    if (t < 0 || t > 1) return 0;
+    return 0.35875 - 0.48829 * std::cos(tau * t) + 0.14128 * std::cos(2 * tau * t) - 0.01168 * std::cos(3 * tau * t);
+}
+
+TEST(Filter, BlackmanHarrisSamplesFollowTheFilter)
+{
+    // Offsets of u = (i + ½)/N: their histogram is the filter's CDF inverted; check the
+    // CDF at each offset by quadrature (midpoint rule, 20000 cells) and the variance.
+    const int n = 2000;
+    double var = 0;
+    for (int i = 0; i < n; ++i) {
+        const float u = (float(i) + 0.5f) / float(n);
+        const double x = blackmanHarrisOffset(u) - 0.5;
+        ASSERT_GE(x, -0.75);
+        ASSERT_LE(x, 0.75);
+        var += x * x / n;
+        if (i % 97 == 0) {
+            double cdf = 0, total = 0;
+            const int m = 20000;
+            for (int k = 0; k < m; ++k) {
+                const double xk = -0.75 + (k + 0.5) * 1.5 / m, w = blackmanHarris(xk);
+                total += w;
+                if (xk < x) cdf += w;
+            }
+            EXPECT_NEAR(cdf / total, u, 2e-4) << "u " << u;
+        }
+    }
+    double m2 = 0, m0 = 0;
+    for (int k = 0; k < 20000; ++k) {
+        const double xk = -0.75 + (k + 0.5) * 1.5 / 20000;
+        m2 += xk * xk * blackmanHarris(xk);
+        m0 += blackmanHarris(xk);
+    }
+    EXPECT_NEAR(var, m2 / m0, 1e-4);
+    EXPECT_FLOAT_EQ(blackmanHarrisOffset(0.5f), 0.5f); // symmetric about the centre
+}
+
+TEST(Sampling, R2PointsAreEquidistributed)
+{
+    // A Kronecker sequence's discrepancy is O(log N / N): every cell of an 8 × 8 grid
+    // holds 1024/64 = 16 ± 3 of the first 1024 points (whatever the shift).
+    int cells[64] = {};
+    for (std::uint32_t i = 0; i < 1024; ++i) {
+        float u, v;
+        r2Point(i, 0.37f, 0.81f, &u, &v);
+        ASSERT_LT(u, 1.0f);
+        ASSERT_LT(v, 1.0f);
+        ++cells[int(u * 8) * 8 + int(v * 8)];
+    }
+    for (int c : cells) {
+        EXPECT_GE(c, 13);
+        EXPECT_LE(c, 19);
+    }
+}
+
+/// A sphere over a floor, soft light, sky: every new feature has something to do.
+FrameParams featureScene()
+{
+    FrameParams p;
+    p.frame = 3;
+    p.camera.position = {0.3, 0.8, -3.0};
+    p.camera.fov = 40;
+    p.render.width = 40;
+    p.render.height = 30;
+    p.volume.voxelSize = kVoxel;
+    p.lights[0].radius = 0.8;
+    p.lights.push_back(LightParams{});
+    p.lights[1].type = LightType::Directional;
+    p.lights[1].direction = {1, -2, 0.5};
+    p.lights[1].angle = 8;
+    p.lights[1].intensity = 0.3;
+    p.sky.intensity = 0.3;
+    p.sky.hasGround = true;
+    p.sky.ground = {0.2, 0.15, 0.1};
+    p.render.ambientOcclusion = 4;
+    p.render.aoDistance = 1.0;
+    p.render.shadowSamples = 2;
+    return p;
+}
+
+/// A sphere of radius 0.7 resting on a floor slab (the top face y = −0.7).
+fractal::Volume sphereAndFloor()
+{
+    fractal::Volume vol = testing::sphereVolume(0.7, {0, 0, 0}, kVoxel);
+    auto xform = openvdb::math::Transform::createLinearTransform(kVoxel);
+    auto floor = openvdb::tools::createLevelSetBox<openvdb::FloatGrid>(
+        openvdb::BBoxd(openvdb::Vec3d(-2, -1.0, -2), openvdb::Vec3d(2, -0.7, 2)), *xform, 3.0);
+    openvdb::tools::csgUnion(*vol.surface, *floor);
+    return vol;
+}
+
+double rmse(const Framebuffer& a, const Framebuffer& b)
+{
+    double s = 0;
+    for (Channel c : {Channel::R, Channel::G, Channel::B})
+        for (std::size_t i = 0; i < a.pixelCount(); ++i) {
+            const double d = double(a.plane(c)[i]) - double(b.plane(c)[i]);
+            s += d * d;
+        }
+    return std::sqrt(s / (3.0 * double(a.pixelCount())));
+}
+
+TEST(Adaptive, ConvergesToTheUniformImage)
+{
+    // Uniform 256 spp against adaptive (4 spp, up to 256, threshold 0.002): both estimate
+    // the same pixel integrals, so they agree to the noise of the two renders; the
+    // adaptive one spends fewer primary rays. Soft shadows and the sky make noise.
+    const fractal::Volume vol = sphereAndFloor();
+    FrameParams p = featureScene();
+    p.render.samples = 256;
+    RenderStats uniformStats, adaptiveStats;
+    const Framebuffer uniform = renderFrame(p, &vol, {}, &uniformStats);
+    p.render.samples = 4;
+    p.render.adaptiveThreshold = 0.002;
+    p.render.maxSamples = 256;
+    const Framebuffer adaptive = renderFrame(p, &vol, {}, &adaptiveStats);
+    p.render.adaptiveThreshold = 0;
+    const Framebuffer four = renderFrame(p, &vol);
+    const double eAdaptive = rmse(uniform, adaptive), eFour = rmse(uniform, four);
+    std::printf("  RMSE vs 256 spp: adaptive %.5f (%zu rays), 4 spp %.5f; uniform %zu rays\n", eAdaptive,
+                adaptiveStats.primaryRays, eFour, uniformStats.primaryRays);
+    // A pixel stops when its error estimate is below 0.002; edge pixels reach 256 spp.
+    EXPECT_LT(eAdaptive, 0.004);
+    EXPECT_LT(eAdaptive, 0.5 * eFour);
+    // Soft shadows and sky noise cover most of this small frame; flat pixels still stop.
+    EXPECT_LT(adaptiveStats.primaryRays, uniformStats.primaryRays * 3 / 4);
+    EXPECT_GT(adaptiveStats.primaryRays, 4 * uniform.pixelCount());
+}
+
+TEST(Determinism, OneThreadAndAllThreadsWithEveryFeature)
+{
+    const fractal::Volume vol = sphereAndFloor();
+    FrameParams p = featureScene();
+    p.render.samples = 2;
+    p.render.adaptiveThreshold = 0.01;
+    p.render.maxSamples = 16;
+    p.render.filter = PixelFilter::BlackmanHarris;
+    p.render.exposure = 0.5;
+    p.camera.aperture = 0.05;
+    p.camera.focusDistance = 2.5;
+    p.render.refine = false;
+    Framebuffer one, all;
+    {
+        ThreadLimit limit(1);
+        one = renderFrame(p, &vol);
+    }
+    all = renderFrame(p, &vol);
+    EXPECT_TRUE(one.isIdentical(all));
+    // The direct mode and refined hits too (a smaller frame: the analytic estimate is slow).
+    p.render.width = 24;
+    p.render.height = 18;
+    Framebuffer direct1;
+    {
+        ThreadLimit limit(1);
+        direct1 = renderFrame(p, nullptr);
+    }
+    EXPECT_TRUE(direct1.isIdentical(renderFrame(p, nullptr)));
+}
+
+TEST(Exposure, ScalesTheBeautyOnly)
+{
+    const fractal::Volume vol = sphereAndFloor();
+    FrameParams p = featureScene();
+    const Framebuffer a = renderFrame(p, &vol);
+    p.render.exposure = 1.5;
+    const Framebuffer b = renderFrame(p, &vol);
+    const float scale = std::exp2(1.5f);
+    for (std::size_t i = 0; i < a.pixelCount(); ++i) {
+        for (Channel c : {Channel::R, Channel::G, Channel::B})
+            ASSERT_NEAR(b.plane(c)[i], a.plane(c)[i] * scale, 1e-6f * (1 + a.plane(c)[i]));
+        for (int c = int(Channel::A); c < kChannelCount; ++c) ASSERT_EQ(a.planes[c][i], b.planes[c][i]);
+    }
+}
+
+std::string errorOf(const std::string& text)
+{
+    try {
+        parseScene(text, "scene.toml", {});
+    } catch (const SceneError& e) {
+        return e.what();
+    }
+    return "(no error)";
+}
+
+TEST(NewParameters, RangeErrorsAreLocated)
+{
+    // The bounds print as the value does: an integer value shows them as integers.
+    EXPECT_EQ(errorOf("[[light]]\nradius = -1\n"),
+              "scene.toml:2:10: light[0].radius: expected a value in [0, 1000000], got -1");
+    EXPECT_EQ(errorOf("[[light]]\ntype = \"directional\"\nangle = 91\n"),
+              "scene.toml:3:9: light[0].angle: expected a value in [0, 90], got 91");
+    EXPECT_EQ(errorOf("[sky]\nintensity = -0.5\n"),
+              "scene.toml:2:13: sky.intensity: expected a value in [0.0, 1e+06], got -0.5");
+    EXPECT_EQ(errorOf("[sky]\nground = [1, -1, 0]\n"),
+              "scene.toml:2:14: sky.ground: expected a value in [0, 1000000], got -1");
+    EXPECT_EQ(errorOf("[camera]\naperture = -0.1\n"),
+              "scene.toml:2:12: camera.aperture: expected a value in [0.0, 1e+06], got -0.1");
+    EXPECT_EQ(errorOf("[camera]\nfocus_distance = -2\n"),
+              "scene.toml:2:18: camera.focus_distance: expected a value in [0, 1000000], got -2");
+    EXPECT_EQ(errorOf("[render]\nshadow_samples = 0\n"),
+              "scene.toml:2:18: render.shadow_samples: expected a value in [1, 1024], got 0");
+    EXPECT_EQ(errorOf("[render]\nexposure = 65\n"),
+              "scene.toml:2:12: render.exposure: expected a value in [-64, 64], got 65");
+    EXPECT_EQ(errorOf("[render]\nadaptive_threshold = -1\n"),
+              "scene.toml:2:22: render.adaptive_threshold: expected a value in [0, 1000000], got -1");
+    EXPECT_EQ(errorOf("[render]\nmax_samples = 0\n"),
+              "scene.toml:2:15: render.max_samples: expected a value in [1, 65536], got 0");
+    EXPECT_EQ(errorOf("[render]\nfilter = \"gauss\"\n"),
+              "scene.toml:2:10: render.filter: expected one of \"box\", \"blackman-harris\", got \"gauss\"");
+    EXPECT_EQ(errorOf("[sky]\nintensty = 1\n").substr(0, 40), "scene.toml:2:1: unknown key 'intensty' i");
+}
+
+TEST(NewParameters, RendererRefusesAdaptiveCapBelowSamples)
+{
+    FrameParams p = featureScene();
+    p.render.samples = 8;
+    p.render.adaptiveThreshold = 0.01;
+    p.render.maxSamples = 4;
+    EXPECT_THROW(renderFrame(p, nullptr), ValueError);
+    p.render.maxSamples = 8;
+    p.camera.aperture = 0.1;
+    p.camera.hasOrientation = true; // look_at at the eye: no default focus distance
+    p.camera.lookAt = p.camera.position;
+    EXPECT_THROW(renderFrame(p, nullptr), ValueError);
+}
+
+} // namespace
+} // namespace hamilton::render

@@ -1,0 +1,125 @@
+#!/usr/bin/env bash
+# bench_quality: issue 15's picture-quality figures, measured through the `hamilton`
+# command (the whole process: volume build, render, EXR write) on this machine.
+#
+#   tools/bench/bench_quality.sh [BUILD_DIR] [THREADS]      (default build-r, 2)
+#   environment: SPP (default "1 4 16 64"), REPEAT (default 3), SECTIONS (default "d c a b")
+#
+# (a) Convergence: scenes/classic.toml at 640×360 with the recommended look (LOOK
+#     below) against a 256-spp render of the same scene: RMSE of R,G,B (oiiotool --diff)
+#     and the render's wall time, for 1, 4, 16, 64 spp uniform, and adaptive (a quarter
+#     of the samples first, up to 4× them, threshold 0.01): equal-time error is the
+#     field's measure, so compare rows of equal time.
+# (b) Temporal stability: scenes/turntable.toml frames 1 and 2 with the same look; the
+#     largest difference over pixels that are background in both (static regions) must
+#     be 0 (no sample pattern that moves with the camera), and the frame-to-frame RMS of
+#     the whole image is printed beside frame 1's own noise (RMS against 256 spp).
+# (c) POV-Ray 3.7 on the classic scene at 640×360: area_light 5×5 jitter (adaptive 1)
+#     and radiosity; its wall time, ours at the look, and /tmp/pov_side_by_side.png
+#     (POV-Ray left, Hamilton right).
+# (d) The shipped still: classic at 1920×1080 with the look, whole process, THREADS
+#     threads, best of 3 (the issue's target: ≤ 2.5 s on 2 cores).
+set -euo pipefail
+BUILD=${1:-build-r}
+THREADS=${2:-2}
+ROOT=$(cd "$(dirname "$0")/../.." && pwd)
+H=$ROOT/$BUILD/hamilton
+OUT=${BENCH_OUT:-$(mktemp -d /tmp/hamilton_bench_quality.XXXXXX)}
+mkdir -p "$OUT"
+CLASSIC=$ROOT/scenes/classic.toml
+# The recommended look (see docs/DESIGN.md "Lights, sky, lens and sampling").
+LOOK=(--set 'light[0].radius=0.5' --set render.shadow_samples=2
+      --set sky.intensity=0.3 --set 'sky.color=[0.55,0.7,1.0]' --set 'sky.ground=[0.3,0.22,0.15]'
+      --set render.ambient_occlusion=2 --set render.ao_distance=0.4
+      --set render.filter=blackman-harris)
+SMALL=(--set render.width=640 --set render.height=360)
+
+render() { # OUTFILE ARGS... → prints the wall seconds of the whole process
+    local out=$1; shift
+    local t0 t1
+    t0=$(date +%s.%N)
+    "$H" render --threads "$THREADS" --output "$out" "$@" 2>"$out.log"
+    t1=$(date +%s.%N)
+    echo "$t1 - $t0" | bc -l
+}
+rmse() { oiiotool "$1" --ch R,G,B "$2" --ch R,G,B --diff 2>&1 | sed -n 's/.*RMS error = //p'; }
+
+echo "bench_quality: $H, $THREADS threads, files in $OUT"
+section_a0() {
+echo "(a) convergence, classic 640x360, RMSE of RGB against 256 spp"
+render "$OUT/ref.####.exr" "$CLASSIC" "${LOOK[@]}" "${SMALL[@]}" --set render.samples=256 >/dev/null
+printf '  %-28s %8s %10s\n' "samples" "wall s" "RMSE"
+}
+section_a() {
+for n in ${SPP:-1 4 16 64}; do
+    t=$(render "$OUT/u$n.####.exr" "$CLASSIC" "${LOOK[@]}" "${SMALL[@]}" --set render.samples=$n)
+    printf '  %-28s %8.3f %10s\n' "uniform $n" "$t" "$(rmse "$OUT/u$n.0001.exr" "$OUT/ref.0001.exr")"
+    first=$(( n / 4 > 0 ? n / 4 : 1 ))
+    t=$(render "$OUT/a$n.####.exr" "$CLASSIC" "${LOOK[@]}" "${SMALL[@]}" --set render.samples=$first \
+        --set render.max_samples=$(( 4 * n )) --set render.adaptive_threshold=0.01)
+    printf '  %-28s %8.3f %10s\n' "adaptive $first..$(( 4 * n ))" "$t" "$(rmse "$OUT/a$n.0001.exr" "$OUT/ref.0001.exr")"
+done
+}
+
+section_b() {
+echo "(b) temporal stability, turntable frames 1 and 2, 640x360"
+TURN=$ROOT/scenes/turntable.toml
+render "$OUT/t.####.exr" "$TURN" "${LOOK[@]}" --set render.samples=4 --frames 1-2 >/dev/null
+render "$OUT/tref.####.exr" "$TURN" "${LOOK[@]}" --set render.samples=256 --frames 1 >/dev/null
+# |frame 1 − frame 2| where both are background (alpha exactly 0 in both; a partly
+# covered pixel is not static): the mask 1 − clamp(10⁶ A, 0, 1) of each frame.
+oiiotool "$OUT/t.0001.exr" --ch R,G,B "$OUT/t.0002.exr" --ch R,G,B --absdiff \
+    "$OUT/t.0001.exr" --ch A,A,A --mulc 1e6 --clamp:min=0:max=1 --mulc -1 --addc 1 --mul \
+    "$OUT/t.0002.exr" --ch A,A,A --mulc 1e6 --clamp:min=0:max=1 --mulc -1 --addc 1 --mul \
+    -o "$OUT/static_diff.exr"
+echo "  static regions: largest |frame 1 - frame 2| = $(oiiotool "$OUT/static_diff.exr" --printstats 2>&1 | sed -n 's/.*Max: *//p' | head -1)"
+echo "  whole image: RMS frame 1 - frame 2 = $(rmse "$OUT/t.0001.exr" "$OUT/t.0002.exr"); frame 1 noise (vs 256 spp) = $(rmse "$OUT/t.0001.exr" "$OUT/tref.0001.exr")"
+}
+
+section_c() {
+echo "(c) POV-Ray 3.7, area_light 5x5 jitter + radiosity, classic 640x360"
+if command -v povray >/dev/null; then
+    cat >"$OUT/classic_area.pov" <<'POV'
+#version 3.7;
+global_settings { assumed_gamma 1.0 radiosity { count 100 error_bound 0.8 recursion_limit 1 } }
+// Hamilton's camera: right -x*aspect mirrors POV-Ray's left-handed one (tests/render).
+camera { perspective location <0,0,-3.2> look_at <0,0,0> up y right -x*16/9 angle 67.2 }
+light_source { <3,4,-5> color rgb 1 area_light <1,0,0>, <0,1,0>, 5, 5 adaptive 1 jitter circular orient }
+background { color rgb 0 }
+sky_sphere { pigment { gradient y color_map { [0 color rgb <0.3,0.22,0.15>*0.3] [1 color rgb <0.55,0.7,1.0>*0.3] } } }
+julia_fractal { <-0.291,-0.399,0.339,0.437> quaternion sqr max_iteration 10 precision 200 slice <0,0,0,1>, 0
+  pigment { color rgb <0.9,0.6,0.3> } finish { ambient 0 diffuse 0.8 specular 0.3 } }
+POV
+    t0=$(date +%s.%N)
+    povray +I"$OUT/classic_area.pov" +O"$OUT/pov.png" +W640 +H360 -A +WT"$THREADS" -D -V -GA +FN >/dev/null 2>&1
+    t1=$(date +%s.%N)
+    printf '  POV-Ray: %.2f s wall\n' "$(echo "$t1 - $t0" | bc -l)"
+    t=$(render "$OUT/side.####.exr" "$CLASSIC" "${LOOK[@]}" "${SMALL[@]}" --set render.samples=4)
+    printf '  Hamilton (look, 4 spp): %.2f s wall\n' "$t"
+    oiiotool "$OUT/side.0001.exr" --ch R,G,B -colorconvert linear sRGB -o "$OUT/side.png"
+    oiiotool "$OUT/pov.png" --ch R,G,B "$OUT/side.png" --mosaic 2x1 -o /tmp/pov_side_by_side.png
+    echo "  wrote /tmp/pov_side_by_side.png (POV-Ray left, Hamilton right)"
+else
+    echo "  povray not found: skipped"
+fi
+}
+
+section_d() {
+echo "(d) classic 1920x1080, the look, 4 spp, whole process, best of ${REPEAT:-3}"
+best=1000000000
+for i in $(seq "${REPEAT:-3}"); do
+    t=$(render "$OUT/full.####.exr" "$CLASSIC" "${LOOK[@]}" --set render.width=1920 --set render.height=1080 \
+        --set render.samples=4)
+    best=$(echo "if ($t < $best) $t else $best" | bc -l)
+done
+printf '  best %.3f s (target 2.5 s on 2 cores)\n' "$best"
+}
+
+for section in ${SECTIONS:-d c a b}; do
+    case $section in
+        a) section_a0; section_a ;;
+        b) section_b ;;
+        c) section_c ;;
+        d) section_d ;;
+    esac
+done
