@@ -9,10 +9,10 @@
 #include "fractal/vdb_check.h"
 #include "fractal/volume.h"
 #include "hamilton/version.h"
+#include "image/encode.h"
+#include "image/frame_file.h"
 #include "render/frame_checks.h"
 #include "render/renderer.h"
-
-#include <OpenImageIO/imageio.h>
 
 #include <atomic>
 #include <chrono>
@@ -29,48 +29,6 @@
 namespace hamilton::batch {
 
 namespace {
-
-extern "C" void onStopSignal(int signal)
-{
-    // The request is polled between frames and, inside a frame, by the volume
-    // builder's and renderer's loops (util/interrupt.h).
-    if (requestInterrupt(signal) != 0) {
-        // A second signal: leave now, without temporaries (async-signal-safe calls only).
-        removeAllTemporaries();
-        static const char message[] = "\nhamilton: interrupted again; stopped at once\n";
-        const ssize_t ignored = ::write(STDERR_FILENO, message, sizeof message - 1);
-        (void)ignored;
-        ::_exit(130);
-    }
-}
-
-/// Installs the handlers for the lifetime of a batch and restores the previous ones.
-class SignalScope {
-public:
-    explicit SignalScope(bool enabled) : mEnabled(enabled)
-    {
-        clearInterrupt();
-        if (!mEnabled) return;
-        struct sigaction action {};
-        action.sa_handler = onStopSignal;
-        sigemptyset(&action.sa_mask);
-        sigaction(SIGINT, &action, &mPreviousInt);
-        sigaction(SIGTERM, &action, &mPreviousTerm);
-    }
-    ~SignalScope()
-    {
-        if (!mEnabled) return;
-        sigaction(SIGINT, &mPreviousInt, nullptr);
-        sigaction(SIGTERM, &mPreviousTerm, nullptr);
-    }
-    SignalScope(const SignalScope&) = delete;
-    SignalScope& operator=(const SignalScope&) = delete;
-
-private:
-    bool mEnabled;
-    struct sigaction mPreviousInt {};
-    struct sigaction mPreviousTerm {};
-};
 
 using Clock = std::chrono::steady_clock;
 
@@ -105,32 +63,41 @@ void removeStaleTemporaries(const std::string& path)
     }
 }
 
+/// The beauty planes of `fb` (R, G, B, A) for image::writeBeauty.
+image::Beauty beautyOf(const render::Framebuffer& fb)
+{
+    image::Beauty b;
+    b.width = fb.width;
+    b.height = fb.height;
+    for (int c = 0; c < 4; ++c) b.planes[std::size_t(c)] = fb.planes[std::size_t(c)].data();
+    return b;
+}
+
+/// How a frame's non-EXR files are encoded (output.view, render.background).
+image::BeautySettings beautySettings(const FrameParams& params,
+                                     const std::vector<std::pair<std::string, std::string>>& attributes, int width)
+{
+    image::BeautySettings b;
+    b.background = {float(params.render.background.x), float(params.render.background.y),
+                    float(params.render.background.z)};
+    b.view = params.output.view == ViewTransform::Filmic ? image::View::Filmic : image::View::Standard;
+    b.width = width;
+    for (const auto& [key, value] : attributes) b.attributes.emplace_back("hamilton:" + key, value);
+    return b;
+}
+
 } // namespace
 
 int stopRequested() { return interruptSignal(); }
 
 bool isFrameComplete(const std::string& path, const std::string& sceneHash, int frame, const std::string& renderMode)
 {
-    std::error_code ec;
-    if (!std::filesystem::is_regular_file(path, ec)) return false;
-    std::unique_ptr<OIIO::ImageInput> in = OIIO::ImageInput::open(path);
-    if (!in) {
-        (void)OIIO::geterror();
-        return false;
-    }
-    const OIIO::ImageSpec spec = in->spec();
-    const OIIO::ParamValue* f = spec.find_attribute("hamilton:frame", OIIO::TypeDesc::INT);
-    bool complete = f && f->get_int() == frame && spec.get_string_attribute("hamilton:scene_hash") == sceneHash &&
-                    spec.get_string_attribute("hamilton:render_mode") == renderMode;
-    if (complete) {
-        // The pixels must read back: a truncated file has a valid header.
-        std::vector<float> pixels(size_t(spec.width) * size_t(spec.height) * size_t(spec.nchannels));
-        complete = in->read_image(0, 0, 0, spec.nchannels, OIIO::TypeDesc::FLOAT, pixels.data());
-        if (!complete) (void)in->geterror();
-    }
-    in->close();
-    return complete;
+    const image::FrameStamp stamp = image::readFrameStamp(path);
+    return stamp.readable && stamp.frame == frame && stamp.sceneHash == sceneHash && stamp.renderMode == renderMode &&
+           (stamp.preview.empty() || isPreviewComplete(stamp.preview));
 }
+
+bool isPreviewComplete(const std::string& path) { return image::readFrameStamp(path).readable; }
 
 bool isVolumeFileComplete(const std::string& path)
 {
@@ -157,7 +124,7 @@ BatchSummary renderBatch(const Scene& scene, const BatchOptions& options)
     const std::string hash = options.sceneHash.empty() ? sceneHash(scene) : options.sceneHash;
     const std::string mode = options.direct ? "direct" : "volume";
 
-    SignalScope signals(options.handleSignals);
+    const StopSignals signals(options.handleSignals);
     BatchSummary summary;
     summary.frames = int(frames.size());
     std::ostringstream quiet;
@@ -174,13 +141,17 @@ BatchSummary renderBatch(const Scene& scene, const BatchOptions& options)
         const FrameParams params = evaluateFrame(scene, frame);
         const std::string imagePath = expandFramePattern(params.output.image, frame);
         const std::string vdbPath = params.output.vdb.empty() ? "" : expandFramePattern(params.output.vdb, frame);
+        const std::string previewPath =
+            params.output.preview.empty() ? "" : expandFramePattern(params.output.preview, frame);
         progress.beginFrame(frame);
         const Clock::time_point frameStart = Clock::now();
 
         removeStaleTemporaries(imagePath);
         if (!vdbPath.empty()) removeStaleTemporaries(vdbPath);
+        if (!previewPath.empty()) removeStaleTemporaries(previewPath);
         if (options.resume && isFrameComplete(imagePath, hash, frame, mode) &&
-            (vdbPath.empty() || isVolumeFileComplete(vdbPath))) {
+            (vdbPath.empty() || isVolumeFileComplete(vdbPath)) &&
+            (previewPath.empty() || isPreviewComplete(previewPath))) {
             ++summary.skipped;
             summary.lastFrame = frame;
             progress.endFrame(0, "complete on disk, skipped");
@@ -191,7 +162,8 @@ BatchSummary renderBatch(const Scene& scene, const BatchOptions& options)
         // the animation range) and what does not fit in memory.
         validateFrame(scene, params);
         render::checkFrameMemory(params);
-        render::checkFrameOutput(imagePath);
+        render::checkFrameOutput(imagePath, params.render.width, params.render.height);
+        if (!previewPath.empty()) render::checkFrameOutput(previewPath, params.render.width, params.render.height);
         if (!vdbPath.empty()) checkOutputPath(vdbPath);
 
         // A request to stop (SIGINT, SIGTERM) reaches into the build and the
@@ -209,6 +181,7 @@ BatchSummary renderBatch(const Scene& scene, const BatchOptions& options)
                 const double cpu = processCpuSeconds();
                 fractal::BuildOptions build;
                 build.buildDensity = needDensity;
+                build.orbitTrap = fractal::orbitTrapFor(params.material); // the orbit_trap grid, when coloured by it
                 volume = fractal::buildVolume(params.fractal, params.volume, build);
                 summary.buildSeconds += secondsSince(start);
                 summary.buildCpuSeconds += processCpuSeconds() - cpu;
@@ -232,13 +205,28 @@ BatchSummary renderBatch(const Scene& scene, const BatchOptions& options)
             cpu = processCpuSeconds();
             char seconds[32];
             std::snprintf(seconds, sizeof seconds, "%.3f", renderSeconds);
-            render::writeExr(imagePath, fb,
-                     {{"scene_hash", hash},
-                      {"render_mode", mode},
-                      {"scene", scene.path},
-                      {"creator", std::string("hamilton ") + kVersion},
-                      {"render_seconds", seconds}},
-                     frame, &exrScratch);
+            std::vector<std::pair<std::string, std::string>> attributes = {
+                {"scene_hash", hash},
+                {"render_mode", mode},
+                {"scene", scene.path},
+                {"creator", std::string("hamilton ") + kVersion},
+                {"render_seconds", seconds}};
+            if (!previewPath.empty())
+                attributes.emplace_back("preview", std::filesystem::absolute(previewPath).lexically_normal().string());
+            if (image::frameFormat(imagePath, fb.width, fb.height).encoding == image::Encoding::Layers) {
+                render::writeExr(imagePath, fb, attributes, frame, &exrScratch);
+            } else {
+                // Formats without layers get the beauty; the frame number goes with the
+                // other attributes (as text: JPEG and TIFF keep only a description).
+                auto stamped = attributes;
+                stamped.emplace(stamped.begin(), "frame", std::to_string(frame));
+                image::writeBeauty(imagePath, beautyOf(fb), beautySettings(params, stamped, 0));
+            }
+            if (!previewPath.empty()) {
+                auto stamped = attributes;
+                stamped.emplace(stamped.begin(), "frame", std::to_string(frame));
+                image::writeBeauty(previewPath, beautyOf(fb), beautySettings(params, stamped, params.output.previewWidth));
+            }
             if (!vdbPath.empty()) fractal::writeVdb(vdbPath, *volume, {params.fractal, params.volume, frame});
             summary.writeSeconds += secondsSince(start);
             summary.writeCpuSeconds += processCpuSeconds() - cpu;

@@ -5,11 +5,16 @@
 ///
 /// - Volumes are cached: a frame whose fractal and volume parameters equal the
 ///   previous frame's reuses its volume (a camera-only animation builds one).
+/// - The frame's format follows its extension (image/encode.h): EXR holds every
+///   layer, PNG, JPEG, TIFF, HDR, ... the beauty. `output.preview` writes a second
+///   picture of the beauty beside each frame (downscaled to output.preview_width).
 /// - Every file is written to a temporary and renamed (util/atomic_file.h).
 /// - Resume: a frame is skipped when its EXR exists, reads back whole, and its header
 ///   names the same scene hash ("hamilton:scene_hash"), frame ("hamilton:frame") and
-///   render mode ("hamilton:render_mode": "volume" or "direct"), and its VDB (when one
-///   is requested) exists.
+///   render mode ("hamilton:render_mode": "volume" or "direct"; non-EXR frames carry
+///   them as text and in ImageDescription), its VDB (when one is requested) reads
+///   back, and its preview (when one is requested, or its header names one in
+///   "hamilton:preview") reads back.
 /// - SIGINT/SIGTERM: the batch stops after the current frame, removes temporaries and
 ///   reports itself interrupted; a second signal removes temporaries and exits at once
 ///   (status 130).
@@ -62,9 +67,10 @@ std::ostream& operator<<(std::ostream& os, const BatchSummary& s);
 /// the writers throw (the frames finished before stay on disk).
 BatchSummary renderBatch(const Scene& scene, const BatchOptions& options = {});
 
-/// True when the EXR at `path` is a complete frame `frame` of the scene with hash
+/// True when the frame file at `path` (any format) is a complete frame `frame` of the scene with hash
 /// `sceneHash` rendered in `renderMode` ("volume" or "direct"): it exists, its
-/// header names them, and its pixels read back.
+/// header names them, its pixels read back, and the preview its header names
+/// ("hamilton:preview", written with the frame) exists and reads back.
 bool isFrameComplete(const std::string& path, const std::string& sceneHash, int frame,
                      const std::string& renderMode);
 
@@ -72,6 +78,10 @@ bool isFrameComplete(const std::string& path, const std::string& sceneHash, int 
 /// writes (surface, density, iterations): fractal::vdbFileProblem finds nothing.
 /// A zero-length, random or cut-short file is not complete.
 bool isVolumeFileComplete(const std::string& path);
+
+/// True when the preview picture at `path` exists and every pixel reads back (a
+/// missing, zero-length or cut-short preview is not complete).
+bool isPreviewComplete(const std::string& path);
 
 /// The number of the signal that asked the running batch to stop, or 0.
 int stopRequested();

@@ -2,31 +2,19 @@
 
 #include "util/frames.h"
 #include "batch/batch.h"
-
-#include <OpenImageIO/imageio.h>
+#include "image/frame_file.h"
 
 #include <cstdlib>
 #include <filesystem>
-#include <memory>
 
 namespace hamilton::farm {
-
-namespace {
-
-std::unique_ptr<OIIO::ImageInput> openHeader(const std::string& path)
-{
-    auto in = OIIO::ImageInput::open(path);
-    if (!in) (void)OIIO::geterror();  // clear the thread's pending error message
-    return in;
-}
-
-} // namespace
 
 farm::FrameState exrFrameState(const std::string& path, const std::string& sceneHash, int frame,
                                const std::string& vdbPath)
 {
     std::error_code ec;
     if (!std::filesystem::exists(path, ec)) return farm::FrameState::Missing;
+    // The preview its header names (hamilton:preview) is checked by isFrameComplete.
     const bool complete = batch::isFrameComplete(path, sceneHash, frame, "volume") &&
                           (vdbPath.empty() || batch::isVolumeFileComplete(vdbPath));
     return complete ? farm::FrameState::Done : farm::FrameState::Incomplete;
@@ -43,19 +31,13 @@ farm::SequenceStatus exrSequenceStatus(const std::string& pattern, const std::ve
 
 std::optional<double> exrRenderSeconds(const std::string& path)
 {
-    const auto in = openHeader(path);
-    if (!in) return std::nullopt;
-    const OIIO::ParamValue* p = in->spec().find_attribute("hamilton:render_seconds");
-    std::optional<double> seconds;
-    if (p && p->type() == OIIO::TypeDesc::FLOAT) seconds = p->get_float();
-    else if (p && p->type() == OIIO::TypeDesc::STRING) {
-        const std::string text = p->get_string();
-        char* end = nullptr;
-        const double v = std::strtod(text.c_str(), &end);
-        if (end && *end == '\0' && !text.empty()) seconds = v;
-    }
-    in->close();
-    return seconds;
+    // A float attribute or a number as text (as render writes it).
+    const std::optional<std::string> text = image::readHeaderAttribute(path, "hamilton:render_seconds");
+    if (!text || text->empty()) return std::nullopt;
+    char* end = nullptr;
+    const double v = std::strtod(text->c_str(), &end);
+    if (!end || *end != '\0') return std::nullopt;
+    return v;
 }
 
 } // namespace hamilton::farm

@@ -13,14 +13,15 @@
 /// writes in 0.111 s instead of 0.134 s here (a 59 KB block stays in cache through
 /// the byte split, the predictor and zlib) for a file 1.4 % larger, and scanline
 /// readers (Nuke) decode no more than the line they ask for.
+/// The file itself is written by image::writeLayers (src/image holds every
+/// OpenImageIO call).
 
-#include "util/atomic_file.h"
+#include "image/frame_file.h"
 #include "util/error.h"
 #include "util/parallel.h"
 #include "render/frame_checks.h"
 #include "render/renderer.h"
 
-#include <OpenImageIO/imageio.h>
 #include <Imath/half.h>
 
 #include <algorithm>
@@ -53,15 +54,11 @@ struct NativeLayout {
     }
 };
 
-/// Sizes OpenEXR's compression pool to the threads TBB may use now (`--threads`).
-/// OIIO applies "exr_threads" when an EXR ImageOutput is created.
-void setExrThreads()
+/// The threads TBB may use now (`--threads`): OpenEXR's compression pool size.
+int exrThreads()
 {
     // The global_control limit (`--threads`), which the arena's size does not reflect.
-    const int threads = std::max(1, std::min(threadCount(), tbb::this_task_arena::max_concurrency()));
-    int current = 0;
-    if (!OIIO::getattribute("exr_threads", current) || current != threads)
-        OIIO::attribute("exr_threads", threads);
+    return std::max(1, std::min(threadCount(), tbb::this_task_arena::max_concurrency()));
 }
 
 } // namespace
@@ -72,20 +69,6 @@ void writeExr(const std::string& path, const Framebuffer& fb,
 {
     if (fb.width <= 0 || fb.height <= 0)
         throw ValueError("writeExr: empty framebuffer for " + path);
-    OIIO::ImageSpec spec(fb.width, fb.height, kChannelCount, OIIO::TypeDesc::FLOAT);
-    spec.channelnames.clear();
-    spec.channelformats.clear();
-    for (int c = 0; c < kChannelCount; ++c) {
-        spec.channelnames.emplace_back(kChannelNames[c]);
-        spec.channelformats.push_back(isHalfChannel(c) ? OIIO::TypeDesc::HALF : OIIO::TypeDesc::FLOAT);
-    }
-    spec.alpha_channel = int(Channel::A);
-    spec.z_channel = int(Channel::Z);
-    spec.attribute("compression", kCompression);
-    spec.attribute("oiio:ColorSpace", "Linear");
-    spec.attribute("hamilton:frame", frame);
-    for (const auto& [key, value] : stringAttributes) spec.attribute("hamilton:" + key, value);
-
     // Interleave the planes in the file's own types (rows in parallel).
     static const NativeLayout layout;
     ExrScratch local;
@@ -113,16 +96,18 @@ void writeExr(const std::string& path, const Framebuffer& fb,
         }
     });
 
-    setExrThreads();
-    AtomicOutput out(path);
-    std::unique_ptr<OIIO::ImageOutput> writer = OIIO::ImageOutput::create(out.temporaryPath());
-    if (!writer) out.fail(OIIO::geterror());
-    if (!writer->open(out.temporaryPath(), spec)) out.fail(writer->geterror());
-    // Native data (TypeDesc::UNKNOWN): no conversion; all scanlines in one call.
-    if (!writer->write_scanlines(0, fb.height, 0, OIIO::TypeDesc::UNKNOWN, pixels)) out.fail(writer->geterror());
-    if (!writer->close()) out.fail(writer->geterror());
-    writer.reset();
-    out.commit();
+    image::LayeredImage layers;
+    layers.width = fb.width;
+    layers.height = fb.height;
+    for (int c = 0; c < kChannelCount; ++c) layers.channels.push_back({kChannelNames[c], isHalfChannel(c)});
+    layers.alphaChannel = int(Channel::A);
+    layers.depthChannel = int(Channel::Z);
+    layers.pixels = pixels;
+    layers.compression = kCompression;
+    layers.threads = exrThreads();
+    layers.ints = {{"hamilton:frame", frame}};
+    for (const auto& [key, value] : stringAttributes) layers.strings.emplace_back("hamilton:" + key, value);
+    image::writeLayers(path, layers);
 }
 
 } // namespace hamilton::render

@@ -5,10 +5,9 @@
 #include "util/error.h"
 #include "util/atomic_file.h"
 #include "util/format.h"
+#include "image/encode.h"
 
 #include <algorithm>
-#include <cctype>
-#include <filesystem>
 
 namespace hamilton::render {
 
@@ -31,17 +30,10 @@ void checkFrameMemory(const FrameParams& params)
                         formatBytes(double(limit)) + " (volume.memory_limit; default half the physical memory)");
 }
 
-void checkFrameOutput(const std::string& path)
+void checkFrameOutput(const std::string& path, int width, int height)
 {
     checkOutputPath(path);
-    const std::string ext = std::filesystem::path(path).extension().string();
-    std::string lower(ext);
-    std::transform(lower.begin(), lower.end(), lower.begin(), [](unsigned char c) { return char(std::tolower(c)); });
-    if (lower != ".exr")
-        throw IoError("cannot write '" + path + "': frames are written as OpenEXR (.exr), the one format that holds "
-                      "every layer; got " + (ext.empty() ? std::string("no extension") : "'" + ext + "'") +
-                      " (write .exr, then e.g. oiiotool FRAME.exr --ch R,G,B,A --colorconvert linear sRGB -o "
-                      "FRAME.png)");
+    (void)image::frameFormat(path, width, height);
 }
 
 } // namespace hamilton::render

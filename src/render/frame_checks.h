@@ -24,9 +24,11 @@ std::size_t frameMemoryBytes(int width, int height);
 /// fractal::memoryLimitBytes), naming both in GiB.
 void checkFrameMemory(const FrameParams& params);
 
-/// Throws IoError when `path` cannot receive a frame: a directory, a device or
-/// pipe (util/atomic_file.h), or a format other than OpenEXR (.exr), which is
-/// the only one that holds every layer of a frame.
-void checkFrameOutput(const std::string& path);
+/// Throws IoError when `path` cannot receive a width × height frame: a directory,
+/// a device or pipe (util/atomic_file.h), or a format that cannot hold it
+/// (image::frameFormat: no extension, no OpenImageIO writer, no colour, too large).
+/// Any format OpenImageIO writes works: EXR gets every layer, the others the beauty
+/// (image/encode.h).
+void checkFrameOutput(const std::string& path, int width = 0, int height = 0);
 
 } // namespace hamilton::render

@@ -1,13 +1,30 @@
 #include "util/interrupt.h"
 
+#include "util/atomic_file.h"
+
 #include <atomic>
 #include <string>
+#include <unistd.h>
 
 namespace hamilton {
 
 namespace {
 std::atomic<int> gSignal{0};
 static_assert(std::atomic<int>::is_always_lock_free, "a signal handler may only touch lock-free atomics");
+
+extern "C" void onStopSignal(int signal)
+{
+    // The request is polled between frames and, inside a frame, by the volume
+    // builder's and renderer's loops.
+    if (requestInterrupt(signal) != 0) {
+        // A second signal: leave now, without temporaries (async-signal-safe calls only).
+        removeAllTemporaries();
+        static const char message[] = "\nhamilton: interrupted again; stopped at once\n";
+        const ssize_t ignored = ::write(STDERR_FILENO, message, sizeof message - 1);
+        (void)ignored;
+        ::_exit(130);
+    }
+}
 } // namespace
 
 Interrupted::Interrupted(int signal) : Error("interrupted by signal " + std::to_string(signal)), mSignal(signal) {}
@@ -21,6 +38,24 @@ void clearInterrupt() noexcept { gSignal.store(0); }
 void checkInterrupt()
 {
     if (const int signal = gSignal.load(std::memory_order_relaxed)) throw Interrupted(signal);
+}
+
+StopSignals::StopSignals(bool enabled) : mEnabled(enabled)
+{
+    clearInterrupt();
+    if (!mEnabled) return;
+    struct sigaction action {};
+    action.sa_handler = onStopSignal;
+    sigemptyset(&action.sa_mask);
+    sigaction(SIGINT, &action, &mPreviousInt);
+    sigaction(SIGTERM, &action, &mPreviousTerm);
+}
+
+StopSignals::~StopSignals()
+{
+    if (!mEnabled) return;
+    sigaction(SIGINT, &mPreviousInt, nullptr);
+    sigaction(SIGTERM, &mPreviousTerm, nullptr);
 }
 
 } // namespace hamilton

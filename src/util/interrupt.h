@@ -10,6 +10,8 @@
 
 #include "util/error.h"
 
+#include <csignal>
+
 namespace hamilton {
 
 /// Thrown by checkInterrupt() when an interrupt was requested.
@@ -35,5 +37,22 @@ void clearInterrupt() noexcept;
 /// Throws Interrupted when an interrupt was requested; one relaxed atomic load
 /// otherwise, cheap enough for every block, leaf and tile.
 void checkInterrupt();
+
+/// SIGINT and SIGTERM request an interrupt while this object lives (the previous
+/// handlers come back after it); a second signal removes every temporary of
+/// util/atomic_file.h and exits 130 at once. Forgets an earlier request when
+/// made. The batch and `hamilton mesh` hold one for their run.
+class StopSignals {
+public:
+    explicit StopSignals(bool enabled = true);
+    ~StopSignals();
+    StopSignals(const StopSignals&) = delete;
+    StopSignals& operator=(const StopSignals&) = delete;
+
+private:
+    bool mEnabled;
+    struct sigaction mPreviousInt {};
+    struct sigaction mPreviousTerm {};
+};
 
 } // namespace hamilton

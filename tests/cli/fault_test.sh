@@ -4,7 +4,8 @@
 # requests, outputs that cannot be written. Each case failed before its fix:
 # a writer exited 0 and left a short file under its final name, resume trusted
 # any .vdb that existed, a 10^9-frame list ate memory, a 65536^2 image ended in
-# std::bad_alloc, a .jpg output wrote garbage.
+# std::bad_alloc, a .jpg output wrote garbage (now it writes the beauty; formats
+# that cannot hold a frame are refused).
 #   bash fault_test.sh HAMILTON_BIN SOURCE_DIR BUILD_DIR
 set -uo pipefail
 bin=$1 src=$2 build=$3
@@ -105,10 +106,17 @@ mkdir -p adir
 expect_rc 2 "hamilton: cannot write '$work/adir': it is a directory" "--output naming a directory"
 "$bin" render tiny.toml --frames 1 --output /dev/null > /dev/null 2> err.txt; rc=$?
 expect_rc 2 "hamilton: cannot write '/dev/null': it is not a regular file" "--output /dev/null"
-for ext in jpg png tif; do
-  "$bin" render tiny.toml --frames 1 --output "img/f.####.$ext" > /dev/null 2> err.txt; rc=$?
-  expect_rc 2 "cannot write '$work/img/f.0001.$ext': frames are written as OpenEXR (.exr)" "--output .$ext"
-done
+# Any format OpenImageIO writes works (tests/cli/outputs_test.sh); one it has no
+# writer for, or none that holds a colour picture, is refused with the reason.
+works="write one of .exr (every layer), .png, .jpg, .tif, .hdr, .tga, .webp, .bmp"
+"$bin" render tiny.toml --frames 1 --output "img/f.####.txt" > /dev/null 2> err.txt; rc=$?
+expect_rc 2 "cannot write '$work/img/f.0001.txt': OpenImageIO has no writer for '.txt'; $works" "--output .txt"
+"$bin" render tiny.toml --frames 1 --output "img/f.####" > /dev/null 2> err.txt; rc=$?
+expect_rc 2 "cannot write '$work/img/f.0001': no extension to choose the format by; $works" "--output without extension"
+"$bin" render tiny.toml --frames 1 --output "img/f.####.zfile" > /dev/null 2> err.txt; rc=$?
+expect_rc 2 "cannot write '$work/img/f.0001.zfile': the zfile format cannot hold a colour picture; $works" "--output .zfile"
+"$bin" render tiny.toml --frames 1 --set render.width=65536 --output "img/f.####.jpg" > /dev/null 2> err.txt; rc=$?
+expect_rc 2 "cannot write '$work/img/f.0001.jpg': 65536x48 is larger than jpeg stores (65535 pixels a side)" "a JPEG too wide"
 [ ! -e img ] || fail "a refused format wrote something"
 
 if [ "$failures" -gt 0 ]; then

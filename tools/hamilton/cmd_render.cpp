@@ -1,6 +1,7 @@
 // hamilton render SCENE [--frames 1-120x2] [--output PATTERN] [--set key=value]...
 //                       [--resume] [--threads N] [--vdb PATTERN] [--direct]
-// Renders frames of a scene to multi-layer EXR (batch/batch.h does the work).
+// Renders frames of a scene to multi-layer EXR, or to PNG, JPEG, ... (the beauty),
+// with an optional preview picture per frame (batch/batch.h does the work).
 
 #include "commands.h"
 
@@ -9,6 +10,7 @@
 #include "core/scene.h"
 #include "util/parallel.h"
 #include "batch/batch.h"
+#include "farm/slurm.h"
 
 #include "arguments.h"
 
@@ -19,29 +21,31 @@ namespace hamilton::cli {
 
 namespace {
 
-std::string shellQuote(const std::string& s)
-{
-    if (!s.empty() && s.find_first_not_of("abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ0123456789_-./=:,+@%") ==
-                          std::string::npos)
-        return s;
-    std::string out = "'";
-    for (char c : s) out += c == '\'' ? std::string("'\\''") : std::string(1, c);
-    return out + "'";
-}
-
-/// The command that resumes this batch: the same arguments plus --resume.
-std::string resumeCommand(int argc, char** argv)
-{
-    std::string command = "hamilton";
-    bool hasResume = false;
-    for (int i = 0; i < argc; ++i) {
-        command += " " + shellQuote(argv[i]);
-        hasResume = hasResume || std::string(argv[i]) == "--resume";
-    }
-    return hasResume ? command : command + " --resume";
-}
-
 std::string absolute(const std::string& path) { return std::filesystem::absolute(path).lexically_normal().string(); }
+
+/// The files a batch wrote, on one line: each path for a single frame
+/// ("hamilton: wrote /w/out/frame.0001.exr, /w/out/preview.0001.png"), else the
+/// patterns with the frames ("hamilton: wrote 120 frames (1-120): /w/out/frame.####.exr,
+/// previews /w/out/preview.####.png"), so a 120-frame batch stays one line.
+std::string writtenLine(const Scene& scene, const batch::BatchSummary& summary)
+{
+    if (summary.frameSeconds.empty()) return "";
+    std::vector<int> frames;
+    for (const auto& entry : summary.frameSeconds) frames.push_back(entry.first);
+    const OutputSettings o = evaluateFrame(scene, frames.front()).output;
+    const std::vector<std::pair<const char*, std::string>> outputs = {
+        {"", o.image}, {"previews ", o.preview}, {"volumes ", o.vdb}};
+    std::string line = "hamilton: wrote ";
+    if (frames.size() > 1) line += std::to_string(frames.size()) + " frames (" + farm::formatFrameList(frames) + "): ";
+    bool first = true;
+    for (const auto& [what, pattern] : outputs) {
+        if (pattern.empty()) continue;
+        line += (first ? "" : ", ") + std::string(frames.size() > 1 ? what : "") +
+                absolute(frames.size() > 1 ? pattern : expandFramePattern(pattern, frames.front()));
+        first = false;
+    }
+    return line;
+}
 
 } // namespace
 
@@ -56,7 +60,9 @@ int runRender(int argc, char** argv)
                  "hamilton render");
     app.add_option("SCENE", scenePath, "the scene file (TOML)")->required();
     app.add_option("--frames", frameList, "frame list: 5, 1-120x2, 1-10,20-30");
-    app.add_option("--output", output, "EXR frame pattern (# per digit or %04d); default: the scene's output.image");
+    app.add_option("--output", output,
+                   "frame pattern (# per digit or %04d): .exr holds every layer; .png, .jpg, .tif, .hdr, ... the "
+                   "beauty; default: the scene's output.image");
     app.add_option("--set", overrides, "override a scene parameter, key=value (repeatable)")
         ->allow_extra_args(false);
     app.add_flag("--resume", resume, "skip frames whose EXR is complete and names this scene and frame");
@@ -73,8 +79,8 @@ int runRender(int argc, char** argv)
     if (!output.empty()) scene.base.output.image = absolute(output);
     if (!vdb.empty()) scene.base.output.vdb = absolute(vdb);
     batch::BatchOptions options;
-    options.frames = frameList.empty() ? defaultFrames(scene) : parseFrameList(frameList);
-    for (const std::string* pattern : {&scene.base.output.image, &scene.base.output.vdb}) {
+    options.frames = framesToRender(scene, frameList);  // warns outside the animation range
+    for (const std::string* pattern : {&scene.base.output.image, &scene.base.output.vdb, &scene.base.output.preview}) {
         if (!pattern->empty() && !hasFramePattern(*pattern) && options.frames.size() > 1)
             throw ValueError("'" + *pattern + "' has no frame placeholder (# or %04d) but " +
                              std::to_string(options.frames.size()) + " frames are rendered");
@@ -85,6 +91,8 @@ int runRender(int argc, char** argv)
     options.interactive = Progress::isStderrTerminal();
     const ThreadLimit limit(threads);
     const batch::BatchSummary summary = batch::renderBatch(scene, options);
+    const std::string written = writtenLine(scene, summary);
+    if (!written.empty()) std::cerr << written << "\n";
     if (summary.interrupted) {
         std::cerr << "hamilton: interrupted after " << summary.rendered + summary.skipped << " of " << summary.frames
                   << " frames; temporary files removed. Resume with:\n  " << resumeCommand(argc, argv) << "\n";

@@ -1,0 +1,91 @@
+#include "image/movie.h"
+
+#include "image/image_io.h"
+#include "image/sheet.h"
+#include "util/atomic_file.h"
+#include "util/error.h"
+#include "util/process.h"
+
+#include <OpenImageIO/imageio.h>
+
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <memory>
+#include <sstream>
+#include <unistd.h>
+
+namespace hamilton::image {
+
+namespace {
+
+/// A folder removed with everything in it when the scope ends.
+struct TemporaryFolder {
+    std::filesystem::path path;
+    ~TemporaryFolder()
+    {
+        std::error_code ec;
+        if (!path.empty()) std::filesystem::remove_all(path, ec);
+    }
+};
+
+} // namespace
+
+std::string findFfmpeg()
+{
+    const char* env = std::getenv("PATH");
+    std::istringstream dirs(env ? env : "/usr/bin:/bin");
+    std::string dir;
+    while (std::getline(dirs, dir, ':')) {
+        if (dir.empty()) continue;
+        const std::string candidate = dir + "/ffmpeg";
+        if (::access(candidate.c_str(), X_OK) == 0) return candidate;
+    }
+    return "";
+}
+
+void writeMovie(const std::map<int, std::string>& frames, const std::string& path, double fps, int width)
+{
+    if (!(fps > 0) || !std::isfinite(fps)) throw ValueError("--fps must be above 0, got " + std::to_string(fps));
+    if (width != 0 && width < 16) throw ValueError("--width must be at least 16 pixels, got " + std::to_string(width));
+    if (frames.empty()) throw ValueError("a movie needs at least one frame");
+    checkOutputPath(path);
+    const std::string ffmpeg = findFfmpeg();
+    if (ffmpeg.empty())
+        throw IoError("cannot write '" + path +
+                      "': ffmpeg is not installed (no ffmpeg on PATH; install the Debian package ffmpeg)");
+
+    std::unique_ptr<OIIO::ImageInput> first = OIIO::ImageInput::open(frames.begin()->second);
+    if (!first) throw IoError("cannot read '" + frames.begin()->second + "': " + OIIO::geterror());
+    const int w = width > 0 ? width : first->spec().width;
+    const int h = std::max(1, int(std::lround(double(w) * first->spec().height / first->spec().width)));
+    first.reset();
+
+    AtomicOutput out(path);
+    TemporaryFolder pictures;
+    pictures.path = std::filesystem::path(out.temporaryPath()).replace_extension(".frames");
+    createDirectories(pictures.path.string());
+    int k = 0;
+    for (const auto& entry : frames) {
+        char name[32];
+        std::snprintf(name, sizeof name, "%06d.png", k++);
+        writeImage(displayFrame(entry.second, w, h), (pictures.path / name).string());
+    }
+    char rate[32];
+    std::snprintf(rate, sizeof rate, "%.6g", fps);
+    const ProgramResult r = runProgram({ffmpeg, "-hide_banner", "-loglevel", "error", "-nostdin", "-y", "-framerate",
+                                        rate, "-i", (pictures.path / "%06d.png").string(), "-c:v", "libx264",
+                                        "-pix_fmt", "yuv420p", "-vf", "pad=ceil(iw/2)*2:ceil(ih/2)*2", "-r", rate,
+                                        "-movflags", "+faststart", out.temporaryPath()});
+    if (r.status != 0) {
+        std::string reason = r.err.empty() ? r.out : r.err;
+        while (!reason.empty() && (reason.back() == '\n' || reason.back() == '\r')) reason.pop_back();
+        out.fail("ffmpeg exited with status " + std::to_string(r.status) + (reason.empty() ? "" : ": " + reason));
+    }
+    std::error_code ec;
+    if (std::filesystem::file_size(out.temporaryPath(), ec) == 0 || ec) out.fail("ffmpeg wrote an empty file");
+    out.commit();
+}
+
+} // namespace hamilton::image

@@ -1,0 +1,146 @@
+// Tests of the contact sheet (image/sheet.h) and the movie (image/movie.h): the
+// sheet read back (its size from the layout's formula, each tile's colour, label
+// pixels in every used strip and none in the unused cell), the movie read back by
+// ffprobe (codec, frame count, frame rate, size), and the refusals.
+
+#include "image/encode.h"
+#include "image/image_io.h"
+#include "image/movie.h"
+#include "image/sequence.h"
+#include "image/sheet.h"
+#include "util/error.h"
+#include "util/process.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+
+using namespace hamilton;
+using namespace hamilton::image;
+
+namespace {
+
+namespace fs = std::filesystem;
+
+std::string tempDir(const std::string& name)
+{
+    const fs::path dir = fs::path(HAMILTON_BINARY_DIR) / "tests" / "image_sheet" / name;
+    fs::remove_all(dir);
+    fs::create_directories(dir);
+    return dir.string();
+}
+
+/// Five 64x48 opaque PNG frames 3..7, frame f of the solid linear grey 0.1·(f − 2).
+std::string writeFrames(const std::string& dir)
+{
+    for (int f = 3; f <= 7; ++f) {
+        std::vector<float> v(64 * 48, 0.1f * float(f - 2)), a(64 * 48, 1.0f);
+        writeBeauty(dir + "/f." + std::to_string(f) + ".png", Beauty{64, 48, {v.data(), v.data(), v.data(), a.data()}},
+                    {});
+    }
+    return dir + "/f.#.png";
+}
+
+bool hasProgram(const std::string& name)
+{
+    try {
+        return runProgram({name, "-version"}).status == 0;
+    } catch (const IoError&) {
+        return false;
+    }
+}
+
+} // namespace
+
+TEST(SheetLayout, Formula)
+{
+    const SheetLayout l = sheetLayout(5, 64, 48, 3, 40);
+    EXPECT_EQ(l.columns, 3);
+    EXPECT_EQ(l.rows, 2);
+    EXPECT_EQ(l.tileHeight, 30);  // 40 · 48 / 64
+    EXPECT_EQ(l.width, 8 + 3 * (40 + 8));
+    EXPECT_EQ(l.height, 8 + 2 * (30 + 22 + 8));
+    EXPECT_EQ(l.tileX(4), 8 + 1 * 48);
+    EXPECT_EQ(l.tileY(4), 8 + 1 * 60);
+    EXPECT_EQ(sheetLayout(120, 16, 9, 0, 64).columns, 11);  // ⌈√120⌉
+    EXPECT_EQ(sheetLayout(9, 16, 9, 0, 64).columns, 3);
+    EXPECT_EQ(sheetLayout(2, 16, 9, 5, 64).columns, 2);     // never more columns than frames
+    EXPECT_THROW(sheetLayout(0, 16, 9, 0, 64), ValueError);
+    EXPECT_THROW(sheetLayout(3, 16, 9, 0, 8), ValueError);
+}
+
+TEST(ContactSheet, ReadBackTilesAndLabels)
+{
+    const std::string dir = tempDir("sheet");
+    const std::string pattern = writeFrames(dir);
+    const auto frames = listFrames(pattern, kindOf(pattern));
+    ASSERT_EQ(frames.size(), 5u);
+    const SheetLayout l = writeContactSheet(frames, dir + "/sheet.png", 3, 40);
+    const FloatImage sheet = readImage(dir + "/sheet.png");
+    ASSERT_EQ(sheet.width, 152);
+    ASSERT_EQ(sheet.height, 128);
+    const float grey = std::round(kSheetGrey * 255) / 255;
+    int k = 0;
+    for (const auto& [frame, file] : frames) {
+        // The tile: the frame's solid colour, sRGB-encoded (8 bits each way).
+        const float want = srgbEncode(0.1f * float(frame - 2));
+        EXPECT_NEAR(sheet.at(l.tileX(k) + 20, l.tileY(k) + 15, 0), want, 1.0 / 255 + 1e-6) << frame;
+        // The label strip: some white text pixels, the rest the sheet's grey.
+        int bright = 0, other = 0;
+        for (int y = l.labelY(k); y < l.labelY(k) + kSheetLabelHeight; ++y)
+            for (int x = l.tileX(k); x < l.tileX(k) + l.tileWidth; ++x) {
+                const float v = sheet.at(x, y, 1);
+                if (v > 0.8f) ++bright;
+                else if (std::abs(v - grey) > 1e-6f) ++other;
+            }
+        EXPECT_GE(bright, 8) << "label of frame " << frame;
+        EXPECT_LT(bright + other, 40 * 10) << "label of frame " << frame << " covers more than half its strip";
+        ++k;
+    }
+    // The sixth cell is empty: all grey.
+    for (int y = l.tileY(5); y < l.labelY(5) + kSheetLabelHeight; ++y)
+        for (int x = l.tileX(5); x < l.tileX(5) + l.tileWidth; ++x) ASSERT_NEAR(sheet.at(x, y, 0), grey, 1e-6);
+}
+
+TEST(Movie, FfprobeReadsBackH264)
+{
+    if (!hasProgram("ffmpeg") || !hasProgram("ffprobe")) GTEST_SKIP() << "ffmpeg is not installed";
+    const std::string dir = tempDir("movie");
+    const std::string pattern = writeFrames(dir);
+    writeMovie(listFrames(pattern, kindOf(pattern)), dir + "/m.mp4", 12, 0);
+    const ProgramResult r = runProgram({"ffprobe", "-v", "error", "-count_frames", "-select_streams", "v:0",
+                                        "-show_entries", "stream=codec_name,width,height,r_frame_rate,nb_read_frames",
+                                        "-of", "default=noprint_wrappers=1", dir + "/m.mp4"});
+    ASSERT_EQ(r.status, 0) << r.err;
+    EXPECT_NE(r.out.find("codec_name=h264\n"), std::string::npos) << r.out;
+    EXPECT_NE(r.out.find("width=64\n"), std::string::npos) << r.out;
+    EXPECT_NE(r.out.find("height=48\n"), std::string::npos) << r.out;
+    EXPECT_NE(r.out.find("r_frame_rate=12/1\n"), std::string::npos) << r.out;
+    EXPECT_NE(r.out.find("nb_read_frames=5\n"), std::string::npos) << r.out;
+    // Nothing left beside it: no temporary, no picture folder.
+    int entries = 0;
+    for (const auto& e : fs::directory_iterator(dir)) entries += e.path().filename().string()[0] == '.';
+    EXPECT_EQ(entries, 0);
+}
+
+TEST(Movie, RefusedWithoutFfmpeg)
+{
+    const std::string dir = tempDir("noffmpeg");
+    const std::string pattern = writeFrames(dir);
+    const char* old = std::getenv("PATH");
+    const std::string saved = old ? old : "";
+    setenv("PATH", (dir + "/nothing-here").c_str(), 1);
+    try {
+        writeMovie(listFrames(pattern, kindOf(pattern)), dir + "/m.mp4", 24, 0);
+        ADD_FAILURE() << "no error";
+    } catch (const IoError& e) {
+        EXPECT_EQ(std::string(e.what()), "cannot write '" + dir +
+                                             "/m.mp4': ffmpeg is not installed (no ffmpeg on PATH; install the "
+                                             "Debian package ffmpeg)");
+    }
+    setenv("PATH", saved.c_str(), 1);
+    EXPECT_FALSE(fs::exists(dir + "/m.mp4"));
+    EXPECT_THROW(writeMovie(listFrames(pattern, kindOf(pattern)), dir + "/m.mp4", 0, 0), ValueError);
+}
