@@ -12,13 +12,16 @@ project(hamilton VERSION 0.1.0 LANGUAGES CXX)
 #   core     -> util, toml++            quaternions, rotations, interpolation,
 #                                       animation, the scene model and loader
 #   fractal  -> core, OpenVDB           Julia kernels, the tiled volume builder, VDB I/O
-#   render   -> fractal, Embree, OIIO   camera, accelerator, marcher, shading,
-#               OpenEXR                 renderer, framebuffer, EXR output
-#   image    -> util, OIIO              image I/O, comparison, reports, sequences
+#   render   -> fractal, image, Embree, camera, accelerator, marcher, shading,
+#               OpenEXR                 renderer, framebuffer, EXR layout (written by image)
+#   image    -> util, OIIO              image I/O, frame files and encodings, comparison,
+#                                       reports, sequences, contact sheets, movies
+#                                       (every OIIO call)
 #                                       (no OpenVDB, no Embree)
 #   batch    -> render                  the batch driver: frames, volume cache, resume
 #   farm     -> batch                   Slurm scripts, sinfo/squeue, submission, status
-#   tools/hamilton -> farm, image       argument parsing and printing only
+#   mesh     -> fractal                 polygon meshes of the level set, PLY/OBJ/STL files
+#   tools/hamilton -> farm, image, mesh argument parsing and printing only
 #
 # Sources are collected per folder with CONFIGURE_DEPENDS globs, so adding a file
 # to a folder needs no edit here: every tests/**/NAME_test.cpp becomes one test
@@ -98,21 +101,24 @@ set_source_files_properties(${CMAKE_SOURCE_DIR}/src/fractal/julia_batch.cpp PROP
   COMPILE_OPTIONS "-fno-math-errno;-fno-trapping-math")
 
 hamilton_library(hamilton_render render)
-target_link_libraries(hamilton_render PUBLIC hamilton_fractal embree OpenImageIO::OpenImageIO
+target_link_libraries(hamilton_render PUBLIC hamilton_fractal hamilton_image embree
   OpenEXR::OpenEXR Imath::Imath TBB::tbb)
 
 hamilton_library(hamilton_image image)
 target_link_libraries(hamilton_image PUBLIC hamilton_util OpenImageIO::OpenImageIO)
 
 hamilton_library(hamilton_batch batch)
-target_link_libraries(hamilton_batch PUBLIC hamilton_render OpenImageIO::OpenImageIO)
+target_link_libraries(hamilton_batch PUBLIC hamilton_render hamilton_image)
 
 hamilton_library(hamilton_farm farm)
 target_link_libraries(hamilton_farm PUBLIC hamilton_batch)
 
+hamilton_library(hamilton_mesh mesh)
+target_link_libraries(hamilton_mesh PUBLIC hamilton_fractal TBB::tbb)
+
 # Everything, for the command, end-to-end tests and benchmarks.
 add_library(hamilton_all INTERFACE)
-target_link_libraries(hamilton_all INTERFACE hamilton_farm hamilton_image)
+target_link_libraries(hamilton_all INTERFACE hamilton_farm hamilton_image hamilton_mesh)
 
 file(GLOB _tool_sources CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/tools/hamilton/*.cpp)
 add_executable(hamilton ${_tool_sources})

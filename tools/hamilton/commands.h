@@ -8,9 +8,11 @@ namespace hamilton::cli {
 
 int runRender(int argc, char** argv);
 int runVolume(int argc, char** argv);
+int runMesh(int argc, char** argv);
 int runDiff(int argc, char** argv);
 int runCheck(int argc, char** argv);
 int runFarm(int argc, char** argv);
+int runPreview(int argc, char** argv);
 
 /// For subcommands not built yet: says so on stderr, returns the exit code 2.
 int notYetBuilt(const char* name);
