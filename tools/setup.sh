@@ -1,9 +1,10 @@
 #!/usr/bin/env bash
 # Hamilton's one set-up script: installs every dependency from Debian packages
 # when missing, configures and builds; then, by its argument,
-#   tools/setup.sh            set up and build only
-#   tools/setup.sh render     ... and render the default scene (scenes/classic.toml)
-#   tools/setup.sh test       ... and run the whole test suite (ctest)
+#   tools/setup.sh            set up and build everything (command, tests, benchmarks)
+#   tools/setup.sh render     install only what building and rendering need, build
+#                             the hamilton command, render scenes/classic.toml
+#   tools/setup.sh test       set up and build everything, run the whole test suite (ctest)
 #   tools/setup.sh bench      ... and run the benchmarks under tools/bench
 #   tools/setup.sh sanitize   build the test suite with ASan+UBSan in build-sanitize
 #                             and run it there (ctest arguments may follow)
@@ -36,21 +37,38 @@ if [ "$action" = sanitize ]; then
   fi
 fi
 
-# Build and run-time dependencies (all Debian 12 packages).
-packages=(
-  build-essential cmake ninja-build pkg-config git
-  libopenvdb-dev libboost-iostreams-dev libopenvdb-tools
+# Two groups of Debian 12 packages. `render` installs only the first: what
+# building the hamilton command and rendering need, plus oiiotool and iv
+# (openimageio-tools) to look at the EXR. Every other action also installs the
+# second: what the test suite and the benchmarks use.
+render_packages=(
+  build-essential cmake ninja-build pkg-config
+  libopenvdb-dev libboost-iostreams-dev
   libopenimageio-dev openimageio-tools libopenexr-dev libimath-dev
   libtbb-dev libembree-dev libtomlplusplus-dev libcli11-dev libfmt-dev
-  libgtest-dev libgmock-dev googletest libbenchmark-dev
-  python3
+  fonts-dejavu-core  # the frame labels of `hamilton preview --sheet`
+)
+test_packages=(
+  git libgtest-dev libgmock-dev googletest libbenchmark-dev
+  python3 libopenvdb-tools
 )
 # Peers used by tests and benchmarks (Blender round trip, POV-Ray comparison,
-# the Slurm farm test, the HTML report screenshot).
-packages+=(blender povray slurmctld slurmd slurm-client munge chromium)
+# the Slurm farm test, the HTML report screenshot, movies from sequences).
+test_packages+=(blender povray slurmctld slurmd slurm-client munge chromium ffmpeg)
 # The fuzz targets (tools/fuzz/run.sh): clang with libFuzzer and the sanitizer
 # runtimes, llvm-symbolizer for readable stacks.
-packages+=(clang-14 libclang-rt-14-dev llvm-14)
+test_packages+=(clang-14 libclang-rt-14-dev llvm-14)
+packages=("${render_packages[@]}")
+if [ "$action" = render ]; then
+  # No test suite and no benchmarks: configure without them, build the command.
+  suite_args=(-DHAMILTON_BUILD_TESTS=OFF -DHAMILTON_BUILD_BENCHMARKS=OFF)
+  targets=(--target hamilton)
+else
+  packages+=("${test_packages[@]}")
+  suite_args=(-DHAMILTON_BUILD_TESTS=ON)
+  [ "$action" = sanitize ] || suite_args+=(-DHAMILTON_BUILD_BENCHMARKS=ON)
+  targets=()
+fi
 
 if [ "${HAMILTON_SKIP_APT:-0}" != 1 ]; then
   missing=()
@@ -66,11 +84,15 @@ if [ "${HAMILTON_SKIP_APT:-0}" != 1 ]; then
 fi
 
 if [ ! -f "$build/build.ninja" ]; then
-  cmake -S "$here" -B "$build" -G Ninja "${cmake_args[@]}" >&2
+  cmake -S "$here" -B "$build" -G Ninja "${cmake_args[@]}" "${suite_args[@]}" >&2
+elif [ "$action" != render ] && grep -Eq '^HAMILTON_BUILD_(TESTS|BENCHMARKS):BOOL=OFF$' "$build/CMakeCache.txt" &&
+     { [ "$action" != sanitize ] || grep -q '^HAMILTON_BUILD_TESTS:BOOL=OFF$' "$build/CMakeCache.txt"; }; then
+  # Configured by `render` (no tests, no benchmarks): turn them on.
+  cmake "$build" "${suite_args[@]}" >&2
 fi
 # Two cores and OpenVDB's heavy headers: cap parallel compiles by memory too.
 jobs=${HAMILTON_JOBS:-$(nproc)}
-cmake --build "$build" -j "$jobs" >&2
+cmake --build "$build" -j "$jobs" "${targets[@]}" >&2
 
 case "$action" in
   build) ;;

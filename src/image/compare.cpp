@@ -130,11 +130,12 @@ ChannelPlan planChannels(const FloatImage& a, const FloatImage& b, std::vector<s
 }
 
 /// The error statistics of row `y`; writes the row's part of `errorMap` (the
-/// largest error of each pixel). `layerWarned` and `layerFailed` are scratch space
-/// of one entry per layer.
+/// largest error of each pixel) and of each layer's map. `layerWarned`,
+/// `layerFailed` and `layerMax` are scratch space of one entry per layer.
 void accumulateRow(const FloatImage& a, const FloatImage& b, const ChannelPlan& plan, const Thresholds& t,
-                   int y, RowAccumulator& row, std::vector<float>& errorMap, std::vector<char>& layerWarned,
-                   std::vector<char>& layerFailed)
+                   int y, RowAccumulator& row, std::vector<float>& errorMap,
+                   std::vector<std::vector<float>>& layerMaps, std::vector<char>& layerWarned,
+                   std::vector<char>& layerFailed, std::vector<double>& layerMax)
 {
     const int nch = plan.channelCount(), nlayers = plan.layerCount();
     row.channels.assign(size_t(nch), {});
@@ -143,9 +144,13 @@ void accumulateRow(const FloatImage& a, const FloatImage& b, const ChannelPlan& 
     for (int x = 0; x < a.width; ++x) {
         std::fill(layerWarned.begin(), layerWarned.end(), 0);
         std::fill(layerFailed.begin(), layerFailed.end(), 0);
+        std::fill(layerMax.begin(), layerMax.end(), 0.0);
         double pixelMax = 0;
         for (int c = 0; c < nch; ++c) {
-            const double e = valueError(a.at(x, y, plan.indexA[size_t(c)]), b.at(x, y, plan.indexB[size_t(c)]));
+            const float va = a.at(x, y, plan.indexA[size_t(c)]), vb = b.at(x, y, plan.indexB[size_t(c)]);
+            const double e = valueError(va, vb);
+            double& shown = layerMax[size_t(plan.layerIndex[size_t(c)])];
+            shown = std::max(shown, e > 0 && (isBackgroundValue(va) || isBackgroundValue(vb)) ? kInf : e);
             ChannelAccumulator& acc = row.channels[size_t(c)];
             acc.sum += e;
             acc.sumSquares += e * e;
@@ -173,20 +178,26 @@ void accumulateRow(const FloatImage& a, const FloatImage& b, const ChannelPlan& 
         }
         row.warn += warned;
         row.fail += failed;
-        errorMap[size_t(y) * a.width + x] = float(pixelMax);
+        const size_t pixel = size_t(y) * size_t(a.width) + size_t(x);
+        errorMap[pixel] = float(pixelMax);
+        for (int l = 0; l < nlayers; ++l) layerMaps[size_t(l)][pixel] = float(layerMax[size_t(l)]);
     }
 }
 
-/// Every row's statistics, rows in parallel; fills `errorMap` (width × height).
+/// Every row's statistics, rows in parallel; fills `errorMap` and `layerMaps`
+/// (width × height each).
 std::vector<RowAccumulator> accumulateRows(const FloatImage& a, const FloatImage& b, const ChannelPlan& plan,
-                                           const Thresholds& t, std::vector<float>& errorMap)
+                                           const Thresholds& t, std::vector<float>& errorMap,
+                                           std::vector<std::vector<float>>& layerMaps)
 {
     std::vector<RowAccumulator> rows(size_t(a.height));
     const size_t nlayers = size_t(plan.layerCount());
     tbb::parallel_for(tbb::blocked_range<int>(0, a.height), [&](const tbb::blocked_range<int>& r) {
         std::vector<char> layerWarned(nlayers), layerFailed(nlayers);
+        std::vector<double> layerMax(nlayers);
         for (int y = r.begin(); y != r.end(); ++y)
-            accumulateRow(a, b, plan, t, y, rows[size_t(y)], errorMap, layerWarned, layerFailed);
+            accumulateRow(a, b, plan, t, y, rows[size_t(y)], errorMap, layerMaps, layerWarned, layerFailed,
+                          layerMax);
     });
     return rows;
 }
@@ -389,6 +400,8 @@ std::string layerOf(const std::string& channel)
     return channel;
 }
 
+bool isBackgroundValue(float v) { return !std::isfinite(v) || std::abs(v) >= std::numeric_limits<float>::max(); }
+
 double valueError(float a, float b)
 {
     if (a == b) return 0.0;  // also equal infinities
@@ -411,7 +424,9 @@ Comparison compareImages(const FloatImage& a, const FloatImage& b, const Compare
     result.width = a.width;
     result.height = a.height;
     result.errorMap.assign(result.pixelCount(), 0.0f);
-    const RowAccumulator total = reduceRows(accumulateRows(a, b, plan, options.thresholds, result.errorMap), plan);
+    result.layerErrorMaps.assign(size_t(plan.layerCount()), std::vector<float>(result.pixelCount(), 0.0f));
+    const RowAccumulator total = reduceRows(
+        accumulateRows(a, b, plan, options.thresholds, result.errorMap, result.layerErrorMaps), plan);
     setStatistics(result, total, plan);
     decideVerdict(result, options.thresholds);
     result.ssim = ssimIfApplicable(a, b, plan.names, options.ssim);
@@ -471,23 +486,24 @@ double meanSsim(const std::vector<float>& x, const std::vector<float>& y, int wi
     return ssimFromMoments(h, outWidth, height, g);
 }
 
-double heatScale(const Comparison& comparison)
+std::vector<double> heatScales(const Comparison& comparison)
 {
-    double scale = 0;
-    for (float e : comparison.errorMap)
-        if (std::isfinite(e)) scale = std::max(scale, double(e));
-    return scale > 0 ? scale : 1.0;
+    std::vector<double> scales;
+    for (const std::vector<float>& map : comparison.layerErrorMaps) {
+        double scale = 0;
+        for (float e : map)
+            if (std::isfinite(e)) scale = std::max(scale, double(e));
+        scales.push_back(scale > 0 ? scale : 1.0);
+    }
+    return scales;
 }
 
-FloatImage heatMap(const Comparison& comparison, double scale)
+namespace {
+
+/// `values` (each in [0, 1]) through the inferno colour map.
+FloatImage infernoImage(const std::vector<float>& values, int w, int h)
 {
-    const int w = comparison.width, h = comparison.height;
     OIIO::ImageBuf normalised(OIIO::ImageSpec(w, h, 1, OIIO::TypeDesc::FLOAT));
-    std::vector<float> values(comparison.errorMap.size());
-    for (size_t i = 0; i < values.size(); ++i) {
-        const double e = comparison.errorMap[i];
-        values[i] = std::isfinite(e) ? float(std::clamp(e / scale, 0.0, 1.0)) : 1.0f;
-    }
     normalised.set_pixels(OIIO::ROI(0, w, 0, h, 0, 1, 0, 1), OIIO::TypeDesc::FLOAT, values.data());
     OIIO::ImageBuf colours = OIIO::ImageBufAlgo::color_map(normalised, 0, "inferno");
     if (colours.has_error()) throw Error("heat map: " + colours.geterror());
@@ -497,9 +513,40 @@ FloatImage heatMap(const Comparison& comparison, double scale)
     return out;
 }
 
-void writeDiffImage(const Comparison& comparison, double scale, const std::string& path)
+/// e / scale clamped to [0, 1]; non-finite errors saturate.
+float normalisedError(double e, double scale) { return std::isfinite(e) ? float(std::clamp(e / scale, 0.0, 1.0)) : 1.0f; }
+
+} // namespace
+
+FloatImage heatMap(const Comparison& comparison, const std::vector<double>& scales)
 {
-    FloatImage colours = heatMap(comparison, scale);
+    if (scales.size() != comparison.layerErrorMaps.size())
+        throw ValueError("heat map: " + std::to_string(scales.size()) + " scales for " +
+                         std::to_string(comparison.layerErrorMaps.size()) + " layers");
+    std::vector<float> values(comparison.pixelCount(), 0.0f);
+    for (size_t l = 0; l < scales.size(); ++l) {
+        const std::vector<float>& map = comparison.layerErrorMaps[l];
+        for (size_t i = 0; i < values.size(); ++i) values[i] = std::max(values[i], normalisedError(map[i], scales[l]));
+    }
+    return infernoImage(values, comparison.width, comparison.height);
+}
+
+FloatImage heatMap(const Comparison& comparison, double scale)
+{
+    return heatMap(comparison, std::vector<double>(comparison.layerErrorMaps.size(), scale));
+}
+
+FloatImage layerHeatMap(const Comparison& comparison, size_t layer, double scale)
+{
+    const std::vector<float>& map = comparison.layerErrorMaps.at(layer);
+    std::vector<float> values(map.size());
+    for (size_t i = 0; i < values.size(); ++i) values[i] = normalisedError(map[i], scale);
+    return infernoImage(values, comparison.width, comparison.height);
+}
+
+void writeDiffImage(const Comparison& comparison, const std::vector<double>& scales, const std::string& path)
+{
+    FloatImage colours = heatMap(comparison, scales);
     std::string ext = path.size() >= 4 ? path.substr(path.size() - 4) : path;
     std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return char(std::tolower(c)); });
     if (ext != ".exr") {

@@ -101,6 +101,11 @@ struct Comparison {
     std::string reason;
     /// Per pixel (row-major from the top), the largest e over the compared channels.
     std::vector<float> errorMap;
+    /// Per layer (in the order of `layers`), per pixel the largest e over the
+    /// layer's channels, for heat maps: +inf where a differing value is a
+    /// background value (isBackgroundValue), so that a silhouette against the far
+    /// depth saturates the map instead of setting its scale.
+    std::vector<std::vector<float>> layerErrorMaps;
 
     std::size_t pixelCount() const { return std::size_t(width) * std::size_t(height); }
 };
@@ -147,19 +152,32 @@ std::vector<float> ssimLuminance(const FloatImage& image);
 /// planes. Returns NaN for an image smaller than 11×11.
 double meanSsim(const std::vector<float>& x, const std::vector<float>& y, int width, int height);
 
-/// The heat map of a comparison: the per-pixel error e mapped through OIIO's
-/// "inferno" colour map with 0 → black and `scale` → the brightest colour (errors
-/// above scale, and infinite ones, saturate). Channels R, G, B in [0, 1],
-/// display-referred (sRGB-encoded).
+/// A value that stands for "nothing here" rather than a measurement: non-finite,
+/// or of magnitude FLT_MAX (3.4028235e38, the depth Hamilton's EXR holds where no
+/// ray hit). Heat maps leave such values out of their scale.
+bool isBackgroundValue(float v);
+
+/// **Heat maps.** Each layer (channel group: RGBA, Z, N, P, albedo, …) has its own
+/// scale, because the layers' units differ (a depth error of 0.01 world units and a
+/// colour error of 0.01 are not alike). The default scale of a layer is the largest
+/// error over its finite, non-background values (layerErrorMaps), or 1 when that is
+/// 0 (equal layers stay black). A pixel of the combined map shows the largest
+/// e_layer / scale_layer over the layers, mapped through OIIO's "inferno" colour
+/// map with 0 → black and 1 → the brightest colour (larger values and +inf
+/// saturate). Channels R, G, B in [0, 1], display-referred (sRGB-encoded).
+std::vector<double> heatScales(const Comparison& comparison);
+
+/// The combined heat map with one scale per layer (`scales` in the order of
+/// comparison.layers).
+FloatImage heatMap(const Comparison& comparison, const std::vector<double>& scales);
+/// The combined heat map with the same scale for every layer (`--diff-scale`).
 FloatImage heatMap(const Comparison& comparison, double scale);
+/// The heat map of layer `layer` (an index into comparison.layers) alone.
+FloatImage layerHeatMap(const Comparison& comparison, size_t layer, double scale);
 
-/// The default heat-map scale: the largest finite error of the comparison, or 1
-/// when there is none (identical images give an all-black map).
-double heatScale(const Comparison& comparison);
-
-/// Writes the heat map to `path`: ".png" (any 8-bit format) gets the display
-/// colours; ".exr" gets R, G, B linearised (inverse sRGB, so an EXR viewer shows
-/// the same colours) plus the raw per-pixel error as channel "error.Y".
-void writeDiffImage(const Comparison& comparison, double scale, const std::string& path);
+/// Writes the combined heat map to `path`: ".png" (any 8-bit format) gets the
+/// display colours; ".exr" gets R, G, B linearised (inverse sRGB, so an EXR viewer
+/// shows the same colours) plus the raw per-pixel error as channel "error.Y".
+void writeDiffImage(const Comparison& comparison, const std::vector<double>& scales, const std::string& path);
 
 } // namespace hamilton::image

@@ -5,6 +5,7 @@
 #include "util/format.h"
 #include "hamilton/version.h"
 
+#include <cctype>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -98,7 +99,8 @@ FrameResult compareFramePair(const FramePair& pair, const CompareOptions& option
         a = readImage(pair.a);
         b = readImage(pair.b);
         r.comparison = compareImages(*a, *b, options, pair.a, pair.b);
-        r.heatScale = diffScale ? *diffScale : heatScale(*r.comparison);
+        r.heatScales = diffScale ? std::vector<double>(r.comparison->layers.size(), *diffScale)
+                                 : heatScales(*r.comparison);
     } catch (const IncomparableError& e) {
         r.error = e.reason();
     } catch (const IoError& e) {
@@ -124,24 +126,46 @@ Summary summarize(const std::vector<FrameResult>& results)
 }
 
 Report::Report(const std::string& inputA, const std::string& inputB, const Thresholds& thresholds,
-               bool embedImages, int maxImageWidth)
+               bool embedImages, int maxImageWidth, const std::string& imageDir)
     : mInputA(inputA), mInputB(inputB), mThresholds(thresholds), mEmbedImages(embedImages),
-      mMaxImageWidth(maxImageWidth)
+      mMaxImageWidth(maxImageWidth), mImageDir(imageDir)
 {
+}
+
+std::string Report::fullSizeImageName(size_t index, const std::string& what)
+{
+    std::string name = "images/f" + std::to_string(index) + "." + what + ".png";
+    for (char& c : name)
+        if (!std::isalnum(static_cast<unsigned char>(c)) && c != '.' && c != '-' && c != '_' && c != '/') c = '_';
+    return name;
 }
 
 void Report::add(const FrameResult& result, const FloatImage* a, const FloatImage* b)
 {
+    const size_t index = mResults.size();
     mResults.push_back(result);
     Pictures p;
-    if (mEmbedImages) {
-        auto encode = [&](const FloatImage& image) {
-            return base64Encode(encodePng(shrinkToWidth(image, mMaxImageWidth)));
-        };
-        if (a) p.a = encode(displayImage(*a));
-        if (b) p.b = encode(displayImage(*b));
-        if (result.comparison) p.heat = encode(heatMap(*result.comparison, result.heatScale));
+    if (!mEmbedImages && mImageDir.empty()) {
+        mPictures.push_back(std::move(p));
+        return;
     }
+    // Each picture once at full size: embedded shrunk, and written as it is.
+    auto keep = [&](const FloatImage& image, const std::string& what, int width, std::string* embedded) {
+        if (mEmbedImages) *embedded = base64Encode(encodePng(shrinkToWidth(image, width)));
+        if (!mImageDir.empty()) writeImage(image, mImageDir + "/" + fullSizeImageName(index, what));
+    };
+    if (a) keep(displayImage(*a), "A", mMaxImageWidth, &p.a);
+    if (b) keep(displayImage(*b), "B", mMaxImageWidth, &p.b);
+    if (const std::optional<Comparison>& c = result.comparison) {
+        keep(heatMap(*c, result.heatScales), "diff", mMaxImageWidth, &p.heat);
+        if (c->layers.size() > 1) {
+            p.layers.resize(c->layers.size());
+            for (size_t l = 0; l < c->layers.size(); ++l)
+                keep(layerHeatMap(*c, l, result.heatScales[l]), "diff." + c->layers[l].name,
+                     std::max(1, mMaxImageWidth / 3), &p.layers[l]);
+        }
+    }
+    p.fullSize = !mImageDir.empty();
     mPictures.push_back(std::move(p));
 }
 
@@ -167,8 +191,10 @@ std::string Report::json() const
         const Comparison& c = *r.comparison;
         os << ", \"reason\": " << jsonString(c.reason) << ",\n     \"width\": " << c.width
            << ", \"height\": " << c.height << ", \"pixels\": " << c.pixelCount()
-           << ", \"ssim\": " << jsonNumber(c.ssim) << ", \"heat_scale\": " << jsonNumber(r.heatScale)
-           << ",\n     \"overall\": ";
+           << ", \"ssim\": " << jsonNumber(c.ssim) << ",\n     \"heat_scales\": {";
+        for (size_t l = 0; l < c.layers.size() && l < r.heatScales.size(); ++l)
+            os << (l ? ", " : "") << jsonString(c.layers[l].name) << ": " << jsonNumber(r.heatScales[l]);
+        os << "},\n     \"overall\": ";
         statsJson(os, c.all);
         os << ",\n     \"layers\": [";
         for (size_t l = 0; l < c.layers.size(); ++l) {
@@ -202,8 +228,10 @@ std::string Report::html() const
           ".ERROR { border-color: #808; }\n"
           "table.index tr.PASS td { color: #171; } table.index tr.FAIL td, table.index tr.ERROR td { color: #b11; }\n"
           "table.index tr.WARN td { color: #a60; }\n"
-          ".images { display: grid; grid-template-columns: repeat(3, 1fr); gap: 8px; }\n"
+          ".images { display: grid; grid-template-columns: repeat(4, 1fr); gap: 8px; }\n"
+          ".layers { display: grid; grid-template-columns: repeat(6, 1fr); gap: 8px; margin-top: 8px; }\n"
           "figure { margin: 0; } figure img { width: 100%; image-rendering: pixelated; display: block; }\n"
+          "figure.ab img { cursor: pointer; }\n"
           "figcaption { font-size: 12px; word-break: break-all; }\n"
           "table { border-collapse: collapse; font-size: 13px; margin-top: 8px; }\n"
           "td, th { border: 1px solid #ccc; padding: 2px 6px; text-align: right; }\n"
@@ -245,21 +273,67 @@ std::string Report::html() const
         const Comparison& c = *r.comparison;
         os << "<p>" << escapeHtml(c.reason) << "<br>" << c.width << "x" << c.height << ", SSIM "
            << short6(c.ssim) << "</p>\n<div class=\"images\">\n";
-        auto figure = [&](const std::string& data, const std::string& caption) {
+        // A picture, linked to its full-size file when there is one.
+        auto figure = [&](const std::string& data, const std::string& what, const std::string& caption,
+                          const char* id) {
             os << "<figure>";
-            if (!data.empty()) os << "<img alt=\"" << escapeHtml(caption) << "\" src=\"data:image/png;base64," << data << "\">";
+            if (p.fullSize) os << "<a href=\"" << fullSizeImageName(i, what) << "\">";
+            if (!data.empty())
+                os << "<img" << id << " alt=\"" << escapeHtml(caption) << "\" src=\"data:image/png;base64," << data
+                   << "\">";
+            if (p.fullSize) os << "</a>";
             os << "<figcaption>" << escapeHtml(caption) << "</figcaption></figure>\n";
         };
-        figure(p.a, "A: " + r.pathA);
-        figure(p.b, "B: " + r.pathB);
-        figure(p.heat, "difference: black 0, bright " + short6(r.heatScale));
-        os << "</div>\n<table>\n<tr><th></th><th>mean</th><th>RMS</th><th>max</th><th>at</th>"
+        const std::string idA = " id=\"f" + std::to_string(i) + "-A\"", idB = " id=\"f" + std::to_string(i) + "-B\"";
+        if (!p.a.empty() && !p.b.empty()) {
+            // The A/B toggle shows A's and B's pictures (copied by the script at the end).
+            os << "<figure class=\"ab\" data-frame=\"f" << i << "\" data-show=\"A\"><img alt=\"A/B toggle\">"
+               << "<figcaption>A/B toggle: click or press space to flip (A, B: show one); showing <b>A</b>";
+            if (p.fullSize)
+                os << "; full size: <a href=\"" << fullSizeImageName(i, "A") << "\">A</a>, <a href=\""
+                   << fullSizeImageName(i, "B") << "\">B</a>";
+            os << "</figcaption></figure>\n";
+        }
+        figure(p.a, "A", "A: " + r.pathA, idA.c_str());
+        figure(p.b, "B", "B: " + r.pathB, idB.c_str());
+        std::string scales;
+        for (size_t l = 0; l < c.layers.size() && l < r.heatScales.size(); ++l)
+            scales += (l ? ", " : "") + c.layers[l].name + " " + short6(r.heatScales[l]);
+        figure(p.heat, "diff", "difference: black 0, bright at " + scales, "");
+        os << "</div>\n";
+        if (!p.layers.empty()) {
+            os << "<div class=\"layers\">\n";
+            for (size_t l = 0; l < p.layers.size(); ++l)
+                figure(p.layers[l], "diff." + c.layers[l].name,
+                       c.layers[l].name + ": black 0, bright " + short6(r.heatScales[l]), "");
+            os << "</div>\n";
+        }
+        os << "<table>\n<tr><th></th><th>mean</th><th>RMS</th><th>max</th><th>at</th>"
               "<th>PSNR dB</th><th>&gt; warn</th><th>&gt; fail</th></tr>\n";
         for (const ErrorStats& ch : c.channels) statsRow(os, ch, "channel");
         for (const ErrorStats& l : c.layers) statsRow(os, l, "layer");
         statsRow(os, c.all, "all");
         os << "</table>\n</section>\n";
     }
+    // The A/B toggles: a click flips one, space flips all, A and B show one side.
+    os << "<script>\n"
+          "function show(f, side) {\n"
+          "  const img = document.getElementById(f.dataset.frame + '-' + side);\n"
+          "  if (!img) return;\n"
+          "  f.dataset.show = side;\n"
+          "  f.querySelector('img').src = img.src;\n"
+          "  f.querySelector('b').textContent = side;\n"
+          "}\n"
+          "const toggles = document.querySelectorAll('figure.ab');\n"
+          "const other = f => f.dataset.show === 'A' ? 'B' : 'A';\n"
+          "toggles.forEach(f => { show(f, 'A'); f.querySelector('img').addEventListener('click', () => show(f, other(f))); });\n"
+          "document.addEventListener('keydown', e => {\n"
+          "  if (e.ctrlKey || e.metaKey || e.altKey) return;\n"
+          "  const k = e.key.toUpperCase();\n"
+          "  if (k === ' ') { e.preventDefault(); toggles.forEach(f => show(f, other(f))); }\n"
+          "  else if (k === 'A' || k === 'B') toggles.forEach(f => show(f, k));\n"
+          "});\n"
+          "</script>\n";
     os << "</body>\n</html>\n";
     return os.str();
 }

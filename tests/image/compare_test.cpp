@@ -320,8 +320,8 @@ TEST(Ssim, ComparisonUsesLuminanceOfRgb)
 TEST(HeatMap, ZeroIsDarkAndScaleIsBrightest)
 {
     const Comparison c = compareImages(grey(), perturbed(), {});
-    EXPECT_EQ(heatScale(c), 0.125);
-    const FloatImage h = heatMap(c, heatScale(c));
+    EXPECT_EQ(heatScales(c), std::vector<double>{0.125});
+    const FloatImage h = heatMap(c, heatScales(c));
     ASSERT_EQ(h.channels.size(), 3u);
     // Inferno runs from near black (0) to light yellow (1).
     EXPECT_LT(h.at(100, 10, 0) + h.at(100, 10, 1) + h.at(100, 10, 2), 0.05f);
@@ -329,8 +329,8 @@ TEST(HeatMap, ZeroIsDarkAndScaleIsBrightest)
     EXPECT_GT(h.at(10, 10, 1), 0.95f);
     // Identical images: scale 1 and a uniformly dark map.
     const Comparison same = compareImages(grey(), grey(), {});
-    EXPECT_EQ(heatScale(same), 1.0);
-    const FloatImage dark = heatMap(same, heatScale(same));
+    EXPECT_EQ(heatScales(same), std::vector<double>{1.0});
+    const FloatImage dark = heatMap(same, heatScales(same));
     ASSERT_EQ(dark.width, kW);
     ASSERT_EQ(dark.height, kH);
     for (int y = 0; y < kH; ++y)
@@ -338,12 +338,73 @@ TEST(HeatMap, ZeroIsDarkAndScaleIsBrightest)
             ASSERT_LT(dark.at(x, y, 0) + dark.at(x, y, 1) + dark.at(x, y, 2), 0.05f) << x << "," << y;
 }
 
+/// A render-like pair: RGBA and Z, Z = FLT_MAX (the far-depth background) where no
+/// ray hit. A hits on x < 80, B on x < 84 (a silhouette 4 pixels wider); where both
+/// hit, B's Z is 2 + 0.25 on rows y < 10 and R is 0.01 brighter on rows 50-59.
+std::pair<FloatImage, FloatImage> depthPair()
+{
+    const float far = std::numeric_limits<float>::max();
+    FloatImage a(kW, kH, {"R", "G", "B", "A", "Z"}, 0.0f);
+    for (int y = 0; y < kH; ++y)
+        for (int x = 0; x < kW; ++x) {
+            const bool hit = x < 80;
+            for (int c = 0; c < 4; ++c) a.at(x, y, c) = hit ? 0.5f : 0.0f;
+            a.at(x, y, 4) = hit ? 2.0f : far;
+        }
+    FloatImage b = a;
+    for (int y = 0; y < kH; ++y)
+        for (int x = 0; x < 84; ++x) {
+            for (int c = 0; c < 4; ++c) b.at(x, y, c) = 0.5f;
+            b.at(x, y, 4) = y < 10 ? 2.25f : 2.0f;
+            if (y >= 50 && y < 60 && x < 80) b.at(x, y, 0) = 0.5f + 0.01f;
+        }
+    return {a, b};
+}
+
+TEST(HeatMap, EachLayerScaledOverFiniteNonBackgroundValues)
+{
+    EXPECT_TRUE(isBackgroundValue(std::numeric_limits<float>::max()));
+    EXPECT_TRUE(isBackgroundValue(-std::numeric_limits<float>::infinity()));
+    EXPECT_TRUE(isBackgroundValue(std::nanf("")));
+    EXPECT_FALSE(isBackgroundValue(3.0e38f));
+    const auto [a, b] = depthPair();
+    const Comparison c = compareImages(a, b, {});
+    ASSERT_EQ(c.layers.size(), 2u);
+    EXPECT_EQ(c.layers[1].name, "Z");
+    // The statistics keep the raw error (FLT_MAX − 2 on the silhouette) ...
+    EXPECT_EQ(c.layers[1].max, double(std::numeric_limits<float>::max()) - 2.0);
+    // ... the scales do not: Z's is 0.25 (the silhouette, a hit against the
+    // background, is left out and saturates); RGBA's is 0.5 (the silhouette's colour
+    // against black: finite values). R differs by dr on rows 50-59.
+    const double dr = double(0.5f + 0.01f) - 0.5;
+    EXPECT_EQ(heatScales(c), (std::vector<double>{0.5, 0.25}));
+    EXPECT_EQ(c.layerErrorMaps[1][size_t(5) * kW + 81], std::numeric_limits<float>::infinity());
+    EXPECT_EQ(c.layerErrorMaps[1][size_t(5) * kW + 10], 0.25f);
+    EXPECT_EQ(c.layerErrorMaps[0][size_t(55) * kW + 10], float(dr));
+    // The Z map: the 0.25 rows at full brightness, equal pixels black, the silhouette
+    // saturated. The combined map shows each pixel's largest error / its layer's
+    // scale: dr / 0.5 where only R differs, 0.25 / 0.25 on the Z rows.
+    const FloatImage z = layerHeatMap(c, 1, 0.25);
+    EXPECT_GT(z.at(10, 5, 1), 0.95f);
+    EXPECT_LT(z.at(10, 30, 0) + z.at(10, 30, 1) + z.at(10, 30, 2), 0.05f);
+    EXPECT_GT(z.at(81, 30, 1), 0.95f);
+    const FloatImage all = heatMap(c, heatScales(c));
+    const FloatImage expected = layerHeatMap(c, 0, 0.5);
+    for (int ch = 0; ch < 3; ++ch) {
+        EXPECT_EQ(all.at(10, 55, ch), expected.at(10, 55, ch)) << ch;
+        EXPECT_EQ(all.at(10, 5, ch), z.at(10, 5, ch)) << ch;
+    }
+    // One scale for every layer (--diff-scale) gives the old single-scale map.
+    const FloatImage uniform = heatMap(c, 0.25);
+    EXPECT_GT(uniform.at(10, 5, 1), 0.95f);
+}
+
 TEST(ImageIo, DiffImagesReadBack)
 {
     const std::string dir = tempDir("diffimage");
     const Comparison c = compareImages(grey(), perturbed(), {});
-    writeDiffImage(c, 0.125, dir + "/d.exr");
-    writeDiffImage(c, 0.125, dir + "/d.png");
+    writeDiffImage(c, {0.125}, dir + "/d.exr");
+    writeDiffImage(c, {0.125}, dir + "/d.png");
     const FloatImage exr = readImage(dir + "/d.exr");
     EXPECT_EQ(exr.channels, (std::vector<std::string>{"R", "G", "B", "error.Y"}));
     EXPECT_EQ(exr.at(3, 3, 3), 0.125f);
@@ -418,7 +479,7 @@ TEST(Report, JsonHoldsTheNumbers)
     r.pathA = "a.exr";
     r.pathB = "b.exr";
     r.comparison = compareImages(grey(), perturbed(), {});
-    r.heatScale = 0.125;
+    r.heatScales = {0.125};
     FrameResult missing;
     missing.frame = 3;
     missing.error = "b.0003.exr does not exist";

@@ -47,14 +47,17 @@ different sizes or channel sets, a frame missing from one sequence, bad
 arguments, an output that could not be written). A sequence exits with the worst
 code of its frames.
 
---diff-image OUT writes the difference heat map of the largest error over the
-compared channels per pixel (black 0 to bright yellow at the largest finite error,
-or at --diff-scale; with Z compared, one silhouette pixel against the far-depth
-background dominates, so select channels or give --diff-scale): OUT ending .png
-gets an 8-bit PNG, .exr an EXR with the colours (linear) and the raw error as
-channel error.Y; give the option twice to write both. For sequences OUT needs a
-frame pattern.
---report DIR writes DIR/index.html (self-contained: images embedded as PNG) and
+--diff-image OUT writes the difference heat map: per pixel the largest error
+over the compared channels, each layer (RGBA, Z, N, ...) scaled by its own
+largest error over finite, non-background values (a far-depth 3.4e38 background
+against a hit saturates the map but does not set its scale), black 0 to bright
+yellow; --diff-scale X scales every layer at X instead. OUT ending .png gets an
+8-bit PNG, .exr an EXR with the colours (linear) and the raw error as channel
+error.Y; give the option twice to write both. For sequences OUT needs a frame
+pattern.
+--report DIR writes DIR/index.html (previews embedded as PNG; an A/B toggle:
+click the picture or press space to flip, A or B to pick; one heat map per
+layer with its scale; click a picture for its full-size PNG in DIR/images/) and
 DIR/report.json. --json FILE writes the JSON alone ('-': to stdout, instead of
 the table); JSON lacks infinities, so non-finite numbers are the strings "inf",
 "-inf" and "nan" (the PSNR of identical images is "inf").
@@ -141,7 +144,7 @@ int runComparisons(const Options& opt)
         pairs = image::pairFrames(opt.a, kindA, opt.b, kindB);
     }
 
-    image::Report report(opt.a, opt.b, opt.compare.thresholds, !opt.reportDir.empty());
+    image::Report report(opt.a, opt.b, opt.compare.thresholds, !opt.reportDir.empty(), 800, opt.reportDir);
     for (const image::FramePair& p : pairs) {
         std::optional<image::FloatImage> a, b;
         const image::FrameResult r = image::compareFramePair(p, opt.compare, opt.diffScale, a, b);
@@ -156,7 +159,7 @@ int runComparisons(const Options& opt)
         if (r.comparison)
             for (const std::string& d : opt.diffImages) {
                 const std::string path = p.frame ? expandFramePattern(d, *p.frame) : d;
-                image::writeDiffImage(*r.comparison, r.heatScale, path);
+                image::writeDiffImage(*r.comparison, r.heatScales, path);
                 std::cerr << "hamilton: wrote " << path << "\n";
             }
         report.add(r, a ? &*a : nullptr, b ? &*b : nullptr);
@@ -205,7 +208,7 @@ int runDiff(int argc, char** argv)
     app.add_option("--channels", opt.compare.channels, "channels or layers to compare (R,G,B,A,N); default all")
         ->delimiter(',');
     app.add_option("--diff-image", opt.diffImages, "write the difference heat map (.exr or .png; repeatable)");
-    app.add_option("--diff-scale", opt.diffScale, "the error shown brightest in heat maps (default: the largest)");
+    app.add_option("--diff-scale", opt.diffScale, "the error shown brightest in heat maps, every layer (default: each layer's largest)");
     app.add_option("--report", opt.reportDir, "write DIR/index.html and DIR/report.json");
     app.add_option("--json", opt.jsonPath, "write the JSON report to FILE ('-': stdout)");
     app.add_flag("!--no-ssim", opt.compare.ssim, "skip SSIM");

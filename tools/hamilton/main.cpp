@@ -4,11 +4,13 @@
 #include "commands.h"
 
 #include "util/error.h"
+#include "util/spelling.h"
 #include "hamilton/version.h"
 
 #include <cstring>
 #include <iostream>
 #include <string>
+#include <vector>
 
 namespace {
 
@@ -23,9 +25,13 @@ const Command kCommands[] = {
     {"render", hamilton::cli::runRender,
      "SCENE [--frames 1-120x2] [--output PATTERN] [--set key=value]... [--resume] [--threads N] "
      "[--vdb PATTERN] [--direct]",
-     "render frames of a scene to multi-layer EXR"},
+     "render frames of a scene (EXR with every layer, or PNG, JPEG, TIFF, ...)"},
     {"volume", hamilton::cli::runVolume, "SCENE [--frame N] --output FILE.vdb [--set key=value]...",
      "build one frame's volume and write it as OpenVDB"},
+    {"mesh", hamilton::cli::runMesh,
+     "SCENE [--frame N | --frames LIST] --output PATTERN.{ply,obj,stl} [--adaptivity A]\n"
+     "          [--scale S | --size-mm L] [--normals] [--set key=value]... [--resume]",
+     "mesh the level set of frames as PLY, OBJ or STL"},
     {"diff", hamilton::cli::runDiff, "A B [--fail X] [--failpercent P] [--hardfail X] [--warn X] [--warnpercent P]\n"
      "          [--channels R,G,B,A] [--diff-image OUT] [--report DIR] [--json FILE]",
      "compare two images or sequences"},
@@ -35,6 +41,9 @@ const Command kCommands[] = {
      "slurm SCENE --frames 1-1000 --chunk 10 --output PATTERN [--submit]\n"
      "          hamilton farm status SCENE --frames 1-1000 --output PATTERN",
      "render frame ranges on a Slurm cluster by job arrays"},
+    {"preview", hamilton::cli::runPreview,
+     "PATTERN [--sheet FILE.png] [--movie FILE.mp4] [--columns N] [--width W] [--fps N | --scene SCENE]",
+     "a contact sheet or an H.264 movie of a sequence"},
 };
 
 void printHelp(std::ostream& os)
@@ -90,6 +99,10 @@ int main(int argc, char** argv)
             return 70;
         }
     }
-    std::cerr << "hamilton: unknown command '" << first << "' (see 'hamilton --help')\n";
+    std::vector<std::string> names = {"--help", "--version"};
+    for (const Command& c : kCommands) names.push_back(c.name);
+    const std::string hint = hamilton::nearestName(first, names);
+    std::cerr << "hamilton: unknown command '" << first << "'" << (hint.empty() ? "" : "; did you mean '" + hint + "'?")
+              << " (see 'hamilton --help')\n";
     return 2;
 }
