@@ -12,7 +12,6 @@
 #include "hamilton/version.h"
 
 #include <openvdb/tools/LevelSetUtil.h>
-#include <openvdb/tools/SignedFloodFill.h>
 
 #include <algorithm>
 #include <cmath>
@@ -123,9 +122,23 @@ Volume assembleVolume(const BuildContext& ctx, const BuildOptions& options, cons
         r.iterations.reset();
         r.orbitTrap.reset();
     }
-    // Interior tiles: the sign of every tile from its neighbours; leaf values keep
-    // the signs the kernel computed (minLevel 1).
-    openvdb::tools::signedFloodFill(surface->tree(), true, 1, 1);
+    // Interior tiles, from what the build knows: the candidates that the surface
+    // following never reached (enclosed by wholly inside leaves) and the evaluated
+    // leaves with every voxel inside. Everything else without a leaf is outside
+    // (the background, +band). A signed flood fill, which this replaces, guesses a
+    // tile's sign from the neighbouring child before it in z order; a leaf culled
+    // as outside (culling.cpp) right after a leaf ending inside became an inside
+    // tile beside voxels at +band: a false wall, and a hole in the mesh of the
+    // classic set at 512^3 (26 boundary edges).
+    const float inside = -ctx.bandF;
+    for (size_t idx = 0; idx < lattice.state.size(); ++idx) {
+        if (lattice.state[idx] != LeafLattice::Candidate) continue;
+        const openvdb::Coord p = lattice.position(idx);
+        surface->tree().addTile(1, lattice.leafOrigin(p.x(), p.y(), p.z()), inside, false);
+    }
+    for (const LeafResult& r : leaves)
+        if (r.wholeInside) surface->tree().addTile(1, r.origin, inside, false);
+    surface->tree().prune(); // uniform interior regions become one tile of a larger node
 
     const openvdb::math::Transform::Ptr xform = openvdb::math::Transform::createLinearTransform(ctx.h);
     describe(*surface, "surface", openvdb::GRID_LEVEL_SET, xform);

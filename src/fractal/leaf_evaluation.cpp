@@ -235,7 +235,11 @@ LeafResult evaluateLeaf(const BuildContext& ctx, const openvdb::Coord& origin)
                     evaluateSubBlock(ctx, ctx.kernelF, o, leaf, notInside, r.stats);
             }
     r.neighbours = neighboursAbove(notInside);
-    if (leaf.active.isOff()) return r; // no active voxel
+    r.origin = origin;
+    if (leaf.active.isOff()) { // no active voxel
+        r.wholeInside = notInside.isOff() && ctx.box.isInside(openvdb::CoordBBox(origin, origin.offsetBy(7)));
+        return r;
+    }
     if (ctx.leafCount->fetch_add(1) + 1 > ctx.leafLimit)
         throw ResourceError("volume: the build exceeded its memory budget of " +
                             std::to_string(ctx.leafLimit) +

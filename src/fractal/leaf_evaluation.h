@@ -16,6 +16,10 @@ struct LeafResult {
     std::unique_ptr<LeafT> iterations; ///< null when no voxel is active or !ctx.buildIterations
     std::unique_ptr<LeafT> orbitTrap;  ///< null when no voxel is active or !ctx.buildOrbitTrap
     uint32_t neighbours = 0;     ///< bit 9(dx+1) + 3(dy+1) + (dz+1): continue into that neighbour
+    openvdb::Coord origin;       ///< index-space origin of the leaf
+    /// No active voxel, every voxel at or below −band, and the leaf wholly in the
+    /// box: an interior tile (grid_assembly.cpp).
+    bool wholeInside = false;
     TaskStats stats;
 };
 

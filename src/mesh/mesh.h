@@ -10,8 +10,7 @@
 ///   the volume box cuts is closed by meshing a copy clipped to the box with a
 ///   one-voxel shell of background voxels outside it (closedAtBox in mesh.cpp): a
 ///   flat cap half a voxel beyond the last sampled voxel centres (docs/DESIGN.md
-///   §10.8). Known gap: the classic set at 512³ and 1024³ meshes with a few small
-///   holes (DESIGN §10.8); meshStats finds them.
+///   §10.8). meshStats checks it (the classic set is closed at 256³, 512³, 1024³).
 /// - Faces wound counter-clockwise seen from outside (right-hand normals point out of
 ///   the set): OpenVDB winds them the other way (Houdini's convention), so meshVolume
 ///   reverses every face.

@@ -260,6 +260,48 @@ TEST(Volume, SignsInsideOutsideCornersAndCentre)
     }
 }
 
+TEST(Volume, NoInteriorTileBesideAnOutsideVoxel)
+{
+    // A voxel at +band (clamped outside) and a face neighbour in an interior tile
+    // (−band, no leaf) would be a jump of 2·band across one voxel: a false wall in
+    // the renders, a hole in the mesh. The signed flood fill that once gave tiles
+    // their sign produced exactly that on the classic set at 512^3 (a culled leaf
+    // after a leaf ending inside, in z order: 26 boundary edges in its mesh); the
+    // tiles now come from what the build knows (grid_assembly.cpp).
+    FractalParams f;
+    f.c = kClassic;
+    f.epsilon = 0.003; // scenes/classic.toml
+    const VolumeParams v = cube(512);
+    const Volume vol = buildVolume(f, v);
+    const float bg = float(v.band * v.voxelSize);
+    const openvdb::FloatTree& tree = vol.surface->tree();
+    auto acc = vol.surface->getConstAccessor();
+    size_t checked = 0, bad = 0;
+    for (auto leaf = tree.cbeginLeaf(); leaf; ++leaf) {
+        const openvdb::Coord o = leaf->origin();
+        for (auto it = leaf->cbeginValueAll(); it; ++it) {
+            if (it.getValue() < bg) continue;
+            const openvdb::Coord ijk = it.getCoord();
+            const openvdb::Coord local = ijk - o;
+            for (int axis = 0; axis < 3; ++axis)
+                for (int side = -1; side <= 1; side += 2) {
+                    if ((side < 0 && local[axis] != 0) || (side > 0 && local[axis] != 7)) continue;
+                    openvdb::Coord n = ijk;
+                    n[axis] += side;
+                    if (acc.probeConstLeaf(n)) continue;
+                    ++checked;
+                    if (acc.getValue(n) < 0) {
+                        if (bad < 5) ADD_FAILURE() << "voxel " << ijk << " at +band beside an interior tile at " << n;
+                        ++bad;
+                    }
+                }
+        }
+    }
+    std::printf("%zu outside voxels on leaf faces next to a tile, %zu beside an interior tile\n", checked, bad);
+    EXPECT_GT(checked, 10000u);
+    EXPECT_EQ(bad, 0u);
+}
+
 TEST(Volume, GridsNamesClassesAndTransform)
 {
     FractalParams f;
