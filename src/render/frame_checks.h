@@ -16,11 +16,12 @@ namespace hamilton::render {
 std::size_t exrPixelBytes();
 
 /// Bytes a width × height frame holds at its peak: the framebuffer's float
-/// planes and the interleaved EXR buffer they are written through.
-std::size_t frameMemoryBytes(int width, int height);
+/// planes and the interleaved EXR buffer they are written through, plus the
+/// per-pixel sums adaptive sampling keeps when `adaptive` (renderer.h).
+std::size_t frameMemoryBytes(int width, int height, bool adaptive = false);
 
-/// Throws ResourceError when frameMemoryBytes(render.width, render.height)
-/// exceeds the memory limit (volume.memory_limit, or half the physical memory:
+/// Throws ResourceError when frameMemoryBytes(render.width, render.height,
+/// adaptive sampling on) exceeds the memory limit (volume.memory_limit, or half the physical memory:
 /// fractal::memoryLimitBytes), naming both in GiB.
 void checkFrameMemory(const FrameParams& params);
 

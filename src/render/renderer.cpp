@@ -476,7 +476,7 @@ void renderFrameInto(Framebuffer& fb, const FrameParams& params, const fractal::
         vp.voxelSize = tracer->voxelSize();
         refiner = std::make_unique<DirectTracer>(params.fractal, vp);
     }
-    const bool adaptive = rs.adaptiveThreshold > 0 && rs.maxSamples > rs.samples;
+    const bool adaptive = usesAdaptiveSampling(rs);
     std::vector<PixelSum> sums(adaptive ? fb.pixelCount() : 0);
     const auto* packets = dynamic_cast<const Accelerator*>(tracer);
     const FrameJob job{params, camera, *tracer, refiner.get(), shader, packets, fb, inside, stats != nullptr,
@@ -564,5 +564,12 @@ void renderFrameInto(Framebuffer& fb, const FrameParams& params, const fractal::
         stats->marchSteps = traced.steps;
     }
 }
+
+bool usesAdaptiveSampling(const RenderSettings& rs)
+{
+    return rs.adaptiveThreshold > 0 && rs.maxSamples > rs.samples;
+}
+
+std::size_t adaptivePixelBytes() { return sizeof(PixelSum); }
 
 } // namespace hamilton::render

@@ -143,4 +143,12 @@ void writeExr(const std::string& path, const Framebuffer& fb,
               const std::vector<std::pair<std::string, std::string>>& stringAttributes, int frame,
               ExrScratch* scratch = nullptr);
 
+/// Whether these settings refine pixels adaptively (render.adaptive_threshold > 0
+/// and render.max_samples above render.samples).
+bool usesAdaptiveSampling(const RenderSettings& rs);
+
+/// Bytes per pixel that adaptive sampling keeps for the frame (its running sums),
+/// for the memory estimate of frame_checks.h.
+std::size_t adaptivePixelBytes();
+
 } // namespace hamilton::render

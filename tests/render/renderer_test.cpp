@@ -5,6 +5,7 @@
 #include "util/parallel.h"
 #include "fractal/volume.h"
 #include "render/accelerator.h"
+#include "render/frame_checks.h"
 #include "render/renderer.h"
 #include "render/shading.h"
 #include "sphere_volume.h"
@@ -285,6 +286,29 @@ TEST(Shading, AmbientOcclusionUnderASphereMatchesItsFormFactor)
     const double sigma = std::sqrt(expected * (1 - expected) / (pixels * 64.0));
     EXPECT_NEAR(ao, expected, 4 * sigma + 0.005);
     EXPECT_EQ(counters.aoRays, std::size_t(pixels) * 64u);
+}
+
+TEST(FrameMemory, AdaptiveSamplingCountsItsSums)
+{
+    // Adaptive sampling keeps one running sum per pixel for the whole frame: the
+    // estimate must hold it, so a frame that fits without it can be refused with it.
+    EXPECT_EQ(frameMemoryBytes(100, 50, true) - frameMemoryBytes(100, 50, false), 5000 * adaptivePixelBytes());
+    EXPECT_GE(adaptivePixelBytes(), 13 * sizeof(float) + 2 * sizeof(int)); // 4 colours/vectors, Y, z, Σ Y, Σ Y², 2 counts
+    FrameParams p;
+    p.render.width = 1000;
+    p.render.height = 1000;
+    const double plain = double(frameMemoryBytes(1000, 1000, false));
+    p.volume.memoryLimitGiB = (plain + 0.5 * 1e6 * double(adaptivePixelBytes())) / double(1ull << 30);
+    EXPECT_NO_THROW(checkFrameMemory(p));
+    p.render.adaptiveThreshold = 0.01;
+    p.render.maxSamples = 16;
+    try {
+        checkFrameMemory(p);
+        ADD_FAILURE() << "an adaptive frame above the limit was not refused";
+    } catch (const ResourceError& e) {
+        EXPECT_NE(std::string(e.what()).find("the EXR buffer and adaptive sampling's sums"), std::string::npos)
+            << e.what();
+    }
 }
 
 } // namespace
