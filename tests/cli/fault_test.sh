@@ -8,17 +8,13 @@
 # that cannot hold a frame are refused).
 #   bash fault_test.sh HAMILTON_BIN SOURCE_DIR BUILD_DIR
 set -uo pipefail
-bin=$1 src=$2 build=$3
-work=$build/tests/cli/fault
-rm -rf "$work" && mkdir -p "$work" && cd "$work" || exit 1
-failures=0
-fail() { echo "FAIL: $*" >&2; failures=$((failures + 1)); }
-expect_eq() { [ "$1" == "$2" ] || fail "$3: expected [$2], got [$1]"; }
+# shellcheck source=cli_testing.sh
+source "$2/tests/cli/cli_testing.sh"
+cli_begin fault_test tests/cli/fault "$@"
 expect_rc() { # expect_rc WANT MESSAGE-FILE-PATTERN DESCRIPTION
   [ "$rc" == "$1" ] || fail "$3: exit code $rc, expected $1"
   grep -q -- "$2" err.txt || fail "$3: stderr lacks [$2]: $(cat err.txt)"
 }
-no_temporaries() { [ -z "$(find "$1" -name '.*.tmp-*')" ] || fail "$2: temporaries left: $(find "$1" -name '.*.tmp-*')"; }
 
 # A small, fast scene: 64 voxels across, 64x48 pixels, three frames.
 cat > tiny.toml <<'TOML'
@@ -119,8 +115,4 @@ expect_rc 2 "cannot write '$work/img/f.0001.zfile': the zfile format cannot hold
 expect_rc 2 "cannot write '$work/img/f.0001.jpg': 65536x48 is larger than jpeg stores (65535 pixels a side)" "a JPEG too wide"
 [ ! -e img ] || fail "a refused format wrote something"
 
-if [ "$failures" -gt 0 ]; then
-  echo "fault_test: $failures failures" >&2
-  exit 1
-fi
-echo "fault_test: all cases passed"
+cli_end fault_test

@@ -6,12 +6,9 @@
 # oiiotool and ffprobe; the messages, exactly.
 #   bash outputs_test.sh HAMILTON_BIN SOURCE_DIR BUILD_DIR
 set -uo pipefail
-bin=$1 src=$2 build=$3
-work=$build/tests/cli/outputs
-rm -rf "$work" && mkdir -p "$work" && cd "$work" || exit 1
-failures=0
-fail() { echo "FAIL: $*" >&2; failures=$((failures + 1)); }
-expect_eq() { [ "$1" == "$2" ] || fail "$3: expected [$2], got [$1]"; }
+# shellcheck source=cli_testing.sh
+source "$2/tests/cli/cli_testing.sh"
+cli_begin outputs_test tests/cli/outputs "$@"
 command -v oiiotool > /dev/null || { echo "outputs_test: oiiotool missing (openimageio-tools)" >&2; exit 77; }
 # Largest per-channel difference of two images (oiiotool --diff prints "Max error = X").
 maxerr() { oiiotool "$1" "$2" --diff 2>&1 | sed -n 's/.*Max error *= *\([0-9.e+-]*\).*/\1/p' | head -1; }
@@ -148,8 +145,4 @@ expect_eq "$rc" 2 "exit code of an empty pattern"
 [ ! -e never.png ] && [ ! -e never.mp4 ] || fail "a refused preview wrote something"
 [ -z "$(find . -name '.*.tmp-*')" ] || fail "temporaries left: $(find . -name '.*.tmp-*')"
 
-if [ "$failures" -gt 0 ]; then
-  echo "outputs_test: $failures failures" >&2
-  exit 1
-fi
-echo "outputs_test: all cases passed"
+cli_end outputs_test

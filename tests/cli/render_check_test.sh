@@ -4,12 +4,9 @@
 # error, frame lists and patterns, --vdb, stdout free of progress.
 #   bash render_check_test.sh HAMILTON_BIN SOURCE_DIR BUILD_DIR
 set -uo pipefail
-bin=$1 src=$2 build=$3
-work=$build/tests/cli/render_check
-rm -rf "$work" && mkdir -p "$work" && cd "$work" || exit 1
-failures=0
-fail() { echo "FAIL: $*" >&2; failures=$((failures + 1)); }
-expect_eq() { [ "$1" == "$2" ] || fail "$3: expected [$2], got [$1]"; }
+# shellcheck source=cli_testing.sh
+source "$2/tests/cli/cli_testing.sh"
+cli_begin render_check_test tests/cli/render_check "$@"
 
 # 1. check prints TOML that loads back to the same scene (every example scene).
 for scene in "$src"/scenes/*.toml; do
@@ -100,5 +97,4 @@ grep -q "3 frames (0 rendered, 3 skipped)" log.txt || fail "resume summary: $(ca
 "$bin" render tiny.toml --output one.exr > /dev/null 2> err.txt
 expect_eq "$(cat err.txt)" "hamilton: '$work/one.exr' has no frame placeholder (# or %04d) but 3 frames are rendered" "pattern message"
 
-[ "$failures" -eq 0 ] && echo "all command-line checks passed"
-exit $((failures > 0))
+cli_end render_check_test

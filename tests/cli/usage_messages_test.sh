@@ -5,12 +5,9 @@
 # the animation range warns in one line and still renders.
 #   bash usage_messages_test.sh HAMILTON_BIN SOURCE_DIR BUILD_DIR
 set -uo pipefail
-bin=$1 src=$2 build=$3
-work=$build/tests/cli/usage_messages
-rm -rf "$work" && mkdir -p "$work" && cd "$work" || exit 1
-failures=0
-fail() { echo "FAIL: $*" >&2; failures=$((failures + 1)); }
-expect_eq() { [ "$1" == "$2" ] || fail "$3: expected [$2], got [$1]"; }
+# shellcheck source=cli_testing.sh
+source "$2/tests/cli/cli_testing.sh"
+cli_begin usage_messages_test tests/cli/usage_messages "$@"
 # run EXPECTED_CODE EXPECTED_STDERR ARGS...: nothing on stdout, that exit code, that message.
 run() {
   local code=$1 message=$2; shift 2
@@ -102,5 +99,4 @@ grep -v '^\[animation\]\|^frames\|^\[\[animation\|^target\|^keys' tiny.toml > st
 expect_eq "$?" 0 "render of a still ($(cat log.txt))"
 expect_eq "$(grep -c warning log.txt)" 0 "warnings for a still"
 
-[ "$failures" -eq 0 ] && echo "all usage-message checks passed"
-exit $((failures > 0))
+cli_end usage_messages_test

@@ -3,16 +3,13 @@
 # bad arguments exactly, a full disk (as root), and Ctrl-C.
 #   bash mesh_cli_test.sh HAMILTON_BIN SOURCE_DIR BUILD_DIR
 set -uo pipefail
-bin=$1 src=$2 build=$3
-work=$build/tests/mesh/cli
-rm -rf "$work" && mkdir -p "$work" && cd "$work" || exit 1
-failures=0
-fail() { echo "FAIL: $*" >&2; failures=$((failures + 1)); }
+# shellcheck source=cli_testing.sh
+source "$2/tests/cli/cli_testing.sh"
+cli_begin mesh_cli_test tests/mesh/cli "$@"
 expect_rc() { # expect_rc WANT EXACT-STDERR-LINE DESCRIPTION
   [ "$rc" == "$1" ] || fail "$3: exit code $rc, expected $1"
   grep -qxF -- "$2" err.txt || fail "$3: stderr lacks the line [$2]: $(cat err.txt)"
 }
-no_temporaries() { [ -z "$(find "$1" -name '.*.tmp-*')" ] || fail "$2: temporaries left: $(find "$1" -name '.*.tmp-*')"; }
 # PLY counts from the header; the file size they imply (x y z float, faces "uchar int").
 ply_counts() { sed -n '/^end_header/q;p' "$1" | awk '/^element vertex/{v=$3}/^element face/{f=$3}END{print v, f}'; }
 
@@ -122,8 +119,4 @@ wait "$pid"; rc=$?
 grep -q -- "--resume$" err.txt || fail "SIGINT: no resume command: $(cat err.txt)"
 [ -d int ] && no_temporaries int "SIGINT"
 
-if [ "$failures" -gt 0 ]; then
-  echo "mesh_cli_test: $failures failures" >&2
-  exit 1
-fi
-echo "mesh_cli_test: all cases passed"
+cli_end mesh_cli_test
