@@ -40,10 +40,6 @@ double processCpuSeconds()
     const auto seconds = [](const timeval& t) { return double(t.tv_sec) + 1e-6 * double(t.tv_usec); };
     return seconds(usage.ru_utime) + seconds(usage.ru_stime);
 }
-double secondsSince(Clock::time_point start)
-{
-    return std::chrono::duration<double>(Clock::now() - start).count();
-}
 
 /// Removes temporaries that a killed run left beside `path` (".NAME.tmp-PID-N.EXT"
 /// whose PID is not alive), so a resumed batch leaves a clean directory.

@@ -5,6 +5,7 @@
 
 #include "core/scene_params.h"
 #include "util/format.h"
+#include "util/hash.h"
 
 #include <cstdint>
 #include <cstdio>
@@ -137,15 +138,7 @@ std::string toToml(const Scene& scene)
 
 std::string sceneHash(const Scene& scene)
 {
-    // FNV-1a, 64 bits, over the canonical text.
-    std::uint64_t h = 14695981039346656037ull;
-    for (const char c : toToml(scene)) {
-        h ^= static_cast<unsigned char>(c);
-        h *= 1099511628211ull;
-    }
-    char buffer[17];
-    std::snprintf(buffer, sizeof buffer, "%016llx", static_cast<unsigned long long>(h));
-    return buffer;
+    return hex16(fnv1a(toToml(scene))); // over the canonical text
 }
 
 namespace {

@@ -1,5 +1,7 @@
 #include "farm/slurm.h"
 
+#include "util/hash.h"
+
 #include "util/error.h"
 
 #include <algorithm>
@@ -45,14 +47,6 @@ std::string formatRuns(const std::vector<int>& values, bool allowSteps)
     return out;
 }
 
-std::uint64_t fnv1a(const std::string& text, std::uint64_t h = 14695981039346656037ull)
-{
-    for (unsigned char c : text) {
-        h ^= c;
-        h *= 1099511628211ull;
-    }
-    return h;
-}
 
 std::string stemOf(const std::string& path)
 {

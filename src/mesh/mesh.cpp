@@ -4,6 +4,7 @@
 #include "util/error.h"
 #include "util/format.h"
 #include "util/parallel.h"
+#include "util/progress.h"
 
 #include <openvdb/tools/Clip.h>
 #include <openvdb/tools/Interpolation.h>
@@ -20,7 +21,6 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 
-double secondsSince(Clock::time_point start) { return std::chrono::duration<double>(Clock::now() - start).count(); }
 
 /// The unique indices of a polygon in order, consecutive repeats (and a repeat of
 /// the first at the end) removed: adaptive meshing collapses some quads.

@@ -10,6 +10,12 @@
 
 namespace hamilton {
 
+/// Wall-clock seconds since `start`, on the steady clock.
+inline double secondsSince(std::chrono::steady_clock::time_point start)
+{
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+}
+
 /// "1:05" for 65 s, "1:02:03" for 3723 s, "0:00" for negative or non-finite input.
 std::string formatDuration(double seconds);
 

@@ -15,8 +15,10 @@
 #include "util/atomic_file.h"
 #include "util/format.h"
 #include "util/frames.h"
+#include "util/hash.h"
 #include "util/interrupt.h"
 #include "util/parallel.h"
+#include "util/progress.h"
 
 #include "arguments.h"
 
@@ -33,17 +35,7 @@ namespace hamilton::cli {
 namespace {
 
 using Clock = std::chrono::steady_clock;
-double secondsSince(Clock::time_point start) { return std::chrono::duration<double>(Clock::now() - start).count(); }
 
-/// 16 hex digits of FNV-1a 64 over `text`.
-std::string fnv1a(const std::string& text)
-{
-    uint64_t h = 1469598103934665603ull;
-    for (unsigned char c : text) h = (h ^ c) * 1099511628211ull;
-    char out[17];
-    std::snprintf(out, sizeof out, "%016llx", static_cast<unsigned long long>(h));
-    return out;
-}
 
 } // namespace
 
@@ -111,9 +103,9 @@ int runMesh(int argc, char** argv)
     options.fitSize = sizeMm;
     // The tag names the scene (file + --set) and everything that changes the mesh, so
     // --resume never keeps a mesh made with other settings.
-    const std::string id = fnv1a(sceneHash(scene) + " adaptivity=" + formatNumber(adaptivity) +
+    const std::string id = hex16(fnv1a(sceneHash(scene) + " adaptivity=" + formatNumber(adaptivity) +
                                  " scale=" + formatNumber(scale) + " size_mm=" + formatNumber(sizeMm) +
-                                 " normals=" + std::to_string(int(normals)));
+                                 " normals=" + std::to_string(int(normals))));
     const std::string units = sizeMm > 0 ? " mm" : "";
 
     // Refused before any work: frames the loader could not check, outputs that cannot be files.
