@@ -14,14 +14,15 @@ project(hamilton VERSION 0.1.0 LANGUAGES CXX)
 #   fractal  -> core, OpenVDB           Julia kernels, the tiled volume builder, VDB I/O
 #   render   -> fractal, image, Embree, camera, accelerator, marcher, shading,
 #               OpenEXR                 renderer, framebuffer, EXR layout (written by image)
-#   image    -> util, OIIO              image I/O, frame files and encodings, comparison,
+#   image    -> util, OpenEXR           image I/O, frame files and encodings, comparison,
 #                                       reports, sequences, contact sheets, movies
-#                                       (every OIIO call)
-#                                       (no OpenVDB, no Embree)
+#                                       (no OpenVDB, no Embree); every OIIO call is in
+#                                       the module libhamilton_oiio.so, opened on first use
 #   batch    -> render                  the batch driver: frames, volume cache, resume
 #   farm     -> batch                   Slurm scripts, sinfo/squeue, submission, status
 #   mesh     -> fractal                 polygon meshes of the level set, PLY/OBJ/STL files
-#   tools/hamilton -> farm, image, mesh argument parsing and printing only
+#   tools/hamilton -> farm, image, mesh argument parsing and printing only: the front
+#                                       `hamilton` (util, core) and `hamilton-engine`
 #
 # Sources are collected per folder with CONFIGURE_DEPENDS globs, so adding a file
 # to a folder needs no edit here: every tests/**/NAME_test.cpp becomes one test
@@ -105,7 +106,17 @@ target_link_libraries(hamilton_render PUBLIC hamilton_fractal hamilton_image emb
   OpenEXR::OpenEXR Imath::Imath TBB::tbb)
 
 hamilton_library(hamilton_image image)
-target_link_libraries(hamilton_image PUBLIC hamilton_util OpenImageIO::OpenImageIO)
+target_link_libraries(hamilton_image PUBLIC hamilton_util Imath::Imath PRIVATE OpenEXR::OpenEXR ${CMAKE_DL_LIBS})
+# OpenImageIO lives in a module opened on first use (src/image/oiio_door.h): no
+# Hamilton program links it, so none pays its ~240 libraries at start-up.
+add_library(hamilton_oiio MODULE ${CMAKE_SOURCE_DIR}/src/image/oiio/module.cpp)
+target_include_directories(hamilton_oiio PRIVATE ${CMAKE_SOURCE_DIR}/src)
+target_link_libraries(hamilton_oiio PRIVATE OpenImageIO::OpenImageIO hamilton_warnings)
+set_target_properties(hamilton_oiio PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}
+  CXX_VISIBILITY_PRESET hidden VISIBILITY_INLINES_HIDDEN ON)
+set_source_files_properties(${CMAKE_SOURCE_DIR}/src/image/oiio_door.cpp PROPERTIES
+  COMPILE_DEFINITIONS "HAMILTON_MODULE_DIR=\"${CMAKE_BINARY_DIR}\"")
+add_dependencies(hamilton_image hamilton_oiio)
 
 hamilton_library(hamilton_batch batch)
 target_link_libraries(hamilton_batch PUBLIC hamilton_render hamilton_image)
@@ -120,13 +131,24 @@ target_link_libraries(hamilton_mesh PUBLIC hamilton_fractal TBB::tbb)
 add_library(hamilton_all INTERFACE)
 target_link_libraries(hamilton_all INTERFACE hamilton_farm hamilton_image hamilton_mesh)
 
-file(GLOB _tool_sources CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/tools/hamilton/*.cpp)
-add_executable(hamilton ${_tool_sources})
-target_link_libraries(hamilton PRIVATE hamilton_all hamilton_warnings)
+# The command is two programs (tools/hamilton/commands.h): `hamilton`, the front,
+# links util and core only and answers --help, --version and check at once; it
+# execs `hamilton-engine` (everything else) beside it for the other commands.
+add_library(hamilton_command STATIC ${CMAKE_SOURCE_DIR}/tools/hamilton/arguments.cpp
+  ${CMAKE_SOURCE_DIR}/tools/hamilton/commands.cpp ${CMAKE_SOURCE_DIR}/tools/hamilton/cmd_check.cpp)
+target_link_libraries(hamilton_command PUBLIC hamilton_core PRIVATE hamilton_warnings)
 if(TARGET CLI11::CLI11)
-  target_link_libraries(hamilton PRIVATE CLI11::CLI11)
+  target_link_libraries(hamilton_command PUBLIC CLI11::CLI11)
 endif()
-set_target_properties(hamilton PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
+file(GLOB _engine_sources CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/tools/hamilton/cmd_*.cpp)
+list(REMOVE_ITEM _engine_sources ${CMAKE_SOURCE_DIR}/tools/hamilton/cmd_check.cpp)
+add_executable(hamilton-engine ${CMAKE_SOURCE_DIR}/tools/hamilton/engine.cpp ${_engine_sources})
+target_link_libraries(hamilton-engine PRIVATE hamilton_command hamilton_all hamilton_warnings)
+add_executable(hamilton ${CMAKE_SOURCE_DIR}/tools/hamilton/main.cpp)
+target_link_libraries(hamilton PRIVATE hamilton_command hamilton_warnings)
+# Building `hamilton` builds the whole command: the front, the engine, the module.
+add_dependencies(hamilton hamilton-engine hamilton_oiio)
+set_target_properties(hamilton hamilton-engine PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
 
 if(HAMILTON_BUILD_TESTS)
   enable_testing()
@@ -150,6 +172,11 @@ if(HAMILTON_BUILD_TESTS)
       list(APPEND _library hamilton_image)
     endif()
     target_link_libraries(${_target} PRIVATE ${_library} hamilton_warnings GTest::gtest GTest::gtest_main)
+    # A test that reads files back with OpenImageIO itself (an independent reader).
+    file(STRINGS ${_test} _uses_oiio REGEX "include <OpenImageIO/")
+    if(_uses_oiio)
+      target_link_libraries(${_target} PRIVATE OpenImageIO::OpenImageIO)
+    endif()
     target_compile_definitions(${_target} PRIVATE
       HAMILTON_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
       HAMILTON_BINARY_DIR="${CMAKE_BINARY_DIR}"

@@ -41,7 +41,7 @@ std::string summaryScriptFor(std::string scriptPath)
 SlurmRequest slurmRequest(const SequenceRequest& o, const Sequence& seq, const SlurmOptions& so)
 {
     SlurmRequest r;
-    r.hamilton = selfExecutable();
+    r.hamilton = commandExecutable();
     r.scene = seq.sceneFile;
     r.output = seq.output;
     r.vdb = o.vdb.empty() ? "" : seq.vdb;  // a scene's own output.vdb needs no option

@@ -1,10 +1,10 @@
 #include "image/compare.h"
 
+#include "image/oiio_door.h"
+
 #include "util/format.h"
 #include "util/parallel.h"
 
-#include <OpenImageIO/imagebuf.h>
-#include <OpenImageIO/imagebufalgo.h>
 
 #include <algorithm>
 #include <array>
@@ -503,12 +503,9 @@ namespace {
 /// `values` (each in [0, 1]) through the inferno colour map.
 FloatImage infernoImage(const std::vector<float>& values, int w, int h)
 {
-    OIIO::ImageBuf normalised(OIIO::ImageSpec(w, h, 1, OIIO::TypeDesc::FLOAT));
-    normalised.set_pixels(OIIO::ROI(0, w, 0, h, 0, 1, 0, 1), OIIO::TypeDesc::FLOAT, values.data());
-    OIIO::ImageBuf colours = OIIO::ImageBufAlgo::color_map(normalised, 0, "inferno");
-    if (colours.has_error()) throw Error("heat map: " + colours.geterror());
-    FloatImage out(w, h, {"R", "G", "B"});
-    colours.get_pixels(OIIO::ROI(0, w, 0, h, 0, 1, 0, 3), OIIO::TypeDesc::FLOAT, out.pixels.data());
+    FloatImage out;
+    if (const std::string failure = oiio::door().colourMap(values, w, h, "inferno", out); !failure.empty())
+        throw Error("heat map: " + failure);
     for (float& v : out.pixels) v = std::clamp(v, 0.0f, 1.0f);
     return out;
 }

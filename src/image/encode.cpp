@@ -1,12 +1,9 @@
 #include "image/encode.h"
 
 #include "image/image_io.h"
+#include "image/oiio_door.h"
 #include "util/atomic_file.h"
 #include "util/error.h"
-
-#include <OpenImageIO/imagebuf.h>
-#include <OpenImageIO/imagebufalgo.h>
-#include <OpenImageIO/imageio.h>
 
 #include <algorithm>
 #include <cctype>
@@ -39,13 +36,12 @@ FrameFormat frameFormat(const std::string& path, int width, int height)
     const std::string ext = lowerExtension(path);
     // "f.0001" (a pattern "f.####" without extension) has none either.
     if (ext.find_first_not_of(".0123456789") == std::string::npos) refuse(path, std::string("no extension to choose the format by; write one of ") + kWorking);
-    std::unique_ptr<OIIO::ImageOutput> writer = OIIO::ImageOutput::create(path);
-    if (!writer) {
-        (void)OIIO::geterror();
-        refuse(path, "OpenImageIO has no writer for '" + ext + "'; write one of " + kWorking);
-    }
     FrameFormat f;
-    f.format = writer->format_name();
+    bool alpha = false;
+    // EXR frames are written with OpenEXR (frame_file.h): no need to open OpenImageIO.
+    if (ext == ".exr") f.format = "openexr";
+    else if (!oiio::door().writerFor(path, f.format, alpha).empty())
+        refuse(path, "OpenImageIO has no writer for '" + ext + "'; write one of " + kWorking);
     if (f.format == "openexr") {
         f.encoding = Encoding::Layers;
         f.bits = 32;
@@ -68,7 +64,7 @@ FrameFormat frameFormat(const std::string& path, int width, int height)
     }
     f.encoding = Encoding::Display;
     f.bits = f.format == "tiff" ? 16 : 8;
-    f.alpha = writer->supports("alpha") && f.format != "jpeg" && f.format != "bmp";
+    f.alpha = alpha && f.format != "jpeg" && f.format != "bmp";
     return f;
 }
 
@@ -92,24 +88,23 @@ void writeBeauty(const std::string& path, const Beauty& beauty, const BeautySett
     const FrameFormat format = frameFormat(path, beauty.width, beauty.height);
 
     // The linear, premultiplied beauty as one RGBA float buffer.
-    OIIO::ImageBuf linear(OIIO::ImageSpec(beauty.width, beauty.height, 4, OIIO::TypeDesc::FLOAT));
-    {
-        std::vector<float> rgba(std::size_t(beauty.width) * std::size_t(beauty.height) * 4);
-        for (std::size_t i = 0, n = rgba.size() / 4; i < n; ++i)
-            for (int c = 0; c < 4; ++c) rgba[4 * i + std::size_t(c)] = beauty.planes[std::size_t(c)][i];
-        linear.set_pixels(OIIO::ROI(0, beauty.width, 0, beauty.height, 0, 1, 0, 4), OIIO::TypeDesc::FLOAT,
-                          rgba.data());
-    }
+    const oiio::Door& door = oiio::door();
+    FloatImage linear;
+    linear.width = beauty.width;
+    linear.height = beauty.height;
+    linear.channels = {"R", "G", "B", "A"};
+    linear.pixels.resize(std::size_t(beauty.width) * std::size_t(beauty.height) * 4);
+    for (std::size_t i = 0, n = linear.pixels.size() / 4; i < n; ++i)
+        for (int c = 0; c < 4; ++c) linear.pixels[4 * i + std::size_t(c)] = beauty.planes[std::size_t(c)][i];
     if (settings.width > 0 && settings.width < beauty.width) {
         const int h = std::max(1, int(std::lround(double(beauty.height) * settings.width / beauty.width)));
-        OIIO::ImageBuf small;
-        if (!OIIO::ImageBufAlgo::resize(small, linear, "lanczos3", 0.0f, OIIO::ROI(0, settings.width, 0, h, 0, 1, 0, 4)))
-            refuse(path, "resize failed: " + small.geterror());
+        FloatImage small;
+        if (const std::string failure = door.resize(linear, settings.width, h, "lanczos3", small); !failure.empty())
+            refuse(path, failure);
         linear = std::move(small);
     }
-    const int w = linear.spec().width, h = linear.spec().height;
-    std::vector<float> px(std::size_t(w) * std::size_t(h) * 4);
-    linear.get_pixels(OIIO::ROI(0, w, 0, h, 0, 1, 0, 4), OIIO::TypeDesc::FLOAT, px.data());
+    const int w = linear.width, h = linear.height;
+    const std::vector<float>& px = linear.pixels;
 
     // Encode in place: px becomes the file's channels (nchannels of every 4 used).
     const int nchannels = format.alpha ? 4 : 3;
@@ -133,45 +128,41 @@ void writeBeauty(const std::string& path, const Beauty& beauty, const BeautySett
         }
     }
 
-    OIIO::TypeDesc type = OIIO::TypeDesc::FLOAT;
-    if (format.encoding == Encoding::Display) type = format.bits == 16 ? OIIO::TypeDesc::UINT16 : OIIO::TypeDesc::UINT8;
-    if (format.encoding == Encoding::Layers) type = OIIO::TypeDesc::HALF;
-    OIIO::ImageSpec spec(w, h, nchannels, type);
-    spec.channelnames = nchannels == 4 ? std::vector<std::string>{"R", "G", "B", "A"}
-                                       : std::vector<std::string>{"R", "G", "B"};
-    spec.alpha_channel = nchannels == 4 ? 3 : -1;
-    spec.attribute("oiio:ColorSpace", format.encoding == Encoding::Display ? "sRGB" : "Linear");
-    if (format.encoding == Encoding::Layers) spec.attribute("compression", "zip");
+    oiio::WriteSpec spec;
+    spec.width = w;
+    spec.height = h;
+    spec.type = oiio::PixelType::Float;
+    if (format.encoding == Encoding::Display) spec.type = format.bits == 16 ? oiio::PixelType::UInt16 : oiio::PixelType::UInt8;
+    if (format.encoding == Encoding::Layers) spec.type = oiio::PixelType::Half;
+    spec.channels = nchannels == 4 ? std::vector<std::string>{"R", "G", "B", "A"}
+                                   : std::vector<std::string>{"R", "G", "B"};
+    spec.alphaChannel = nchannels == 4 ? 3 : -1;
+    spec.strings.emplace_back("oiio:ColorSpace", format.encoding == Encoding::Display ? "sRGB" : "Linear");
+    if (format.encoding == Encoding::Layers) spec.strings.emplace_back("compression", "zip");
     if (format.format == "jpeg") {
         // Quality 95 and full-resolution chroma: thin bright edges keep their colour.
-        spec.attribute("Compression", "jpeg:95");
-        spec.attribute("jpeg:subsampling", "4:4:4");
+        spec.strings.emplace_back("Compression", "jpeg:95");
+        spec.strings.emplace_back("jpeg:subsampling", "4:4:4");
     }
     // Straight alpha, as PNG and TIFF's "unassociated" alpha mean it.
-    if (format.alpha && format.encoding == Encoding::Display) spec.attribute("oiio:UnassociatedAlpha", 1);
+    if (format.alpha && format.encoding == Encoding::Display) spec.ints.emplace_back("oiio:UnassociatedAlpha", 1);
     std::string description;
     for (const auto& [key, value] : settings.attributes) {
-        spec.attribute(key, value);
+        spec.strings.emplace_back(key, value);
         if (value.find_first_of(" \t\n=") == std::string::npos && !value.empty())
             description += (description.empty() ? "" : " ") + key + "=" + value;
     }
-    if (!description.empty()) spec.attribute("ImageDescription", description);
+    if (!description.empty()) spec.strings.emplace_back("ImageDescription", description);
 
     AtomicOutput file(path);
-    std::unique_ptr<OIIO::ImageOutput> writer = OIIO::ImageOutput::create(file.temporaryPath());
-    if (!writer) file.fail(OIIO::geterror());
-    if (!writer->open(file.temporaryPath(), spec)) file.fail(writer->geterror());
-    if (!writer->write_image(OIIO::TypeDesc::FLOAT, out.data())) file.fail(writer->geterror());
-    if (!writer->close()) file.fail(writer->geterror());
-    writer.reset();
+    if (const std::string failure = door.write(file.temporaryPath(), spec, out.data()); !failure.empty())
+        file.fail(failure);
     // Read back: a short write the PNG writer did not notice fails here.
-    std::unique_ptr<OIIO::ImageInput> in = OIIO::ImageInput::open(file.temporaryPath());
-    if (!in) file.fail("the written file does not read back: " + OIIO::geterror());
-    std::vector<float> back(out.size());
-    const bool whole = in->spec().width == w && in->spec().height == h &&
-                       in->read_image(0, 0, 0, nchannels, OIIO::TypeDesc::FLOAT, back.data());
-    if (!whole) file.fail("the written file does not read back: " + in->geterror());
-    in->close();
+    FloatImage back;
+    oiio::Header header;
+    const std::string failure = door.readPixels(file.temporaryPath(), back, header);
+    if (!failure.empty() || back.width != w || back.height != h)
+        file.fail("the written file does not read back: " + failure);
     file.commit();
 }
 

@@ -1,11 +1,33 @@
+/// \file frame_file.cpp
+/// Frame files. EXR frames are written and read with OpenEXR directly, so that a
+/// render, `--resume` and `hamilton farm status` never load OpenImageIO (its ~240
+/// libraries cost a process 0.25-0.36 s); other formats go through the module
+/// (image/oiio_door.h). The EXR header is the one OpenImageIO 2.4 wrote for the
+/// same frame (same channels and types, attributes, capDate for DateTime), so old
+/// and new frames resume alike.
+
 #include "image/frame_file.h"
 
+#include "image/oiio_door.h"
 #include "util/atomic_file.h"
 #include "util/error.h"
+#include "util/parallel.h"
 
-#include <OpenImageIO/imageio.h>
+#include <OpenEXR/ImfChannelList.h>
+#include <OpenEXR/ImfFrameBuffer.h>
+#include <OpenEXR/ImfHeader.h>
+#include <OpenEXR/ImfInputFile.h>
+#include <OpenEXR/ImfIntAttribute.h>
+#include <OpenEXR/ImfFloatAttribute.h>
+#include <OpenEXR/ImfOutputFile.h>
+#include <OpenEXR/ImfStandardAttributes.h>
+#include <OpenEXR/ImfStringAttribute.h>
+#include <OpenEXR/ImfThreading.h>
 
+#include <algorithm>
+#include <cctype>
 #include <cstdio>
+#include <ctime>
 #include <cstdlib>
 #include <filesystem>
 #include <memory>
@@ -15,12 +37,56 @@ namespace hamilton::image {
 
 namespace {
 
-/// Sizes OpenEXR's compression pool (OIIO applies "exr_threads" when an EXR
-/// ImageOutput is created).
+/// Sizes OpenEXR's global thread pool, which compresses and decompresses blocks.
 void setExrThreads(int threads)
 {
-    int current = 0;
-    if (!OIIO::getattribute("exr_threads", current) || current != threads) OIIO::attribute("exr_threads", threads);
+    threads = std::max(1, threads);
+    if (Imf::globalThreadCount() != threads) Imf::setGlobalThreadCount(threads);
+}
+
+bool isExrPath(const std::string& path)
+{
+    std::string ext = std::filesystem::path(path).extension().string();
+    std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return char(std::tolower(c)); });
+    return ext == ".exr";
+}
+
+/// OpenEXR's compression for OpenImageIO's name[:level] ("zips:1"); the level
+/// goes to the header (zip and zips: zlib level; dwaa and dwab: quality).
+Imf::Compression compressionOf(const std::string& text, Imf::Header& header)
+{
+    const std::size_t colon = text.find(':');
+    const std::string name = text.substr(0, colon);
+    static const std::pair<const char*, Imf::Compression> kNames[] = {
+        {"none", Imf::NO_COMPRESSION},     {"rle", Imf::RLE_COMPRESSION},   {"zips", Imf::ZIPS_COMPRESSION},
+        {"zip", Imf::ZIP_COMPRESSION},     {"piz", Imf::PIZ_COMPRESSION},   {"pxr24", Imf::PXR24_COMPRESSION},
+        {"b44", Imf::B44_COMPRESSION},     {"b44a", Imf::B44A_COMPRESSION}, {"dwaa", Imf::DWAA_COMPRESSION},
+        {"dwab", Imf::DWAB_COMPRESSION}};
+    for (const auto& [n, c] : kNames) {
+        if (name != n) continue;
+        if (colon != std::string::npos) {
+            const std::string level = text.substr(colon + 1);
+            char* end = nullptr;
+            const double v = std::strtod(level.c_str(), &end);
+            if (level.empty() || *end != '\0') throw ValueError("EXR compression '" + text + "': bad level");
+            if (c == Imf::ZIP_COMPRESSION || c == Imf::ZIPS_COMPRESSION) header.zipCompressionLevel() = int(v);
+            if (c == Imf::DWAA_COMPRESSION || c == Imf::DWAB_COMPRESSION) header.dwaCompressionLevel() = float(v);
+        }
+        return c;
+    }
+    throw ValueError("EXR compression '" + text + "' is not one of OpenEXR's (none, rle, zips, zip, piz, pxr24, "
+                     "b44, b44a, dwaa, dwab)");
+}
+
+/// "YYYY:MM:DD HH:MM:SS", local time: the EXR capDate OpenImageIO writes as DateTime.
+std::string captureDate()
+{
+    const std::time_t now = std::time(nullptr);
+    std::tm local{};
+    localtime_r(&now, &local);
+    char buffer[32];
+    std::strftime(buffer, sizeof buffer, "%Y:%m:%d %H:%M:%S", &local);
+    return buffer;
 }
 
 /// The value of `key` among the `key=value` words of `text`, or "".
@@ -53,95 +119,154 @@ bool endsWithJpegEoi(const std::string& path)
     return ok && tail[0] == 0xFF && tail[1] == 0xD9;
 }
 
+/// An EXR header attribute as text (string, int, float), or nothing.
+std::optional<std::string> exrAttribute(const Imf::Header& header, const std::string& name)
+{
+    if (const auto* s = header.findTypedAttribute<Imf::StringAttribute>(name)) return s->value();
+    if (const auto* i = header.findTypedAttribute<Imf::IntAttribute>(name)) return std::to_string(i->value());
+    if (const auto* f = header.findTypedAttribute<Imf::FloatAttribute>(name)) {
+        char buffer[32];
+        std::snprintf(buffer, sizeof buffer, "%.9g", double(f->value()));
+        return std::string(buffer);
+    }
+    return std::nullopt;
+}
+
+/// Every pixel of an open EXR decodes (into a scratch buffer of the file's own types).
+bool exrPixelsRead(Imf::InputFile& in)
+{
+    const Imath::Box2i dw = in.header().dataWindow();
+    const std::size_t width = std::size_t(dw.max.x - dw.min.x + 1);
+    std::size_t pixelBytes = 0;
+    for (auto c = in.header().channels().begin(); c != in.header().channels().end(); ++c)
+        pixelBytes += c.channel().type == Imf::HALF ? 2 : 4;
+    if (!in.isComplete() || pixelBytes == 0) return false;
+    // Decode in bands of rows so a large frame does not need a second frame of memory.
+    const int height = dw.max.y - dw.min.y + 1;
+    const int band = std::min(height, int(std::max<std::size_t>(16, (std::size_t(16) << 20) / (width * pixelBytes))));
+    std::vector<char> buffer(width * pixelBytes * std::size_t(band));
+    for (int y0 = dw.min.y; y0 <= dw.max.y; y0 += band) {
+        const int y1 = std::min(dw.max.y, y0 + band - 1);
+        Imf::FrameBuffer fb;
+        std::size_t offset = 0;
+        // Base pointers are for pixel (0, 0) of the data window's coordinates.
+        char* origin = buffer.data() - std::ptrdiff_t(dw.min.x) * std::ptrdiff_t(pixelBytes) -
+                       std::ptrdiff_t(y0) * std::ptrdiff_t(width * pixelBytes);
+        for (auto c = in.header().channels().begin(); c != in.header().channels().end(); ++c) {
+            fb.insert(c.name(), Imf::Slice(c.channel().type, origin + offset, pixelBytes, width * pixelBytes));
+            offset += c.channel().type == Imf::HALF ? 2 : 4;
+        }
+        in.setFrameBuffer(fb);
+        in.readPixels(y0, y1);
+    }
+    return true;
+}
+
+FrameStamp readExrStamp(const std::string& path, bool readPixels)
+{
+    FrameStamp stamp;
+    try {
+        setExrThreads(threadCount());
+        Imf::InputFile in(path.c_str());
+        const Imf::Header& header = in.header();
+        const Imath::Box2i dw = header.dataWindow();
+        stamp.width = dw.max.x - dw.min.x + 1;
+        stamp.height = dw.max.y - dw.min.y + 1;
+        stamp.frame = parseInt(exrAttribute(header, "hamilton:frame").value_or(""));
+        stamp.sceneHash = exrAttribute(header, "hamilton:scene_hash").value_or("");
+        stamp.renderMode = exrAttribute(header, "hamilton:render_mode").value_or("");
+        stamp.preview = exrAttribute(header, "hamilton:preview").value_or("");
+        stamp.readable = !readPixels || exrPixelsRead(in);
+    } catch (const std::exception&) {
+        stamp.readable = false;  // not an EXR, cut short, corrupt: the frame is not there
+    }
+    return stamp;
+}
+
+
 } // namespace
 
 void writeLayers(const std::string& path, const LayeredImage& image)
 {
     if (image.width <= 0 || image.height <= 0 || image.channels.empty() || !image.pixels)
         throw ValueError("writeLayers: empty image for " + path);
-    OIIO::ImageSpec spec(image.width, image.height, int(image.channels.size()), OIIO::TypeDesc::FLOAT);
-    spec.channelnames.clear();
-    spec.channelformats.clear();
+    Imf::Header header(image.width, image.height);
+    header.compression() = compressionOf(image.compression, header);
+    std::size_t pixelBytes = 0;
     for (const LayerChannel& c : image.channels) {
-        spec.channelnames.push_back(c.name);
-        spec.channelformats.push_back(c.half ? OIIO::TypeDesc::HALF : OIIO::TypeDesc::FLOAT);
+        header.channels().insert(c.name, Imf::Channel(c.half ? Imf::HALF : Imf::FLOAT));
+        pixelBytes += c.half ? 2 : 4;
     }
-    spec.alpha_channel = image.alphaChannel;
-    spec.z_channel = image.depthChannel;
-    spec.attribute("compression", image.compression);
-    spec.attribute("oiio:ColorSpace", "Linear");
-    for (const auto& [key, value] : image.ints) spec.attribute(key, value);
-    for (const auto& [key, value] : image.strings) spec.attribute(key, value);
+    Imf::addCapDate(header, captureDate());
+    for (const auto& [key, value] : image.ints) header.insert(key, Imf::IntAttribute(value));
+    for (const auto& [key, value] : image.strings) header.insert(key, Imf::StringAttribute(value));
 
+    // The caller's interleaved buffer, one slice per channel: no conversion, all
+    // scanlines in one call, compressed on OpenEXR's pool.
+    Imf::FrameBuffer fb;
+    const std::size_t rowBytes = pixelBytes * std::size_t(image.width);
+    std::size_t offset = 0;
+    for (const LayerChannel& c : image.channels) {
+        char* base = const_cast<char*>(reinterpret_cast<const char*>(image.pixels)) + offset;
+        fb.insert(c.name, Imf::Slice(c.half ? Imf::HALF : Imf::FLOAT, base, pixelBytes, rowBytes));
+        offset += c.half ? 2 : 4;
+    }
     setExrThreads(image.threads);
     AtomicOutput out(path);
-    std::unique_ptr<OIIO::ImageOutput> writer = OIIO::ImageOutput::create(out.temporaryPath());
-    if (!writer) out.fail(OIIO::geterror());
-    if (!writer->open(out.temporaryPath(), spec)) out.fail(writer->geterror());
-    // Native data (TypeDesc::UNKNOWN): no conversion; all scanlines in one call.
-    if (!writer->write_scanlines(0, image.height, 0, OIIO::TypeDesc::UNKNOWN, image.pixels))
-        out.fail(writer->geterror());
-    if (!writer->close()) out.fail(writer->geterror());
-    writer.reset();
+    try {
+        Imf::OutputFile file(out.temporaryPath().c_str(), header);
+        file.setFrameBuffer(fb);
+        file.writePixels(image.height);
+    } catch (const std::exception& e) {
+        out.fail(e.what());
+    }
     out.commit();
 }
 
 FrameStamp readFrameStamp(const std::string& path, bool readPixels)
 {
-    FrameStamp stamp;
     std::error_code ec;
-    if (!std::filesystem::is_regular_file(path, ec)) return stamp;
-    std::unique_ptr<OIIO::ImageInput> in = OIIO::ImageInput::open(path);
-    if (!in) {
-        (void)OIIO::geterror();
-        return stamp;
-    }
-    const OIIO::ImageSpec spec = in->spec();
+    if (!std::filesystem::is_regular_file(path, ec)) return {};
+    if (isExrPath(path)) return readExrStamp(path, readPixels);
+    FrameStamp stamp;
+    oiio::Header spec;
+    FloatImage pixels;
+    const std::string failure =
+        readPixels ? oiio::door().readPixels(path, pixels, spec) : oiio::door().readHeader(path, spec);
     stamp.width = spec.width;
     stamp.height = spec.height;
-    const std::string description = spec.get_string_attribute("ImageDescription");
+    const std::string* described = spec.attribute("ImageDescription");
     const auto text = [&](const std::string& key) {
-        const std::string v = spec.get_string_attribute(key);
-        return v.empty() ? describedValue(description, key) : v;
+        const std::string* v = spec.attribute(key);
+        return v && !v->empty() ? *v : described ? describedValue(*described, key) : "";
     };
-    if (const OIIO::ParamValue* f = spec.find_attribute("hamilton:frame", OIIO::TypeDesc::INT))
-        stamp.frame = f->get_int();
-    else
-        stamp.frame = parseInt(text("hamilton:frame"));
+    stamp.frame = parseInt(text("hamilton:frame"));
     stamp.sceneHash = text("hamilton:scene_hash");
     stamp.renderMode = text("hamilton:render_mode");
-    stamp.preview = spec.get_string_attribute("hamilton:preview");
-    stamp.readable = true;
-    if (readPixels) {
-        // The pixels must read back: a truncated file has a valid header.
-        std::vector<float> pixels(std::size_t(spec.width) * std::size_t(spec.height) * std::size_t(spec.nchannels));
-        stamp.readable = in->read_image(0, 0, 0, spec.nchannels, OIIO::TypeDesc::FLOAT, pixels.data());
-        if (!stamp.readable) (void)in->geterror();
-        // libjpeg fills a cut-short JPEG with grey and OIIO reports no error: a
-        // whole JPEG ends with the EOI marker FF D9.
-        if (stamp.readable && std::string(in->format_name()) == "jpeg") stamp.readable = endsWithJpegEoi(path);
-    }
-    in->close();
+    const std::string* preview = spec.attribute("hamilton:preview");
+    stamp.preview = preview ? *preview : "";
+    // The pixels must read back: a truncated file has a valid header. libjpeg fills
+    // a cut-short JPEG with grey and reports no error: a whole JPEG ends with EOI.
+    stamp.readable = failure.empty() && (spec.format != "jpeg" || !readPixels || endsWithJpegEoi(path));
     return stamp;
 }
 
 std::optional<std::string> readHeaderAttribute(const std::string& path, const std::string& name)
 {
-    std::unique_ptr<OIIO::ImageInput> in = OIIO::ImageInput::open(path);
-    if (!in) {
-        (void)OIIO::geterror();
-        return std::nullopt;
+    std::error_code ec;
+    if (!std::filesystem::is_regular_file(path, ec)) return std::nullopt;
+    if (isExrPath(path)) {
+        try {
+            Imf::InputFile in(path.c_str());
+            return exrAttribute(in.header(), name);
+        } catch (const std::exception&) {
+            return std::nullopt;
+        }
     }
-    const OIIO::ParamValue* p = in->spec().find_attribute(name);
-    std::optional<std::string> value;
-    if (p && p->type() == OIIO::TypeDesc::STRING) value = p->get_string();
-    else if (p && p->type() == OIIO::TypeDesc::FLOAT) {
-        char buffer[32];
-        std::snprintf(buffer, sizeof buffer, "%.9g", double(p->get_float()));
-        value = buffer;
-    } else if (p && p->type() == OIIO::TypeDesc::INT) value = std::to_string(p->get_int());
-    in->close();
-    return value;
+    oiio::Header spec;
+    if (!oiio::door().readHeader(path, spec).empty()) return std::nullopt;
+    const std::string* value = spec.attribute(name);
+    return value ? std::optional<std::string>(*value) : std::nullopt;
 }
 
 } // namespace hamilton::image

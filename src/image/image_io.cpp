@@ -1,10 +1,8 @@
 #include "image/image_io.h"
 
+#include "image/oiio_door.h"
 #include "util/atomic_file.h"
 #include "util/error.h"
-
-#include <OpenImageIO/filesystem.h>
-#include <OpenImageIO/imageio.h>
 
 #include <algorithm>
 #include <cmath>
@@ -39,67 +37,56 @@ FloatImage readImage(const std::string& path)
         throw IoError("cannot read '" + path + "': no such file");
     if (std::filesystem::is_directory(path, ec))
         throw IoError("cannot read '" + path + "': is a directory");
-    auto input = OIIO::ImageInput::open(path);
-    if (!input) {
-        std::string reason = OIIO::geterror();
-        if (reason.empty()) reason = "not an image OpenImageIO can read";
-        throw IoError("cannot read '" + path + "': " + reason);
-    }
-    const OIIO::ImageSpec& spec = input->spec();
     FloatImage image;
-    image.width = spec.width;
-    image.height = spec.height;
-    for (int c = 0; c < spec.nchannels; ++c) {
-        std::string name = c < int(spec.channelnames.size()) ? spec.channelnames[c] : "";
-        if (name.empty()) name = "channel" + std::to_string(c);
-        image.channels.push_back(name);
-    }
-    image.pixels.resize(image.pixelCount() * image.channels.size());
-    if (!input->read_image(0, 0, 0, spec.nchannels, OIIO::TypeDesc::FLOAT, image.pixels.data())) {
-        std::string reason = input->geterror();
-        if (reason.empty()) reason = "read failed";
-        throw IoError("cannot read '" + path + "': " + reason);
-    }
-    input->close();
+    oiio::Header header;
+    const std::string failure = oiio::door().readPixels(path, image, header);
+    if (!failure.empty()) throw IoError("cannot read '" + path + "': " + failure);
     return image;
 }
+
+namespace {
+
+/// Values clamped to [0, 1] for an integer format (NaN to 0, infinities to 0 or 1).
+std::vector<float> clampedValues(const std::vector<float>& values)
+{
+    std::vector<float> clamped(values.size());
+    std::transform(values.begin(), values.end(), clamped.begin(), [](float v) {
+        return std::isfinite(v) ? std::clamp(v, 0.0f, 1.0f) : (v > 0 ? 1.0f : 0.0f);
+    });
+    return clamped;
+}
+
+} // namespace
 
 void writeImage(const FloatImage& image, const std::string& path)
 {
     AtomicOutput out(path);
-    auto output = OIIO::ImageOutput::create(path);
-    if (!output) throw IoError("cannot write '" + path + "': " + OIIO::geterror());
-    const std::string format = output->format_name();
+    const oiio::Door& door = oiio::door();
+    std::string format;
+    bool alpha = false;
+    if (const std::string failure = door.writerFor(path, format, alpha); !failure.empty())
+        throw IoError("cannot write '" + path + "': " + failure);
     const bool isExr = format == "openexr";
-    OIIO::ImageSpec spec(image.width, image.height, image.channelCount(),
-                         isExr ? OIIO::TypeDesc::FLOAT : OIIO::TypeDesc::UINT8);
-    spec.channelnames = image.channels;
-    spec.alpha_channel = image.channelIndex("A");
-    if (isExr) spec.attribute("compression", "zip");
-    spec.attribute("Software", "hamilton diff");
-    std::vector<float> clamped;
-    const float* data = image.pixels.data();
-    if (!isExr) {
-        clamped.resize(image.pixels.size());
-        std::transform(image.pixels.begin(), image.pixels.end(), clamped.begin(), [](float v) {
-            return std::isfinite(v) ? std::clamp(v, 0.0f, 1.0f) : (v > 0 ? 1.0f : 0.0f);
-        });
-        data = clamped.data();
-    }
-    if (!output->open(out.temporaryPath(), spec) ||
-        !output->write_image(OIIO::TypeDesc::FLOAT, data) || !output->close())
-        out.fail(output->geterror());
+    oiio::WriteSpec spec;
+    spec.width = image.width;
+    spec.height = image.height;
+    spec.channels = image.channels;
+    spec.alphaChannel = image.channelIndex("A");
+    spec.type = isExr ? oiio::PixelType::Float : oiio::PixelType::UInt8;
+    if (isExr) spec.strings.emplace_back("compression", "zip");
+    spec.strings.emplace_back("Software", "hamilton diff");
+    const std::vector<float> clamped = isExr ? std::vector<float>() : clampedValues(image.pixels);
+    if (const std::string failure = door.write(out.temporaryPath(), spec, isExr ? image.pixels.data() : clamped.data());
+        !failure.empty())
+        out.fail(failure);
     // Some writers (PNG through libpng) do not see a failed write(2): a full disk
     // leaves a short file and no error. The file must read back before it counts.
-    auto check = OIIO::ImageInput::open(out.temporaryPath());
-    std::vector<float> back(image.pixels.size());
-    if (!check || check->spec().width != image.width || check->spec().height != image.height ||
-        check->spec().nchannels != image.channelCount() ||
-        !check->read_image(0, 0, 0, image.channelCount(), OIIO::TypeDesc::FLOAT, back.data())) {
-        const std::string reason = check ? check->geterror() : OIIO::geterror();
-        out.fail("the file written does not read back (" + reason + ")");
-    }
-    check->close();
+    FloatImage back;
+    oiio::Header header;
+    const std::string failure = door.readPixels(out.temporaryPath(), back, header);
+    if (!failure.empty() || back.width != image.width || back.height != image.height ||
+        back.channelCount() != image.channelCount())
+        out.fail("the file written does not read back (" + failure + ")");
     out.commit();
 }
 
@@ -146,22 +133,15 @@ FloatImage shrinkToWidth(const FloatImage& image, int maxWidth)
 
 std::vector<unsigned char> encodePng(const FloatImage& image)
 {
-    // OIIO 2.4's PNG writer accepts an in-memory IOProxy.
+    oiio::WriteSpec spec;
+    spec.width = image.width;
+    spec.height = image.height;
+    spec.channels = image.channels;
+    spec.type = oiio::PixelType::UInt8;
     std::vector<unsigned char> bytes;
-    OIIO::Filesystem::IOVecOutput proxy(bytes);
-    auto output = OIIO::ImageOutput::create("png");
-    if (!output) throw IoError("cannot encode PNG: " + OIIO::geterror());
-    OIIO::ImageSpec spec(image.width, image.height, image.channelCount(), OIIO::TypeDesc::UINT8);
-    spec.channelnames = image.channels;
-    OIIO::Filesystem::IOProxy* proxyPtr = &proxy;
-    spec.attribute("oiio:ioproxy", OIIO::TypeDesc::PTR, &proxyPtr);
-    std::vector<float> clamped(image.pixels.size());
-    std::transform(image.pixels.begin(), image.pixels.end(), clamped.begin(), [](float v) {
-        return std::isfinite(v) ? std::clamp(v, 0.0f, 1.0f) : (v > 0 ? 1.0f : 0.0f);
-    });
-    if (!output->open("memory.png", spec) ||
-        !output->write_image(OIIO::TypeDesc::FLOAT, clamped.data()) || !output->close())
-        throw IoError("cannot encode PNG: " + output->geterror());
+    const std::vector<float> clamped = clampedValues(image.pixels);
+    if (const std::string failure = oiio::door().encode("png", spec, clamped.data(), bytes); !failure.empty())
+        throw IoError("cannot encode PNG: " + failure);
     return bytes;
 }
 

@@ -1,12 +1,12 @@
 #include "image/movie.h"
 
 #include "image/image_io.h"
+#include "image/oiio_door.h"
 #include "image/sheet.h"
 #include "util/atomic_file.h"
 #include "util/error.h"
 #include "util/process.h"
 
-#include <OpenImageIO/imageio.h>
 
 #include <cmath>
 #include <cstdio>
@@ -56,11 +56,11 @@ void writeMovie(const std::map<int, std::string>& frames, const std::string& pat
         throw IoError("cannot write '" + path +
                       "': ffmpeg is not installed (no ffmpeg on PATH; install the Debian package ffmpeg)");
 
-    std::unique_ptr<OIIO::ImageInput> first = OIIO::ImageInput::open(frames.begin()->second);
-    if (!first) throw IoError("cannot read '" + frames.begin()->second + "': " + OIIO::geterror());
-    const int w = width > 0 ? width : first->spec().width;
-    const int h = std::max(1, int(std::lround(double(w) * first->spec().height / first->spec().width)));
-    first.reset();
+    oiio::Header first;
+    if (const std::string failure = oiio::door().readHeader(frames.begin()->second, first); !failure.empty())
+        throw IoError("cannot read '" + frames.begin()->second + "': " + failure);
+    const int w = width > 0 ? width : first.width;
+    const int h = std::max(1, int(std::lround(double(w) * first.height / first.width)));
 
     AtomicOutput out(path);
     TemporaryFolder pictures;

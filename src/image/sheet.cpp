@@ -1,12 +1,9 @@
 #include "image/sheet.h"
 
 #include "image/encode.h"
+#include "image/oiio_door.h"
 #include "util/atomic_file.h"
 #include "util/error.h"
-
-#include <OpenImageIO/imagebuf.h>
-#include <OpenImageIO/imagebufalgo.h>
-#include <OpenImageIO/imageio.h>
 
 #include <algorithm>
 #include <cmath>
@@ -47,23 +44,26 @@ FloatImage displayFrame(const std::string& path, int width, int height)
 {
     std::error_code ec;
     if (!std::filesystem::is_regular_file(path, ec)) throw IoError("cannot read '" + path + "': no such file");
-    OIIO::ImageBuf in(path);
-    if (!in.read(0, 0, true, OIIO::TypeDesc::FLOAT)) {
-        std::string reason = in.geterror();
-        throw IoError("cannot read '" + path + "': " + (reason.empty() ? "not an image" : reason));
-    }
-    const OIIO::ImageSpec& spec = in.spec();
-    const int rgb = spec.channelindex("R") >= 0 && spec.channelindex("G") >= 0 && spec.channelindex("B") >= 0;
-    const int order[3] = {rgb ? spec.channelindex("R") : 0, rgb ? spec.channelindex("G") : 0,
-                          rgb ? spec.channelindex("B") : 0};
-    OIIO::ImageBuf colour = OIIO::ImageBufAlgo::channels(in, 3, order);
-    OIIO::ImageBuf scaled;
-    if (!OIIO::ImageBufAlgo::resize(scaled, colour, "lanczos3", 0.0f, OIIO::ROI(0, width, 0, height, 0, 1, 0, 3)))
-        throw IoError("cannot read '" + path + "': resize failed: " + scaled.geterror());
-    FloatImage out(width, height, {"R", "G", "B"});
-    scaled.get_pixels(OIIO::ROI(0, width, 0, height, 0, 1, 0, 3), OIIO::TypeDesc::FLOAT, out.pixels.data());
-    const bool linear = in.nativespec().format.is_floating_point();
-    for (float& v : out.pixels) v = linear ? displayValue(v, View::Standard) : std::clamp(v, 0.0f, 1.0f);
+    const oiio::Door& door = oiio::door();
+    FloatImage in;
+    oiio::Header header;
+    if (const std::string failure = door.readPixels(path, in, header); !failure.empty())
+        throw IoError("cannot read '" + path + "': " + failure);
+    const int r = in.channelIndex("R"), g = in.channelIndex("G"), b = in.channelIndex("B");
+    const bool rgb = r >= 0 && g >= 0 && b >= 0;
+    const int order[3] = {rgb ? r : 0, rgb ? g : 0, rgb ? b : 0};
+    FloatImage colour;
+    colour.width = in.width;
+    colour.height = in.height;
+    colour.channels = {"R", "G", "B"};
+    colour.pixels.resize(in.pixelCount() * 3);
+    for (std::size_t i = 0, n = in.pixelCount(); i < n; ++i)
+        for (int c = 0; c < 3; ++c)
+            colour.pixels[3 * i + std::size_t(c)] = in.pixels[i * std::size_t(in.channelCount()) + std::size_t(order[c])];
+    FloatImage out;
+    if (const std::string failure = door.resize(colour, width, height, "lanczos3", out); !failure.empty())
+        throw IoError("cannot read '" + path + "': " + failure);
+    for (float& v : out.pixels) v = header.floating ? displayValue(v, View::Standard) : std::clamp(v, 0.0f, 1.0f);
     return out;
 }
 
@@ -74,49 +74,54 @@ SheetLayout writeContactSheet(const std::map<int, std::string>& frames, const st
     checkOutputPath(path);
     const std::string font = labelFont();
     // The first frame's size sets the tiles' aspect.
-    std::unique_ptr<OIIO::ImageInput> first = OIIO::ImageInput::open(frames.begin()->second);
-    if (!first) throw IoError("cannot read '" + frames.begin()->second + "': " + OIIO::geterror());
-    const SheetLayout layout =
-        sheetLayout(int(frames.size()), first->spec().width, first->spec().height, columns, tileWidth);
-    first.reset();
+    const oiio::Door& door = oiio::door();
+    oiio::Header first;
+    if (const std::string failure = door.readHeader(frames.begin()->second, first); !failure.empty())
+        throw IoError("cannot read '" + frames.begin()->second + "': " + failure);
+    const SheetLayout layout = sheetLayout(int(frames.size()), first.width, first.height, columns, tileWidth);
 
-    OIIO::ImageBuf sheet(OIIO::ImageSpec(layout.width, layout.height, 3, OIIO::TypeDesc::FLOAT));
-    const float grey[3] = {kSheetGrey, kSheetGrey, kSheetGrey};
-    OIIO::ImageBufAlgo::fill(sheet, grey);
+    FloatImage sheet(layout.width, layout.height, {"R", "G", "B"}, kSheetGrey);
     const float white[3] = {1, 1, 1};
+    // Copies a w × h block between the sheet at (x0, y0) and `block` (either way).
+    const auto copyBlock = [&](FloatImage& block, int x0, int y0, bool intoSheet) {
+        for (int y = 0; y < block.height; ++y)
+            for (int x = 0; x < block.width; ++x)
+                for (int c = 0; c < 3; ++c) {
+                    float& s = sheet.at(x0 + x, y0 + y, c);
+                    float& t = block.at(x, y, c);
+                    if (intoSheet) s = t;
+                    else t = s;
+                }
+    };
     int k = 0;
     for (const auto& [frame, file] : frames) {
-        const FloatImage tile = displayFrame(file, layout.tileWidth, layout.tileHeight);
+        FloatImage tile = displayFrame(file, layout.tileWidth, layout.tileHeight);
         const int x0 = layout.tileX(k), y0 = layout.tileY(k);
-        sheet.set_pixels(OIIO::ROI(x0, x0 + layout.tileWidth, y0, y0 + layout.tileHeight, 0, 1, 0, 3),
-                         OIIO::TypeDesc::FLOAT, tile.pixels.data());
-        const OIIO::ROI strip(x0, x0 + layout.tileWidth, layout.labelY(k), layout.labelY(k) + kSheetLabelHeight, 0,
-                              1, 0, 3);
-        if (!OIIO::ImageBufAlgo::render_text(sheet, x0 + 4, layout.labelY(k) + kSheetLabelHeight - 5,
-                                             std::to_string(frame), kSheetFontSize, font, white,
-                                             OIIO::ImageBufAlgo::TextAlignX::Left,
-                                             OIIO::ImageBufAlgo::TextAlignY::Baseline, 0, strip))
-            throw IoError("cannot label frame " + std::to_string(frame) + ": " + sheet.geterror());
+        copyBlock(tile, x0, y0, true);
+        // The label is drawn into its strip alone (the module copies what it draws on).
+        FloatImage strip(layout.tileWidth, kSheetLabelHeight, {"R", "G", "B"});
+        copyBlock(strip, x0, layout.labelY(k), false);
+        if (const std::string failure = door.drawText(strip, 4, kSheetLabelHeight - 5, std::to_string(frame),
+                                                      kSheetFontSize, font, white);
+            !failure.empty())
+            throw IoError("cannot label frame " + std::to_string(frame) + ": " + failure);
+        copyBlock(strip, x0, layout.labelY(k), true);
         ++k;
     }
 
     AtomicOutput out(path);
-    std::unique_ptr<OIIO::ImageOutput> writer = OIIO::ImageOutput::create(out.temporaryPath());
-    if (!writer) out.fail(OIIO::geterror());
-    OIIO::ImageSpec spec(layout.width, layout.height, 3, OIIO::TypeDesc::UINT8);
-    spec.attribute("oiio:ColorSpace", "sRGB");
-    spec.attribute("Software", "hamilton preview");
-    std::vector<float> pixels(std::size_t(layout.width) * std::size_t(layout.height) * 3);
-    sheet.get_pixels(OIIO::ROI(0, layout.width, 0, layout.height, 0, 1, 0, 3), OIIO::TypeDesc::FLOAT, pixels.data());
-    if (!writer->open(out.temporaryPath(), spec)) out.fail(writer->geterror());
-    if (!writer->write_image(OIIO::TypeDesc::FLOAT, pixels.data())) out.fail(writer->geterror());
-    if (!writer->close()) out.fail(writer->geterror());
-    writer.reset();
-    std::unique_ptr<OIIO::ImageInput> back = OIIO::ImageInput::open(out.temporaryPath());
-    if (!back || back->spec().width != layout.width ||
-        !back->read_image(0, 0, 0, 3, OIIO::TypeDesc::FLOAT, pixels.data()))
+    oiio::WriteSpec spec;
+    spec.width = layout.width;
+    spec.height = layout.height;
+    spec.channels = {"R", "G", "B"};
+    spec.type = oiio::PixelType::UInt8;
+    spec.strings = {{"oiio:ColorSpace", "sRGB"}, {"Software", "hamilton preview"}};
+    if (const std::string failure = door.write(out.temporaryPath(), spec, sheet.pixels.data()); !failure.empty())
+        out.fail(failure);
+    FloatImage back;
+    oiio::Header header;
+    if (!door.readPixels(out.temporaryPath(), back, header).empty() || back.width != layout.width)
         out.fail("the written sheet does not read back");
-    back->close();
     out.commit();
     return layout;
 }

@@ -86,4 +86,12 @@ std::string selfExecutable()
     return self.string();
 }
 
+std::string commandExecutable()
+{
+    const std::filesystem::path self = selfExecutable();
+    if (self.filename() != "hamilton-engine") return self.string();
+    const std::filesystem::path front = self.parent_path() / "hamilton";
+    return ::access(front.c_str(), X_OK) == 0 ? front.string() : self.string();
+}
+
 } // namespace hamilton

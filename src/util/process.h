@@ -22,4 +22,9 @@ ProgramResult runProgram(const std::vector<std::string>& args);
 /// The absolute path of the running executable (/proc/self/exe). Throws IoError.
 std::string selfExecutable();
 
+/// The `hamilton` command to name in scripts and messages: the running executable,
+/// or, when that is the engine (`hamilton-engine`, which the `hamilton` front
+/// hands its heavy commands to), the `hamilton` beside it. Throws IoError.
+std::string commandExecutable();
+
 } // namespace hamilton

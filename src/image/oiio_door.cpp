@@ -1,0 +1,85 @@
+#include "image/oiio_door.h"
+
+#include "util/error.h"
+
+#include <dlfcn.h>
+
+#include <atomic>
+#include <cstdlib>
+#include <filesystem>
+#include <mutex>
+
+#ifndef HAMILTON_MODULE_DIR
+#define HAMILTON_MODULE_DIR ""
+#endif
+
+namespace hamilton::image::oiio {
+
+namespace {
+
+constexpr const char* kModuleName = "libhamilton_oiio.so";
+
+std::atomic<bool> gOpened{false};
+
+/// Where the module may be, in the order of oiio_door.h.
+std::vector<std::string> candidates()
+{
+    std::vector<std::string> paths;
+    if (const char* env = std::getenv("HAMILTON_OIIO_MODULE"); env && *env) paths.emplace_back(env);
+    std::error_code ec;
+    const std::filesystem::path self = std::filesystem::read_symlink("/proc/self/exe", ec);
+    if (!ec) {
+        paths.push_back((self.parent_path() / kModuleName).string());
+        paths.push_back((self.parent_path().parent_path() / "lib" / "hamilton" / kModuleName).string());
+    }
+    if (*HAMILTON_MODULE_DIR) paths.push_back((std::filesystem::path(HAMILTON_MODULE_DIR) / kModuleName).string());
+    return paths;
+}
+
+const Door* open(std::string& failure)
+{
+    for (const std::string& path : candidates()) {
+        std::error_code ec;
+        if (!std::filesystem::is_regular_file(path, ec)) {
+            failure += "\n  " + path + ": not there";
+            continue;
+        }
+        void* handle = dlopen(path.c_str(), RTLD_NOW | RTLD_LOCAL);
+        if (!handle) {
+            const char* why = dlerror();
+            failure += "\n  " + path + ": " + (why ? why : "dlopen failed");
+            continue;
+        }
+        using Entry = const Door* (*)();
+        auto entry = reinterpret_cast<Entry>(dlsym(handle, kDoorSymbol));
+        const Door* d = entry ? entry() : nullptr;
+        if (!d || d->version != kDoorVersion || d->size != sizeof(Door)) {
+            failure += "\n  " + path + ": not a module of this version of hamilton (rebuild it)";
+            dlclose(handle);
+            continue;
+        }
+        return d;  // never closed: OpenImageIO keeps threads and plugins
+    }
+    return nullptr;
+}
+
+} // namespace
+
+const Door& door()
+{
+    static std::once_flag once;
+    static const Door* opened = nullptr;
+    static std::string failure;
+    std::call_once(once, [] {
+        opened = open(failure);
+        gOpened = opened != nullptr;
+    });
+    if (!opened)
+        throw IoError("cannot load OpenImageIO, which this needs: " + std::string(kModuleName) +
+                      " was not found or did not load; looked in:" + failure);
+    return *opened;
+}
+
+bool doorOpened() { return gOpened; }
+
+} // namespace hamilton::image::oiio

@@ -1,0 +1,153 @@
+// Tests of EXR frame files written and read with OpenEXR directly
+// (image/frame_file.h): the pixels read back bitwise by OpenImageIO (an
+// independent reader, through readImage), in the channels' own types; the header
+// attributes the frame's stamp is made of; a file cut short or not an EXR is not
+// a frame; and none of this opens the OpenImageIO module (image/oiio_door.h).
+
+#include "image/frame_file.h"
+#include "image/image_io.h"
+#include "image/oiio_door.h"
+#include "util/error.h"
+
+#include <gtest/gtest.h>
+
+#include <Imath/half.h>
+
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <unistd.h>
+
+using namespace hamilton;
+using namespace hamilton::image;
+
+namespace {
+
+namespace fs = std::filesystem;
+
+constexpr int kW = 37, kH = 23;  // odd sizes: no row or block boundary is special
+
+struct Frame {
+    std::vector<LayerChannel> channels = {{"R", true}, {"A", true}, {"Z", false}, {"N.X", false}};
+    std::vector<unsigned char> bytes;
+    std::size_t pixelBytes = 2 + 2 + 4 + 4;
+
+    /// Channel c of pixel i as float (what it holds in its own type).
+    float value(int i, int c) const
+    {
+        if (c < 2) return float(Imath::half(0.001f * float(i) + 0.25f * float(c)));
+        return c == 2 ? 1e-3f * float(i * i) + 0.123456789f : -float(i) / 7.0f;
+    }
+
+    Frame()
+    {
+        bytes.resize(pixelBytes * kW * kH);
+        for (int i = 0; i < kW * kH; ++i) {
+            unsigned char* p = bytes.data() + pixelBytes * std::size_t(i);
+            for (int c = 0; c < 2; ++c) {
+                const Imath::half h(value(i, c));
+                std::memcpy(p + 2 * c, &h, 2);
+            }
+            const float z = value(i, 2), n = value(i, 3);
+            std::memcpy(p + 4, &z, 4);
+            std::memcpy(p + 8, &n, 4);
+        }
+    }
+
+    LayeredImage image(const std::string& compression) const
+    {
+        LayeredImage l;
+        l.width = kW;
+        l.height = kH;
+        l.channels = channels;
+        l.alphaChannel = 1;
+        l.depthChannel = 2;
+        l.pixels = bytes.data();
+        l.compression = compression;
+        l.threads = 2;
+        l.ints = {{"hamilton:frame", 42}};
+        l.strings = {{"hamilton:scene_hash", "0123456789abcdef"}, {"hamilton:render_mode", "volume"},
+                     {"hamilton:render_seconds", "1.250"}};
+        return l;
+    }
+};
+
+std::string tempPath(const std::string& name)
+{
+    const fs::path dir = fs::temp_directory_path() / ("hamilton_frame_file_" + std::to_string(::getpid()));
+    fs::create_directories(dir);
+    return (dir / name).string();
+}
+
+} // namespace
+
+TEST(FrameFile, ExrStampReadsBackWithoutOpeningOpenImageIO)
+{
+    const Frame frame;
+    const std::string path = tempPath("stamp.exr");
+    writeLayers(path, frame.image("zips:1"));
+    const FrameStamp stamp = readFrameStamp(path);
+    EXPECT_TRUE(stamp.readable);
+    EXPECT_EQ(stamp.width, kW);
+    EXPECT_EQ(stamp.height, kH);
+    ASSERT_TRUE(stamp.frame.has_value());
+    EXPECT_EQ(*stamp.frame, 42);
+    EXPECT_EQ(stamp.sceneHash, "0123456789abcdef");
+    EXPECT_EQ(stamp.renderMode, "volume");
+    EXPECT_EQ(stamp.preview, "");
+    EXPECT_EQ(readHeaderAttribute(path, "hamilton:render_seconds").value_or("missing"), "1.250");
+    EXPECT_EQ(readHeaderAttribute(path, "hamilton:frame").value_or("missing"), "42");
+    EXPECT_FALSE(readHeaderAttribute(path, "hamilton:nothing").has_value());
+    // Everything above is OpenEXR alone: a render to EXR never pays for OpenImageIO.
+    EXPECT_FALSE(oiio::doorOpened());
+}
+
+TEST(FrameFile, ExrPixelsReadBackBitwiseThroughOpenImageIO)
+{
+    const Frame frame;
+    for (const std::string compression : {"zips:1", "zip", "none", "rle", "piz"}) {
+        SCOPED_TRACE(compression);
+        const std::string path = tempPath("pixels-" + compression.substr(0, 4) + ".exr");
+        writeLayers(path, frame.image(compression));
+        const FloatImage back = readImage(path);  // OpenImageIO: an independent reader
+        ASSERT_EQ(back.width, kW);
+        ASSERT_EQ(back.height, kH);
+        // OIIO orders R, A, Z first and the rest as the file lists them.
+        ASSERT_EQ(back.channels, (std::vector<std::string>{"R", "A", "Z", "N.X"}));
+        int wrong = 0;
+        for (int i = 0; i < kW * kH; ++i)
+            for (int c = 0; c < 4; ++c) {
+                const float v = back.pixels[std::size_t(i) * 4 + std::size_t(c)], w = frame.value(i, c);
+                wrong += std::memcmp(&v, &w, 4) != 0;
+            }
+        EXPECT_EQ(wrong, 0);
+    }
+}
+
+TEST(FrameFile, ACutShortOrForeignFileIsNoFrame)
+{
+    const Frame frame;
+    const std::string path = tempPath("whole.exr");
+    writeLayers(path, frame.image("zips:1"));
+    const auto size = fs::file_size(path);
+    for (const auto keep : {size - 1, size / 2, std::uintmax_t(40)}) {
+        SCOPED_TRACE(keep);
+        const std::string cut = tempPath("cut.exr");
+        fs::copy_file(path, cut, fs::copy_options::overwrite_existing);
+        fs::resize_file(cut, keep);
+        EXPECT_FALSE(readFrameStamp(cut).readable);
+    }
+    const std::string text = tempPath("text.exr");
+    std::ofstream(text) << "not an EXR\n";
+    EXPECT_FALSE(readFrameStamp(text).readable);
+    EXPECT_FALSE(readFrameStamp(tempPath("missing.exr")).readable);
+    EXPECT_FALSE(readHeaderAttribute(text, "hamilton:frame").has_value());
+}
+
+TEST(FrameFile, UnknownCompressionIsRefusedAndNothingIsLeft)
+{
+    const Frame frame;
+    const std::string path = tempPath("refused.exr");
+    EXPECT_THROW(writeLayers(path, frame.image("lzma")), ValueError);
+    EXPECT_FALSE(fs::exists(path));
+}
