@@ -190,6 +190,18 @@ if(HAMILTON_BUILD_TESTS)
     gtest_discover_tests(${_target} TEST_PREFIX "${_dir}/" DISCOVERY_TIMEOUT 60
       WORKING_DIRECTORY ${CMAKE_BINARY_DIR}/tests)
   endforeach()
+  # The batched kernel built once per instruction set, without clones, for
+  # tests/fractal/kernel_clones_test.sh: the AVX-512 and AVX2 clones must agree bitwise.
+  foreach(_arch v3 v4)
+    add_executable(kernel_clone_${_arch} ${CMAKE_SOURCE_DIR}/tests/fractal/kernel_clone_main.cpp
+      ${CMAKE_SOURCE_DIR}/src/fractal/julia_batch.cpp)
+    target_compile_definitions(kernel_clone_${_arch} PRIVATE HAMILTON_CLONES=)
+    target_compile_options(kernel_clone_${_arch} PRIVATE -march=x86-64-${_arch})
+    target_link_libraries(kernel_clone_${_arch} PRIVATE hamilton_core hamilton_warnings)
+    target_include_directories(kernel_clone_${_arch} SYSTEM PRIVATE /usr/include/openvdb)
+    set_target_properties(kernel_clone_${_arch} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tests)
+    add_dependencies(hamilton kernel_clone_${_arch})
+  endforeach()
   # Shell tests (end-to-end: the command line, Blender, Slurm). Each script gets
   # the hamilton binary, the source folder and the build folder as arguments.
   file(GLOB_RECURSE _shell_tests CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/tests/*_test.sh)

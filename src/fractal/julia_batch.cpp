@@ -1,10 +1,14 @@
 // The batched Julia kernel (see julia_batch.h). Every loop below runs over the
 // kBatchSize lanes with no early exit and no calls, so GCC vectorises it (checked
-// with -fopt-info-vec-optimized). The entry points are cloned for AVX2 + FMA
-// ("arch=x86-64-v3", 8 float lanes per instruction; dispatched on CPU features,
-// not on the CPU model as "arch=haswell" would be, which AMD CPUs fail) and for the baseline (SSE2);
-// the loader picks the clone once (an ifunc), so every call on a machine uses the
-// same code and results do not depend on threads.
+// with -fopt-info-vec-optimized). The entry points are cloned for AVX-512
+// ("arch=x86-64-v4": F, BW, CD, DQ, VL; 16 float lanes per instruction), for AVX2 +
+// FMA ("arch=x86-64-v3", 8 lanes; dispatched on CPU features, not on the CPU model
+// as "arch=haswell" would be, which AMD CPUs fail) and for the baseline (SSE2); the
+// loader picks the clone once (an ifunc), so every call on a machine uses the same
+// code and results do not depend on threads. The AVX-512 and AVX2 clones compute
+// bitwise the same values: every lane loop is element-wise (no reduction whose
+// order would follow the vector width) and both contract the same a·b + c into
+// FMA (tests/fractal/kernel_clones_test.sh compares the two on 1.3 million points).
 
 #include "fractal/julia_batch.h"
 
@@ -17,7 +21,9 @@
 // floating-point flags); otherwise GCC keeps the branches of sqrt's errno path and
 // of the selects, sees control flow, and does not vectorise the lane loops.
 
-#define HAMILTON_CLONES __attribute__((target_clones("arch=x86-64-v3", "default")))
+#ifndef HAMILTON_CLONES  // tests/fractal/kernel_clones_test.sh builds it once per -march instead
+#define HAMILTON_CLONES __attribute__((target_clones("arch=x86-64-v4", "arch=x86-64-v3", "default")))
+#endif
 #define HAMILTON_INLINE inline __attribute__((always_inline))
 #define HAMILTON_INLINE_LAMBDA __attribute__((always_inline))
 

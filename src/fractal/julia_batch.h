@@ -7,8 +7,9 @@
 /// order; in double it matches it to rounding (FMA contraction in the AVX2 clone is
 /// the only difference), in float to float precision. The builder uses float, and
 /// double where float could overflow (see needsDouble). The implementation
-/// (julia_batch.cpp) is compiled twice, for AVX2 + FMA and for baseline x86-64,
-/// and picks one at load time (GCC target_clones).
+/// (julia_batch.cpp) is compiled three times, for AVX-512, AVX2 + FMA and baseline
+/// x86-64, and picks one at load time (GCC target_clones); the first two give
+/// bitwise the same results.
 ///
 /// Per point it returns the signed value that the volume stores before subtracting
 /// ε (distance mode: the distance estimate ½ |z| ln|z| / |z'| when the point escapes,
