@@ -188,25 +188,36 @@ FrameStamp readExrStamp(const std::string& path, bool readPixels)
 
 void writeLayers(const std::string& path, const LayeredImage& image)
 {
-    if (image.width <= 0 || image.height <= 0 || image.channels.empty() || !image.pixels)
+    if (image.width <= 0 || image.height <= 0 || image.channels.empty() ||
+        (!image.planes.empty() && image.planes.size() != image.channels.size()))
         throw ValueError("writeLayers: empty image for " + path);
+    const auto planeOf = [&](std::size_t i) { return image.planes.empty() ? nullptr : image.planes[i]; };
     Imf::Header header(image.width, image.height);
     header.compression() = compressionOf(image.compression, header);
-    std::size_t pixelBytes = 0;
-    for (const LayerChannel& c : image.channels) {
+    std::size_t pixelBytes = 0;  // of the interleaved channels
+    for (std::size_t i = 0; i < image.channels.size(); ++i) {
+        const LayerChannel& c = image.channels[i];
         header.channels().insert(c.name, Imf::Channel(c.half ? Imf::HALF : Imf::FLOAT));
-        pixelBytes += c.half ? 2 : 4;
+        if (planeOf(i) && c.half) throw ValueError("writeLayers: half channel " + c.name + " given as a float plane");
+        if (!planeOf(i)) pixelBytes += c.half ? 2 : 4;
     }
+    if (pixelBytes > 0 && !image.pixels) throw ValueError("writeLayers: no pixels for " + path);
     Imf::addCapDate(header, captureDate());
     for (const auto& [key, value] : image.ints) header.insert(key, Imf::IntAttribute(value));
     for (const auto& [key, value] : image.strings) header.insert(key, Imf::StringAttribute(value));
 
-    // The caller's interleaved buffer, one slice per channel: no conversion, all
-    // scanlines in one call, compressed on OpenEXR's pool.
+    // The caller's buffer, one slice per channel, all scanlines in one call,
+    // converted and compressed on OpenEXR's pool.
     Imf::FrameBuffer fb;
     const std::size_t rowBytes = pixelBytes * std::size_t(image.width);
     std::size_t offset = 0;
-    for (const LayerChannel& c : image.channels) {
+    for (std::size_t i = 0; i < image.channels.size(); ++i) {
+        const LayerChannel& c = image.channels[i];
+        if (const float* plane = planeOf(i)) {
+            char* base = const_cast<char*>(reinterpret_cast<const char*>(plane));
+            fb.insert(c.name, Imf::Slice(Imf::FLOAT, base, sizeof(float), sizeof(float) * std::size_t(image.width)));
+            continue;
+        }
         char* base = const_cast<char*>(reinterpret_cast<const char*>(image.pixels)) + offset;
         fb.insert(c.name, Imf::Slice(c.half ? Imf::HALF : Imf::FLOAT, base, pixelBytes, rowBytes));
         offset += c.half ? 2 : 4;

@@ -19,14 +19,21 @@ struct LayerChannel {
     bool half = false; ///< 16-bit half, else 32-bit float
 };
 
-/// An interleaved multi-channel image in the channels' own types, rows from the top.
+/// A multi-channel image, rows from the top, interleaved in the channels' own types
+/// (`pixels`), except the float channels given as planes of their own (`planes`:
+/// width × height floats each, written from where they are, with no copy; OpenEXR
+/// writes a channel only from data of its own type, so half channels are always
+/// interleaved).
 struct LayeredImage {
     int width = 0;
     int height = 0;
     std::vector<LayerChannel> channels;
     int alphaChannel = -1;  ///< index of A, or -1
     int depthChannel = -1;  ///< index of Z, or -1
-    const unsigned char* pixels = nullptr;  ///< width × height pixels, channels interleaved
+    /// width × height pixels of the channels without a plane, interleaved in order.
+    const unsigned char* pixels = nullptr;
+    /// Empty, or one per channel: the float channel's plane, or nullptr (interleaved).
+    std::vector<const float*> planes;
     std::string compression = "zips:1";     ///< OIIO's name[:level]
     int threads = 1;                        ///< OpenEXR's compression threads
     std::vector<std::pair<std::string, std::string>> strings;  ///< header attributes

@@ -151,3 +151,28 @@ TEST(FrameFile, UnknownCompressionIsRefusedAndNothingIsLeft)
     EXPECT_THROW(writeLayers(path, frame.image("lzma")), ValueError);
     EXPECT_FALSE(fs::exists(path));
 }
+
+TEST(FrameFile, FloatPlanesWriteWhatTheInterleavedBufferWrites)
+{
+    // Z and N.X from planes of their own, R and A interleaved as halves.
+    const Frame frame;
+    std::vector<float> z(std::size_t(kW) * kH), n(z.size());
+    std::vector<unsigned char> halves(4 * z.size());
+    for (int i = 0; i < kW * kH; ++i) {
+        z[std::size_t(i)] = frame.value(i, 2);
+        n[std::size_t(i)] = frame.value(i, 3);
+        std::memcpy(&halves[4 * std::size_t(i)], frame.bytes.data() + frame.pixelBytes * std::size_t(i), 4);
+    }
+    const std::string a = tempPath("interleaved.exr"), b = tempPath("planar.exr");
+    writeLayers(a, frame.image("zips:1"));
+    LayeredImage planar = frame.image("zips:1");
+    planar.pixels = halves.data();
+    planar.planes = {nullptr, nullptr, z.data(), n.data()};
+    writeLayers(b, planar);
+    const FloatImage x = readImage(a), y = readImage(b);
+    ASSERT_EQ(x.pixels.size(), y.pixels.size());
+    EXPECT_EQ(std::memcmp(x.pixels.data(), y.pixels.data(), x.pixels.size() * sizeof(float)), 0);
+    // A half channel cannot come from a float plane: OpenEXR does not convert on output.
+    planar.planes = {z.data(), nullptr, nullptr, n.data()};
+    EXPECT_THROW(writeLayers(tempPath("refused.exr"), planar), ValueError);
+}
