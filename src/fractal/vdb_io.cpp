@@ -1,11 +1,13 @@
 // Writing and reading the fractal volume as a .vdb file (see volume.h).
 //
 // Blosc compression (OpenVDB skips zip for level sets and fog volumes anyway),
+// written by vdb_write.cpp (OpenVDB's layout, the leaf buffers on every core),
 // optional half floats, and the frame's parameters as metadata on the file and on
 // every grid (Blender and vdb_print show grid metadata). The creator string is
 // "hamilton <version>": Blender rotates volumes whose creator starts with "Houdini".
 
 #include "fractal/vdb_check.h"
+#include "fractal/vdb_write.h"
 #include "fractal/volume.h"
 
 #include "core/scene_params.h"
@@ -101,7 +103,7 @@ void writeVdb(const std::string& path, const Volume& volume, const VdbMetadata& 
 {
     if (!volume.surface) throw IoError("cannot write '" + path + "': the volume has no surface grid");
     openvdb::initialize();
-    openvdb::GridPtrVec grids;
+    std::vector<openvdb::FloatGrid::Ptr> grids;
     for (const openvdb::FloatGrid::Ptr& g : {volume.surface, volume.density, volume.iterations, volume.orbitTrap}) {
         if (!g) continue;
         // A shallow copy shares the tree; metadata and the half flag stay ours.
@@ -117,20 +119,20 @@ void writeVdb(const std::string& path, const Volume& volume, const VdbMetadata& 
 
     AtomicOutput out(path);
     try {
-        openvdb::io::File file(out.temporaryPath());
         uint32_t compression = openvdb::io::COMPRESS_ACTIVE_MASK;
         if (openvdb::io::Archive::hasBloscCompression()) compression |= openvdb::io::COMPRESS_BLOSC;
         else compression |= openvdb::io::COMPRESS_ZIP;
-        file.setCompression(compression);
-        file.write(grids, fileMeta);
-        file.close();
+        // OpenVDB's layout, leaf buffers serialised on every core (vdb_write.cpp).
+        detail::writeVdbGrids(out.temporaryPath(), grids, fileMeta, compression);
     } catch (const openvdb::Exception& e) {
         out.fail(e.what());
+    } catch (const IoError& e) {
+        out.fail(e.what());
     }
-    // io::File::write does not check its stream after writing: a full disk
-    // leaves a short file and no error. Read the descriptors back instead.
+    // OpenVDB's writer does not check its stream while writing; the stream buffer
+    // reports failed writes, and the descriptors are read back as well.
     std::vector<std::string> names;
-    for (const openvdb::GridBase::Ptr& g : grids) names.push_back(g->getName());
+    for (const openvdb::FloatGrid::Ptr& g : grids) names.push_back(g->getName());
     if (const std::optional<std::string> problem = vdbFileProblem(out.temporaryPath(), names))
         out.fail("the file written does not read back: " + *problem);
     out.commit();

@@ -5,10 +5,12 @@
 
 #include "core/scene.h"
 #include "util/parallel.h"
+#include "util/progress.h"
 #include "fractal/volume.h"
 
 #include "arguments.h"
 
+#include <chrono>
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
@@ -45,12 +47,15 @@ int runVolume(int argc, char** argv)
     meta.fractal = params.fractal;
     meta.volume = params.volume;
     meta.frame = frame;
+    const auto writeStart = std::chrono::steady_clock::now();
     fractal::writeVdb(output, volume, meta);
+    const double writeSeconds = secondsSince(writeStart);
 
     const fractal::BuildStats& s = volume.stats;
     char line[256];
-    std::snprintf(line, sizeof(line), "hamilton: volume: frame %d: %zu active voxels, %.2f s, %.1f MiB -> %s\n",
-                  frame, s.activeVoxels, s.seconds, double(s.memoryBytes) / double(1 << 20),
+    std::snprintf(line, sizeof(line),
+                  "hamilton: volume: frame %d: %zu active voxels, build %.2f s, write %.2f s, %.1f MiB -> %s\n",
+                  frame, s.activeVoxels, s.seconds, writeSeconds, double(s.memoryBytes) / double(1 << 20),
                   std::filesystem::path(output).lexically_normal().c_str());
     std::cerr << line;
     return 0;

@@ -1,0 +1,259 @@
+/// \file vdb_write.cpp
+/// writeVdbGrids (vdb_write.h): OpenVDB's file layout, written on every core.
+///
+/// io::File::write cost more than the build at 512³ (issue 17: a 0.18 s build, then
+/// about 0.5 s of writing on one core). perf of `hamilton volume` at 512³ (classic
+/// set, three grids, 53 MiB file; 957 samples of the write at 2 kHz) put its time in
+/// two places:
+/// - 279 samples in writev: libstdc++'s filebuf hands every write of 1 KiB or more
+///   straight to the kernel, and OpenVDB writes each leaf's Blosc block (about 2 KB)
+///   with its own os.write: one system call per leaf, ~50 000 per file;
+/// - the rest serialising the leaves on one thread: the active-mask selection,
+///   Blosc (LZ4 at level 9 with shuffle; LZ4 clears its 16 KiB state on every call,
+///   and Blosc splits a block of 4-byte values into 4 streams: 4 calls per leaf) and
+///   a few allocations of 2 KB per block.
+/// So the file goes through our own stream buffer (FileBuffer: 4 MiB, pwrite, seeks
+/// for the grid offsets OpenVDB patches in), and each grid's leaf buffers are
+/// serialised in parallel: Grid::writeBuffers writes the leaves' own writeBuffers in
+/// tree order and nothing else (RootNode → InternalNode → LeafNode, buffers only at
+/// the leaves), so chunks of consecutive leaves can be written into memory streams
+/// that carry the file stream's I/O state (compression flags, background, half
+/// flag: OpenVDB keeps them in the stream's iword/pword slots, which copyfmt
+/// copies) and appended in order. The result is OpenVDB's own bytes, header and
+/// offsets included, because the rest of the file is still written by
+/// io::Archive::write (vdb_write_test compares the file with io::File's).
+/// Chunks go in waves of 4 per thread into buffers reused across waves, so the
+/// extra memory is a few MiB, touched once.
+/// Measured by bench_volume_command (same run, 512³, 2 threads, load average 7):
+/// writeVdb 0.920 s wall, 0.440 s CPU; io::File::write of the same grids 1.166 s,
+/// 0.557 s CPU. The codec is unchanged (OpenVDB's Blosc/LZ4 call is fixed). Left:
+/// LZ4's per-call state clearing; Blosc's BLOSC_NEVER_SPLIT mode would make it one
+/// call per leaf, but its blocks carry a flag that only newer Blosc decoders read
+/// (Blosc's default split is its "forward compatible" mode), so it is not done.
+
+#include "fractal/vdb_write.h"
+
+#include "util/error.h"
+#include "util/parallel.h"
+
+#include <openvdb/io/Archive.h>
+
+#include <fcntl.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <cerrno>
+#include <cstring>
+#include <ostream>
+#include <streambuf>
+
+namespace hamilton::fractal::detail {
+
+namespace {
+
+/// An output stream buffer on a file descriptor: a large buffer, pwrite at the
+/// logical position, and seeks (OpenVDB seeks back to patch each grid's offsets).
+/// A failed write is remembered (error()) and fails the stream.
+class FileBuffer final : public std::streambuf {
+public:
+    explicit FileBuffer(const std::string& path) : mBuffer(kBytes)
+    {
+        mFd = ::open(path.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0666);
+        if (mFd < 0) throw IoError(std::strerror(errno));
+        setp(mBuffer.data(), mBuffer.data() + mBuffer.size());
+    }
+    ~FileBuffer() override
+    {
+        if (mFd >= 0) ::close(mFd);
+    }
+    FileBuffer(const FileBuffer&) = delete;
+    FileBuffer& operator=(const FileBuffer&) = delete;
+
+    /// Flushes and closes; false (and error() set) when a write or the close failed.
+    bool close()
+    {
+        const bool flushed = flush();
+        if (::close(mFd) != 0 && !mError) mError = errno;
+        mFd = -1;
+        return flushed && !mError;
+    }
+    /// The errno of the first failed write or close, 0 if none.
+    int error() const { return mError; }
+
+protected:
+    int_type overflow(int_type c) override
+    {
+        if (!flush()) return traits_type::eof();
+        if (!traits_type::eq_int_type(c, traits_type::eof())) {
+            *pptr() = traits_type::to_char_type(c);
+            pbump(1);
+        }
+        return traits_type::not_eof(c);
+    }
+
+    std::streamsize xsputn(const char* s, std::streamsize n) override
+    {
+        if (n <= epptr() - pptr()) {
+            std::memcpy(pptr(), s, size_t(n));
+            pbump(int(n));
+            return n;
+        }
+        if (!flush()) return 0;
+        if (size_t(n) >= mBuffer.size() / 2) { // large: straight to the file
+            if (!writeAt(s, size_t(n))) return 0;
+            return n;
+        }
+        std::memcpy(pptr(), s, size_t(n));
+        pbump(int(n));
+        return n;
+    }
+
+    int sync() override { return flush() ? 0 : -1; }
+
+    pos_type seekoff(off_type off, std::ios_base::seekdir dir, std::ios_base::openmode which) override
+    {
+        if (!(which & std::ios_base::out)) return pos_type(off_type(-1));
+        if (dir == std::ios_base::cur && off == 0) return pos_type(mPos + (pptr() - pbase())); // tellp
+        if (!flush()) return pos_type(off_type(-1));
+        const off_type target = dir == std::ios_base::beg ? off : dir == std::ios_base::cur ? mPos + off : mEnd + off;
+        if (target < 0) return pos_type(off_type(-1));
+        mPos = target;
+        return pos_type(target);
+    }
+
+    pos_type seekpos(pos_type p, std::ios_base::openmode which) override
+    {
+        return seekoff(off_type(p), std::ios_base::beg, which);
+    }
+
+private:
+    static constexpr size_t kBytes = size_t(4) << 20;
+
+    bool flush()
+    {
+        const size_t n = size_t(pptr() - pbase());
+        setp(mBuffer.data(), mBuffer.data() + mBuffer.size());
+        return n == 0 || writeAt(mBuffer.data(), n);
+    }
+
+    bool writeAt(const char* s, size_t n)
+    {
+        if (mError) return false;
+        while (n > 0) {
+            const ssize_t w = ::pwrite(mFd, s, n, off_t(mPos));
+            if (w < 0 && errno == EINTR) continue;
+            if (w <= 0) {
+                mError = w < 0 ? errno : ENOSPC;
+                return false;
+            }
+            s += w;
+            n -= size_t(w);
+            mPos += off_type(w);
+        }
+        mEnd = std::max(mEnd, mPos);
+        return true;
+    }
+
+    std::vector<char> mBuffer;
+    int mFd = -1;
+    int mError = 0;
+    off_type mPos = 0; ///< file offset of pbase()
+    off_type mEnd = 0; ///< file size so far
+};
+
+/// A growing in-memory output buffer whose storage is kept across clear().
+class MemoryBuffer final : public std::streambuf {
+public:
+    void clear() { mBytes.clear(); }
+    const char* data() const { return mBytes.data(); }
+    size_t size() const { return mBytes.size(); }
+
+protected:
+    int_type overflow(int_type c) override
+    {
+        if (!traits_type::eq_int_type(c, traits_type::eof())) mBytes.push_back(traits_type::to_char_type(c));
+        return traits_type::not_eof(c);
+    }
+    std::streamsize xsputn(const char* s, std::streamsize n) override
+    {
+        mBytes.insert(mBytes.end(), s, s + n);
+        return n;
+    }
+
+private:
+    std::vector<char> mBytes;
+};
+
+/// A float grid (sharing the tree, metadata and transform of another) whose leaf
+/// buffers are serialised in parallel (see the file comment). The archive calls
+/// writeBuffers through GridBase; everything else is FloatGrid's.
+class ParallelWriteGrid final : public openvdb::FloatGrid {
+public:
+    explicit ParallelWriteGrid(openvdb::FloatGrid& grid) : openvdb::FloatGrid(grid, openvdb::ShallowCopy()) {}
+
+    void writeBuffers(std::ostream& os) const override
+    {
+        using Leaf = openvdb::FloatTree::LeafNodeType;
+        if (hasMultiPassIO()) { // never for float trees; kept for completeness
+            openvdb::FloatGrid::writeBuffers(os);
+            return;
+        }
+        std::vector<const Leaf*> leaves;
+        leaves.reserve(tree().leafCount());
+        for (auto it = tree().cbeginLeaf(); it; ++it) leaves.push_back(it.getLeaf()); // writeBuffers' order
+        const bool toHalf = saveFloatAsHalf();
+        const size_t chunks = (leaves.size() + kLeavesPerChunk - 1) / kLeavesPerChunk;
+        const size_t perWave = std::min(chunks, size_t(4) * size_t(std::max(1, threadCount())));
+        std::vector<MemoryBuffer> buffers(perWave);
+        for (size_t first = 0; first < chunks; first += perWave) {
+            const size_t count = std::min(perWave, chunks - first);
+            tbb::parallel_for(tbb::blocked_range<size_t>(0, count, 1), [&](const tbb::blocked_range<size_t>& r) {
+                for (size_t i = r.begin(); i != r.end(); ++i) {
+                    MemoryBuffer& buffer = buffers[i];
+                    buffer.clear();
+                    std::ostream chunk(&buffer);
+                    chunk.copyfmt(os); // OpenVDB's per-stream I/O state (iword/pword)
+                    const size_t begin = (first + i) * kLeavesPerChunk;
+                    const size_t end = std::min(leaves.size(), begin + kLeavesPerChunk);
+                    for (size_t l = begin; l != end; ++l) leaves[l]->writeBuffers(chunk, toHalf);
+                }
+            });
+            for (size_t i = 0; i < count; ++i) os.write(buffers[i].data(), std::streamsize(buffers[i].size()));
+        }
+    }
+
+private:
+    static constexpr size_t kLeavesPerChunk = 128; ///< about 256 KB of Blosc blocks
+};
+
+/// io::Archive with its stream writer opened to us (io::File::write opens its own
+/// std::ofstream, whose filebuf makes one system call per leaf).
+class StreamArchive final : public openvdb::io::Archive {
+public:
+    void writeTo(std::ostream& os, const openvdb::GridCPtrVec& grids, const openvdb::MetaMap& meta) const
+    {
+        write(os, grids, /*seekable=*/true, meta);
+    }
+};
+
+} // namespace
+
+void writeVdbGrids(const std::string& path, const std::vector<openvdb::FloatGrid::Ptr>& grids,
+                   const openvdb::MetaMap& fileMeta, uint32_t compression)
+{
+    openvdb::GridCPtrVec parallel;
+    for (const openvdb::FloatGrid::Ptr& g : grids)
+        if (g) parallel.push_back(std::make_shared<ParallelWriteGrid>(*g));
+    StreamArchive archive;
+    archive.setCompression(compression);
+    FileBuffer buffer(path);
+    {
+        std::ostream os(&buffer);
+        archive.writeTo(os, parallel, fileMeta);
+        os.flush();
+        if (!os && !buffer.error()) throw IoError("the output stream failed");
+    }
+    if (!buffer.close()) throw IoError(std::strerror(buffer.error()));
+}
+
+} // namespace hamilton::fractal::detail
