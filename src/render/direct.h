@@ -54,13 +54,35 @@ public:
     /// position, normal and iteration count with the analytic ones. Returns false
     /// (and leaves the hit) when s has no sign change there (detail the volume
     /// smoothed away, or added).
+    ///
+    /// Where one of the normal's six samples (±½ voxel) lies in K_N (distance mode),
+    /// s is the constant −ε there, and where the surface is ∂K_N itself (s jumps from
+    /// −ε to d − ε > 0 across it, the case over much of the classic set) each
+    /// difference only says which of its two samples escaped: the normal snapped to
+    /// (±1, ±1, ±1)/√3 or, with both samples of an axis inside, to a diagonal with
+    /// that component exactly 0. Those normals, up to a quarter turn off their
+    /// neighbours', gave the dotted lines and speckled shadow edges of refined hits
+    /// (issue 15). At such hits the normal is the central difference (±½ voxel) of
+    /// the escape-mode value |z_N| ln(|z_N|/R) / |z′_N| (fractal::escapeDistance),
+    /// whose zero set is ∂K_N and which is continuous across it; the volume's normal
+    /// where that gradient vanishes or is not finite.
     bool refine(const Ray& ray, double window, Hit* hit) const;
     double boundingRadius() const { return mRadius; }
+    /// signedValue of `count` ≤ 4 points and, with `smooth`, their smooth iteration
+    /// counts (fractal::sample's): for z² in the distance mode on an AVX2 CPU four
+    /// orbits at once, with the scalar kernel's operations in its order (no FMA), so
+    /// bitwise the scalar values; otherwise one at a time. refine() runs on it.
+    void signedValues4(const Vec3d* p, int count, double* s, double* smooth = nullptr) const;
 
 private:
     bool march(const Ray& ray, double tMin, double tMax, double* tHit) const;
     double bisect(const Vec3d& o, const Vec3d& d, double a, double b) const;
-    void fillHit(const Ray& ray, double t, Hit* hit) const;
+    /// The hit at t; `clamped` (when given): a normal sample lies in K_N, where s is
+    /// the constant −ε (distance mode).
+    void fillHit(const Ray& ray, double t, Hit* hit, bool* clamped = nullptr) const;
+    /// bisect and fillHit on signedValues4: the same results, fewer passes.
+    double bisect4(const Vec3d& o, const Vec3d& d, double a, double b) const;
+    void fillHit4(const Ray& ray, double t, Hit* hit, bool* clamped) const;
 
     FractalParams mFractal;
     double mVoxelSize;
@@ -68,6 +90,7 @@ private:
     double mRadius;
     double mStepFactor; ///< κ or κ_e
     bool mEscape;       ///< SurfaceMode::Escape
+    bool mBatch;        ///< refine on the AVX2 orbit kernel (z², distance mode, AVX2 CPU)
     Vec3d mBoundsMin, mBoundsMax;
 };
 

@@ -128,27 +128,73 @@ inline Vec3f uniformCone(const Vec3f& w, float cosMax, float u1, float u2)
 /// (filter importance sampling: each sample has weight 1 and lands in one pixel), so
 /// the offset below maps a stratified u ∈ [0, 1) through the inverse of its CDF
 /// F(t) = (a0 t − a1 sin 2πt / 2π + a2 sin 4πt / 4π − a3 sin 6πt / 6π) / a0, solved
-/// by safeguarded Newton steps to 1e-6 pixel. Returns x + ½ ∈ [−0.25, 1.25].
+/// by safeguarded Newton steps to 1e-7 in t (one sin/cos pair per step, the multiple
+/// angles by their identities). That costs a few steps per sample, so F⁻¹ is tabulated
+/// once at 1025 nodes u_i = i/1024 with its slope 1/F′, and between nodes interpolated
+/// by cubic Hermite: within 1e-8 of the solution (checked in
+/// tests/render/sampling_test.cpp) except in the 16 intervals at each end, where F′
+/// nearly vanishes (w(0) = 6e-5) and Newton steps from the Hermite start take over.
+/// Returns x + ½ ∈ [−0.25, 1.25].
 constexpr float kBlackmanHarrisWidth = 1.5f; ///< pixels
-inline float blackmanHarrisOffset(float u)
+namespace detail {
+/// F(t) − u and F′(t) of the Blackman–Harris CDF above (one sin/cos pair).
+inline void blackmanHarrisCdf(double t, double u, double* f, double* df)
 {
     constexpr double a0 = 0.35875, a1 = 0.48829, a2 = 0.14128, a3 = 0.01168;
     constexpr double twoPi = 6.283185307179586;
-    double lo = 0.0, hi = 1.0, t = double(u);
-    for (int it = 0; it < 40; ++it) {
-        const double f = (a0 * t - a1 * std::sin(twoPi * t) / twoPi + a2 * std::sin(2 * twoPi * t) / (2 * twoPi) -
-                          a3 * std::sin(3 * twoPi * t) / (3 * twoPi)) / a0 - double(u);
+    const double s1 = std::sin(twoPi * t), c1 = std::cos(twoPi * t);
+    const double s2 = 2 * s1 * c1, c2 = 2 * c1 * c1 - 1;                    // 4πt
+    const double s3 = s1 * (3 - 4 * s1 * s1), c3 = c1 * (4 * c1 * c1 - 3); // 6πt
+    *f = (a0 * t - a1 * s1 / twoPi + a2 * s2 / (2 * twoPi) - a3 * s3 / (3 * twoPi)) / a0 - u;
+    *df = (a0 - a1 * c1 + a2 * c2 - a3 * c3) / a0;
+}
+/// F⁻¹(u) in [lo, hi] (F(lo) ≤ u ≤ F(hi)) by Newton steps from t, bisecting where a
+/// step leaves the bracket, until a step is below `tolerance`.
+inline double blackmanHarrisSolve(double u, double t, double lo, double hi, double tolerance = 1e-7)
+{
+    for (int it = 0; it < 100; ++it) {
+        double f, df;
+        blackmanHarrisCdf(t, u, &f, &df);
         if (f > 0) hi = t; else lo = t;
-        const double df = (a0 - a1 * std::cos(twoPi * t) + a2 * std::cos(2 * twoPi * t) -
-                           a3 * std::cos(3 * twoPi * t)) / a0;
         double next = df > 1e-12 ? t - f / df : 0.5 * (lo + hi);
         if (!(next > lo && next < hi)) next = 0.5 * (lo + hi); // Newton left the bracket: bisect
-        if (std::fabs(next - t) < 1e-7) {
-            t = next;
-            break;
-        }
+        if (std::fabs(next - t) < tolerance) return next;
         t = next;
     }
+    return t;
+}
+constexpr int kBlackmanHarrisNodes = 1024; ///< intervals of the table
+constexpr int kBlackmanHarrisNewtonEnds = 16; ///< intervals at each end solved by Newton
+/// F⁻¹ and its slope at the nodes, solved to 1e-13.
+struct BlackmanHarrisTable {
+    double t[kBlackmanHarrisNodes + 1];
+    double slope[kBlackmanHarrisNodes + 1]; ///< dt/du = 1 / F′(t), times the node spacing
+    BlackmanHarrisTable()
+    {
+        for (int i = 0; i <= kBlackmanHarrisNodes; ++i) {
+            const double u = double(i) / kBlackmanHarrisNodes;
+            t[i] = i == 0 ? 0.0 : i == kBlackmanHarrisNodes ? 1.0 : blackmanHarrisSolve(u, u, 0.0, 1.0, 1e-13);
+            double f, df;
+            blackmanHarrisCdf(t[i], u, &f, &df);
+            slope[i] = 1.0 / (df * kBlackmanHarrisNodes);
+        }
+    }
+};
+} // namespace detail
+
+inline float blackmanHarrisOffset(float u)
+{
+    static const detail::BlackmanHarrisTable table;
+    constexpr int n = detail::kBlackmanHarrisNodes, ends = detail::kBlackmanHarrisNewtonEnds;
+    const double x = double(u) * n;
+    const int i = std::clamp(int(x), 0, n - 1);
+    const double a = x - double(i);
+    const double t0 = table.t[i], t1 = table.t[i + 1];
+    // Cubic Hermite between nodes i and i + 1.
+    const double a2 = a * a, a3 = a2 * a;
+    double t = (2 * a3 - 3 * a2 + 1) * t0 + (a3 - 2 * a2 + a) * table.slope[i] + (3 * a2 - 2 * a3) * t1 +
+               (a3 - a2) * table.slope[i + 1];
+    if (i < ends || i >= n - ends) t = detail::blackmanHarrisSolve(double(u), std::clamp(t, t0, t1), t0, t1);
     return float(0.5 + (t - 0.5) * double(kBlackmanHarrisWidth));
 }
 

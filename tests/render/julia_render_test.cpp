@@ -8,7 +8,9 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <cstdio>
 
 namespace hamilton::render {
 namespace {
@@ -150,6 +152,51 @@ TEST(JuliaRender, CulledVolumeMatchesDirectModeOnTheClassicSet)
     // ...and the default, culled build is what users render: the builder's culling
     // must not open holes that the renderer would show.
     expectVolumeMatchesDirectMode(256, /*dense=*/false);
+}
+
+/// Hit pixels whose normal AOV has a component exactly 0, or three components of equal
+/// size to 1e-3: the normals that central differences give on ∂K_N, where s is the
+/// constant −ε inside (render/direct.h, refine).
+int snappedNormals(const Framebuffer& fb)
+{
+    int count = 0;
+    for (int y = 0; y < fb.height; ++y)
+        for (int x = 0; x < fb.width; ++x) {
+            if (fb.at(Channel::A, x, y) != 1.0f) continue;
+            const float a = std::fabs(fb.at(Channel::NX, x, y)), b = std::fabs(fb.at(Channel::NY, x, y)),
+                        c = std::fabs(fb.at(Channel::NZ, x, y));
+            const bool diagonal = std::fabs(a - b) < 1e-3f && std::fabs(b - c) < 1e-3f;
+            if (a == 0.0f || b == 0.0f || c == 0.0f || diagonal) ++count;
+        }
+    return count;
+}
+
+TEST(JuliaRender, RefinedNormalsDoNotSnapOnTheBoundaryOfKN)
+{
+    // The classic set at 256³, one sample per pixel. Over much of it the surface is
+    // ∂K_N, where the analytic s jumps from −ε to d − ε > 0; the refined normal's
+    // central differences there only told which samples escaped and snapped to
+    // (±1, ±1, ±1)/√3 or to diagonals with a component exactly 0, up to a quarter turn
+    // off the neighbours': dotted lines and speckled shadow edges under a hard light
+    // (issue 15; 494 of 34317 hit pixels of the classic still at 480×270 before the
+    // fix). The refined normal there is the escape-mode value's gradient (direct.h):
+    // no normal of that shape may remain, as on the volume's own (unrefined) normals.
+    openvdb::initialize();
+    FrameParams p;
+    p.volume.voxelSize = 3.0 / 256.0;
+    p.render.width = 480;
+    p.render.height = 270;
+    const fractal::Volume vol = fractal::buildVolume(p.fractal, p.volume);
+    p.render.refine = false;
+    const Framebuffer plain = renderFrame(p, &vol);
+    p.render.refine = true;
+    const Framebuffer refined = renderFrame(p, &vol);
+    int hits = 0;
+    for (int y = 0; y < refined.height; ++y)
+        for (int x = 0; x < refined.width; ++x) hits += refined.at(Channel::A, x, y) == 1.0f;
+    EXPECT_GT(hits, 20000); // the set fills much of the frame
+    EXPECT_EQ(snappedNormals(plain), 0);
+    EXPECT_EQ(snappedNormals(refined), 0);
 }
 
 TEST(JuliaRender, CulledAndDenseVolumesRenderTheSameImageAt512)

@@ -15,7 +15,9 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <cstdio>
 
 namespace hamilton::render {
 namespace {
@@ -60,6 +62,23 @@ TEST(Filter, BlackmanHarrisSamplesFollowTheFilter)
     }
     EXPECT_NEAR(var, m2 / m0, 1e-4);
     EXPECT_FLOAT_EQ(blackmanHarrisOffset(0.5f), 0.5f); // symmetric about the centre
+}
+
+TEST(Filter, BlackmanHarrisTableMatchesTheNewtonSolution)
+{
+    // The tabulated inverse (Hermite between 1025 nodes, Newton in the 16 end intervals)
+    // against F⁻¹ solved from scratch to 1e-13 for 200001 values of u: within the
+    // float rounding of the result (offsets below 1.25: 2^-23 · 1.25 ≈ 1.5e-7) plus the
+    // table's 1e-8 in t (1.5e-8 pixel) and Newton's 1e-7 stop in the end intervals.
+    double worst = 0;
+    for (int i = 0; i <= 200000; ++i) {
+        const float u = std::min(float(i) / 200000.0f, 0.99999994f);
+        const double t = detail::blackmanHarrisSolve(double(u), double(u), 0.0, 1.0, 1e-13);
+        const double exact = 0.5 + (t - 0.5) * double(kBlackmanHarrisWidth);
+        worst = std::max(worst, std::fabs(double(blackmanHarrisOffset(u)) - exact));
+    }
+    std::printf("  largest |table - Newton| = %.3g pixel\n", worst);
+    EXPECT_LT(worst, 4e-7);
 }
 
 TEST(Sampling, R2PointsAreEquidistributed)

@@ -27,12 +27,13 @@ TEST(Sky, LoneSphereReceivesTheAnalyticIrradiance)
 {
     // No lights; every hit pixel's colour is albedo · openSky(n_y) with n its normal AOV
     // (one sample per pixel: the hit's own normal) and the albedo its AOV. The sky rays
-    // (8 per hit) should find nothing: a convex surface does not occlude its own
-    // hemisphere. Found: on this level-set sphere 11 of 812 hits lose some of their 8
-    // rays to false occlusions by the volume path, one of them all 8 (the old AO rays on
-    // the same frame see occlusions at 6 hits, printed below): a defect of the volume's
-    // secondary rays near the surface, not of the sky, left open. So: at least 98 % of
-    // hits exact (float arithmetic on values below 2: 1e-5), and none brighter.
+    // (8 per hit) must find nothing: a convex surface does not occlude its own
+    // hemisphere. render.refine is off: it refines hits on the scene's fractal (the
+    // default Julia set), which is not this volume; on, it moved 11 of the 812 hits onto
+    // the Julia set's surface where it crosses the sphere's, with that surface's normal,
+    // and their sky rays then met the sphere (the "false occlusions" of issue 15). So
+    // every hit is exact (float arithmetic on values below 2: 1e-5), and the old AO rays
+    // see no occlusion either.
     const double voxel = 0.02;
     const fractal::Volume vol = testing::sphereVolume(1.0, {0, 0, 0}, voxel);
     FrameParams p;
@@ -48,6 +49,7 @@ TEST(Sky, LoneSphereReceivesTheAnalyticIrradiance)
     p.sky.ground = kDown;
     p.render.ambientOcclusion = 8;
     p.render.aoDistance = 10;
+    p.render.refine = false; // the volume is not the fractal's (see above)
     RenderStats stats;
     const Framebuffer fb = renderFrame(p, &vol, {}, &stats);
     int hits = 0, exact = 0;
@@ -80,7 +82,8 @@ TEST(Sky, LoneSphereReceivesTheAnalyticIrradiance)
             if (ao.at(Channel::A, x, y) == 1 && ao.at(Channel::R, x, y) < ao.at(Channel::AlbedoR, x, y) - 1e-6f)
                 ++aoOccluded;
     std::printf("  %d hits, %d exact; with the old AO rays %d hits see an occlusion\n", hits, exact, aoOccluded);
-    EXPECT_GE(exact, hits * 98 / 100);
+    EXPECT_EQ(exact, hits);
+    EXPECT_EQ(aoOccluded, 0);
     EXPECT_GT(hits, 200);
     EXPECT_LT(minNy, -0.5); // both tones seen
     EXPECT_GT(maxNy, 0.5);

@@ -3,7 +3,8 @@
 # command (the whole process: volume build, render, EXR write) on this machine.
 #
 #   tools/bench/bench_quality.sh [BUILD_DIR] [THREADS]      (default build-r, 2)
-#   environment: SPP (default "1 4 16 64"), REPEAT (default 3), SECTIONS (default "d c a b")
+#   environment: SPP (default "1 4 16 64"), REPEAT (default 3), SECTIONS (default "d c a b"),
+#   BASE_BUILD (a second build folder that (d) times alternately in the same run, with the ratio)
 #
 # (a) Convergence: scenes/classic.toml at 640×360 with the recommended look (LOOK
 #     below) against a 256-spp render of the same scene: RMSE of R,G,B (oiiotool --diff)
@@ -105,14 +106,21 @@ fi
 }
 
 section_d() {
-echo "(d) classic 1920x1080, the look, 4 spp, whole process, best of ${REPEAT:-3}"
-best=1000000000
+echo "(d) classic 1920x1080, the look, 4 spp, whole process, best of ${REPEAT:-3}; load: $(cut -d' ' -f1-3 /proc/loadavg)"
+best=1000000000 base=1000000000
 for i in $(seq "${REPEAT:-3}"); do
     t=$(render "$OUT/full.####.exr" "$CLASSIC" "${LOOK[@]}" --set render.width=1920 --set render.height=1080 \
         --set render.samples=4)
     best=$(echo "if ($t < $best) $t else $best" | bc -l)
+    if [ -n "${BASE_BUILD:-}" ]; then # a baseline build, alternating with this one in the same run
+        t=$(H=$ROOT/$BASE_BUILD/hamilton render "$OUT/base.####.exr" "$CLASSIC" "${LOOK[@]}" \
+            --set render.width=1920 --set render.height=1080 --set render.samples=4)
+        base=$(echo "if ($t < $base) $t else $base" | bc -l)
+    fi
 done
 printf '  best %.3f s (target 2.5 s on 2 cores)\n' "$best"
+[ -n "${BASE_BUILD:-}" ] && printf '  baseline %s: best %.3f s, ratio %.2f\n' "$BASE_BUILD" "$base" "$(echo "$base / $best" | bc -l)"
+return 0
 }
 
 for section in ${SECTIONS:-d c a b}; do
