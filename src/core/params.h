@@ -20,6 +20,9 @@ enum class ColorMode { Flat, Palette, OrbitTrap }; ///< material.color_mode
 enum class TrapShape { Point, Plane };         ///< material.trap_shape
 enum class ViewTransform { Standard, Filmic }; ///< output.view: plain sRGB or a filmic tone curve
 enum class PixelFilter { Box, BlackmanHarris }; ///< render.filter
+/// output.layers: the EXR layers, in the file's order (bits of OutputSettings::layers).
+enum class ExrLayer { Rgba, Z, N, P, Albedo, Iterations, Count };
+constexpr unsigned kAllExrLayers = (1u << int(ExrLayer::Count)) - 1;
 
 /// The fractal: a 3D slice of the 4D quaternion Julia set of c.
 struct FractalParams {
@@ -123,6 +126,9 @@ struct OutputSettings {
     std::string preview;                      ///< frame pattern of a picture beside each frame; empty: none
     int previewWidth = 0;                     ///< pixels (height by aspect); 0: the frame's width
     ViewTransform view = ViewTransform::Standard; ///< 8- and 16-bit outputs only
+    unsigned layers = kAllExrLayers;          ///< EXR layers written: bit (1 << ExrLayer); default all
+    std::string compression = "rle";          ///< EXR compression, OpenEXR's name[:level] (exr_output.cpp)
+    bool hasLayer(ExrLayer l) const { return (layers >> int(l)) & 1u; }
 };
 
 /// Everything one frame needs, after evaluating the animation at `frame`.

@@ -66,6 +66,7 @@ std::string expectedType(ParamType type)
     case ParamType::Enum: return "a string";
     case ParamType::ColorList: return "an array of [r, g, b] colours";
     case ParamType::Range: return "an array of 2 numbers [lo, hi]";
+    case ParamType::NameList: return "an array of names";
     }
     return "?";
 }
@@ -244,6 +245,35 @@ ParamValue readValue(const Origin& origin, const ParamInfo& info, const toml::no
             const std::vector<double> c = readNumbers(origin, colour, path, 3, info.minimum, info.maximum, expected);
             v.numbers.insert(v.numbers.end(), c.begin(), c.end());
         }
+        break;
+    }
+    case ParamType::NameList: {
+        // Distinct names of the table, at least one; the values in the table's order.
+        const toml::array* array = node.as_array();
+        if (!array) failType(origin, node, path, "an array of names from " + info.enums->list());
+        if (array->empty())
+            fail(origin, node.source(), path + ": expected at least one of " + info.enums->list() + ", got []");
+        std::vector<std::string> names;
+        for (const EnumEntry& e : info.enums->entries) names.push_back(e.name);
+        std::vector<bool> seen(names.size(), false);
+        for (const toml::node& element : *array) {
+            auto s = element.as_string();
+            if (!s) failType(origin, element, path, "a name from " + info.enums->list());
+            const int value = info.enums->valueOf(s->get());
+            if (value < 0) {
+                std::string message =
+                    path + ": unknown name \"" + s->get() + "\", expected one of " + info.enums->list();
+                const std::string hint = nearestName(s->get(), names);
+                if (!hint.empty()) message += "; did you mean \"" + hint + "\"?";
+                fail(origin, element.source(), message);
+            }
+            size_t k = 0;
+            while (info.enums->entries[k].value != value) ++k;
+            if (seen[k]) fail(origin, element.source(), path + ": \"" + s->get() + "\" is listed twice");
+            seen[k] = true;
+        }
+        for (size_t k = 0; k < names.size(); ++k)
+            if (seen[k]) v.numbers.push_back(double(info.enums->entries[k].value));
         break;
     }
     case ParamType::Range:

@@ -114,6 +114,16 @@ const EnumTable& viewTransformNames()
     static const EnumTable t{{{"standard", int(ViewTransform::Standard)}, {"filmic", int(ViewTransform::Filmic)}}};
     return t;
 }
+const EnumTable& exrLayerNames()
+{
+    static const EnumTable t{{{"rgba", int(ExrLayer::Rgba)},
+                              {"z", int(ExrLayer::Z)},
+                              {"n", int(ExrLayer::N)},
+                              {"p", int(ExrLayer::P)},
+                              {"albedo", int(ExrLayer::Albedo)},
+                              {"iterations", int(ExrLayer::Iterations)}}};
+    return t;
+}
 const EnumTable& pixelFilterNames()
 {
     static const EnumTable t{{{"box", int(PixelFilter::Box)}, {"blackman-harris", int(PixelFilter::BlackmanHarris)}}};
@@ -340,6 +350,26 @@ const std::vector<ParamInfo>& sceneParameters()
          65536, nullptr, nullptr, HAMILTON_INT(p.output.previewWidth)},
         {"output", "view", T::Enum, "", "view transform of 8- and 16-bit outputs: plain sRGB or a filmic tone curve",
          0, 0, &viewTransformNames(), nullptr, HAMILTON_ENUM(p.output.view, ViewTransform, viewTransformNames)},
+        {"output", "layers", T::NameList, "",
+         "EXR layers written, in the file's order whatever the list's (RGBA, albedo half; the others float); "
+         "other formats write the beauty",
+         0, 0, &exrLayerNames(), nullptr,
+         [](const FrameParams& p, int) {
+             ParamValue v;
+             for (int l = 0; l < int(ExrLayer::Count); ++l)
+                 if (p.output.hasLayer(ExrLayer(l))) v.numbers.push_back(double(l));
+             return v;
+         },
+         [](FrameParams& p, int, const ParamValue& v) {
+             p.output.layers = 0;
+             for (const double l : v.numbers) p.output.layers |= 1u << unsigned(l);
+         },
+         always},
+        {"output", "compression", T::String, "",
+         "EXR compression, OpenEXR's name (none, rle, zips, zip, piz, pxr24, b44, b44a, dwaa, dwab), zip and "
+         "zips with an optional zlib level 1-9 (\"zips:1\"); the lossy pxr24, b44, b44a, dwaa, dwab only "
+         "when the layers are rgba and albedo",
+         0, 0, nullptr, nullptr, HAMILTON_STRING(p.output.compression)},
     };
     return params;
 }

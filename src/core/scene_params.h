@@ -24,7 +24,8 @@ enum class ParamType {
     String,      ///< a string (paths: relative to the scene file)
     Enum,        ///< one of the names of an EnumTable
     ColorList,   ///< [[r, g, b], ...]
-    Range        ///< [lo, hi], lo < hi
+    Range,       ///< [lo, hi], lo < hi
+    NameList     ///< ["name", ...]: distinct names of an EnumTable, at least one
 };
 
 /// A string ↔ value table of one enum, shared by the parser, the printer and messages.
@@ -49,9 +50,11 @@ const EnumTable& colorModeNames();
 const EnumTable& trapShapeNames();
 const EnumTable& viewTransformNames();
 const EnumTable& pixelFilterNames();
+const EnumTable& exrLayerNames(); ///< output.layers: "rgba", "z", "n", "p", "albedo", "iterations"
 
 /// A parameter value as numbers (Bool: 0/1; Int, Real: 1; Vec3: 3; Quat and
-/// Orientation: 4; Bounds: 6 (min then max); ColorList: 3 per colour; Range: 2) or text.
+/// Orientation: 4; Bounds: 6 (min then max); ColorList: 3 per colour; Range: 2;
+/// NameList: the values of the names, in the table's order) or text.
 struct ParamValue {
     std::vector<double> numbers;
     std::string text;
@@ -67,7 +70,7 @@ struct ParamInfo {
     const char* doc;         ///< one line
     double minimum;          ///< valid range of each component (inclusive)
     double maximum;
-    const EnumTable* enums;  ///< ParamType::Enum
+    const EnumTable* enums;  ///< ParamType::Enum and NameList
     const char* alias;       ///< a second accepted key, or nullptr
     /// Reads the value (index: the light for table "light", otherwise 0).
     ParamValue (*get)(const FrameParams&, int index);

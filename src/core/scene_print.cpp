@@ -63,6 +63,12 @@ std::string valueText(const ParamInfo& info, const ParamValue& v)
         for (size_t k = 0; k + 2 < v.numbers.size(); k += 3) s += (k ? ", " : "") + list(v.numbers, k, 3);
         return s + "]";
     }
+    case ParamType::NameList: {
+        std::string s = "[";
+        for (size_t k = 0; k < v.numbers.size(); ++k)
+            s += (k ? ", " : "") + quoted(info.enums->nameOf(int(v.numbers[k])));
+        return s + "]";
+    }
     }
     return "";
 }
@@ -157,6 +163,7 @@ std::string typeName(const ParamInfo& info)
     case ParamType::Enum: return info.enums->list();
     case ParamType::ColorList: return "[[r, g, b], ...]";
     case ParamType::Range: return "[lo, hi]";
+    case ParamType::NameList: return "array of " + info.enums->list();
     }
     return "";
 }

@@ -3,6 +3,7 @@
 #include "core/scene.h"
 #include "util/error.h"
 #include "util/format.h"
+#include "util/spelling.h"
 
 #include <algorithm>
 #include <cmath>
@@ -72,12 +73,48 @@ std::optional<Problem> materialProblem(const MaterialParams& m)
     return std::nullopt;
 }
 
+std::optional<Problem> outputProblem(const OutputSettings& o)
+{
+    // OpenEXR's compressions; the lossy ones (pxr24 rounds floats to 24 bits, b44
+    // and dwa quantise half colour channels; dwa also float "Y" channels).
+    static const std::vector<std::string> lossless = {"none", "rle", "zips", "zip", "piz"};
+    static const std::vector<std::string> lossy = {"pxr24", "b44", "b44a", "dwaa", "dwab"};
+    const std::string& text = o.compression;
+    const size_t colon = text.find(':');
+    const std::string name = text.substr(0, colon);
+    std::vector<std::string> all = lossless;
+    all.insert(all.end(), lossy.begin(), lossy.end());
+    if (std::find(all.begin(), all.end(), name) == all.end()) {
+        std::string message = "expected one of OpenEXR's none, rle, zips, zip, piz, pxr24, b44, b44a, dwaa, dwab "
+                              "(zip and zips with an optional level, \"zips:1\"), got \"" + text + "\"";
+        const std::string hint = nearestName(name, all);
+        if (!hint.empty()) message += "; did you mean \"" + hint + "\"?";
+        return problem("output.compression", message);
+    }
+    if (colon != std::string::npos) {
+        const std::string level = text.substr(colon + 1);
+        if (name != "zip" && name != "zips")
+            return problem("output.compression", "only zip and zips take a level, got \"" + text + "\"");
+        if (level.size() != 1 || level[0] < '1' || level[0] > '9')
+            return problem("output.compression", "expected a zlib level 1 to 9 after \"" + name + ":\", got \"" +
+                                                     text + "\"");
+    }
+    const unsigned floatLayers = kAllExrLayers & ~((1u << int(ExrLayer::Rgba)) | (1u << int(ExrLayer::Albedo)));
+    if (std::find(lossy.begin(), lossy.end(), name) != lossy.end() && (o.layers & floatLayers))
+        return Problem{{"output.compression", "output.layers"},
+                       "output.compression: \"" + name +
+                           "\" is lossy; the float layers (z, n, p, iterations) need a lossless one (none, rle, "
+                           "zips, zip, piz), or set output.layers to [\"rgba\"] or [\"rgba\", \"albedo\"]"};
+    return std::nullopt;
+}
+
 std::optional<Problem> frameProblem(const FrameParams& params)
 {
     if (auto p = cameraProblem(params.camera)) return p;
     for (size_t i = 0; i < params.lights.size(); ++i)
         if (auto p = lightProblem(params.lights[i], int(i))) return p;
     if (auto p = materialProblem(params.material)) return p;
+    if (auto p = outputProblem(params.output)) return p;
     return std::nullopt;
 }
 

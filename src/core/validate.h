@@ -38,7 +38,12 @@ std::optional<Problem> lightProblem(const LightParams& light, int index);
 /// with an empty palette, an orbit-trap plane with a zero normal.
 std::optional<Problem> materialProblem(const MaterialParams& material);
 
-/// The first problem of the parameters of one frame (camera, lights, material).
+/// The first problem of the output settings, if any: an output.compression that is
+/// not OpenEXR's name[:level] (a level only for zip and zips, 1 to 9), or a lossy one
+/// (pxr24, b44, b44a, dwaa, dwab) while output.layers holds a float layer.
+std::optional<Problem> outputProblem(const OutputSettings& output);
+
+/// The first problem of the parameters of one frame (camera, lights, material, output).
 std::optional<Problem> frameProblem(const FrameParams& params);
 
 /// Throws SceneError for the first problem of `params` (a frame of `scene`), at

@@ -1,20 +1,37 @@
 /// \file exr_output.cpp
 /// writeExr (declared in renderer.h): the framebuffer as one multi-channel EXR.
 ///
-/// Cost. ZIP compression (zlib) dominates: OpenEXR compresses blocks on its global
-/// thread pool, which we size to TBB's thread count (OIIO "exr_threads").
-/// The planes are interleaved once, in parallel, straight into the file's per-channel
-/// types (half or float), so OIIO hands the buffer to OpenEXR without a conversion
-/// pass, and the whole image goes to one write_scanlines call. The zlib level is 1
-/// (OIIO's default for OpenEXR ≥ 3.1.3 is 4): on these channels it compresses
-/// about as well (most bytes are float mantissas) in well under half the time.
-/// The blocks are single scanlines (OpenEXR's ZIPS_COMPRESSION, Nuke's "Zip (1
-/// scanline)") rather than ZIP_COMPRESSION's 16: a 1280x720 frame of our 15 channels
-/// writes in 0.111 s instead of 0.134 s here (a 59 KB block stays in cache through
-/// the byte split, the predictor and zlib) for a file 1.4 % larger, and scanline
-/// readers (Nuke) decode no more than the line they ask for.
-/// The file itself is written by image::writeLayers (src/image holds every
-/// OpenImageIO call).
+/// Layers (output.layers): the channels of the chosen layers, in Channel order,
+/// RGBA and albedo half, the others float, whatever the list's order; a subset's
+/// pixels are the every-layer file's bit for bit (the same conversion per channel).
+///
+/// Compression (output.compression, default "rle"). Measured (issue 17) on the
+/// 1920×1080 classic frame of tools/bench/scenes/classic.toml (512³, every layer),
+/// 2 threads, the write time of the command's summary line, best of 3, two runs on
+/// the shared 2-core machine at load average 6–8: `hamilton render SCENE --set
+/// render.width=1920 --set render.height=1080 --set output.compression=C --threads 2`:
+///
+///     compression   write s (run 1, run 2)   file MB
+///     zips:1        1.26, 1.54               19.58   (the default before issue 17)
+///     zip:1         2.45, 1.62               19.47
+///     zips:4        1.98                     19.21
+///     zip:4         2.45                     19.10
+///     piz           3.87                     19.56
+///     rle           0.72, 0.87               20.81
+///     none          0.43, 0.54               95.40
+///
+/// RLE writes in 0.57 of zips:1's time for a file 6 % larger: most of a frame is
+/// background (runs of one value in every channel), and zlib at level 1 gains little
+/// on the surface's float mantissas. "none" is faster still but 4.9 times larger, so
+/// RLE is the fastest lossless choice for its size. OpenEXR compresses blocks on its
+/// global thread pool, which we size to TBB's thread count. The float channels go
+/// to OpenEXR straight from the framebuffer's planes; the half channels (RGBA,
+/// albedo) are converted once, in parallel, into a 14-byte interleaved pixel (the
+/// 44-byte buffer of every channel was 91 MB at 1920×1080, and its first touch 6 %
+/// of the classic still's CPU), and the whole image goes to one write call. Earlier figures for ZIP
+/// (1280×720): one scanline per block (zips) wrote in 0.111 s against zip's 16 lines
+/// 0.134 s for a file 1.4 % larger.
+/// The file itself is written by image::writeLayers (image/frame_file.h).
 
 #include "image/frame_file.h"
 #include "util/error.h"
@@ -25,15 +42,12 @@
 #include <Imath/half.h>
 
 #include <algorithm>
-#include <array>
 #include <cstring>
-#include <memory>
+#include <vector>
 
 namespace hamilton::render {
 
 namespace {
-
-constexpr const char* kCompression = "zips:1";
 
 bool isHalfChannel(int c)
 {
@@ -41,15 +55,32 @@ bool isHalfChannel(int c)
            c == int(Channel::AlbedoB);
 }
 
-/// Byte offset of each channel inside an interleaved native pixel, and the pixel size.
+/// The layer a channel belongs to (output.layers).
+ExrLayer layerOf(int c)
+{
+    if (c <= int(Channel::A)) return ExrLayer::Rgba;
+    if (c == int(Channel::Z)) return ExrLayer::Z;
+    if (c <= int(Channel::NZ)) return ExrLayer::N;
+    if (c <= int(Channel::PZ)) return ExrLayer::P;
+    if (c <= int(Channel::AlbedoB)) return ExrLayer::Albedo;
+    return ExrLayer::Iterations;
+}
+
+/// The channels a file holds (output.layers, in Channel order). The float channels
+/// are written from the framebuffer's planes as they are; only the half channels are
+/// converted, into an interleaved buffer: `offset` is each one's byte offset in
+/// its pixel there (unused for float channels), `pixelBytes` that pixel's size.
 struct NativeLayout {
-    std::array<std::size_t, kChannelCount> offset{};
+    std::vector<int> channels;
+    std::vector<std::size_t> offset;
     std::size_t pixelBytes = 0;
-    NativeLayout()
+    explicit NativeLayout(unsigned layers)
     {
         for (int c = 0; c < kChannelCount; ++c) {
-            offset[c] = pixelBytes;
-            pixelBytes += isHalfChannel(c) ? sizeof(Imath::half) : sizeof(float);
+            if (!((layers >> int(layerOf(c))) & 1u)) continue;
+            channels.push_back(c);
+            offset.push_back(pixelBytes);
+            if (isHalfChannel(c)) pixelBytes += sizeof(Imath::half);
         }
     }
 };
@@ -63,34 +94,33 @@ int exrThreads()
 
 } // namespace
 
-void writeExr(const std::string& path, const Framebuffer& fb,
+void writeExr(const std::string& path, const Framebuffer& fb, const OutputSettings& output,
               const std::vector<std::pair<std::string, std::string>>& stringAttributes, int frame,
               ExrScratch* scratch)
 {
     if (fb.width <= 0 || fb.height <= 0)
         throw ValueError("writeExr: empty framebuffer for " + path);
-    // Interleave the planes in the file's own types (rows in parallel).
-    static const NativeLayout layout;
+    const NativeLayout layout(output.layers);
+    if (layout.channels.empty()) throw ValueError("writeExr: no layers to write to " + path);
+    // Convert the half channels into one interleaved buffer (rows in parallel).
     ExrScratch local;
     ExrScratch& buffer = scratch ? *scratch : local;
     const std::size_t rowBytes = layout.pixelBytes * std::size_t(fb.width);
     buffer.bytes.resize(rowBytes * std::size_t(fb.height));
     unsigned char* const pixels = buffer.bytes.data();
+    const std::size_t channelCount = layout.channels.size();
     tbb::parallel_for(tbb::blocked_range<int>(0, fb.height, 8), [&](const tbb::blocked_range<int>& r) {
         for (int y = r.begin(); y != r.end(); ++y) {
             unsigned char* row = pixels + rowBytes * std::size_t(y);
             const std::size_t first = fb.index(0, y);
-            for (int c = 0; c < kChannelCount; ++c) {
+            for (std::size_t k = 0; k < channelCount; ++k) {
+                const int c = layout.channels[k];
+                if (!isHalfChannel(c)) continue;
                 const float* src = fb.planes[c].data() + first;
-                unsigned char* dst = row + layout.offset[c];
-                if (isHalfChannel(c)) {
-                    for (int x = 0; x < fb.width; ++x, dst += layout.pixelBytes) {
-                        const Imath::half h(src[x]);
-                        std::memcpy(dst, &h, sizeof h);
-                    }
-                } else {
-                    for (int x = 0; x < fb.width; ++x, dst += layout.pixelBytes)
-                        std::memcpy(dst, src + x, sizeof(float));
+                unsigned char* dst = row + layout.offset[k];
+                for (int x = 0; x < fb.width; ++x, dst += layout.pixelBytes) {
+                    const Imath::half h(src[x]);
+                    std::memcpy(dst, &h, sizeof h);
                 }
             }
         }
@@ -99,25 +129,32 @@ void writeExr(const std::string& path, const Framebuffer& fb,
     image::LayeredImage layers;
     layers.width = fb.width;
     layers.height = fb.height;
-    for (int c = 0; c < kChannelCount; ++c) layers.channels.push_back({kChannelNames[c], isHalfChannel(c)});
-    layers.alphaChannel = int(Channel::A);
-    layers.depthChannel = int(Channel::Z);
+    for (std::size_t k = 0; k < channelCount; ++k) {
+        const int c = layout.channels[k];
+        if (c == int(Channel::A)) layers.alphaChannel = int(k);
+        if (c == int(Channel::Z)) layers.depthChannel = int(k);
+        layers.channels.push_back({kChannelNames[c], isHalfChannel(c)});
+        layers.planes.push_back(isHalfChannel(c) ? nullptr : fb.planes[c].data());
+    }
     layers.pixels = pixels;
-    layers.compression = kCompression;
+    layers.compression = output.compression;
     layers.threads = exrThreads();
     layers.ints = {{"hamilton:frame", frame}};
     for (const auto& [key, value] : stringAttributes) layers.strings.emplace_back("hamilton:" + key, value);
     image::writeLayers(path, layers);
 }
 
-} // namespace hamilton::render
-
-namespace hamilton::render {
+void writeExr(const std::string& path, const Framebuffer& fb,
+              const std::vector<std::pair<std::string, std::string>>& stringAttributes, int frame,
+              ExrScratch* scratch)
+{
+    writeExr(path, fb, OutputSettings{}, stringAttributes, frame, scratch);
+}
 
 std::size_t exrPixelBytes()
 {
-    static const NativeLayout layout;
-    return layout.pixelBytes;
+    static const std::size_t bytes = NativeLayout(kAllExrLayers).pixelBytes; // every layer: an upper bound
+    return bytes;
 }
 
 } // namespace hamilton::render

@@ -143,6 +143,13 @@ void writeExr(const std::string& path, const Framebuffer& fb,
               const std::vector<std::pair<std::string, std::string>>& stringAttributes, int frame,
               ExrScratch* scratch = nullptr);
 
+/// writeExr with the layers and compression of `output` (output.layers: the
+/// channels of those layers only, in the order above, at the same types;
+/// output.compression: OpenEXR's name[:level], validated by core/validate.h).
+void writeExr(const std::string& path, const Framebuffer& fb, const OutputSettings& output,
+              const std::vector<std::pair<std::string, std::string>>& stringAttributes, int frame,
+              ExrScratch* scratch = nullptr);
+
 /// Whether these settings refine pixels adaptively (render.adaptive_threshold > 0
 /// and render.max_samples above render.samples).
 bool usesAdaptiveSampling(const RenderSettings& rs);

@@ -70,7 +70,7 @@ TEST(Exr, ChannelsTypesCompressionAndAttributes)
         EXPECT_EQ(types.at(name), OIIO::TypeDesc::HALF) << name;
     for (const char* name : {"Z", "N.X", "N.Y", "N.Z", "P.X", "P.Y", "P.Z", "iterations.Y"})
         EXPECT_EQ(types.at(name), OIIO::TypeDesc::FLOAT) << name;
-    EXPECT_EQ(spec.get_string_attribute("compression"), "zips"); // ZIP, one scanline per block
+    EXPECT_EQ(spec.get_string_attribute("compression"), "rle"); // output.compression's default (issue 17)
     EXPECT_EQ(spec.get_int_attribute("hamilton:frame", -1), 7);
     EXPECT_EQ(spec.get_string_attribute("hamilton:scene"), "sphere.toml");
     EXPECT_EQ(spec.get_string_attribute("hamilton:fractal.c"), "(0, 0, 0, 0)");
