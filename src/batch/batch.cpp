@@ -5,6 +5,7 @@
 #include "util/atomic_file.h"
 #include "util/frames.h"
 #include "util/interrupt.h"
+#include "util/parallel.h"
 #include "util/progress.h"
 #include "fractal/vdb_check.h"
 #include "fractal/volume.h"
@@ -14,16 +15,21 @@
 #include "render/frame_checks.h"
 #include "render/renderer.h"
 
+#include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <csignal>
 #include <cstdio>
+#include <exception>
 #include <filesystem>
+#include <functional>
 #include <iostream>
 #include <memory>
 #include <optional>
 #include <sstream>
 #include <sys/resource.h>
+#include <thread>
+#include <utility>
 #include <unistd.h>
 
 namespace hamilton::batch {
@@ -82,6 +88,75 @@ image::BeautySettings beautySettings(const FrameParams& params,
     return b;
 }
 
+/// A frame whose image files are being written on a thread of their own while the
+/// next frame's volume builds (BatchOptions::overlapWrites). The frame counts as
+/// rendered only once finish() has returned: a failed write throws there.
+class PendingWrite {
+public:
+    PendingWrite() = default;
+    PendingWrite(const PendingWrite&) = delete;
+    PendingWrite& operator=(const PendingWrite&) = delete;
+    ~PendingWrite() { wait(); } // an exception left the batch: the write ends, its error with it
+
+    bool isActive() const { return mThread.joinable() || mActive; }
+    int frame() const { return mFrame; }
+    /// Whether the writer makes (one of) these files, so that another frame must wait
+    /// for it before it touches them.
+    bool writes(const std::vector<std::string>& paths) const
+    {
+        for (const std::string& p : paths)
+            if (!p.empty() && std::find(mPaths.begin(), mPaths.end(), p) != mPaths.end()) return true;
+        return false;
+    }
+
+    /// Runs `write` on a new thread (or here, when `overlap` is false).
+    void start(int frame, std::vector<std::string> paths, Clock::time_point frameStart, std::function<void()> write,
+               bool overlap)
+    {
+        mFrame = frame;
+        mPaths = std::move(paths);
+        mFrameStart = frameStart;
+        mActive = true;
+        mError = nullptr;
+        const auto run = [this, write = std::move(write)] {
+            const Clock::time_point start = Clock::now();
+            try {
+                write();
+            } catch (...) {
+                mError = std::current_exception();
+            }
+            mSeconds = secondsSince(start);
+        };
+        if (overlap) mThread = std::thread(run);
+        else run();
+    }
+
+    /// Waits for the write; rethrows its error. Returns the write's wall-clock seconds
+    /// and sets `frameStart` to when its frame began.
+    double finish(Clock::time_point& frameStart)
+    {
+        wait();
+        mActive = false;
+        frameStart = mFrameStart;
+        if (mError) std::rethrow_exception(std::exchange(mError, nullptr));
+        return mSeconds;
+    }
+
+private:
+    void wait()
+    {
+        if (mThread.joinable()) mThread.join();
+    }
+
+    std::thread mThread;
+    bool mActive = false;
+    int mFrame = 0;
+    std::vector<std::string> mPaths;
+    Clock::time_point mFrameStart;
+    double mSeconds = 0;
+    std::exception_ptr mError;
+};
+
 } // namespace
 
 int stopRequested() { return interruptSignal(); }
@@ -102,8 +177,13 @@ bool isVolumeFileComplete(const std::string& path)
 
 std::ostream& operator<<(std::ostream& os, const BatchSummary& s)
 {
+    // Per rendered frame: the frames' own times (each from its start, or the previous
+    // frame's end when its build overlapped that frame's write, to its last file),
+    // which add up to the wall time of the rendered frames.
+    double frameSeconds = 0;
+    for (const auto& f : s.frameSeconds) frameSeconds += f.second;
     char buffer[400];
-    const double perFrame = s.rendered > 0 ? (s.buildSeconds + s.renderSeconds + s.writeSeconds) / s.rendered : 0;
+    const double perFrame = s.rendered > 0 ? frameSeconds / s.rendered : 0;
     std::snprintf(buffer, sizeof buffer,
                   "%d frames (%d rendered, %d skipped) in %.2f s: build %.2f s (%d volumes), render %.2f s, "
                   "write %.2f s; %.3f s per rendered frame",
@@ -119,6 +199,8 @@ BatchSummary renderBatch(const Scene& scene, const BatchOptions& options)
     const std::vector<int> frames = options.frames.empty() ? defaultFrames(scene) : options.frames;
     const std::string hash = options.sceneHash.empty() ? sceneHash(scene) : options.sceneHash;
     const std::string mode = options.direct ? "direct" : "volume";
+    // One thread (--threads 1) means one: the batch's own thread writes.
+    const bool overlap = options.overlapWrites && threadCount() > 1;
 
     const StopSignals signals(options.handleSignals);
     BatchSummary summary;
@@ -131,110 +213,164 @@ BatchSummary renderBatch(const Scene& scene, const BatchOptions& options)
     render::ExrScratch exrScratch;                   ///< reused by every frame's render::writeExr
     render::Framebuffer fb;                          ///< reused by every frame (no page faults after the first)
     render::SceneCache sceneCache;                   ///< the volume's Embree scene, while the volume holds
+    // The frame being written (reading fb and exrScratch) while the next one builds;
+    // declared after them, so that its destructor waits for the writer first.
+    PendingWrite pending;
+    Clock::time_point lastFrameEnd = batchStart;
 
-    for (int frame : frames) {
-        if (interruptSignal()) break;
-        const FrameParams params = evaluateFrame(scene, frame);
-        const std::string imagePath = expandFramePattern(params.output.image, frame);
-        const std::string vdbPath = params.output.vdb.empty() ? "" : expandFramePattern(params.output.vdb, frame);
-        const std::string previewPath =
-            params.output.preview.empty() ? "" : expandFramePattern(params.output.preview, frame);
-        progress.beginFrame(frame);
-        const Clock::time_point frameStart = Clock::now();
-
-        removeStaleTemporaries(imagePath);
-        if (!vdbPath.empty()) removeStaleTemporaries(vdbPath);
-        if (!previewPath.empty()) removeStaleTemporaries(previewPath);
-        if (options.resume && isFrameComplete(imagePath, hash, frame, mode) &&
-            (vdbPath.empty() || isVolumeFileComplete(vdbPath)) &&
-            (previewPath.empty() || isPreviewComplete(previewPath))) {
-            ++summary.skipped;
-            summary.lastFrame = frame;
-            progress.endFrame(0, "complete on disk, skipped");
-            continue;
-        }
-
-        // Refused before any work: what the loader could not see (frames outside
-        // the animation range) and what does not fit in memory.
-        validateFrame(scene, params);
-        render::checkFrameMemory(params);
-        render::checkFrameOutput(imagePath, params.render.width, params.render.height);
-        if (!previewPath.empty()) render::checkFrameOutput(previewPath, params.render.width, params.render.height);
-        if (!vdbPath.empty()) checkOutputPath(vdbPath);
-
-        // A request to stop (SIGINT, SIGTERM) reaches into the build and the
-        // render (util/interrupt.h): the frame is abandoned, its temporaries go.
-        try {
-            const bool needVolume = !options.direct || !vdbPath.empty();
-            // The fog grid is only written, never rendered: build it for --vdb frames only.
-            const bool needDensity = !vdbPath.empty();
-            if (needVolume && !(volume && volumeParams && isSameVolume(*volumeParams, params) &&
-                                (volume->density || !needDensity))) {
-                progress.update(0, "build");
-                sceneCache.clear(); // free the old grids (and the scene over them) before
-                volume.reset();     // building the new ones
-                const Clock::time_point start = Clock::now();
-                const double cpu = processCpuSeconds();
-                fractal::BuildOptions build;
-                build.buildDensity = needDensity;
-                build.orbitTrap = fractal::orbitTrapFor(params.material); // the orbit_trap grid, when coloured by it
-                volume = fractal::buildVolume(params.fractal, params.volume, build);
-                summary.buildSeconds += secondsSince(start);
-                summary.buildCpuSeconds += processCpuSeconds() - cpu;
-                volumeParams = params;
-                ++summary.volumeBuilds;
-            }
-
-            render::RenderOptions renderOptions;
-            renderOptions.direct = options.direct;
-            renderOptions.sceneCache = &sceneCache;
-            if (options.interactive && options.progress)
-                renderOptions.progress = [&](double fraction) { progress.update(fraction, "render"); };
-            Clock::time_point start = Clock::now();
-            double cpu = processCpuSeconds();
-            render::renderFrameInto(fb, params, options.direct ? nullptr : &*volume, renderOptions);
-            const double renderSeconds = secondsSince(start);
-            summary.renderSeconds += renderSeconds;
-            summary.renderCpuSeconds += processCpuSeconds() - cpu;
-
-            start = Clock::now();
-            cpu = processCpuSeconds();
-            char seconds[32];
-            std::snprintf(seconds, sizeof seconds, "%.3f", renderSeconds);
-            std::vector<std::pair<std::string, std::string>> attributes = {
-                {"scene_hash", hash},
-                {"render_mode", mode},
-                {"scene", scene.path},
-                {"creator", std::string("hamilton ") + kVersion},
-                {"render_seconds", seconds}};
-            if (!previewPath.empty())
-                attributes.emplace_back("preview", std::filesystem::absolute(previewPath).lexically_normal().string());
-            if (image::frameFormat(imagePath, fb.width, fb.height).encoding == image::Encoding::Layers) {
-                render::writeExr(imagePath, fb, attributes, frame, &exrScratch);
-            } else {
-                // Formats without layers get the beauty; the frame number goes with the
-                // other attributes (as text: JPEG and TIFF keep only a description).
-                auto stamped = attributes;
-                stamped.emplace(stamped.begin(), "frame", std::to_string(frame));
-                image::writeBeauty(imagePath, beautyOf(fb), beautySettings(params, stamped, 0));
-            }
-            if (!previewPath.empty()) {
-                auto stamped = attributes;
-                stamped.emplace(stamped.begin(), "frame", std::to_string(frame));
-                image::writeBeauty(previewPath, beautyOf(fb), beautySettings(params, stamped, params.output.previewWidth));
-            }
-            if (!vdbPath.empty()) fractal::writeVdb(vdbPath, *volume, {params.fractal, params.volume, frame});
-            summary.writeSeconds += secondsSince(start);
-            summary.writeCpuSeconds += processCpuSeconds() - cpu;
-        } catch (const Interrupted&) {
-            break;
-        }
-
+    // The pending frame's files are complete: it counts as rendered and gets its line.
+    // Throws the write's error. `current` (0: none) is the frame whose line was held
+    // back while the write ran; it is begun again.
+    const auto finishPending = [&](int current) {
+        if (!pending.isActive()) return;
+        const double cpu = processCpuSeconds();
+        Clock::time_point frameStart;
+        const int frame = pending.frame();
+        summary.writeSeconds += pending.finish(frameStart);
+        summary.writeCpuSeconds += processCpuSeconds() - cpu;
         ++summary.rendered;
         summary.lastFrame = frame;
-        const double frameSeconds = secondsSince(frameStart);
+        const Clock::time_point end = Clock::now();
+        const double frameSeconds =
+            std::chrono::duration<double>(end - std::max(frameStart, lastFrameEnd)).count();
+        lastFrameEnd = end;
         summary.frameSeconds.emplace_back(frame, frameSeconds);
+        if (current != 0) progress.beginFrame(frame); // the line names the written frame
         progress.endFrame(frameSeconds);
+        if (current != 0) progress.beginFrame(current);
+    };
+
+    try {
+        for (int frame : frames) {
+            if (interruptSignal()) break;
+            const FrameParams params = evaluateFrame(scene, frame);
+            const std::string imagePath = expandFramePattern(params.output.image, frame);
+            const std::string vdbPath = params.output.vdb.empty() ? "" : expandFramePattern(params.output.vdb, frame);
+            const std::string previewPath =
+                params.output.preview.empty() ? "" : expandFramePattern(params.output.preview, frame);
+            // A writer still at work on one of this frame's files finishes first.
+            if (pending.writes({imagePath, vdbPath, previewPath})) finishPending(0);
+            if (!pending.isActive()) progress.beginFrame(frame);
+            const Clock::time_point frameStart = Clock::now();
+
+            removeStaleTemporaries(imagePath);
+            if (!vdbPath.empty()) removeStaleTemporaries(vdbPath);
+            if (!previewPath.empty()) removeStaleTemporaries(previewPath);
+            if (options.resume && isFrameComplete(imagePath, hash, frame, mode) &&
+                (vdbPath.empty() || isVolumeFileComplete(vdbPath)) &&
+                (previewPath.empty() || isPreviewComplete(previewPath))) {
+                finishPending(frame);
+                ++summary.skipped;
+                summary.lastFrame = frame;
+                lastFrameEnd = Clock::now();
+                progress.endFrame(0, "complete on disk, skipped");
+                continue;
+            }
+
+            // Refused before any work: what the loader could not see (frames outside
+            // the animation range) and what does not fit in memory.
+            validateFrame(scene, params);
+            render::checkFrameMemory(params);
+            render::checkFrameOutput(imagePath, params.render.width, params.render.height);
+            if (!previewPath.empty())
+                render::checkFrameOutput(previewPath, params.render.width, params.render.height);
+            if (!vdbPath.empty()) checkOutputPath(vdbPath);
+
+            // A request to stop (SIGINT, SIGTERM) reaches into the build and the
+            // render (util/interrupt.h): the frame is abandoned, its temporaries go.
+            try {
+                const bool needVolume = !options.direct || !vdbPath.empty();
+                // The fog grid is only written, never rendered: build it for --vdb frames only.
+                const bool needDensity = !vdbPath.empty();
+                if (needVolume && !(volume && volumeParams && isSameVolume(*volumeParams, params) &&
+                                    (volume->density || !needDensity))) {
+                    if (!pending.isActive()) progress.update(0, "build");
+                    sceneCache.clear(); // free the old grids (and the scene over them) before
+                    volume.reset();     // building the new ones
+                    const Clock::time_point start = Clock::now();
+                    const double cpu = processCpuSeconds();
+                    fractal::BuildOptions build;
+                    build.buildDensity = needDensity;
+                    build.orbitTrap = fractal::orbitTrapFor(params.material); // the orbit_trap grid, when coloured by it
+                    volume = fractal::buildVolume(params.fractal, params.volume, build);
+                    summary.buildSeconds += secondsSince(start);
+                    summary.buildCpuSeconds += processCpuSeconds() - cpu;
+                    volumeParams = params;
+                    ++summary.volumeBuilds;
+                }
+                // The previous frame's write ends before this frame renders into fb.
+                finishPending(frame);
+
+                render::RenderOptions renderOptions;
+                renderOptions.direct = options.direct;
+                renderOptions.sceneCache = &sceneCache;
+                if (options.interactive && options.progress)
+                    renderOptions.progress = [&](double fraction) { progress.update(fraction, "render"); };
+                Clock::time_point start = Clock::now();
+                double cpu = processCpuSeconds();
+                render::renderFrameInto(fb, params, options.direct ? nullptr : &*volume, renderOptions);
+                const double renderSeconds = secondsSince(start);
+                summary.renderSeconds += renderSeconds;
+                summary.renderCpuSeconds += processCpuSeconds() - cpu;
+
+                char seconds[32];
+                std::snprintf(seconds, sizeof seconds, "%.3f", renderSeconds);
+                std::vector<std::pair<std::string, std::string>> attributes = {
+                    {"scene_hash", hash},
+                    {"render_mode", mode},
+                    {"scene", scene.path},
+                    {"creator", std::string("hamilton ") + kVersion},
+                    {"render_seconds", seconds}};
+                if (!previewPath.empty())
+                    attributes.emplace_back("preview",
+                                            std::filesystem::absolute(previewPath).lexically_normal().string());
+                // The VDB is written here, before the next frame frees this volume (an
+                // overlapped VDB write would hold two volumes at once).
+                if (!vdbPath.empty()) {
+                    start = Clock::now();
+                    cpu = processCpuSeconds();
+                    fractal::writeVdb(vdbPath, *volume, {params.fractal, params.volume, frame});
+                    summary.writeSeconds += secondsSince(start);
+                    summary.writeCpuSeconds += processCpuSeconds() - cpu;
+                }
+                // The pictures read fb (and exrScratch) only: they are written while the
+                // next frame's volume builds, unless this is the last frame or the next
+                // frame reuses this volume (nothing to overlap with).
+                const bool last = frame == frames.back();
+                const auto write = [&fb, &exrScratch, params, imagePath, previewPath, attributes, frame] {
+                    if (image::frameFormat(imagePath, fb.width, fb.height).encoding == image::Encoding::Layers) {
+                        render::writeExr(imagePath, fb, params.output, attributes, frame, &exrScratch);
+                    } else {
+                        // Formats without layers get the beauty; the frame number goes with the
+                        // other attributes (as text: JPEG and TIFF keep only a description).
+                        auto stamped = attributes;
+                        stamped.emplace(stamped.begin(), "frame", std::to_string(frame));
+                        image::writeBeauty(imagePath, beautyOf(fb), beautySettings(params, stamped, 0));
+                    }
+                    if (!previewPath.empty()) {
+                        auto stamped = attributes;
+                        stamped.emplace(stamped.begin(), "frame", std::to_string(frame));
+                        image::writeBeauty(previewPath, beautyOf(fb),
+                                           beautySettings(params, stamped, params.output.previewWidth));
+                    }
+                };
+                pending.start(frame, {imagePath, previewPath}, frameStart, write, overlap && !last);
+                if (!overlap || last) finishPending(0);
+            } catch (const Interrupted&) {
+                break;
+            }
+        }
+        finishPending(0); // interrupted in the next frame: this one's files still complete
+    } catch (const Interrupted&) {
+        // A stop that reached a write: that frame is abandoned (its temporaries go).
+    } catch (...) {
+        // The batch fails (a scene value, the memory guard, a failed write): a frame
+        // still being written ends first, and counts when its files are complete.
+        try {
+            finishPending(0);
+        } catch (...) {
+        }
+        throw;
     }
     progress.finish();
     summary.interrupted = interruptSignal() != 0 && summary.rendered + summary.skipped < summary.frames;

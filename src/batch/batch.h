@@ -18,6 +18,11 @@
 /// - SIGINT/SIGTERM: the batch stops after the current frame, removes temporaries and
 ///   reports itself interrupted; a second signal removes temporaries and exits at once
 ///   (status 130).
+/// - Overlap (BatchOptions::overlapWrites, off by default): a frame's pictures are
+///   written on a thread of their own while the next frame's volume builds; the next
+///   frame renders only after that write has ended, into the same framebuffer. A
+///   failed write fails the batch as before (one frame later); a stop during the next
+///   build lets the write finish, and that frame counts as rendered.
 /// - A frame rendered in a batch is bitwise identical to the same frame rendered
 ///   alone: each frame depends on its FrameParams only.
 
@@ -39,6 +44,13 @@ struct BatchOptions {
     bool progress = true;         ///< print the progress line and summary to `log`
     bool interactive = false;     ///< redraw the progress line in place (a terminal)
     bool handleSignals = true;    ///< install SIGINT/SIGTERM handlers for the batch
+    /// Write a frame's pictures (EXR or another format, and its preview) on a thread
+    /// of their own while the next frame's volume builds (never with one thread, for
+    /// the last frame, or when the next frame reuses the volume). The same files and
+    /// pixels either way; a frame counts as rendered once its files are complete.
+    /// Off: on 2 cores it was not measurably faster (docs/DESIGN.md §7, "Overlap";
+    /// `bench_batch --overlap both` compares).
+    bool overlapWrites = false;
     std::ostream* log = nullptr;  ///< progress and summary; nullptr: std::cerr
 };
 
@@ -51,13 +63,18 @@ struct BatchSummary {
     double totalSeconds = 0;
     double buildSeconds = 0; ///< fractal::buildVolume
     double renderSeconds = 0; ///< renderFrame
-    double writeSeconds = 0; ///< EXR and VDB output
+    /// EXR and VDB output; an overlapped write's time overlaps the next frame's build
+    double writeSeconds = 0;
     /// CPU seconds of the whole process (all threads, user + system) in each stage:
-    /// independent of other load on the machine, unlike the wall-clock times.
+    /// independent of other load on the machine, unlike the wall-clock times. The CPU
+    /// of an overlapped write counts to the stage the batch's thread is in meanwhile
+    /// (the next build), its wait for the write to `write`.
     double buildCpuSeconds = 0, renderCpuSeconds = 0, writeCpuSeconds = 0;
     bool interrupted = false; ///< stopped by SIGINT/SIGTERM before the last frame
     int lastFrame = 0;       ///< the last frame finished (rendered or skipped)
-    /// Each rendered frame: its number and wall-clock seconds (build + render + write).
+    /// Each rendered frame: its number and wall-clock seconds, from its start (or the
+    /// previous frame's end, when its build overlapped that frame's write) to its last
+    /// file: they add up to the wall time of the rendered frames.
     std::vector<std::pair<int, double>> frameSeconds;
 };
 

@@ -4,8 +4,10 @@
 
 #include "batch/batch.h"
 
+#include "util/parallel.h"
 #include "util/progress.h"
 #include "core/scene.h"
+#include "util/error.h"
 
 #include <OpenImageIO/imageio.h>
 #include <gtest/gtest.h>
@@ -215,6 +217,84 @@ TEST(Batch, AFrameInABatchIsIdenticalToTheFrameAlone)
     // Frame 5 alone builds its own volume; in the reference batch it reused frame 4's.
     expectSameFrames(dir, {5});
     EXPECT_FALSE(fs::exists(frameFile(dir, 4)));
+}
+
+TEST(Batch, OverlappedWritesGiveTheFilesAndLinesOfWritesInTurn)
+{
+    // Frame N's EXR is written while frame N+1's volume builds (overlapWrites), or in
+    // turn (the default): the same pixels, attributes and per-frame lines, in frame order. Two
+    // threads at least (one thread never overlaps).
+    const ThreadLimit limit(2);
+    const auto run = [](const std::string& name, bool overlap, std::string& lines) {
+        const std::string dir = makeDir(name);
+        auto options = quietOptions();
+        options.overlapWrites = overlap;
+        options.progress = true;
+        std::ostringstream log;
+        options.log = &log;
+        const batch::BatchSummary s = batch::renderBatch(loadScene(dir + "/scene.toml"), options);
+        EXPECT_EQ(s.rendered, 6);
+        EXPECT_EQ(s.lastFrame, 6);
+        EXPECT_EQ(s.volumeBuilds, 4);
+        std::vector<int> order;
+        for (const auto& f : s.frameSeconds) order.push_back(f.first);
+        EXPECT_EQ(order, (std::vector<int>{1, 2, 3, 4, 5, 6}));
+        std::istringstream in(log.str());
+        for (std::string line; std::getline(in, line);) lines += line.substr(0, line.find(')') + 1) + "\n";
+        return dir;
+    };
+    std::string inTurn, overlapped;
+    const std::string a = run("write-in-turn", false, inTurn), b = run("write-overlapped", true, overlapped);
+    for (int f = 1; f <= 6; ++f) {
+        SCOPED_TRACE("frame " + std::to_string(f));
+        const std::vector<float> pixels = readPixels(frameFile(b, f));
+        ASSERT_FALSE(pixels.empty());
+        EXPECT_TRUE(pixels == readPixels(frameFile(a, f))); // bitwise
+        EXPECT_TRUE(pixels == readPixels(frameFile(referenceDir(), f)));
+    }
+    EXPECT_TRUE(temporaries(b).empty());
+    // "frame 1 (1 of 6)" ... "frame 6 (6 of 6)", then the summary line.
+    std::string expected;
+    for (int f = 1; f <= 6; ++f)
+        expected += "frame " + std::to_string(f) + " (" + std::to_string(f) + " of 6)\n";
+    expected += "hamilton: 6 frames (6 rendered, 0 skipped)\n";
+    EXPECT_EQ(overlapped, expected);
+    EXPECT_EQ(inTurn, expected);
+}
+
+TEST(Batch, AWriteThatFailsWhileTheNextFrameBuildsFailsTheBatch)
+{
+    // A tmpfs of 80 KiB holds frame 1 (54 KB) but not frame 2 (58 KB) as well: frame
+    // 2's EXR fails while frame 3's volume builds (two threads, overlapped writes).
+    // The batch throws the write's error; frame 2 is not under its name, frame 3 was
+    // never written, and no temporary stays. Needs root for mount(8).
+    if (::geteuid() != 0) GTEST_SKIP() << "mount needs root";
+    const std::string dir = makeDir("full-disk");
+    const std::string full = dir + "/full";
+    fs::create_directories(full);
+    if (std::system(("mount -t tmpfs -o size=80k tmpfs '" + full + "' 2>/dev/null").c_str()) != 0)
+        GTEST_SKIP() << "cannot mount a tmpfs here";
+    struct Unmount {
+        std::string path;
+        ~Unmount() { std::system(("umount '" + path + "'").c_str()); }
+    } unmount{full};
+    const ThreadLimit limit(2);
+    const Scene scene = loadScene(dir + "/scene.toml", {"output.image=\"full/julia.####.exr\""});
+    auto options = quietOptions({1, 2, 3});
+    options.overlapWrites = true;
+    std::string message;
+    try {
+        batch::renderBatch(scene, options);
+    } catch (const IoError& e) {
+        message = e.what();
+    }
+    EXPECT_EQ(message, "cannot write '" + full + "/julia.0002.exr': No space left on device");
+    EXPECT_TRUE(batch::isFrameComplete(full + "/julia.0001.exr", sceneHash(scene), 1, "volume"));
+    EXPECT_FALSE(fs::exists(full + "/julia.0002.exr"));
+    EXPECT_FALSE(fs::exists(full + "/julia.0003.exr"));
+    std::vector<std::string> left;
+    for (const auto& e : fs::directory_iterator(full)) left.push_back(e.path().filename().string());
+    EXPECT_EQ(left, std::vector<std::string>{"julia.0001.exr"});
 }
 
 TEST(Batch, HeaderNamesSceneFrameAndMode)

@@ -1,39 +1,46 @@
-// bench_batch: the batch renderer on scenes/slice-sweep.toml (w from -0.6 to 0.6) at
-// 1280x720, 1 sample per pixel, a 512^3 volume rebuilt every frame, 120 frames:
-// total wall time, time per stage (build, render, write), peak memory; then the same
-// sweep rendered by POV-Ray's julia_fractal on the first frames, measured in the same
-// run: animated with its own clock, as POV-Ray users render a sequence (one
-// invocation, +KFI/+KFF frames, +KI/+KF the slice at the first and last frame, which
-// the scene's linear track matches exactly), +WT THREADS, no anti-aliasing, same
-// camera, light and material; at precision 200 (bench_render's converged precision)
-// and at 15 (POV-Ray's sample scenes' value, visibly coarser). Per frame is the
-// invocation's wall time over its frames; our side is the same first frames.
+// bench_batch: the batch renderer, in this process, on tools/bench/scenes/slice-sweep.toml
+// (the benchmark's own copy at issue 17's settings: w from -0.6 to 0.6, 1280x720,
+// 1 sample per pixel, hard shadows, refine off, every layer, a 512^3 volume rebuilt
+// every frame), 120 frames: total wall time, time per stage (build, render, write),
+// peak memory; then the same sweep rendered by POV-Ray's julia_fractal on the first
+// frames, measured in the same run: animated with its own clock, as POV-Ray users
+// render a sequence (one invocation, +KFI/+KFF frames, +KI/+KF the slice at the first
+// and last frame, which the scene's linear track matches exactly), +WT THREADS, no
+// anti-aliasing, same camera, light and material (bench_povray.h); at precision 200
+// (bench_render's converged precision) and at 15 (POV-Ray's sample scenes' value,
+// visibly coarser). Per frame is the invocation's wall time over its frames; our side
+// is the same first frames. bench_commands times the whole `hamilton render` process.
 //
 //   build/bench/bench_batch [--frames 1-120] [--povray-frames 10] [--threads 2]
-//                           [--set key=value]...
+//                           [--overlap off|on|both] [--overlap-repeat 3] [--set key=value]...
+//
+// --overlap both first compares the batch writing frame N while frame N+1 builds
+// (batch::BatchOptions::overlapWrites, off by default) with writing in turn: alternating
+// runs, best of --overlap-repeat each, seconds per frame and their ratio.
 //
 // Targets (2 cores): < 0.4 s per frame on average including the volume rebuild, and
-// at least 5x faster per frame than POV-Ray.
+// at least 3.5x faster per frame than POV-Ray with every layer (issue 17; ≥ 5x is the
+// target for RGBA + Z only, what POV-Ray writes: --set 'output.layers=["rgba","z"]').
 
 #include "util/frames.h"
 #include "core/scene.h"
 #include "util/parallel.h"
 #include "batch/batch.h"
 
-#include "bench_rusage.h"
+#include "bench_povray.h"
+#include "bench_process.h"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
-#include <fcntl.h>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
 #include <map>
 #include <string>
-#include <sys/wait.h>
 #include <unistd.h>
 #include <vector>
 
@@ -46,6 +53,8 @@ struct Options {
     std::string frames = "1-120";
     int povrayFrames = 10;
     int threads = 2;
+    std::string overlap = "off"; ///< batch::BatchOptions::overlapWrites: on, off (the default), or both (compared)
+    int overlapRepeat = 3;      ///< with --overlap both: runs of each, alternating
     std::vector<std::string> overrides;
 };
 
@@ -53,7 +62,7 @@ struct Options {
 {
     std::fprintf(stderr,
                  "bench_batch: %s\nusage: bench_batch [--frames 1-120] [--povray-frames 10] [--threads 2] "
-                 "[--set key=value]...\n",
+                 "[--overlap off|on|both] [--overlap-repeat 3] [--set key=value]...\n",
                  message);
     std::exit(2);
 }
@@ -63,67 +72,18 @@ Options parseArguments(int argc, char** argv)
     Options o;
     for (int i = 1; i < argc; ++i) {
         const std::string a = argv[i];
-        if (a == "--help" || a == "-h") usage("renders scenes/slice-sweep.toml and compares with POV-Ray");
+        if (a == "--help" || a == "-h") usage("renders tools/bench/scenes/slice-sweep.toml and compares with POV-Ray");
         if (i + 1 >= argc) usage(("missing value after " + a).c_str());
         const std::string v = argv[++i];
         if (a == "--frames") o.frames = v;
         else if (a == "--povray-frames") o.povrayFrames = std::atoi(v.c_str());
         else if (a == "--threads") o.threads = std::atoi(v.c_str());
         else if (a == "--set") o.overrides.push_back(v);
+        else if (a == "--overlap" && (v == "on" || v == "off" || v == "both")) o.overlap = v;
+        else if (a == "--overlap-repeat") o.overlapRepeat = std::max(1, std::atoi(v.c_str()));
         else usage(("unknown option " + a).c_str());
     }
     return o;
-}
-
-/// Runs a command (argv) with its output discarded; its exit status.
-int runQuietly(const std::vector<std::string>& args)
-{
-    const pid_t pid = fork();
-    if (pid == 0) {
-        const int null = open("/dev/null", O_WRONLY);
-        dup2(null, 1);
-        dup2(null, 2);
-        std::vector<char*> argv;
-        for (const std::string& a : args) argv.push_back(const_cast<char*>(a.c_str()));
-        argv.push_back(nullptr);
-        execvp(argv[0], argv.data());
-        _exit(127);
-    }
-    int status = 0;
-    waitpid(pid, &status, 0);
-    return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
-}
-
-/// The POV-Ray version of the frame's parameters. POV-Ray's julia_fractal with
-/// `slice <0,0,0,1>, w` samples x + y i + z j + w k, Hamilton's slice (docs/DESIGN.md §3.4);
-/// `angle` is POV-Ray's horizontal field of view. `clock` carries w.
-std::string povScene(const FrameParams& p, double precision)
-{
-    const double aspect = double(p.render.width) / p.render.height;
-    const double halfVertical = p.camera.fov * 0.5 * 3.14159265358979323846 / 180.0;
-    const double horizontalDegrees = 2.0 * std::atan(std::tan(halfVertical) * aspect) * 180.0 / 3.14159265358979323846;
-    const LightParams& l = p.lights.at(0);
-    const Quatd& c = p.fractal.c;
-    char text[2048];
-    std::snprintf(text, sizeof text,
-                  "#version 3.7;\n"
-                  "global_settings { assumed_gamma 1.0 }\n"
-                  "background { rgb 0 }\n"
-                  "camera { location <%.17g, %.17g, %.17g> look_at <%.17g, %.17g, %.17g> angle %.17g\n"
-                  "         right x * image_width / image_height }\n"
-                  "light_source { <%.17g, %.17g, %.17g> color rgb %.17g }\n"
-                  "julia_fractal {\n"
-                  "  <%.17g, %.17g, %.17g, %.17g> quaternion sqr\n"
-                  "  max_iteration %d precision %g\n"
-                  "  slice <0, 0, 0, 1>, clock\n"
-                  "  pigment { rgb <%.17g, %.17g, %.17g> }\n"
-                  "  finish { diffuse %.17g specular %.17g }\n"
-                  "}\n",
-                  p.camera.position.x, p.camera.position.y, p.camera.position.z, p.camera.lookAt.x, p.camera.lookAt.y,
-                  p.camera.lookAt.z, horizontalDegrees, l.position.x, l.position.y, l.position.z, l.intensity, c.w,
-                  c.x, c.y, c.z, p.fractal.maxIterations, precision, p.material.albedo.x, p.material.albedo.y,
-                  p.material.albedo.z, p.material.diffuse, p.material.specular);
-    return text;
 }
 
 } // namespace
@@ -131,18 +91,16 @@ std::string povScene(const FrameParams& p, double precision)
 int main(int argc, char** argv)
 {
     const Options o = parseArguments(argc, argv);
-    std::vector<std::string> overrides = {"render.width=1280", "render.height=720", "render.samples=1",
-                                          "volume.voxel_size=0.005859375"};
-    overrides.insert(overrides.end(), o.overrides.begin(), o.overrides.end());
+    std::vector<std::string> overrides = o.overrides;
     const fs::path out = fs::temp_directory_path() / ("hamilton-bench-batch-" + std::to_string(getpid()));
     overrides.push_back("output.image=\"" + (out / "hamilton/julia.####.exr").string() + "\"");
 
     try {
-        const Scene scene = loadScene(HAMILTON_SOURCE_DIR "/scenes/slice-sweep.toml", overrides);
+        const Scene scene = loadScene(HAMILTON_SOURCE_DIR "/tools/bench/scenes/slice-sweep.toml", overrides);
         const std::vector<int> frames = parseFrameList(o.frames);
         const FrameParams first = evaluateFrame(scene, frames.front());
         const double voxels = (first.volume.boundsMax.x - first.volume.boundsMin.x) / first.volume.voxelSize;
-        std::printf("bench_batch: scenes/slice-sweep.toml, %dx%d, %d spp, %.0f^3 volume, frames %s (%zu), "
+        std::printf("bench_batch: tools/bench/scenes/slice-sweep.toml, %dx%d, %d spp, %.0f^3 volume, frames %s (%zu), "
                     "%d threads\n",
                     first.render.width, first.render.height, first.render.samples, voxels, o.frames.c_str(),
                     frames.size(), o.threads);
@@ -151,15 +109,34 @@ int main(int argc, char** argv)
         double load = 0;
         getloadavg(&load, 1);
         // --- Hamilton -------------------------------------------------------------
-        batch::BatchSummary s;
-        {
+        const auto runBatch = [&](bool overlap) {
             const ThreadLimit limit(o.threads);
             batch::BatchOptions options;
             options.frames = frames;
             options.interactive = false;
             options.progress = false;
-            s = batch::renderBatch(scene, options);
+            options.overlapWrites = overlap;
+            return batch::renderBatch(scene, options);
+        };
+        if (o.overlap == "both") {
+            // Writing frame N while N+1 builds, against writing in turn: alternating
+            // runs in this process (the first run of each pays the page faults).
+            std::vector<double> off, on;
+            for (int i = 0; i < o.overlapRepeat; ++i) {
+                off.push_back(runBatch(false).totalSeconds);
+                on.push_back(runBatch(true).totalSeconds);
+                std::printf("  run %d: writes in turn %.3f s/frame, overlapped %.3f s/frame (load %s)\n", i + 1,
+                            off.back() / double(frames.size()), on.back() / double(frames.size()),
+                            bench::loadAverage().c_str());
+            }
+            const double bestOff = *std::min_element(off.begin(), off.end());
+            const double bestOn = *std::min_element(on.begin(), on.end());
+            std::printf("overlap, best of %d: in turn %.3f s/frame (%.2f frames/s), overlapped %.3f s/frame "
+                        "(%.2f frames/s): %.3fx\n",
+                        o.overlapRepeat, bestOff / double(frames.size()), double(frames.size()) / bestOff,
+                        bestOn / double(frames.size()), double(frames.size()) / bestOn, bestOff / bestOn);
         }
+        const batch::BatchSummary s = runBatch(o.overlap != "off");
         const double rss = bench::peakRssMiB();
         const double perFrame = s.totalSeconds / s.rendered;
         std::printf("hamilton: %d frames in %.2f s = %.3f s/frame; build %.2f s (%.3f s/frame, %d volumes), "
@@ -179,27 +156,21 @@ int main(int argc, char** argv)
         std::map<int, double> hamiltonSeconds(s.frameSeconds.begin(), s.frameSeconds.end());
         double povTotal = 0, hamiltonTotal = 0;
         bool povOk = povFrames > 0;
-        if (povFrames > 0 && runQuietly({"povray", "--version"}) == 127) {
+        if (povFrames > 0 && !bench::isInstalled("povray")) {
             std::printf("povray: not installed; comparison skipped\n");
             povOk = false;
         }
         // Our time over the same first frames (the first includes the process's warm-up,
         // as POV-Ray's invocation includes its start-up).
         for (int i = 0; i < povFrames; ++i) hamiltonTotal += hamiltonSeconds[frames[size_t(i)]];
-        if (povOk) {
-            // POV-Ray's clock runs linearly from +KI at +KFI to +KF at +KFF: check that
-            // the scene's slice does too on these frames, so both render the same sweep.
-            const int f0 = frames[0], f1 = frames[size_t(povFrames - 1)];
-            const double w0 = evaluateFrame(scene, f0).fractal.slice, w1 = evaluateFrame(scene, f1).fractal.slice;
-            for (int i = 0; i < povFrames && povOk; ++i) {
-                const int f = frames[size_t(i)];
-                const double clock = f1 == f0 ? w0 : w0 + (w1 - w0) * double(f - f0) / double(f1 - f0);
-                if (f != f0 + i || std::fabs(evaluateFrame(scene, f).fractal.slice - clock) > 1e-9) {
-                    std::printf("povray: frames %d-%d are not consecutive with a linear slice; comparison skipped\n",
-                                f0, f1);
-                    povOk = false;
-                }
-            }
+        // POV-Ray's clock runs linearly from +KI at +KFI to +KF at +KFF: the scene's
+        // slice must too on these frames, so that both render the same sweep.
+        bench::PovrayAnimation animation;
+        const std::vector<int> povList(frames.begin(), frames.begin() + std::max(povFrames, 0));
+        if (povOk && !bench::povrayClock(scene, povList, animation)) {
+            std::printf("povray: frames %d-%d are not consecutive with a linear slice; comparison skipped\n",
+                        povList.front(), povList.back());
+            povOk = false;
         }
         double povPerFrame = 0;
         if (povOk) {
@@ -208,29 +179,18 @@ int main(int argc, char** argv)
                         frames[size_t(povFrames - 1)], o.threads);
             for (const double precision : {200.0, 15.0}) {
                 const std::string pov = (out / "povray/julia.pov").string();
-                std::ofstream(pov) << povScene(first, precision);
-                char range[128], clock[128], output[512];
-                std::snprintf(range, sizeof range, "+KFI%d", frames[0]);
-                std::snprintf(clock, sizeof clock, "+KI%.17g", evaluateFrame(scene, frames[0]).fractal.slice);
-                std::snprintf(output, sizeof output, "+O%s/povray/julia.png", out.c_str());
-                const std::string last = "+KFF" + std::to_string(frames[size_t(povFrames - 1)]);
-                char clockEnd[128];
-                std::snprintf(clockEnd, sizeof clockEnd, "+KF%.17g",
-                              evaluateFrame(scene, frames[size_t(povFrames - 1)]).fractal.slice);
-                const double cpu0 = bench::cpuSeconds(RUSAGE_CHILDREN);
-                const auto start = std::chrono::steady_clock::now();
-                const int rc = runQuietly({"povray", "+I" + pov, output, "+W" + std::to_string(first.render.width),
-                                           "+H" + std::to_string(first.render.height), "-A",
-                                           "+WT" + std::to_string(o.threads), "-D", "+FN", range, last, clock,
-                                           clockEnd, "-GA"});
-                const double seconds =
-                    std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+                std::ofstream(pov) << bench::povrayScene(first, precision, true);
+                const bench::ProcessRun run =
+                    bench::runTimed(bench::povrayCommand(pov, (out / "povray/julia.png").string(), first.render.width,
+                                                         first.render.height, o.threads, &animation));
+                const int rc = run.status;
+                const double seconds = run.wall;
                 if (rc != 0) {
                     std::printf("povray failed (exit %d)\n", rc);
                     povOk = false;
                     break;
                 }
-                const double cpu = (bench::cpuSeconds(RUSAGE_CHILDREN) - cpu0) / povFrames;
+                const double cpu = run.cpu / povFrames;
                 const double povFrame = seconds / povFrames;
                 if (precision == 200.0) povPerFrame = povFrame;
                 std::printf("  precision %3.0f: %.2f s = %.3f s/frame (%.3f CPU s/frame); hamilton %.3f s/frame on "
@@ -243,8 +203,9 @@ int main(int argc, char** argv)
         }
         char ratio[64] = "";
         if (povOk) std::snprintf(ratio, sizeof ratio, " (%.2fx at precision 200)", povTotal / hamiltonTotal);
-        std::printf("target < 0.4 s/frame: %s (%.3f); target >= 5x POV-Ray: %s%s\n", perFrame < 0.4 ? "met" : "missed",
-                    perFrame, povOk ? (povTotal / hamiltonTotal >= 5 ? "met" : "missed") : "not measured", ratio);
+        std::printf("target < 0.4 s/frame: %s (%.3f); target >= 3.5x POV-Ray (every layer): %s%s\n",
+                    perFrame < 0.4 ? "met" : "missed", perFrame,
+                    povOk ? (povTotal / hamiltonTotal >= 3.5 ? "met" : "missed") : "not measured", ratio);
     } catch (const std::exception& e) {
         std::fprintf(stderr, "bench_batch: %s\n", e.what());
         fs::remove_all(out);

@@ -1,18 +1,24 @@
-// bench_render: the classic scene (issue 4) rendered by Hamilton's volume path
-// (512³ volume, shadows off and on), by OpenVDB's vdb_render on the same VDB (shadows
-// off: it has none), by POV-Ray 3.7's julia_fractal (with its shadows), and by our
-// direct mode, at 640×480 and 1920×1080, 1 sample per pixel. Each time is the best of
-// several runs (the build machine is shared); ratios are to ours at equal features.
+// bench_render: the classic scene (tools/bench/scenes/classic.toml, the benchmark's
+// own copy at issue 17's settings) rendered by Hamilton's volume path (512³ volume,
+// shadows off and on), by OpenVDB's vdb_render on the same VDB (shadows off: it has
+// none), by POV-Ray 3.7's julia_fractal (with its shadows; bench_povray.h writes its
+// scene), and by our direct mode, at 640×480 and 1920×1080, 1 sample per pixel, in
+// this process (the stages: no start-up, no EXR write; bench_commands times the whole
+// command). Each time is the best of several runs (the build machine is shared);
+// ratios are to ours at equal features.
 //
-//   build/bench/bench_render [--threads N] [--repeat R] [--quick] [--keep DIR]
+//   build/bench/bench_render [--threads N] [--repeat R] [--quick] [--ours] [--keep DIR]
 //
-// --quick skips 1920×1080 for the slow peers (direct mode, POV-Ray).
+// --quick skips 1920×1080 for the slow peers (direct mode, POV-Ray); --ours times
+// only our volume renders (profiling); --keep DIR keeps the files there.
 
+#include "core/scene.h"
 #include "util/parallel.h"
 #include "fractal/volume.h"
 #include "render/renderer.h"
 
-#include "bench_rusage.h"
+#include "bench_povray.h"
+#include "bench_process.h"
 
 #include <chrono>
 #include <cmath>
@@ -38,44 +44,29 @@ double now()
     return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
 }
 
+/// The benchmark's classic scene at this size, with or without shadows.
 FrameParams classicScene(int width, int height, bool shadows)
 {
-    FrameParams p; // the defaults are the classic scene (params.h)
-    p.fractal.c = Quatd(-0.291, -0.399, 0.339, 0.437);
-    p.fractal.slice = 0.0;
-    p.fractal.maxIterations = 10;
-    p.fractal.epsilon = 0.003;
-    p.volume.voxelSize = 3.0 / 512.0;
-    p.camera.position = {0, 0, -3.2};
-    p.camera.lookAt = {0, 0, 0};
-    p.camera.up = {0, 1, 0};
-    p.camera.fov = 40.0;
-    p.lights = {LightParams{}};
-    p.lights[0].position = {3, 4, -5};
-    p.render.width = width;
-    p.render.height = height;
-    p.render.samples = 1;
-    p.render.shadows = shadows;
-    p.render.ambientOcclusion = 0;
-    return p;
+    const Scene scene = loadScene(HAMILTON_SOURCE_DIR "/tools/bench/scenes/classic.toml",
+                                  {"render.width=" + std::to_string(width), "render.height=" + std::to_string(height),
+                                   std::string("render.shadows=") + (shadows ? "true" : "false")});
+    return evaluateFrame(scene, 1);
 }
 
 bool hasProgram(const char* path) { return access(path, X_OK) == 0; }
 
-/// Best wall and CPU time of `repeat` runs of a shell command; negative when it fails.
-Timing timeCommand(const std::string& cmd, int repeat)
+/// Best wall and CPU time of `repeat` runs of a command; negative when it fails.
+Timing timeCommand(const std::vector<std::string>& args, int repeat)
 {
     Timing best{1e30, 1e30};
     for (int i = 0; i < repeat; ++i) {
-        const double t0 = now(), c0 = bench::cpuSeconds(RUSAGE_CHILDREN);
-        const int rc = std::system(cmd.c_str());
-        const double t = now() - t0, c = bench::cpuSeconds(RUSAGE_CHILDREN) - c0;
-        if (rc != 0) {
-            std::fprintf(stderr, "bench_render: command failed (%d): %s\n", rc, cmd.c_str());
+        const bench::ProcessRun r = bench::runTimed(args);
+        if (r.status != 0) {
+            std::fprintf(stderr, "bench_render: %s failed (%d): %s\n", args[0].c_str(), r.status, r.err.c_str());
             return {};
         }
-        best.wall = std::min(best.wall, t);
-        best.cpu = std::min(best.cpu, c);
+        best.wall = std::min(best.wall, r.wall);
+        best.cpu = std::min(best.cpu, r.cpu);
     }
     return best;
 }
@@ -107,26 +98,6 @@ void printRow(const char* what, int w, int h, const Timing& t, const Timing& our
     }
     std::printf("  %-50s %4dx%-4d %8.3f s wall (%5.2fx ours) %8.3f s CPU (%5.2fx ours)\n", what, w, h,
                 t.wall, t.wall / ours.wall, t.cpu, t.cpu / ours.cpu);
-}
-
-std::string povScene(int w, int h, double precision)
-{
-    // POV-Ray's camera is left-handed and its `angle` horizontal; `right -x*aspect`
-    // mirrors it to Hamilton's view (world +x on the image's left).
-    const double aspect = double(w) / double(h);
-    const double hfov = 2.0 * std::atan(std::tan(20.0 * M_PI / 180.0) * aspect) * 180.0 / M_PI;
-    char buf[2048];
-    std::snprintf(buf, sizeof buf,
-                  "#version 3.7;\n"
-                  "global_settings { assumed_gamma 1.0 }\n"
-                  "camera { perspective location <0,0,-3.2> look_at <0,0,0> up y right -x*%.6f angle %.6f }\n"
-                  "light_source { <3,4,-5> color rgb 1 }\n"
-                  "background { color rgb 0 }\n"
-                  "julia_fractal { <-0.291,-0.399,0.339,0.437> quaternion sqr max_iteration 10 "
-                  "precision %g slice <0,0,0,1>, 0\n"
-                  "  pigment { color rgb <0.9,0.6,0.3> } finish { ambient 0.1 diffuse 0.8 specular 0.3 } }\n",
-                  aspect, hfov, precision);
-    return buf;
 }
 
 } // namespace
@@ -191,11 +162,13 @@ int main(int argc, char** argv)
         Timing vdb;
         if (hasProgram("/usr/bin/vdb_render")) {
             const double hfov = 2.0 * std::atan(std::tan(20.0 * M_PI / 180.0) * double(w) / h) * 180.0 / M_PI;
-            char cmd[1024];
-            std::snprintf(cmd, sizeof cmd,
-                          "vdb_render %s %s/vdb_render_%d.exr -name surface -res %dx%d -translate 0,0,-3.2 "
-                          "-lookat 0,0,0 -up 0,1,0 -fov %.4f -shader diffuse -cpus %d -compression zip",
-                          vdbPath.c_str(), dir.c_str(), w, w, h, hfov, threads);
+            char fov[32];
+            std::snprintf(fov, sizeof fov, "%.4f", hfov);
+            const std::vector<std::string> cmd = {"vdb_render", vdbPath, dir + "/vdb_render_" + std::to_string(w) + ".exr",
+                                                  "-name", "surface", "-res", std::to_string(w) + "x" + std::to_string(h),
+                                                  "-translate", "0,0,-3.2", "-lookat", "0,0,0", "-up", "0,1,0", "-fov",
+                                                  fov, "-shader", "diffuse", "-cpus", std::to_string(threads),
+                                                  "-compression", "zip"};
             vdb = timeCommand(cmd, repeat);
         } else {
             std::printf("  vdb_render not found (Debian libopenvdb-tools): skipped\n");
@@ -206,11 +179,9 @@ int main(int argc, char** argv)
         const double precision = 200; // mean |Δ| vs 400 halves per doubling: 0.0036 (50), 0.0015 (100), 0.0007 (200)
         if (!(quick && big) && hasProgram("/usr/bin/povray")) {
             const std::string pov_path = dir + "/classic_" + std::to_string(w) + ".pov";
-            std::ofstream(pov_path) << povScene(w, h, precision);
-            char cmd[1024];
-            std::snprintf(cmd, sizeof cmd,
-                          "povray +I%s +O%s/pov_%d.png +W%d +H%d -A +WT%d -D -V -GA +FN >/dev/null 2>&1",
-                          pov_path.c_str(), dir.c_str(), w, w, h, threads);
+            std::ofstream(pov_path) << bench::povrayScene(classicScene(w, h, true), precision);
+            const std::vector<std::string> cmd =
+                bench::povrayCommand(pov_path, dir + "/pov_" + std::to_string(w) + ".png", w, h, threads);
             pov = timeCommand(cmd, repeat);
         } else if (!hasProgram("/usr/bin/povray")) {
             std::printf("  povray not found (Debian povray): skipped\n");
@@ -219,13 +190,9 @@ int main(int argc, char** argv)
         if (pov.wall > 0 && big) {
             // What of POV-Ray's time is its fixed start-up (parsing, its front end's
             // polling of the render threads): the same scene at 16x9.
-            std::ofstream(dir + "/classic_tiny.pov") << povScene(16, 9, precision);
-            char cmd[1024];
-            std::snprintf(cmd, sizeof cmd,
-                          "povray +I%s/classic_tiny.pov +O%s/pov_tiny.png +W16 +H9 -A +WT%d -D -V -GA +FN "
-                          ">/dev/null 2>&1",
-                          dir.c_str(), dir.c_str(), threads);
-            const Timing tiny = timeCommand(cmd, repeat);
+            std::ofstream(dir + "/classic_tiny.pov") << bench::povrayScene(classicScene(16, 9, true), precision);
+            const Timing tiny =
+                timeCommand(bench::povrayCommand(dir + "/classic_tiny.pov", dir + "/pov_tiny.png", 16, 9, threads), repeat);
             std::printf("    POV-Ray's fixed cost (the same scene at 16x9): %.3f s wall, %.3f s CPU; "
                         "without it POV-Ray takes %.2fx ours\n",
                         tiny.wall, tiny.cpu, (pov.wall - tiny.wall) / on.wall);
