@@ -92,7 +92,8 @@ grep -q "(3 rendered, 0 skipped)" err.txt || fail "resume did not re-render the 
 expect_rc 2 "asks for more than 1000000 frames" "a runaway frame list"
 "$bin" render tiny.toml --frames 1 --set render.width=65536 --set render.height=65536 \
   --output never/f.####.exr > /dev/null 2> err.txt; rc=$?
-expect_rc 2 "a 65536x65536 frame needs about 424.00 GiB" "an image too big for memory"
+# 65536² pixels × (15 float planes × 4 B + the EXR buffer's 7 half channels × 2 B) = 2^32 × 74 B = 296 GiB.
+expect_rc 2 "a 65536x65536 frame needs about 296.00 GiB (74 bytes per pixel" "an image too big for memory"
 grep -q "bad_alloc\|internal error" err.txt && fail "a huge image still ends as an internal error"
 [ ! -e never ] || fail "a refused request created output"
 
