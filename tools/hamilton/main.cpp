@@ -14,12 +14,31 @@
 #include <unistd.h>
 
 #include <cerrno>
+#include <cstdlib>
 #include <cstring>
 #include <filesystem>
 #include <iostream>
 #include <string>
 
 namespace {
+
+/// Asks glibc's malloc of the engine for transparent huge pages on its heap
+/// (glibc ≥ 2.35 reads the tunable at start-up, so it is set before exec; older
+/// ones ignore it; a GLIBC_TUNABLES that already names it is left alone). The
+/// volume builder allocates some 100 MB in small leaf nodes, and on 4 KiB pages
+/// the first build of a process paid ~28,000 page faults: with it ~10,000, and the
+/// classic still at 1920×1080 builds in 0.25 s instead of 0.40 s. Pixels do not
+/// depend on it.
+void askForHugePages()
+{
+    constexpr const char* kTunable = "glibc.malloc.hugetlb=1";
+    const char* current = std::getenv("GLIBC_TUNABLES");
+    if (!current || !*current) {
+        ::setenv("GLIBC_TUNABLES", kTunable, 1);
+    } else if (!std::strstr(current, "glibc.malloc.hugetlb")) {
+        ::setenv("GLIBC_TUNABLES", (std::string(current) + ":" + kTunable).c_str(), 1);
+    }
+}
 
 /// Replaces this process by the engine; returns only when that fails.
 int runInEngine(char** argv)
@@ -30,6 +49,7 @@ int runInEngine(char** argv)
     } catch (...) {
         return hamilton::cli::reportCurrentException();
     }
+    askForHugePages();
     ::execv(engine.c_str(), argv);
     const int error = errno;
     std::cerr << "hamilton: cannot run " << argv[1] << ": " << engine << ": " << std::strerror(error)
