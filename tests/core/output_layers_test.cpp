@@ -2,6 +2,7 @@
 // form and hash, and every refusal with its exact message and position.
 
 #include "core/scene.h"
+#include "scene_testing.h"
 #include "core/scene_params.h"
 
 #include <gtest/gtest.h>
@@ -10,15 +11,7 @@ using namespace hamilton;
 
 namespace {
 
-std::string errorOf(const std::string& text, const std::vector<std::string>& overrides = {})
-{
-    try {
-        parseScene(text, "scene.toml", overrides);
-    } catch (const SceneError& e) {
-        return e.what();
-    }
-    return "(no error)";
-}
+using hamilton::testing::errorOf;
 
 unsigned bit(ExrLayer l) { return 1u << int(l); }
 

@@ -2,6 +2,7 @@
 // --set overrides, the check round trip, and the example scenes.
 
 #include "core/scene.h"
+#include "scene_testing.h"
 #include "core/scene_params.h"
 #include "util/format.h"
 
@@ -16,16 +17,7 @@ using namespace hamilton;
 
 namespace {
 
-/// The message of the SceneError thrown by parsing `text` (with `overrides`).
-std::string errorOf(const std::string& text, const std::vector<std::string>& overrides = {})
-{
-    try {
-        parseScene(text, "scene.toml", overrides);
-    } catch (const SceneError& e) {
-        return e.what();
-    }
-    return "(no error)";
-}
+using hamilton::testing::errorOf;
 
 const char* kClassic = R"(
 [fractal]
