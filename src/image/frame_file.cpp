@@ -26,6 +26,7 @@
 
 #include <algorithm>
 #include <cctype>
+#include <cstdint>
 #include <cstdio>
 #include <ctime>
 #include <cstdlib>
@@ -141,16 +142,24 @@ bool exrPixelsRead(Imf::InputFile& in)
     for (auto c = in.header().channels().begin(); c != in.header().channels().end(); ++c)
         pixelBytes += c.channel().type == Imf::HALF ? 2 : 4;
     if (!in.isComplete() || pixelBytes == 0) return false;
-    // Decode in bands of rows so a large frame does not need a second frame of memory.
-    const int height = dw.max.y - dw.min.y + 1;
-    const int band = std::min(height, int(std::max<std::size_t>(16, (std::size_t(16) << 20) / (width * pixelBytes))));
-    std::vector<char> buffer(width * pixelBytes * std::size_t(band));
-    for (int y0 = dw.min.y; y0 <= dw.max.y; y0 += band) {
+    // A damaged header can claim any size (a flipped byte made a 64-pixel frame
+    // 12,320,832 pixels wide, and its 8.7 GB band took minutes to zero). Hamilton
+    // writes no frame with rows over 64 MiB (1.5 million pixels of every layer)
+    // or over 2^32 pixels: a header beyond either is not one of its frames.
+    const std::size_t height = std::size_t(std::int64_t(dw.max.y) - dw.min.y + 1);
+    if (dw.max.x < dw.min.x || dw.max.y < dw.min.y || width * pixelBytes > (std::size_t(64) << 20) ||
+        width * height > (std::size_t(1) << 32))
+        return false;
+    // Decode in bands of rows so a large frame does not need a second frame of memory;
+    // the band is not zeroed first (OpenEXR writes every byte of it).
+    const int band = int(std::min(height, std::max<std::size_t>(16, (std::size_t(16) << 20) / (width * pixelBytes))));
+    const std::unique_ptr<char[]> buffer(new char[width * pixelBytes * std::size_t(band)]);
+    for (int y0 = dw.min.y; y0 <= dw.max.y; y0 += band) {  // band ≥ 1: height ≥ 1
         const int y1 = std::min(dw.max.y, y0 + band - 1);
         Imf::FrameBuffer fb;
         std::size_t offset = 0;
         // Base pointers are for pixel (0, 0) of the data window's coordinates.
-        char* origin = buffer.data() - std::ptrdiff_t(dw.min.x) * std::ptrdiff_t(pixelBytes) -
+        char* origin = buffer.get() - std::ptrdiff_t(dw.min.x) * std::ptrdiff_t(pixelBytes) -
                        std::ptrdiff_t(y0) * std::ptrdiff_t(width * pixelBytes);
         for (auto c = in.header().channels().begin(); c != in.header().channels().end(); ++c) {
             fb.insert(c.name(), Imf::Slice(c.channel().type, origin + offset, pixelBytes, width * pixelBytes));

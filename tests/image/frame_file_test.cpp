@@ -16,6 +16,7 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <unistd.h>
 
 using namespace hamilton;
@@ -175,4 +176,32 @@ TEST(FrameFile, FloatPlanesWriteWhatTheInterleavedBufferWrites)
     // A half channel cannot come from a float plane: OpenEXR does not convert on output.
     planar.planes = {z.data(), nullptr, nullptr, n.data()};
     EXPECT_THROW(writeLayers(tempPath("refused.exr"), planar), ValueError);
+}
+
+TEST(FrameFile, AHeaderClaimingAHugeFrameIsNoFrame)
+{
+    // One flipped byte of a 37-pixel-wide frame's dataWindow (found by mutating
+    // frames): it claims rows of 12 million pixels. Not one of our frames; it must
+    // be refused without decoding (which once allocated and zeroed 8.7 GB).
+    const Frame frame;
+    const std::string path = tempPath("huge.exr");
+    writeLayers(path, frame.image("rle"));
+    std::string bytes;
+    {
+        std::ifstream in(path, std::ios::binary);
+        bytes.assign(std::istreambuf_iterator<char>(in), {});
+    }
+    const std::string key = std::string("dataWindow") + '\0' + "box2i" + '\0';
+    const std::size_t at = bytes.find(key);
+    ASSERT_NE(at, std::string::npos);
+    const std::size_t xMax = at + key.size() + 4 + 8;  // size, then xMin, yMin, xMax, yMax
+    std::int32_t claimed = 0;
+    std::memcpy(&claimed, &bytes[xMax], 4);
+    ASSERT_EQ(claimed, kW - 1);
+    claimed = 12320831;
+    std::memcpy(&bytes[xMax], &claimed, 4);
+    std::ofstream(path, std::ios::binary | std::ios::trunc) << bytes;
+    const FrameStamp stamp = readFrameStamp(path);
+    EXPECT_EQ(stamp.width, 12320832);  // the header still reads: that is what it claims
+    EXPECT_FALSE(stamp.readable);
 }
