@@ -4,6 +4,7 @@
 #include "image/oiio_door.h"
 #include "util/atomic_file.h"
 #include "util/error.h"
+#include "util/path.h"
 
 #include <algorithm>
 #include <cctype>
@@ -14,13 +15,6 @@
 namespace hamilton::image {
 
 namespace {
-
-std::string lowerExtension(const std::string& path)
-{
-    std::string ext = std::filesystem::path(path).extension().string();
-    std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return char(std::tolower(c)); });
-    return ext;
-}
 
 [[noreturn]] void refuse(const std::string& path, const std::string& reason)
 {

@@ -12,6 +12,7 @@
 #include "util/atomic_file.h"
 #include "util/error.h"
 #include "util/parallel.h"
+#include "util/path.h"
 
 #include <OpenEXR/ImfChannelList.h>
 #include <OpenEXR/ImfFrameBuffer.h>
@@ -45,12 +46,7 @@ void setExrThreads(int threads)
     if (Imf::globalThreadCount() != threads) Imf::setGlobalThreadCount(threads);
 }
 
-bool isExrPath(const std::string& path)
-{
-    std::string ext = std::filesystem::path(path).extension().string();
-    std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return char(std::tolower(c)); });
-    return ext == ".exr";
-}
+bool isExrPath(const std::string& path) { return lowerExtension(path) == ".exr"; }
 
 /// OpenEXR's compression for OpenImageIO's name[:level] ("zips:1"); the level
 /// goes to the header (zip and zips: zlib level; dwaa and dwab: quality).

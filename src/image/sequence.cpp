@@ -1,6 +1,7 @@
 #include "image/sequence.h"
 
 #include "util/frames.h"
+#include "util/path.h"
 #include "image/compare.h"
 
 #include <algorithm>
@@ -25,9 +26,7 @@ bool isImageFile(const std::string& path)
     static const std::set<std::string> kExtensions = {
         ".exr", ".png", ".tif", ".tiff", ".jpg", ".jpeg", ".hdr", ".dpx", ".tga",
         ".bmp", ".webp", ".pfm", ".ppm", ".pgm", ".sgi", ".rgb", ".tx", ".cin"};
-    std::string ext = fs::path(path).extension().string();
-    std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return char(std::tolower(c)); });
-    return kExtensions.count(ext) > 0;
+    return kExtensions.count(lowerExtension(path)) > 0;
 }
 
 std::map<int, std::string> listPattern(const std::string& pattern)

@@ -2,6 +2,7 @@
 
 #include "util/atomic_file.h"
 #include "util/error.h"
+#include "util/path.h"
 
 #include <algorithm>
 #include <cctype>
@@ -18,13 +19,6 @@ namespace hamilton::mesh {
 static_assert(__BYTE_ORDER__ == __ORDER_LITTLE_ENDIAN__, "the PLY and STL writers store host-order floats");
 
 namespace {
-
-std::string lowerExtension(const std::string& path)
-{
-    std::string ext = std::filesystem::path(path).extension().string();
-    for (char& c : ext) c = char(std::tolower(static_cast<unsigned char>(c)));
-    return ext;
-}
 
 /// A FILE* on the temporary with a large buffer; every write is checked.
 class Writer {
