@@ -149,15 +149,7 @@ void writeBeauty(const std::string& path, const Beauty& beauty, const BeautySett
     if (!description.empty()) spec.strings.emplace_back("ImageDescription", description);
 
     AtomicOutput file(path);
-    if (const std::string failure = door.write(file.temporaryPath(), spec, out.data()); !failure.empty())
-        file.fail(failure);
-    // Read back: a short write the PNG writer did not notice fails here.
-    FloatImage back;
-    oiio::Header header;
-    const std::string failure = door.readPixels(file.temporaryPath(), back, header);
-    if (!failure.empty() || back.width != w || back.height != h)
-        file.fail("the written file does not read back: " + failure);
-    file.commit();
+    oiio::writeChecked(file, spec, out.data());
 }
 
 } // namespace hamilton::image

@@ -76,18 +76,7 @@ void writeImage(const FloatImage& image, const std::string& path)
     if (isExr) spec.strings.emplace_back("compression", "zip");
     spec.strings.emplace_back("Software", "hamilton diff");
     const std::vector<float> clamped = isExr ? std::vector<float>() : clampedValues(image.pixels);
-    if (const std::string failure = door.write(out.temporaryPath(), spec, isExr ? image.pixels.data() : clamped.data());
-        !failure.empty())
-        out.fail(failure);
-    // Some writers (PNG through libpng) do not see a failed write(2): a full disk
-    // leaves a short file and no error. The file must read back before it counts.
-    FloatImage back;
-    oiio::Header header;
-    const std::string failure = door.readPixels(out.temporaryPath(), back, header);
-    if (!failure.empty() || back.width != image.width || back.height != image.height ||
-        back.channelCount() != image.channelCount())
-        out.fail("the file written does not read back (" + failure + ")");
-    out.commit();
+    oiio::writeChecked(out, spec, isExr ? image.pixels.data() : clamped.data());
 }
 
 float srgbEncode(float linear)

@@ -1,5 +1,6 @@
 #include "image/oiio_door.h"
 
+#include "util/atomic_file.h"
 #include "util/error.h"
 
 #include <dlfcn.h>
@@ -78,6 +79,19 @@ const Door& door()
         throw IoError("cannot load OpenImageIO, which this needs: " + std::string(kModuleName) +
                       " was not found or did not load; looked in:" + failure);
     return *opened;
+}
+
+void writeChecked(AtomicOutput& out, const WriteSpec& spec, const float* pixels)
+{
+    const Door& d = door();
+    if (const std::string failure = d.write(out.temporaryPath(), spec, pixels); !failure.empty()) out.fail(failure);
+    FloatImage back;
+    Header header;
+    const std::string failure = d.readPixels(out.temporaryPath(), back, header);
+    if (!failure.empty() || back.width != spec.width || back.height != spec.height ||
+        back.channels.size() != spec.channels.size())
+        out.fail("the written file does not read back" + (failure.empty() ? std::string() : ": " + failure));
+    out.commit();
 }
 
 bool doorOpened() { return gOpened; }

@@ -24,6 +24,10 @@
 #include <utility>
 #include <vector>
 
+namespace hamilton {
+class AtomicOutput;
+}
+
 namespace hamilton::image::oiio {
 
 /// Bumped whenever Door or the structs below change; the loader refuses a module
@@ -94,6 +98,13 @@ struct Door {
 /// The module's door, opened on first use (thread-safe). Throws IoError naming
 /// the places looked in when the module cannot be found or loaded.
 const Door& door();
+
+/// Writes `pixels` through the module to `out`'s temporary, reads the file back and
+/// commits it. Some writers (PNG through libpng) miss a failed write(2): a full disk
+/// leaves a short file and no error, so the file counts only once it reads back
+/// whole, at spec's size and channel count. On failure AtomicOutput::fail (IoError
+/// "cannot write 'PATH': REASON"; the temporary is removed).
+void writeChecked(AtomicOutput& out, const WriteSpec& spec, const float* pixels);
 
 /// Whether this process has opened the module (tests: an EXR batch must not).
 bool doorOpened();

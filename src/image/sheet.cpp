@@ -116,13 +116,7 @@ SheetLayout writeContactSheet(const std::map<int, std::string>& frames, const st
     spec.channels = {"R", "G", "B"};
     spec.type = oiio::PixelType::UInt8;
     spec.strings = {{"oiio:ColorSpace", "sRGB"}, {"Software", "hamilton preview"}};
-    if (const std::string failure = door.write(out.temporaryPath(), spec, sheet.pixels.data()); !failure.empty())
-        out.fail(failure);
-    FloatImage back;
-    oiio::Header header;
-    if (!door.readPixels(out.temporaryPath(), back, header).empty() || back.width != layout.width)
-        out.fail("the written sheet does not read back");
-    out.commit();
+    oiio::writeChecked(out, spec, sheet.pixels.data());
     return layout;
 }
 
