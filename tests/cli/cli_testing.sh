@@ -3,7 +3,8 @@
 #
 #   source "$2/tests/cli/cli_testing.sh"
 #   cli_begin NAME WORK_SUBDIR "$@"     # bin, src, build; a fresh $work, entered
-#   ... cases: fail MESSAGE, expect_eq GOT WANT WHAT, no_temporaries DIR WHAT ...
+#   ... cases: fail MESSAGE, expect_eq GOT WANT WHAT, no_temporaries DIR WHAT,
+#       write_tiny_scene FILE ...
 #   cli_end NAME                        # the count of failures; exit 1 if any
 #
 # A failure is counted and reported, and the script goes on, so one run lists
@@ -18,6 +19,23 @@ cli_begin() {
 fail() { echo "FAIL: $*" >&2; failures=$((failures + 1)); }
 expect_eq() { [ "$1" == "$2" ] || fail "$3: expected [$2], got [$1]"; }
 no_temporaries() { [ -z "$(find "$1" -name '.*.tmp-*')" ] || fail "$2: temporaries left: $(find "$1" -name '.*.tmp-*')"; }
+# write_tiny_scene FILE: the small, fast animated scene of the tests (64 voxels across,
+# 64x48 pixels, frames 1-3 with the slice from -0.1 to 0.1).
+write_tiny_scene() {
+  cat > "$1" <<'TOML'
+# A test scene: small and quick, three frames.
+[volume]
+voxel_size = 0.046875
+[render]
+width = 64
+height = 48
+[animation]
+frames = [1, 3]
+[[animation.track]]
+target = "fractal.slice"
+keys = [{ frame = 1, value = -0.1 }, { frame = 3, value = 0.1 }]
+TOML
+}
 cli_end() {
   if [ "$failures" -ne 0 ]; then
     echo "$1: $failures failures" >&2

@@ -16,20 +16,7 @@ expect_rc() { # expect_rc WANT MESSAGE-FILE-PATTERN DESCRIPTION
   grep -q -- "$2" err.txt || fail "$3: stderr lacks [$2]: $(cat err.txt)"
 }
 
-# A small, fast scene: 64 voxels across, 64x48 pixels, three frames.
-cat > tiny.toml <<'TOML'
-# Fault test scene: small and quick.
-[volume]
-voxel_size = 0.046875
-[render]
-width = 64
-height = 48
-[animation]
-frames = [1, 3]
-[[animation.track]]
-target = "fractal.slice"
-keys = [{ frame = 1, value = -0.1 }, { frame = 3, value = 0.1 }]
-TOML
+write_tiny_scene tiny.toml
 
 # Paths in messages are the user's, as the command line resolved them
 # (--output relative to the working directory, made absolute).

@@ -15,19 +15,7 @@ maxerr() { oiiotool "$1" "$2" --diff 2>&1 | sed -n 's/.*Max error *= *\([0-9.e+-
 meanerr() { oiiotool "$1" "$2" --diff 2>&1 | sed -n 's/.*Mean error *= *\([0-9.e+-]*\).*/\1/p' | head -1; }
 le() { awk -v a="$1" -v b="$2" 'BEGIN { exit !(a != "" && a + 0 <= b + 0) }'; }
 
-cat > tiny.toml <<'TOML'
-# Outputs test scene: small and quick, three frames.
-[volume]
-voxel_size = 0.046875
-[render]
-width = 64
-height = 48
-[animation]
-frames = [1, 3]
-[[animation.track]]
-target = "fractal.slice"
-keys = [{ frame = 1, value = -0.1 }, { frame = 3, value = 0.1 }]
-TOML
+write_tiny_scene tiny.toml
 
 # 1. PNG, TIFF, JPEG, HDR frames against the EXR beauty (one frame, rendered twice:
 # frames are deterministic, so both renders hold the same beauty).
