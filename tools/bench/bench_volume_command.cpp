@@ -25,6 +25,7 @@
 #include "util/process.h"
 #include "util/progress.h"
 
+#include "bench_process.h"
 #include "bench_rusage.h"
 
 #include <openvdb/io/File.h>
@@ -58,31 +59,15 @@ FractalParams classic()
     return f;
 }
 
-std::string loadAverage()
+/// One run of a command (bench_process.h); exits the benchmark when it fails.
+bench::ProcessRun run(const std::vector<std::string>& args)
 {
-    std::ifstream in("/proc/loadavg");
-    std::string a, b, c;
-    in >> a >> b >> c;
-    return a + " " + b + " " + c;
-}
-
-/// One run of a command: wall seconds and what it wrote to stderr; exits the
-/// benchmark when the command fails.
-struct Run {
-    double seconds = 0;
-    std::string err;
-};
-
-Run run(const std::vector<std::string>& args)
-{
-    const Clock::time_point t = Clock::now();
-    const ProgramResult r = runProgram(args);
-    Run out{secondsSince(t), r.err};
+    bench::ProcessRun r = bench::runTimed(args);
     if (r.status != 0) {
         std::fprintf(stderr, "bench_volume_command: %s failed (%d): %s\n", args[1].c_str(), r.status, r.err.c_str());
         std::exit(1);
     }
-    return out;
+    return r;
 }
 
 /// The scalar reference kernel at every voxel centre of `box`, one thread; returns
@@ -129,18 +114,18 @@ int main(int argc, char** argv)
 
     std::printf("bench_volume_command: %d^3 classic set (tools/bench/scenes/classic.toml), %d threads, best of %d, "
                 "load average %s\n",
-                n, threadCount(), repeat, loadAverage().c_str());
+                n, threadCount(), repeat, bench::loadAverage().c_str());
     std::fflush(stdout);
 
     // The whole command and its start-up, interleaved so that both see the same load.
-    Run command{1e30, {}};
+    bench::ProcessRun command;
+    command.wall = 1e30;
     double startup = 1e30, commandCpu = 1e30;
     for (int rep = 0; rep < repeat; ++rep) {
-        startup = std::min(startup, run({HAMILTON_EXECUTABLE, "volume", "--help"}).seconds);
-        const double c0 = bench::cpuSeconds(RUSAGE_CHILDREN);
-        const Run r = run({HAMILTON_EXECUTABLE, "volume", scene, "--set", voxelSize, "--output", vdb});
-        commandCpu = std::min(commandCpu, bench::cpuSeconds(RUSAGE_CHILDREN) - c0);
-        if (r.seconds < command.seconds) command = r;
+        startup = std::min(startup, run({HAMILTON_EXECUTABLE, "volume", "--help"}).wall);
+        const bench::ProcessRun r = run({HAMILTON_EXECUTABLE, "volume", scene, "--set", voxelSize, "--output", vdb});
+        commandCpu = std::min(commandCpu, r.cpu);
+        if (r.wall < command.wall) command = r;
     }
     const double fileMiB = double(std::filesystem::file_size(vdb)) / (1 << 20);
     double commandBuild = 0, commandWrite = 0;
@@ -191,19 +176,19 @@ int main(int argc, char** argv)
     const double points = double(box.volume());
 
     std::printf("  hamilton volume (whole process)   %7.3f s   (cpu %.3f s, best; %zu active voxels, file %.1f MiB)\n",
-                command.seconds, commandCpu, active, fileMiB);
+                command.wall, commandCpu, active, fileMiB);
     std::printf("    start-up (volume --help)        %7.3f s\n", startup);
     std::printf("    build (the command's line)      %7.3f s\n", commandBuild);
     std::printf("    write (the command's line)      %7.3f s\n", commandWrite);
-    std::printf("    rest (exit, freeing, parsing)   %7.3f s\n", command.seconds - startup - commandBuild - commandWrite);
+    std::printf("    rest (exit, freeing, parsing)   %7.3f s\n", command.wall - startup - commandBuild - commandWrite);
     std::printf("  in this process, best of %d: build %.3f s (cpu %.3f s)\n", repeat, buildBest, buildCpu);
     std::printf("    writeVdb                     %.3f s (cpu %.3f s)\n", writeBest, writeCpu);
     std::printf("    openvdb::io::File::write     %.3f s (cpu %.3f s): writeVdb is %.2fx faster (cpu %.2fx less)\n",
                 fileBest, fileCpu, fileBest / writeBest, fileCpu / writeCpu);
     std::printf("  dense scalar pass, one thread     %7.3f s   (%.0f points, %.1f Mpoints/s, checksum %.6g)\n", dense,
                 points, points / dense * 1e-6, checksum);
-    std::printf("  dense scalar / hamilton volume    %7.2fx   (issue 17 target: >= 8x)\n", dense / command.seconds);
-    std::printf("  load average after the run: %s\n", loadAverage().c_str());
+    std::printf("  dense scalar / hamilton volume    %7.2fx   (issue 17 target: >= 8x)\n", dense / command.wall);
+    std::printf("  load average after the run: %s\n", bench::loadAverage().c_str());
     std::filesystem::remove_all(dir);
     return 0;
 }
