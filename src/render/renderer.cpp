@@ -28,9 +28,10 @@ namespace {
 
 constexpr int kTileSize = 16; ///< pixels
 constexpr int kRun = 8;       ///< pixels of a row whose primary rays share packets
-/// Lights whose shadow rays from a run's hits are traced in packets; the shader
-/// traces those of further lights itself.
-constexpr std::size_t kPacketLights = 4;
+/// The most occlusion rays per hit (Shader::occlusionSlots: shadow rays of every light
+/// and sample, sky or AO rays) that a run traces in packets; with more, the shader
+/// traces them one at a time (the same answers).
+constexpr std::size_t kPacketSlots = 32;
 constexpr float kNoLimit = std::numeric_limits<float>::infinity(); ///< tMax of primary rays
 
 /// Per-tile sums merged into RenderStats.
@@ -62,13 +63,16 @@ struct Run {
     std::vector<Ray> rays;
     std::vector<Hit> hits;
     std::vector<char> found;
-    /// Shadow answers of the run's hits, at slot · lights + light, traced in packets
-    /// of 8 (one per light and sample) for the first kPacketLights lights; −1: the
-    /// shader traces it itself.
-    std::vector<signed char> shadowed;
+    /// The occlusion rays of the run's hits (Shader::occlusionRays), slot · Q + q for
+    /// Q = Shader::occlusionSlots(), with their answers, traced in packets of up to 8
+    /// (one per slot q and camera sample, across the run's pixels) when Q ≤ kPacketSlots.
+    std::vector<Ray> occlusionRays;
+    std::vector<float> occlusionMax;
+    std::vector<signed char> occlusionAnswers;
 
-    Run(std::size_t slots, std::size_t lights)
-        : rays(slots), hits(slots), found(slots), shadowed(slots * lights, -1)
+    Run(std::size_t slots, std::size_t q)
+        : rays(slots), hits(slots), found(slots), occlusionRays(slots * q), occlusionMax(slots * q),
+          occlusionAnswers(slots * q, Shader::kToTrace)
     {
     }
 };
@@ -102,9 +106,9 @@ private:
     Ray primaryRay(int x, int y, std::uint64_t pixel, int k) const;
     /// Traces the primary and shadow rays of the `count` pixels from (xr, y) into `run`.
     void traceRun(Tracer::Context& ctx, int xr, int y, int count, Run* run, TileStats* ts) const;
-    /// Traces, for sample k of a run, the shadow packets of its hits `hits8` (where
-    /// `found8`) towards the first kPacketLights lights into run->shadowed.
-    void traceShadows(Tracer::Context& ctx, int xr, int y, const Hit* hits8, const bool* found8, int count, int k,
+    /// Makes, for sample k of a run, the occlusion rays of its hits `hits8` (where
+    /// `found8`) and traces them in packets, slot by slot, into run->occlusion*.
+    void traceOcclusion(Tracer::Context& ctx, int xr, int y, const Hit* hits8, const bool* found8, int count, int k,
                       Run* run, TileStats* ts) const;
     /// Renders pixel (x, y) of the run that starts at xr.
     void renderPixel(Tracer::Context& ctx, int x, int y, int xr, const Run& run, TileStats* ts) const;
@@ -130,7 +134,9 @@ private:
 void FrameJob::renderTile(Tracer::Context& ctx, int x0, int y0, int x1, int y1, TileStats* ts) const
 {
     const bool usePackets = usesPackets();
-    Run run(usePackets ? std::size_t(kRun * params.render.samples) : 0, shader.lightCount());
+    const std::size_t q = shader.occlusionSlots();
+    Run run(usePackets ? std::size_t(kRun * params.render.samples) : 0,
+            usePackets && q <= kPacketSlots && shader.hasCoherentSlots() ? q : 0);
     for (int y = y0; y < y1; ++y)
         for (int xr = x0; xr < x1; xr += kRun) {
             const int xEnd = std::min(xr + kRun, x1);
@@ -194,34 +200,38 @@ void FrameJob::traceRun(Tracer::Context& ctx, int xr, int y, int count, Run* run
             run->hits[std::size_t(i * n + k)] = hits8[i];
             run->found[std::size_t(i * n + k)] = found8[i];
         }
-        traceShadows(ctx, xr, y, hits8, found8, count, k, run, ts);
+        if (!run->occlusionAnswers.empty()) traceOcclusion(ctx, xr, y, hits8, found8, count, k, run, ts);
     }
 }
 
-void FrameJob::traceShadows(Tracer::Context& ctx, int xr, int y, const Hit* hits8, const bool* found8, int count,
-                            int k, Run* run, TileStats* ts) const
+void FrameJob::traceOcclusion(Tracer::Context& ctx, int xr, int y, const Hit* hits8, const bool* found8, int count,
+                              int k, Run* run, TileStats* ts) const
 {
     const int n = params.render.samples;
-    const std::size_t lights = shader.lightCount();
-    const std::size_t packetLights = std::min(lights, kPacketLights);
-    for (std::size_t li = 0; li < packetLights; ++li) {
-        Ray shadowRays[kRun];
-        float shadowMax[kRun];
+    const std::size_t q = shader.occlusionSlots(), firstAo = shader.firstAoSlot();
+    const auto base = [&](int i) { return std::size_t(i * n + k) * q; };
+    for (int i = 0; i < count; ++i)
+        if (found8[i])
+            shader.occlusionRays(hits8[i], tracer.voxelSize(), fb.index(xr + i, y), k, &run->occlusionRays[base(i)],
+                                 &run->occlusionMax[base(i)], &run->occlusionAnswers[base(i)]);
+    for (std::size_t slot = 0; slot < q; ++slot) {
+        if (!shader.isCoherent(slot)) continue; // the shader traces it, one ray at a time
+        Ray rays[kRun];
+        float tMax[kRun];
         int lane[kRun];
         int m = 0;
         for (int i = 0; i < count; ++i) {
-            const std::size_t slot = std::size_t(i * n + k);
-            run->shadowed[slot * lights + li] = -1;
-            if (found8[i] && shader.shadowRay(hits8[i], li, tracer.voxelSize(), fb.index(xr + i, y), k, 0,
-                                              &shadowRays[m], &shadowMax[m]))
-                lane[m++] = i;
+            if (!found8[i] || run->occlusionAnswers[base(i) + slot] != Shader::kToTrace) continue;
+            rays[m] = run->occlusionRays[base(i) + slot];
+            tMax[m] = run->occlusionMax[base(i) + slot];
+            lane[m++] = i;
         }
         if (m == 0) continue;
         bool occluded[kRun];
-        packets->occluded8(ctx, shadowRays, shadowMax, m, occluded);
-        ts->shade.shadowRays += std::size_t(m);
+        packets->occluded8(ctx, rays, tMax, m, occluded);
+        (slot >= firstAo ? ts->shade.aoRays : ts->shade.shadowRays) += std::size_t(m);
         for (int j = 0; j < m; ++j)
-            run->shadowed[std::size_t(lane[j] * n + k) * lights + li] = occluded[j] ? 1 : 0;
+            run->occlusionAnswers[base(lane[j]) + slot] = occluded[j] ? Shader::kOccluded : Shader::kOpen;
     }
 }
 
@@ -306,9 +316,15 @@ bool FrameJob::traceSample(Tracer::Context& ctx, const Run& run, bool fromRun, s
     if (fromRun) {
         if (!run.found[slot]) return false;
         *hit = run.hits[slot];
-        // Refined and shadow-tested above, in the packet.
-        *shaded = shader.shade(*hit, ray, tracer, ctx, pixel, k, &ts->shade,
-                               run.shadowed.data() + slot * shader.lightCount());
+        // Refined and its occlusion rays traced above, in packets (when they are few).
+        if (run.occlusionAnswers.empty()) {
+            *shaded = shader.shade(*hit, ray, tracer, ctx, pixel, k, &ts->shade);
+        } else {
+            const std::size_t at = slot * shader.occlusionSlots();
+            const Shader::Occlusion traced{run.occlusionRays.data() + at, run.occlusionMax.data() + at,
+                                           run.occlusionAnswers.data() + at};
+            *shaded = shader.shade(*hit, ray, tracer, ctx, pixel, k, &ts->shade, &traced);
+        }
         return true;
     }
     if (!tracer.intersect(ctx, ray, 0.0f, kNoLimit, hit)) return false;

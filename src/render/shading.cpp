@@ -55,6 +55,8 @@ Shader::Shader(const FrameParams& p)
         light.radiance = Vec3f(l.color * l.intensity);
         light.radius = light.isPoint ? float(l.radius) : 0.0f;
         light.cosHalfAngle = light.isPoint ? 1.0f : float(std::cos(0.5 * l.angle * M_PI / 180.0));
+        light.isHard = light.isPoint ? !(light.radius > 0) : !(light.cosHalfAngle < 1.0f);
+        if (light.isHard) ++mHardLights;
         mLights.push_back(light);
     }
 }
@@ -145,53 +147,17 @@ Vec3f Shader::lit(const Vec3f& n, const Vec3f& v, const Vec3f& l, const Vec3f& a
     return albedo * (mDiffuse * nl) + Vec3f(spec, spec, spec);
 }
 
-ShadeResult Shader::shade(const Hit& hit, const Ray& ray, const Tracer& tracer, Tracer::Context& ctx,
-                          std::uint64_t pixel, int sample, ShadeCounters* counters,
-                          const signed char* shadowed) const
+void Shader::occlusionRays(const Hit& hit, float voxelSize, std::uint64_t pixel, int sample, Ray* rays, float* tMax,
+                           signed char* answers) const
 {
     const Vec3f n = hit.normal;
-    const Vec3f v = -ray.direction;
-    const Vec3f albedo = mColouring.albedoAt(hit);
-    const float rayOffset = offsetFor(hit, tracer.voxelSize());
-    Vec3f color;
-    if (mSky) {
-        // The analytic open-sky term less what the occluders hide (see the header).
-        Vec3f ambient = skyIrradiance(n);
-        if (mAoRays > 0) {
-            const Vec3f origin = hit.position + n * rayOffset;
-            const float sx = random01(mFrame, pixel, 0, kSkyShiftIndex);
-            const float sy = random01(mFrame, pixel, 0, kSkyShiftIndex + 1);
-            Vec3f hidden(0, 0, 0);
-            for (int k = 0; k < mAoRays; ++k) {
-                float u1, u2;
-                r2Point(std::uint32_t(sample) * std::uint32_t(mAoRays) + std::uint32_t(k), sx, sy, &u1, &u2);
-                const Vec3f w = cosineHemisphere(n, u1, u2);
-                if (tracer.isOccluded(ctx, Ray{origin, w}, 0.0f, mAoDistance)) hidden += skyRadiance(w);
-            }
-            if (counters) counters->aoRays += std::size_t(mAoRays);
-            ambient -= hidden / float(mAoRays);
-            ambient = Vec3f(std::max(0.0f, ambient.x), std::max(0.0f, ambient.y), std::max(0.0f, ambient.z));
-        }
-        color = albedo * ambient;
-    } else {
-        float ao = 1.0f;
-        if (mAoRays > 0) {
-            const float offset = rayOffset;
-            const Vec3f origin = hit.position + n * offset; // as shadowRay's
-            int occluded = 0;
-            for (int k = 0; k < mAoRays; ++k) {
-                const float u1 = random01(mFrame, pixel, sample, 2 * k + 16);
-                const float u2 = random01(mFrame, pixel, sample, 2 * k + 17);
-                const Ray aoRay{origin, cosineHemisphere(n, u1, u2)};
-                if (tracer.isOccluded(ctx, aoRay, 0.0f, mAoDistance)) ++occluded;
-            }
-            if (counters) counters->aoRays += std::size_t(mAoRays);
-            ao = 1.0f - float(occluded) / float(mAoRays);
-        }
-        color = albedo * (mAmbient * ao);
-    }
-
-    for (std::size_t li = 0; li < mLights.size(); ++li) {
+    const float rayOffset = offsetFor(hit, voxelSize);
+    const std::size_t lights = mLights.size(), perLight = std::size_t(mShadowSamples);
+    for (std::size_t li = 0; li < lights; ++li) {
+        Ray* r = rays + li * perLight;
+        float* m = tMax + li * perLight;
+        signed char* a = answers + li * perLight;
+        std::fill(a, a + perLight, kNoRay);
         const Light& light = mLights[li];
         Vec3f l;
         float distance;
@@ -201,41 +167,130 @@ ShadeResult Shader::shade(const Hit& hit, const Ray& ray, const Tracer& tracer, 
             // A soft light: N directions over its cone (see the header).
             const float sinMax = std::sqrt(std::max(0.0f, 1.0f - cosMax * cosMax));
             if (dot(n, l) <= -sinMax) continue; // the whole cone below the surface
-            Vec3f sum(0, 0, 0);
-            for (int j = 0; j < mShadowSamples; ++j) {
+            for (std::size_t j = 0; j < perLight; ++j) {
                 Vec3f w;
                 float t;
-                coneDirection(light, li, l, distance, cosMax, pixel, sample, j, &w, &t);
+                coneDirection(light, li, l, distance, cosMax, pixel, sample, int(j), &w, &t);
                 if (dot(n, w) <= 0.0f) continue;
-                if (mShadows) {
-                    if (j == 0 && shadowed && shadowed[li] >= 0) {
-                        if (shadowed[li]) continue;
-                    } else {
-                        if (counters) ++counters->shadowRays;
-                        if (tracer.isOccluded(ctx, Ray{hit.position + n * rayOffset, w}, 0.0f, t - rayOffset))
-                            continue;
-                    }
-                }
-                sum += lit(n, v, w, albedo);
+                r[j] = Ray{hit.position + n * rayOffset, w};
+                m[j] = t - rayOffset;
+                a[j] = mShadows ? kToTrace : kOpen;
             }
+            continue;
+        }
+        if (dot(n, l) <= 0.0f) continue; // facing away: no light, no shadow ray needed
+        r[0] = Ray{hit.position, l};
+        a[0] = kOpen;
+        // always, here: n·l > 0
+        if (mShadows && shadowRay(hit, li, voxelSize, pixel, sample, 0, &r[0], &m[0])) a[0] = kToTrace;
+    }
+    if (mAoRays <= 0) return;
+    Ray* r = rays + lights * perLight;
+    float* m = tMax + lights * perLight;
+    signed char* a = answers + lights * perLight;
+    const Vec3f origin = hit.position + n * rayOffset; // as shadowRay's
+    const float sx = mSky ? random01(mFrame, pixel, 0, kSkyShiftIndex) : 0.0f;
+    const float sy = mSky ? random01(mFrame, pixel, 0, kSkyShiftIndex + 1) : 0.0f;
+    for (int k = 0; k < mAoRays; ++k) {
+        float u1, u2;
+        if (mSky) {
+            r2Point(std::uint32_t(sample) * std::uint32_t(mAoRays) + std::uint32_t(k), sx, sy, &u1, &u2);
+        } else {
+            u1 = random01(mFrame, pixel, sample, 2 * k + 16);
+            u2 = random01(mFrame, pixel, sample, 2 * k + 17);
+        }
+        r[k] = Ray{origin, cosineHemisphere(n, u1, u2)};
+        m[k] = mAoDistance;
+        a[k] = kToTrace;
+    }
+}
+
+ShadeResult Shader::shade(const Hit& hit, const Ray& ray, const Tracer& tracer, Tracer::Context& ctx,
+                          std::uint64_t pixel, int sample, ShadeCounters* counters, const Occlusion* traced) const
+{
+    const std::size_t firstAo = firstAoSlot();
+    if (!traced) {
+        const std::size_t slots = occlusionSlots();
+        // The occlusion rays made here (on the stack when they are few), traced below.
+        constexpr std::size_t kLocal = 16;
+        Ray localRays[kLocal];
+        float localMax[kLocal];
+        signed char localAnswers[kLocal];
+        std::vector<Ray> heapRays;
+        std::vector<float> heapMax;
+        std::vector<signed char> heapAnswers;
+        Ray* r = localRays;
+        float* m = localMax;
+        signed char* answers = localAnswers;
+        if (slots > kLocal) {
+            heapRays.resize(slots);
+            heapMax.resize(slots);
+            heapAnswers.resize(slots);
+            r = heapRays.data();
+            m = heapMax.data();
+            answers = heapAnswers.data();
+        }
+        occlusionRays(hit, tracer.voxelSize(), pixel, sample, r, m, answers);
+        const Occlusion own{r, m, answers};
+        return shade(hit, ray, tracer, ctx, pixel, sample, counters, &own);
+    }
+    const Ray* rays = traced->rays;
+    // The answer of slot i, traced here if the caller has not (each slot is asked once).
+    const auto answer = [&](std::size_t i) {
+        const signed char a = traced->answers[i];
+        if (a != kToTrace) return a;
+        if (counters) ++(i >= firstAo ? counters->aoRays : counters->shadowRays);
+        return tracer.isOccluded(ctx, rays[i], 0.0f, traced->tMax[i]) ? kOccluded : kOpen;
+    };
+
+    const Vec3f n = hit.normal;
+    const Vec3f v = -ray.direction;
+    const Vec3f albedo = mColouring.albedoAt(hit);
+    Vec3f color;
+    if (mSky) {
+        // The analytic open-sky term less what the occluders hide (see the header).
+        Vec3f ambient = skyIrradiance(n);
+        if (mAoRays > 0) {
+            Vec3f hidden(0, 0, 0);
+            for (int k = 0; k < mAoRays; ++k)
+                if (answer(firstAo + std::size_t(k)) == kOccluded)
+                    hidden += skyRadiance(rays[firstAo + std::size_t(k)].direction);
+            ambient -= hidden / float(mAoRays);
+            ambient = Vec3f(std::max(0.0f, ambient.x), std::max(0.0f, ambient.y), std::max(0.0f, ambient.z));
+        }
+        color = albedo * ambient;
+    } else {
+        float ao = 1.0f;
+        if (mAoRays > 0) {
+            int occluded = 0;
+            for (int k = 0; k < mAoRays; ++k)
+                if (answer(firstAo + std::size_t(k)) == kOccluded) ++occluded;
+            ao = 1.0f - float(occluded) / float(mAoRays);
+        }
+        color = albedo * (mAmbient * ao);
+    }
+
+    const std::size_t perLight = std::size_t(mShadowSamples);
+    for (std::size_t li = 0; li < mLights.size(); ++li) {
+        const Light& light = mLights[li];
+        const std::size_t first = li * perLight;
+        const Ray* r = rays + first;
+        Vec3f l;
+        float distance;
+        if (!towards(light, hit.position, &l, &distance)) continue;
+        const float cosMax = coneCos(light, distance);
+        if (cosMax < 1.0f) {
+            // A soft light: the mean over its N directions (see the header).
+            const float sinMax = std::sqrt(std::max(0.0f, 1.0f - cosMax * cosMax));
+            if (dot(n, l) <= -sinMax) continue; // the whole cone below the surface
+            Vec3f sum(0, 0, 0);
+            for (std::size_t j = 0; j < perLight; ++j)
+                if (answer(first + j) == kOpen) sum += lit(n, v, r[j].direction, albedo);
             color += light.radiance * (sum * (2.0f / ((1.0f + cosMax) * float(mShadowSamples))));
             continue;
         }
+        if (answer(first) != kOpen) continue; // facing away, or in shadow
         const float nl = dot(n, l);
-        if (nl <= 0.0f) continue; // facing away: no light, no shadow ray needed
-        if (mShadows) {
-            if (shadowed && shadowed[li] >= 0) {
-                if (shadowed[li]) continue;
-            } else {
-                Ray shadow;
-                float tMax;
-                // always, here: nl > 0
-                if (shadowRay(hit, li, tracer.voxelSize(), pixel, sample, 0, &shadow, &tMax)) {
-                    if (counters) ++counters->shadowRays;
-                    if (tracer.isOccluded(ctx, shadow, 0.0f, tMax)) continue;
-                }
-            }
-        }
         const Vec3f hv = v + l;
         const float hlen = length(hv);
         const float nh = hlen > 0 ? std::max(0.0f, dot(n, hv / hlen)) : 0.0f;

@@ -79,21 +79,56 @@ class Shader {
 public:
     explicit Shader(const FrameParams& params);
 
+    /// The occlusion rays of one hit (occlusionRays) and their answers, per slot:
+    /// kNoRay (the slot adds nothing: below the horizon, or the light is skipped),
+    /// kOpen (lit; shadows off leave a slot open untraced), kOccluded, or kToTrace.
+    static constexpr signed char kNoRay = -1, kOpen = 0, kOccluded = 1, kToTrace = 2;
+    struct Occlusion {
+        const Ray* rays;            ///< occlusionSlots() rays (directions also where not traced)
+        const float* tMax;          ///< their ends
+        const signed char* answers; ///< occlusionSlots() answers
+    };
+
     /// The surface colour at the hit; `pixel` and `sample` seed the shadow, sky and AO
-    /// rays. `shadowed`, when given, holds per light the answer of its first shadow ray
-    /// (j = 0) already traced (1 occluded, 0 not; −1: trace it here), e.g. in a packet.
+    /// rays. `traced`, when given, holds the hit's occlusion rays with their answers,
+    /// e.g. traced in packets; a slot still at kToTrace is traced here. Without it shade
+    /// makes and traces them itself: the same rays, so the same colour, bitwise.
     ShadeResult shade(const Hit& hit, const Ray& ray, const Tracer& tracer, Tracer::Context& ctx,
                       std::uint64_t pixel, int sample, ShadeCounters* counters,
-                      const signed char* shadowed = nullptr) const;
+                      const Occlusion* traced = nullptr) const;
 
     std::size_t lightCount() const { return mLights.size(); }
+
+    /// The slots of occlusionRays: shadow_samples per light, then the sky or AO rays.
+    std::size_t occlusionSlots() const { return mLights.size() * std::size_t(mShadowSamples) + std::size_t(mAoRays); }
+    /// The first AO or sky slot (the slots before it are shadow rays).
+    std::size_t firstAoSlot() const { return mLights.size() * std::size_t(mShadowSamples); }
+
+    /// True for the shadow slot of a hard light: the rays of neighbouring pixels head
+    /// for one point or along one direction, and Embree packets of them trace faster
+    /// than one ray at a time. Soft-light and sky rays scatter: in packets of 8 they
+    /// were slower than alone (docs/DESIGN.md §6).
+    bool isCoherent(std::size_t slot) const
+    {
+        const std::size_t perLight = std::size_t(mShadowSamples);
+        return slot < firstAoSlot() && slot % perLight == 0 && mLights[slot / perLight].isHard;
+    }
+    /// True when some slot isCoherent.
+    bool hasCoherentSlots() const { return mShadows && mHardLights > 0; }
+
+    /// Every occlusion ray shade() needs for `hit` (camera sample `sample` of `pixel`),
+    /// in a fixed layout: shadow ray j of light l in slot l · shadow_samples + j (a hard
+    /// light's one ray in j = 0), then sky or AO ray k in firstAoSlot() + k. Each slot
+    /// gets its ray over [0, tMax] and its answer: kToTrace, or kNoRay / kOpen where no
+    /// ray is traced. `voxelSize`: the tracer's.
+    void occlusionRays(const Hit& hit, float voxelSize, std::uint64_t pixel, int sample, Ray* rays, float* tMax,
+                       signed char* answers) const;
 
     /// Shadow ray j of light `light` from the hit for camera sample `sample` of `pixel`,
     /// over [0, *tMax]; false when it traces none (shadows off, or the light's whole
     /// cone lies below the surface, or this direction does). `voxelSize`: the tracer's.
     bool shadowRay(const Hit& hit, std::size_t light, float voxelSize, std::uint64_t pixel, int sample, int j,
                    Ray* ray, float* tMax) const;
-
 
     /// The albedo of hits (colour.h).
     const Colouring& colouring() const { return mColouring; }
@@ -126,8 +161,10 @@ private:
         Vec3f radiance;   ///< colour · intensity
         float radius;     ///< point lights, world units
         float cosHalfAngle; ///< directional lights: cos(angle / 2); 1: hard
+        bool isHard;        ///< radius 0 or angle 0: one shadow ray
     };
     std::vector<Light> mLights;
+    std::size_t mHardLights = 0;
     Colouring mColouring;
     float mDiffuse, mSpecular, mShininess, mAmbient;
     bool mShadows;
