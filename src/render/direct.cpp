@@ -269,6 +269,27 @@ void DirectTracer::fillHit4(const Ray& ray, double t, Hit* hit, bool* clamped) c
     hit->iterations = float(smooth[6]);
 }
 
+void DirectTracer::escapeValues4(const Vec3d* p, int count, double* e) const
+{
+    if (!mBatch) {
+        for (int i = 0; i < count; ++i) e[i] = fractal::escapeDistance(mFractal, p[i]);
+        return;
+    }
+    constexpr double freeze = 1e6; // iterateEscape's (kEscapeFreezeRadius)
+    Quatd z0[4];
+    for (int i = 0; i < 4; ++i) z0[i] = fractal::slicePoint(mFractal, p[i < count ? i : 0]);
+    int steps[4];
+    bool escaped[4];
+    double zz[4], dd[4];
+    orbits4(z0, mFractal.c, mFractal.maxIterations, freeze * freeze, steps, escaped, zz, dd);
+    for (int i = 0; i < count; ++i) {
+        // iterateEscape's epilogue, expression for expression.
+        const double zNorm = std::sqrt(zz[i]), dzNorm = std::sqrt(dd[i]);
+        const double v = zNorm * (std::log(zNorm) - std::log(mFractal.bailout)) / dzNorm;
+        e[i] = std::isnan(v) ? -std::numeric_limits<double>::infinity() : v;
+    }
+}
+
 bool DirectTracer::refine(const Ray& ray, double window, Hit* hit) const
 {
     const Vec3d o(ray.origin), d(ray.direction);
@@ -292,9 +313,12 @@ bool DirectTracer::refine(const Ray& ray, double window, Hit* hit) const
     if (clamped) {
         const Vec3d p(hit->position);
         const double h = 0.5 * mVoxelSize;
-        const auto e = [&](const Vec3d& q) { return fractal::escapeDistance(mFractal, q); };
-        const Vec3d g(e(p + Vec3d(h, 0, 0)) - e(p - Vec3d(h, 0, 0)), e(p + Vec3d(0, h, 0)) - e(p - Vec3d(0, h, 0)),
-                      e(p + Vec3d(0, 0, h)) - e(p - Vec3d(0, 0, h)));
+        const Vec3d q[6] = {p + Vec3d(h, 0, 0), p - Vec3d(h, 0, 0), p + Vec3d(0, h, 0),
+                            p - Vec3d(0, h, 0), p + Vec3d(0, 0, h), p - Vec3d(0, 0, h)};
+        double e[6];
+        escapeValues4(q, 4, e);
+        escapeValues4(q + 4, 2, e + 4);
+        const Vec3d g(e[0] - e[1], e[2] - e[3], e[4] - e[5]);
         const double len = length(g);
         hit->normal = len > 0 && std::isfinite(len) ? Vec3f(g / len) : volumeNormal;
     }

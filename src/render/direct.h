@@ -73,6 +73,10 @@ public:
     /// orbits at once, with the scalar kernel's operations in its order (no FMA), so
     /// bitwise the scalar values; otherwise one at a time. refine() runs on it.
     void signedValues4(const Vec3d* p, int count, double* s, double* smooth = nullptr) const;
+    /// fractal::escapeDistance of `count` ≤ 4 points, bitwise: on the AVX2 kernel where
+    /// signedValues4 runs on it (the orbits frozen only past 1e6, as iterateEscape's),
+    /// otherwise one at a time.
+    void escapeValues4(const Vec3d* p, int count, double* e) const;
 
 private:
     bool march(const Ray& ray, double tMin, double tMax, double* tHit) const;

@@ -3,6 +3,7 @@
 
 #include "fractal/volume.h"
 #include "render/camera.h"
+#include "render/direct.h"
 #include "render/renderer.h"
 #include "../core/quat_testing.h"
 
@@ -11,6 +12,8 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
+#include <random>
 
 namespace hamilton::render {
 namespace {
@@ -169,6 +172,42 @@ int snappedNormals(const Framebuffer& fb)
             if (a == 0.0f || b == 0.0f || c == 0.0f || diagonal) ++count;
         }
     return count;
+}
+
+TEST(JuliaRender, BatchedOrbitValuesAreTheScalarKernelsBitwise)
+{
+    // refine() runs on signedValues4 and escapeValues4 (four AVX2 orbits at once);
+    // each value must be the scalar kernel's to the bit (same operations, same order,
+    // no FMA), or refined pictures would depend on how points are grouped. Random
+    // points about the classic set (orbits escape at every step count, or never) on
+    // a slice off the default.
+    FractalParams f;
+    f.slice = 0.13;
+    VolumeParams v;
+    v.voxelSize = 3.0 / 256.0;
+    const DirectTracer tracer(f, v);
+    std::mt19937 rng(17);
+    std::uniform_real_distribution<double> u(-1.3, 1.3);
+    const auto same = [](double a, double b) { return std::memcmp(&a, &b, sizeof a) == 0; };
+    int kinds[2] = {0, 0};
+    for (int trial = 0; trial < 4000; ++trial) {
+        Vec3d p[4];
+        for (Vec3d& q : p) q = Vec3d(u(rng), u(rng), u(rng));
+        const int count = 1 + trial % 4;
+        double s[4], smooth[4], e[4];
+        tracer.signedValues4(p, count, s, smooth);
+        tracer.escapeValues4(p, count, e);
+        for (int i = 0; i < count; ++i) {
+            const fractal::JuliaSample js = fractal::sample(f, p[i]);
+            ASSERT_TRUE(same(s[i], std::max(js.distance, 0.0) - f.epsilonFor(v.voxelSize))) << trial;
+            ASSERT_TRUE(same(smooth[i], js.smoothIterations)) << trial;
+            ASSERT_TRUE(same(e[i], fractal::escapeDistance(f, p[i]))) << trial;
+            ++kinds[js.escaped ? 1 : 0];
+        }
+    }
+    // Both kinds of point were tried (the test cannot pass on one branch only).
+    EXPECT_GT(kinds[0], 100);
+    EXPECT_GT(kinds[1], 100);
 }
 
 TEST(JuliaRender, RefinedNormalsDoNotSnapOnTheBoundaryOfKN)
