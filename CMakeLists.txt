@@ -104,6 +104,10 @@ set_source_files_properties(${CMAKE_SOURCE_DIR}/src/fractal/julia_batch.cpp PROP
 hamilton_library(hamilton_render render)
 target_link_libraries(hamilton_render PUBLIC hamilton_fractal hamilton_image embree
   OpenEXR::OpenEXR Imath::Imath TBB::tbb)
+# The refinement's AVX-512 orbits must stay bitwise the scalar kernel's: no FMA may be
+# formed from its separate multiplies and adds (GCC contracts vector expressions).
+set_source_files_properties(${CMAKE_SOURCE_DIR}/src/render/direct.cpp PROPERTIES
+  COMPILE_OPTIONS "-ffp-contract=off")
 
 hamilton_library(hamilton_image image)
 target_link_libraries(hamilton_image PUBLIC hamilton_util Imath::Imath PRIVATE OpenEXR::OpenEXR ${CMAKE_DL_LIBS})

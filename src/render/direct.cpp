@@ -102,15 +102,76 @@ __attribute__((target("avx2"))) void orbits4(const Quatd* z0, const Quatd& c, in
     }
 }
 
+/// orbits4 for eight points in one AVX-512 register per component: the same
+/// operations in the same order (this file is compiled with -ffp-contract=off, so
+/// no FMA is formed here either), each lane frozen at its escape by a mask; bitwise
+/// orbits4's values. On this project's CPUs (AMD EPYC, Zen 4) a batch of eight
+/// costs what a batch of four does on AVX2 (71 against 75 ns).
+__attribute__((target("avx512f"))) void orbits8(const Quatd* z0, const Quatd& c, int maxIterations,
+                                               double bailout2, int* steps, bool* escaped, double* zz, double* dd)
+{
+    alignas(64) double w[8], x[8], y[8], z[8];
+    for (int i = 0; i < 8; ++i) w[i] = z0[i].w, x[i] = z0[i].x, y[i] = z0[i].y, z[i] = z0[i].z;
+    __m512d zw = _mm512_load_pd(w), zx = _mm512_load_pd(x), zy = _mm512_load_pd(y), zz8 = _mm512_load_pd(z);
+    __m512d dw = _mm512_set1_pd(1.0), dx = _mm512_setzero_pd(), dy = _mm512_setzero_pd(), dz = _mm512_setzero_pd();
+    const __m512d cw = _mm512_set1_pd(c.w), cx = _mm512_set1_pd(c.x), cy = _mm512_set1_pd(c.y),
+                  cz = _mm512_set1_pd(c.z), b2 = _mm512_set1_pd(bailout2);
+    __mmask8 active = 0xff;
+    __m512i n = _mm512_setzero_si512();
+    const __m512i one = _mm512_set1_epi64(1);
+    const auto mul = _mm512_mul_pd;
+    const auto add = _mm512_add_pd;
+    const auto sub = _mm512_sub_pd;
+    for (int k = 0; k < maxIterations && active; ++k) {
+        // orbits4's loop body, lane for lane.
+        const __m512d aw = add(zw, zw), ax = add(zx, zx), ay = add(zy, zy), az = add(zz8, zz8);
+        const __m512d ndw = sub(sub(sub(mul(aw, dw), mul(ax, dx)), mul(ay, dy)), mul(az, dz));
+        const __m512d ndx = sub(add(add(mul(aw, dx), mul(ax, dw)), mul(ay, dz)), mul(az, dy));
+        const __m512d ndy = add(add(sub(mul(aw, dy), mul(ax, dz)), mul(ay, dw)), mul(az, dx));
+        const __m512d ndz = add(sub(add(mul(aw, dz), mul(ax, dy)), mul(ay, dx)), mul(az, dw));
+        const __m512d w2 = add(zw, zw);
+        const __m512d nzw = add(sub(sub(sub(mul(zw, zw), mul(zx, zx)), mul(zy, zy)), mul(zz8, zz8)), cw);
+        const __m512d nzx = add(mul(w2, zx), cx), nzy = add(mul(w2, zy), cy), nzz = add(mul(w2, zz8), cz);
+        zw = _mm512_mask_mov_pd(zw, active, nzw);
+        zx = _mm512_mask_mov_pd(zx, active, nzx);
+        zy = _mm512_mask_mov_pd(zy, active, nzy);
+        zz8 = _mm512_mask_mov_pd(zz8, active, nzz);
+        dw = _mm512_mask_mov_pd(dw, active, ndw);
+        dx = _mm512_mask_mov_pd(dx, active, ndx);
+        dy = _mm512_mask_mov_pd(dy, active, ndy);
+        dz = _mm512_mask_mov_pd(dz, active, ndz);
+        n = _mm512_mask_add_epi64(n, active, n, one);
+        const __m512d r2 = add(add(add(mul(zw, zw), mul(zx, zx)), mul(zy, zy)), mul(zz8, zz8));
+        active = __mmask8(active & ~_mm512_cmp_pd_mask(r2, b2, _CMP_GT_OQ));
+    }
+    const __m512d r2 = add(add(add(mul(zw, zw), mul(zx, zx)), mul(zy, zy)), mul(zz8, zz8));
+    const __m512d d2 = add(add(add(mul(dw, dw), mul(dx, dx)), mul(dy, dy)), mul(dz, dz));
+    alignas(64) std::int64_t nn[8];
+    _mm512_store_si512(nn, n);
+    _mm512_storeu_pd(zz, r2);
+    _mm512_storeu_pd(dd, d2);
+    for (int i = 0; i < 8; ++i) {
+        steps[i] = int(nn[i]);
+        escaped[i] = !((active >> i) & 1);
+    }
+}
+
 /// True when this CPU runs orbits4 (AVX2).
 bool hasAvx2()
 {
     static const bool yes = __builtin_cpu_supports("avx2");
     return yes;
 }
+
+/// True when this CPU runs orbits8 (AVX-512F).
+bool hasAvx512()
+{
+    static const bool yes = __builtin_cpu_supports("avx512f");
+    return yes;
+}
 } // namespace
 
-DirectTracer::DirectTracer(const FractalParams& fractal, const VolumeParams& volume)
+DirectTracer::DirectTracer(const FractalParams& fractal, const VolumeParams& volume, int maxLanes)
     : mFractal(fractal), mVoxelSize(volume.voxelSize), mEpsilon(fractal.epsilonFor(volume.voxelSize)),
       mBoundsMin(volume.boundsMin), mBoundsMax(volume.boundsMax)
 {
@@ -119,7 +180,8 @@ DirectTracer::DirectTracer(const FractalParams& fractal, const VolumeParams& vol
                          std::to_string(mVoxelSize));
     mEscape = fractal.surface == SurfaceMode::Escape;
     mStepFactor = mEscape ? kEscapeSafety : kSafety;
-    mBatch = !mEscape && fractal.formula == Formula::Z2 && hasAvx2();
+    mBatch = maxLanes >= 4 && !mEscape && fractal.formula == Formula::Z2 && hasAvx2();
+    mLanes = mBatch && maxLanes >= 8 && hasAvx512() ? 8 : 4;
     mRadius = mEscape ? escapeRadius(fractal) + 2.0 * mVoxelSize
                       : escapeRadius(fractal) + 8.0 * mEpsilon + 2.0 * mVoxelSize;
 }
@@ -201,7 +263,22 @@ void DirectTracer::fillHit(const Ray& ray, double t, Hit* hit, bool* clamped) co
     hit->iterations = float(s.smoothIterations);
 }
 
-void DirectTracer::signedValues4(const Vec3d* p, int count, double* s, double* smooth) const
+void DirectTracer::orbits(const Vec3d* p, int count, double bailout2, int* steps, bool* escaped, double* zz,
+                          double* dd) const
+{
+    // Up to 8 orbits: one AVX-512 batch, or AVX2 batches of four.
+    Quatd z0[8];
+    for (int i = 0; i < 8; ++i) z0[i] = fractal::slicePoint(mFractal, p[i < count ? i : 0]);
+    if (count > 4 && mLanes == 8) {
+        orbits8(z0, mFractal.c, mFractal.maxIterations, bailout2, steps, escaped, zz, dd);
+        return;
+    }
+    for (int first = 0; first < count; first += 4)
+        orbits4(z0 + first, mFractal.c, mFractal.maxIterations, bailout2, steps + first, escaped + first, zz + first,
+                dd + first);
+}
+
+void DirectTracer::signedValues(const Vec3d* p, int count, double* s, double* smooth) const
 {
     if (!mBatch) {
         for (int i = 0; i < count; ++i) {
@@ -210,12 +287,10 @@ void DirectTracer::signedValues4(const Vec3d* p, int count, double* s, double* s
         }
         return;
     }
-    Quatd z0[4];
-    for (int i = 0; i < 4; ++i) z0[i] = fractal::slicePoint(mFractal, p[i < count ? i : 0]);
-    int steps[4];
-    bool escaped[4];
-    double zz[4], dd[4];
-    orbits4(z0, mFractal.c, mFractal.maxIterations, mFractal.bailout * mFractal.bailout, steps, escaped, zz, dd);
+    int steps[8];
+    bool escaped[8];
+    double zz[8], dd[8];
+    orbits(p, count, mFractal.bailout * mFractal.bailout, steps, escaped, zz, dd);
     for (int i = 0; i < count; ++i) {
         // fractal::iterate's epilogue and signedValue, expression for expression.
         const double zNorm = std::sqrt(zz[i]), dzNorm = std::sqrt(dd[i]);
@@ -230,36 +305,79 @@ void DirectTracer::signedValues4(const Vec3d* p, int count, double* s, double* s
     }
 }
 
-double DirectTracer::bisect4(const Vec3d& o, const Vec3d& d, double a, double b) const
+void DirectTracer::escapeValues(const Vec3d* p, int count, double* e) const
 {
-    // bisect's steps two at a time: the midpoint and both quarter points in one batch,
-    // the quarter point on the side the midpoint picks is the next step's midpoint.
-    while (b - a > kBracket * mVoxelSize) {
-        const double m = 0.5 * (a + b);
-        const double ql = 0.5 * (a + m), qh = 0.5 * (m + b);
-        const Vec3d p[3] = {o + d * m, o + d * ql, o + d * qh};
-        double sv[3];
-        signedValues4(p, 3, sv);
-        if (std::fabs(sv[0]) < kResidual * mVoxelSize) return m;
-        (sv[0] <= 0 ? b : a) = m;
-        if (!(b - a > kBracket * mVoxelSize)) break;
-        const double m2 = 0.5 * (a + b), s2 = sv[0] <= 0 ? sv[1] : sv[2];
-        if (std::fabs(s2) < kResidual * mVoxelSize) return m2;
-        (s2 <= 0 ? b : a) = m2;
+    if (!mBatch) {
+        for (int i = 0; i < count; ++i) e[i] = fractal::escapeDistance(mFractal, p[i]);
+        return;
     }
-    return 0.5 * (a + b);
+    constexpr double freeze = 1e6; // iterateEscape's (kEscapeFreezeRadius)
+    int steps[8];
+    bool escaped[8];
+    double zz[8], dd[8];
+    orbits(p, count, freeze * freeze, steps, escaped, zz, dd);
+    for (int i = 0; i < count; ++i) {
+        // iterateEscape's epilogue, expression for expression.
+        const double zNorm = std::sqrt(zz[i]), dzNorm = std::sqrt(dd[i]);
+        const double v = zNorm * (std::log(zNorm) - std::log(mFractal.bailout)) / dzNorm;
+        e[i] = std::isnan(v) ? -std::numeric_limits<double>::infinity() : v;
+    }
 }
 
-void DirectTracer::fillHit4(const Ray& ray, double t, Hit* hit, bool* clamped) const
+double DirectTracer::bisectBatch(const Vec3d& o, const Vec3d& d, double a, double b, int depth, const double* sv) const
+{
+    // bisect's steps, several levels per batch. A batch holds the midpoints of the
+    // complete binary tree of `depth` levels below [a, b] (node 1 the midpoint, nodes
+    // 2k and 2k + 1 those of its left and right halves, each computed as bisect
+    // computes it from the same ends), so walking down it with bisect's tests takes
+    // exactly bisect's steps. `sv` holds the first tree's values (from refine's batch).
+    const double bracket = kBracket * mVoxelSize, residual = kResidual * mVoxelSize;
+    double values[8];
+    for (bool first = true;; first = false) {
+        if (!first) {
+            // Levels still to go by the bracket's width, at most what a batch holds.
+            int need = 0;
+            for (double w = b - a; w > bracket && need < 3; w *= 0.5) ++need;
+            depth = std::max(1, std::min(need, mLanes == 8 ? 3 : 2));
+            Vec3d p[7];
+            double lo[8], hi[8], mid[8];
+            lo[1] = a, hi[1] = b;
+            const int nodes = (1 << depth) - 1;
+            for (int k = 1; k <= nodes; ++k) {
+                mid[k] = 0.5 * (lo[k] + hi[k]);
+                p[k - 1] = o + d * mid[k];
+                if (2 * k + 1 <= nodes) lo[2 * k] = lo[k], hi[2 * k] = mid[k], lo[2 * k + 1] = mid[k], hi[2 * k + 1] = hi[k];
+            }
+            signedValues(p, nodes, values);
+            sv = values;
+        }
+        int node = 1;
+        for (int level = 0; level < depth; ++level) {
+            if (!(b - a > bracket)) return 0.5 * (a + b);
+            const double m = 0.5 * (a + b);
+            const double sm = sv[node - 1];
+            if (std::fabs(sm) < residual) return m;
+            if (sm <= 0) {
+                b = m;
+                node = 2 * node;
+            } else {
+                a = m;
+                node = 2 * node + 1;
+            }
+        }
+        if (!(b - a > bracket)) return 0.5 * (a + b);
+    }
+}
+
+void DirectTracer::fillHitBatch(const Ray& ray, double t, Hit* hit, bool* clamped) const
 {
     const Vec3d p = Vec3d(ray.origin) + Vec3d(ray.direction) * t;
     const double h = 0.5 * mVoxelSize;
-    // fillHit's seven samples in two batches.
-    const Vec3d q[8] = {p + Vec3d(h, 0, 0), p - Vec3d(h, 0, 0), p + Vec3d(0, h, 0), p - Vec3d(0, h, 0),
-                        p + Vec3d(0, 0, h), p - Vec3d(0, 0, h), p, p};
-    double sv[8], smooth[8];
-    signedValues4(q, 4, sv);
-    signedValues4(q + 4, 3, sv + 4, smooth + 4);
+    // fillHit's seven samples in one batch (two of four without AVX-512).
+    const Vec3d q[7] = {p + Vec3d(h, 0, 0), p - Vec3d(h, 0, 0), p + Vec3d(0, h, 0), p - Vec3d(0, h, 0),
+                        p + Vec3d(0, 0, h), p - Vec3d(0, 0, h), p};
+    double sv[7], smooth[7];
+    signedValues(q, 7, sv, smooth);
     *clamped = std::any_of(sv, sv + 6, [&](double v) { return v == -mEpsilon; });
     const Vec3d g(sv[0] - sv[1], sv[2] - sv[3], sv[4] - sv[5]);
     const double len = length(g);
@@ -267,27 +385,6 @@ void DirectTracer::fillHit4(const Ray& ray, double t, Hit* hit, bool* clamped) c
     hit->position = Vec3f(p);
     hit->normal = len > 0 ? Vec3f(g / len) : -ray.direction;
     hit->iterations = float(smooth[6]);
-}
-
-void DirectTracer::escapeValues4(const Vec3d* p, int count, double* e) const
-{
-    if (!mBatch) {
-        for (int i = 0; i < count; ++i) e[i] = fractal::escapeDistance(mFractal, p[i]);
-        return;
-    }
-    constexpr double freeze = 1e6; // iterateEscape's (kEscapeFreezeRadius)
-    Quatd z0[4];
-    for (int i = 0; i < 4; ++i) z0[i] = fractal::slicePoint(mFractal, p[i < count ? i : 0]);
-    int steps[4];
-    bool escaped[4];
-    double zz[4], dd[4];
-    orbits4(z0, mFractal.c, mFractal.maxIterations, freeze * freeze, steps, escaped, zz, dd);
-    for (int i = 0; i < count; ++i) {
-        // iterateEscape's epilogue, expression for expression.
-        const double zNorm = std::sqrt(zz[i]), dzNorm = std::sqrt(dd[i]);
-        const double v = zNorm * (std::log(zNorm) - std::log(mFractal.bailout)) / dzNorm;
-        e[i] = std::isnan(v) ? -std::numeric_limits<double>::infinity() : v;
-    }
 }
 
 bool DirectTracer::refine(const Ray& ray, double window, Hit* hit) const
@@ -300,12 +397,15 @@ bool DirectTracer::refine(const Ray& ray, double window, Hit* hit) const
         if (!(signedValue(o + d * a) > 0) || signedValue(o + d * b) > 0) return false;
         fillHit(ray, bisect(o, d, a, b), hit, &clamped);
     } else {
-        // The same answers as the scalar path, four orbits at a time (orbits4).
-        const Vec3d ends[2] = {o + d * a, o + d * b};
-        double se[2];
-        signedValues4(ends, 2, se);
-        if (!(se[0] > 0) || se[1] > 0) return false;
-        fillHit4(ray, bisect4(o, d, a, b), hit, &clamped);
+        // The same answers as the scalar path, in batches of orbits: the ends with
+        // bisect's first levels (one level for four lanes, two for eight), speculatively.
+        const int depth = mLanes == 8 ? 2 : 1;
+        const double m = 0.5 * (a + b);
+        const Vec3d p[5] = {o + d * a, o + d * b, o + d * m, o + d * (0.5 * (a + m)), o + d * (0.5 * (m + b))};
+        double sv[5];
+        signedValues(p, 2 + (1 << depth) - 1, sv);
+        if (!(sv[0] > 0) || sv[1] > 0) return false;
+        fillHitBatch(ray, bisectBatch(o, d, a, b, depth, sv + 2), hit, &clamped);
     }
     // On ∂K_N (s jumps from −ε inside to d − ε > 0) the differences of s measure which
     // samples lie in K_N, not the surface's slope (direct.h): the normal is that of
@@ -316,8 +416,7 @@ bool DirectTracer::refine(const Ray& ray, double window, Hit* hit) const
         const Vec3d q[6] = {p + Vec3d(h, 0, 0), p - Vec3d(h, 0, 0), p + Vec3d(0, h, 0),
                             p - Vec3d(0, h, 0), p + Vec3d(0, 0, h), p - Vec3d(0, 0, h)};
         double e[6];
-        escapeValues4(q, 4, e);
-        escapeValues4(q + 4, 2, e + 4);
+        escapeValues(q, 6, e);
         const Vec3d g(e[0] - e[1], e[2] - e[3], e[4] - e[5]);
         const double len = length(g);
         hit->normal = len > 0 && std::isfinite(len) ? Vec3f(g / len) : volumeNormal;

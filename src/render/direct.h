@@ -37,7 +37,10 @@ class DirectTracer final : public Tracer {
 public:
     /// volume.voxelSize (world units) sets ε (when the scene leaves it at "half a voxel"),
     /// the tolerances and the normal's difference step.
-    DirectTracer(const FractalParams& fractal, const VolumeParams& volume);
+    /// `maxLanes`: the most orbits refine() iterates per batch: 8 (the default; 8 only
+    /// where the CPU has AVX-512F, else 4), 4, or 1 (the scalar kernel, no batches).
+    /// Every choice gives bitwise the same values (the tests compare them).
+    DirectTracer(const FractalParams& fractal, const VolumeParams& volume, int maxLanes = 8);
 
     Context* newContext() const override { return new Context; }
     bool intersect(Context&, const Ray&, float tMin, float tMax, Hit* hit) const override;
@@ -68,15 +71,16 @@ public:
     /// where that gradient vanishes or is not finite.
     bool refine(const Ray& ray, double window, Hit* hit) const;
     double boundingRadius() const { return mRadius; }
-    /// signedValue of `count` ≤ 4 points and, with `smooth`, their smooth iteration
-    /// counts (fractal::sample's): for z² in the distance mode on an AVX2 CPU four
-    /// orbits at once, with the scalar kernel's operations in its order (no FMA), so
-    /// bitwise the scalar values; otherwise one at a time. refine() runs on it.
-    void signedValues4(const Vec3d* p, int count, double* s, double* smooth = nullptr) const;
-    /// fractal::escapeDistance of `count` ≤ 4 points, bitwise: on the AVX2 kernel where
-    /// signedValues4 runs on it (the orbits frozen only past 1e6, as iterateEscape's),
+    /// signedValue of `count` ≤ 8 points and, with `smooth`, their smooth iteration
+    /// counts (fractal::sample's): for z² in the distance mode on an AVX2 CPU in
+    /// batches of orbits (eight at once with AVX-512, else four), with the scalar
+    /// kernel's operations in its order (no FMA), so bitwise the scalar values;
+    /// otherwise one at a time. refine() runs on it.
+    void signedValues(const Vec3d* p, int count, double* s, double* smooth = nullptr) const;
+    /// fractal::escapeDistance of `count` ≤ 8 points, bitwise: batched where
+    /// signedValues is (the orbits frozen only past 1e6, as iterateEscape's),
     /// otherwise one at a time.
-    void escapeValues4(const Vec3d* p, int count, double* e) const;
+    void escapeValues(const Vec3d* p, int count, double* e) const;
 
 private:
     bool march(const Ray& ray, double tMin, double tMax, double* tHit) const;
@@ -84,9 +88,13 @@ private:
     /// The hit at t; `clamped` (when given): a normal sample lies in K_N, where s is
     /// the constant −ε (distance mode).
     void fillHit(const Ray& ray, double t, Hit* hit, bool* clamped = nullptr) const;
-    /// bisect and fillHit on signedValues4: the same results, fewer passes.
-    double bisect4(const Vec3d& o, const Vec3d& d, double a, double b) const;
-    void fillHit4(const Ray& ray, double t, Hit* hit, bool* clamped) const;
+    /// ≤ 8 orbits of the batched kernel, frozen past bailout2.
+    void orbits(const Vec3d* p, int count, double bailout2, int* steps, bool* escaped, double* zz,
+                double* dd) const;
+    /// bisect and fillHit on signedValues: the same results, fewer passes. `sv`: the
+    /// values of the first `depth` levels' midpoints below [a, b], in tree order.
+    double bisectBatch(const Vec3d& o, const Vec3d& d, double a, double b, int depth, const double* sv) const;
+    void fillHitBatch(const Ray& ray, double t, Hit* hit, bool* clamped) const;
 
     FractalParams mFractal;
     double mVoxelSize;
@@ -95,6 +103,7 @@ private:
     double mStepFactor; ///< κ or κ_e
     bool mEscape;       ///< SurfaceMode::Escape
     bool mBatch;        ///< refine on the AVX2 orbit kernel (z², distance mode, AVX2 CPU)
+    int mLanes;         ///< orbits per batch: 8 with AVX-512F, else 4
     Vec3d mBoundsMin, mBoundsMax;
 };
 

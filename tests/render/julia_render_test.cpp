@@ -13,6 +13,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstring>
+#include <memory>
 #include <random>
 
 namespace hamilton::render {
@@ -176,7 +177,7 @@ int snappedNormals(const Framebuffer& fb)
 
 TEST(JuliaRender, BatchedOrbitValuesAreTheScalarKernelsBitwise)
 {
-    // refine() runs on signedValues4 and escapeValues4 (four AVX2 orbits at once);
+    // refine() runs on signedValues and escapeValues (batches of 4 or 8 orbits);
     // each value must be the scalar kernel's to the bit (same operations, same order,
     // no FMA), or refined pictures would depend on how points are grouped. Random
     // points about the classic set (orbits escape at every step count, or never) on
@@ -191,12 +192,12 @@ TEST(JuliaRender, BatchedOrbitValuesAreTheScalarKernelsBitwise)
     const auto same = [](double a, double b) { return std::memcmp(&a, &b, sizeof a) == 0; };
     int kinds[2] = {0, 0};
     for (int trial = 0; trial < 4000; ++trial) {
-        Vec3d p[4];
+        Vec3d p[8];
         for (Vec3d& q : p) q = Vec3d(u(rng), u(rng), u(rng));
-        const int count = 1 + trial % 4;
-        double s[4], smooth[4], e[4];
-        tracer.signedValues4(p, count, s, smooth);
-        tracer.escapeValues4(p, count, e);
+        const int count = 1 + trial % 8;
+        double s[8], smooth[8], e[8];
+        tracer.signedValues(p, count, s, smooth);
+        tracer.escapeValues(p, count, e);
         for (int i = 0; i < count; ++i) {
             const fractal::JuliaSample js = fractal::sample(f, p[i]);
             ASSERT_TRUE(same(s[i], std::max(js.distance, 0.0) - f.epsilonFor(v.voxelSize))) << trial;
@@ -208,6 +209,49 @@ TEST(JuliaRender, BatchedOrbitValuesAreTheScalarKernelsBitwise)
     // Both kinds of point were tried (the test cannot pass on one branch only).
     EXPECT_GT(kinds[0], 100);
     EXPECT_GT(kinds[1], 100);
+}
+
+TEST(JuliaRender, RefinementIsTheSameForEveryBatchWidth)
+{
+    // refine() walks bisect's steps through batches of 8 or 4 orbits (a binary tree
+    // of midpoints per batch); it must end on the scalar bisection's very hit: t,
+    // position, normal (the escape-mode one on the boundary of K_N included) and count.
+    // Rays from the classic still's camera through a 128 × 72 grid, each refined from
+    // a start off the analytic hit by up to ±1.5 voxels (as a volume's hit may be).
+    FractalParams f;
+    VolumeParams v;
+    v.voxelSize = 3.0 / 256.0;
+    const DirectTracer scalar(f, v, 1), four(f, v, 4), eight(f, v, 8);
+    CameraParams cam;
+    cam.position = Vec3d(0, 0, -3.2);
+    const Camera camera(cam, 128, 72);
+    std::unique_ptr<Tracer::Context> ctx(scalar.newContext());
+    const auto same = [](const Hit& a, const Hit& b) {
+        return a.t == b.t && a.position.x == b.position.x && a.position.y == b.position.y &&
+               a.position.z == b.position.z && a.normal.x == b.normal.x && a.normal.y == b.normal.y &&
+               a.normal.z == b.normal.z && a.iterations == b.iterations;
+    };
+    int refined = 0, nearBoundary = 0;
+    for (int y = 0; y < 72; ++y)
+        for (int x = 0; x < 128; ++x) {
+            const Ray ray = camera.ray(x + 0.5, y + 0.5);
+            Hit start;
+            if (!scalar.intersect(*ctx, ray, 0.0f, 1e30f, &start)) continue;
+            start.t += float(v.voxelSize * (double((x * 7 + y * 13) % 31) / 10.0 - 1.5));
+            Hit a = start, b = start, c = start;
+            const bool ra = scalar.refine(ray, 2.0 * v.voxelSize, &a);
+            ASSERT_EQ(four.refine(ray, 2.0 * v.voxelSize, &b), ra) << x << "," << y;
+            ASSERT_EQ(eight.refine(ray, 2.0 * v.voxelSize, &c), ra) << x << "," << y;
+            if (!ra) continue;
+            ++refined;
+            EXPECT_TRUE(same(a, b)) << "4 lanes, pixel " << x << "," << y;
+            EXPECT_TRUE(same(a, c)) << "8 lanes, pixel " << x << "," << y;
+            // Hits on ∂K_N, where the escape-mode normal is taken, have counts near N + 1.
+            nearBoundary += a.iterations > float(f.maxIterations) + 0.9f;
+        }
+    EXPECT_GT(refined, 2000); // the set fills much of the frame
+    EXPECT_GT(nearBoundary, 50); // ∂K_N hits were among them
+    std::printf("refined %d hits, %d near the boundary of K_N\n", refined, nearBoundary);
 }
 
 TEST(JuliaRender, RefinedNormalsDoNotSnapOnTheBoundaryOfKN)
