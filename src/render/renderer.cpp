@@ -2,6 +2,7 @@
 
 #include "util/error.h"
 #include "util/interrupt.h"
+#include "util/memory.h"
 #include "util/parallel.h"
 #include "fractal/volume.h"
 #include "render/accelerator.h"
@@ -20,6 +21,7 @@
 #include <cmath>
 #include <limits>
 #include <mutex>
+#include <type_traits>
 #include <vector>
 
 namespace hamilton::render {
@@ -48,6 +50,29 @@ struct PixelSum {
     int hits = 0;
     int count = 0;          ///< samples taken
     float lum = 0, lum2 = 0; ///< Σ Y and Σ Y² of the samples' luminance clamped to [0, 1] (adaptive)
+};
+
+/// Every pixel's sums while adaptive sampling is on (72 bytes a pixel, 150 MB at
+/// 1920×1080), uninitialised: the first pass writes every pixel's, so the pages are
+/// first touched by the tiles, in parallel, instead of constructed on one thread
+/// (which had cost 3.6 % of the classic still's CPU time, and its wall time twice).
+class PixelSums {
+public:
+    static_assert(std::is_trivially_copyable_v<PixelSum> && std::is_trivially_destructible_v<PixelSum>);
+    explicit PixelSums(std::size_t n)
+        : mData(n ? static_cast<PixelSum*>(allocateLarge(n * sizeof(PixelSum))) : nullptr), mSize(n)
+    {
+    }
+    ~PixelSums() { freeLarge(mData); }
+    PixelSums(const PixelSums&) = delete;
+    PixelSums& operator=(const PixelSums&) = delete;
+    std::size_t size() const { return mSize; }
+    PixelSum& operator[](std::size_t i) { return mData[i]; }
+    const PixelSum& operator[](std::size_t i) const { return mData[i]; }
+
+private:
+    PixelSum* mData;
+    std::size_t mSize;
 };
 
 /// Rec. 709 luminance of a sample, clamped to the display range [0, 1]: the adaptive
@@ -88,7 +113,7 @@ struct FrameJob {
     bool cameraInside;
     bool timing;
     /// Adaptive sampling: every pixel's sums, kept between rounds (null when off).
-    std::vector<PixelSum>* sums;
+    PixelSums* sums;
     float exposureScale; ///< 2^exposure
 
     /// Adds samples [k0, k1) to the pixels of [x0, x1) × [y0, y1) whose `refine` flag
@@ -374,7 +399,7 @@ void FrameJob::writePixel(std::size_t i, const PixelSum& sum) const
 /// standard deviation of their samples' luminance and c the largest difference of their
 /// mean luminance from a 4-neighbour's (an edge's spread before its samples show it).
 /// Reads the sums of the whole frame after the previous round: the same for any tiling.
-std::vector<char> pixelsToRefine(const std::vector<PixelSum>& sums, int width, int height, int count,
+std::vector<char> pixelsToRefine(const PixelSums& sums, int width, int height, int count,
                                  float threshold)
 {
     std::vector<char> refine(sums.size(), 0);
@@ -493,7 +518,7 @@ void renderFrameInto(Framebuffer& fb, const FrameParams& params, const fractal::
         refiner = std::make_unique<DirectTracer>(params.fractal, vp);
     }
     const bool adaptive = usesAdaptiveSampling(rs);
-    std::vector<PixelSum> sums(adaptive ? fb.pixelCount() : 0);
+    PixelSums sums(adaptive ? fb.pixelCount() : 0);
     const auto* packets = dynamic_cast<const Accelerator*>(tracer);
     const FrameJob job{params, camera, *tracer, refiner.get(), shader, packets, fb, inside, stats != nullptr,
                        adaptive ? &sums : nullptr, float(std::exp2(rs.exposure))};
