@@ -6,20 +6,21 @@
 #   environment: SPP (default "1 4 16 64"), REPEAT (default 3), SECTIONS (default "d c a b"),
 #   BASE_BUILD (a second build folder that (d) times alternately in the same run, with the ratio)
 #
-# (a) Convergence: scenes/classic.toml at 640×360 with the recommended look (LOOK
-#     below) against a 256-spp render of the same scene: RMSE of R,G,B (oiiotool --diff)
-#     and the render's wall time, for 1, 4, 16, 64 spp uniform, and adaptive (a quarter
-#     of the samples first, up to 4× them, threshold 0.01): equal-time error is the
-#     field's measure, so compare rows of equal time.
+# (a) Convergence: scenes/classic.toml at 640×360 at its own settings (2 samples,
+#     adaptive up to 16 at threshold 0.08) against a 256-spp uniform render of the same
+#     scene: RMSE of R,G,B (oiiotool --diff) and the whole command's wall time; then
+#     the same for 1, 4, 16, 64 spp uniform, and adaptive (a quarter of the samples
+#     first, up to 4× them, threshold 0.01): equal-time error is the field's measure,
+#     so compare rows of equal time.
 # (b) Temporal stability: scenes/turntable.toml frames 1 and 2 with the same look; the
 #     largest difference over pixels that are background in both (static regions) must
 #     be 0 (no sample pattern that moves with the camera), and the frame-to-frame RMS of
 #     the whole image is printed beside frame 1's own noise (RMS against 256 spp).
 # (c) POV-Ray 3.7 on the classic scene at 640×360: area_light 5×5 jitter (adaptive 1)
-#     and radiosity; its wall time, ours at the look, and /tmp/pov_side_by_side.png
+#     and radiosity; its wall time, ours as shipped, and /tmp/pov_side_by_side.png
 #     (POV-Ray left, Hamilton right).
-# (d) The shipped still: classic at 1920×1080 with the look, whole process, THREADS
-#     threads, best of 3 (the issue's target: ≤ 2.5 s on 2 cores).
+# (d) The shipped still: scenes/classic.toml at 1920×1080 as shipped, whole process,
+#     THREADS threads, best of 3 (the issue's target: ≤ 2.5 s on 2 cores).
 set -euo pipefail
 BUILD=${1:-build-r}
 THREADS=${2:-2}
@@ -28,7 +29,8 @@ H=$ROOT/$BUILD/hamilton
 OUT=${BENCH_OUT:-$(mktemp -d /tmp/hamilton_bench_quality.XXXXXX)}
 mkdir -p "$OUT"
 CLASSIC=$ROOT/scenes/classic.toml
-# The recommended look (see docs/DESIGN.md "Lights, sky, lens and sampling").
+# The look of the shipped scenes (see docs/DESIGN.md "Lights, sky, lens and sampling"),
+# for the turntable of (b); scenes/classic.toml has it already.
 LOOK=(--set 'light[0].radius=0.5' --set render.shadow_samples=2
       --set sky.intensity=0.3 --set 'sky.color=[0.55,0.7,1.0]' --set 'sky.ground=[0.3,0.22,0.15]'
       --set render.ambient_occlusion=2 --set render.ao_distance=0.4
@@ -48,15 +50,18 @@ rmse() { oiiotool "$1" --ch R,G,B "$2" --ch R,G,B --diff 2>&1 | sed -n 's/.*RMS 
 echo "bench_quality: $H, $THREADS threads, files in $OUT"
 section_a0() {
 echo "(a) convergence, classic 640x360, RMSE of RGB against 256 spp"
-render "$OUT/ref.####.exr" "$CLASSIC" "${LOOK[@]}" "${SMALL[@]}" --set render.samples=256 >/dev/null
+UNIFORM=(--set render.adaptive_threshold=0)
+render "$OUT/ref.####.exr" "$CLASSIC" "${SMALL[@]}" "${UNIFORM[@]}" --set render.samples=256 >/dev/null
 printf '  %-28s %8s %10s\n' "samples" "wall s" "RMSE"
+t=$(render "$OUT/shipped.####.exr" "$CLASSIC" "${SMALL[@]}")
+printf '  %-28s %8.3f %10s\n' "as shipped (2, adaptive 16)" "$t" "$(rmse "$OUT/shipped.0001.exr" "$OUT/ref.0001.exr")"
 }
 section_a() {
 for n in ${SPP:-1 4 16 64}; do
-    t=$(render "$OUT/u$n.####.exr" "$CLASSIC" "${LOOK[@]}" "${SMALL[@]}" --set render.samples=$n)
+    t=$(render "$OUT/u$n.####.exr" "$CLASSIC" "${SMALL[@]}" "${UNIFORM[@]}" --set render.samples=$n)
     printf '  %-28s %8.3f %10s\n' "uniform $n" "$t" "$(rmse "$OUT/u$n.0001.exr" "$OUT/ref.0001.exr")"
     first=$(( n / 4 > 0 ? n / 4 : 1 ))
-    t=$(render "$OUT/a$n.####.exr" "$CLASSIC" "${LOOK[@]}" "${SMALL[@]}" --set render.samples=$first \
+    t=$(render "$OUT/a$n.####.exr" "$CLASSIC" "${SMALL[@]}" --set render.samples=$first \
         --set render.max_samples=$(( 4 * n )) --set render.adaptive_threshold=0.01)
     printf '  %-28s %8.3f %10s\n' "adaptive $first..$(( 4 * n ))" "$t" "$(rmse "$OUT/a$n.0001.exr" "$OUT/ref.0001.exr")"
 done
@@ -95,8 +100,8 @@ POV
     povray +I"$OUT/classic_area.pov" +O"$OUT/pov.png" +W640 +H360 -A +WT"$THREADS" -D -V -GA +FN >/dev/null 2>&1
     t1=$(date +%s.%N)
     printf '  POV-Ray: %.2f s wall\n' "$(echo "$t1 - $t0" | bc -l)"
-    t=$(render "$OUT/side.####.exr" "$CLASSIC" "${LOOK[@]}" "${SMALL[@]}" --set render.samples=4)
-    printf '  Hamilton (look, 4 spp): %.2f s wall\n' "$t"
+    t=$(render "$OUT/side.####.exr" "$CLASSIC" "${SMALL[@]}")
+    printf '  Hamilton (as shipped): %.2f s wall\n' "$t"
     oiiotool "$OUT/side.0001.exr" --ch R,G,B -colorconvert linear sRGB -o "$OUT/side.png"
     oiiotool "$OUT/pov.png" --ch R,G,B "$OUT/side.png" --mosaic 2x1 -o /tmp/pov_side_by_side.png
     echo "  wrote /tmp/pov_side_by_side.png (POV-Ray left, Hamilton right)"
@@ -106,15 +111,14 @@ fi
 }
 
 section_d() {
-echo "(d) classic 1920x1080, the look, 4 spp, whole process, best of ${REPEAT:-3}; load: $(cut -d' ' -f1-3 /proc/loadavg)"
+echo "(d) classic 1920x1080 as shipped, whole process, best of ${REPEAT:-3}; load: $(cut -d' ' -f1-3 /proc/loadavg)"
 best=1000000000 base=1000000000
 for i in $(seq "${REPEAT:-3}"); do
-    t=$(render "$OUT/full.####.exr" "$CLASSIC" "${LOOK[@]}" --set render.width=1920 --set render.height=1080 \
-        --set render.samples=4)
+    t=$(render "$OUT/full.####.exr" "$CLASSIC" --set render.width=1920 --set render.height=1080)
     best=$(echo "if ($t < $best) $t else $best" | bc -l)
     if [ -n "${BASE_BUILD:-}" ]; then # a baseline build, alternating with this one in the same run
-        t=$(H=$ROOT/$BASE_BUILD/hamilton render "$OUT/base.####.exr" "$CLASSIC" "${LOOK[@]}" \
-            --set render.width=1920 --set render.height=1080 --set render.samples=4)
+        t=$(H=$ROOT/$BASE_BUILD/hamilton render "$OUT/base.####.exr" "$CLASSIC" \
+            --set render.width=1920 --set render.height=1080)
         base=$(echo "if ($t < $base) $t else $base" | bc -l)
     fi
 done
