@@ -120,13 +120,19 @@ struct Accelerator::Impl {
     void forLaneGroups(VolumeContext& ctx, const int* valid, unsigned n, RTCRayN* rays, unsigned primID,
                        bool anyHit, const OnHit& onHit) const
     {
-        Lane lanes[4];
-        unsigned index[4];
+        // Eight lanes at once with AVX2 (marchBox8), else four (marchBox4, SSE).
+        static const bool wide = __builtin_cpu_supports("avx2");
+        const int group = wide ? 8 : 4;
+        Lane lanes[8];
+        unsigned index[8];
         int count = 0;
         const auto flush = [&] {
-            bool hit[4];
-            float t[4];
-            detail::marchBox4(bricks, marcher, primID, lanes, count, anyHit, ctx.counters, hit, t);
+            bool hit[8];
+            float t[8];
+            if (wide)
+                detail::marchBox8(bricks, marcher, primID, lanes, count, anyHit, ctx.counters, hit, t);
+            else
+                detail::marchBox4(bricks, marcher, primID, lanes, count, anyHit, ctx.counters, hit, t);
             for (int l = 0; l < count; ++l)
                 if (hit[l]) onHit(index[l], t[l]);
             count = 0;
@@ -141,7 +147,7 @@ struct Accelerator::Impl {
             lane.tnear = RTCRayN_tnear(rays, n, i);
             lane.tfar = RTCRayN_tfar(rays, n, i);
             index[count++] = i;
-            if (count == 4) flush();
+            if (count == group) flush();
         }
         if (count > 0) flush();
     }
@@ -167,7 +173,7 @@ struct Accelerator::Impl {
         const Impl* self = static_cast<const Impl*>(args->geometryUserPtr);
         VolumeContext& ctx = *reinterpret_cast<VolumeContext::Embree*>(args->context)->self;
         if (ctx.packet) {
-            // A packet (rtcIntersect8): its valid lanes, four at a time (marchBox4).
+            // A packet (rtcIntersect8): its valid lanes, eight or four at a time (marchBox8, marchBox4).
             const unsigned n = args->N;
             RTCRayN* rays = RTCRayHitN_RayN(args->rayhit, n);
             RTCHitN* hits = RTCRayHitN_HitN(args->rayhit, n);
@@ -209,7 +215,7 @@ struct Accelerator::Impl {
         const Impl* self = static_cast<const Impl*>(args->geometryUserPtr);
         VolumeContext& ctx = *reinterpret_cast<VolumeContext::Embree*>(args->context)->self;
         if (ctx.packet) {
-            // A packet (rtcOccluded8): its valid lanes, four at a time (marchBox4).
+            // A packet (rtcOccluded8): its valid lanes, eight or four at a time (marchBox8, marchBox4).
             const unsigned n = args->N;
             RTCRayN* rays = args->ray;
             self->forLaneGroups(ctx, args->valid, n, rays, args->primID, true, [&](unsigned i, float) {

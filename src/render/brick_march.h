@@ -10,6 +10,7 @@
 #include "render/marcher.h"
 #include "render/ray.h"
 
+#include <immintrin.h>
 #include <x86intrin.h>
 
 #include <algorithm>
@@ -229,6 +230,149 @@ inline void marchBox4(const BrickSet& bricks, const Marcher& marcher, unsigned p
         }
         vt = _mm_load_ps(t);
     }
+    counters.steps += steps;
+    if (counters.timing) counters.marchCycles += __rdtsc() - c0;
+}
+
+/// AVX2 helpers of marchBox8 (functions, not lambdas: GCC does not give a lambda its
+/// enclosing function's target).
+namespace avx2 {
+__attribute__((target("avx2"), always_inline)) inline __m256 lerp(__m256 a, __m256 b, __m256 f)
+{
+    return _mm256_add_ps(a, _mm256_mul_ps(f, _mm256_sub_ps(b, a)));
+}
+
+/// The cells and trilinear values of eight points (brickSample eight wide, in
+/// lerpCorners' order); lanes outside `mask` read nothing and give 0.
+__attribute__((target("avx2"), always_inline)) inline __m256 sample(const float* brick, __m256 x, __m256 y, __m256 z,
+                                                                   __m256 mask, __m256i* ci, __m256i* cj, __m256i* ck)
+{
+    const __m256i seven = _mm256_set1_epi32(kBrickCells - 1), dim = _mm256_set1_epi32(kBrickDim);
+    *ci = _mm256_min_epi32(_mm256_cvttps_epi32(x), seven);
+    *cj = _mm256_min_epi32(_mm256_cvttps_epi32(y), seven);
+    *ck = _mm256_min_epi32(_mm256_cvttps_epi32(z), seven);
+    const __m256 u = _mm256_sub_ps(x, _mm256_cvtepi32_ps(*ci)), v = _mm256_sub_ps(y, _mm256_cvtepi32_ps(*cj)),
+                 w = _mm256_sub_ps(z, _mm256_cvtepi32_ps(*ck));
+    const __m256i base =
+        _mm256_add_epi32(_mm256_mullo_epi32(_mm256_add_epi32(_mm256_mullo_epi32(*ci, dim), *cj), dim), *ck);
+    const __m256 zero = _mm256_setzero_ps();
+    constexpr int sy = kBrickDim, sx = kBrickDim * kBrickDim;
+#define HAMILTON_CORNER(offset) \
+    _mm256_mask_i32gather_ps(zero, brick, _mm256_add_epi32(base, _mm256_set1_epi32(offset)), mask, 4)
+    const __m256 c00 = lerp(HAMILTON_CORNER(0), HAMILTON_CORNER(1), w);
+    const __m256 c01 = lerp(HAMILTON_CORNER(sy), HAMILTON_CORNER(sy + 1), w);
+    const __m256 c10 = lerp(HAMILTON_CORNER(sx), HAMILTON_CORNER(sx + 1), w);
+    const __m256 c11 = lerp(HAMILTON_CORNER(sx + sy), HAMILTON_CORNER(sx + sy + 1), w);
+#undef HAMILTON_CORNER
+    return lerp(lerp(c00, c01, v), lerp(c10, c11, v), u);
+}
+} // namespace avx2
+
+/// marchBox4 for up to eight lanes in AVX2 lockstep, with the corners and the skip
+/// masks gathered by AVX2 gathers instead of lane by lane: every lane still computes
+/// what marchBox computes for it, operation for operation (no FMA: the AVX2 target
+/// does not enable it; the same order), so its hit is marchBox's, bitwise
+/// (tests/render/accelerator_test.cpp). The accelerator calls it for the lanes of an
+/// 8-ray packet that enter one box, where the CPU has AVX2.
+__attribute__((target("avx2"))) inline void marchBox8(const BrickSet& bricks, const Marcher& marcher, unsigned primID,
+                                                      const Lane* lanes, int count, bool anyHit,
+                                                      TraceCounters& counters, bool* hit, float* tHit)
+{
+    const Box& box = bricks.boxes[primID];
+    const float* brick = bricks.brick(box);
+    // The masks as 32-bit words: word 2 (8 m + i) + (bit ≥ 32) of level m, x-slab i.
+    const auto* maskWords = reinterpret_cast<const int*>(&bricks.skipMasks[primID].near[0][0]);
+    const float voxel = marcher.voxelSize();
+    const unsigned long long c0 = counters.timing ? __rdtsc() : 0;
+    alignas(32) float ox[8] = {}, oy[8] = {}, oz[8] = {}, dx[8] = {}, dy[8] = {}, dz[8] = {};
+    alignas(32) float t[8] = {}, t1[8] = {}, invMaxDir[8] = {};
+    alignas(32) int on[8] = {};
+    for (int l = 0; l < count; ++l) {
+        hit[l] = false;
+        const RayForm f = rayForm(marcher, Vec3f(lanes[l].org[0], lanes[l].org[1], lanes[l].org[2]), lanes[l].dir);
+        float a, b;
+        if (!clip(box, lanes[l].org, f.invDir, lanes[l].tnear, lanes[l].tfar, &a, &b)) continue;
+        const Vec3f o = f.originIndex - Vec3f(box.origin[0], box.origin[1], box.origin[2]);
+        ox[l] = o.x, oy[l] = o.y, oz[l] = o.z;
+        dx[l] = f.dirIndex.x, dy[l] = f.dirIndex.y, dz[l] = f.dirIndex.z;
+        t[l] = a, t1[l] = b, invMaxDir[l] = f.invMaxDirIndex;
+        on[l] = -1;
+        ++counters.boxes;
+    }
+    const __m256 vox = _mm256_load_ps(ox), voy = _mm256_load_ps(oy), voz = _mm256_load_ps(oz);
+    const __m256 vdx = _mm256_load_ps(dx), vdy = _mm256_load_ps(dy), vdz = _mm256_load_ps(dz);
+    const __m256 vt1 = _mm256_load_ps(t1), vinv = _mm256_load_ps(invMaxDir);
+    const __m256i one = _mm256_set1_epi32(1);
+    __m256i ci, cj, ck; // the cells of the last sample's points
+    // s at t for the lanes of `mask` (0 for the others).
+#define HAMILTON_SAMPLE8(vt, mask)                                                                            \
+    avx2::sample(brick, _mm256_add_ps(vox, _mm256_mul_ps(vdx, vt)), _mm256_add_ps(voy, _mm256_mul_ps(vdy, vt)), \
+                 _mm256_add_ps(voz, _mm256_mul_ps(vdz, vt)), mask, &ci, &cj, &ck)
+    __m256 active = _mm256_castsi256_ps(_mm256_load_si256(reinterpret_cast<const __m256i*>(on)));
+    __m256 vt = _mm256_load_ps(t);
+    __m256 sv = HAMILTON_SAMPLE8(vt, active);
+    unsigned steps = unsigned(__builtin_popcount(unsigned(_mm256_movemask_ps(active))));
+    {
+        // Starts inside: a hit at the entry; past the end: done.
+        const __m256 inside = _mm256_and_ps(active, _mm256_cmp_ps(sv, _mm256_setzero_ps(), _CMP_LE_OQ));
+        const int in = _mm256_movemask_ps(inside);
+        for (int l = 0; l < count; ++l)
+            if ((in >> l) & 1) hit[l] = true, tHit[l] = t[l];
+        active = _mm256_andnot_ps(inside, active);
+        active = _mm256_and_ps(active, _mm256_cmp_ps(vt, vt1, _CMP_LT_OQ));
+    }
+    const __m256 safety = _mm256_set1_ps(march::kSafety), minStep = _mm256_set1_ps(march::kMinStep * voxel);
+    __m256 skipLength[kSkipLevels];
+    for (int m = 0; m < kSkipLevels; ++m)
+        skipLength[m] = _mm256_mul_ps(_mm256_set1_ps(float(kSkipCells[m]) - 1e-3f), vinv);
+    while (_mm256_movemask_ps(active)) {
+        // The skip distance of the current points' cells: the largest level whose mask
+        // bit (8 j + k of the slab's word) is clear.
+        const __m256i bit = _mm256_add_epi32(_mm256_slli_epi32(cj, 3), ck);
+        const __m256i half = _mm256_srli_epi32(bit, 5), bit32 = _mm256_and_si256(bit, _mm256_set1_epi32(31));
+        __m256 skip = _mm256_setzero_ps();
+        for (int m = 0; m < kSkipLevels; ++m) {
+            const __m256i word = _mm256_add_epi32(_mm256_slli_epi32(_mm256_add_epi32(ci, _mm256_set1_epi32(8 * m)), 1), half);
+            const __m256i bits = _mm256_mask_i32gather_epi32(_mm256_setzero_si256(), maskWords, word,
+                                                             _mm256_castps_si256(active), 4);
+            const __m256i set = _mm256_and_si256(_mm256_srlv_epi32(bits, bit32), one);
+            const __m256 clear = _mm256_castsi256_ps(_mm256_cmpeq_epi32(set, _mm256_setzero_si256()));
+            skip = _mm256_blendv_ps(skip, skipLength[m], clear);
+        }
+        const __m256 step = _mm256_max_ps(_mm256_max_ps(_mm256_mul_ps(safety, sv), minStep), skip);
+        const __m256 vtn = _mm256_min_ps(_mm256_add_ps(vt, step), vt1);
+        const __m256 snv = HAMILTON_SAMPLE8(vtn, active);
+        steps += unsigned(__builtin_popcount(unsigned(_mm256_movemask_ps(active))));
+        const __m256 crossed = _mm256_and_ps(active, _mm256_cmp_ps(snv, _mm256_setzero_ps(), _CMP_LE_OQ));
+        if (const int hits = _mm256_movemask_ps(crossed)) {
+            alignas(32) float tl[8], tnl[8], sl[8], snl[8];
+            _mm256_store_ps(tl, vt);
+            _mm256_store_ps(tnl, vtn);
+            _mm256_store_ps(sl, sv);
+            _mm256_store_ps(snl, snv);
+            for (int l = 0; l < count; ++l) {
+                if (!((hits >> l) & 1)) continue;
+                hit[l] = true;
+                if (anyHit) {
+                    tHit[l] = tnl[l];
+                } else {
+                    const float ol[3] = {ox[l], oy[l], oz[l]}, dl[3] = {dx[l], dy[l], dz[l]};
+                    tHit[l] = march::refine(
+                        [&](float q) {
+                            return brickSample(brick, ol[0] + dl[0] * q, ol[1] + dl[1] * q, ol[2] + dl[2] * q);
+                        },
+                        tl[l], sl[l], tnl[l], snl[l], voxel);
+                }
+            }
+            active = _mm256_andnot_ps(crossed, active);
+        }
+        // The lanes still marching move on; those at the box's end stop.
+        vt = _mm256_blendv_ps(vt, vtn, active);
+        sv = _mm256_blendv_ps(sv, snv, active);
+        active = _mm256_and_ps(active, _mm256_cmp_ps(vt, vt1, _CMP_LT_OQ));
+        // ci, cj, ck hold the cells of the points at vtn: the marching lanes' new points.
+    }
+#undef HAMILTON_SAMPLE8
     counters.steps += steps;
     if (counters.timing) counters.marchCycles += __rdtsc() - c0;
 }

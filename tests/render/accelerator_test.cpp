@@ -5,8 +5,11 @@
 
 #include "fractal/volume.h"
 #include "render/accelerator.h"
+#include "render/camera.h"
 
 #include <gtest/gtest.h>
+
+#include <algorithm>
 
 #include <cmath>
 #include <memory>
@@ -98,6 +101,62 @@ TEST(Accelerator, PacketsAnswerAsSingleRaysDo)
     }
     EXPECT_GT(occludedCount, 50);
     EXPECT_GT(clearCount, 50);
+}
+
+TEST(Accelerator, CoherentPacketsAnswerAsSingleRaysDo)
+{
+    // Runs of 8 neighbouring pixels, as the renderer sends them: most boxes are
+    // entered by all eight lanes, which march in one lockstep group (marchBox8 on
+    // AVX2); every lane must end where the single ray does, bitwise, and so must the
+    // shadow packets towards a point light from the hits.
+    openvdb::initialize();
+    FractalParams fractal;
+    VolumeParams volume;
+    volume.voxelSize = kVoxel;
+    const fractal::Volume vol = fractal::buildVolume(fractal, volume);
+    const Accelerator acc(vol.surface, vol.iterations);
+    std::unique_ptr<Tracer::Context> ctx(acc.newContext());
+    CameraParams cam; // the classic still's view
+    const int width = 320, height = 180;
+    const Camera camera(cam, width, height);
+    const float far = std::numeric_limits<float>::infinity();
+    const Vec3f light(3.0f, 4.0f, -5.0f);
+    int hitLanes = 0, fullRuns = 0, shadowed = 0, lit = 0;
+    for (int y = 0; y < height; y += 3)
+        for (int x0 = 0; x0 < width; x0 += 8) {
+            Ray rays[8];
+            for (int i = 0; i < 8; ++i) rays[i] = camera.ray(x0 + i + 0.5, y + 0.5);
+            Hit hits[8];
+            bool found[8];
+            acc.intersect8(*ctx, rays, 8, far, hits, found);
+            Ray shadows[8];
+            float tMax[8];
+            int lane[8], m = 0;
+            for (int i = 0; i < 8; ++i) {
+                Hit single;
+                ASSERT_EQ(found[i], acc.intersect(*ctx, rays[i], 0.0f, far, &single)) << x0 + i << "," << y;
+                if (!found[i]) continue;
+                ++hitLanes;
+                EXPECT_EQ(hits[i].t, single.t) << x0 + i << "," << y;
+                EXPECT_EQ(hits[i].normal, single.normal) << x0 + i << "," << y;
+                const Vec3f origin = hits[i].position + hits[i].normal * float(2.0 * kVoxel);
+                shadows[m] = Ray{origin, normalize(light - origin)};
+                tMax[m] = length(light - origin);
+                lane[m++] = i;
+            }
+            fullRuns += std::all_of(found, found + 8, [](bool f) { return f; });
+            bool occluded[8];
+            acc.occluded8(*ctx, shadows, tMax, m, occluded);
+            for (int j = 0; j < m; ++j) {
+                const bool single = acc.isOccluded(*ctx, shadows[j], 0.0f, tMax[j]);
+                ASSERT_EQ(occluded[j], single) << "shadow of lane " << lane[j];
+                (single ? shadowed : lit)++;
+            }
+        }
+    EXPECT_GT(hitLanes, 5000);
+    EXPECT_GT(fullRuns, 400); // runs whose eight lanes all hit
+    EXPECT_GT(shadowed, 500);
+    EXPECT_GT(lit, 500);
 }
 
 } // namespace
