@@ -16,8 +16,8 @@
 #     largest difference over pixels that are background in both (static regions) must
 #     be 0 (no sample pattern that moves with the camera), and the frame-to-frame RMS of
 #     the whole image is printed beside frame 1's own noise (RMS against 256 spp).
-# (c) POV-Ray 3.7 on the classic scene at 640×360: area_light 5×5 jitter (adaptive 1)
-#     and radiosity; its wall time, ours as shipped, and /tmp/pov_side_by_side.png
+# (c) POV-Ray 3.7 on the classic scene at 640×360 and 1920×1080: area_light 5×5 jitter
+#     (adaptive 1) and radiosity; its wall time, ours as shipped, and /tmp/pov_side_by_side.png
 #     (POV-Ray left, Hamilton right; docs/images/classic-povray-area-radiosity.png is
 #     one, from 2026-12-17).
 # (d) The shipped still: scenes/classic.toml at 1920×1080 as shipped, whole process,
@@ -84,7 +84,8 @@ echo "  whole image: RMS frame 1 - frame 2 = $(rmse "$OUT/t.0001.exr" "$OUT/t.00
 }
 
 section_c() {
-echo "(c) POV-Ray 3.7, area_light 5x5 jitter + radiosity, classic 640x360"
+# POV_SIZES: the sizes it times (default "640 360 1920 1080"); the side-by-side is the first.
+echo "(c) POV-Ray 3.7, area_light 5x5 jitter + radiosity, classic"
 if command -v povray >/dev/null; then
     cat >"$OUT/classic_area.pov" <<'POV'
 #version 3.7;
@@ -99,15 +100,25 @@ sky_sphere { pigment { gradient y scale 2 translate -y color_map { [0 color rgb 
 julia_fractal { <-0.291,-0.399,0.339,0.437> quaternion sqr max_iteration 10 precision 200 slice <0,0,0,1>, 0
   pigment { color rgb <0.9,0.6,0.3> } finish { ambient 0 diffuse 0.8 specular 0.3 } }
 POV
-    t0=$(date +%s.%N)
-    povray +I"$OUT/classic_area.pov" +O"$OUT/pov.png" +W640 +H360 -A +WT"$THREADS" -D -V -GA +FN >/dev/null 2>&1
-    t1=$(date +%s.%N)
-    printf '  POV-Ray: %.2f s wall\n' "$(echo "$t1 - $t0" | bc -l)"
-    t=$(render "$OUT/side.####.exr" "$CLASSIC" "${SMALL[@]}")
-    printf '  Hamilton (as shipped): %.2f s wall\n' "$t"
-    oiiotool "$OUT/side.0001.exr" --ch R,G,B -colorconvert linear sRGB -o "$OUT/side.png"
-    oiiotool "$OUT/pov.png" --ch R,G,B "$OUT/side.png" --mosaic 2x1 -o /tmp/pov_side_by_side.png
-    echo "  wrote /tmp/pov_side_by_side.png (POV-Ray left, Hamilton right)"
+    set -- ${POV_SIZES:-640 360 1920 1080}
+    local first=1
+    while [ $# -ge 2 ]; do
+        local w=$1 h=$2; shift 2
+        t0=$(date +%s.%N)
+        povray +I"$OUT/classic_area.pov" +O"$OUT/pov${w}.png" +W"$w" +H"$h" -A +WT"$THREADS" -D -V -GA +FN >/dev/null 2>&1
+        t1=$(date +%s.%N)
+        local tp t
+        tp=$(echo "$t1 - $t0" | bc -l)
+        t=$(render "$OUT/side${w}.####.exr" "$CLASSIC" --set render.width="$w" --set render.height="$h")
+        printf '  %sx%s: POV-Ray %.2f s wall, Hamilton (as shipped) %.2f s wall: %.1fx\n' "$w" "$h" "$tp" "$t" \
+            "$(echo "$tp / $t" | bc -l)"
+        if [ $first = 1 ]; then
+            oiiotool "$OUT/side${w}.0001.exr" --ch R,G,B -colorconvert linear sRGB -o "$OUT/side.png"
+            oiiotool "$OUT/pov${w}.png" --ch R,G,B "$OUT/side.png" --mosaic 2x1 -o /tmp/pov_side_by_side.png
+            echo "  wrote /tmp/pov_side_by_side.png (POV-Ray left, Hamilton right, ${w}x${h})"
+            first=0
+        fi
+    done
 else
     echo "  povray not found: skipped"
 fi
