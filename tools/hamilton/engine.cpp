@@ -4,12 +4,31 @@
 
 #include "commands.h"
 
-
+#include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <iostream>
 #include <string>
 
 namespace {
+
+/// Ends the engine with `code` without the static destructors: when a command
+/// returns, its outputs are written, read back and renamed, its temporaries removed
+/// and its own objects freed; what is left is the libraries' teardown (TBB's worker
+/// threads, OpenVDB's and Embree's globals), ~30 ms of a 0.55 s 640×480 still
+/// (5 alternating runs each: 507–575 ms against 544–610 ms). The streams are
+/// flushed first. Sanitizer builds exit normally, for LeakSanitizer's report.
+[[noreturn]] void finish(int code)
+{
+    std::cout.flush();
+    std::cerr.flush();
+    std::fflush(nullptr);
+#if defined(__SANITIZE_ADDRESS__)
+    std::exit(code);
+#else
+    std::_Exit(code);
+#endif
+}
 
 struct Runner {
     const char* name;
@@ -31,11 +50,13 @@ int main(int argc, char** argv)
     if (const int code = answerWithoutCommand(argc, argv); code >= 0) return code;
     for (const Runner& r : kRunners) {
         if (std::strcmp(argv[1], r.name) != 0) continue;
+        int code;
         try {
-            return r.run(argc - 1, argv + 1);
+            code = r.run(argc - 1, argv + 1);
         } catch (...) {
-            return reportCurrentException();
+            code = reportCurrentException();
         }
+        finish(code);
     }
     return unknownCommand(argv[1]);
 }
