@@ -92,12 +92,40 @@ inline bool marchBox(const BrickSet& bricks, unsigned primID, const RayForm& ray
     return hit;
 }
 
+/// The refined hit of a lane whose step from (t, s) to (tn, sn) crossed the surface
+/// (sn ≤ 0 < s), the lane marching from box index o along d: march::refine on the
+/// brick's trilinear field, as marchBox does.
+inline float refineLane(const float* brick, const float o[3], const float d[3], float t, float s, float tn, float sn,
+                        float voxel)
+{
+    return march::refine(
+        [&](float q) { return brickSample(brick, o[0] + d[0] * q, o[1] + d[1] * q, o[2] + d[2] * q); }, t, s, tn, sn,
+        voxel);
+}
+
 /// One lane of a packet for marchBox4: its world origin, direction and [tnear, tfar].
 struct Lane {
     float org[3];
     Vec3f dir;
     float tnear, tfar;
 };
+
+/// Where lane `lane` marches in `box`: its origin in the box's index space, its
+/// direction in voxels per world unit, its [t, t1] clipped to the box and its
+/// invMaxDirIndex; false when it misses the box (marchBox's set-up, for one lane).
+inline bool startLane(const Box& box, const Marcher& marcher, const Lane& lane, Vec3f* o, Vec3f* d, float* t,
+                      float* t1, float* invMaxDir)
+{
+    const RayForm f = rayForm(marcher, Vec3f(lane.org[0], lane.org[1], lane.org[2]), lane.dir);
+    float a, b;
+    if (!clip(box, lane.org, f.invDir, lane.tnear, lane.tfar, &a, &b)) return false;
+    *t = a;
+    *t1 = b;
+    *o = f.originIndex - Vec3f(box.origin[0], box.origin[1], box.origin[2]);
+    *d = f.dirIndex;
+    *invMaxDir = f.invMaxDirIndex;
+    return true;
+}
 
 /// marchBox for up to four lanes of a packet in one box, in SSE lockstep: the
 /// sphere traces are chains of dependent loads and arithmetic, and four of them
@@ -118,13 +146,10 @@ inline void marchBox4(const BrickSet& bricks, const Marcher& marcher, unsigned p
     bool active[4] = {false, false, false, false};
     for (int l = 0; l < count; ++l) {
         hit[l] = false;
-        const RayForm f = rayForm(marcher, Vec3f(lanes[l].org[0], lanes[l].org[1], lanes[l].org[2]), lanes[l].dir);
-        float a, b;
-        if (!clip(box, lanes[l].org, f.invDir, lanes[l].tnear, lanes[l].tfar, &a, &b)) continue;
-        const Vec3f o = f.originIndex - Vec3f(box.origin[0], box.origin[1], box.origin[2]);
+        Vec3f o, d;
+        if (!startLane(box, marcher, lanes[l], &o, &d, &t[l], &t1[l], &invMaxDir[l])) continue;
         ox[l] = o.x, oy[l] = o.y, oz[l] = o.z;
-        dx[l] = f.dirIndex.x, dy[l] = f.dirIndex.y, dz[l] = f.dirIndex.z;
-        t[l] = a, t1[l] = b, invMaxDir[l] = f.invMaxDirIndex;
+        dx[l] = d.x, dy[l] = d.y, dz[l] = d.z;
         active[l] = true;
         ++counters.boxes;
     }
@@ -211,11 +236,7 @@ inline void marchBox4(const BrickSet& bricks, const Marcher& marcher, unsigned p
                     tHit[l] = tn[l];
                 } else {
                     const float ol[3] = {ox[l], oy[l], oz[l]}, dl[3] = {dx[l], dy[l], dz[l]};
-                    tHit[l] = march::refine(
-                        [&](float q) {
-                            return brickSample(brick, ol[0] + dl[0] * q, ol[1] + dl[1] * q, ol[2] + dl[2] * q);
-                        },
-                        t[l], sv[l], tn[l], snv[l], voxel);
+                    tHit[l] = refineLane(brick, ol, dl, t[l], sv[l], tn[l], snv[l], voxel);
                 }
                 active[l] = false;
                 --live;
@@ -289,13 +310,10 @@ __attribute__((target("avx2"))) inline void marchBox8(const BrickSet& bricks, co
     alignas(32) int on[8] = {};
     for (int l = 0; l < count; ++l) {
         hit[l] = false;
-        const RayForm f = rayForm(marcher, Vec3f(lanes[l].org[0], lanes[l].org[1], lanes[l].org[2]), lanes[l].dir);
-        float a, b;
-        if (!clip(box, lanes[l].org, f.invDir, lanes[l].tnear, lanes[l].tfar, &a, &b)) continue;
-        const Vec3f o = f.originIndex - Vec3f(box.origin[0], box.origin[1], box.origin[2]);
+        Vec3f o, d;
+        if (!startLane(box, marcher, lanes[l], &o, &d, &t[l], &t1[l], &invMaxDir[l])) continue;
         ox[l] = o.x, oy[l] = o.y, oz[l] = o.z;
-        dx[l] = f.dirIndex.x, dy[l] = f.dirIndex.y, dz[l] = f.dirIndex.z;
-        t[l] = a, t1[l] = b, invMaxDir[l] = f.invMaxDirIndex;
+        dx[l] = d.x, dy[l] = d.y, dz[l] = d.z;
         on[l] = -1;
         ++counters.boxes;
     }
@@ -357,11 +375,7 @@ __attribute__((target("avx2"))) inline void marchBox8(const BrickSet& bricks, co
                     tHit[l] = tnl[l];
                 } else {
                     const float ol[3] = {ox[l], oy[l], oz[l]}, dl[3] = {dx[l], dy[l], dz[l]};
-                    tHit[l] = march::refine(
-                        [&](float q) {
-                            return brickSample(brick, ol[0] + dl[0] * q, ol[1] + dl[1] * q, ol[2] + dl[2] * q);
-                        },
-                        tl[l], sl[l], tnl[l], snl[l], voxel);
+                    tHit[l] = refineLane(brick, ol, dl, tl[l], sl[l], tnl[l], snl[l], voxel);
                 }
             }
             active = _mm256_andnot_ps(crossed, active);

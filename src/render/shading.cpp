@@ -83,6 +83,17 @@ float Shader::coneCos(const Light& light, float distance) const
     return std::sqrt(std::max(0.0f, 1.0f - s * s));
 }
 
+bool Shader::reaches(const Light& light, const Vec3f& p, const Vec3f& n, Vec3f* l, float* distance,
+                     float* cosMax) const
+{
+    if (!towards(light, p, l, distance)) return false;
+    *cosMax = coneCos(light, *distance);
+    // The whole cone below the surface (a hard light: n·l ≤ 0, facing away): no light,
+    // no shadow ray needed.
+    const float sinMax = std::sqrt(std::max(0.0f, 1.0f - *cosMax * *cosMax));
+    return dot(n, *l) > -sinMax;
+}
+
 void Shader::coneDirection(const Light& light, std::size_t index, const Vec3f& axis, float distance, float cosMax,
                            std::uint64_t pixel, int sample, int j, Vec3f* w, float* t) const
 {
@@ -160,13 +171,10 @@ void Shader::occlusionRays(const Hit& hit, float voxelSize, std::uint64_t pixel,
         std::fill(a, a + perLight, kNoRay);
         const Light& light = mLights[li];
         Vec3f l;
-        float distance;
-        if (!towards(light, hit.position, &l, &distance)) continue;
-        const float cosMax = coneCos(light, distance);
+        float distance, cosMax;
+        if (!reaches(light, hit.position, n, &l, &distance, &cosMax)) continue;
         if (cosMax < 1.0f) {
             // A soft light: N directions over its cone (see the header).
-            const float sinMax = std::sqrt(std::max(0.0f, 1.0f - cosMax * cosMax));
-            if (dot(n, l) <= -sinMax) continue; // the whole cone below the surface
             for (std::size_t j = 0; j < perLight; ++j) {
                 Vec3f w;
                 float t;
@@ -178,7 +186,6 @@ void Shader::occlusionRays(const Hit& hit, float voxelSize, std::uint64_t pixel,
             }
             continue;
         }
-        if (dot(n, l) <= 0.0f) continue; // facing away: no light, no shadow ray needed
         r[0] = Ray{hit.position, l};
         a[0] = kOpen;
         // always, here: n·l > 0
@@ -276,20 +283,17 @@ ShadeResult Shader::shade(const Hit& hit, const Ray& ray, const Tracer& tracer, 
         const std::size_t first = li * perLight;
         const Ray* r = rays + first;
         Vec3f l;
-        float distance;
-        if (!towards(light, hit.position, &l, &distance)) continue;
-        const float cosMax = coneCos(light, distance);
+        float distance, cosMax;
+        if (!reaches(light, hit.position, n, &l, &distance, &cosMax)) continue;
         if (cosMax < 1.0f) {
             // A soft light: the mean over its N directions (see the header).
-            const float sinMax = std::sqrt(std::max(0.0f, 1.0f - cosMax * cosMax));
-            if (dot(n, l) <= -sinMax) continue; // the whole cone below the surface
             Vec3f sum(0, 0, 0);
             for (std::size_t j = 0; j < perLight; ++j)
                 if (answer(first + j) == kOpen) sum += lit(n, v, r[j].direction, albedo);
             color += light.radiance * (sum * (2.0f / ((1.0f + cosMax) * float(mShadowSamples))));
             continue;
         }
-        if (answer(first) != kOpen) continue; // facing away, or in shadow
+        if (answer(first) != kOpen) continue; // in shadow
         const float nl = dot(n, l);
         const Vec3f hv = v + l;
         const float hlen = length(hv);

@@ -145,6 +145,9 @@ private:
     static bool towards(const Light& light, const Vec3f& p, Vec3f* l, float* distance);
     /// The cone of a soft light seen from p: cos of its half-angle (1: a hard light).
     float coneCos(const Light& light, float distance) const;
+    /// towards() and coneCos() of `light` from p; false when it lights nothing at p
+    /// with normal n (at its centre, or its whole cone below the surface).
+    bool reaches(const Light& light, const Vec3f& p, const Vec3f& n, Vec3f* l, float* distance, float* cosMax) const;
     /// Direction j of the light's cone for this sample, and the distance to the light
     /// along it.
     void coneDirection(const Light& light, std::size_t index, const Vec3f& axis, float distance, float cosMax,
