@@ -29,6 +29,7 @@
 #include <cctype>
 #include <cstdint>
 #include <cstdio>
+#include <cstring>
 #include <ctime>
 #include <cstdlib>
 #include <filesystem>
@@ -106,14 +107,29 @@ std::optional<int> parseInt(const std::string& text)
     return int(v);
 }
 
-bool endsWithJpegEoi(const std::string& path)
+/// True when the file's last bytes are `tail`.
+bool endsWith(const std::string& path, const unsigned char* tail, std::size_t n)
 {
     std::FILE* f = std::fopen(path.c_str(), "rb");
     if (!f) return false;
-    unsigned char tail[2] = {0, 0};
-    const bool ok = std::fseek(f, -2, SEEK_END) == 0 && std::fread(tail, 1, 2, f) == 2;
+    unsigned char last[16] = {};
+    const bool ok = n <= sizeof last && std::fseek(f, -long(n), SEEK_END) == 0 && std::fread(last, 1, n, f) == n;
     std::fclose(f);
-    return ok && tail[0] == 0xFF && tail[1] == 0xD9;
+    return ok && std::memcmp(last, tail, n) == 0;
+}
+
+/// A whole JPEG ends with the EOI marker.
+bool endsWithJpegEoi(const std::string& path)
+{
+    static const unsigned char eoi[2] = {0xFF, 0xD9};
+    return endsWith(path, eoi, sizeof eoi);
+}
+
+/// A whole PNG ends with its IEND chunk: length 0, "IEND", the chunk's CRC.
+bool endsWithPngIend(const std::string& path)
+{
+    static const unsigned char iend[12] = {0, 0, 0, 0, 'I', 'E', 'N', 'D', 0xAE, 0x42, 0x60, 0x82};
+    return endsWith(path, iend, sizeof iend);
 }
 
 /// An EXR header attribute as text (string, int, float), or nothing.
@@ -247,8 +263,12 @@ FrameStamp readFrameStamp(const std::string& path, bool readPixels)
     FrameStamp stamp;
     oiio::Header spec;
     FloatImage pixels;
-    const std::string failure =
-        readPixels ? oiio::door().readPixels(path, pixels, spec) : oiio::door().readHeader(path, spec);
+    // A PNG without its IEND chunk is cut short: its header is read, not its pixels.
+    // (Reading past its end, OpenImageIO 2.4's PNG reader longjmps out of libpng over
+    // a string it owns and leaks it.)
+    const bool cutShortPng = readPixels && lowerExtension(path) == ".png" && !endsWithPngIend(path);
+    const std::string failure = readPixels && !cutShortPng ? oiio::door().readPixels(path, pixels, spec)
+                                                           : oiio::door().readHeader(path, spec);
     stamp.width = spec.width;
     stamp.height = spec.height;
     const std::string* described = spec.attribute("ImageDescription");
@@ -263,7 +283,8 @@ FrameStamp readFrameStamp(const std::string& path, bool readPixels)
     stamp.preview = preview ? *preview : "";
     // The pixels must read back: a truncated file has a valid header. libjpeg fills
     // a cut-short JPEG with grey and reports no error: a whole JPEG ends with EOI.
-    stamp.readable = failure.empty() && (spec.format != "jpeg" || !readPixels || endsWithJpegEoi(path));
+    stamp.readable = failure.empty() && !cutShortPng &&
+                     (spec.format != "jpeg" || !readPixels || endsWithJpegEoi(path));
     return stamp;
 }
 
