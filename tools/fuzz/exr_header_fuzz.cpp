@@ -2,21 +2,22 @@
 // batch/batch.h), which opens a frame's EXR, compares the hamilton:* attributes of
 // its header and reads the pixels back.
 //
-// Input: the bytes of a file named frame.exr. The attributes it names (when OIIO
-// can open it) are passed back to isFrameComplete, so that a mutated header still
-// reaches the pixel read-back; a second call with another hash takes the early
-// way out. Expected: true or false, never an exception, a sanitizer report or a
-// leak. OIIO and OpenEXR are Debian's uninstrumented libraries: libFuzzer's
-// coverage counts only hamilton's code here, so the search is mostly blind inside
-// them (crashes, uncaught exceptions and memory use there are still caught).
+// Input: the bytes of a file named frame.exr. The attributes it names (read by the
+// same OpenEXR header reader, image::readFrameStamp without pixels) are passed back
+// to isFrameComplete, so that a mutated header still reaches the pixel read-back; a
+// second call with another hash takes the early way out. Expected: true or false,
+// never an exception, a sanitizer report or a leak. OpenEXR is Debian's
+// uninstrumented library: libFuzzer's coverage counts only hamilton's code here, so
+// the search is mostly blind inside it (crashes, uncaught exceptions and memory use
+// there are still caught).
 //
 // fuzz-links: hamilton_batch
 
 #include "fuzz_input.h"
 
 #include "batch/batch.h"
-
-#include <OpenImageIO/imageio.h>
+#include "image/frame_file.h"
+#include "util/parallel.h"
 
 #include <memory>
 
@@ -34,17 +35,10 @@ struct FrameTag {
 FrameTag readTag(const std::string& path)
 {
     FrameTag tag;
-    std::unique_ptr<OIIO::ImageInput> in = OIIO::ImageInput::open(path);
-    if (!in) {
-        (void)OIIO::geterror();
-        return tag;
-    }
-    const OIIO::ImageSpec& spec = in->spec();
-    if (const OIIO::ParamValue* f = spec.find_attribute("hamilton:frame", OIIO::TypeDesc::INT))
-        tag.frame = f->get_int();
-    tag.sceneHash = spec.get_string_attribute("hamilton:scene_hash", tag.sceneHash);
-    tag.renderMode = spec.get_string_attribute("hamilton:render_mode", tag.renderMode);
-    in->close();
+    const image::FrameStamp stamp = image::readFrameStamp(path, false);
+    if (stamp.frame) tag.frame = *stamp.frame;
+    if (!stamp.sceneHash.empty()) tag.sceneHash = stamp.sceneHash;
+    if (!stamp.renderMode.empty()) tag.renderMode = stamp.renderMode;
     return tag;
 }
 
@@ -52,10 +46,9 @@ FrameTag readTag(const std::string& path)
 
 extern "C" int LLVMFuzzerInitialize(int*, char***)
 {
-    // No thread pools: every read in this thread (a hand-off to a pool thread per
-    // input costs more than the read on a busy machine).
-    OIIO::attribute("threads", 1);
-    OIIO::attribute("exr_threads", -1);
+    // One thread: every read in this thread (OpenEXR's pool is sized to TBB's limit;
+    // a hand-off to a pool thread per input costs more than the read).
+    static const ThreadLimit one(1);
     return 0;
 }
 
