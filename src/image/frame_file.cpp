@@ -183,9 +183,61 @@ bool exrPixelsRead(Imf::InputFile& in)
     return true;
 }
 
+/// True when the EXR file's header fits in the file: a single-part header whose
+/// every attribute (name, type, 4-byte size, value) ends within the file, walked
+/// without allocating. OpenEXR sizes a string attribute's buffer from its size field
+/// before it reads it: a 3 KB file claiming a 2 GB string made it allocate and zero
+/// 2 GB (found by exr_header_fuzz). Our frames are single-part scanline files.
+bool exrHeaderFits(const std::string& path)
+{
+    std::FILE* f = std::fopen(path.c_str(), "rb");
+    if (!f) return false;
+    bool fits = false;
+    unsigned char start[8];
+    std::error_code ec;
+    const auto fileSize = std::filesystem::file_size(path, ec);
+    if (!ec && std::fread(start, 1, 8, f) == 8 && start[0] == 0x76 && start[1] == 0x2f && start[2] == 0x31 &&
+        start[3] == 0x01 && !(start[5] & 0x10)) { // magic; version flags: not multi-part
+        std::uint64_t at = 8;
+        const auto readName = [&](bool* empty) {
+            // A name or type: at most 255 characters and a terminating NUL.
+            for (int n = 0; n < 256; ++n) {
+                const int c = std::fgetc(f);
+                if (c == EOF) return false;
+                ++at;
+                if (c == 0) {
+                    *empty = n == 0;
+                    return true;
+                }
+            }
+            return false;
+        };
+        for (int attributes = 0; attributes < 100000; ++attributes) {
+            bool empty = false;
+            if (!readName(&empty)) break;
+            if (empty) { // the header's end
+                fits = true;
+                break;
+            }
+            bool emptyType = false;
+            unsigned char size[4];
+            if (!readName(&emptyType) || std::fread(size, 1, 4, f) != 4) break;
+            at += 4;
+            const std::uint32_t bytes = std::uint32_t(size[0]) | std::uint32_t(size[1]) << 8 |
+                                        std::uint32_t(size[2]) << 16 | std::uint32_t(size[3]) << 24;
+            if (bytes > 0x7fffffffu || at + bytes > fileSize) break;
+            at += bytes;
+            if (std::fseek(f, long(at), SEEK_SET) != 0) break;
+        }
+    }
+    std::fclose(f);
+    return fits;
+}
+
 FrameStamp readExrStamp(const std::string& path, bool readPixels)
 {
     FrameStamp stamp;
+    if (!exrHeaderFits(path)) return stamp; // not an EXR, or its header claims more than the file holds
     try {
         setExrThreads(threadCount());
         Imf::InputFile in(path.c_str());
@@ -293,6 +345,7 @@ std::optional<std::string> readHeaderAttribute(const std::string& path, const st
     std::error_code ec;
     if (!std::filesystem::is_regular_file(path, ec)) return std::nullopt;
     if (isExrPath(path)) {
+        if (!exrHeaderFits(path)) return std::nullopt;
         try {
             Imf::InputFile in(path.c_str());
             return exrAttribute(in.header(), name);

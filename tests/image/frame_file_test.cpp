@@ -178,6 +178,38 @@ TEST(FrameFile, FloatPlanesWriteWhatTheInterleavedBufferWrites)
     EXPECT_THROW(writeLayers(tempPath("refused.exr"), planar), ValueError);
 }
 
+TEST(FrameFile, AHeaderAttributeLargerThanTheFileIsNoFrame)
+{
+    // A string attribute whose size field claims 2 GB in a small file (found by
+    // exr_header_fuzz): OpenEXR would size its buffer from it, allocating and zeroing
+    // 2 GB, before finding the file too short. The bounded header walk refuses it
+    // first, for --resume (readFrameStamp) and farm status (readHeaderAttribute).
+    const Frame frame;
+    const std::string path = tempPath("claims.exr");
+    writeLayers(path, frame.image("rle"));
+    std::string bytes;
+    {
+        std::ifstream in(path, std::ios::binary);
+        bytes.assign(std::istreambuf_iterator<char>(in), {});
+    }
+    ASSERT_TRUE(readFrameStamp(path).readable);
+    const std::string key = std::string("hamilton:scene_hash") + '\0' + "string" + '\0';
+    const std::size_t at = bytes.find(key);
+    ASSERT_NE(at, std::string::npos);
+    const std::int32_t claimed = 0x7ffffff0;
+    std::memcpy(&bytes[at + key.size()], &claimed, 4);
+    std::ofstream(path, std::ios::binary | std::ios::trunc) << bytes;
+    EXPECT_FALSE(readFrameStamp(path).readable);
+    EXPECT_FALSE(readFrameStamp(path, false).readable);
+    EXPECT_FALSE(readHeaderAttribute(path, "hamilton:frame").has_value());
+    // The same file with the size restored reads again (the walk refuses only what
+    // does not fit).
+    const std::int32_t real = 16;
+    std::memcpy(&bytes[at + key.size()], &real, 4);
+    std::ofstream(path, std::ios::binary | std::ios::trunc) << bytes;
+    EXPECT_TRUE(readFrameStamp(path).readable);
+}
+
 TEST(FrameFile, AHeaderClaimingAHugeFrameIsNoFrame)
 {
     // One flipped byte of a 37-pixel-wide frame's dataWindow (found by mutating
