@@ -80,6 +80,26 @@ std::string tempPath(const std::string& name)
     return (dir / name).string();
 }
 
+std::string fileBytes(const std::string& path)
+{
+    std::ifstream in(path, std::ios::binary);
+    return std::string(std::istreambuf_iterator<char>(in), {});
+}
+
+void writeBytes(const std::string& path, const std::string& bytes)
+{
+    std::ofstream(path, std::ios::binary | std::ios::trunc) << bytes;
+}
+
+/// Where the size field of the header attribute `name` of type `type` lies in an
+/// EXR file's bytes (its value follows it), or npos.
+std::size_t attributeSizeAt(const std::string& bytes, const std::string& name, const std::string& type)
+{
+    const std::string key = name + '\0' + type + '\0';
+    const std::size_t at = bytes.find(key);
+    return at == std::string::npos ? at : at + key.size();
+}
+
 } // namespace
 
 TEST(FrameFile, ExrStampReadsBackWithoutOpeningOpenImageIO)
@@ -187,26 +207,21 @@ TEST(FrameFile, AHeaderAttributeLargerThanTheFileIsNoFrame)
     const Frame frame;
     const std::string path = tempPath("claims.exr");
     writeLayers(path, frame.image("rle"));
-    std::string bytes;
-    {
-        std::ifstream in(path, std::ios::binary);
-        bytes.assign(std::istreambuf_iterator<char>(in), {});
-    }
+    std::string bytes = fileBytes(path);
     ASSERT_TRUE(readFrameStamp(path).readable);
-    const std::string key = std::string("hamilton:scene_hash") + '\0' + "string" + '\0';
-    const std::size_t at = bytes.find(key);
-    ASSERT_NE(at, std::string::npos);
+    const std::size_t size = attributeSizeAt(bytes, "hamilton:scene_hash", "string");
+    ASSERT_NE(size, std::string::npos);
     const std::int32_t claimed = 0x7ffffff0;
-    std::memcpy(&bytes[at + key.size()], &claimed, 4);
-    std::ofstream(path, std::ios::binary | std::ios::trunc) << bytes;
+    std::memcpy(&bytes[size], &claimed, 4);
+    writeBytes(path, bytes);
     EXPECT_FALSE(readFrameStamp(path).readable);
     EXPECT_FALSE(readFrameStamp(path, false).readable);
     EXPECT_FALSE(readHeaderAttribute(path, "hamilton:frame").has_value());
     // The same file with the size restored reads again (the walk refuses only what
     // does not fit).
     const std::int32_t real = 16;
-    std::memcpy(&bytes[at + key.size()], &real, 4);
-    std::ofstream(path, std::ios::binary | std::ios::trunc) << bytes;
+    std::memcpy(&bytes[size], &real, 4);
+    writeBytes(path, bytes);
     EXPECT_TRUE(readFrameStamp(path).readable);
 }
 
@@ -218,21 +233,16 @@ TEST(FrameFile, AHeaderClaimingAHugeFrameIsNoFrame)
     const Frame frame;
     const std::string path = tempPath("huge.exr");
     writeLayers(path, frame.image("rle"));
-    std::string bytes;
-    {
-        std::ifstream in(path, std::ios::binary);
-        bytes.assign(std::istreambuf_iterator<char>(in), {});
-    }
-    const std::string key = std::string("dataWindow") + '\0' + "box2i" + '\0';
-    const std::size_t at = bytes.find(key);
-    ASSERT_NE(at, std::string::npos);
-    const std::size_t xMax = at + key.size() + 4 + 8;  // size, then xMin, yMin, xMax, yMax
+    std::string bytes = fileBytes(path);
+    const std::size_t size = attributeSizeAt(bytes, "dataWindow", "box2i");
+    ASSERT_NE(size, std::string::npos);
+    const std::size_t xMax = size + 4 + 8;  // size, then xMin, yMin, xMax, yMax
     std::int32_t claimed = 0;
     std::memcpy(&claimed, &bytes[xMax], 4);
     ASSERT_EQ(claimed, kW - 1);
     claimed = 12320831;
     std::memcpy(&bytes[xMax], &claimed, 4);
-    std::ofstream(path, std::ios::binary | std::ios::trunc) << bytes;
+    writeBytes(path, bytes);
     const FrameStamp stamp = readFrameStamp(path);
     EXPECT_EQ(stamp.width, 12320832);  // the header still reads: that is what it claims
     EXPECT_FALSE(stamp.readable);
