@@ -31,8 +31,9 @@ namespace {
 constexpr int kTileSize = 16; ///< pixels
 constexpr int kRun = 8;       ///< pixels of a row whose primary rays share packets
 /// The most occlusion rays per hit (Shader::occlusionSlots: shadow rays of every light
-/// and sample, sky or AO rays) that a run traces in packets; with more, the shader
-/// traces them one at a time (the same answers).
+/// and sample, sky or AO rays) that a run makes ahead for its hits, to trace their
+/// coherent slots in packets; with more, the shader makes and traces them all itself,
+/// one at a time (the same answers).
 constexpr std::size_t kPacketSlots = 32;
 constexpr float kNoLimit = std::numeric_limits<float>::infinity(); ///< tMax of primary rays
 
@@ -89,8 +90,9 @@ struct Run {
     std::vector<Hit> hits;
     std::vector<char> found;
     /// The occlusion rays of the run's hits (Shader::occlusionRays), slot · Q + q for
-    /// Q = Shader::occlusionSlots(), with their answers, traced in packets of up to 8
-    /// (one per slot q and camera sample, across the run's pixels) when Q ≤ kPacketSlots.
+    /// Q = Shader::occlusionSlots(), with their answers: the coherent slots
+    /// (Shader::isCoherent) traced in packets of up to 8 (one per slot q and camera
+    /// sample, across the run's pixels), the others left for the shader.
     std::vector<Ray> occlusionRays;
     std::vector<float> occlusionMax;
     std::vector<signed char> occlusionAnswers;
@@ -132,7 +134,7 @@ private:
     /// Traces the primary and shadow rays of the `count` pixels from (xr, y) into `run`.
     void traceRun(Tracer::Context& ctx, int xr, int y, int count, Run* run, TileStats* ts) const;
     /// Makes, for sample k of a run, the occlusion rays of its hits `hits8` (where
-    /// `found8`) and traces them in packets, slot by slot, into run->occlusion*.
+    /// `found8`) into run->occlusion* and traces the coherent slots in packets.
     void traceOcclusion(Tracer::Context& ctx, int xr, int y, const Hit* hits8, const bool* found8, int count, int k,
                       Run* run, TileStats* ts) const;
     /// Renders pixel (x, y) of the run that starts at xr.
@@ -233,7 +235,7 @@ void FrameJob::traceOcclusion(Tracer::Context& ctx, int xr, int y, const Hit* hi
                               int k, Run* run, TileStats* ts) const
 {
     const int n = params.render.samples;
-    const std::size_t q = shader.occlusionSlots(), firstAo = shader.firstAoSlot();
+    const std::size_t q = shader.occlusionSlots();
     const auto base = [&](int i) { return std::size_t(i * n + k) * q; };
     for (int i = 0; i < count; ++i)
         if (found8[i])
@@ -254,7 +256,7 @@ void FrameJob::traceOcclusion(Tracer::Context& ctx, int xr, int y, const Hit* hi
         if (m == 0) continue;
         bool occluded[kRun];
         packets->occluded8(ctx, rays, tMax, m, occluded);
-        (slot >= firstAo ? ts->shade.aoRays : ts->shade.shadowRays) += std::size_t(m);
+        ts->shade.shadowRays += std::size_t(m); // coherent slots are hard-light shadow rays
         for (int j = 0; j < m; ++j)
             run->occlusionAnswers[base(lane[j]) + slot] = occluded[j] ? Shader::kOccluded : Shader::kOpen;
     }

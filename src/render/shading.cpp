@@ -186,9 +186,9 @@ void Shader::occlusionRays(const Hit& hit, float voxelSize, std::uint64_t pixel,
             }
             continue;
         }
-        r[0] = Ray{hit.position, l};
+        // A hard light: lit unless its one shadow ray (shade takes its direction l,
+        // not the slot's ray) is occluded; always a ray here, n·l > 0.
         a[0] = kOpen;
-        // always, here: n·l > 0
         if (mShadows && shadowRay(hit, li, voxelSize, pixel, sample, 0, &r[0], &m[0])) a[0] = kToTrace;
     }
     if (mAoRays <= 0) return;
