@@ -20,6 +20,8 @@ using LeafT = openvdb::FloatTree::LeafNodeType;
 /// Bytes of one leaf node of a float tree (the node, and its value buffer on the heap).
 inline constexpr size_t kLeafBytes = sizeof(LeafT) + LeafT::SIZE * sizeof(float);
 
+struct SurfaceSamples; // leaf_evaluation.h
+
 /// Everything a block task needs, fixed for the build.
 struct BuildContext {
     FractalParams fractal;
@@ -37,6 +39,7 @@ struct BuildContext {
     bool buildOrbitTrap = false; ///< the kernels have the trap set (BuildOptions::orbitTrap)
     size_t leafLimit = 0;   ///< the memory guard's leaf budget
     std::atomic<size_t>* leafCount = nullptr;
+    SurfaceSamples* samples = nullptr; ///< where evaluated leaves add their surface crossings
 };
 
 /// The context of a build of these (validated) parameters: kernels, voxel size, ε,

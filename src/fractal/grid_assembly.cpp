@@ -4,8 +4,10 @@
 // parameters, so the grid is identical for any number of threads. The interior
 // tiles get their sign from a signed flood fill; `density` is the fog conversion
 // of a copy of `surface`, and `iterations` (and `orbit_trap`) share its active
-// topology. The value ranges are percentiles of a list collected in the leaves'
-// order and selected with nth_element, so they too are the same for any thread count.
+// topology. The value ranges are percentiles, selected with nth_element, of the
+// values at the surface's crossings that the leaves collected (SurfaceSamples in
+// leaf_evaluation.h): a percentile depends on their multiset only, so it too is the
+// same for any thread count.
 
 #include "fractal/grid_assembly.h"
 
@@ -22,35 +24,6 @@ namespace hamilton::fractal::detail {
 namespace {
 
 constexpr double kRangeLow = 0.02, kRangeHigh = 0.98; ///< the percentiles of a value range
-
-/// The values of `grid` on the surface: at every crossing of s = 0 along a lattice
-/// edge between two active voxels of one leaf, the value interpolated linearly to
-/// the crossing (what a hit there interpolates; edges across leaves are left out).
-std::vector<float> surfaceValues(const std::vector<LeafResult>& leaves, std::unique_ptr<LeafT> LeafResult::*grid)
-{
-    std::vector<float> out;
-    for (const LeafResult& r : leaves) {
-        if (!r.surface || !(r.*grid)) continue;
-        const float* s = r.surface->buffer().data();
-        const float* v = (r.*grid)->buffer().data();
-        const LeafT::NodeMaskType& on = r.surface->getValueMask();
-        for (auto it = on.beginOn(); it; ++it) {
-            const openvdb::Index i = it.pos();
-            const int x = int(i >> 6), y = int((i >> 3) & 7), z = int(i & 7);
-            const int step[3] = {64, 8, 1};
-            const bool inside[3] = {x < 7, y < 7, z < 7};
-            for (int a = 0; a < 3; ++a) {
-                if (!inside[a]) continue;
-                const openvdb::Index j = i + openvdb::Index(step[a]);
-                if (!on.isOn(j) || (s[i] < 0) == (s[j] < 0)) continue;
-                const float t = s[i] / (s[i] - s[j]);
-                const float value = v[i] + t * (v[j] - v[i]);
-                if (std::isfinite(value)) out.push_back(value);
-            }
-        }
-    }
-    return out;
-}
 
 /// The 2nd and 98th percentiles of `values` (empty when there are none, or when they
 /// are equal).
@@ -113,8 +86,8 @@ Volume assembleVolume(const BuildContext& ctx, const BuildOptions& options, cons
     openvdb::FloatGrid::Ptr iterations =
         options.buildIterations ? openvdb::FloatGrid::create(0.0f) : openvdb::FloatGrid::Ptr();
     openvdb::FloatGrid::Ptr orbitTrap = ctx.buildOrbitTrap ? openvdb::FloatGrid::create(0.0f) : openvdb::FloatGrid::Ptr();
-    if (iterations) result.iterationsRange = robustRange(surfaceValues(leaves, &LeafResult::iterations));
-    if (orbitTrap) result.orbitTrapRange = robustRange(surfaceValues(leaves, &LeafResult::orbitTrap));
+    if (iterations && ctx.samples) result.iterationsRange = robustRange(gatherSamples(ctx.samples->iterations));
+    if (orbitTrap && ctx.samples) result.orbitTrapRange = robustRange(gatherSamples(ctx.samples->orbitTrap));
     for (LeafResult& r : leaves) {
         if (r.surface) surface->tree().addLeaf(r.surface.release());
         if (r.iterations && iterations) iterations->tree().addLeaf(r.iterations.release());

@@ -184,6 +184,50 @@ uint32_t neighboursAbove(const LeafT::NodeMaskType& notInside)
     return neighbours;
 }
 
+/// The surface crossings of a leaf (SurfaceSamples): per axis and mask word, the
+/// voxels i whose neighbour j = i + step along that axis is in the leaf, both active,
+/// and of the other sign (s < 0 against s ≥ 0). Word w holds x = w, bit 8 y + z.
+struct Crossings {
+    uint64_t x[8], y[8], z[8];
+};
+
+Crossings crossingsOf(const float* values, const LeafT::NodeMaskType& active)
+{
+    uint64_t on[8], neg[8];
+    for (int w = 0; w < 8; ++w) {
+        on[w] = active.getWord<uint64_t>(w);
+        uint64_t n = 0;
+        for (int b = 0; b < 64; ++b) n |= uint64_t(values[64 * w + b] < 0.0f) << b;
+        neg[w] = n;
+    }
+    Crossings c;
+    constexpr uint64_t kZBelow7 = 0x7f7f7f7f7f7f7f7full; // z < 7
+    constexpr uint64_t kYBelow7 = 0x00ffffffffffffffull; // y < 7
+    for (int w = 0; w < 8; ++w) {
+        c.z[w] = on[w] & (on[w] >> 1) & (neg[w] ^ (neg[w] >> 1)) & kZBelow7;
+        c.y[w] = on[w] & (on[w] >> 8) & (neg[w] ^ (neg[w] >> 8)) & kYBelow7;
+        c.x[w] = w < 7 ? on[w] & on[w + 1] & (neg[w] ^ neg[w + 1]) : 0;
+    }
+    return c;
+}
+
+/// Appends `v` interpolated to every crossing of `c` (SurfaceSamples).
+void appendCrossings(const float* s, const float* v, const Crossings& c, std::vector<float>& out)
+{
+    const auto along = [&](const uint64_t* words, int step) {
+        for (int w = 0; w < 8; ++w)
+            for (uint64_t bits = words[w]; bits; bits &= bits - 1) {
+                const int i = 64 * w + __builtin_ctzll(bits), j = i + step;
+                const float t = s[i] / (s[i] - s[j]);
+                const float value = v[i] + t * (v[j] - v[i]);
+                if (std::isfinite(value)) out.push_back(value);
+            }
+    };
+    along(c.x, 64);
+    along(c.y, 8);
+    along(c.z, 1);
+}
+
 /// A leaf node at `origin` holding `values` (LeafT::SIZE of them) with the scratch
 /// leaf's active mask.
 std::unique_ptr<LeafT> makeLeaf(const openvdb::Coord& origin, const float* values, float background,
@@ -197,6 +241,16 @@ std::unique_ptr<LeafT> makeLeaf(const openvdb::Coord& origin, const float* value
 }
 
 } // namespace
+
+std::vector<float> gatherSamples(tbb::enumerable_thread_specific<std::vector<float>>& perThread)
+{
+    size_t n = 0;
+    for (const std::vector<float>& v : perThread) n += v.size();
+    std::vector<float> all;
+    all.reserve(n);
+    for (const std::vector<float>& v : perThread) all.insert(all.end(), v.begin(), v.end());
+    return all;
+}
 
 LeafResult evaluateLeaf(const BuildContext& ctx, const openvdb::Coord& origin)
 {
@@ -245,6 +299,13 @@ LeafResult evaluateLeaf(const BuildContext& ctx, const openvdb::Coord& origin)
                             std::to_string(ctx.leafLimit) +
                             " leaf nodes (the limit is set by volume.memory_limit); "
                             "use a coarser voxel size or smaller bounds");
+    if (ctx.samples && (ctx.buildIterations || ctx.buildOrbitTrap)) {
+        const Crossings crossings = crossingsOf(leaf.values, leaf.active);
+        if (ctx.buildIterations)
+            appendCrossings(leaf.values, leaf.iterations, crossings, ctx.samples->iterations.local());
+        if (ctx.buildOrbitTrap)
+            appendCrossings(leaf.values, leaf.orbitTrap, crossings, ctx.samples->orbitTrap.local());
+    }
     r.surface = makeLeaf(origin, leaf.values, ctx.bandF, leaf.active);
     if (ctx.buildIterations) r.iterations = makeLeaf(origin, leaf.iterations, 0.0f, leaf.active);
     if (ctx.buildOrbitTrap) r.orbitTrap = makeLeaf(origin, leaf.orbitTrap, 0.0f, leaf.active);

@@ -60,6 +60,8 @@ Volume buildVolume(const FractalParams& fractal, const VolumeParams& volume, con
     std::atomic<size_t> leafCount{0};
     ctx.leafCount = &leafCount;
     ctx.leafLimit = detail::leafBudget(limit, options);
+    detail::SurfaceSamples samples;
+    ctx.samples = &samples;
 
     detail::LeafLattice lattice(ctx.box);
     const std::vector<detail::TaskStats> blockStats = detail::markCandidates(ctx, lattice);

@@ -1,12 +1,14 @@
 // The colour values of the volume (issue 15): the orbit trap of the scalar and
 // batched kernels against orbits iterated by hand, the trap leaving the other
 // results bitwise unchanged, the smooth count's interior value, the default range of
-// `iterations` against an independent enumeration of the voxels, and the VDB round
-// trip of the `orbit_trap` grid and the range metadata.
+// `iterations` against an independent enumeration of the voxels and against the
+// built grids themselves, and the VDB round trip of the `orbit_trap` grid and the
+// range metadata.
 
 #include "fractal/julia.h"
 #include "fractal/julia_batch.h"
 #include "fractal/volume.h"
+#include "util/parallel.h"
 
 #include <gtest/gtest.h>
 
@@ -202,6 +204,71 @@ TEST(ValueRange, DefaultRangeOfIterationsMatchesAnEnumerationOfTheVoxels)
     EXPECT_NEAR(vol.iterationsRange.high, at(0.98), 0.02);
     EXPECT_TRUE(vol.orbitTrapRange.isEmpty()); // no trap asked for
     EXPECT_EQ(vol.orbitTrap, nullptr);
+}
+
+namespace {
+
+/// The 2nd and 98th percentiles (ranks rounded as grid_assembly.cpp) of `grid`'s
+/// values at the crossings of s = 0 along the lattice edges between two active
+/// voxels of one leaf of `surface`, found by walking every active voxel of the built
+/// grids (what the builder computed before it collected them while evaluating).
+ValueRange crossingRangeOfGrids(const openvdb::FloatGrid& surface, const openvdb::FloatGrid& grid)
+{
+    std::vector<float> values;
+    const auto sAcc = surface.getConstAccessor();
+    const auto vAcc = grid.getConstAccessor();
+    for (auto it = surface.cbeginValueOn(); it; ++it) {
+        const openvdb::Coord c = it.getCoord();
+        for (int a = 0; a < 3; ++a) {
+            if ((c[a] & 7) == 7) continue; // the edge leaves the leaf
+            openvdb::Coord d = c;
+            d[a] += 1;
+            if (!sAcc.isValueOn(d)) continue;
+            const float s0 = *it, s1 = sAcc.getValue(d);
+            if ((s0 < 0) == (s1 < 0)) continue;
+            const float v0 = vAcc.getValue(c), v1 = vAcc.getValue(d);
+            const float t = s0 / (s0 - s1);
+            const float value = v0 + t * (v1 - v0);
+            if (std::isfinite(value)) values.push_back(value);
+        }
+    }
+    ValueRange r;
+    if (values.empty()) return r;
+    std::sort(values.begin(), values.end());
+    const auto at = [&](double q) {
+        return double(values[std::min(values.size() - 1, size_t(q * double(values.size() - 1) + 0.5))]);
+    };
+    r.low = at(0.02);
+    r.high = at(0.98);
+    return r;
+}
+
+} // namespace
+
+TEST(ValueRange, RangesAreThoseOfTheBuiltGridsForAnyThreadCount)
+{
+    // The leaves collect their crossings on whichever thread evaluates them; the
+    // percentiles must be exactly those of the finished grids, however many threads.
+    FractalParams f; // the classic set
+    VolumeParams v;
+    v.voxelSize = 3.0 / 128;
+    BuildOptions options;
+    options.orbitTrap = pointTrap(Quatd(0.1, 0, 0, 0));
+    for (int threads : {1, 2, 7}) {
+        SCOPED_TRACE(threads);
+        const ThreadLimit limit(threads);
+        const Volume vol = buildVolume(f, v, options);
+        ASSERT_NE(vol.iterations, nullptr);
+        ASSERT_NE(vol.orbitTrap, nullptr);
+        const ValueRange it = crossingRangeOfGrids(*vol.surface, *vol.iterations);
+        const ValueRange trap = crossingRangeOfGrids(*vol.surface, *vol.orbitTrap);
+        ASSERT_FALSE(it.isEmpty());
+        ASSERT_FALSE(trap.isEmpty());
+        EXPECT_EQ(vol.iterationsRange.low, it.low);
+        EXPECT_EQ(vol.iterationsRange.high, it.high);
+        EXPECT_EQ(vol.orbitTrapRange.low, trap.low);
+        EXPECT_EQ(vol.orbitTrapRange.high, trap.high);
+    }
 }
 
 TEST(ValueRange, OrbitTrapGridAndRangesSurviveTheVdbRoundTrip)
