@@ -22,6 +22,7 @@
 
 #include "util/parallel.h"
 
+#include <algorithm>
 #include <cstddef>
 #include <cstdint>
 #include <utility>
@@ -101,7 +102,13 @@ std::vector<size_t> nextWave(LeafLattice& lattice, const std::vector<size_t>& wa
 
 std::vector<LeafResult> followSurface(const BuildContext& ctx, LeafLattice& lattice)
 {
-    std::vector<LeafResult> results; // every evaluated leaf, in wave order
+    // Every evaluated leaf, in wave order. Each leaf is evaluated at most once, so
+    // the leaves that are not culled bound the count: reserved once, the vector never
+    // moves its results (growing it by doubling took 12–20 ms of one thread in the
+    // first 512³ build of a process, most of it faulting in the new copies).
+    std::vector<LeafResult> results;
+    results.reserve(size_t(std::count_if(lattice.state.begin(), lattice.state.end(),
+                                         [](uint8_t st) { return st != LeafLattice::Culled; })));
     std::vector<size_t> wave = seeds(ctx, lattice);
     while (!wave.empty()) {
         std::vector<LeafResult> waveResults = evaluateWave(ctx, lattice, wave);
