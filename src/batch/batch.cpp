@@ -192,6 +192,17 @@ std::ostream& operator<<(std::ostream& os, const BatchSummary& s)
     return os << buffer;
 }
 
+namespace {
+
+/// Rows per band of a streamed EXR frame (renderFrameBands): 4 tile rows, 7.4 MB
+/// of framebuffer at 1920 pixels a row instead of 124 MB for the frame.
+constexpr int kBandRows = 64;
+/// hamilton:render_seconds is written right-aligned in this many characters, so that
+/// a streamed frame's header holds its place until the render's end.
+constexpr int kRenderSecondsWidth = 12;
+
+} // namespace
+
 BatchSummary renderBatch(const Scene& scene, const BatchOptions& options)
 {
     const Clock::time_point batchStart = Clock::now();
@@ -306,24 +317,55 @@ BatchSummary renderBatch(const Scene& scene, const BatchOptions& options)
                 renderOptions.sceneCache = &sceneCache;
                 if (options.interactive && options.progress)
                     renderOptions.progress = [&](double fraction) { progress.update(fraction, "render"); };
-                Clock::time_point start = Clock::now();
-                double cpu = processCpuSeconds();
-                render::renderFrameInto(fb, params, options.direct ? nullptr : &*volume, renderOptions);
-                const double renderSeconds = secondsSince(start);
-                summary.renderSeconds += renderSeconds;
-                summary.renderCpuSeconds += processCpuSeconds() - cpu;
-
-                char seconds[32];
-                std::snprintf(seconds, sizeof seconds, "%.3f", renderSeconds);
                 std::vector<std::pair<std::string, std::string>> attributes = {
                     {"scene_hash", hash},
                     {"render_mode", mode},
                     {"scene", scene.path},
-                    {"creator", std::string("hamilton ") + kVersion},
-                    {"render_seconds", seconds}};
+                    {"creator", std::string("hamilton ") + kVersion}};
                 if (!previewPath.empty())
                     attributes.emplace_back("preview",
                                             std::filesystem::absolute(previewPath).lexically_normal().string());
+                // An EXR with nothing else to make from the whole frame (no preview, no
+                // adaptive rounds) is streamed: each band of rows goes to the file as
+                // soon as it is rendered, so the frame never needs 60 bytes a pixel of
+                // memory (DESIGN.md section 7). Its render time is known at the end.
+                const bool streamed =
+                    image::frameFormat(imagePath, params.render.width, params.render.height).encoding ==
+                        image::Encoding::Layers &&
+                    previewPath.empty() && !render::usesAdaptiveSampling(params.render);
+                std::shared_ptr<render::ExrStream> exr;
+                if (streamed)
+                    exr = std::make_shared<render::ExrStream>(imagePath, params.render.width, params.render.height,
+                                                              params.output, attributes, frame,
+                                                              std::vector<std::pair<std::string, int>>{
+                                                                  {"render_seconds", kRenderSecondsWidth}},
+                                                              &exrScratch);
+                Clock::time_point start = Clock::now();
+                double cpu = processCpuSeconds();
+                double bandWriteSeconds = 0, bandWriteCpu = 0;
+                const fractal::Volume* renderVolume = options.direct ? nullptr : &*volume;
+                if (streamed) {
+                    render::renderFrameBands(fb, kBandRows, params, renderVolume, renderOptions,
+                                             [&](const render::Framebuffer& band, int y0) {
+                                                 const Clock::time_point w0 = Clock::now();
+                                                 const double c0 = processCpuSeconds();
+                                                 exr->write(band, y0);
+                                                 bandWriteSeconds += secondsSince(w0);
+                                                 bandWriteCpu += processCpuSeconds() - c0;
+                                             });
+                } else {
+                    render::renderFrameInto(fb, params, renderVolume, renderOptions);
+                }
+                const double renderSeconds = secondsSince(start) - bandWriteSeconds;
+                summary.renderSeconds += renderSeconds;
+                summary.renderCpuSeconds += processCpuSeconds() - cpu - bandWriteCpu;
+                summary.writeSeconds += bandWriteSeconds;
+                summary.writeCpuSeconds += bandWriteCpu;
+
+                char seconds[32];
+                std::snprintf(seconds, sizeof seconds, "%*.3f", kRenderSecondsWidth, renderSeconds);
+                const std::pair<std::string, std::string> renderTime{"render_seconds", seconds};
+                if (!streamed) attributes.push_back(renderTime);
                 // The VDB is written here, before the next frame frees this volume (an
                 // overlapped VDB write would hold two volumes at once).
                 if (!vdbPath.empty()) {
@@ -337,8 +379,12 @@ BatchSummary renderBatch(const Scene& scene, const BatchOptions& options)
                 // next frame's volume builds, unless this is the last frame or the next
                 // frame reuses this volume (nothing to overlap with).
                 const bool last = frame == frames.back();
-                const auto write = [&fb, &exrScratch, params, imagePath, previewPath, attributes, frame] {
-                    if (image::frameFormat(imagePath, fb.width, fb.height).encoding == image::Encoding::Layers) {
+                const auto write = [&fb, &exrScratch, params, imagePath, previewPath, attributes, frame, exr,
+                                    renderTime] {
+                    if (exr) {
+                        exr->finish({renderTime}); // its rows are in the file: the header's time, the rename
+                    } else if (image::frameFormat(imagePath, fb.width, fb.height).encoding ==
+                               image::Encoding::Layers) {
                         render::writeExr(imagePath, fb, params.output, attributes, frame, &exrScratch);
                     } else {
                         // Formats without layers get the beauty; the frame number goes with the
@@ -354,7 +400,7 @@ BatchSummary renderBatch(const Scene& scene, const BatchOptions& options)
                                            beautySettings(params, stamped, params.output.previewWidth));
                     }
                 };
-                pending.start(frame, {imagePath, previewPath}, frameStart, write, overlap && !last);
+                pending.start(frame, {imagePath, previewPath}, frameStart, write, overlap && !last && !streamed);
                 if (!overlap || last) finishPending(0);
             } catch (const Interrupted&) {
                 break;

@@ -26,6 +26,7 @@
 #include <OpenEXR/ImfThreading.h>
 
 #include <algorithm>
+#include <cerrno>
 #include <cctype>
 #include <cstdint>
 #include <cstdio>
@@ -183,6 +184,46 @@ bool exrPixelsRead(Imf::InputFile& in)
     return true;
 }
 
+/// Walks the attributes of the single-part EXR header at the start of `f` (a file of
+/// `fileSize` bytes) without allocating: visit(name, type, valueOffset, valueBytes)
+/// for each attribute whose value ends within the file. True when the header's end
+/// was reached that way.
+template <typename Visit>
+bool walkExrHeader(std::FILE* f, std::uint64_t fileSize, Visit visit)
+{
+    unsigned char start[8];
+    if (std::fread(start, 1, 8, f) != 8 || start[0] != 0x76 || start[1] != 0x2f || start[2] != 0x31 ||
+        start[3] != 0x01 || (start[5] & 0x10)) // magic; version flags: not multi-part
+        return false;
+    std::uint64_t at = 8;
+    char name[256], type[256];
+    const auto readName = [&](char* out) {
+        // A name or type: at most 255 characters and a terminating NUL.
+        for (int n = 0; n < 256; ++n) {
+            const int c = std::fgetc(f);
+            if (c == EOF) return false;
+            ++at;
+            out[n] = char(c);
+            if (c == 0) return true;
+        }
+        return false;
+    };
+    for (int attributes = 0; attributes < 100000; ++attributes) {
+        if (!readName(name)) return false;
+        if (!name[0]) return true; // the header's end
+        unsigned char size[4];
+        if (!readName(type) || std::fread(size, 1, 4, f) != 4) return false;
+        at += 4;
+        const std::uint32_t bytes = std::uint32_t(size[0]) | std::uint32_t(size[1]) << 8 |
+                                    std::uint32_t(size[2]) << 16 | std::uint32_t(size[3]) << 24;
+        if (bytes > 0x7fffffffu || at + bytes > fileSize) return false;
+        visit(name, type, at, bytes);
+        at += bytes;
+        if (std::fseek(f, long(at), SEEK_SET) != 0) return false;
+    }
+    return false;
+}
+
 /// True when the EXR file's header fits in the file: a single-part header whose
 /// every attribute (name, type, 4-byte size, value) ends within the file, walked
 /// without allocating. OpenEXR sizes a string attribute's buffer from its size field
@@ -190,46 +231,12 @@ bool exrPixelsRead(Imf::InputFile& in)
 /// 2 GB (found by exr_header_fuzz). Our frames are single-part scanline files.
 bool exrHeaderFits(const std::string& path)
 {
-    std::FILE* f = std::fopen(path.c_str(), "rb");
-    if (!f) return false;
-    bool fits = false;
-    unsigned char start[8];
     std::error_code ec;
     const auto fileSize = std::filesystem::file_size(path, ec);
-    if (!ec && std::fread(start, 1, 8, f) == 8 && start[0] == 0x76 && start[1] == 0x2f && start[2] == 0x31 &&
-        start[3] == 0x01 && !(start[5] & 0x10)) { // magic; version flags: not multi-part
-        std::uint64_t at = 8;
-        const auto readName = [&](bool* empty) {
-            // A name or type: at most 255 characters and a terminating NUL.
-            for (int n = 0; n < 256; ++n) {
-                const int c = std::fgetc(f);
-                if (c == EOF) return false;
-                ++at;
-                if (c == 0) {
-                    *empty = n == 0;
-                    return true;
-                }
-            }
-            return false;
-        };
-        for (int attributes = 0; attributes < 100000; ++attributes) {
-            bool empty = false;
-            if (!readName(&empty)) break;
-            if (empty) { // the header's end
-                fits = true;
-                break;
-            }
-            bool emptyType = false;
-            unsigned char size[4];
-            if (!readName(&emptyType) || std::fread(size, 1, 4, f) != 4) break;
-            at += 4;
-            const std::uint32_t bytes = std::uint32_t(size[0]) | std::uint32_t(size[1]) << 8 |
-                                        std::uint32_t(size[2]) << 16 | std::uint32_t(size[3]) << 24;
-            if (bytes > 0x7fffffffu || at + bytes > fileSize) break;
-            at += bytes;
-            if (std::fseek(f, long(at), SEEK_SET) != 0) break;
-        }
-    }
+    if (ec) return false;
+    std::FILE* f = std::fopen(path.c_str(), "rb");
+    if (!f) return false;
+    const bool fits = walkExrHeader(f, fileSize, [](const char*, const char*, std::uint64_t, std::uint32_t) {});
     std::fclose(f);
     return fits;
 }
@@ -259,52 +266,130 @@ FrameStamp readExrStamp(const std::string& path, bool readPixels)
 
 } // namespace
 
-void writeLayers(const std::string& path, const LayeredImage& image)
+struct LayerStream::Impl {
+    LayeredImage layout;   ///< size, channels, compression (no pixels)
+    std::size_t pixelBytes = 0; ///< of the interleaved channels
+    std::vector<std::pair<std::string, int>> late;
+    AtomicOutput out;
+    std::unique_ptr<Imf::OutputFile> file;
+    int nextRow = 0;
+
+    explicit Impl(const std::string& path) : out(path) {}
+};
+
+LayerStream::LayerStream(const std::string& path, const LayeredImage& image,
+                         std::vector<std::pair<std::string, int>> lateStrings)
 {
     if (image.width <= 0 || image.height <= 0 || image.channels.empty() ||
         (!image.planes.empty() && image.planes.size() != image.channels.size()))
         throw ValueError("writeLayers: empty image for " + path);
-    const auto planeOf = [&](std::size_t i) { return image.planes.empty() ? nullptr : image.planes[i]; };
     Imf::Header header(image.width, image.height);
     header.compression() = compressionOf(image.compression, header);
-    std::size_t pixelBytes = 0;  // of the interleaved channels
+    std::size_t pixelBytes = 0;
     for (std::size_t i = 0; i < image.channels.size(); ++i) {
         const LayerChannel& c = image.channels[i];
         header.channels().insert(c.name, Imf::Channel(c.half ? Imf::HALF : Imf::FLOAT));
-        if (planeOf(i) && c.half) throw ValueError("writeLayers: half channel " + c.name + " given as a float plane");
-        if (!planeOf(i)) pixelBytes += c.half ? 2 : 4;
+        const bool plane = !image.planes.empty() && image.planes[i];
+        if (plane && c.half) throw ValueError("writeLayers: half channel " + c.name + " given as a float plane");
+        if (!plane) pixelBytes += c.half ? 2 : 4;
     }
-    if (pixelBytes > 0 && !image.pixels) throw ValueError("writeLayers: no pixels for " + path);
     Imf::addCapDate(header, captureDate());
     for (const auto& [key, value] : image.ints) header.insert(key, Imf::IntAttribute(value));
     for (const auto& [key, value] : image.strings) header.insert(key, Imf::StringAttribute(value));
+    for (const auto& [key, width] : lateStrings) header.insert(key, Imf::StringAttribute(std::string(std::size_t(width), ' ')));
+    setExrThreads(image.threads);
+    mImpl = std::make_unique<Impl>(path);
+    mImpl->layout.width = image.width;
+    mImpl->layout.height = image.height;
+    mImpl->layout.channels = image.channels;
+    mImpl->layout.planes = image.planes; // which channels come as planes
+    mImpl->pixelBytes = pixelBytes;
+    mImpl->late = std::move(lateStrings);
+    try {
+        mImpl->file = std::make_unique<Imf::OutputFile>(mImpl->out.temporaryPath().c_str(), header);
+    } catch (const std::exception& e) {
+        mImpl->out.fail(e.what());
+    }
+}
 
-    // The caller's buffer, one slice per channel, all scanlines in one call,
-    // converted and compressed on OpenEXR's pool.
+LayerStream::~LayerStream() = default; // unfinished: the temporary goes (AtomicOutput)
+
+void LayerStream::writeRows(const LayeredImage& band, int y0)
+{
+    const LayeredImage& layout = mImpl->layout;
+    const std::string& path = mImpl->out.path();
+    if (band.width != layout.width || band.height < 1 || y0 != mImpl->nextRow || y0 + band.height > layout.height ||
+        band.planes.size() != layout.planes.size())
+        throw ValueError("writeLayers: rows " + std::to_string(y0) + "+" + std::to_string(band.height) +
+                         " do not continue " + path + " at row " + std::to_string(mImpl->nextRow));
+    if (mImpl->pixelBytes > 0 && !band.pixels) throw ValueError("writeLayers: no pixels for " + path);
+    // The caller's buffers, one slice per channel, for rows [y0, y0 + height).
     Imf::FrameBuffer fb;
-    const std::size_t rowBytes = pixelBytes * std::size_t(image.width);
+    const std::size_t pixelBytes = mImpl->pixelBytes;
+    const Imath::V2i origin(0, y0);
     std::size_t offset = 0;
-    for (std::size_t i = 0; i < image.channels.size(); ++i) {
-        const LayerChannel& c = image.channels[i];
-        if (const float* plane = planeOf(i)) {
-            char* base = const_cast<char*>(reinterpret_cast<const char*>(plane));
-            fb.insert(c.name, Imf::Slice(Imf::FLOAT, base, sizeof(float), sizeof(float) * std::size_t(image.width)));
+    for (std::size_t i = 0; i < layout.channels.size(); ++i) {
+        const LayerChannel& c = layout.channels[i];
+        const bool plane = !layout.planes.empty() && layout.planes[i];
+        if (plane != (!band.planes.empty() && band.planes[i]))
+            throw ValueError("writeLayers: channel " + c.name + " changed its layout in " + path);
+        if (plane) {
+            fb.insert(c.name, Imf::Slice::Make(Imf::FLOAT, band.planes[i], origin, band.width, band.height,
+                                               sizeof(float), sizeof(float) * std::size_t(band.width)));
             continue;
         }
-        char* base = const_cast<char*>(reinterpret_cast<const char*>(image.pixels)) + offset;
-        fb.insert(c.name, Imf::Slice(c.half ? Imf::HALF : Imf::FLOAT, base, pixelBytes, rowBytes));
+        fb.insert(c.name, Imf::Slice::Make(c.half ? Imf::HALF : Imf::FLOAT, band.pixels + offset, origin, band.width,
+                                           band.height, pixelBytes, pixelBytes * std::size_t(band.width)));
         offset += c.half ? 2 : 4;
     }
-    setExrThreads(image.threads);
-    AtomicOutput out(path);
     try {
-        Imf::OutputFile file(out.temporaryPath().c_str(), header);
-        file.setFrameBuffer(fb);
-        file.writePixels(image.height);
+        mImpl->file->setFrameBuffer(fb);
+        mImpl->file->writePixels(band.height); // converted and compressed on OpenEXR's pool
     } catch (const std::exception& e) {
-        out.fail(e.what());
+        mImpl->out.fail(e.what());
     }
-    out.commit();
+    mImpl->nextRow += band.height;
+}
+
+void LayerStream::finish(const std::vector<std::pair<std::string, std::string>>& lateValues)
+{
+    const std::string& path = mImpl->out.path();
+    if (mImpl->nextRow != mImpl->layout.height)
+        throw ValueError("writeLayers: " + path + " finished at row " + std::to_string(mImpl->nextRow) + " of " +
+                         std::to_string(mImpl->layout.height));
+    mImpl->file.reset(); // writes the line offsets and closes
+    if (!mImpl->late.empty()) {
+        // The late strings' values, right-aligned in the spaces the header holds.
+        const std::string& temporary = mImpl->out.temporaryPath();
+        std::error_code ec;
+        const auto fileSize = std::filesystem::file_size(temporary, ec);
+        std::FILE* f = ec ? nullptr : std::fopen(temporary.c_str(), "r+b");
+        if (!f) mImpl->out.fail(std::strerror(errno));
+        std::vector<std::pair<std::uint64_t, std::string>> patches;
+        walkExrHeader(f, fileSize, [&](const char* name, const char* type, std::uint64_t at, std::uint32_t bytes) {
+            for (const auto& [key, width] : mImpl->late) {
+                if (key != name || std::strcmp(type, "string") != 0 || bytes != std::uint32_t(width)) continue;
+                std::string value;
+                for (const auto& [k, v] : lateValues)
+                    if (k == key) value = v;
+                if (value.size() > std::size_t(width)) value.resize(std::size_t(width));
+                patches.emplace_back(at, std::string(std::size_t(width) - value.size(), ' ') + value);
+            }
+        });
+        bool ok = patches.size() == mImpl->late.size();
+        for (const auto& [at, text] : patches)
+            ok = ok && std::fseek(f, long(at), SEEK_SET) == 0 && std::fwrite(text.data(), 1, text.size(), f) == text.size();
+        ok = std::fclose(f) == 0 && ok;
+        if (!ok) mImpl->out.fail("could not fill in the header's late attributes");
+    }
+    mImpl->out.commit();
+}
+
+void writeLayers(const std::string& path, const LayeredImage& image)
+{
+    LayerStream stream(path, image);
+    stream.writeRows(image, 0);
+    stream.finish();
 }
 
 FrameStamp readFrameStamp(const std::string& path, bool readPixels)

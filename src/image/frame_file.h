@@ -6,6 +6,7 @@
 /// frame on disk (its identity and whether its pixels read whole).
 
 #include <cstddef>
+#include <memory>
 #include <optional>
 #include <string>
 #include <utility>
@@ -43,6 +44,36 @@ struct LayeredImage {
 /// Writes `image` as one scanline OpenEXR file at `path` through AtomicOutput
 /// (one write call, no conversion). Throws IoError "cannot write 'PATH': REASON".
 void writeLayers(const std::string& path, const LayeredImage& image);
+
+/// writeLayers for an image that is never whole in memory: the file is opened with
+/// the header of `image` (size, channels and which of them come as planes,
+/// compression, threads, attributes; its pixels are not read), takes the rows a
+/// band at a time, top to bottom (writeRows), and appears at `path` only when
+/// finish() succeeded (AtomicOutput: destroyed before that, the temporary goes).
+/// `lateStrings` (name, width) are string attributes known only at the end: the
+/// header holds `width` spaces for each, and finish() writes the value there,
+/// right-aligned (cut to `width`). Throws IoError "cannot write 'PATH': REASON",
+/// ValueError for rows out of order or a band laid out unlike the header.
+class LayerStream {
+public:
+    LayerStream(const std::string& path, const LayeredImage& image,
+                std::vector<std::pair<std::string, int>> lateStrings = {});
+    ~LayerStream();
+    LayerStream(const LayerStream&) = delete;
+    LayerStream& operator=(const LayerStream&) = delete;
+
+    /// Rows [y0, y0 + band.height) of the image, y0 the first row not yet written:
+    /// `band` is laid out as the header's image (band.width its width), its planes
+    /// and pixels holding those rows only.
+    void writeRows(const LayeredImage& band, int y0);
+    /// Closes the file once every row is written, fills in the late strings from
+    /// `lateValues` (a missing one stays spaces) and renames it into place.
+    void finish(const std::vector<std::pair<std::string, std::string>>& lateValues = {});
+
+private:
+    struct Impl;
+    std::unique_ptr<Impl> mImpl;
+};
 
 /// What a frame file says about itself.
 struct FrameStamp {

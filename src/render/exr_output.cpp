@@ -94,20 +94,31 @@ int exrThreads()
 
 } // namespace
 
-void writeExr(const std::string& path, const Framebuffer& fb, const OutputSettings& output,
-              const std::vector<std::pair<std::string, std::string>>& stringAttributes, int frame,
-              ExrScratch* scratch)
+namespace {
+
+/// The channels of `layout` as the file lists them, into `layers`: the float ones
+/// as planes of `fb` (null: a mark, for a header, which asks only which channels
+/// come as planes).
+void describeChannels(const NativeLayout& layout, const Framebuffer* fb, image::LayeredImage& layers)
 {
-    if (fb.width <= 0 || fb.height <= 0)
-        throw ValueError("writeExr: empty framebuffer for " + path);
-    const NativeLayout layout(output.layers);
-    if (layout.channels.empty()) throw ValueError("writeExr: no layers to write to " + path);
-    // Convert the half channels into one interleaved buffer (rows in parallel).
-    ExrScratch local;
-    ExrScratch& buffer = scratch ? *scratch : local;
+    static const float kPlaneMark = 0.0f;
+    for (std::size_t k = 0; k < layout.channels.size(); ++k) {
+        const int c = layout.channels[k];
+        if (c == int(Channel::A)) layers.alphaChannel = int(k);
+        if (c == int(Channel::Z)) layers.depthChannel = int(k);
+        layers.channels.push_back({kChannelNames[c], isHalfChannel(c)});
+        layers.planes.push_back(isHalfChannel(c) ? nullptr : fb ? fb->planes[c].data() : &kPlaneMark);
+    }
+}
+
+/// The file's description of `fb`'s rows (LayerStream::writeRows): the float
+/// channels from the planes as they are, the half channels converted (rows in
+/// parallel) into the interleaved buffer `scratch`.
+image::LayeredImage layersOf(const Framebuffer& fb, const NativeLayout& layout, ExrScratch& scratch)
+{
     const std::size_t rowBytes = layout.pixelBytes * std::size_t(fb.width);
-    buffer.bytes.resize(rowBytes * std::size_t(fb.height));
-    unsigned char* const pixels = buffer.bytes.data();
+    scratch.bytes.resize(rowBytes * std::size_t(fb.height));
+    unsigned char* const pixels = scratch.bytes.data();
     const std::size_t channelCount = layout.channels.size();
     tbb::parallel_for(tbb::blocked_range<int>(0, fb.height, 8), [&](const tbb::blocked_range<int>& r) {
         for (int y = r.begin(); y != r.end(); ++y) {
@@ -125,23 +136,66 @@ void writeExr(const std::string& path, const Framebuffer& fb, const OutputSettin
             }
         }
     });
-
     image::LayeredImage layers;
     layers.width = fb.width;
     layers.height = fb.height;
-    for (std::size_t k = 0; k < channelCount; ++k) {
-        const int c = layout.channels[k];
-        if (c == int(Channel::A)) layers.alphaChannel = int(k);
-        if (c == int(Channel::Z)) layers.depthChannel = int(k);
-        layers.channels.push_back({kChannelNames[c], isHalfChannel(c)});
-        layers.planes.push_back(isHalfChannel(c) ? nullptr : fb.planes[c].data());
-    }
+    describeChannels(layout, &fb, layers);
     layers.pixels = pixels;
-    layers.compression = output.compression;
-    layers.threads = exrThreads();
-    layers.ints = {{"hamilton:frame", frame}};
-    for (const auto& [key, value] : stringAttributes) layers.strings.emplace_back("hamilton:" + key, value);
-    image::writeLayers(path, layers);
+    return layers;
+}
+
+} // namespace
+
+struct ExrStream::Impl {
+    NativeLayout layout;
+    ExrScratch local;
+    ExrScratch& scratch;
+    std::unique_ptr<image::LayerStream> stream;
+    Impl(unsigned layers, ExrScratch* s) : layout(layers), scratch(s ? *s : local) {}
+};
+
+ExrStream::ExrStream(const std::string& path, int width, int height, const OutputSettings& output,
+                     const std::vector<std::pair<std::string, std::string>>& stringAttributes, int frame,
+                     const std::vector<std::pair<std::string, int>>& lateAttributes, ExrScratch* scratch)
+    : mImpl(std::make_unique<Impl>(output.layers, scratch))
+{
+    if (width <= 0 || height <= 0) throw ValueError("writeExr: empty framebuffer for " + path);
+    if (mImpl->layout.channels.empty()) throw ValueError("writeExr: no layers to write to " + path);
+    image::LayeredImage header;
+    header.width = width;
+    header.height = height;
+    describeChannels(mImpl->layout, nullptr, header);
+    header.compression = output.compression;
+    header.threads = exrThreads();
+    header.ints = {{"hamilton:frame", frame}};
+    for (const auto& [key, value] : stringAttributes) header.strings.emplace_back("hamilton:" + key, value);
+    std::vector<std::pair<std::string, int>> late;
+    for (const auto& [key, spaces] : lateAttributes) late.emplace_back("hamilton:" + key, spaces);
+    mImpl->stream = std::make_unique<image::LayerStream>(path, header, std::move(late));
+}
+
+ExrStream::~ExrStream() = default;
+
+void ExrStream::write(const Framebuffer& band, int y0)
+{
+    mImpl->stream->writeRows(layersOf(band, mImpl->layout, mImpl->scratch), y0);
+}
+
+void ExrStream::finish(const std::vector<std::pair<std::string, std::string>>& lateValues)
+{
+    std::vector<std::pair<std::string, std::string>> values;
+    for (const auto& [key, value] : lateValues) values.emplace_back("hamilton:" + key, value);
+    mImpl->stream->finish(values);
+}
+
+void writeExr(const std::string& path, const Framebuffer& fb, const OutputSettings& output,
+              const std::vector<std::pair<std::string, std::string>>& stringAttributes, int frame,
+              ExrScratch* scratch)
+{
+    if (fb.width <= 0 || fb.height <= 0) throw ValueError("writeExr: empty framebuffer for " + path);
+    ExrStream stream(path, fb.width, fb.height, output, stringAttributes, frame, {}, scratch);
+    stream.write(fb, 0);
+    stream.finish();
 }
 
 void writeExr(const std::string& path, const Framebuffer& fb,

@@ -111,7 +111,8 @@ struct FrameJob {
     const DirectTracer* refiner; ///< non-null: refine volume hits with the analytic estimate
     const Shader& shader;
     const Accelerator* packets; ///< non-null: primary rays go to it in packets of 8
-    Framebuffer& fb;
+    Framebuffer& fb;     ///< rows [firstRow, firstRow + fb.height) of the frame
+    std::uint64_t firstPixel; ///< the frame's index of fb's first pixel (firstRow · width)
     bool cameraInside;
     bool timing;
     /// Adaptive sampling: every pixel's sums, kept between rounds (null when off).
@@ -127,6 +128,11 @@ struct FrameJob {
     void renderTile(Tracer::Context& ctx, int x0, int y0, int x1, int y1, TileStats* ts) const;
 
 private:
+    /// The frame's index of pixel (x, y): what seeds its samples, wherever it is stored.
+    std::uint64_t pixelOf(int x, int y) const
+    {
+        return std::uint64_t(y) * std::uint64_t(params.render.width) + std::uint64_t(x);
+    }
     /// True when primary rays go in packets (not from inside the solid).
     bool usesPackets() const { return packets && !cameraInside; }
     /// Sample k of pixel (x, y), whose framebuffer index is `pixel`.
@@ -218,7 +224,7 @@ void FrameJob::traceRun(Tracer::Context& ctx, int xr, int y, int count, Run* run
     Hit hits8[kRun];
     bool found8[kRun];
     for (int k = 0; k < n; ++k) {
-        for (int i = 0; i < count; ++i) rays[i] = primaryRay(xr + i, y, fb.index(xr + i, y), k);
+        for (int i = 0; i < count; ++i) rays[i] = primaryRay(xr + i, y, pixelOf(xr + i, y), k);
         packets->intersect8(ctx, rays, count, kNoLimit, hits8, found8);
         for (int i = 0; i < count; ++i) {
             // Refinement here, before the shadow rays leave the hit.
@@ -239,7 +245,7 @@ void FrameJob::traceOcclusion(Tracer::Context& ctx, int xr, int y, const Hit* hi
     const auto base = [&](int i) { return std::size_t(i * n + k) * q; };
     for (int i = 0; i < count; ++i)
         if (found8[i])
-            shader.occlusionRays(hits8[i], tracer.voxelSize(), fb.index(xr + i, y), k, &run->occlusionRays[base(i)],
+            shader.occlusionRays(hits8[i], tracer.voxelSize(), pixelOf(xr + i, y), k, &run->occlusionRays[base(i)],
                                  &run->occlusionMax[base(i)], &run->occlusionAnswers[base(i)]);
     for (std::size_t slot = 0; slot < q; ++slot) {
         if (!shader.isCoherent(slot)) continue; // the shader traces it, one ray at a time
@@ -265,7 +271,7 @@ void FrameJob::traceOcclusion(Tracer::Context& ctx, int xr, int y, const Hit* hi
 void FrameJob::renderPixel(Tracer::Context& ctx, int x, int y, int xr, const Run& run, TileStats* ts) const
 {
     const int n = params.render.samples;
-    const std::uint64_t pixel = fb.index(x, y);
+    const std::uint64_t pixel = pixelOf(x, y);
     PixelSum sum;
     for (int k = 0; k < n; ++k) {
         const std::size_t slot = std::size_t((x - xr) * n + k);
@@ -274,7 +280,7 @@ void FrameJob::renderPixel(Tracer::Context& ctx, int x, int y, int xr, const Run
     }
     ts->primaryRays += std::size_t(n);
     ts->hits += std::size_t(sum.hits);
-    writePixel(pixel, sum);
+    writePixel(pixel - firstPixel, sum);
     if (sums) (*sums)[pixel] = sum;
 }
 
@@ -284,7 +290,7 @@ void FrameJob::refineTile(Tracer::Context& ctx, int x0, int y0, int x1, int y1, 
     const Run none(0, 0);
     for (int y = y0; y < y1; ++y)
         for (int x = x0; x < x1; ++x) {
-            const std::uint64_t pixel = fb.index(x, y);
+            const std::uint64_t pixel = pixelOf(x, y);
             if (!refine[pixel]) continue;
             const unsigned long long c0 = timing ? __rdtsc() : 0;
             PixelSum& sum = (*sums)[pixel];
@@ -292,7 +298,7 @@ void FrameJob::refineTile(Tracer::Context& ctx, int x0, int y0, int x1, int y1, 
             for (int k = k0; k < k1; ++k) addSample(ctx, none, false, 0, primaryRay(x, y, pixel, k), pixel, k, ts, &sum);
             ts->primaryRays += std::size_t(k1 - k0);
             ts->hits += std::size_t(sum.hits - hits0);
-            writePixel(pixel, sum);
+            writePixel(pixel - firstPixel, sum);
             if (timing) ts->pixelCycles += __rdtsc() - c0;
         }
 }
@@ -460,8 +466,12 @@ Framebuffer renderFrame(const FrameParams& params, const fractal::Volume* volume
     return fb;
 }
 
-void renderFrameInto(Framebuffer& fb, const FrameParams& params, const fractal::Volume* volume,
-                     const RenderOptions& options, RenderStats* stats)
+namespace {
+
+/// renderFrameInto (sink null: fb becomes the whole frame) or renderFrameBands (fb
+/// holds one band of `bandRows` rows at a time, each handed to `sink` when done).
+void renderRows(Framebuffer& fb, const FrameParams& params, const fractal::Volume* volume,
+                const RenderOptions& options, RenderStats* stats, int bandRows, const BandSink* sink)
 {
     const auto wall0 = std::chrono::steady_clock::now();
     const unsigned long long tsc0 = __rdtsc();
@@ -512,7 +522,10 @@ void renderFrameInto(Framebuffer& fb, const FrameParams& params, const fractal::
         inside = tracer->isInside(*ctx, Vec3f(camera.position()));
     }
 
-    fb.reshape(rs.width, rs.height, Framebuffer::Uninitialised{}); // tiles write every value
+    // Whole tile rows per band, so that a band's tiles are the frame's tiles.
+    const int rowsPerBand =
+        sink ? std::max(kTileSize, (bandRows + kTileSize - 1) / kTileSize * kTileSize) : rs.height;
+    fb.reshape(rs.width, std::min(rowsPerBand, rs.height), Framebuffer::Uninitialised{}); // tiles write every value
     std::unique_ptr<DirectTracer> refiner;
     if (rs.refine && boxes > 0) {
         VolumeParams vp = params.volume;
@@ -522,8 +535,8 @@ void renderFrameInto(Framebuffer& fb, const FrameParams& params, const fractal::
     const bool adaptive = usesAdaptiveSampling(rs);
     PixelSums sums(adaptive ? fb.pixelCount() : 0);
     const auto* packets = dynamic_cast<const Accelerator*>(tracer);
-    const FrameJob job{params, camera, *tracer, refiner.get(), shader, packets, fb, inside, stats != nullptr,
-                       adaptive ? &sums : nullptr, float(std::exp2(rs.exposure))};
+    FrameJob job{params,         camera, *tracer, refiner.get(), shader, packets, fb, 0, inside,
+                 stats != nullptr, adaptive ? &sums : nullptr, float(std::exp2(rs.exposure))};
     const int tilesX = (rs.width + kTileSize - 1) / kTileSize;
     const int tilesY = (rs.height + kTileSize - 1) / kTileSize;
     const int tileCount = tilesX * tilesY;
@@ -573,7 +586,18 @@ void renderFrameInto(Framebuffer& fb, const FrameParams& params, const fractal::
         traced.boxes += ctx->counters.boxes;
         traced.steps += ctx->counters.steps;
     };
-    tbb::parallel_for(tbb::blocked_range<int>(0, tileCount, 1), pass);
+    if (sink) {
+        for (int y0 = 0; y0 < rs.height; y0 += rowsPerBand) {
+            const int rows = std::min(rowsPerBand, rs.height - y0);
+            fb.reshape(rs.width, rows, Framebuffer::Uninitialised{}); // keeps the memory
+            job.firstPixel = std::uint64_t(y0) * std::uint64_t(rs.width);
+            const int tileRow0 = y0 / kTileSize, tileRow1 = (y0 + rows + kTileSize - 1) / kTileSize;
+            tbb::parallel_for(tbb::blocked_range<int>(tileRow0 * tilesX, tileRow1 * tilesX, 1), pass);
+            (*sink)(fb, y0);
+        }
+    } else {
+        tbb::parallel_for(tbb::blocked_range<int>(0, tileCount, 1), pass);
+    }
     for (round = 0; round < int(rounds.size()); ++round) {
         refine = pixelsToRefine(sums, rs.width, rs.height, rounds[std::size_t(round)].first,
                                 float(rs.adaptiveThreshold));
@@ -606,6 +630,23 @@ void renderFrameInto(Framebuffer& fb, const FrameParams& params, const fractal::
         stats->boxVisits = traced.boxes;
         stats->marchSteps = traced.steps;
     }
+}
+
+} // namespace
+
+void renderFrameInto(Framebuffer& fb, const FrameParams& params, const fractal::Volume* volume,
+                     const RenderOptions& options, RenderStats* stats)
+{
+    renderRows(fb, params, volume, options, stats, 0, nullptr);
+}
+
+void renderFrameBands(Framebuffer& band, int bandRows, const FrameParams& params, const fractal::Volume* volume,
+                      const RenderOptions& options, const BandSink& sink, RenderStats* stats)
+{
+    if (usesAdaptiveSampling(params.render))
+        throw ValueError("renderFrameBands: adaptive sampling needs the whole frame (renderFrameInto)");
+    if (bandRows < 1) throw ValueError("renderFrameBands: expected a band of at least one row");
+    renderRows(band, params, volume, options, stats, bandRows, &sink);
 }
 
 bool usesAdaptiveSampling(const RenderSettings& rs)

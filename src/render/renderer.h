@@ -127,6 +127,23 @@ Framebuffer renderFrame(const FrameParams& params, const fractal::Volume* volume
 void renderFrameInto(Framebuffer& fb, const FrameParams& params, const fractal::Volume* volume,
                      const RenderOptions& options = {}, RenderStats* stats = nullptr);
 
+/// Receives each band of a frame rendered by renderFrameBands: `band` holds rows
+/// [y0, y0 + band.height) of the frame (band.width == the frame's width).
+using BandSink = std::function<void(const Framebuffer& band, int y0)>;
+
+/// renderFrameInto a band of rows at a time, top to bottom: `band` is reshaped to
+/// hold `bandRows` rows (rounded up to whole tiles; the last band may hold fewer),
+/// rendered, and handed to `sink` before the next band reuses its memory. The
+/// pixels are renderFrameInto's, bit for bit (the same tiles; samples are seeded by
+/// the pixel's place in the frame). A writer that streams the bands to a file
+/// needs a band's memory instead of the frame's: 60 bytes a pixel, 124 MB at
+/// 1920×1080, whose first touch on this kind of virtual machine cost 11 % of the
+/// classic still's CPU. Throws ValueError with adaptive sampling (its rounds read
+/// the whole frame) and what renderFrameInto throws; an exception from `sink`
+/// ends the render.
+void renderFrameBands(Framebuffer& band, int bandRows, const FrameParams& params, const fractal::Volume* volume,
+                      const RenderOptions& options, const BandSink& sink, RenderStats* stats = nullptr);
+
 /// Staging memory of writeExr (the interleaved pixels in the file's types), kept by a
 /// caller that writes many frames so that each write reuses it.
 struct ExrScratch {
@@ -149,6 +166,31 @@ void writeExr(const std::string& path, const Framebuffer& fb,
 void writeExr(const std::string& path, const Framebuffer& fb, const OutputSettings& output,
               const std::vector<std::pair<std::string, std::string>>& stringAttributes, int frame,
               ExrScratch* scratch = nullptr);
+
+/// writeExr a band of rows at a time (renderFrameBands' sink): the file is opened
+/// with its header at construction, takes each band in order (write), and appears
+/// at `path` when finish() succeeds. `lateAttributes` (key, width) are string
+/// attributes "hamilton:<key>" known only at the end (the render's time): the
+/// header holds `width` spaces for each, and finish() writes the value there,
+/// right-aligned. The pixels are writeExr's of the whole frame, bit for bit (the
+/// same conversion per channel; writeExr is one band). Throws as writeExr.
+class ExrStream {
+public:
+    ExrStream(const std::string& path, int width, int height, const OutputSettings& output,
+              const std::vector<std::pair<std::string, std::string>>& stringAttributes, int frame,
+              const std::vector<std::pair<std::string, int>>& lateAttributes = {}, ExrScratch* scratch = nullptr);
+    ~ExrStream();
+    ExrStream(const ExrStream&) = delete;
+    ExrStream& operator=(const ExrStream&) = delete;
+    /// Rows [y0, y0 + band.height) of the frame (band.width its width).
+    void write(const Framebuffer& band, int y0);
+    /// Once every row is written: the late attributes' values (key, value), then the rename.
+    void finish(const std::vector<std::pair<std::string, std::string>>& lateValues = {});
+
+private:
+    struct Impl;
+    std::unique_ptr<Impl> mImpl;
+};
 
 /// Whether these settings refine pixels adaptively (render.adaptive_threshold > 0
 /// and render.max_samples above render.samples).

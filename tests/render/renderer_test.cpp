@@ -16,7 +16,9 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <filesystem>
 #include <map>
 
@@ -90,6 +92,103 @@ TEST(Exr, ChannelsTypesCompressionAndAttributes)
         compared += fb.plane(Channel::A)[i] > 0;
     }
     EXPECT_GT(compared, 100);
+}
+
+/// A scene whose samples draw on every per-pixel sequence: several camera samples,
+/// a lens, a soft light and ambient occlusion, at a size that is no multiple of a tile.
+FrameParams seededScene()
+{
+    FrameParams p = smallScene(70, 53);
+    p.render.samples = 3;
+    p.render.shadows = true;
+    p.render.shadowSamples = 2;
+    p.render.ambientOcclusion = 2;
+    p.lights[0].radius = 0.4;
+    p.camera.aperture = 0.05;
+    return p;
+}
+
+TEST(Renderer, BandsHoldTheWholeFramesPixelsBitForBit)
+{
+    // renderFrameBands renders the frame's own tiles, and a pixel's samples are
+    // seeded by its place in the frame, not in the band.
+    const fractal::Volume vol = sphereVolume(1.0, {0, 0, 0});
+    const FrameParams p = seededScene();
+    const Framebuffer whole = renderFrame(p, &vol);
+    for (int bandRows : {1, 16, 40, 64, 500}) {
+        SCOPED_TRACE(bandRows);
+        const int expected = std::min(p.render.height, (bandRows + 15) / 16 * 16); // whole tile rows
+        Framebuffer assembled(p.render.width, p.render.height);
+        Framebuffer band;
+        int nextRow = 0;
+        renderFrameBands(band, bandRows, p, &vol, {}, [&](const Framebuffer& b, int y0) {
+            EXPECT_EQ(y0, nextRow);
+            EXPECT_EQ(b.width, p.render.width);
+            EXPECT_EQ(b.height, std::min(expected, p.render.height - y0));
+            for (int c = 0; c < kChannelCount; ++c)
+                for (int y = 0; y < b.height; ++y)
+                    for (int x = 0; x < b.width; ++x)
+                        assembled.planes[c][assembled.index(x, y0 + y)] = b.planes[c][b.index(x, y)];
+            nextRow = y0 + b.height;
+        });
+        EXPECT_EQ(nextRow, p.render.height);
+        EXPECT_TRUE(assembled.isIdentical(whole));
+    }
+    FrameParams adaptive = p;
+    adaptive.render.adaptiveThreshold = 0.05;
+    Framebuffer band;
+    EXPECT_THROW(renderFrameBands(band, 16, adaptive, &vol, {}, [](const Framebuffer&, int) {}), ValueError);
+}
+
+TEST(Exr, AStreamedFrameIsTheWholeFramesFile)
+{
+    // The same pixels and attributes as writeExr of the whole frame, the late
+    // attribute filled in right-aligned; a stream never finished leaves nothing.
+    const fractal::Volume vol = sphereVolume(1.0, {0, 0, 0});
+    const FrameParams p = seededScene();
+    const std::string dir = outputDir() + "/streamed";
+    std::filesystem::remove_all(dir);
+    const std::string wholePath = dir + "/whole.exr", streamedPath = dir + "/streamed.exr";
+    const std::vector<std::pair<std::string, std::string>> attributes = {{"scene", "sphere.toml"}};
+    writeExr(wholePath, renderFrame(p, &vol), attributes, 7);
+    {
+        ExrStream exr(streamedPath, p.render.width, p.render.height, OutputSettings{}, attributes, 7,
+                      {{"render_seconds", 12}});
+        Framebuffer band;
+        renderFrameBands(band, 16, p, &vol, {}, [&](const Framebuffer& b, int y0) { exr.write(b, y0); });
+        EXPECT_FALSE(std::filesystem::exists(streamedPath)); // not before finish
+        exr.finish({{"render_seconds", "1.250"}});
+    }
+    const auto read = [](const std::string& path, OIIO::ImageSpec* spec) {
+        auto in = OIIO::ImageInput::open(path);
+        EXPECT_TRUE(in) << OIIO::geterror();
+        if (!in) return std::vector<float>();
+        *spec = in->spec();
+        std::vector<float> pixels(std::size_t(spec->width) * spec->height * spec->nchannels);
+        EXPECT_TRUE(in->read_image(0, 0, 0, spec->nchannels, OIIO::TypeDesc::FLOAT, pixels.data()));
+        return pixels;
+    };
+    OIIO::ImageSpec wholeSpec, streamedSpec;
+    const std::vector<float> a = read(wholePath, &wholeSpec), b = read(streamedPath, &streamedSpec);
+    ASSERT_EQ(a.size(), b.size());
+    EXPECT_EQ(std::memcmp(a.data(), b.data(), a.size() * sizeof(float)), 0);
+    EXPECT_EQ(streamedSpec.channelnames, wholeSpec.channelnames);
+    EXPECT_EQ(streamedSpec.get_int_attribute("hamilton:frame", -1), 7);
+    EXPECT_EQ(streamedSpec.get_string_attribute("hamilton:scene"), "sphere.toml");
+    EXPECT_EQ(streamedSpec.get_string_attribute("hamilton:render_seconds"), "       1.250");
+
+    // Rows out of order are refused; a stream destroyed unfinished leaves no file.
+    const std::string abandoned = dir + "/abandoned.exr";
+    {
+        ExrStream exr(abandoned, p.render.width, p.render.height, OutputSettings{}, attributes, 7);
+        Framebuffer band(p.render.width, 16);
+        EXPECT_THROW(exr.write(band, 16), ValueError);
+        exr.write(band, 0);
+    }
+    EXPECT_FALSE(std::filesystem::exists(abandoned));
+    int files = 0;
+    for (const auto& entry : std::filesystem::directory_iterator(dir)) files += entry.is_regular_file();
+    EXPECT_EQ(files, 2); // whole.exr and streamed.exr: no temporary left
 }
 
 TEST(Renderer, SameImageForOneAndTwoThreads)
