@@ -194,9 +194,6 @@ std::ostream& operator<<(std::ostream& os, const BatchSummary& s)
 
 namespace {
 
-/// Rows per band of a streamed EXR frame (renderFrameBands): 4 tile rows, 7.4 MB
-/// of framebuffer at 1920 pixels a row instead of 124 MB for the frame.
-constexpr int kBandRows = 64;
 /// hamilton:render_seconds is written right-aligned in this many characters, so that
 /// a streamed frame's header holds its place until the render's end.
 constexpr int kRenderSecondsWidth = 12;
@@ -281,11 +278,16 @@ BatchSummary renderBatch(const Scene& scene, const BatchOptions& options)
             // Refused before any work: what the loader could not see (frames outside
             // the animation range) and what does not fit in memory.
             validateFrame(scene, params);
-            render::checkFrameMemory(params);
             render::checkFrameOutput(imagePath, params.render.width, params.render.height);
             if (!previewPath.empty())
                 render::checkFrameOutput(previewPath, params.render.width, params.render.height);
             if (!vdbPath.empty()) checkOutputPath(vdbPath);
+            // An EXR with nothing else to make from the whole frame (no preview, no
+            // adaptive rounds) is streamed: each band of rows goes to the file as
+            // soon as it is rendered, so the frame never needs 60 bytes a pixel of
+            // memory (DESIGN.md section 7). Its render time is known at the end.
+            const bool streamed = render::isStreamedFrame(params, imagePath, !previewPath.empty());
+            render::checkFrameMemory(params, streamed);
 
             // A request to stop (SIGINT, SIGTERM) reaches into the build and the
             // render (util/interrupt.h): the frame is abandoned, its temporaries go.
@@ -325,14 +327,6 @@ BatchSummary renderBatch(const Scene& scene, const BatchOptions& options)
                 if (!previewPath.empty())
                     attributes.emplace_back("preview",
                                             std::filesystem::absolute(previewPath).lexically_normal().string());
-                // An EXR with nothing else to make from the whole frame (no preview, no
-                // adaptive rounds) is streamed: each band of rows goes to the file as
-                // soon as it is rendered, so the frame never needs 60 bytes a pixel of
-                // memory (DESIGN.md section 7). Its render time is known at the end.
-                const bool streamed =
-                    image::frameFormat(imagePath, params.render.width, params.render.height).encoding ==
-                        image::Encoding::Layers &&
-                    previewPath.empty() && !render::usesAdaptiveSampling(params.render);
                 std::shared_ptr<render::ExrStream> exr;
                 if (streamed)
                     exr = std::make_shared<render::ExrStream>(imagePath, params.render.width, params.render.height,
@@ -345,7 +339,7 @@ BatchSummary renderBatch(const Scene& scene, const BatchOptions& options)
                 double bandWriteSeconds = 0, bandWriteCpu = 0;
                 const fractal::Volume* renderVolume = options.direct ? nullptr : &*volume;
                 if (streamed) {
-                    render::renderFrameBands(fb, kBandRows, params, renderVolume, renderOptions,
+                    render::renderFrameBands(fb, render::kStreamBandRows, params, renderVolume, renderOptions,
                                              [&](const render::Framebuffer& band, int y0) {
                                                  const Clock::time_point w0 = Clock::now();
                                                  const double c0 = processCpuSeconds();

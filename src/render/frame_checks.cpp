@@ -21,21 +21,30 @@ std::size_t bytesPerPixel(bool adaptive)
 
 } // namespace
 
-std::size_t frameMemoryBytes(int width, int height, bool adaptive)
+bool isStreamedFrame(const FrameParams& params, const std::string& imagePath, bool withPreview)
 {
-    const std::size_t pixels = std::size_t(std::max(width, 0)) * std::size_t(std::max(height, 0));
-    return pixels * bytesPerPixel(adaptive);
+    return !withPreview && !usesAdaptiveSampling(params.render) &&
+           image::frameFormat(imagePath, params.render.width, params.render.height).encoding ==
+               image::Encoding::Layers;
 }
 
-void checkFrameMemory(const FrameParams& params)
+std::size_t frameMemoryBytes(int width, int height, bool adaptive, bool streamed)
+{
+    const int rows = streamed ? std::min(height, kStreamBandRows) : height;
+    const std::size_t pixels = std::size_t(std::max(width, 0)) * std::size_t(std::max(rows, 0));
+    return pixels * bytesPerPixel(adaptive && !streamed);
+}
+
+void checkFrameMemory(const FrameParams& params, bool streamed)
 {
     const RenderSettings& rs = params.render;
-    const bool adaptive = usesAdaptiveSampling(rs);
-    const std::size_t bytes = frameMemoryBytes(rs.width, rs.height, adaptive);
+    const bool adaptive = usesAdaptiveSampling(rs) && !streamed;
+    const std::size_t bytes = frameMemoryBytes(rs.width, rs.height, adaptive, streamed);
     const std::size_t limit = fractal::memoryLimitBytes(params.volume);
     if (bytes <= limit) return;
     throw ResourceError("render: a " + std::to_string(rs.width) + "x" + std::to_string(rs.height) +
-                        " frame needs about " + formatBytes(double(bytes)) + " (" +
+                        (streamed ? " frame, streamed " + std::to_string(kStreamBandRows) + " rows at a time," : " frame") +
+                        " needs about " + formatBytes(double(bytes)) + " (" +
                         std::to_string(bytesPerPixel(adaptive)) + " bytes per pixel: the framebuffer's layers" +
                         (adaptive ? ", the EXR buffer and adaptive sampling's sums" : " and the EXR buffer") +
                         "), above the limit of " +

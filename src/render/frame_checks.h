@@ -15,15 +15,25 @@ namespace hamilton::render {
 /// Bytes per pixel of the interleaved EXR buffer (the file's own channel types).
 std::size_t exrPixelBytes();
 
+/// Rows of a band when a frame is streamed (renderFrameBands, ExrStream): 4 tile
+/// rows, 7.4 MB of framebuffer at 1920 pixels a row instead of 124 MB for the frame.
+inline constexpr int kStreamBandRows = 64;
+
+/// Whether a batch streams the frame to `imagePath` a band of rows at a time: the
+/// file is EXR, no preview is made from the frame (`withPreview` false) and there
+/// are no adaptive rounds (they read the whole frame).
+bool isStreamedFrame(const FrameParams& params, const std::string& imagePath, bool withPreview);
+
 /// Bytes a width × height frame holds at its peak: the framebuffer's float
 /// planes and the interleaved EXR buffer they are written through, plus the
-/// per-pixel sums adaptive sampling keeps when `adaptive` (renderer.h).
-std::size_t frameMemoryBytes(int width, int height, bool adaptive = false);
+/// per-pixel sums adaptive sampling keeps when `adaptive` (renderer.h); for a
+/// `streamed` frame, those of one band of kStreamBandRows rows.
+std::size_t frameMemoryBytes(int width, int height, bool adaptive = false, bool streamed = false);
 
 /// Throws ResourceError when frameMemoryBytes(render.width, render.height,
-/// adaptive sampling on) exceeds the memory limit (volume.memory_limit, or half the physical memory:
-/// fractal::memoryLimitBytes), naming both in GiB.
-void checkFrameMemory(const FrameParams& params);
+/// adaptive sampling on, `streamed`) exceeds the memory limit (volume.memory_limit,
+/// or half the physical memory: fractal::memoryLimitBytes), naming both in GiB.
+void checkFrameMemory(const FrameParams& params, bool streamed = false);
 
 /// Throws IoError when `path` cannot receive a width × height frame: a directory,
 /// a device or pipe (util/atomic_file.h), or a format that cannot hold it

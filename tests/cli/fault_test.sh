@@ -77,12 +77,20 @@ grep -q "(3 rendered, 0 skipped)" err.txt || fail "resume did not re-render the 
 # 3. Runaway and impossible requests are refused at once, before any output.
 "$bin" render tiny.toml --frames 1-1000000000 --output never/f.####.exr > /dev/null 2> err.txt; rc=$?
 expect_rc 2 "asks for more than 1000000 frames" "a runaway frame list"
-"$bin" render tiny.toml --frames 1 --set render.width=65536 --set render.height=65536 \
-  --output never/f.####.exr > /dev/null 2> err.txt; rc=$?
+# A preview is made from the whole frame, so this EXR is not streamed (DESIGN.md §7):
 # 65536² pixels × (15 float planes × 4 B + the EXR buffer's 7 half channels × 2 B) = 2^32 × 74 B = 296 GiB.
+"$bin" render tiny.toml --frames 1 --set render.width=65536 --set render.height=65536 \
+  --set 'output.preview="never/p.####.png"' --output never/f.####.exr > /dev/null 2> err.txt; rc=$?
 expect_rc 2 "a 65536x65536 frame needs about 296.00 GiB (74 bytes per pixel" "an image too big for memory"
 grep -q "bad_alloc\|internal error" err.txt && fail "a huge image still ends as an internal error"
 [ ! -e never ] || fail "a refused request created output"
+# Streamed, the same frame needs one band of 64 rows: 65536 × 64 × 74 B = 296 MiB,
+# refused under a 0.1 GiB limit (and accepted under the default one).
+"$bin" render tiny.toml --frames 1 --set render.width=65536 --set render.height=65536 \
+  --set volume.memory_limit=0.1 --output never/f.####.exr > /dev/null 2> err.txt; rc=$?
+expect_rc 2 "a 65536x65536 frame, streamed 64 rows at a time, needs about 296.0 MiB (74 bytes per pixel" \
+  "a streamed band too big for memory"
+[ ! -e never ] || fail "a refused streamed request created output"
 
 # 4. Outputs that cannot be written as asked are refused before rendering.
 mkdir -p adir

@@ -410,5 +410,25 @@ TEST(FrameMemory, AdaptiveSamplingCountsItsSums)
     }
 }
 
+TEST(FrameMemory, AStreamedFrameCountsOneBand)
+{
+    // A streamed EXR frame holds one band of kStreamBandRows rows: a frame far above
+    // the limit whole fits streamed, and the estimate is exactly the band's.
+    EXPECT_EQ(frameMemoryBytes(1000, 5000, false, true), frameMemoryBytes(1000, kStreamBandRows, false, false));
+    EXPECT_EQ(frameMemoryBytes(1000, 10, false, true), frameMemoryBytes(1000, 10, false, false));
+    FrameParams p;
+    p.render.width = 20000;
+    p.render.height = 20000;
+    p.volume.memoryLimitGiB = 1.0;
+    EXPECT_THROW(checkFrameMemory(p, false), ResourceError); // 42 GB whole
+    EXPECT_NO_THROW(checkFrameMemory(p, true));               // 95 MB a band
+    EXPECT_TRUE(isStreamedFrame(p, "out/f.0001.exr", false));
+    EXPECT_FALSE(isStreamedFrame(p, "out/f.0001.exr", true)); // a preview reads the whole frame
+    EXPECT_FALSE(isStreamedFrame(p, "out/f.0001.png", false));
+    p.render.adaptiveThreshold = 0.01;
+    p.render.maxSamples = 16;
+    EXPECT_FALSE(isStreamedFrame(p, "out/f.0001.exr", false)); // adaptive rounds read the whole frame
+}
+
 } // namespace
 } // namespace hamilton::render
