@@ -198,6 +198,19 @@ namespace {
 /// a streamed frame's header holds its place until the render's end.
 constexpr int kRenderSecondsWidth = 12;
 
+/// Whether a frame reads or writes the `iterations` grid: palette colouring reads
+/// it at the hits, an EXR with the iterations layer stores it, and a --vdb frame
+/// (`withVdb`) writes it. Otherwise the build skips it (its leaves, their copies
+/// and their surface samples: 13 % of the RGBA + Z sweep frame's build) and nothing
+/// written changes.
+bool needsIterationsGrid(const FrameParams& params, const std::string& imagePath, bool withVdb)
+{
+    if (withVdb || params.material.colorMode == ColorMode::Palette) return true;
+    const bool layered = image::frameFormat(imagePath, params.render.width, params.render.height).encoding ==
+                         image::Encoding::Layers;
+    return layered && ((params.output.layers >> unsigned(ExrLayer::Iterations)) & 1u);
+}
+
 } // namespace
 
 BatchSummary renderBatch(const Scene& scene, const BatchOptions& options)
@@ -295,8 +308,9 @@ BatchSummary renderBatch(const Scene& scene, const BatchOptions& options)
                 const bool needVolume = !options.direct || !vdbPath.empty();
                 // The fog grid is only written, never rendered: build it for --vdb frames only.
                 const bool needDensity = !vdbPath.empty();
+                const bool needIterations = needsIterationsGrid(params, imagePath, !vdbPath.empty());
                 if (needVolume && !(volume && volumeParams && isSameVolume(*volumeParams, params) &&
-                                    (volume->density || !needDensity))) {
+                                    (volume->density || !needDensity) && (volume->iterations || !needIterations))) {
                     if (!pending.isActive()) progress.update(0, "build");
                     sceneCache.clear(); // free the old grids (and the scene over them) before
                     volume.reset();     // building the new ones
@@ -304,6 +318,7 @@ BatchSummary renderBatch(const Scene& scene, const BatchOptions& options)
                     const double cpu = processCpuSeconds();
                     fractal::BuildOptions build;
                     build.buildDensity = needDensity;
+                    build.buildIterations = needIterations;
                     build.orbitTrap = fractal::orbitTrapFor(params.material); // the orbit_trap grid, when coloured by it
                     volume = fractal::buildVolume(params.fractal, params.volume, build);
                     summary.buildSeconds += secondsSince(start);

@@ -219,6 +219,34 @@ TEST(Batch, AFrameInABatchIsIdenticalToTheFrameAlone)
     EXPECT_FALSE(fs::exists(frameFile(dir, 4)));
 }
 
+TEST(Batch, ALayerSubsetHasTheEveryLayerFramesPixels)
+{
+    // RGBA + Z alone: with flat colour the build skips the iterations grid, which
+    // nothing written reads; with palette colouring the colour needs it. Either way
+    // the channels are those of the every-layer frame, bit for bit.
+    for (const char* colour : {"flat", "palette"}) {
+        SCOPED_TRACE(colour);
+        const std::string dir = makeDir(std::string("subset-") + colour);
+        const std::string mode = std::string("material.color_mode=\"") + colour + "\"";
+        const std::string palette = "material.palette=[[0.9, 0.35, 0.1], [0.35, 0.55, 0.8]]";
+        batch::renderBatch(loadScene(dir + "/scene.toml", {mode, palette}), quietOptions({2}));
+        const std::vector<float> all = readPixels(frameFile(dir, 2));
+        batch::renderBatch(loadScene(dir + "/scene.toml", {mode, palette, "output.layers=[\"rgba\", \"z\"]",
+                                                           "output.image=\"sub/julia.####.exr\""}),
+                           quietOptions({2}));
+        const std::vector<float> sub = readPixels(dir + "/sub/julia.0002.exr");
+        ASSERT_EQ(all.size(), 64u * 48u * 15u);
+        ASSERT_EQ(sub.size(), 64u * 48u * 5u);
+        int differing = 0, covered = 0;
+        for (std::size_t i = 0; i < 64u * 48u; ++i) {
+            for (std::size_t c = 0; c < 5; ++c) differing += std::memcmp(&all[i * 15 + c], &sub[i * 5 + c], 4) != 0;
+            covered += sub[i * 5 + 3] > 0;
+        }
+        EXPECT_EQ(differing, 0);
+        EXPECT_GT(covered, 100); // the set is in the picture
+    }
+}
+
 TEST(Batch, OverlappedWritesGiveTheFilesAndLinesOfWritesInTurn)
 {
     // Frame N's EXR is written while frame N+1's volume builds (overlapWrites), or in
