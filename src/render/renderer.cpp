@@ -111,8 +111,8 @@ struct FrameJob {
     const DirectTracer* refiner; ///< non-null: refine volume hits with the analytic estimate
     const Shader& shader;
     const Accelerator* packets; ///< non-null: primary rays go to it in packets of 8
-    Framebuffer& fb;     ///< rows [firstRow, firstRow + fb.height) of the frame
-    std::uint64_t firstPixel; ///< the frame's index of fb's first pixel (firstRow · width)
+    Framebuffer& fb;          ///< the frame, or the band of its rows being rendered
+    std::uint64_t firstPixel; ///< the frame's index of fb's first pixel (first row · width)
     bool cameraInside;
     bool timing;
     /// Adaptive sampling: every pixel's sums, kept between rounds (null when off).
@@ -535,8 +535,8 @@ void renderRows(Framebuffer& fb, const FrameParams& params, const fractal::Volum
     const bool adaptive = usesAdaptiveSampling(rs);
     PixelSums sums(adaptive ? fb.pixelCount() : 0);
     const auto* packets = dynamic_cast<const Accelerator*>(tracer);
-    FrameJob job{params,         camera, *tracer, refiner.get(), shader, packets, fb, 0, inside,
-                 stats != nullptr, adaptive ? &sums : nullptr, float(std::exp2(rs.exposure))};
+    FrameJob job{params, camera, *tracer, refiner.get(), shader, packets, fb, 0, inside, stats != nullptr,
+                 adaptive ? &sums : nullptr, float(std::exp2(rs.exposure))};
     const int tilesX = (rs.width + kTileSize - 1) / kTileSize;
     const int tilesY = (rs.height + kTileSize - 1) / kTileSize;
     const int tileCount = tilesX * tilesY;
