@@ -20,6 +20,8 @@
 #include "util/error.h"
 
 #include <cmath>
+#include <type_traits>
+#include <xmmintrin.h>
 #include <cstring>
 #include <string>
 
@@ -97,6 +99,31 @@ void evaluateWholeSubBlock(const BuildContext& ctx, const KernelParams<T>& kerne
     evaluateSubBlockPoints(ctx, kernel, origin, res, stats);
     const float bg = ctx.bandF;
     const int x0 = origin.x() & 7, y0 = origin.y() & 7, z0 = origin.z() & 7;
+    if constexpr (std::is_same_v<T, float>) {
+        // Four voxels (one z row, 4 lanes) at a time: the same compares and selects
+        // (ordered: NaN is neither active nor below), the mask bits by movemask.
+        const __m128 bgV = _mm_set1_ps(bg), negBgV = _mm_set1_ps(-bg), epsV = _mm_set1_ps(ctx.epsilonF);
+        for (int a = 0, l = 0; a < 4; ++a) {
+            uint64_t active = 0, above = 0; // bit 8 y + z of word x0 + a
+            for (int b = 0; b < 4; ++b, l += 4) {
+                const int base = ((x0 + a) << 6) | ((y0 + b) << 3) | z0; // z0 is 0 or 4: 16-byte aligned
+                const __m128 sv = _mm_sub_ps(_mm_load_ps(&res.distance[l]), epsV);
+                const __m128 isActive = _mm_and_ps(_mm_cmplt_ps(sv, bgV), _mm_cmpgt_ps(sv, negBgV));
+                const __m128 below = _mm_cmple_ps(sv, negBgV);
+                __m128 v = _mm_or_ps(_mm_and_ps(isActive, sv), _mm_andnot_ps(isActive, bgV));
+                v = _mm_or_ps(_mm_and_ps(below, negBgV), _mm_andnot_ps(below, v));
+                _mm_store_ps(&leaf.values[base], v);
+                _mm_store_ps(&leaf.iterations[base], _mm_load_ps(&res.smoothIterations[l]));
+                if (ctx.buildOrbitTrap) _mm_store_ps(&leaf.orbitTrap[base], _mm_load_ps(&res.orbitTrap[l]));
+                const int bit = ((y0 + b) << 3) | z0;
+                active |= uint64_t(_mm_movemask_ps(isActive)) << bit;
+                above |= uint64_t(~_mm_movemask_ps(below) & 0xf) << bit;
+            }
+            leaf.active.template getWord<uint64_t>(x0 + a) |= active;
+            notInside.template getWord<uint64_t>(x0 + a) |= above;
+        }
+        return;
+    }
     for (int a = 0, l = 0; a < 4; ++a) {
         uint64_t active = 0, above = 0; // bit 8 y + z of word x0 + a
         for (int b = 0; b < 4; ++b) {
@@ -197,7 +224,8 @@ Crossings crossingsOf(const float* values, const LeafT::NodeMaskType& active)
     for (int w = 0; w < 8; ++w) {
         on[w] = active.getWord<uint64_t>(w);
         uint64_t n = 0;
-        for (int b = 0; b < 64; ++b) n |= uint64_t(values[64 * w + b] < 0.0f) << b;
+        for (int b = 0; b < 64; b += 4) // s < 0, four at a time (values is 64-byte aligned)
+            n |= uint64_t(_mm_movemask_ps(_mm_cmplt_ps(_mm_load_ps(values + 64 * w + b), _mm_setzero_ps()))) << b;
         neg[w] = n;
     }
     Crossings c;
