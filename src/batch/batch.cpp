@@ -199,15 +199,13 @@ namespace {
 constexpr int kRenderSecondsWidth = 12;
 
 /// Whether a frame reads or writes the `iterations` grid: palette colouring reads
-/// it at the hits, an EXR with the iterations layer stores it, and a --vdb frame
+/// it at the hits, an EXR (`layered`) with the iterations layer stores it, and a --vdb frame
 /// (`withVdb`) writes it. Otherwise the build skips it (its leaves, their copies
 /// and their surface samples: 13 % of the RGBA + Z sweep frame's build) and nothing
 /// written changes.
-bool needsIterationsGrid(const FrameParams& params, const std::string& imagePath, bool withVdb)
+bool needsIterationsGrid(const FrameParams& params, bool layered, bool withVdb)
 {
     if (withVdb || params.material.colorMode == ColorMode::Palette) return true;
-    const bool layered = image::frameFormat(imagePath, params.render.width, params.render.height).encoding ==
-                         image::Encoding::Layers;
     return layered && ((params.output.layers >> unsigned(ExrLayer::Iterations)) & 1u);
 }
 
@@ -291,7 +289,10 @@ BatchSummary renderBatch(const Scene& scene, const BatchOptions& options)
             // Refused before any work: what the loader could not see (frames outside
             // the animation range) and what does not fit in memory.
             validateFrame(scene, params);
-            render::checkFrameOutput(imagePath, params.render.width, params.render.height);
+            // The image's format, asked of OpenImageIO once for the frame.
+            const image::FrameFormat format =
+                render::checkFrameOutput(imagePath, params.render.width, params.render.height);
+            const bool layered = format.encoding == image::Encoding::Layers;
             if (!previewPath.empty())
                 render::checkFrameOutput(previewPath, params.render.width, params.render.height);
             if (!vdbPath.empty()) checkOutputPath(vdbPath);
@@ -299,7 +300,7 @@ BatchSummary renderBatch(const Scene& scene, const BatchOptions& options)
             // adaptive rounds) is streamed: each band of rows goes to the file as
             // soon as it is rendered, so the frame never needs 60 bytes a pixel of
             // memory (DESIGN.md section 7). Its render time is known at the end.
-            const bool streamed = render::isStreamedFrame(params, imagePath, !previewPath.empty());
+            const bool streamed = render::isStreamedFrame(params, format, !previewPath.empty());
             render::checkFrameMemory(params, streamed);
 
             // A request to stop (SIGINT, SIGTERM) reaches into the build and the
@@ -308,7 +309,7 @@ BatchSummary renderBatch(const Scene& scene, const BatchOptions& options)
                 const bool needVolume = !options.direct || !vdbPath.empty();
                 // The fog grid is only written, never rendered: build it for --vdb frames only.
                 const bool needDensity = !vdbPath.empty();
-                const bool needIterations = needsIterationsGrid(params, imagePath, !vdbPath.empty());
+                const bool needIterations = needsIterationsGrid(params, layered, !vdbPath.empty());
                 if (needVolume && !(volume && volumeParams && isSameVolume(*volumeParams, params) &&
                                     (volume->density || !needDensity) && (volume->iterations || !needIterations))) {
                     if (!pending.isActive()) progress.update(0, "build");
@@ -389,11 +390,10 @@ BatchSummary renderBatch(const Scene& scene, const BatchOptions& options)
                 // frame reuses this volume (nothing to overlap with).
                 const bool last = frame == frames.back();
                 const auto write = [&fb, &exrScratch, params, imagePath, previewPath, attributes, frame, exr,
-                                    renderTime] {
+                                    renderTime, layered] {
                     if (exr) {
                         exr->finish({renderTime}); // its rows are in the file: the header's time, the rename
-                    } else if (image::frameFormat(imagePath, fb.width, fb.height).encoding ==
-                               image::Encoding::Layers) {
+                    } else if (layered) {
                         render::writeExr(imagePath, fb, params.output, attributes, frame, &exrScratch);
                     } else {
                         // Formats without layers get the beauty; the frame number goes with the

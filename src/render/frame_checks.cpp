@@ -21,11 +21,9 @@ std::size_t bytesPerPixel(bool adaptive)
 
 } // namespace
 
-bool isStreamedFrame(const FrameParams& params, const std::string& imagePath, bool withPreview)
+bool isStreamedFrame(const FrameParams& params, const image::FrameFormat& format, bool withPreview)
 {
-    return !withPreview && !usesAdaptiveSampling(params.render) &&
-           image::frameFormat(imagePath, params.render.width, params.render.height).encoding ==
-               image::Encoding::Layers;
+    return !withPreview && !usesAdaptiveSampling(params.render) && format.encoding == image::Encoding::Layers;
 }
 
 std::size_t frameMemoryBytes(int width, int height, bool adaptive, bool streamed)
@@ -51,10 +49,10 @@ void checkFrameMemory(const FrameParams& params, bool streamed)
                         formatBytes(double(limit)) + " (volume.memory_limit; default half the physical memory)");
 }
 
-void checkFrameOutput(const std::string& path, int width, int height)
+image::FrameFormat checkFrameOutput(const std::string& path, int width, int height)
 {
     checkOutputPath(path);
-    (void)image::frameFormat(path, width, height);
+    return image::frameFormat(path, width, height);
 }
 
 } // namespace hamilton::render

@@ -6,6 +6,7 @@
 /// built or rendered, not after (std::bad_alloc, a writer that fails at the end).
 
 #include "core/params.h"
+#include "image/encode.h"
 
 #include <cstddef>
 #include <string>
@@ -19,10 +20,11 @@ std::size_t exrPixelBytes();
 /// rows, 7.4 MB of framebuffer at 1920 pixels a row instead of 124 MB for the frame.
 inline constexpr int kStreamBandRows = 64;
 
-/// Whether a batch streams the frame to `imagePath` a band of rows at a time: the
-/// file is EXR, no preview is made from the frame (`withPreview` false) and there
-/// are no adaptive rounds (they read the whole frame).
-bool isStreamedFrame(const FrameParams& params, const std::string& imagePath, bool withPreview);
+/// Whether a batch streams the frame a band of rows at a time to a file of `format`
+/// (checkFrameOutput's): the file is EXR (every layer), no preview is made from the
+/// frame (`withPreview` false) and there are no adaptive rounds (they read the
+/// whole frame).
+bool isStreamedFrame(const FrameParams& params, const image::FrameFormat& format, bool withPreview);
 
 /// Bytes a width × height frame holds at its peak: the framebuffer's float
 /// planes and the interleaved EXR buffer they are written through, plus the
@@ -39,7 +41,7 @@ void checkFrameMemory(const FrameParams& params, bool streamed = false);
 /// a device or pipe (util/atomic_file.h), or a format that cannot hold it
 /// (image::frameFormat: no extension, no OpenImageIO writer, no colour, too large).
 /// Any format OpenImageIO writes works: EXR gets every layer, the others the beauty
-/// (image/encode.h).
-void checkFrameOutput(const std::string& path, int width = 0, int height = 0);
+/// (image/encode.h). Returns the format, so that a caller asks OpenImageIO once.
+image::FrameFormat checkFrameOutput(const std::string& path, int width = 0, int height = 0);
 
 } // namespace hamilton::render

@@ -422,12 +422,12 @@ TEST(FrameMemory, AStreamedFrameCountsOneBand)
     p.volume.memoryLimitGiB = 1.0;
     EXPECT_THROW(checkFrameMemory(p, false), ResourceError); // 42 GB whole
     EXPECT_NO_THROW(checkFrameMemory(p, true));               // 95 MB a band
-    EXPECT_TRUE(isStreamedFrame(p, "out/f.0001.exr", false));
-    EXPECT_FALSE(isStreamedFrame(p, "out/f.0001.exr", true)); // a preview reads the whole frame
-    EXPECT_FALSE(isStreamedFrame(p, "out/f.0001.png", false));
+    EXPECT_TRUE(isStreamedFrame(p, image::frameFormat("out/f.0001.exr", 20000, 20000), false));
+    EXPECT_FALSE(isStreamedFrame(p, image::frameFormat("out/f.0001.exr", 20000, 20000), true)); // a preview reads the whole frame
+    EXPECT_FALSE(isStreamedFrame(p, image::frameFormat("out/f.0001.png", 20000, 20000), false));
     p.render.adaptiveThreshold = 0.01;
     p.render.maxSamples = 16;
-    EXPECT_FALSE(isStreamedFrame(p, "out/f.0001.exr", false)); // adaptive rounds read the whole frame
+    EXPECT_FALSE(isStreamedFrame(p, image::frameFormat("out/f.0001.exr", 20000, 20000), false)); // adaptive rounds read the whole frame
 }
 
 } // namespace
