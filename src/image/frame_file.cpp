@@ -267,7 +267,9 @@ FrameStamp readExrStamp(const std::string& path, bool readPixels)
 } // namespace
 
 struct LayerStream::Impl {
-    LayeredImage layout;   ///< size, channels, compression (no pixels)
+    int width = 0, height = 0;
+    std::vector<LayerChannel> channels;
+    std::vector<char> isPlane;  ///< per channel: written from a float plane of its own
     std::size_t pixelBytes = 0; ///< of the interleaved channels
     std::vector<std::pair<std::string, int>> late;
     AtomicOutput out;
@@ -286,12 +288,14 @@ LayerStream::LayerStream(const std::string& path, const LayeredImage& image,
     Imf::Header header(image.width, image.height);
     header.compression() = compressionOf(image.compression, header);
     std::size_t pixelBytes = 0;
+    std::vector<char> isPlane;
     for (std::size_t i = 0; i < image.channels.size(); ++i) {
         const LayerChannel& c = image.channels[i];
         header.channels().insert(c.name, Imf::Channel(c.half ? Imf::HALF : Imf::FLOAT));
         const bool plane = !image.planes.empty() && image.planes[i];
         if (plane && c.half) throw ValueError("writeLayers: half channel " + c.name + " given as a float plane");
         if (!plane) pixelBytes += c.half ? 2 : 4;
+        isPlane.push_back(plane);
     }
     Imf::addCapDate(header, captureDate());
     for (const auto& [key, value] : image.ints) header.insert(key, Imf::IntAttribute(value));
@@ -299,10 +303,10 @@ LayerStream::LayerStream(const std::string& path, const LayeredImage& image,
     for (const auto& [key, width] : lateStrings) header.insert(key, Imf::StringAttribute(std::string(std::size_t(width), ' ')));
     setExrThreads(image.threads);
     mImpl = std::make_unique<Impl>(path);
-    mImpl->layout.width = image.width;
-    mImpl->layout.height = image.height;
-    mImpl->layout.channels = image.channels;
-    mImpl->layout.planes = image.planes; // which channels come as planes
+    mImpl->width = image.width;
+    mImpl->height = image.height;
+    mImpl->channels = image.channels;
+    mImpl->isPlane = std::move(isPlane);
     mImpl->pixelBytes = pixelBytes;
     mImpl->late = std::move(lateStrings);
     try {
@@ -316,10 +320,10 @@ LayerStream::~LayerStream() = default; // unfinished: the temporary goes (Atomic
 
 void LayerStream::writeRows(const LayeredImage& band, int y0)
 {
-    const LayeredImage& layout = mImpl->layout;
+    const Impl& layout = *mImpl;
     const std::string& path = mImpl->out.path();
     if (band.width != layout.width || band.height < 1 || y0 != mImpl->nextRow || y0 + band.height > layout.height ||
-        band.planes.size() != layout.planes.size())
+        (!band.planes.empty() && band.planes.size() != layout.channels.size()))
         throw ValueError("writeLayers: rows " + std::to_string(y0) + "+" + std::to_string(band.height) +
                          " do not continue " + path + " at row " + std::to_string(mImpl->nextRow));
     if (mImpl->pixelBytes > 0 && !band.pixels) throw ValueError("writeLayers: no pixels for " + path);
@@ -330,7 +334,7 @@ void LayerStream::writeRows(const LayeredImage& band, int y0)
     std::size_t offset = 0;
     for (std::size_t i = 0; i < layout.channels.size(); ++i) {
         const LayerChannel& c = layout.channels[i];
-        const bool plane = !layout.planes.empty() && layout.planes[i];
+        const bool plane = layout.isPlane[i];
         if (plane != (!band.planes.empty() && band.planes[i]))
             throw ValueError("writeLayers: channel " + c.name + " changed its layout in " + path);
         if (plane) {
@@ -354,9 +358,9 @@ void LayerStream::writeRows(const LayeredImage& band, int y0)
 void LayerStream::finish(const std::vector<std::pair<std::string, std::string>>& lateValues)
 {
     const std::string& path = mImpl->out.path();
-    if (mImpl->nextRow != mImpl->layout.height)
+    if (mImpl->nextRow != mImpl->height)
         throw ValueError("writeLayers: " + path + " finished at row " + std::to_string(mImpl->nextRow) + " of " +
-                         std::to_string(mImpl->layout.height));
+                         std::to_string(mImpl->height));
     mImpl->file.reset(); // writes the line offsets and closes
     if (!mImpl->late.empty()) {
         // The late strings' values, right-aligned in the spaces the header holds.
