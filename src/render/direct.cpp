@@ -173,7 +173,7 @@ bool hasAvx512()
 
 DirectTracer::DirectTracer(const FractalParams& fractal, const VolumeParams& volume, int maxLanes)
     : mFractal(fractal), mVoxelSize(volume.voxelSize), mEpsilon(fractal.epsilonFor(volume.voxelSize)),
-      mBoundsMin(volume.boundsMin), mBoundsMax(volume.boundsMax)
+      mLogBailout(std::log(fractal.bailout)), mBoundsMin(volume.boundsMin), mBoundsMax(volume.boundsMax)
 {
     if (!(mVoxelSize > 0) || !std::isfinite(mVoxelSize))
         throw ValueError("render: direct mode needs a positive voxel size, got " +
@@ -280,10 +280,15 @@ void DirectTracer::orbits(const Vec3d* p, int count, double bailout2, int* steps
 
 void DirectTracer::signedValues(const Vec3d* p, int count, double* s, double* smooth) const
 {
+    signedValues(p, count, s, smooth, 0xffu);
+}
+
+void DirectTracer::signedValues(const Vec3d* p, int count, double* s, double* smooth, unsigned smoothMask) const
+{
     if (!mBatch) {
         for (int i = 0; i < count; ++i) {
             s[i] = signedValue(p[i]);
-            if (smooth) smooth[i] = fractal::sample(mFractal, p[i]).smoothIterations;
+            if (smooth && ((smoothMask >> i) & 1u)) smooth[i] = fractal::sample(mFractal, p[i]).smoothIterations;
         }
         return;
     }
@@ -292,15 +297,19 @@ void DirectTracer::signedValues(const Vec3d* p, int count, double* s, double* sm
     double zz[8], dd[8];
     orbits(p, count, mFractal.bailout * mFractal.bailout, steps, escaped, zz, dd);
     for (int i = 0; i < count; ++i) {
-        // fractal::iterate's epilogue and signedValue, expression for expression.
+        // fractal::iterate's epilogue and signedValue, expression for expression
+        // (ln|z| once: the same call on the same value; ln R from the constructor,
+        // the same call on the same value too).
         const double zNorm = std::sqrt(zz[i]), dzNorm = std::sqrt(dd[i]);
         double distance = -1.0;
-        if (escaped[i])
-            distance = dzNorm > 0 ? 0.5 * zNorm * std::log(zNorm) / dzNorm : std::numeric_limits<double>::infinity();
+        double logZ = 0.0;
+        if (escaped[i]) {
+            logZ = std::log(zNorm);
+            distance = dzNorm > 0 ? 0.5 * zNorm * logZ / dzNorm : std::numeric_limits<double>::infinity();
+        }
         s[i] = std::max(distance, 0.0) - mEpsilon;
-        if (smooth)
-            smooth[i] = escaped[i] ? double(steps[i]) + 1.0 -
-                                         std::log(std::log(zNorm) / std::log(mFractal.bailout)) / std::log(2.0)
+        if (smooth && ((smoothMask >> i) & 1u))
+            smooth[i] = escaped[i] ? double(steps[i]) + 1.0 - std::log(logZ / mLogBailout) / std::log(2.0)
                                    : double(mFractal.maxIterations) + 1.0;
     }
 }
@@ -369,22 +378,47 @@ double DirectTracer::bisectBatch(const Vec3d& o, const Vec3d& d, double a, doubl
     }
 }
 
-void DirectTracer::fillHitBatch(const Ray& ray, double t, Hit* hit, bool* clamped) const
+namespace {
+/// A hit's seven samples at p: ±h on each axis (the normal's central differences,
+/// in fillHit's order), then p itself (its count).
+void hitSamples(const Vec3d& p, double h, Vec3d* q)
 {
-    const Vec3d p = Vec3d(ray.origin) + Vec3d(ray.direction) * t;
-    const double h = 0.5 * mVoxelSize;
-    // fillHit's seven samples in one batch (two of four without AVX-512).
-    const Vec3d q[7] = {p + Vec3d(h, 0, 0), p - Vec3d(h, 0, 0), p + Vec3d(0, h, 0), p - Vec3d(0, h, 0),
-                        p + Vec3d(0, 0, h), p - Vec3d(0, 0, h), p};
-    double sv[7], smooth[7];
-    signedValues(q, 7, sv, smooth);
+    q[0] = p + Vec3d(h, 0, 0), q[1] = p - Vec3d(h, 0, 0), q[2] = p + Vec3d(0, h, 0);
+    q[3] = p - Vec3d(0, h, 0), q[4] = p + Vec3d(0, 0, h), q[5] = p - Vec3d(0, 0, h);
+    q[6] = p;
+}
+
+/// The normal of the escape-mode values e at a hit's six difference samples, or
+/// `fallback` where that gradient vanishes or is not finite (refine's, direct.h).
+Vec3f escapeNormal(const double* e, const Vec3f& fallback)
+{
+    const Vec3d g(e[0] - e[1], e[2] - e[3], e[4] - e[5]);
+    const double len = length(g);
+    return len > 0 && std::isfinite(len) ? Vec3f(g / len) : fallback;
+}
+} // namespace
+
+void DirectTracer::finishHitFromSamples(const Ray& ray, double t, const Vec3d& p, const double* sv, double smooth,
+                                        Hit* hit, bool* clamped) const
+{
     *clamped = std::any_of(sv, sv + 6, [&](double v) { return v == -mEpsilon; });
     const Vec3d g(sv[0] - sv[1], sv[2] - sv[3], sv[4] - sv[5]);
     const double len = length(g);
     hit->t = float(t);
     hit->position = Vec3f(p);
     hit->normal = len > 0 ? Vec3f(g / len) : -ray.direction;
-    hit->iterations = float(smooth[6]);
+    hit->iterations = float(smooth);
+}
+
+void DirectTracer::fillHitBatch(const Ray& ray, double t, Hit* hit, bool* clamped) const
+{
+    const Vec3d p = Vec3d(ray.origin) + Vec3d(ray.direction) * t;
+    // fillHit's seven samples in one batch (two of four without AVX-512).
+    Vec3d q[7];
+    hitSamples(p, 0.5 * mVoxelSize, q);
+    double sv[7], smooth[7];
+    signedValues(q, 7, sv, smooth, 1u << 6); // the count of the hit itself only
+    finishHitFromSamples(ray, t, p, sv, smooth[6], hit, clamped);
 }
 
 bool DirectTracer::refine(const Ray& ray, double window, Hit* hit) const
@@ -411,17 +445,135 @@ bool DirectTracer::refine(const Ray& ray, double window, Hit* hit) const
     // samples lie in K_N, not the surface's slope (direct.h): the normal is that of
     // the escape-mode value there, continuous across ∂K_N, else the volume's.
     if (clamped) {
-        const Vec3d p(hit->position);
-        const double h = 0.5 * mVoxelSize;
-        const Vec3d q[6] = {p + Vec3d(h, 0, 0), p - Vec3d(h, 0, 0), p + Vec3d(0, h, 0),
-                            p - Vec3d(0, h, 0), p + Vec3d(0, 0, h), p - Vec3d(0, 0, h)};
+        Vec3d q[7];
+        hitSamples(Vec3d(hit->position), 0.5 * mVoxelSize, q);
         double e[6];
         escapeValues(q, 6, e);
-        const Vec3d g(e[0] - e[1], e[2] - e[3], e[4] - e[5]);
-        const double len = length(g);
-        hit->normal = len > 0 && std::isfinite(len) ? Vec3f(g / len) : volumeNormal;
+        hit->normal = escapeNormal(e, volumeNormal);
     }
     return true;
+}
+
+void DirectTracer::refineMany(const Ray* rays, const bool* found, int count, double window, Hit* hits,
+                              bool* refined) const
+{
+    // Fewer than four hits: each on its own (refine's speculative batches take fewer
+    // passes for so few than the lockstep below).
+    int hitCount = 0;
+    for (int i = 0; i < count; ++i) hitCount += found[i];
+    if (!mBatch || hitCount < 4) {
+        for (int i = 0; i < count; ++i) refined[i] = found[i] && refine(rays[i], window, &hits[i]);
+        return;
+    }
+    // Each lane is refine's scalar path, step for step, on its own ray: the ends, the
+    // bisection, the seven samples, the escape-mode normal. Only the batches differ:
+    // one point per hit per batch, so a batch's lanes are all useful.
+    constexpr int kMax = 8;
+    int lane[kMax];
+    Vec3d o[kMax], d[kMax];
+    double a[kMax], b[kMax];
+    int n = 0;
+    for (int i = 0; i < count; ++i) {
+        refined[i] = false;
+        if (!found[i]) continue;
+        lane[n] = i;
+        o[n] = Vec3d(rays[i].origin), d[n] = Vec3d(rays[i].direction);
+        a[n] = std::max(0.0, double(hits[i].t) - window), b[n] = double(hits[i].t) + window;
+        ++n;
+    }
+    // The ends, 2n points in one or two batches; kept are the lanes whose ends have
+    // opposite signs (s(a) > 0 ≥ s(b)).
+    {
+        Vec3d p[2 * kMax];
+        double s[2 * kMax];
+        for (int k = 0; k < n; ++k) p[2 * k] = o[k] + d[k] * a[k], p[2 * k + 1] = o[k] + d[k] * b[k];
+        for (int first = 0; first < 2 * n; first += kMax)
+            signedValues(p + first, std::min(kMax, 2 * n - first), s + first);
+        int kept = 0;
+        for (int k = 0; k < n; ++k) {
+            if (!(s[2 * k] > 0) || s[2 * k + 1] > 0) continue;
+            lane[kept] = lane[k], o[kept] = o[k], d[kept] = d[k], a[kept] = a[k], b[kept] = b[k];
+            ++kept;
+        }
+        n = kept;
+    }
+    if (n == 0) return;
+    // bisect, one level per batch over the lanes still open.
+    const double bracket = kBracket * mVoxelSize, residual = kResidual * mVoxelSize;
+    double t[kMax];
+    int open[kMax];
+    int openCount = n;
+    for (int k = 0; k < n; ++k) open[k] = k;
+    while (openCount > 0) {
+        Vec3d p[kMax];
+        double mid[kMax], sm[kMax];
+        int asked[kMax];
+        int m = 0;
+        for (int j = 0; j < openCount; ++j) {
+            const int k = open[j];
+            if (!(b[k] - a[k] > bracket)) {
+                t[k] = 0.5 * (a[k] + b[k]);
+                continue;
+            }
+            mid[m] = 0.5 * (a[k] + b[k]);
+            p[m] = o[k] + d[k] * mid[m];
+            asked[m++] = k;
+        }
+        if (m == 0) break;
+        signedValues(p, m, sm);
+        openCount = 0;
+        for (int j = 0; j < m; ++j) {
+            const int k = asked[j];
+            if (std::fabs(sm[j]) < residual) {
+                t[k] = mid[j];
+                continue;
+            }
+            (sm[j] <= 0 ? b[k] : a[k]) = mid[j];
+            open[openCount++] = k;
+        }
+    }
+    // The seven samples of every lane's hit, 7n points in batches of eight, the
+    // smooth count at each hit's own point only.
+    constexpr int kSamples = 7;
+    Vec3d q[kSamples * kMax];
+    double sv[kSamples * kMax], smooth[kSamples * kMax];
+    Vec3d at[kMax];
+    for (int k = 0; k < n; ++k) {
+        at[k] = o[k] + d[k] * t[k];
+        hitSamples(at[k], 0.5 * mVoxelSize, q + kSamples * k);
+    }
+    for (int first = 0; first < kSamples * n; first += kMax) {
+        unsigned centres = 0;
+        for (int j = 0; j < kMax; ++j) centres |= unsigned((first + j) % kSamples == kSamples - 1) << j;
+        signedValues(q + first, std::min(kMax, kSamples * n - first), sv + first, smooth + first, centres);
+    }
+    Vec3f volumeNormal[kMax];
+    bool clamped[kMax];
+    int clampedLanes[kMax];
+    int clampedCount = 0;
+    for (int k = 0; k < n; ++k) {
+        Hit* hit = &hits[lane[k]];
+        volumeNormal[k] = hit->normal;
+        finishHitFromSamples(rays[lane[k]], t[k], at[k], sv + kSamples * k, smooth[kSamples * k + 6], hit,
+                             &clamped[k]);
+        refined[lane[k]] = true;
+        if (clamped[k]) clampedLanes[clampedCount++] = k;
+    }
+    // The escape-mode normals of the clamped lanes (refine's), six points each.
+    constexpr int kDifferences = 6;
+    Vec3d e[kDifferences * kMax];
+    double ev[kDifferences * kMax];
+    for (int j = 0; j < clampedCount; ++j) {
+        Vec3d s7[kSamples];
+        hitSamples(Vec3d(hits[lane[clampedLanes[j]]].position), 0.5 * mVoxelSize, s7);
+        std::copy(s7, s7 + kDifferences, e + kDifferences * j);
+    }
+    for (int first = 0; first < kDifferences * clampedCount; first += kMax)
+        escapeValues(e + first, std::min(kMax, kDifferences * clampedCount - first), ev + first);
+    for (int j = 0; j < clampedCount; ++j) {
+        const int k = clampedLanes[j];
+        hits[lane[k]].normal = escapeNormal(ev + kDifferences * j, volumeNormal[k]);
+    }
 }
 
 bool DirectTracer::intersect(Context& ctx, const Ray& ray, float tMin, float tMax, Hit* hit) const

@@ -70,6 +70,11 @@ public:
     /// whose zero set is ∂K_N and which is continuous across it; the volume's normal
     /// where that gradient vanishes or is not finite.
     bool refine(const Ray& ray, double window, Hit* hit) const;
+    /// refine() of the `count` ≤ 8 hits hits[i] along rays[i] where found[i]
+    /// (refined[i]: its answer; false where not found), bitwise refine()'s hits: the
+    /// rays are bisected in lockstep, one point of each per batch of orbits, which
+    /// takes about half of refine()'s batches for a packet of eight hits.
+    void refineMany(const Ray* rays, const bool* found, int count, double window, Hit* hits, bool* refined) const;
     double boundingRadius() const { return mRadius; }
     /// signedValue of `count` ≤ 8 points and, with `smooth`, their smooth iteration
     /// counts (fractal::sample's): for z² in the distance mode on an AVX2 CPU in
@@ -95,6 +100,12 @@ private:
     /// values of the first `depth` levels' midpoints below [a, b], in tree order.
     double bisectBatch(const Vec3d& o, const Vec3d& d, double a, double b, int depth, const double* sv) const;
     void fillHitBatch(const Ray& ray, double t, Hit* hit, bool* clamped) const;
+    /// signedValues with the smooth counts of the points whose bit is set in `smoothMask` only.
+    void signedValues(const Vec3d* p, int count, double* s, double* smooth, unsigned smoothMask) const;
+    /// The hit at distance t, point p, from its seven samples' values `sv` (hitSamples'
+    /// order) and the smooth count at p; `clamped`: a difference sample lies in K_N.
+    void finishHitFromSamples(const Ray& ray, double t, const Vec3d& p, const double* sv, double smooth, Hit* hit,
+                              bool* clamped) const;
 
     FractalParams mFractal;
     double mVoxelSize;
@@ -104,6 +115,7 @@ private:
     bool mEscape;       ///< SurfaceMode::Escape
     bool mBatch;        ///< refine on the AVX2 orbit kernel (z², distance mode, AVX2 CPU)
     int mLanes;         ///< orbits per batch: 8 with AVX-512F, else 4
+    double mLogBailout; ///< ln R, as the smooth count's std::log(bailout)
     Vec3d mBoundsMin, mBoundsMax;
 };
 

@@ -160,6 +160,16 @@ private:
         const float t0 = hit->t;
         hit->surfaceError = refiner->refine(ray, 2.0 * tracer.voxelSize(), hit) ? std::fabs(hit->t - t0) : 0.0f;
     }
+    /// refineHit of the hits of a packet's `count` rays, where `found` (bitwise the same hits).
+    void refineHits(const Ray* rays, const bool* found, int count, Hit* hits) const
+    {
+        float t0[kRun];
+        bool refined[kRun];
+        for (int i = 0; i < count; ++i) t0[i] = hits[i].t;
+        refiner->refineMany(rays, found, count, 2.0 * tracer.voxelSize(), hits, refined);
+        for (int i = 0; i < count; ++i)
+            if (found[i]) hits[i].surfaceError = refined[i] ? std::fabs(hits[i].t - t0[i]) : 0.0f;
+    }
     /// Writes the averages of a pixel's samples to its framebuffer values.
     void writePixel(std::size_t i, const PixelSum& sum) const;
 };
@@ -226,9 +236,9 @@ void FrameJob::traceRun(Tracer::Context& ctx, int xr, int y, int count, Run* run
     for (int k = 0; k < n; ++k) {
         for (int i = 0; i < count; ++i) rays[i] = primaryRay(xr + i, y, pixelOf(xr + i, y), k);
         packets->intersect8(ctx, rays, count, kNoLimit, hits8, found8);
+        // Refinement here, before the shadow rays leave the hit: the packet's hits at once.
+        if (refiner) refineHits(rays, found8, count, hits8);
         for (int i = 0; i < count; ++i) {
-            // Refinement here, before the shadow rays leave the hit.
-            if (found8[i] && refiner) refineHit(rays[i], &hits8[i]);
             run->rays[std::size_t(i * n + k)] = rays[i];
             run->hits[std::size_t(i * n + k)] = hits8[i];
             run->found[std::size_t(i * n + k)] = found8[i];

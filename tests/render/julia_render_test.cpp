@@ -254,6 +254,70 @@ TEST(JuliaRender, RefinementIsTheSameForEveryBatchWidth)
     std::printf("refined %d hits, %d near the boundary of K_N\n", refined, nearBoundary);
 }
 
+TEST(JuliaRender, RefiningAPacketIsRefiningEachHit)
+{
+    // The renderer refines a packet's hits together (refineMany: the rays bisected
+    // in lockstep, one point of each per batch). Each must be refine()'s own hit to
+    // the bit, and the same for any mix of lanes: runs of 1 to 8 rays of a row, some
+    // missing the set, some with no sign change in the window, starts off the
+    // analytic hit by up to ±2.5 voxels.
+    FractalParams f;
+    VolumeParams v;
+    v.voxelSize = 3.0 / 256.0;
+    const DirectTracer scalar(f, v, 1), four(f, v, 4), eight(f, v, 8);
+    CameraParams cam;
+    cam.position = Vec3d(0, 0, -3.2);
+    const Camera camera(cam, 128, 72);
+    std::unique_ptr<Tracer::Context> ctx(scalar.newContext());
+    const auto same = [](const Hit& a, const Hit& b) {
+        return std::memcmp(&a.t, &b.t, sizeof a.t) == 0 && a.position.x == b.position.x &&
+               a.position.y == b.position.y && a.position.z == b.position.z && a.normal.x == b.normal.x &&
+               a.normal.y == b.normal.y && a.normal.z == b.normal.z && a.iterations == b.iterations;
+    };
+    const double window = 2.0 * v.voxelSize;
+    int lockstep = 0, refused = 0, packets = 0;
+    for (int y = 0; y < 72; ++y)
+        for (int x0 = 0, count = 1 + y % 8; x0 < 128; x0 += count, count = 1 + (count + 3) % 8) {
+            const int n = std::min(count, 128 - x0);
+            Ray rays[8];
+            Hit start[8];
+            bool found[8];
+            int hits = 0;
+            for (int i = 0; i < n; ++i) {
+                rays[i] = camera.ray(x0 + i + 0.5, y + 0.5);
+                found[i] = scalar.intersect(*ctx, rays[i], 0.0f, 1e30f, &start[i]);
+                if (!found[i]) continue;
+                ++hits;
+                start[i].t += float(v.voxelSize * (double((x0 * 7 + i * 5 + y * 13) % 51) / 10.0 - 2.5));
+                start[i].normal = Vec3f(0.0f, 0.0f, -1.0f); // the "volume's" normal, kept where no better
+            }
+            Hit expected[8];
+            bool expectedRefined[8];
+            for (int i = 0; i < n; ++i) {
+                expected[i] = start[i];
+                expectedRefined[i] = found[i] && scalar.refine(rays[i], window, &expected[i]);
+                refused += found[i] && !expectedRefined[i];
+            }
+            for (const DirectTracer* tracer : {&scalar, &four, &eight}) {
+                Hit got[8];
+                bool refined[8];
+                std::copy(start, start + n, got);
+                tracer->refineMany(rays, found, n, window, got, refined);
+                for (int i = 0; i < n; ++i) {
+                    ASSERT_EQ(refined[i], expectedRefined[i]) << "pixel " << x0 + i << "," << y;
+                    if (found[i]) {
+                        EXPECT_TRUE(same(got[i], expected[i])) << "pixel " << x0 + i << "," << y;
+                    }
+                }
+            }
+            ++packets;
+            lockstep += hits >= 4; // refineMany's lockstep (fewer hits go one by one)
+        }
+    EXPECT_GT(lockstep, 300); // packets of four hits or more were refined together...
+    EXPECT_GT(refused, 50);   // ...and windows with no sign change were among the lanes
+    std::printf("%d packets, %d in lockstep; %d hits not refined\n", packets, lockstep, refused);
+}
+
 TEST(JuliaRender, RefinedNormalsDoNotSnapOnTheBoundaryOfKN)
 {
     // The classic set at 256³, one sample per pixel. Over much of it the surface is
