@@ -6,6 +6,7 @@
 #include "util/frames.h"
 #include "util/interrupt.h"
 #include "util/parallel.h"
+#include "util/process.h"
 #include "util/progress.h"
 #include "fractal/vdb_check.h"
 #include "fractal/volume.h"
@@ -432,6 +433,7 @@ BatchSummary renderBatch(const Scene& scene, const BatchOptions& options)
     if (interruptSignal()) removeAllTemporaries();
     summary.totalSeconds = secondsSince(batchStart);
     if (options.progress) log << "hamilton: " << summary << "\n";
+    if (options.processEndsAfter && volume) keepUntilExit(std::make_shared<fractal::Volume>(std::move(*volume)));
     return summary;
 }
 

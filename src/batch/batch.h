@@ -52,6 +52,9 @@ struct BatchOptions {
     /// `bench_batch --overlap both` compares).
     bool overlapWrites = false;
     std::ostream* log = nullptr;  ///< progress and summary; nullptr: std::cerr
+    /// The process ends when the batch returns (the command line): the last volume
+    /// is left to the exit (util/process.h keepUntilExit), not freed node by node.
+    bool processEndsAfter = false;
 };
 
 /// Where the time of a batch went (wall-clock seconds).

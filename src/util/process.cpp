@@ -5,6 +5,8 @@
 #include <cerrno>
 #include <cstring>
 #include <filesystem>
+#include <mutex>
+#include <vector>
 
 #include <fcntl.h>
 #include <poll.h>
@@ -92,6 +94,15 @@ std::string commandExecutable()
     if (self.filename() != "hamilton-engine") return self.string();
     const std::filesystem::path front = self.parent_path() / "hamilton";
     return ::access(front.c_str(), X_OK) == 0 ? front.string() : self.string();
+}
+
+void keepUntilExit(std::shared_ptr<const void> memory)
+{
+    // Never destroyed: neither the list nor what it holds is freed at exit.
+    static std::mutex* const mutex = new std::mutex;
+    static auto* const kept = new std::vector<std::shared_ptr<const void>>;
+    const std::lock_guard<std::mutex> lock(*mutex);
+    kept->push_back(std::move(memory));
 }
 
 } // namespace hamilton

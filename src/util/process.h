@@ -1,8 +1,10 @@
 #pragma once
 /// \file process.h
 /// Running another program (sinfo, squeue, sbatch) without a shell and reading
-/// what it printed, and finding the running program itself.
+/// what it printed, finding the running program itself, and leaving memory to the
+/// process's exit.
 
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -26,5 +28,13 @@ std::string selfExecutable();
 /// or, when that is the engine (`hamilton-engine`, which the `hamilton` front
 /// hands its heavy commands to), the `hamilton` beside it. Throws IoError.
 std::string commandExecutable();
+
+/// Keeps `memory` until the process exits and never frees it: for what a command
+/// still holds when it is done, which the exit gives back at once. Freeing a 512³
+/// volume node by node takes 12–17 ms of one thread on this project's machines
+/// (some 40,000 leaves), a twentieth of a 640×480 still. What is kept stays
+/// reachable (from a static list), so leak checkers do not report it. Only for a
+/// process that is about to end: nothing kept here is given back before the exit.
+void keepUntilExit(std::shared_ptr<const void> memory);
 
 } // namespace hamilton

@@ -54,3 +54,19 @@ TEST(SelfExecutable, IsThisTestProgram)
 
 } // namespace
 } // namespace hamilton
+
+TEST(KeepUntilExit, WhatIsKeptIsNeverFreed)
+{
+    // The command line leaves its last volume to the exit: the memory must stay
+    // alive (and reachable) after its last owner lets go.
+    bool freed = false;
+    auto memory = std::shared_ptr<int>(new int(42), [&freed](int* p) {
+        freed = true;
+        delete p;
+    });
+    const std::weak_ptr<int> watch = memory;
+    hamilton::keepUntilExit(std::move(memory));
+    EXPECT_FALSE(freed);
+    ASSERT_FALSE(watch.expired());
+    EXPECT_EQ(*watch.lock(), 42);
+}

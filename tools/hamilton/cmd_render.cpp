@@ -89,6 +89,7 @@ int runRender(int argc, char** argv)
     options.resume = resume;
     options.direct = direct;
     options.interactive = Progress::isStderrTerminal();
+    options.processEndsAfter = true; // the last volume goes with the exit
     const ThreadLimit limit(threads);
     const batch::BatchSummary summary = batch::renderBatch(scene, options);
     const std::string written = writtenLine(scene, summary);

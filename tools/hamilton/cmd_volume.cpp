@@ -5,6 +5,7 @@
 
 #include "core/scene.h"
 #include "util/parallel.h"
+#include "util/process.h"
 #include "util/progress.h"
 #include "fractal/volume.h"
 
@@ -42,7 +43,7 @@ int runVolume(int argc, char** argv)
     const ThreadLimit limit(threads);
     fractal::BuildOptions build;
     build.orbitTrap = fractal::orbitTrapFor(params.material); // the orbit_trap grid, when coloured by it
-    const fractal::Volume volume = fractal::buildVolume(params.fractal, params.volume, build);
+    fractal::Volume volume = fractal::buildVolume(params.fractal, params.volume, build);
     fractal::VdbMetadata meta;
     meta.fractal = params.fractal;
     meta.volume = params.volume;
@@ -58,6 +59,7 @@ int runVolume(int argc, char** argv)
                   frame, s.activeVoxels, s.seconds, writeSeconds, double(s.memoryBytes) / double(1 << 20),
                   std::filesystem::path(output).lexically_normal().c_str());
     std::cerr << line;
+    keepUntilExit(std::make_shared<fractal::Volume>(std::move(volume))); // freed by the exit, at once
     return 0;
 }
 
