@@ -88,9 +88,9 @@ struct Accelerator::Impl {
     RTCDevice device = nullptr;
     RTCScene scene = nullptr;
 
-    explicit Impl(openvdb::FloatGrid::ConstPtr s, openvdb::FloatGrid::ConstPtr it)
+    Impl(openvdb::FloatGrid::ConstPtr s, openvdb::FloatGrid::ConstPtr it, LargeBuffer brickMemory)
         : surface(std::move(s)), iterations(std::move(it)), marcher(*surface),
-          bricks(detail::buildBricks(*surface, iterations.get()))
+          bricks(detail::buildBricks(*surface, iterations.get(), std::move(brickMemory)))
     {
     }
     ~Impl()
@@ -273,10 +273,11 @@ struct Accelerator::Impl {
     }
 };
 
-Accelerator::Accelerator(openvdb::FloatGrid::ConstPtr surface, openvdb::FloatGrid::ConstPtr iterations)
+Accelerator::Accelerator(openvdb::FloatGrid::ConstPtr surface, openvdb::FloatGrid::ConstPtr iterations,
+                         LargeBuffer brickMemory)
 {
     if (!surface) throw ValueError("render: the volume has no surface grid");
-    mImpl = std::make_unique<Impl>(std::move(surface), std::move(iterations));
+    mImpl = std::make_unique<Impl>(std::move(surface), std::move(iterations), std::move(brickMemory));
     mImpl->buildScene();
 }
 
@@ -384,6 +385,8 @@ bool Accelerator::isInside(Context& base, const Vec3f& p) const
 float Accelerator::voxelSize() const { return mImpl->marcher.voxelSize(); }
 
 std::size_t Accelerator::boxCount() const { return mImpl->bricks.boxes.size(); }
+
+LargeBuffer Accelerator::takeBrickMemory() { return std::move(mImpl->bricks.values); }
 
 bool Accelerator::isOver(const openvdb::FloatGrid::ConstPtr& surface,
                          const openvdb::FloatGrid::ConstPtr& iterations) const

@@ -28,6 +28,7 @@
 
 #include "render/marcher.h"
 #include "render/ray.h"
+#include "util/memory.h"
 
 #include <openvdb/openvdb.h>
 
@@ -41,8 +42,10 @@ public:
     /// transform). `iterations` (may be null) is sampled at hits for iterations.Y.
     /// The grids must outlive the accelerator. The scene is committed inside
     /// tbb::this_task_arena::isolate (Embree can crash when a commit joins nested
-    /// TBB work).
-    Accelerator(openvdb::FloatGrid::ConstPtr surface, openvdb::FloatGrid::ConstPtr iterations);
+    /// TBB work). The bricks go into `brickMemory` when it is large enough (an
+    /// earlier scene's, takeBrickMemory).
+    Accelerator(openvdb::FloatGrid::ConstPtr surface, openvdb::FloatGrid::ConstPtr iterations,
+                LargeBuffer brickMemory = {});
     ~Accelerator() override;
 
     Context* newContext() const override;
@@ -58,6 +61,8 @@ public:
     /// whatever the order Embree visits them in).
     void occluded8(Context&, const Ray* rays, const float* tMax, int count, bool* occluded) const;
     float voxelSize() const override;
+    /// The memory of the bricks, for the next scene; this scene cannot trace after it.
+    LargeBuffer takeBrickMemory();
 
     /// Boxes in the Embree scene.
     std::size_t boxCount() const;

@@ -185,9 +185,7 @@ std::vector<openvdb::Coord> keptBricks(const openvdb::FloatTree& tree)
 
 } // namespace
 
-void BrickSet::FreeLarge::operator()(float* p) const noexcept { freeLarge(p); }
-
-BrickSet buildBricks(const openvdb::FloatGrid& surface, const openvdb::FloatGrid* iterations)
+BrickSet buildBricks(const openvdb::FloatGrid& surface, const openvdb::FloatGrid* iterations, LargeBuffer memory)
 {
     const openvdb::FloatTree& tree = surface.tree();
     const std::vector<openvdb::Coord> kept = keptBricks(tree);
@@ -195,8 +193,11 @@ BrickSet buildBricks(const openvdb::FloatGrid& surface, const openvdb::FloatGrid
     set.boxes.resize(kept.size());
     set.skipMasks.resize(kept.size());
     if (iterations) set.iterationBlocks.resize(kept.size());
-    // Not value-initialised: the parallel fill below touches (and faults in) the pages.
-    set.values.reset(static_cast<float*>(allocateLarge(kept.size() * sizeof(float) * kBrickValues)));
+    // Not value-initialised: the parallel fill below writes every value of every kept
+    // brick (and faults in the pages a new block has not had yet).
+    const std::size_t bytes = kept.size() * sizeof(float) * kBrickValues;
+    set.values = memory.bytes() >= bytes ? std::move(memory) : LargeBuffer(bytes + bytes / 4);
+    float* const values = static_cast<float*>(set.values.data());
     const openvdb::math::Transform& xform = surface.transform();
     tbb::parallel_for(tbb::blocked_range<std::size_t>(0, kept.size(), 256),
                       [&](const tbb::blocked_range<std::size_t>& r) {
@@ -208,7 +209,7 @@ BrickSet buildBricks(const openvdb::FloatGrid& surface, const openvdb::FloatGrid
                               Box& b = set.boxes[i];
                               b.offset = std::uint32_t(i * kBrickValues);
                               std::uint16_t neg[kBrickDim * kBrickDim];
-                              fillBrick(acc, kept[i], set.values.get() + b.offset, neg);
+                              fillBrick(acc, kept[i], values + b.offset, neg);
                               buildSkipMasks(neg, &set.skipMasks[i]);
                               const openvdb::Vec3d lo = xform.indexToWorld(kept[i].asVec3d());
                               const openvdb::Vec3d hi =

@@ -6,6 +6,7 @@
 /// the march (brick_march.h) and the hit record (hit.h). Internal to src/render.
 
 #include "render/marcher.h"
+#include "util/memory.h"
 
 #include <openvdb/openvdb.h>
 
@@ -67,12 +68,10 @@ __attribute__((always_inline)) inline float brickSample(const float* b, float x,
 
 /// The boxes of a volume with their bricks, masks and iteration blocks, index for index.
 struct BrickSet {
-    /// Frees `values` (allocateLarge's memory).
-    struct FreeLarge {
-        void operator()(float* p) const noexcept;
-    };
     std::vector<Box> boxes;
-    std::unique_ptr<float[], FreeLarge> values; ///< kBrickValues per box (uninitialised until filled)
+    /// kBrickValues floats per box, box after box (uninitialised until filled); may
+    /// be larger (memory handed on from an earlier scene, buildBricks).
+    LargeBuffer values;
     std::vector<SkipMasks> skipMasks;           ///< per box
     /// Per box when built with an `iterations` grid (else empty): its leaves (or tile
     /// values) of the 2³ leaf blocks from the box's origin, so that the colour look-up
@@ -80,13 +79,18 @@ struct BrickSet {
     std::vector<LeafBlocks> iterationBlocks;
 
     /// The values of box `b`'s brick.
-    const float* brick(const Box& b) const { return values.get() + b.offset; }
+    const float* brick(const Box& b) const { return static_cast<const float*>(values.data()) + b.offset; }
 };
 
 /// The boxes over `surface` (sorted by origin: one order for any thread count) and,
 /// when `iterations` is not null, their iteration blocks. Candidate bricks: every
 /// leaf, and the leaf-sized blocks below it on −x/−y/−z that are outside tiles
 /// (s > 0) when the leaf holds s ≤ 0; kept are those whose 9³ values hold both signs.
-BrickSet buildBricks(const openvdb::FloatGrid& surface, const openvdb::FloatGrid* iterations);
+/// The values go into `memory` when it is large enough (an earlier scene's, already
+/// faulted in: 3 % of a 1280×720 sweep frame's CPU was the kernel zeroing 30 MB of
+/// new bricks), else into a new block with a quarter more room than they need (a
+/// later volume may need more; pages that are never written cost nothing).
+BrickSet buildBricks(const openvdb::FloatGrid& surface, const openvdb::FloatGrid* iterations,
+                     LargeBuffer memory = {});
 
 } // namespace hamilton::render::detail

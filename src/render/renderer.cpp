@@ -456,13 +456,19 @@ std::ostream& operator<<(std::ostream& os, const RenderStats& s)
 SceneCache::SceneCache() = default;
 SceneCache::~SceneCache() = default;
 
-void SceneCache::clear() { mScene.reset(); }
+void SceneCache::clear()
+{
+    // The scene goes, its bricks' memory stays for the next one: a sweep building a
+    // scene per frame faults it in once.
+    if (mScene) mBrickMemory = mScene->takeBrickMemory();
+    mScene.reset();
+}
 
 const Accelerator& SceneCache::sceneFor(const fractal::Volume& volume)
 {
     if (!mScene || !mScene->isOver(volume.surface, volume.iterations)) {
-        mScene.reset(); // the old scene's memory first
-        mScene = std::make_unique<Accelerator>(volume.surface, volume.iterations);
+        clear(); // the old scene's memory first
+        mScene = std::make_unique<Accelerator>(volume.surface, volume.iterations, std::move(mBrickMemory));
         ++mBuilds;
     }
     return *mScene;

@@ -24,6 +24,7 @@
 
 #include "core/params.h"
 #include "render/framebuffer.h"
+#include "util/memory.h"
 
 #include <cstddef>
 #include <functional>
@@ -57,11 +58,13 @@ public:
     int builds() const { return mBuilds; }
 
     /// The scene over this volume's grids: the kept one when it was built from the
-    /// same grid objects, else a new one (which replaces it).
+    /// same grid objects, else a new one (which replaces it, in the old one's brick
+    /// memory when that is large enough).
     const Accelerator& sceneFor(const fractal::Volume& volume);
 
 private:
     std::unique_ptr<Accelerator> mScene;
+    LargeBuffer mBrickMemory; ///< the last scene's bricks' memory, once it is cleared or replaced
     int mBuilds = 0;
 };
 

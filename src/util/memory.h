@@ -5,6 +5,7 @@
 /// touch of a 124 MB 1920×1080 frame costs 62 page faults instead of 30 000.
 
 #include <cstddef>
+#include <utility>
 
 namespace hamilton {
 
@@ -12,5 +13,34 @@ namespace hamilton {
 void* allocateLarge(std::size_t bytes);
 /// Frees memory from allocateLarge (nullptr is ignored).
 void freeLarge(void* p) noexcept;
+
+/// A block of allocateLarge's memory that remembers its size: move-only, freed with
+/// it. Handed from one user to the next (the bricks of one frame's scene to the
+/// next's), memory already touched is not faulted in again.
+class LargeBuffer {
+public:
+    LargeBuffer() = default;
+    explicit LargeBuffer(std::size_t bytes) : mData(allocateLarge(bytes)), mBytes(bytes) {}
+    LargeBuffer(LargeBuffer&& o) noexcept : mData(std::exchange(o.mData, nullptr)), mBytes(std::exchange(o.mBytes, 0)) {}
+    LargeBuffer& operator=(LargeBuffer&& o) noexcept
+    {
+        if (this != &o) {
+            freeLarge(mData);
+            mData = std::exchange(o.mData, nullptr);
+            mBytes = std::exchange(o.mBytes, 0);
+        }
+        return *this;
+    }
+    LargeBuffer(const LargeBuffer&) = delete;
+    LargeBuffer& operator=(const LargeBuffer&) = delete;
+    ~LargeBuffer() { freeLarge(mData); }
+
+    void* data() const { return mData; }
+    std::size_t bytes() const { return mBytes; }
+
+private:
+    void* mData = nullptr;
+    std::size_t mBytes = 0;
+};
 
 } // namespace hamilton

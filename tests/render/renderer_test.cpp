@@ -231,14 +231,22 @@ TEST(Renderer, SceneCacheBuildsOncePerVolumeAndRendersTheSamePixels)
     EXPECT_TRUE(first.isIdentical(renderFrame(p, &a)));
     EXPECT_TRUE(second.isIdentical(renderFrame(moved, &a)));
     EXPECT_FALSE(first.isIdentical(second));
-    // Another volume (other grid objects) replaces the kept scene.
+    // Another volume (other grid objects) replaces the kept scene. Its bricks go into
+    // the first scene's memory (b's fewer bricks fit), which still holds a's values:
+    // the pixels must be a fresh scene's all the same.
     const Framebuffer other = renderFrame(p, &b, cached);
     EXPECT_EQ(cache.builds(), 2);
     EXPECT_TRUE(other.isIdentical(renderFrame(p, &b)));
     EXPECT_FALSE(other.isIdentical(first));
     cache.clear();
-    renderFrame(p, &b, cached);
+    EXPECT_TRUE(renderFrame(p, &b, cached).isIdentical(other));
     EXPECT_EQ(cache.builds(), 3);
+    // A larger volume than the memory holds gets a new block, and the smaller one
+    // after it is built in that block.
+    const fractal::Volume c = sphereVolume(1.2, {0, 0.1, 0});
+    EXPECT_TRUE(renderFrame(p, &c, cached).isIdentical(renderFrame(p, &c)));
+    EXPECT_TRUE(renderFrame(p, &b, cached).isIdentical(other));
+    EXPECT_EQ(cache.builds(), 5);
 }
 
 TEST(Renderer, ProgressIsSerialisedMonotonicAndEndsAtOne)
