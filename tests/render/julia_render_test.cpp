@@ -211,6 +211,35 @@ TEST(JuliaRender, BatchedOrbitValuesAreTheScalarKernelsBitwise)
     EXPECT_GT(kinds[1], 100);
 }
 
+/// The refinement tests' setting: the classic set at 256³, the direct tracer at each
+/// batch width (1: the scalar kernel, 4, 8) and the classic still's camera over a
+/// 128 × 72 grid.
+struct RefineSetting {
+    FractalParams f;
+    VolumeParams v = [] {
+        VolumeParams p;
+        p.voxelSize = 3.0 / 256.0;
+        return p;
+    }();
+    DirectTracer scalar{f, v, 1}, four{f, v, 4}, eight{f, v, 8};
+    Camera camera{[] {
+                      CameraParams c;
+                      c.position = Vec3d(0, 0, -3.2);
+                      return c;
+                  }(),
+                  128, 72};
+    std::unique_ptr<Tracer::Context> ctx{scalar.newContext()};
+};
+
+/// Hits equal to the bit: distance, position, normal and count.
+bool sameHit(const Hit& a, const Hit& b)
+{
+    const auto same = [](float x, float y) { return std::memcmp(&x, &y, sizeof x) == 0; };
+    return same(a.t, b.t) && same(a.position.x, b.position.x) && same(a.position.y, b.position.y) &&
+           same(a.position.z, b.position.z) && same(a.normal.x, b.normal.x) && same(a.normal.y, b.normal.y) &&
+           same(a.normal.z, b.normal.z) && same(a.iterations, b.iterations);
+}
+
 TEST(JuliaRender, RefinementIsTheSameForEveryBatchWidth)
 {
     // refine() walks bisect's steps through batches of 8 or 4 orbits (a binary tree
@@ -218,19 +247,13 @@ TEST(JuliaRender, RefinementIsTheSameForEveryBatchWidth)
     // position, normal (the escape-mode one on the boundary of K_N included) and count.
     // Rays from the classic still's camera through a 128 × 72 grid, each refined from
     // a start off the analytic hit by up to ±1.5 voxels (as a volume's hit may be).
-    FractalParams f;
-    VolumeParams v;
-    v.voxelSize = 3.0 / 256.0;
-    const DirectTracer scalar(f, v, 1), four(f, v, 4), eight(f, v, 8);
-    CameraParams cam;
-    cam.position = Vec3d(0, 0, -3.2);
-    const Camera camera(cam, 128, 72);
-    std::unique_ptr<Tracer::Context> ctx(scalar.newContext());
-    const auto same = [](const Hit& a, const Hit& b) {
-        return a.t == b.t && a.position.x == b.position.x && a.position.y == b.position.y &&
-               a.position.z == b.position.z && a.normal.x == b.normal.x && a.normal.y == b.normal.y &&
-               a.normal.z == b.normal.z && a.iterations == b.iterations;
-    };
+    const RefineSetting setting;
+    const FractalParams& f = setting.f;
+    const VolumeParams& v = setting.v;
+    const DirectTracer &scalar = setting.scalar, &four = setting.four, &eight = setting.eight;
+    const Camera& camera = setting.camera;
+    Tracer::Context* ctx = setting.ctx.get();
+    const auto same = sameHit;
     int refined = 0, nearBoundary = 0;
     for (int y = 0; y < 72; ++y)
         for (int x = 0; x < 128; ++x) {
@@ -261,19 +284,12 @@ TEST(JuliaRender, RefiningAPacketIsRefiningEachHit)
     // the bit, and the same for any mix of lanes: runs of 1 to 8 rays of a row, some
     // missing the set, some with no sign change in the window, starts off the
     // analytic hit by up to ±2.5 voxels.
-    FractalParams f;
-    VolumeParams v;
-    v.voxelSize = 3.0 / 256.0;
-    const DirectTracer scalar(f, v, 1), four(f, v, 4), eight(f, v, 8);
-    CameraParams cam;
-    cam.position = Vec3d(0, 0, -3.2);
-    const Camera camera(cam, 128, 72);
-    std::unique_ptr<Tracer::Context> ctx(scalar.newContext());
-    const auto same = [](const Hit& a, const Hit& b) {
-        return std::memcmp(&a.t, &b.t, sizeof a.t) == 0 && a.position.x == b.position.x &&
-               a.position.y == b.position.y && a.position.z == b.position.z && a.normal.x == b.normal.x &&
-               a.normal.y == b.normal.y && a.normal.z == b.normal.z && a.iterations == b.iterations;
-    };
+    const RefineSetting setting;
+    const VolumeParams& v = setting.v;
+    const DirectTracer &scalar = setting.scalar, &four = setting.four, &eight = setting.eight;
+    const Camera& camera = setting.camera;
+    Tracer::Context* ctx = setting.ctx.get();
+    const auto same = sameHit;
     const double window = 2.0 * v.voxelSize;
     int lockstep = 0, refused = 0, packets = 0;
     for (int y = 0; y < 72; ++y)
