@@ -104,6 +104,7 @@ struct Accelerator::Impl {
     bool marchBox(VolumeContext& ctx, unsigned primID, const float org[3], float tnear, float tfar, bool anyHit,
                   float* tHit) const
     {
+        bricks.prepare(primID, ctx.acc, ctx.iterAcc.get()); // filled when first entered
         return detail::marchBox(bricks, primID, ctx.ray, org, tnear, tfar, marcher.voxelSize(), anyHit, ctx.counters,
                                 tHit);
     }
@@ -129,6 +130,7 @@ struct Accelerator::Impl {
         const auto flush = [&] {
             bool hit[8];
             float t[8];
+            bricks.prepare(primID, ctx.acc, ctx.iterAcc.get()); // filled when first entered
             if (wide)
                 detail::marchBox8(bricks, marcher, primID, lanes, count, anyHit, ctx.counters, hit, t);
             else
@@ -385,6 +387,8 @@ bool Accelerator::isInside(Context& base, const Vec3f& p) const
 float Accelerator::voxelSize() const { return mImpl->marcher.voxelSize(); }
 
 std::size_t Accelerator::boxCount() const { return mImpl->bricks.boxes.size(); }
+
+std::size_t Accelerator::filledBoxCount() const { return mImpl->bricks.filledCount(); }
 
 LargeBuffer Accelerator::takeBrickMemory() { return std::move(mImpl->bricks.values); }
 

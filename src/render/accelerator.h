@@ -61,6 +61,10 @@ public:
     /// whatever the order Embree visits them in).
     void occluded8(Context&, const Ray* rays, const float* tMax, int count, bool* occluded) const;
     float voxelSize() const override;
+    /// The boxes whose bricks are filled so far: a box's brick is filled when a ray
+    /// first enters it (render/brick.h), so a frame that sees part of the volume
+    /// fills part of them.
+    std::size_t filledBoxCount() const;
     /// The memory of the bricks, for the next scene; this scene cannot trace after it.
     LargeBuffer takeBrickMemory();
 

@@ -185,6 +185,26 @@ std::vector<openvdb::Coord> keptBricks(const openvdb::FloatTree& tree)
 
 } // namespace
 
+void BrickSet::fillBox(unsigned primID, Marcher::Accessor& surface, Marcher::Accessor* iterations) const
+{
+    std::atomic<std::uint8_t>& state = fill->state[primID];
+    std::uint8_t expected = 0;
+    if (!state.compare_exchange_strong(expected, 1, std::memory_order_acquire)) {
+        // Another thread fills it (a few microseconds): wait until it is done.
+        while (state.load(std::memory_order_acquire) != kFilled) _mm_pause();
+        return;
+    }
+    Box& b = boxes[primID];
+    const openvdb::Coord origin(int(b.origin[0]), int(b.origin[1]), int(b.origin[2]));
+    const std::uint32_t slot = fill->nextSlot.fetch_add(1, std::memory_order_relaxed);
+    b.offset = slot * std::uint32_t(kBrickValues);
+    if (iterations) iterationBlocks[primID] = leafBlocksAt(*iterations, origin);
+    std::uint16_t neg[kBrickDim * kBrickDim];
+    fillBrick(surface, origin, static_cast<float*>(values.data()) + b.offset, neg);
+    buildSkipMasks(neg, &skipMasks[primID]);
+    state.store(kFilled, std::memory_order_release); // the brick, masks and offset above
+}
+
 BrickSet buildBricks(const openvdb::FloatGrid& surface, const openvdb::FloatGrid* iterations, LargeBuffer memory)
 {
     const openvdb::FloatTree& tree = surface.tree();
@@ -193,24 +213,19 @@ BrickSet buildBricks(const openvdb::FloatGrid& surface, const openvdb::FloatGrid
     set.boxes.resize(kept.size());
     set.skipMasks.resize(kept.size());
     if (iterations) set.iterationBlocks.resize(kept.size());
-    // Not value-initialised: the parallel fill below writes every value of every kept
-    // brick (and faults in the pages a new block has not had yet).
+    set.fill = std::make_unique<BrickSet::FillState>();
+    set.fill->state.reset(new std::atomic<std::uint8_t>[kept.size()]);
+    for (std::size_t i = 0; i < kept.size(); ++i) set.fill->state[i].store(0, std::memory_order_relaxed);
+    // A slot for every box; prepare fills them as rays first enter the boxes, and
+    // writes every value of a slot it hands out (pages never written cost nothing).
     const std::size_t bytes = kept.size() * sizeof(float) * kBrickValues;
     set.values = memory.bytes() >= bytes ? std::move(memory) : LargeBuffer(bytes + bytes / 4);
-    float* const values = static_cast<float*>(set.values.data());
     const openvdb::math::Transform& xform = surface.transform();
-    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, kept.size(), 256),
+    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, kept.size(), 1024),
                       [&](const tbb::blocked_range<std::size_t>& r) {
-                          Marcher::Accessor acc(tree);
-                          std::unique_ptr<Marcher::Accessor> iterAcc;
-                          if (iterations) iterAcc = std::make_unique<Marcher::Accessor>(iterations->tree());
                           for (std::size_t i = r.begin(); i != r.end(); ++i) {
-                              if (iterAcc) set.iterationBlocks[i] = leafBlocksAt(*iterAcc, kept[i]);
                               Box& b = set.boxes[i];
-                              b.offset = std::uint32_t(i * kBrickValues);
-                              std::uint16_t neg[kBrickDim * kBrickDim];
-                              fillBrick(acc, kept[i], values + b.offset, neg);
-                              buildSkipMasks(neg, &set.skipMasks[i]);
+                              b.offset = 0; // set when the brick is filled
                               const openvdb::Vec3d lo = xform.indexToWorld(kept[i].asVec3d());
                               const openvdb::Vec3d hi =
                                   xform.indexToWorld(kept[i].asVec3d() + openvdb::Vec3d(kBrickCells));

@@ -2,8 +2,9 @@
 /// \file brick.h
 /// The bricks under the accelerator's boxes (accelerator.h): for each leaf-sized block
 /// of 8³ trilinear cells that can hold surface, a copy of its 9³ values, its world
-/// bounds and its empty-space masks, built once per volume (brick.cpp) and read by
-/// the march (brick_march.h) and the hit record (hit.h). Internal to src/render.
+/// bounds and its empty-space masks (brick.cpp), read by the march (brick_march.h)
+/// and the hit record (hit.h). The boxes are found once per volume; a box's brick is
+/// filled the first time a ray enters it (BrickSet::prepare). Internal to src/render.
 
 #include "render/marcher.h"
 #include "util/memory.h"
@@ -11,6 +12,7 @@
 #include <openvdb/openvdb.h>
 
 #include <algorithm>
+#include <atomic>
 #include <cstdint>
 #include <memory>
 #include <vector>
@@ -67,23 +69,56 @@ __attribute__((always_inline)) inline float brickSample(const float* b, float x,
 }
 
 /// The boxes of a volume with their bricks, masks and iteration blocks, index for index.
+///
+/// A box's brick, masks and iteration blocks are filled the first time a ray enters
+/// the box (prepare), not with the boxes: a frame's rays enter about a third of them
+/// (3,760 of 10,216 for the 640×480 benchmark classic, 3,789 at 1920×1080), and the
+/// fill of the others and the first touch of their memory were most of the scene's
+/// set-up (38 ms of a 0.3 s 640×480 still). The first thread to enter a box fills it
+/// into the next free slot of `values`, the others wait for it; the values are the
+/// box's whatever the slot, so the pixels do not depend on the order (or on the
+/// thread count), only where in memory a brick lies does.
 struct BrickSet {
-    std::vector<Box> boxes;
-    /// kBrickValues floats per box, box after box (uninitialised until filled); may
-    /// be larger (memory handed on from an earlier scene, buildBricks).
+    /// The boxes' bounds and origins (all set by buildBricks); `offset` once filled.
+    mutable std::vector<Box> boxes;
+    /// kBrickValues floats per slot, one slot per box (uninitialised until filled,
+    /// slots handed out in the order boxes are first entered); may be larger
+    /// (memory handed on from an earlier scene, buildBricks).
     LargeBuffer values;
-    std::vector<SkipMasks> skipMasks;           ///< per box
-    /// Per box when built with an `iterations` grid (else empty): its leaves (or tile
-    /// values) of the 2³ leaf blocks from the box's origin, so that the colour look-up
-    /// at a hit needs no tree walk.
-    std::vector<LeafBlocks> iterationBlocks;
+    mutable std::vector<SkipMasks> skipMasks;           ///< per box, once filled
+    /// Per box when built with an `iterations` grid (else empty), once filled: its
+    /// leaves (or tile values) of the 2³ leaf blocks from the box's origin, so that
+    /// the colour look-up at a hit needs no tree walk.
+    mutable std::vector<LeafBlocks> iterationBlocks;
+    /// Per box: 0 empty, 1 being filled, 2 filled (prepare); and the next free slot.
+    struct FillState {
+        std::unique_ptr<std::atomic<std::uint8_t>[]> state;
+        std::atomic<std::uint32_t> nextSlot{0};
+    };
+    std::unique_ptr<FillState> fill;
 
-    /// The values of box `b`'s brick.
+    /// Makes sure box `primID` is filled before a ray marches it: its values, masks
+    /// and (when `iterations` is not null) iteration blocks, read through `surface`
+    /// and `iterations`, accessors of the grids the set was built from. Safe from
+    /// any number of threads at once.
+    void prepare(unsigned primID, Marcher::Accessor& surface, Marcher::Accessor* iterations) const
+    {
+        if (fill->state[primID].load(std::memory_order_acquire) != kFilled) fillBox(primID, surface, iterations);
+    }
+    /// The boxes filled so far.
+    std::size_t filledCount() const { return fill->nextSlot.load(std::memory_order_relaxed); }
+
+    /// The values of box `b`'s brick (prepared).
     const float* brick(const Box& b) const { return static_cast<const float*>(values.data()) + b.offset; }
+
+private:
+    static constexpr std::uint8_t kFilled = 2;
+    void fillBox(unsigned primID, Marcher::Accessor& surface, Marcher::Accessor* iterations) const;
 };
 
-/// The boxes over `surface` (sorted by origin: one order for any thread count) and,
-/// when `iterations` is not null, their iteration blocks. Candidate bricks: every
+/// The boxes over `surface` (sorted by origin: one order for any thread count), to be
+/// filled (BrickSet::prepare) from `surface` and, when `iterations` is not null, its
+/// iteration blocks from it; both grids must outlive the set. Candidate bricks: every
 /// leaf, and the leaf-sized blocks below it on −x/−y/−z that are outside tiles
 /// (s > 0) when the leaf holds s ≤ 0; kept are those whose 9³ values hold both signs.
 /// The values go into `memory` when it is large enough (an earlier scene's, already

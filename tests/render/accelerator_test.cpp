@@ -9,8 +9,9 @@
 
 #include <gtest/gtest.h>
 
-#include <algorithm>
+#include <tbb/parallel_for.h>
 
+#include <algorithm>
 #include <cmath>
 #include <memory>
 #include <random>
@@ -101,6 +102,99 @@ TEST(Accelerator, PacketsAnswerAsSingleRaysDo)
     }
     EXPECT_GT(occludedCount, 50);
     EXPECT_GT(clearCount, 50);
+}
+
+/// Rays from a point at distance 3 on `axis` towards points within 1.2 of the origin.
+std::vector<Ray> raysFrom(const Vec3f& axis, int count, std::uint64_t seed)
+{
+    std::mt19937_64 rng(seed);
+    std::uniform_real_distribution<double> uniform(0.0, 1.0);
+    std::vector<Ray> rays;
+    for (int i = 0; i < count; ++i) {
+        const Vec3f to = unitVector(uniform(rng), uniform(rng)) * float(1.2 * uniform(rng));
+        rays.push_back(Ray{axis * 3.0f, normalize(to - axis * 3.0f)});
+    }
+    return rays;
+}
+
+/// The hits (or misses) of `rays`, in packets of eight, and one shadow-like ray per hit.
+struct Traced {
+    std::vector<Hit> hits;
+    std::vector<char> found, occluded;
+};
+Traced trace(const Accelerator& acc, const std::vector<Ray>& rays, std::size_t first, std::size_t end)
+{
+    std::unique_ptr<Tracer::Context> ctx(acc.newContext());
+    Traced out;
+    for (std::size_t p = first; p < end; p += 8) {
+        const int count = int(std::min<std::size_t>(8, end - p));
+        Hit hits[8];
+        bool found[8];
+        acc.intersect8(*ctx, &rays[p], count, std::numeric_limits<float>::infinity(), hits, found);
+        for (int i = 0; i < count; ++i) {
+            out.hits.push_back(hits[i]);
+            out.found.push_back(found[i]);
+            const Ray up{hits[i].position + hits[i].normal * float(2.0 * kVoxel), Vec3f(0.0f, 1.0f, 0.0f)};
+            out.occluded.push_back(found[i] && acc.isOccluded(*ctx, up, 0.0f, 4.0f));
+        }
+    }
+    return out;
+}
+
+TEST(Accelerator, BricksAreFilledWhenFirstEnteredAndAnswerTheSameInAnyOrder)
+{
+    // A box's brick is filled the first time a ray enters it, into the next free
+    // slot (render/brick.h): rays that see one side of the set fill part of the
+    // boxes, and the answers must not depend on which boxes were filled before, in
+    // which order, or by which of several threads racing to fill the same box (the
+    // threads of this machine).
+    openvdb::initialize();
+    FractalParams fractal;
+    VolumeParams volume;
+    volume.voxelSize = kVoxel;
+    const fractal::Volume vol = fractal::buildVolume(fractal, volume);
+    const std::vector<Ray> front = raysFrom(Vec3f(0.0f, 0.0f, -1.0f), 4000, 7);
+    const std::vector<Ray> side = raysFrom(Vec3f(1.0f, 0.0f, 0.0f), 4000, 8);
+
+    const Accelerator first(vol.surface, vol.iterations);
+    EXPECT_EQ(first.filledBoxCount(), 0u); // nothing before a ray enters
+    const Traced reference = trace(first, front, 0, front.size());
+    const std::size_t filled = first.filledBoxCount();
+    EXPECT_GT(filled, first.boxCount() / 10);
+    EXPECT_LT(filled, first.boxCount()); // the front rays and their shadow rays see part of the set
+
+    // The same rays after the side's have filled other boxes first...
+    const Accelerator after(vol.surface, vol.iterations);
+    trace(after, side, 0, side.size());
+    const std::size_t bySide = after.filledBoxCount();
+    const Traced second = trace(after, front, 0, front.size());
+    EXPECT_GT(after.filledBoxCount(), bySide); // the front filled boxes of its own
+    // ...and on every core at once, in slices of 64 rays, racing for the boxes.
+    const Accelerator raced(vol.surface, vol.iterations);
+    std::vector<Traced> slices((front.size() + 63) / 64);
+    tbb::parallel_for(std::size_t(0), slices.size(), [&](std::size_t k) {
+        slices[k] = trace(raced, front, 64 * k, std::min(front.size(), 64 * k + 64));
+    });
+    EXPECT_EQ(raced.filledBoxCount(), filled); // each box filled once, the same boxes
+
+    int hits = 0;
+    for (std::size_t i = 0; i < front.size(); ++i) {
+        const Traced& r = slices[i / 64];
+        const std::size_t j = i % 64;
+        ASSERT_EQ(second.found[i], reference.found[i]) << i;
+        ASSERT_EQ(r.found[j], reference.found[i]) << i;
+        ASSERT_EQ(second.occluded[i], reference.occluded[i]) << i;
+        ASSERT_EQ(r.occluded[j], reference.occluded[i]) << i;
+        if (!reference.found[i]) continue;
+        ++hits;
+        for (const Hit* h : {&second.hits[i], &r.hits[j]}) {
+            EXPECT_EQ(h->t, reference.hits[i].t) << i;
+            EXPECT_EQ(h->position, reference.hits[i].position) << i;
+            EXPECT_EQ(h->normal, reference.hits[i].normal) << i;
+            EXPECT_EQ(h->iterations, reference.hits[i].iterations) << i;
+        }
+    }
+    EXPECT_GT(hits, 1000);
 }
 
 TEST(Accelerator, CoherentPacketsAnswerAsSingleRaysDo)
