@@ -306,12 +306,16 @@ HAMILTON_INLINE void run(const KernelParams<T>& k, const BatchPoints<T>& in, Bat
         esc[l] = Escape ? std::sqrt(f.escR2[l]) : zn[l];
     }
     logLanes(zn, lnz);
-    if constexpr (Escape) logLanes(esc, lnEsc);
-    for (int l = 0; l < B; ++l) {
-        const T le = Escape ? lnEsc[l] : lnz[l];
-        ratio[l] = le / k.logBailout;
+    if (k.smoothCount) {
+        if constexpr (Escape) logLanes(esc, lnEsc);
+        for (int l = 0; l < B; ++l) {
+            const T le = Escape ? lnEsc[l] : lnz[l];
+            ratio[l] = le / k.logBailout;
+        }
+        logLanes(ratio, lnRatio);
+    } else {
+        for (int l = 0; l < B; ++l) lnRatio[l] = T(0);
     }
-    logLanes(ratio, lnRatio);
     const T inf = std::numeric_limits<T>::infinity();
     const T interiorCount = T(k.maxIterations + 1); // julia.h: the limit of μ at ∂K_N
     for (int l = 0; l < B; ++l) {

@@ -49,6 +49,9 @@ struct KernelParams {
     T logBailout = 0;            ///< ln R
     T invLogDegree = 0;          ///< 1 / ln k
     int trap = 0;                ///< orbit trap: 0 none, 1 point, 2 plane
+    /// Compute the smooth escape count (smoothIterations); off, that output is
+    /// unspecified and the distance is computed by the same instructions.
+    bool smoothCount = true;
     T trapPoint[4] = {0, 0, 0, 0};
     T trapNormal[4] = {1, 0, 0, 0}; ///< unit
 

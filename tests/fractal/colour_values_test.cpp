@@ -16,6 +16,7 @@
 #include <cmath>
 #include <cstring>
 #include <filesystem>
+#include <random>
 #include <vector>
 
 using namespace hamilton;
@@ -144,6 +145,52 @@ TEST(OrbitTrap, AskingForATrapLeavesTheOtherResultsBitwiseUnchanged)
             EXPECT_NEAR(b.orbitTrap[l], s.orbitTrap, 1e-4 * std::max(1.0, s.orbitTrap)) << "lane " << l;
         }
     }
+}
+
+/// The distances and escape steps of the batches of `in` with and without the
+/// smooth count (KernelParams::smoothCount): bitwise the same.
+template <typename T>
+void expectSmoothCountLeavesTheRest(KernelParams<T> k, const std::vector<BatchPoints<T>>& in)
+{
+    KernelParams<T> without = k;
+    without.smoothCount = false;
+    for (const BatchPoints<T>& batch : in) {
+        BatchResult<T> a, b;
+        evaluateBatch(k, batch, a);
+        evaluateBatch(without, batch, b);
+        ASSERT_EQ(std::memcmp(a.distance, b.distance, sizeof a.distance), 0);
+        ASSERT_EQ(std::memcmp(a.escapeStep, b.escapeStep, sizeof a.escapeStep), 0);
+    }
+}
+
+TEST(SmoothCount, LeavingItOutLeavesDistanceAndEscapeStepBitwiseUnchanged)
+{
+    // The builder leaves the smooth count out when no iterations grid is built (the
+    // RGBA + Z sweep's frames): the surface must be the same bits. Random points about
+    // the set (escaping at every step, or never), both precisions, both surface modes,
+    // z² and z³.
+    std::mt19937 rng(5);
+    std::uniform_real_distribution<double> u(-1.3, 1.3);
+    std::vector<BatchPoints<float>> inF(40);
+    std::vector<BatchPoints<double>> inD(40);
+    int escaped = 0, inside = 0;
+    for (std::size_t b = 0; b < inF.size(); ++b)
+        for (int l = 0; l < kBatchSize; ++l) {
+            const double x = u(rng), y = u(rng), z = u(rng);
+            inF[b].x[l] = float(x), inF[b].y[l] = float(y), inF[b].z[l] = float(z);
+            inD[b].x[l] = x, inD[b].y[l] = y, inD[b].z[l] = z;
+            (sample(FractalParams{}, Vec3d(x, y, z)).escaped ? escaped : inside)++;
+        }
+    EXPECT_GT(escaped, 100);
+    EXPECT_GT(inside, 100);
+    for (const SurfaceMode mode : {SurfaceMode::Distance, SurfaceMode::Escape})
+        for (const Formula formula : {Formula::Z2, Formula::Z3}) {
+            FractalParams f;
+            f.surface = mode;
+            f.formula = formula;
+            expectSmoothCountLeavesTheRest(KernelParams<float>::make(f), inF);
+            expectSmoothCountLeavesTheRest(KernelParams<double>::make(f), inD);
+        }
 }
 
 TEST(SmoothCount, InteriorValueIsTheLimitAtTheBoundaryOfKN)
