@@ -22,6 +22,18 @@ namespace {
 
 constexpr double kVoxel = 3.0 / 128.0;
 
+/// The classic set at 128³, built once for the tests of this file.
+const fractal::Volume& classicVolume()
+{
+    static const fractal::Volume vol = [] {
+        openvdb::initialize();
+        VolumeParams volume;
+        volume.voxelSize = kVoxel;
+        return fractal::buildVolume(FractalParams{}, volume);
+    }();
+    return vol;
+}
+
 /// A unit vector from two uniform numbers (uniform on the sphere).
 Vec3f unitVector(double u, double v)
 {
@@ -31,11 +43,7 @@ Vec3f unitVector(double u, double v)
 
 TEST(Accelerator, PacketsAnswerAsSingleRaysDo)
 {
-    openvdb::initialize();
-    FractalParams fractal; // the classic set: lobes that shadow each other
-    VolumeParams volume;
-    volume.voxelSize = kVoxel;
-    const fractal::Volume vol = fractal::buildVolume(fractal, volume);
+    const fractal::Volume& vol = classicVolume(); // lobes that shadow each other
     const Accelerator acc(vol.surface, vol.iterations);
     ASSERT_GT(acc.boxCount(), 0u);
     std::unique_ptr<Tracer::Context> ctx(acc.newContext());
@@ -148,11 +156,7 @@ TEST(Accelerator, BricksAreFilledWhenFirstEnteredAndAnswerTheSameInAnyOrder)
     // boxes, and the answers must not depend on which boxes were filled before, in
     // which order, or by which of several threads racing to fill the same box (the
     // threads of this machine).
-    openvdb::initialize();
-    FractalParams fractal;
-    VolumeParams volume;
-    volume.voxelSize = kVoxel;
-    const fractal::Volume vol = fractal::buildVolume(fractal, volume);
+    const fractal::Volume& vol = classicVolume();
     const std::vector<Ray> front = raysFrom(Vec3f(0.0f, 0.0f, -1.0f), 4000, 7);
     const std::vector<Ray> side = raysFrom(Vec3f(1.0f, 0.0f, 0.0f), 4000, 8);
 
@@ -203,11 +207,7 @@ TEST(Accelerator, CoherentPacketsAnswerAsSingleRaysDo)
     // entered by all eight lanes, which march in one lockstep group (marchBox8 on
     // AVX2); every lane must end where the single ray does, bitwise, and so must the
     // shadow packets towards a point light from the hits.
-    openvdb::initialize();
-    FractalParams fractal;
-    VolumeParams volume;
-    volume.voxelSize = kVoxel;
-    const fractal::Volume vol = fractal::buildVolume(fractal, volume);
+    const fractal::Volume& vol = classicVolume();
     const Accelerator acc(vol.surface, vol.iterations);
     std::unique_ptr<Tracer::Context> ctx(acc.newContext());
     CameraParams cam; // the classic still's view
