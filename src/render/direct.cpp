@@ -163,6 +163,24 @@ bool hasAvx2()
     return yes;
 }
 
+/// A hit's seven samples at p: ±h on each axis (the normal's central differences,
+/// in fillHit's order), then p itself (its count).
+void hitSamples(const Vec3d& p, double h, Vec3d* q)
+{
+    q[0] = p + Vec3d(h, 0, 0), q[1] = p - Vec3d(h, 0, 0), q[2] = p + Vec3d(0, h, 0);
+    q[3] = p - Vec3d(0, h, 0), q[4] = p + Vec3d(0, 0, h), q[5] = p - Vec3d(0, 0, h);
+    q[6] = p;
+}
+
+/// The normal of the escape-mode values e at a hit's six difference samples, or
+/// `fallback` where that gradient vanishes or is not finite (refine's, direct.h).
+Vec3f escapeNormal(const double* e, const Vec3f& fallback)
+{
+    const Vec3d g(e[0] - e[1], e[2] - e[3], e[4] - e[5]);
+    const double len = length(g);
+    return len > 0 && std::isfinite(len) ? Vec3f(g / len) : fallback;
+}
+
 /// True when this CPU runs orbits8 (AVX-512F).
 bool hasAvx512()
 {
@@ -247,10 +265,9 @@ double DirectTracer::bisect(const Vec3d& o, const Vec3d& d, double a, double b) 
 void DirectTracer::fillHit(const Ray& ray, double t, Hit* hit, bool* clamped) const
 {
     const Vec3d p = Vec3d(ray.origin) + Vec3d(ray.direction) * t;
-    const double h = 0.5 * mVoxelSize;
+    Vec3d q[7];
+    hitSamples(p, 0.5 * mVoxelSize, q);
     double sv[6];
-    const Vec3d q[6] = {p + Vec3d(h, 0, 0), p - Vec3d(h, 0, 0), p + Vec3d(0, h, 0), p - Vec3d(0, h, 0),
-                        p + Vec3d(0, 0, h), p - Vec3d(0, 0, h)};
     for (int i = 0; i < 6; ++i) sv[i] = signedValue(q[i]);
     if (clamped) *clamped = !mEscape && std::any_of(sv, sv + 6, [&](double v) { return v == -mEpsilon; });
     const Vec3d g(sv[0] - sv[1], sv[2] - sv[3], sv[4] - sv[5]);
@@ -378,25 +395,6 @@ double DirectTracer::bisectBatch(const Vec3d& o, const Vec3d& d, double a, doubl
     }
 }
 
-namespace {
-/// A hit's seven samples at p: ±h on each axis (the normal's central differences,
-/// in fillHit's order), then p itself (its count).
-void hitSamples(const Vec3d& p, double h, Vec3d* q)
-{
-    q[0] = p + Vec3d(h, 0, 0), q[1] = p - Vec3d(h, 0, 0), q[2] = p + Vec3d(0, h, 0);
-    q[3] = p - Vec3d(0, h, 0), q[4] = p + Vec3d(0, 0, h), q[5] = p - Vec3d(0, 0, h);
-    q[6] = p;
-}
-
-/// The normal of the escape-mode values e at a hit's six difference samples, or
-/// `fallback` where that gradient vanishes or is not finite (refine's, direct.h).
-Vec3f escapeNormal(const double* e, const Vec3f& fallback)
-{
-    const Vec3d g(e[0] - e[1], e[2] - e[3], e[4] - e[5]);
-    const double len = length(g);
-    return len > 0 && std::isfinite(len) ? Vec3f(g / len) : fallback;
-}
-} // namespace
 
 void DirectTracer::finishHitFromSamples(const Ray& ray, double t, const Vec3d& p, const double* sv, double smooth,
                                         Hit* hit, bool* clamped) const

@@ -157,8 +157,8 @@ private:
     /// rays must clear as they leave through the volume's surface (no shadow acne).
     void refineHit(const Ray& ray, Hit* hit) const
     {
-        const float t0 = hit->t;
-        hit->surfaceError = refiner->refine(ray, 2.0 * tracer.voxelSize(), hit) ? std::fabs(hit->t - t0) : 0.0f;
+        const bool found = true;
+        refineHits(&ray, &found, 1, hit); // one hit: refine() itself (refineMany)
     }
     /// refineHit of the hits of a packet's `count` rays, where `found` (bitwise the same hits).
     void refineHits(const Ray* rays, const bool* found, int count, Hit* hits) const
