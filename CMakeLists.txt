@@ -123,7 +123,7 @@ set_source_files_properties(${CMAKE_SOURCE_DIR}/src/image/oiio_door.cpp PROPERTI
 add_dependencies(hamilton_image hamilton_oiio)
 
 hamilton_library(hamilton_batch batch)
-target_link_libraries(hamilton_batch PUBLIC hamilton_render hamilton_image)
+target_link_libraries(hamilton_batch PUBLIC hamilton_render hamilton_image hamilton_mesh)
 
 hamilton_library(hamilton_farm farm)
 target_link_libraries(hamilton_farm PUBLIC hamilton_batch)

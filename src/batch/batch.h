@@ -1,32 +1,41 @@
 #pragma once
 /// \file batch.h
-/// The batch driver of `hamilton render`: renders a list of frames of a scene to
-/// EXR (and optionally VDB) files.
+/// The batches of `hamilton render`, `hamilton volume` and `hamilton mesh`: one
+/// loop over a scene's frames (frame_loop.h: volume reuse, resume, checks, stops,
+/// timing) with a product per command:
 ///
+/// - renderBatch: each frame's pictures (render/film.h: the image in the format of
+///   its extension, every layer in EXR, and output.preview) and, with output.vdb,
+///   its volume. The frames' files are stamped with the scene's hash, the frame and
+///   the render mode ("hamilton:render_mode": "volume" or "direct").
+/// - volumeBatch: each frame's volume as an OpenVDB file.
+/// - meshBatch: each frame's mesh of the `surface` level set (mesh/mesh.h).
+///
+/// Common to all three:
 /// - Volumes are cached: a frame whose fractal and volume parameters equal the
 ///   previous frame's reuses its volume (a camera-only animation builds one).
-/// - The frame's format follows its extension (image/encode.h): EXR holds every
-///   layer, PNG, JPEG, TIFF, HDR, ... the beauty. `output.preview` writes a second
-///   picture of the beauty beside each frame (downscaled to output.preview_width).
 /// - Every file is written to a temporary and renamed (util/atomic_file.h).
-/// - Resume: a frame is skipped when its EXR exists, reads back whole, and its header
-///   names the same scene hash ("hamilton:scene_hash"), frame ("hamilton:frame") and
-///   render mode ("hamilton:render_mode": "volume" or "direct"; non-EXR frames carry
-///   them as text and in ImageDescription), its VDB (when one is requested) reads
-///   back, and its preview (when one is requested, or its header names one in
-///   "hamilton:preview") reads back.
-/// - SIGINT/SIGTERM: the batch stops after the current frame, removes temporaries and
-///   reports itself interrupted; a second signal removes temporaries and exits at once
-///   (status 130).
+/// - Resume (BatchOptions::resume): a frame is skipped when its files are complete:
+///   a render's frame file reads back whole and its header names the same scene
+///   hash, frame and render mode, its VDB (when one is requested) reads back, and
+///   its preview (when one is requested, or its header names one in
+///   "hamilton:preview") reads back; a mesh's file is whole and its tag names the
+///   same scene and settings; a volume reads back with every grid.
+/// - Stopping: the work asks BatchOptions::interrupter (util/interrupt.h) between
+///   frames and inside the build and the render. By default that is SIGINT/SIGTERM
+///   (handled while the batch runs, with handleSignals): the batch stops, removes
+///   temporaries and reports itself interrupted; a second signal removes
+///   temporaries and exits at once (status 130).
 /// - Overlap (BatchOptions::overlapWrites, off by default): a frame's pictures are
 ///   written on a thread of their own while the next frame's volume builds; the next
 ///   frame renders only after that write has ended, into the same framebuffer. A
 ///   failed write fails the batch as before (one frame later); a stop during the next
 ///   build lets the write finish, and that frame counts as rendered.
-/// - A frame rendered in a batch is bitwise identical to the same frame rendered
-///   alone: each frame depends on its FrameParams only.
+/// - A frame made in a batch is bitwise identical to the same frame made alone:
+///   each frame depends on its FrameParams only.
 
 #include "core/scene.h"
+#include "mesh/mesh.h"
 
 #include <functional>
 #include <ostream>
@@ -34,16 +43,23 @@
 #include <utility>
 #include <vector>
 
+namespace hamilton {
+class Interrupter; // util/interrupt.h
+}
+
 namespace hamilton::batch {
 
 struct BatchOptions {
     std::vector<int> frames;      ///< frames to render, in order; empty: defaultFrames(scene)
     std::string sceneHash;        ///< written to every header; empty: sceneHash(scene)
     bool resume = false;          ///< skip frames that are complete on disk
-    bool direct = false;          ///< render the analytic distance estimate, no volume
+    bool direct = false;          ///< render: the analytic distance estimate, no volume
     bool progress = true;         ///< print the progress line and summary to `log`
     bool interactive = false;     ///< redraw the progress line in place (a terminal)
     bool handleSignals = true;    ///< install SIGINT/SIGTERM handlers for the batch
+    /// What stops the batch (util/interrupt.h), asked between frames and inside the
+    /// build and the render; null: SIGINT/SIGTERM (a SignalInterrupter).
+    const Interrupter* interrupter = nullptr;
     /// Write a frame's pictures (EXR or another format, and its preview) on a thread
     /// of their own while the next frame's volume builds (never with one thread, for
     /// the last frame, or when the next frame reuses the volume). The same files and
@@ -60,12 +76,12 @@ struct BatchOptions {
 /// Where the time of a batch went (wall-clock seconds).
 struct BatchSummary {
     int frames = 0;          ///< frames requested
-    int rendered = 0;
+    int rendered = 0;        ///< frames made (rendered, meshed, built)
     int skipped = 0;         ///< complete on disk (resume)
     int volumeBuilds = 0;
     double totalSeconds = 0;
     double buildSeconds = 0; ///< fractal::buildVolume
-    double renderSeconds = 0; ///< renderFrame
+    double renderSeconds = 0; ///< the product's own stage: renderFrame, meshVolume
     /// EXR and VDB output; an overlapped write's time overlaps the next frame's build
     double writeSeconds = 0;
     /// CPU seconds of the whole process (all threads, user + system) in each stage:
@@ -81,11 +97,37 @@ struct BatchSummary {
     std::vector<std::pair<int, double>> frameSeconds;
 };
 
+/// "3 frames (2 rendered, 1 skipped) in 1.20 s: build 0.30 s (1 volumes), render
+/// 0.70 s, write 0.10 s; 0.550 s per rendered frame", with `doneWord` for
+/// "rendered" and `stage` for "render".
+void describe(std::ostream& os, const BatchSummary& s, const char* doneWord, const char* stage);
+
+/// describe(os, s, "rendered", "render").
 std::ostream& operator<<(std::ostream& os, const BatchSummary& s);
 
 /// Renders the frames. Throws what the scene, the volume builder, the renderer or
 /// the writers throw (the frames finished before stay on disk).
 BatchSummary renderBatch(const Scene& scene, const BatchOptions& options = {});
+
+/// Builds each frame's volume and writes it to `output` (a frame pattern, or a
+/// file for one frame) with the frame's metadata; `half` stores half floats (as
+/// volume.half_float). Prints a line per volume (voxels, times, the file's size) to
+/// options.log.
+BatchSummary volumeBatch(const Scene& scene, const std::string& output, bool half, const BatchOptions& options = {});
+
+/// What meshBatch makes of each frame.
+struct MeshBatchSettings {
+    std::string output;       ///< frame pattern (or a file for one frame): .ply, .obj or .stl
+    mesh::MeshOptions mesh;   ///< adaptivity, normals, scale or size (mesh.h); iterations: PLY only
+    bool check = false;       ///< count boundary, non-manifold and misoriented edges, say whether watertight
+};
+
+/// Meshes each frame's `surface` level set and writes it to settings.output. Each
+/// file's tag names the scene (file and --set, options.sceneHash), the frame and
+/// every setting that changes the mesh, so --resume keeps only meshes made with
+/// these settings. Prints a line per mesh (counts, times, size; with `check` its
+/// topology) to options.log.
+BatchSummary meshBatch(const Scene& scene, const MeshBatchSettings& settings, const BatchOptions& options = {});
 
 /// True when the frame file at `path` (any format) is a complete frame `frame` of the scene with hash
 /// `sceneHash` rendered in `renderMode` ("volume" or "direct"): it exists, its
@@ -102,8 +144,5 @@ bool isVolumeFileComplete(const std::string& path);
 /// True when the preview picture at `path` exists and every pixel reads back (a
 /// missing, zero-length or cut-short preview is not complete).
 bool isPreviewComplete(const std::string& path);
-
-/// The number of the signal that asked the running batch to stop, or 0.
-int stopRequested();
 
 } // namespace hamilton::batch

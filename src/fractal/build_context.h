@@ -40,6 +40,7 @@ struct BuildContext {
     size_t leafLimit = 0;   ///< the memory guard's leaf budget
     std::atomic<size_t>* leafCount = nullptr;
     SurfaceSamples* samples = nullptr; ///< where evaluated leaves add their surface crossings
+    const Interrupter* interrupter = nullptr; ///< BuildOptions::interrupter
 };
 
 /// The context of a build of these (validated) parameters: kernels, voxel size, ε,

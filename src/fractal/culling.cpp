@@ -148,7 +148,7 @@ std::vector<TaskStats> markCandidates(const BuildContext& ctx, LeafLattice& latt
     std::vector<TaskStats> blockStats(blocks.size());
     tbb::parallel_for(tbb::blocked_range<size_t>(0, blocks.size(), 1), [&](const tbb::blocked_range<size_t>& r) {
         for (size_t i = r.begin(); i != r.end(); ++i) {
-            checkInterrupt();
+            checkInterrupt(ctx.interrupter);
             markBlock(ctx, lattice, blocks[i], kBlockSize, blockStats[i]);
         }
     });

@@ -2,7 +2,7 @@
 //
 // The leaves go into one tree in the order of the waves, which depends only on the
 // parameters, so the grid is identical for any number of threads. The interior
-// tiles get their sign from a signed flood fill; `density` is the fog conversion
+// tiles are the leaves the build knows to be inside (assembleVolume); `density` is the fog conversion
 // of a copy of `surface`, and `iterations` (and `orbit_trap`) share its active
 // topology. The value ranges are percentiles, selected with nth_element, of the
 // values at the surface's crossings that the leaves collected (SurfaceSamples in

@@ -12,7 +12,7 @@
 namespace hamilton::fractal::detail {
 
 /// The Volume of a build: `surface` from `leaves` (taken, in their order) with its
-/// interior tiles flood-filled, `iterations` and `density` as `options` asks, names,
+/// interior tiles (the leaves known to be inside), `iterations` and `density` as `options` asks, names,
 /// classes, transform and creator, and the stats of `blockStats`, `leaves` and
 /// `lattice` (estimatedBytes and seconds are left to the caller).
 Volume assembleVolume(const BuildContext& ctx, const BuildOptions& options, const LeafLattice& lattice,

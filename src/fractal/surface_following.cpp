@@ -7,7 +7,7 @@
 // candidates) whose shared face, edge or corner holds a voxel above −band: the region
 // above −band, 26-connected, can only continue there. Candidates that no wave
 // reaches lie behind a closed layer of wholly inside leaves and are never
-// evaluated; the signed flood fill makes them interior. (A band component enclosed
+// evaluated; grid_assembly.cpp makes them interior tiles. (A band component enclosed
 // by interior on every side, a pocket of escaping points inside the set that
 // reaches infinity only through the fourth dimension, would be missed; the culled
 // == dense tests found none.) A candidate whose centre lies outside the set is a
@@ -66,7 +66,7 @@ std::vector<LeafResult> evaluateWave(const BuildContext& ctx, const LeafLattice&
     std::vector<LeafResult> results(wave.size());
     tbb::parallel_for(tbb::blocked_range<size_t>(0, wave.size(), 4), [&](const tbb::blocked_range<size_t>& r) {
         for (size_t w = r.begin(); w != r.end(); ++w) {
-            checkInterrupt();
+            checkInterrupt(ctx.interrupter);
             const openvdb::Coord p = lattice.position(wave[w]);
             results[w] = evaluateLeaf(ctx, lattice.leafOrigin(p.x(), p.y(), p.z()));
         }

@@ -49,6 +49,7 @@ Volume buildVolume(const FractalParams& fractal, const VolumeParams& volume, con
     detail::BuildContext ctx = detail::makeContext(fractal, volume);
     ctx.dense = options.dense;
     ctx.buildIterations = options.buildIterations;
+    ctx.interrupter = options.interrupter;
     // The smooth count only fills the iterations grid (and its surface samples).
     ctx.kernelF.smoothCount = ctx.kernelD.smoothCount = options.buildIterations;
     if (options.orbitTrap) {

@@ -10,7 +10,9 @@
 ///
 /// Grids (all share the transform and the active topology of `surface`):
 /// - `surface`: class level set, s = d − ε in world units clamped to ±band · h, the
-///   background +band · h, interior tiles and voxels −band · h (signed flood fill).
+///   background +band · h, interior tiles and voxels −band · h. The interior tiles
+///   are the leaves the build knows to be inside (grid_assembly.cpp): candidates the
+///   surface following never reached and evaluated leaves wholly inside.
 ///   Distance mode: d is the distance estimate ½ |z| ln|z| / |z'| for escaping
 ///   points and the linearised interior distance |z_N| ln(|z_N| / R) / |z'_N| (≤ 0)
 ///   for points that never escape. Escape mode (issue 8): s is the linearised
@@ -37,6 +39,10 @@
 #include <cstddef>
 #include <optional>
 #include <string>
+
+namespace hamilton {
+class Interrupter; // util/interrupt.h
+}
 
 namespace hamilton::fractal {
 
@@ -80,6 +86,9 @@ struct BuildOptions {
     bool buildIterations = true; ///< also build the `iterations` grid
     std::optional<OrbitTrap> orbitTrap; ///< also build the `orbit_trap` grid of this trap
     bool checkMemory = true;  ///< apply the memory guard (estimate vs limit) before building
+    /// Asked between blocks and leaves; when it says stop, the build throws
+    /// Interrupted (util/interrupt.h). Null: the build runs to the end.
+    const Interrupter* interrupter = nullptr;
 };
 
 /// The orbit trap a material colours by (normal made unit), or none when its colour

@@ -1,43 +1,16 @@
 /// \file exr_output.cpp
-/// writeExr (declared in renderer.h): the framebuffer as one multi-channel EXR.
-///
-/// Layers (output.layers): the channels of the chosen layers, in Channel order,
-/// RGBA and albedo half, the others float, whatever the list's order; a subset's
-/// pixels are the every-layer file's bit for bit (the same conversion per channel).
-///
-/// Compression (output.compression, default "rle"). Measured (issue 17) on the
-/// 1920×1080 classic frame of tools/bench/scenes/classic.toml (512³, every layer),
-/// 2 threads, the write time of the command's summary line, best of 3, two runs on
-/// the shared 2-core machine at load average 6–8: `hamilton render SCENE --set
-/// render.width=1920 --set render.height=1080 --set output.compression=C --threads 2`:
-///
-///     compression   write s (run 1, run 2)   file MB
-///     zips:1        1.26, 1.54               19.58   (the default before issue 17)
-///     zip:1         2.45, 1.62               19.47
-///     zips:4        1.98                     19.21
-///     zip:4         2.45                     19.10
-///     piz           3.87                     19.56
-///     rle           0.72, 0.87               20.81
-///     none          0.43, 0.54               95.40
-///
-/// RLE writes in 0.57 of zips:1's time for a file 6 % larger: most of a frame is
-/// background (runs of one value in every channel), and zlib at level 1 gains little
-/// on the surface's float mantissas. "none" is faster still but 4.9 times larger, so
-/// RLE is the fastest lossless choice for its size. OpenEXR compresses blocks on its
-/// global thread pool, which we size to TBB's thread count. The float channels go
-/// to OpenEXR straight from the framebuffer's planes; the half channels (RGBA,
-/// albedo) are converted once, in parallel, into a 14-byte interleaved pixel (the
-/// 44-byte buffer of every channel was 91 MB at 1920×1080, and its first touch 6 %
-/// of the classic still's CPU), and the whole image goes to one write call. Earlier figures for ZIP
-/// (1280×720): one scanline per block (zips) wrote in 0.111 s against zip's 16 lines
-/// 0.134 s for a file 1.4 % larger.
-/// The file itself is written by image::writeLayers (image/frame_file.h).
+/// The EXR layout (exr_output.h): a subset of layers is the every-layer file's
+/// pixels bit for bit (the same conversion per channel). The float channels go to
+/// OpenEXR straight from the framebuffer's planes; only the half channels (RGBA,
+/// albedo) are converted, in parallel, into an interleaved pixel of the half
+/// channels alone, so the frame is never copied whole in every channel's type.
+/// OpenEXR compresses blocks on its global thread pool, sized to TBB's thread
+/// count. Why RLE is the default compression: docs/DESIGN.md §6 ("EXR output").
 
 #include "image/frame_file.h"
 #include "util/error.h"
 #include "util/parallel.h"
-#include "render/frame_checks.h"
-#include "render/renderer.h"
+#include "render/exr_output.h"
 
 #include <Imath/half.h>
 

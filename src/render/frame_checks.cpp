@@ -1,6 +1,7 @@
 #include "render/frame_checks.h"
 
 #include "fractal/volume.h"
+#include "render/exr_output.h"
 #include "render/framebuffer.h"
 #include "render/renderer.h"
 #include "util/error.h"

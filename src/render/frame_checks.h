@@ -13,9 +13,6 @@
 
 namespace hamilton::render {
 
-/// Bytes per pixel of the interleaved EXR buffer (the file's own channel types).
-std::size_t exrPixelBytes();
-
 /// Rows of a band when a frame is streamed (renderFrameBands, ExrStream): 4 tile
 /// rows, 7.4 MB of framebuffer at 1920 pixels a row instead of 124 MB for the frame.
 inline constexpr int kStreamBandRows = 64;

@@ -577,7 +577,7 @@ void renderRows(Framebuffer& fb, const FrameParams& params, const fractal::Volum
         ctx->counters.timing = stats != nullptr;
         TileStats ts;
         for (int tile = r.begin(); tile != r.end(); ++tile) {
-            checkInterrupt(); // Ctrl-C stops within a tile (util/interrupt.h)
+            checkInterrupt(options.interrupter); // a stop (Ctrl-C) ends the frame within a tile
             const int x0 = (tile % tilesX) * kTileSize, y0 = (tile / tilesX) * kTileSize;
             const int x1 = std::min(x0 + kTileSize, rs.width), y1 = std::min(y0 + kTileSize, rs.height);
             if (round < 0)

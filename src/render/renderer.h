@@ -1,7 +1,7 @@
 #pragma once
 /// \file renderer.h
-/// Renders one frame of a Hamilton scene to an AOV framebuffer, and writes it as a
-/// multi-layer EXR.
+/// Renders one frame of a Hamilton scene to an AOV framebuffer (its files are
+/// written by render/film.h).
 ///
 /// Two paths share the camera, the shading and the output:
 /// - the volume path ray-marches the `surface` level set of a fractal::Volume through
@@ -33,6 +33,10 @@
 #include <string>
 #include <utility>
 #include <vector>
+
+namespace hamilton {
+class Interrupter; // util/interrupt.h
+}
 
 namespace hamilton::fractal {
 struct Volume;
@@ -77,6 +81,9 @@ struct RenderOptions {
     /// Called with the fraction of tiles done (0..1], serialised (never two at once),
     /// from whichever thread finished a tile; the last call reports 1.
     std::function<void(double fraction)> progress;
+    /// Asked before each tile; when it says stop, the render throws Interrupted
+    /// (util/interrupt.h). Null: the render runs to the end.
+    const Interrupter* interrupter = nullptr;
 };
 
 /// Where the time of one frame went. Seconds are summed over threads (CPU seconds)
@@ -146,54 +153,6 @@ using BandSink = std::function<void(const Framebuffer& band, int y0)>;
 /// ends the render.
 void renderFrameBands(Framebuffer& band, int bandRows, const FrameParams& params, const fractal::Volume* volume,
                       const RenderOptions& options, const BandSink& sink, RenderStats* stats = nullptr);
-
-/// Staging memory of writeExr (the interleaved pixels in the file's types), kept by a
-/// caller that writes many frames so that each write reuses it.
-struct ExrScratch {
-    std::vector<unsigned char, DefaultInitAllocator<unsigned char>> bytes;
-};
-
-/// Writes `fb` to `path` as one EXR (written to a temporary beside it and renamed):
-/// ZIP compression; R,G,B,A half (premultiplied); Z, N.X/Y/Z, P.X/Y/Z, iterations.Y
-/// float; albedo.R/G/B half (a colour). `frame` is stored as the int attribute
-/// "hamilton:frame", each (key, value) as the string attribute "hamilton:<key>".
-/// Compression runs on as many threads as TBB may use. `scratch` (may be null) is
-/// reused between calls. Throws IoError when the file cannot be written.
-void writeExr(const std::string& path, const Framebuffer& fb,
-              const std::vector<std::pair<std::string, std::string>>& stringAttributes, int frame,
-              ExrScratch* scratch = nullptr);
-
-/// writeExr with the layers and compression of `output` (output.layers: the
-/// channels of those layers only, in the order above, at the same types;
-/// output.compression: OpenEXR's name[:level], validated by core/validate.h).
-void writeExr(const std::string& path, const Framebuffer& fb, const OutputSettings& output,
-              const std::vector<std::pair<std::string, std::string>>& stringAttributes, int frame,
-              ExrScratch* scratch = nullptr);
-
-/// writeExr a band of rows at a time (renderFrameBands' sink): the file is opened
-/// with its header at construction, takes each band in order (write), and appears
-/// at `path` when finish() succeeds. `lateAttributes` (key, width) are string
-/// attributes "hamilton:<key>" known only at the end (the render's time): the
-/// header holds `width` spaces for each, and finish() writes the value there,
-/// right-aligned. The pixels are writeExr's of the whole frame, bit for bit (the
-/// same conversion per channel; writeExr is one band). Throws as writeExr.
-class ExrStream {
-public:
-    ExrStream(const std::string& path, int width, int height, const OutputSettings& output,
-              const std::vector<std::pair<std::string, std::string>>& stringAttributes, int frame,
-              const std::vector<std::pair<std::string, int>>& lateAttributes = {}, ExrScratch* scratch = nullptr);
-    ~ExrStream();
-    ExrStream(const ExrStream&) = delete;
-    ExrStream& operator=(const ExrStream&) = delete;
-    /// Rows [y0, y0 + band.height) of the frame (band.width its width).
-    void write(const Framebuffer& band, int y0);
-    /// Once every row is written: the late attributes' values (key, value), then the rename.
-    void finish(const std::vector<std::pair<std::string, std::string>>& lateValues = {});
-
-private:
-    struct Impl;
-    std::unique_ptr<Impl> mImpl;
-};
 
 /// Whether these settings refine pixels adaptively (render.adaptive_threshold > 0
 /// and render.max_samples above render.samples).

@@ -14,8 +14,8 @@ static_assert(std::atomic<int>::is_always_lock_free, "a signal handler may only 
 
 extern "C" void onStopSignal(int signal)
 {
-    // The request is polled between frames and, inside a frame, by the volume
-    // builder's and renderer's loops.
+    // The request is read by SignalInterrupter, which the command line's batches
+    // pass to their work.
     if (requestInterrupt(signal) != 0) {
         // A second signal: leave now, without temporaries (async-signal-safe calls only).
         removeAllTemporaries();
@@ -27,7 +27,11 @@ extern "C" void onStopSignal(int signal)
 }
 } // namespace
 
-Interrupted::Interrupted(int signal) : Error("interrupted by signal " + std::to_string(signal)), mSignal(signal) {}
+Interrupted::Interrupted(int signal)
+    : Error(signal != 0 ? "interrupted by signal " + std::to_string(signal) : std::string("interrupted")),
+      mSignal(signal)
+{
+}
 
 int requestInterrupt(int signal) noexcept { return gSignal.exchange(signal); }
 
@@ -35,10 +39,9 @@ int interruptSignal() noexcept { return gSignal.load(std::memory_order_relaxed);
 
 void clearInterrupt() noexcept { gSignal.store(0); }
 
-void checkInterrupt()
-{
-    if (const int signal = gSignal.load(std::memory_order_relaxed)) throw Interrupted(signal);
-}
+bool SignalInterrupter::wasInterrupted() const noexcept { return gSignal.load(std::memory_order_relaxed) != 0; }
+
+int SignalInterrupter::signal() const noexcept { return gSignal.load(std::memory_order_relaxed); }
 
 StopSignals::StopSignals(bool enabled) : mEnabled(enabled)
 {

@@ -5,6 +5,7 @@
 #include "farm/status.h"
 #include "fractal/volume.h"
 #include "render/framebuffer.h"
+#include "render/exr_output.h"
 #include "render/renderer.h"
 
 #include <gtest/gtest.h>

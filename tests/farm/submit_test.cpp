@@ -7,6 +7,7 @@
 #include "util/error.h"
 #include "util/frames.h"
 #include "render/framebuffer.h"
+#include "render/exr_output.h"
 #include "render/renderer.h"
 
 #include <gtest/gtest.h>

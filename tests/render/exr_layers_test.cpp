@@ -4,6 +4,7 @@
 // each lossless compression round-trips every channel bitwise.
 
 #include "fractal/volume.h"
+#include "render/exr_output.h"
 #include "render/renderer.h"
 #include "sphere_volume.h"
 

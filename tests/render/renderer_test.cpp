@@ -6,6 +6,7 @@
 #include "fractal/volume.h"
 #include "render/accelerator.h"
 #include "render/frame_checks.h"
+#include "render/exr_output.h"
 #include "render/renderer.h"
 #include "render/shading.h"
 #include "sphere_volume.h"

@@ -15,6 +15,7 @@
 #include "core/scene.h"
 #include "util/parallel.h"
 #include "fractal/volume.h"
+#include "render/exr_output.h"
 #include "render/renderer.h"
 
 #include "bench_povray.h"

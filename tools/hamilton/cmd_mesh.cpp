@@ -1,43 +1,24 @@
 // hamilton mesh SCENE --output PATTERN.{ply,obj,stl} [--frame N | --frames LIST] [--adaptivity A]
 //                     [--scale S | --size-mm L] [--normals] [--check] [--set key=value]... [--resume]
 //                     [--threads N]
-// Meshes the `surface` level set of each frame (fractal/volume.h builds it, mesh/mesh.h
-// meshes it, mesh/mesh_io.h writes it).
+// Meshes the `surface` level set of each frame: parses, then batch::meshBatch
+// (batch/batch.h) builds, meshes and writes each frame.
 
 #include "commands.h"
 
+#include "batch/batch.h"
 #include "core/scene.h"
-#include "core/validate.h"
-#include "fractal/volume.h"
-#include "hamilton/version.h"
-#include "mesh/mesh.h"
-#include "mesh/mesh_io.h"
-#include "util/atomic_file.h"
 #include "util/format.h"
 #include "util/frames.h"
-#include "util/hash.h"
-#include "util/interrupt.h"
 #include "util/parallel.h"
 #include "util/progress.h"
 
 #include "arguments.h"
 
-#include <chrono>
-#include <csignal>
-#include <cstdio>
-#include <filesystem>
+#include <cmath>
 #include <iostream>
-#include <optional>
-#include <unistd.h>
 
 namespace hamilton::cli {
-
-namespace {
-
-using Clock = std::chrono::steady_clock;
-
-
-} // namespace
 
 int runMesh(int argc, char** argv)
 {
@@ -89,105 +70,26 @@ int runMesh(int argc, char** argv)
     if (auto code = parseArguments(app, argc, argv, "mesh", 2, validate)) return *code;
 
     const Scene scene = loadScene(scenePath, overrides);
-    const std::vector<int> frames = frameList.empty() ? std::vector<int>{frame} : parseFrameList(frameList);
-    if (!hasFramePattern(output) && frames.size() > 1)
-        throw ValueError("'" + output + "' has no frame placeholder (# or %04d) but " + std::to_string(frames.size()) +
-                         " frames are meshed");
-    const mesh::MeshFormat format = mesh::meshFormatFor(output);
-
-    mesh::MeshOptions options;
-    options.adaptivity = adaptivity;
-    options.normals = normals;
-    options.iterations = format == mesh::MeshFormat::Ply; // only PLY carries them
-    options.scale = scale;
-    options.fitSize = sizeMm;
-    // The tag names the scene (file + --set) and everything that changes the mesh, so
-    // --resume never keeps a mesh made with other settings.
-    const std::string id = hex16(fnv1a(sceneHash(scene) + " adaptivity=" + formatNumber(adaptivity) +
-                                 " scale=" + formatNumber(scale) + " size_mm=" + formatNumber(sizeMm) +
-                                 " normals=" + std::to_string(int(normals))));
-    const std::string units = sizeMm > 0 ? " mm" : "";
-
-    // Refused before any work: frames the loader could not check, outputs that cannot be files.
-    for (int f : frames) {
-        validateFrame(scene, evaluateFrame(scene, f));
-        checkOutputPath(expandFramePattern(output, f));
-    }
+    batch::BatchOptions options;
+    options.frames = frameList.empty() ? std::vector<int>{frame} : parseFrameList(frameList);
+    if (!hasFramePattern(output) && options.frames.size() > 1)
+        throw ValueError("'" + output + "' has no frame placeholder (# or %04d) but " +
+                         std::to_string(options.frames.size()) + " frames are meshed");
+    options.resume = resume;
+    options.interactive = Progress::isStderrTerminal();
+    options.processEndsAfter = true; // the last volume goes with the exit
+    batch::MeshBatchSettings settings;
+    settings.output = output;
+    settings.mesh.adaptivity = adaptivity;
+    settings.mesh.normals = normals;
+    settings.mesh.scale = scale;
+    settings.mesh.fitSize = sizeMm;
+    settings.check = check;
 
     const ThreadLimit limit(threads);
-    const StopSignals signals;
-    std::optional<fractal::Volume> volume;
-    std::optional<FrameParams> volumeParams;
-    int meshed = 0, skipped = 0;
-    double buildSeconds = 0, meshSeconds = 0, writeSeconds = 0;
-    const Clock::time_point start = Clock::now();
-    bool interrupted = false;
-    for (int f : frames) {
-        if (interruptSignal()) {
-            interrupted = true;
-            break;
-        }
-        const std::string path = std::filesystem::path(expandFramePattern(output, f)).lexically_normal().string();
-        const std::string tag = "hamilton " + std::string(kVersion) + " mesh " + id + " frame " + std::to_string(f) + units;
-        if (resume && mesh::isMeshFileComplete(path, tag)) {
-            ++skipped;
-            std::cerr << "hamilton: mesh: frame " << f << ": complete on disk, skipped\n";
-            continue;
-        }
-        const FrameParams params = evaluateFrame(scene, f);
-        try {
-            Clock::time_point t = Clock::now();
-            double buildTime = 0;
-            if (!(volume && volumeParams && isSameVolume(*volumeParams, params))) {
-                volume.reset();
-                fractal::BuildOptions build;
-                build.buildDensity = false;
-                build.buildIterations = options.iterations;
-                volume = fractal::buildVolume(params.fractal, params.volume, build);
-                volumeParams = params;
-                buildTime = secondsSince(t);
-            }
-            checkInterrupt();
-            t = Clock::now();
-            mesh::MeshTimes times;
-            const mesh::Mesh m = mesh::meshVolume(*volume, options, &times);
-            const double meshTime = secondsSince(t);
-            checkInterrupt();
-            t = Clock::now();
-            mesh::writeMesh(path, m, tag);
-            const double writeTime = secondsSince(t);
-            buildSeconds += buildTime, meshSeconds += meshTime, writeSeconds += writeTime;
-            ++meshed;
-
-            std::error_code ec;
-            const double mib = double(std::filesystem::file_size(path, ec)) / double(1 << 20);
-            char line[512];
-            std::snprintf(line, sizeof line,
-                          "hamilton: mesh: frame %d: %zu points, %zu triangles, %zu quads%s; build %.2f s, "
-                          "mesh %.2f s, write %.2f s, %.1f MiB -> %s\n",
-                          f, m.points.size(), m.triangles.size(), m.quads.size(),
-                          sizeMm > 0 ? (", " + formatNumber(m.scale, 6) + " mm per world unit").c_str() : "",
-                          buildTime, meshTime, writeTime, mib, path.c_str());
-            std::cerr << line;
-            if (check) {
-                const mesh::MeshStats s = mesh::meshStats(m);
-                std::cerr << "hamilton: mesh: frame " << f << ": " << (s.isWatertight() ? "watertight" : "NOT watertight")
-                          << ": " << s << "\n";
-            }
-        } catch (const Interrupted&) {
-            interrupted = true;
-            break;
-        }
-    }
-    if (interruptSignal()) removeAllTemporaries();
-    char summary[256];
-    std::snprintf(summary, sizeof summary,
-                  "hamilton: mesh: %zu frames (%d meshed, %d skipped) in %.2f s: build %.2f s, mesh %.2f s, "
-                  "write %.2f s\n",
-                  frames.size(), meshed, skipped, secondsSince(start), buildSeconds, meshSeconds, writeSeconds);
-    std::cerr << summary;
-    if (interrupted) {
-        std::cerr << "hamilton: interrupted after " << meshed + skipped << " of " << frames.size()
+    const batch::BatchSummary summary = batch::meshBatch(scene, settings, options);
+    if (summary.interrupted) {
+        std::cerr << "hamilton: interrupted after " << summary.rendered + summary.skipped << " of " << summary.frames
                   << " frames; temporary files removed. Resume with:\n  " << resumeCommand(argc, argv) << "\n";
         return 130;
     }

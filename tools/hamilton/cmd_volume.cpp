@@ -1,19 +1,15 @@
 // hamilton volume SCENE --output FILE.vdb [--frame N] [--set key=value]... [--half] [--threads N]
-// Builds one frame's fractal volume and writes it as OpenVDB (fractal/volume.h does the work).
+// Builds one frame's fractal volume and writes it as OpenVDB: parses, then
+// batch::volumeBatch (batch/batch.h) does the work.
 
 #include "commands.h"
 
+#include "batch/batch.h"
 #include "core/scene.h"
 #include "util/parallel.h"
-#include "util/process.h"
-#include "util/progress.h"
-#include "fractal/volume.h"
 
 #include "arguments.h"
 
-#include <chrono>
-#include <cstdio>
-#include <filesystem>
 #include <iostream>
 
 namespace hamilton::cli {
@@ -37,29 +33,16 @@ int runVolume(int argc, char** argv)
     if (auto code = parseArguments(app, argc, argv, "volume")) return *code;
 
     const Scene scene = loadScene(scenePath, overrides);
-    FrameParams params = evaluateFrame(scene, frame);
-    if (half) params.volume.halfFloat = true;
-
+    batch::BatchOptions options;
+    options.frames = {frame};
+    options.progress = false; // one line, the volume's own
+    options.processEndsAfter = true; // the volume goes with the exit, at once
     const ThreadLimit limit(threads);
-    fractal::BuildOptions build;
-    build.orbitTrap = fractal::orbitTrapFor(params.material); // the orbit_trap grid, when coloured by it
-    fractal::Volume volume = fractal::buildVolume(params.fractal, params.volume, build);
-    fractal::VdbMetadata meta;
-    meta.fractal = params.fractal;
-    meta.volume = params.volume;
-    meta.frame = frame;
-    const auto writeStart = std::chrono::steady_clock::now();
-    fractal::writeVdb(output, volume, meta);
-    const double writeSeconds = secondsSince(writeStart);
-
-    const fractal::BuildStats& s = volume.stats;
-    char line[256];
-    std::snprintf(line, sizeof(line),
-                  "hamilton: volume: frame %d: %zu active voxels, build %.2f s, write %.2f s, %.1f MiB -> %s\n",
-                  frame, s.activeVoxels, s.seconds, writeSeconds, double(s.memoryBytes) / double(1 << 20),
-                  std::filesystem::path(output).lexically_normal().c_str());
-    std::cerr << line;
-    keepUntilExit(std::make_shared<fractal::Volume>(std::move(volume))); // freed by the exit, at once
+    const batch::BatchSummary summary = batch::volumeBatch(scene, output, half, options);
+    if (summary.interrupted) {
+        std::cerr << "hamilton: interrupted; temporary files removed\n";
+        return 130;
+    }
     return 0;
 }
 

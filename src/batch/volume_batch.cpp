@@ -1,0 +1,81 @@
+/// \file volume_batch.cpp
+/// volumeBatch (batch.h): the volume product of the frame loop, each frame's
+/// grids written as one OpenVDB file.
+
+#include "batch/batch.h"
+
+#include "batch/frame_loop.h"
+#include "fractal/volume.h"
+#include "util/frames.h"
+
+#include <cstdio>
+#include <filesystem>
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace hamilton::batch {
+
+namespace {
+
+class VolumeProduct final : public FrameProduct {
+public:
+    explicit VolumeProduct(std::string output) : mOutput(std::move(output)) {}
+
+    const char* stage() const override { return "volume"; }
+    const char* doneWord() const override { return "built"; }
+    const char* label() const override { return "volume: "; }
+
+    std::vector<std::string> outputs(const FrameParams& params) const override { return {pathOf(params)}; }
+    bool isComplete(const FrameParams& params) const override { return isVolumeFileComplete(pathOf(params)); }
+
+    std::optional<fractal::BuildOptions> volumeFor(const FrameParams& params) const override
+    {
+        fractal::BuildOptions build; // every grid Blender's import reads
+        build.orbitTrap = fractal::orbitTrapFor(params.material); // the orbit_trap grid, when coloured by it
+        return build;
+    }
+
+    std::function<void()> make(const FrameParams& params, const fractal::Volume* volume,
+                               MakeContext& context) override
+    {
+        const std::string path = pathOf(params);
+        const double before = context.writeTime.seconds;
+        context.writeTime.measure([&] { fractal::writeVdb(path, *volume, {params.fractal, params.volume, params.frame}); });
+        char line[512];
+        std::snprintf(line, sizeof line,
+                      "hamilton: volume: frame %d: %zu active voxels, build %.2f s, write %.2f s, %.1f MiB -> %s\n",
+                      params.frame, volume->stats.activeVoxels, context.buildSeconds,
+                      context.writeTime.seconds - before, double(volume->stats.memoryBytes) / double(1 << 20),
+                      path.c_str());
+        mLine = line;
+        return {};
+    }
+
+    void report(int frame, std::ostream& log) override
+    {
+        (void)frame;
+        log << mLine;
+    }
+
+private:
+    std::string pathOf(const FrameParams& params) const
+    {
+        return std::filesystem::path(expandFramePattern(mOutput, params.frame)).lexically_normal().string();
+    }
+
+    std::string mOutput;
+    std::string mLine; ///< the last frame's line
+};
+
+} // namespace
+
+BatchSummary volumeBatch(const Scene& scene, const std::string& output, bool half, const BatchOptions& options)
+{
+    Scene stored = scene;
+    if (half) stored.base.volume.halfFloat = true;
+    VolumeProduct product(output);
+    return runFrames(stored, product, options);
+}
+
+} // namespace hamilton::batch

@@ -1,0 +1,133 @@
+/// \file film.cpp
+/// The Film (film.h): one frame's files, chosen, stamped and written.
+
+#include "render/film.h"
+
+#include "image/encode.h"
+#include "render/exr_output.h"
+#include "render/frame_checks.h"
+#include "util/check.h"
+
+#include <cstdio>
+#include <filesystem>
+
+namespace hamilton::render {
+
+namespace {
+
+/// hamilton:render_seconds is written right-aligned in this many characters, so that
+/// a streamed frame's header holds its place until the render's end.
+constexpr int kRenderSecondsWidth = 12;
+
+/// The beauty planes of `fb` (R, G, B, A) for image::writeBeauty.
+image::Beauty beautyOf(const Framebuffer& fb)
+{
+    image::Beauty b;
+    b.width = fb.width;
+    b.height = fb.height;
+    for (int c = 0; c < 4; ++c) b.planes[std::size_t(c)] = fb.planes[std::size_t(c)].data();
+    return b;
+}
+
+/// How a frame's non-EXR pictures are encoded (output.view, render.background), at
+/// `width` (0: the frame's), stamped with `attributes` as "hamilton:KEY".
+image::BeautySettings beautySettings(const FrameParams& params, const FrameAttributes& attributes, int width)
+{
+    image::BeautySettings b;
+    b.background = {float(params.render.background.x), float(params.render.background.y),
+                    float(params.render.background.z)};
+    b.view = params.output.view == ViewTransform::Filmic ? image::View::Filmic : image::View::Standard;
+    b.width = width;
+    for (const auto& [key, value] : attributes) b.attributes.emplace_back("hamilton:" + key, value);
+    return b;
+}
+
+/// hamilton:render_seconds, right-aligned in its reserved width.
+std::string renderSecondsText(double seconds)
+{
+    char text[32];
+    std::snprintf(text, sizeof text, "%*.3f", kRenderSecondsWidth, seconds);
+    return text;
+}
+
+} // namespace
+
+FilmMemory::FilmMemory() : mExr(std::make_unique<ExrScratch>()) {}
+FilmMemory::~FilmMemory() = default;
+
+Film::Film(const FrameParams& params, int frame, std::string imagePath, std::string previewPath, FilmMemory* memory)
+    : mParams(params), mFrame(frame), mImagePath(std::move(imagePath)), mPreviewPath(std::move(previewPath)),
+      mMemory(memory ? *memory : mLocalMemory)
+{
+    // The image's format, asked of OpenImageIO once for the frame.
+    const image::FrameFormat format = checkFrameOutput(mImagePath, params.render.width, params.render.height);
+    mLayered = format.encoding == image::Encoding::Layers;
+    if (!mPreviewPath.empty()) checkFrameOutput(mPreviewPath, params.render.width, params.render.height);
+    mStreamed = isStreamedFrame(params, format, !mPreviewPath.empty());
+}
+
+Film::~Film() = default;
+
+std::vector<std::string> Film::paths() const
+{
+    std::vector<std::string> p{mImagePath};
+    if (!mPreviewPath.empty()) p.push_back(mPreviewPath);
+    return p;
+}
+
+void Film::begin(FrameAttributes attributes)
+{
+    mAttributes = std::move(attributes);
+    if (!mPreviewPath.empty())
+        mAttributes.emplace_back("preview", std::filesystem::absolute(mPreviewPath).lexically_normal().string());
+    if (mStreamed)
+        mStream = std::make_unique<ExrStream>(mImagePath, mParams.render.width, mParams.render.height,
+                                              mParams.output, mAttributes, mFrame,
+                                              std::vector<std::pair<std::string, int>>{
+                                                  {"render_seconds", kRenderSecondsWidth}},
+                                              &mMemory.exr());
+}
+
+void Film::writeBand(const Framebuffer& band, int y0)
+{
+    HAMILTON_CHECK(mStream != nullptr);
+    HAMILTON_CHECK(y0 >= 0 && band.height > 0 && y0 + band.height <= mParams.render.height);
+    HAMILTON_CHECK(band.width == mParams.render.width);
+    mStream->write(band, y0);
+}
+
+FrameAttributes Film::stamped() const
+{
+    // Formats without layers keep the frame number with the other attributes (as
+    // text: JPEG and TIFF keep only a description).
+    FrameAttributes a = mAttributes;
+    a.emplace(a.begin(), "frame", std::to_string(mFrame));
+    return a;
+}
+
+void Film::finish(const Framebuffer& fb, double renderSeconds)
+{
+    const std::pair<std::string, std::string> renderTime{"render_seconds", renderSecondsText(renderSeconds)};
+    if (mStream) {
+        mStream->finish({renderTime}); // its rows are in the file: the header's time, the rename
+        mStream.reset();
+    } else {
+        HAMILTON_CHECK(fb.width == mParams.render.width && fb.height == mParams.render.height);
+        FrameAttributes attributes = mAttributes;
+        attributes.push_back(renderTime);
+        if (mLayered) {
+            writeExr(mImagePath, fb, mParams.output, attributes, mFrame, &mMemory.exr());
+        } else {
+            FrameAttributes a = stamped();
+            a.push_back(renderTime);
+            image::writeBeauty(mImagePath, beautyOf(fb), beautySettings(mParams, a, 0));
+        }
+    }
+    if (!mPreviewPath.empty()) {
+        FrameAttributes a = stamped();
+        a.push_back(renderTime);
+        image::writeBeauty(mPreviewPath, beautyOf(fb), beautySettings(mParams, a, mParams.output.previewWidth));
+    }
+}
+
+} // namespace hamilton::render
