@@ -1,10 +1,14 @@
 #pragma once
 /// \file brick_march.h
 /// The sphere trace of marcher.h inside one box's brick (brick.h): marchBox for one
-/// ray, and marchBox4, the batched kernel beside it, for four lanes of a packet in
-/// SSE lockstep with the same roundings. The accelerator's Embree callbacks call
-/// them for each box a ray enters (accelerator.cpp). Inline: they are the hot loop of
-/// a frame. Internal to src/render.
+/// ray, and two batched kernels for the lanes of a packet that enter one box, with
+/// the same roundings, so that each lane's hit is marchBox's, bitwise: marchBox8,
+/// up to eight lanes in AVX2 lockstep with gathered corners and skip masks (the
+/// kernel and its helpers alone are compiled for AVX2), and marchBox4, up to four
+/// lanes in SSE, where the CPU has no AVX2. The accelerator's Embree callbacks call
+/// marchBox for single rays (rtcIntersect1, rtcOccluded1) and one of the two for
+/// packets (rtcIntersect8, rtcOccluded8), once for each box a ray enters
+/// (accelerator.cpp). Inline: they are the hot loop of a frame. Internal to src/render.
 
 #include "render/brick.h"
 #include "render/marcher.h"
@@ -92,13 +96,13 @@ inline bool marchBox(const BrickSet& bricks, unsigned primID, const RayForm& ray
     return hit;
 }
 
-/// The refined hit of a lane whose step from (t, s) to (tn, sn) crossed the surface
-/// (sn ≤ 0 < s), the lane marching from box index o along d: march::refine on the
+/// The root of a lane whose step from (t, s) to (tn, sn) crossed the surface
+/// (sn ≤ 0 < s), the lane marching from box index o along d: march::findRoot on the
 /// brick's trilinear field, as marchBox does.
-inline float refineLane(const float* brick, const float o[3], const float d[3], float t, float s, float tn, float sn,
+inline float rootInLane(const float* brick, const float o[3], const float d[3], float t, float s, float tn, float sn,
                         float voxel)
 {
-    return march::refine(
+    return march::findRoot(
         [&](float q) { return brickSample(brick, o[0] + d[0] * q, o[1] + d[1] * q, o[2] + d[2] * q); }, t, s, tn, sn,
         voxel);
 }
@@ -236,7 +240,7 @@ inline void marchBox4(const BrickSet& bricks, const Marcher& marcher, unsigned p
                     tHit[l] = tn[l];
                 } else {
                     const float ol[3] = {ox[l], oy[l], oz[l]}, dl[3] = {dx[l], dy[l], dz[l]};
-                    tHit[l] = refineLane(brick, ol, dl, t[l], sv[l], tn[l], snv[l], voxel);
+                    tHit[l] = rootInLane(brick, ol, dl, t[l], sv[l], tn[l], snv[l], voxel);
                 }
                 active[l] = false;
                 --live;
@@ -375,7 +379,7 @@ __attribute__((target("avx2"))) inline void marchBox8(const BrickSet& bricks, co
                     tHit[l] = tnl[l];
                 } else {
                     const float ol[3] = {ox[l], oy[l], oz[l]}, dl[3] = {dx[l], dy[l], dz[l]};
-                    tHit[l] = refineLane(brick, ol, dl, tl[l], sl[l], tnl[l], snl[l], voxel);
+                    tHit[l] = rootInLane(brick, ol, dl, tl[l], sl[l], tnl[l], snl[l], voxel);
                 }
             }
             active = _mm256_andnot_ps(crossed, active);

@@ -29,17 +29,17 @@ constexpr float kSafety = 0.9f;     ///< κ: fraction of s stepped
 constexpr float kMinStep = 0.5f;    ///< voxels
 constexpr float kBracket = 0.01f;   ///< voxels: root bracket width to stop at
 constexpr float kResidual = 0.005f; ///< voxels: |s| to stop at
-constexpr int kMaxRefine = 24;
+constexpr int kMaxRootSteps = 24;
 
 /// Illinois false position on [a, b] with f(a) = fa > 0 ≥ fb = f(b); halving the
 /// retained end's value when the same end is kept twice makes it superlinear.
 template <typename SampleFn>
-inline float refine(const SampleFn& f, float a, float fa, float b, float fb, float voxelSize)
+inline float findRoot(const SampleFn& f, float a, float fa, float b, float fb, float voxelSize)
 {
     const float bracket = kBracket * voxelSize;
     const float residual = kResidual * voxelSize;
     int side = 0;
-    for (int i = 0; i < kMaxRefine && b - a > bracket; ++i) {
+    for (int i = 0; i < kMaxRootSteps && b - a > bracket; ++i) {
         float m = b - fb * (b - a) / (fb - fa);
         if (!(m > a && m < b)) m = 0.5f * (a + b);
         const float fm = f(m);
@@ -87,7 +87,7 @@ inline bool sphereTrace(const SampleFn& f, float t0, float t1, float voxelSize, 
             const float sn = f(tn);
             ++n;
             if (sn <= 0.0f) {
-                *tHit = anyHit ? tn : refine(f, t, s, tn, sn, voxelSize);
+                *tHit = anyHit ? tn : findRoot(f, t, s, tn, sn, voxelSize);
                 hit = true;
                 break;
             }

@@ -1,5 +1,6 @@
 #include "render/renderer.h"
 
+#include "util/check.h"
 #include "util/error.h"
 #include "util/interrupt.h"
 #include "util/memory.h"
@@ -119,10 +120,10 @@ struct FrameJob {
     PixelSums* sums;
     float exposureScale; ///< 2^exposure
 
-    /// Adds samples [k0, k1) to the pixels of [x0, x1) × [y0, y1) whose `refine` flag
+    /// Adds samples [k0, k1) to the pixels of [x0, x1) × [y0, y1) whose `wanted` flag
     /// is set (an adaptive round), one ray at a time, and rewrites their values.
-    void refineTile(Tracer::Context& ctx, int x0, int y0, int x1, int y1, int k0, int k1,
-                    const std::vector<char>& refine, TileStats* ts) const;
+    void sampleTileMore(Tracer::Context& ctx, int x0, int y0, int x1, int y1, int k0, int k1,
+                    const std::vector<char>& wanted, TileStats* ts) const;
 
     /// Renders the pixels [x0, x1) × [y0, y1) into fb, row by row in runs of kRun.
     void renderTile(Tracer::Context& ctx, int x0, int y0, int x1, int y1, TileStats* ts) const;
@@ -294,14 +295,14 @@ void FrameJob::renderPixel(Tracer::Context& ctx, int x, int y, int xr, const Run
     if (sums) (*sums)[pixel] = sum;
 }
 
-void FrameJob::refineTile(Tracer::Context& ctx, int x0, int y0, int x1, int y1, int k0, int k1,
-                          const std::vector<char>& refine, TileStats* ts) const
+void FrameJob::sampleTileMore(Tracer::Context& ctx, int x0, int y0, int x1, int y1, int k0, int k1,
+                          const std::vector<char>& wanted, TileStats* ts) const
 {
     const Run none(0, 0);
     for (int y = y0; y < y1; ++y)
         for (int x = x0; x < x1; ++x) {
             const std::uint64_t pixel = pixelOf(x, y);
-            if (!refine[pixel]) continue;
+            if (!wanted[pixel]) continue;
             const unsigned long long c0 = timing ? __rdtsc() : 0;
             PixelSum& sum = (*sums)[pixel];
             const int hits0 = sum.hits;
@@ -412,15 +413,15 @@ void FrameJob::writePixel(std::size_t i, const PixelSum& sum) const
     }
 }
 
-/// The pixels an adaptive round refines: those with `count` samples (all earlier rounds
-/// refined them) whose error estimate max(s, c) / √count exceeds the threshold, s the
+/// The pixels an adaptive round adds samples to: those with `count` samples (all
+/// earlier rounds added to them) whose error estimate max(s, c) / √count exceeds the threshold, s the
 /// standard deviation of their samples' luminance and c the largest difference of their
 /// mean luminance from a 4-neighbour's (an edge's spread before its samples show it).
 /// Reads the sums of the whole frame after the previous round: the same for any tiling.
-std::vector<char> pixelsToRefine(const PixelSums& sums, int width, int height, int count,
+std::vector<char> pixelsWantingSamples(const PixelSums& sums, int width, int height, int count,
                                  float threshold)
 {
-    std::vector<char> refine(sums.size(), 0);
+    std::vector<char> wanted(sums.size(), 0);
     auto mean = [&](std::size_t i) { return sums[i].lum / float(sums[i].count); };
     tbb::parallel_for(tbb::blocked_range<int>(0, height), [&](const tbb::blocked_range<int>& rows) {
         for (int y = rows.begin(); y != rows.end(); ++y)
@@ -436,10 +437,10 @@ std::vector<char> pixelsToRefine(const PixelSums& sums, int width, int height, i
                 if (x + 1 < width) spread = std::max(spread, std::fabs(m - mean(i + 1)));
                 if (y > 0) spread = std::max(spread, std::fabs(m - mean(i - std::size_t(width))));
                 if (y + 1 < height) spread = std::max(spread, std::fabs(m - mean(i + std::size_t(width))));
-                refine[i] = spread / std::sqrt(float(p.count)) > threshold;
+                wanted[i] = spread / std::sqrt(float(p.count)) > threshold;
             }
     });
-    return refine;
+    return wanted;
 }
 
 } // namespace
@@ -484,14 +485,9 @@ Framebuffer renderFrame(const FrameParams& params, const fractal::Volume* volume
 
 namespace {
 
-/// renderFrameInto (sink null: fb becomes the whole frame) or renderFrameBands (fb
-/// holds one band of `bandRows` rows at a time, each handed to `sink` when done).
-void renderRows(Framebuffer& fb, const FrameParams& params, const fractal::Volume* volume,
-                const RenderOptions& options, RenderStats* stats, int bandRows, const BandSink* sink)
+/// Throws ValueError for render settings no frame can be made with.
+void checkRenderSettings(const RenderSettings& rs)
 {
-    const auto wall0 = std::chrono::steady_clock::now();
-    const unsigned long long tsc0 = __rdtsc();
-    const RenderSettings& rs = params.render;
     if (rs.width <= 0 || rs.height <= 0)
         throw ValueError("render: image size must be positive, got " + std::to_string(rs.width) +
                          "x" + std::to_string(rs.height));
@@ -508,152 +504,233 @@ void renderRows(Framebuffer& fb, const FrameParams& params, const fractal::Volum
                          "), got " + std::to_string(rs.maxSamples));
     if (!std::isfinite(rs.exposure) || std::fabs(rs.exposure) > 64)
         throw ValueError("render.exposure: expected stops in [-64, 64], got " + std::to_string(rs.exposure));
+}
 
-    const Camera camera(params.camera, rs.width, rs.height);
-    const Shader shader(withVolumeRanges(params, options.direct ? nullptr : volume)); // colour.h
-
-    std::unique_ptr<Tracer> ownTracer; // unless the scene cache keeps it
+/// What a frame's rays are traced through: the volume's Embree scene (kept by the
+/// scene cache, or owned), or the analytic estimate (direct mode).
+struct FrameTracer {
+    std::unique_ptr<Tracer> owned; ///< unless the scene cache keeps it
     const Tracer* tracer = nullptr;
-    std::size_t boxes = 0;
-    if (volume && !options.direct) {
-        if (!volume->surface) throw ValueError("render: the volume has no surface grid");
-        if (options.sceneCache) {
-            const Accelerator& acc = options.sceneCache->sceneFor(*volume);
-            boxes = acc.boxCount();
-            tracer = &acc;
-        } else {
-            auto acc = std::make_unique<Accelerator>(volume->surface, volume->iterations);
-            boxes = acc->boxCount();
-            ownTracer = std::move(acc);
-        }
-    } else {
-        ownTracer = std::make_unique<DirectTracer>(params.fractal, params.volume);
-    }
-    if (!tracer) tracer = ownTracer.get();
-    const auto wallSetup = std::chrono::steady_clock::now();
+    std::size_t boxes = 0;         ///< boxes of the Embree scene (0 in direct mode)
 
-    bool inside;
+    FrameTracer(const FrameParams& params, const fractal::Volume* volume, const RenderOptions& options)
     {
-        std::unique_ptr<Tracer::Context> ctx(tracer->newContext());
-        inside = tracer->isInside(*ctx, Vec3f(camera.position()));
-    }
-
-    // Whole tile rows per band, so that a band's tiles are the frame's tiles.
-    const int rowsPerBand =
-        sink ? std::max(kTileSize, (bandRows + kTileSize - 1) / kTileSize * kTileSize) : rs.height;
-    fb.reshape(rs.width, std::min(rowsPerBand, rs.height), Framebuffer::Uninitialised{}); // tiles write every value
-    std::unique_ptr<DirectTracer> refiner;
-    if (rs.refine && boxes > 0) {
-        VolumeParams vp = params.volume;
-        vp.voxelSize = tracer->voxelSize();
-        refiner = std::make_unique<DirectTracer>(params.fractal, vp);
-    }
-    const bool adaptive = usesAdaptiveSampling(rs);
-    PixelSums sums(adaptive ? fb.pixelCount() : 0);
-    const auto* packets = dynamic_cast<const Accelerator*>(tracer);
-    FrameJob job{params, camera, *tracer, refiner.get(), shader, packets, fb, 0, inside, stats != nullptr,
-                 adaptive ? &sums : nullptr, float(std::exp2(rs.exposure))};
-    const int tilesX = (rs.width + kTileSize - 1) / kTileSize;
-    const int tilesY = (rs.height + kTileSize - 1) / kTileSize;
-    const int tileCount = tilesX * tilesY;
-
-    std::mutex mutex;
-    int tilesDone = 0;
-    TileStats total;
-    TraceCounters traced;
-    // Adaptive rounds after the first pass: [m, min(2m, max_samples)) for m = n, 2n, …
-    // Progress counts a tile once per pass (rounds included).
-    std::vector<std::pair<int, int>> rounds;
-    if (adaptive)
-        for (int m = rs.samples; m < rs.maxSamples; m *= 2) rounds.emplace_back(m, std::min(2 * m, rs.maxSamples));
-    const int passes = 1 + int(rounds.size());
-    std::vector<char> refine;
-    int round = -1; // the pass below: -1 the first, else rounds[round]
-    auto pass = [&](const tbb::blocked_range<int>& r) {
-        // Embree wants flush-to-zero and denormals-are-zero on every thread.
-        _MM_SET_FLUSH_ZERO_MODE(_MM_FLUSH_ZERO_ON);
-        _MM_SET_DENORMALS_ZERO_MODE(_MM_DENORMALS_ZERO_ON);
-        std::unique_ptr<Tracer::Context> ctx(tracer->newContext());
-        ctx->counters.timing = stats != nullptr;
-        TileStats ts;
-        for (int tile = r.begin(); tile != r.end(); ++tile) {
-            checkInterrupt(options.interrupter); // a stop (Ctrl-C) ends the frame within a tile
-            const int x0 = (tile % tilesX) * kTileSize, y0 = (tile / tilesX) * kTileSize;
-            const int x1 = std::min(x0 + kTileSize, rs.width), y1 = std::min(y0 + kTileSize, rs.height);
-            if (round < 0)
-                job.renderTile(*ctx, x0, y0, x1, y1, &ts);
-            else
-                job.refineTile(*ctx, x0, y0, x1, y1, rounds[std::size_t(round)].first,
-                               rounds[std::size_t(round)].second, refine, &ts);
-            if (options.progress) {
-                std::lock_guard<std::mutex> lock(mutex);
-                ++tilesDone;
-                options.progress(double(tilesDone) / double(tileCount * passes));
+        if (volume && !options.direct) {
+            if (!volume->surface) throw ValueError("render: the volume has no surface grid");
+            if (options.sceneCache) {
+                const Accelerator& acc = options.sceneCache->sceneFor(*volume);
+                boxes = acc.boxCount();
+                tracer = &acc;
+            } else {
+                auto acc = std::make_unique<Accelerator>(volume->surface, volume->iterations);
+                boxes = acc->boxCount();
+                owned = std::move(acc);
             }
+        } else {
+            owned = std::make_unique<DirectTracer>(params.fractal, params.volume);
         }
-        std::lock_guard<std::mutex> lock(mutex);
-        total.primaryRays += ts.primaryRays;
-        total.hits += ts.hits;
-        total.shade.shadowRays += ts.shade.shadowRays;
-        total.shade.aoRays += ts.shade.aoRays;
-        total.pixelCycles += ts.pixelCycles;
-        traced.marchCycles += ctx->counters.marchCycles;
-        traced.traceCycles += ctx->counters.traceCycles;
-        traced.boxes += ctx->counters.boxes;
-        traced.steps += ctx->counters.steps;
-    };
-    if (sink) {
-        for (int y0 = 0; y0 < rs.height; y0 += rowsPerBand) {
-            const int rows = std::min(rowsPerBand, rs.height - y0);
-            fb.reshape(rs.width, rows, Framebuffer::Uninitialised{}); // keeps the memory
+        if (!tracer) tracer = owned.get();
+    }
+};
+
+/// One frame's render, in its steps: set-up (tracer, refiner, tiles), the first
+/// pass over every tile (a band at a time when streamed), the adaptive rounds, and
+/// the stats. renderFrameInto and renderFrameBands run it.
+class FrameRender {
+public:
+    FrameRender(Framebuffer& fb, const FrameParams& params, const fractal::Volume* volume,
+                const RenderOptions& options, RenderStats* stats, int bandRows, const BandSink* sink)
+        : mWall0(std::chrono::steady_clock::now()), mTsc0(__rdtsc()), mParams(checked(params)), mOptions(options),
+          mStats(stats), mSink(sink), mFb(fb), mCamera(params.camera, params.render.width, params.render.height),
+          mShader(withVolumeRanges(params, options.direct ? nullptr : volume)), // colour.h
+          mTracer(params, volume, options), mWallSetup(std::chrono::steady_clock::now())
+    {
+        const RenderSettings& rs = params.render;
+        // Whole tile rows per band, so that a band's tiles are the frame's tiles.
+        mRowsPerBand = sink ? std::max(kTileSize, (bandRows + kTileSize - 1) / kTileSize * kTileSize) : rs.height;
+        fb.reshape(rs.width, std::min(mRowsPerBand, rs.height), Framebuffer::Uninitialised{}); // tiles write every value
+        if (rs.refine && mTracer.boxes > 0) {
+            VolumeParams vp = params.volume;
+            vp.voxelSize = mTracer.tracer->voxelSize();
+            mRefiner = std::make_unique<DirectTracer>(params.fractal, vp);
+        }
+        mAdaptive = usesAdaptiveSampling(rs);
+        if (mAdaptive) mSums = std::make_unique<PixelSums>(fb.pixelCount());
+        mTilesX = (rs.width + kTileSize - 1) / kTileSize;
+        mTileCount = mTilesX * ((rs.height + kTileSize - 1) / kTileSize);
+        // Adaptive rounds after the first pass: [m, min(2m, max_samples)) for m = n, 2n, …
+        // Progress counts a tile once per pass (rounds included).
+        if (mAdaptive)
+            for (int m = rs.samples; m < rs.maxSamples; m *= 2) mRounds.emplace_back(m, std::min(2 * m, rs.maxSamples));
+    }
+
+    void run()
+    {
+        FrameJob job{mParams, mCamera, *mTracer.tracer, mRefiner.get(), mShader,
+                     dynamic_cast<const Accelerator*>(mTracer.tracer), mFb, 0, isCameraInside(), mStats != nullptr,
+                     mSums.get(), float(std::exp2(mParams.render.exposure))};
+        firstPass(job);
+        adaptiveRounds(job);
+        if (mStats) collectStats();
+    }
+
+private:
+    /// `params`, once its render settings are checked (before anything is built).
+    static const FrameParams& checked(const FrameParams& params)
+    {
+        checkRenderSettings(params.render);
+        return params;
+    }
+
+    /// Whether the camera sits inside the solid (it then sees the surface at 0).
+    bool isCameraInside() const
+    {
+        std::unique_ptr<Tracer::Context> ctx(mTracer.tracer->newContext());
+        return mTracer.tracer->isInside(*ctx, Vec3f(mCamera.position()));
+    }
+
+    /// Every tile once at render.samples, the frame whole or a band of rows at a
+    /// time, each band handed to the sink before the next reuses its memory.
+    void firstPass(FrameJob& job)
+    {
+        const RenderSettings& rs = mParams.render;
+        if (!mSink) {
+            tilePass(job, 0, mTileCount, -1);
+            return;
+        }
+        for (int y0 = 0; y0 < rs.height; y0 += mRowsPerBand) {
+            const int rows = std::min(mRowsPerBand, rs.height - y0);
+            HAMILTON_CHECK(rows > 0 && y0 % kTileSize == 0);
+            mFb.reshape(rs.width, rows, Framebuffer::Uninitialised{}); // keeps the memory
             job.firstPixel = std::uint64_t(y0) * std::uint64_t(rs.width);
             const int tileRow0 = y0 / kTileSize, tileRow1 = (y0 + rows + kTileSize - 1) / kTileSize;
-            tbb::parallel_for(tbb::blocked_range<int>(tileRow0 * tilesX, tileRow1 * tilesX, 1), pass);
-            (*sink)(fb, y0);
-        }
-    } else {
-        tbb::parallel_for(tbb::blocked_range<int>(0, tileCount, 1), pass);
-    }
-    for (round = 0; round < int(rounds.size()); ++round) {
-        refine = pixelsToRefine(sums, rs.width, rs.height, rounds[std::size_t(round)].first,
-                                float(rs.adaptiveThreshold));
-        const bool any = std::find(refine.begin(), refine.end(), char(1)) != refine.end();
-        if (any) tbb::parallel_for(tbb::blocked_range<int>(0, tileCount, 1), pass);
-        else if (options.progress) {
-            std::lock_guard<std::mutex> lock(mutex);
-            tilesDone += tileCount;
-            options.progress(double(tilesDone) / double(tileCount * passes));
+            tilePass(job, tileRow0 * mTilesX, tileRow1 * mTilesX, -1);
+            (*mSink)(mFb, y0);
         }
     }
 
-    if (stats) {
-        const auto wall1 = std::chrono::steady_clock::now();
-        const double wall = std::chrono::duration<double>(wall1 - wall0).count();
-        const double cyclesPerSecond = double(__rdtsc() - tsc0) / std::max(wall, 1e-9);
-        *stats = RenderStats{};
-        stats->wallSeconds = wall;
-        stats->setupSeconds = std::chrono::duration<double>(wallSetup - wall0).count();
-        stats->marchSeconds = double(traced.marchCycles) / cyclesPerSecond;
-        stats->traversalSeconds =
-            double(traced.traceCycles - std::min(traced.traceCycles, traced.marchCycles)) / cyclesPerSecond;
-        stats->shadeSeconds =
-            double(total.pixelCycles - std::min(total.pixelCycles, traced.traceCycles)) / cyclesPerSecond;
-        stats->primaryRays = total.primaryRays;
-        stats->shadowRays = total.shade.shadowRays;
-        stats->aoRays = total.shade.aoRays;
-        stats->hits = total.hits;
-        stats->boxes = boxes;
-        stats->boxVisits = traced.boxes;
-        stats->marchSteps = traced.steps;
+    /// The adaptive rounds: each reads the whole frame's sums after the previous
+    /// one, so which pixels get samples does not depend on tiles or threads.
+    void adaptiveRounds(FrameJob& job)
+    {
+        const RenderSettings& rs = mParams.render;
+        for (int round = 0; round < int(mRounds.size()); ++round) {
+            mWanted = pixelsWantingSamples(*mSums, rs.width, rs.height, mRounds[std::size_t(round)].first,
+                                           float(rs.adaptiveThreshold));
+            const bool any = std::find(mWanted.begin(), mWanted.end(), char(1)) != mWanted.end();
+            if (any) {
+                tilePass(job, 0, mTileCount, round);
+            } else if (mOptions.progress) {
+                std::lock_guard<std::mutex> lock(mMutex);
+                mTilesDone += mTileCount;
+                reportProgress();
+            }
+        }
     }
-}
+
+    /// Tiles [tile0, tile1) in parallel: the first pass (`round` −1) or adaptive
+    /// round `round`; each task sums its counters into the frame's.
+    void tilePass(const FrameJob& job, int tile0, int tile1, int round)
+    {
+        const RenderSettings& rs = mParams.render;
+        HAMILTON_CHECK(tile0 >= 0 && tile0 <= tile1 && tile1 <= mTileCount);
+        tbb::parallel_for(tbb::blocked_range<int>(tile0, tile1, 1), [&](const tbb::blocked_range<int>& r) {
+            // Embree wants flush-to-zero and denormals-are-zero on every thread.
+            _MM_SET_FLUSH_ZERO_MODE(_MM_FLUSH_ZERO_ON);
+            _MM_SET_DENORMALS_ZERO_MODE(_MM_DENORMALS_ZERO_ON);
+            std::unique_ptr<Tracer::Context> ctx(mTracer.tracer->newContext());
+            ctx->counters.timing = mStats != nullptr;
+            TileStats ts;
+            for (int tile = r.begin(); tile != r.end(); ++tile) {
+                checkInterrupt(mOptions.interrupter); // a stop (Ctrl-C) ends the frame within a tile
+                const int x0 = (tile % mTilesX) * kTileSize, y0 = (tile / mTilesX) * kTileSize;
+                const int x1 = std::min(x0 + kTileSize, rs.width), y1 = std::min(y0 + kTileSize, rs.height);
+                if (round < 0)
+                    job.renderTile(*ctx, x0, y0, x1, y1, &ts);
+                else
+                    job.sampleTileMore(*ctx, x0, y0, x1, y1, mRounds[std::size_t(round)].first,
+                                       mRounds[std::size_t(round)].second, mWanted, &ts);
+                if (mOptions.progress) {
+                    std::lock_guard<std::mutex> lock(mMutex);
+                    ++mTilesDone;
+                    reportProgress();
+                }
+            }
+            std::lock_guard<std::mutex> lock(mMutex);
+            mTotal.primaryRays += ts.primaryRays;
+            mTotal.hits += ts.hits;
+            mTotal.shade.shadowRays += ts.shade.shadowRays;
+            mTotal.shade.aoRays += ts.shade.aoRays;
+            mTotal.pixelCycles += ts.pixelCycles;
+            mTraced.marchCycles += ctx->counters.marchCycles;
+            mTraced.traceCycles += ctx->counters.traceCycles;
+            mTraced.boxes += ctx->counters.boxes;
+            mTraced.steps += ctx->counters.steps;
+        });
+    }
+
+    /// RenderOptions::progress with the fraction of tiles done (mMutex held).
+    void reportProgress() const
+    {
+        const int passes = 1 + int(mRounds.size());
+        mOptions.progress(double(mTilesDone) / double(mTileCount * passes));
+    }
+
+    /// The frame's RenderStats: cycle counts to seconds at the measured clock rate.
+    void collectStats() const
+    {
+        const auto wall1 = std::chrono::steady_clock::now();
+        const double wall = std::chrono::duration<double>(wall1 - mWall0).count();
+        const double cyclesPerSecond = double(__rdtsc() - mTsc0) / std::max(wall, 1e-9);
+        RenderStats& stats = *mStats;
+        stats = RenderStats{};
+        stats.wallSeconds = wall;
+        stats.setupSeconds = std::chrono::duration<double>(mWallSetup - mWall0).count();
+        stats.marchSeconds = double(mTraced.marchCycles) / cyclesPerSecond;
+        stats.traversalSeconds =
+            double(mTraced.traceCycles - std::min(mTraced.traceCycles, mTraced.marchCycles)) / cyclesPerSecond;
+        stats.shadeSeconds =
+            double(mTotal.pixelCycles - std::min(mTotal.pixelCycles, mTraced.traceCycles)) / cyclesPerSecond;
+        stats.primaryRays = mTotal.primaryRays;
+        stats.shadowRays = mTotal.shade.shadowRays;
+        stats.aoRays = mTotal.shade.aoRays;
+        stats.hits = mTotal.hits;
+        stats.boxes = mTracer.boxes;
+        stats.boxVisits = mTraced.boxes;
+        stats.marchSteps = mTraced.steps;
+    }
+
+    const std::chrono::steady_clock::time_point mWall0;
+    const unsigned long long mTsc0;
+    const FrameParams& mParams;
+    const RenderOptions& mOptions;
+    RenderStats* mStats;
+    const BandSink* mSink; ///< null: the frame whole into mFb
+    Framebuffer& mFb;
+    const Camera mCamera;
+    const Shader mShader;
+    const FrameTracer mTracer;
+    const std::chrono::steady_clock::time_point mWallSetup;
+    int mRowsPerBand = 0;
+    std::unique_ptr<DirectTracer> mRefiner; ///< refines volume hits on the analytic estimate (render.refine)
+    bool mAdaptive = false;
+    std::unique_ptr<PixelSums> mSums;       ///< adaptive sampling's per-pixel sums
+    int mTilesX = 0, mTileCount = 0;
+    std::vector<std::pair<int, int>> mRounds; ///< the adaptive rounds' sample ranges [m, m')
+    std::vector<char> mWanted;              ///< the pixels the current adaptive round adds samples to
+
+    std::mutex mMutex; ///< guards what the tasks sum and the progress
+    int mTilesDone = 0;
+    TileStats mTotal;
+    TraceCounters mTraced;
+};
 
 } // namespace
 
 void renderFrameInto(Framebuffer& fb, const FrameParams& params, const fractal::Volume* volume,
                      const RenderOptions& options, RenderStats* stats)
 {
-    renderRows(fb, params, volume, options, stats, 0, nullptr);
+    FrameRender(fb, params, volume, options, stats, 0, nullptr).run();
 }
 
 void renderFrameBands(Framebuffer& band, int bandRows, const FrameParams& params, const fractal::Volume* volume,
@@ -662,7 +739,7 @@ void renderFrameBands(Framebuffer& band, int bandRows, const FrameParams& params
     if (usesAdaptiveSampling(params.render))
         throw ValueError("renderFrameBands: adaptive sampling needs the whole frame (renderFrameInto)");
     if (bandRows < 1) throw ValueError("renderFrameBands: expected a band of at least one row");
-    renderRows(band, params, volume, options, stats, bandRows, &sink);
+    FrameRender(band, params, volume, options, stats, bandRows, &sink).run();
 }
 
 bool usesAdaptiveSampling(const RenderSettings& rs)
