@@ -26,20 +26,24 @@ protected:
         fs::remove_all(mDir);
         fs::create_directories(mDir);
         mPattern = (mDir / "f.####.exr").string();
+        // One instant per test: every mtime is an offset from it, so the
+        // intervals are exactly the offsets' differences however long the
+        // writes between them take.
+        mBase = fs::file_time_type::clock::now() - std::chrono::hours(1);
     }
     void TearDown() override { fs::remove_all(mDir); }
 
-    /// Writes frame `frame` with an mtime `seconds` after a fixed instant.
+    /// Writes frame `frame` with an mtime `seconds` after the test's base instant.
     void writeAt(int frame, double seconds)
     {
         const std::string path = expandFramePattern(mPattern, frame);
         std::ofstream(path) << "exr";
-        const auto base = fs::file_time_type::clock::now() - std::chrono::hours(1);
-        fs::last_write_time(path, base + std::chrono::duration_cast<fs::file_time_type::duration>(
+        fs::last_write_time(path, mBase + std::chrono::duration_cast<fs::file_time_type::duration>(
                                               std::chrono::duration<double>(seconds)));
     }
 
     fs::path mDir;
+    fs::file_time_type mBase;
     std::string mPattern;
 };
 
