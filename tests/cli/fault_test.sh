@@ -56,7 +56,7 @@ if [ "$(id -u)" = 0 ] && mkdir -p full && mount -t tmpfs -o size=160k tmpfs full
   no_temporaries full "diff on a full disk"
   umount full && trap - EXIT
 else
-  echo "fault_test: not root or no tmpfs mount here: skipping the full-disk cases" >&2
+  skip "the full-disk cases (need root and a tmpfs mount)"
 fi
 
 # 2. --resume and farm status trust only VDB files that read back.

@@ -105,18 +105,31 @@ if [ "$(id -u)" = 0 ] && mkdir -p full && mount -t tmpfs -o size=64k tmpfs full 
   done
   umount full && trap - EXIT
 else
-  echo "mesh_cli_test: not root or no tmpfs mount here: skipping the full-disk cases" >&2
+  skip "the full-disk cases (need root and a tmpfs mount)"
 fi
 
 # 5. Ctrl-C: a long sequence stops within a frame, exits 130, leaves no temporaries and
 #    says how to resume.
+#    The signal goes once frame 1 is on disk: then the run is certainly past start-up
+#    (its handler is installed before the first frame) and inside the sequence, however
+#    slow the machine; frame 200 is minutes away at this voxel size.
 "$bin" mesh tiny.toml --frames 1-200 --set volume.voxel_size=0.01 --output int/m.####.stl > /dev/null 2> err.txt &
 pid=$!
-sleep 2
-kill -INT "$pid"
-wait "$pid"; rc=$?
-[ "$rc" == 130 ] || fail "SIGINT: exit $rc, expected 130: $(cat err.txt)"
-grep -q -- "--resume$" err.txt || fail "SIGINT: no resume command: $(cat err.txt)"
-[ -d int ] && no_temporaries int "SIGINT"
+for ((i = 0; i < 1200; ++i)); do # at most 120 s
+  [ -e int/m.0001.stl ] && break
+  kill -0 "$pid" 2> /dev/null || break
+  sleep 0.1
+done
+if [ -e int/m.0001.stl ]; then
+  kill -INT "$pid"
+  wait "$pid"; rc=$?
+  [ "$rc" == 130 ] || fail "SIGINT: exit $rc, expected 130: $(cat err.txt)"
+  grep -q -- "--resume$" err.txt || fail "SIGINT: no resume command: $(cat err.txt)"
+  [ ! -e int/m.0200.stl ] || fail "SIGINT: the sequence ran to its end"
+  no_temporaries int "SIGINT"
+else
+  kill -KILL "$pid" 2> /dev/null; wait "$pid"; rc=$?
+  fail "SIGINT: frame 1 never appeared (mesh exit $rc): $(cat err.txt)"
+fi
 
 cli_end mesh_cli_test
