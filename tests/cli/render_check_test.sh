@@ -49,14 +49,19 @@ for cmd in check render; do
 done
 [ ! -e "$work/out" ] || fail "a refused render created output"
 
-# 3. A failing render touches no output: no directory, no file.
-"$bin" render typo.toml --output "$work/never/julia.####.exr" > /dev/null 2>&1; rc=$?
+# 3. A failing render touches no output: no directory, no file; it exits 2 and says
+#    what is wrong, at the value to blame.
+"$bin" render typo.toml --output "$work/never/julia.####.exr" > /dev/null 2> err.txt; rc=$?
 expect_eq "$rc" 2 "exit code of render with a bad scene"
+expect_eq "$(cat err.txt)" "hamilton: typo.toml:2:1: unknown key 'max_iteration' in [fractal]; did you mean 'max_iterations'?" "render bad key message"
 [ ! -e "$work/never" ] || fail "render with a bad scene created output"
-"$bin" render "$src/scenes/classic.toml" --set render.width=-1 --output "$work/never/a.####.exr" > /dev/null 2>&1
+"$bin" render "$src/scenes/classic.toml" --set render.width=-1 --output "$work/never/a.####.exr" > /dev/null 2> err.txt; rc=$?
+expect_eq "$rc" 2 "exit code of render with a bad --set"
+expect_eq "$(cat err.txt)" "hamilton: --set render.width=-1: render.width: expected a value in [1, 65536], got -1" "bad --set width message"
 [ ! -e "$work/never" ] || fail "render with a bad --set created output"
-"$bin" render "$src/scenes/classic.toml" --frames 3-1 --output "$work/never/a.####.exr" > /dev/null 2> err.txt
-grep -q "^hamilton: " err.txt || fail "bad frame list message: $(cat err.txt)"
+"$bin" render "$src/scenes/classic.toml" --frames 3-1 --output "$work/never/a.####.exr" > /dev/null 2> err.txt; rc=$?
+expect_eq "$rc" 2 "exit code of render with a bad frame list"
+expect_eq "$(cat err.txt)" "hamilton: invalid frame list '3-1' at '3-1': the range is reversed (3 > 1); write 1-3" "bad frame list message"
 [ ! -e "$work/never" ] || fail "render with a bad frame list created output"
 
 # 4. Frame lists, both pattern styles, --vdb, stdout carries nothing.
@@ -94,7 +99,8 @@ for f in 0001 0002 0003; do [ -f "sub/rel/julia.$f.exr" ] || fail "sub/rel/julia
 "$bin" render sub/tiny.toml --resume 2> log.txt > /dev/null
 grep -q "3 frames (0 rendered, 3 skipped)" log.txt || fail "resume summary: $(cat log.txt)"
 # A pattern without a placeholder cannot take several frames.
-"$bin" render tiny.toml --output one.exr > /dev/null 2> err.txt
+"$bin" render tiny.toml --output one.exr > /dev/null 2> err.txt; rc=$?
+expect_eq "$rc" 2 "exit code of a pattern without a placeholder"
 expect_eq "$(cat err.txt)" "hamilton: '$work/one.exr' has no frame placeholder (# or %04d) but 3 frames are rendered" "pattern message"
 
 cli_end render_check_test
