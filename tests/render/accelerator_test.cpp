@@ -6,10 +6,9 @@
 #include "fractal/volume.h"
 #include "render/accelerator.h"
 #include "render/camera.h"
+#include "util/parallel.h"
 
 #include <gtest/gtest.h>
-
-#include <tbb/parallel_for.h>
 
 #include <algorithm>
 #include <cmath>
