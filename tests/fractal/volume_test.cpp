@@ -124,8 +124,12 @@ TEST(Volume, SameForOneThreadAndAllThreads)
     }
     all = buildVolume(f, v);
     {
-        ThreadLimit limit(7); // more threads than cores: a different split of the work
-        seven = buildVolume(f, v);
+        // More threads than cores: a different split of the work. The limit alone only
+        // caps TBB (its default arena has one slot per core: one thread on a one-core
+        // runner); an arena of seven slots gets the seven.
+        ThreadLimit limit(7);
+        tbb::task_arena arena(7);
+        arena.execute([&] { seven = buildVolume(f, v); });
     }
     for (const Volume* other : {&all, &seven}) {
         expectSameActive(*one.surface, *other->surface, "surface");

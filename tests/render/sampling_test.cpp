@@ -173,8 +173,12 @@ TEST(Adaptive, ConvergesToTheUniformImage)
     EXPECT_GT(adaptiveStats.primaryRays, 4 * uniform.pixelCount());
 }
 
-TEST(Determinism, OneThreadAndAllThreadsWithEveryFeature)
+TEST(Determinism, OneThreadAndSevenThreadsWithEveryFeature)
 {
+    // One thread against seven, more than a small runner has cores: a different split
+    // of the tiles wherever it runs ("all threads" is one thread on a one-core runner,
+    // which would compare a render with itself). ThreadLimit alone only caps TBB: its
+    // default arena has one slot per core, so the seven run in an arena of seven slots.
     const fractal::Volume vol = sphereAndFloor();
     FrameParams p = featureScene();
     p.render.samples = 2;
@@ -184,23 +188,40 @@ TEST(Determinism, OneThreadAndAllThreadsWithEveryFeature)
     p.render.exposure = 0.5;
     p.camera.aperture = 0.05;
     p.camera.focusDistance = 2.5;
+    // The sphere and floor are no Julia set: refinement against the fractal's estimate
+    // would find no root near their hits. Refined hits come below, on a Julia volume.
     p.render.refine = false;
-    Framebuffer one, all;
-    {
-        ThreadLimit limit(1);
-        one = renderFrame(p, &vol);
-    }
-    all = renderFrame(p, &vol);
-    EXPECT_TRUE(one.isIdentical(all));
-    // The direct mode and refined hits too (a smaller frame: the analytic estimate is slow).
+    const auto render = [&](int threads, const fractal::Volume* volume) {
+        const ThreadLimit limit(threads);
+        tbb::task_arena arena(threads);
+        Framebuffer fb;
+        arena.execute([&] { fb = renderFrame(p, volume); });
+        return fb;
+    };
+    EXPECT_TRUE(render(1, &vol).isIdentical(render(7, &vol)));
+    // Refined hits (render.refine on a volume of p.fractal, the classic set) and the
+    // direct mode, in a smaller frame: the analytic estimate is slow.
     p.render.width = 24;
     p.render.height = 18;
-    Framebuffer direct1;
-    {
-        ThreadLimit limit(1);
-        direct1 = renderFrame(p, nullptr);
+    p.volume.voxelSize = 3.0 / 64;
+    openvdb::initialize();
+    const fractal::Volume julia = fractal::buildVolume(p.fractal, p.volume);
+    const Framebuffer unrefined = render(1, &julia);
+    p.render.refine = true;
+    const Framebuffer refined = render(1, &julia);
+    EXPECT_TRUE(refined.isIdentical(render(7, &julia)));
+    // Refinement moved hits (else the comparison above covered none): the depth of a
+    // hit pixel changes where refinement found the analytic root within ±2 voxels.
+    int hits = 0, moved = 0;
+    for (std::size_t i = 0; i < refined.pixelCount(); ++i) {
+        if (refined.plane(Channel::A)[i] < 1.0f || unrefined.plane(Channel::A)[i] < 1.0f) continue;
+        ++hits;
+        moved += refined.plane(Channel::Z)[i] != unrefined.plane(Channel::Z)[i];
     }
-    EXPECT_TRUE(direct1.isIdentical(renderFrame(p, nullptr)));
+    std::printf("  %d hit pixels, %d moved by refinement\n", hits, moved);
+    EXPECT_GT(hits, 24 * 18 / 10);
+    EXPECT_GT(moved, hits / 2);
+    EXPECT_TRUE(render(1, nullptr).isIdentical(render(7, nullptr)));
 }
 
 TEST(Exposure, ScalesTheBeautyOnly)
@@ -256,18 +277,53 @@ TEST(NewParameters, RangeErrorsAreLocated)
     EXPECT_EQ(errorOf("[sky]\nintensty = 1\n").substr(0, 40), "scene.toml:2:1: unknown key 'intensty' i");
 }
 
+/// The message of the ValueError renderFrame(p, nullptr) throws; "(no error)" if none.
+std::string renderError(const FrameParams& p)
+{
+    try {
+        renderFrame(p, nullptr);
+    } catch (const ValueError& e) {
+        return e.what();
+    }
+    return "(no error)";
+}
+
 TEST(NewParameters, RendererRefusesAdaptiveCapBelowSamples)
 {
+    // The rule: with adaptive sampling on, render.max_samples ≥ render.samples. A 2 × 2
+    // frame: the cases that pass render it in direct mode.
     FrameParams p = featureScene();
+    p.render.width = 2;
+    p.render.height = 2;
     p.render.samples = 8;
     p.render.adaptiveThreshold = 0.01;
     p.render.maxSamples = 4;
-    EXPECT_THROW(renderFrame(p, nullptr), ValueError);
-    p.render.maxSamples = 8;
+    EXPECT_EQ(renderError(p), "render.max_samples: expected at least render.samples (8), got 4");
+    p.render.maxSamples = 8; // the cap equal to the samples: allowed
+    EXPECT_EQ(renderError(p), "(no error)");
+    p.render.maxSamples = 4;
+    p.render.adaptiveThreshold = 0; // no adaptive sampling: the cap is unused
+    EXPECT_EQ(renderError(p), "(no error)");
+}
+
+TEST(NewParameters, RendererRefusesALensWithoutAFocusDistance)
+{
+    // The rule: a lens (aperture > 0) needs a focus distance > 0, given or the distance
+    // to look_at. An orientation camera still has a look_at for the default distance;
+    // here it sits at the eye.
+    FrameParams p = featureScene();
+    p.render.width = 2;
+    p.render.height = 2;
     p.camera.aperture = 0.1;
-    p.camera.hasOrientation = true; // look_at at the eye: no default focus distance
+    p.camera.hasOrientation = true;
     p.camera.lookAt = p.camera.position;
-    EXPECT_THROW(renderFrame(p, nullptr), ValueError);
+    EXPECT_EQ(renderError(p), "camera.focus_distance: a lens (aperture > 0) needs a focus distance > 0; "
+                              "look_at is at the camera position");
+    p.camera.focusDistance = 2.5; // given: allowed
+    EXPECT_EQ(renderError(p), "(no error)");
+    p.camera.focusDistance = 0;
+    p.camera.aperture = 0; // a pinhole needs none
+    EXPECT_EQ(renderError(p), "(no error)");
 }
 
 } // namespace
