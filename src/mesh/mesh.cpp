@@ -80,9 +80,8 @@ openvdb::FloatGrid::Ptr closedAtBox(const openvdb::FloatGrid& grid, const openvd
     return closed;
 }
 
-} // namespace
-
-Mesh meshVolume(const fractal::Volume& volume, const MeshOptions& options, MeshTimes* times)
+/// Throws ValueError for options meshVolume cannot honour, or a volume without a surface.
+void checkRequest(const fractal::Volume& volume, const MeshOptions& options)
 {
     if (!(options.adaptivity >= 0 && options.adaptivity <= 1))
         throw ValueError("adaptivity: expected a value in [0, 1], got " + formatNumber(options.adaptivity));
@@ -91,110 +90,128 @@ Mesh meshVolume(const fractal::Volume& volume, const MeshOptions& options, MeshT
     if (!(options.fitSize >= 0 && std::isfinite(options.fitSize)))
         throw ValueError("size: expected a finite value > 0, got " + formatNumber(options.fitSize));
     if (!volume.surface) throw ValueError("the volume has no 'surface' grid");
+}
 
-    Clock::time_point start = Clock::now();
-    std::vector<openvdb::Vec3s> vdbPoints;
-    std::vector<openvdb::Vec3I> vdbTriangles;
-    std::vector<openvdb::Vec4I> vdbQuads;
-    const bool cut = !volume.indexBounds.empty() && touchesBox(*volume.surface, volume.indexBounds);
-    const openvdb::FloatGrid::Ptr closed = cut ? closedAtBox(*volume.surface, volume.indexBounds) : nullptr;
-    const openvdb::FloatGrid& surface = cut ? *closed : *volume.surface;
-    openvdb::tools::volumeToMesh(surface, vdbPoints, vdbTriangles, vdbQuads, 0.0, options.adaptivity);
-    if (times) times->mesh = secondsSince(start);
-    start = Clock::now();
+/// OpenVDB's polygons of a level set, as tools::volumeToMesh gives them.
+struct RawPolygons {
+    std::vector<openvdb::Vec3s> points;
+    std::vector<openvdb::Vec3I> triangles;
+    std::vector<openvdb::Vec4I> quads;
+};
 
-    // Faces: reversed (OpenVDB winds them clockwise seen from outside), degenerate
-    // corners dropped (a quad with a repeated corner is a triangle; fewer than three
-    // distinct corners is no face).
-    Mesh mesh;
-    mesh.triangles.reserve(vdbTriangles.size());
-    mesh.quads.reserve(vdbQuads.size());
+/// Faces of `raw` in the mesh's orientation: reversed (OpenVDB winds them clockwise
+/// seen from outside), degenerate corners dropped (a quad with a repeated corner is a
+/// triangle; fewer than three distinct corners is no face). Quads first, then
+/// triangles, each in OpenVDB's order. Indices still refer to raw.points.
+void orientFaces(const RawPolygons& raw, Mesh& mesh)
+{
+    mesh.triangles.reserve(raw.triangles.size());
+    mesh.quads.reserve(raw.quads.size());
     const auto addFace = [&](const uint32_t* c, size_t n) {
         if (n == 4) mesh.quads.push_back({c[3], c[2], c[1], c[0]});
         else if (n == 3) mesh.triangles.push_back({c[2], c[1], c[0]});
     };
-    for (const openvdb::Vec4I& q : vdbQuads) {
+    for (const openvdb::Vec4I& q : raw.quads) {
         uint32_t c[4];
         addFace(c, uniqueCorners<4>({q[0], q[1], q[2], q[3]}, c));
     }
-    for (const openvdb::Vec3I& t : vdbTriangles) {
+    for (const openvdb::Vec3I& t : raw.triangles) {
         uint32_t c[3];
         addFace(c, uniqueCorners<3>({t[0], t[1], t[2]}, c));
     }
+}
 
-    // Points no face uses are dropped (adaptive meshing leaves some), keeping order.
-    std::vector<uint32_t> remap(vdbPoints.size(), UINT32_MAX);
+/// The points of `raw` that some face of `mesh` uses, in their order, and the faces
+/// re-indexed to them: adaptive meshing leaves points no face uses.
+void keepUsedPoints(const RawPolygons& raw, Mesh& mesh)
+{
+    std::vector<uint32_t> remap(raw.points.size(), UINT32_MAX);
     for (const auto& t : mesh.triangles) for (uint32_t i : t) remap[i] = 0;
     for (const auto& q : mesh.quads) for (uint32_t i : q) remap[i] = 0;
     uint32_t used = 0;
     for (uint32_t& r : remap) if (r == 0) r = used++;
     mesh.points.resize(used);
-    for (size_t i = 0; i < vdbPoints.size(); ++i)
-        if (remap[i] != UINT32_MAX) mesh.points[remap[i]] = toVec(vdbPoints[i]);
+    for (size_t i = 0; i < raw.points.size(); ++i)
+        if (remap[i] != UINT32_MAX) mesh.points[remap[i]] = toVec(raw.points[i]);
     for (auto& t : mesh.triangles) for (uint32_t& i : t) i = remap[i];
     for (auto& q : mesh.quads) for (uint32_t& i : q) i = remap[i];
+}
 
+/// body(accessor, i) for every point i of `mesh`: blocks of points in parallel, one
+/// accessor of `grid` per block (each point's result depends on that point alone).
+template <typename Body>
+void forEachPoint(const Mesh& mesh, const openvdb::FloatGrid& grid, Body&& body)
+{
     const size_t count = mesh.points.size();
-    // Blocks of points in parallel, one grid accessor per block.
-    const auto forPoints = [count](const openvdb::FloatGrid& grid, auto&& body) {
-        tbb::parallel_for(tbb::blocked_range<size_t>(0, count, 4096), [&](const tbb::blocked_range<size_t>& r) {
-            const openvdb::FloatGrid::ConstAccessor accessor = grid.getConstAccessor();
-            for (size_t i = r.begin(); i != r.end(); ++i) body(accessor, i);
-        });
-    };
+    tbb::parallel_for(tbb::blocked_range<size_t>(0, count, 4096), [&](const tbb::blocked_range<size_t>& r) {
+        const openvdb::FloatGrid::ConstAccessor accessor = grid.getConstAccessor();
+        for (size_t i = r.begin(); i != r.end(); ++i) body(accessor, i);
+    });
+}
 
-    if (options.normals) {
-        // Gradient of the trilinear field by central differences at ±½ voxel, in
-        // index space (the same direction in world space: the transform is uniform).
-        mesh.normals.resize(count);
-        const openvdb::math::Transform& xform = surface.transform();
-        forPoints(surface, [&](const openvdb::FloatGrid::ConstAccessor& accessor, size_t i) {
-            const Vec3f& p = mesh.points[i];
-            const openvdb::Vec3d x = xform.worldToIndex(openvdb::Vec3d(p.x, p.y, p.z));
-            using Sampler = openvdb::tools::BoxSampler;
-            Vec3d g;
-            for (int a = 0; a < 3; ++a) {
-                openvdb::Vec3d lo = x, hi = x;
-                lo[a] -= 0.5;
-                hi[a] += 0.5;
-                g[a] = double(Sampler::sample(accessor, hi)) - double(Sampler::sample(accessor, lo));
-            }
-            const double len = length(g);
-            mesh.normals[i] = len > 0 ? Vec3f(g / len) : Vec3f();
-        });
-        // Where the gradient vanishes: the area-weighted normal of the adjacent faces.
-        std::vector<Vec3d> faceSum;
-        const auto addNormal = [&](const uint32_t* c, size_t n) {
-            Vec3d area;
-            const Vec3d a(mesh.points[c[0]]);
-            for (size_t k = 1; k + 1 < n; ++k)
-                area += cross(Vec3d(mesh.points[c[k]]) - a, Vec3d(mesh.points[c[k + 1]]) - a);
-            for (size_t k = 0; k < n; ++k)
-                if (mesh.normals[c[k]] == Vec3f()) faceSum[c[k]] += area;
-        };
-        if (std::any_of(mesh.normals.begin(), mesh.normals.end(), [](const Vec3f& n) { return n == Vec3f(); })) {
-            faceSum.assign(count, Vec3d());
-            for (const auto& t : mesh.triangles) addNormal(t.data(), 3);
-            for (const auto& q : mesh.quads) addNormal(q.data(), 4);
-            for (size_t i = 0; i < count; ++i)
-                if (mesh.normals[i] == Vec3f() && length(faceSum[i]) > 0)
-                    mesh.normals[i] = Vec3f(normalize(faceSum[i]));
+/// Per-point normals: the gradient of the trilinear field of `surface` by central
+/// differences at ±½ voxel, in index space (the same direction in world space: the
+/// transform is uniform); the zero vector where the gradient vanishes.
+void gradientNormals(const openvdb::FloatGrid& surface, Mesh& mesh)
+{
+    mesh.normals.resize(mesh.points.size());
+    const openvdb::math::Transform& xform = surface.transform();
+    forEachPoint(mesh, surface, [&](const openvdb::FloatGrid::ConstAccessor& accessor, size_t i) {
+        const Vec3f& p = mesh.points[i];
+        const openvdb::Vec3d x = xform.worldToIndex(openvdb::Vec3d(p.x, p.y, p.z));
+        using Sampler = openvdb::tools::BoxSampler;
+        Vec3d g;
+        for (int a = 0; a < 3; ++a) {
+            openvdb::Vec3d lo = x, hi = x;
+            lo[a] -= 0.5;
+            hi[a] += 0.5;
+            g[a] = double(Sampler::sample(accessor, hi)) - double(Sampler::sample(accessor, lo));
         }
-    }
+        const double len = length(g);
+        mesh.normals[i] = len > 0 ? Vec3f(g / len) : Vec3f();
+    });
+}
 
-    if (options.iterations && volume.iterations) {
-        mesh.iterations.resize(count);
-        const openvdb::math::Transform& xform = volume.iterations->transform();
-        forPoints(*volume.iterations, [&](const openvdb::FloatGrid::ConstAccessor& accessor, size_t i) {
-            const Vec3f& p = mesh.points[i];
-            const openvdb::Vec3d x = xform.worldToIndex(openvdb::Vec3d(p.x, p.y, p.z));
-            mesh.iterations[i] = openvdb::tools::BoxSampler::sample(accessor, x);
-        });
-    }
+/// Where the gradient vanished (a zero normal): the area-weighted normal of the
+/// adjacent faces, if their areas do not cancel.
+void fillFlatNormals(Mesh& mesh)
+{
+    if (std::none_of(mesh.normals.begin(), mesh.normals.end(), [](const Vec3f& n) { return n == Vec3f(); }))
+        return;
+    const size_t count = mesh.points.size();
+    std::vector<Vec3d> faceSum(count, Vec3d());
+    const auto addNormal = [&](const uint32_t* c, size_t n) {
+        Vec3d area;
+        const Vec3d a(mesh.points[c[0]]);
+        for (size_t k = 1; k + 1 < n; ++k)
+            area += cross(Vec3d(mesh.points[c[k]]) - a, Vec3d(mesh.points[c[k + 1]]) - a);
+        for (size_t k = 0; k < n; ++k)
+            if (mesh.normals[c[k]] == Vec3f()) faceSum[c[k]] += area;
+    };
+    for (const auto& t : mesh.triangles) addNormal(t.data(), 3);
+    for (const auto& q : mesh.quads) addNormal(q.data(), 4);
+    for (size_t i = 0; i < count; ++i)
+        if (mesh.normals[i] == Vec3f() && length(faceSum[i]) > 0) mesh.normals[i] = Vec3f(normalize(faceSum[i]));
+}
 
-    // Scale last (a positive factor keeps the orientation and the normals).
+/// The smooth escape count per point: `iterations` sampled trilinearly there.
+void sampleIterations(const openvdb::FloatGrid& iterations, Mesh& mesh)
+{
+    mesh.iterations.resize(mesh.points.size());
+    const openvdb::math::Transform& xform = iterations.transform();
+    forEachPoint(mesh, iterations, [&](const openvdb::FloatGrid::ConstAccessor& accessor, size_t i) {
+        const Vec3f& p = mesh.points[i];
+        const openvdb::Vec3d x = xform.worldToIndex(openvdb::Vec3d(p.x, p.y, p.z));
+        mesh.iterations[i] = openvdb::tools::BoxSampler::sample(accessor, x);
+    });
+}
+
+/// Output units per world unit: options.scale, or, with options.fitSize, the factor
+/// that makes the largest extent of the points' box fitSize (when it is not flat).
+double scaleFor(const Mesh& mesh, const MeshOptions& options)
+{
     double scale = options.scale;
-    if (options.fitSize > 0 && count > 0) {
+    if (options.fitSize > 0 && !mesh.points.empty()) {
         Vec3f lo = mesh.points[0], hi = lo;
         for (const Vec3f& p : mesh.points)
             for (int a = 0; a < 3; ++a) {
@@ -204,9 +221,43 @@ Mesh meshVolume(const fractal::Volume& volume, const MeshOptions& options, MeshT
         const double extent = std::max({double(hi.x) - lo.x, double(hi.y) - lo.y, double(hi.z) - lo.z});
         if (extent > 0) scale = options.fitSize / extent;
     }
+    return scale;
+}
+
+/// Scales the points by `scale` (a positive factor keeps the orientation and the
+/// normals, so it comes last).
+void applyScale(double scale, Mesh& mesh)
+{
     mesh.scale = scale;
     if (scale != 1)
         for (Vec3f& p : mesh.points) p = Vec3f(Vec3d(p) * scale);
+}
+
+} // namespace
+
+Mesh meshVolume(const fractal::Volume& volume, const MeshOptions& options, MeshTimes* times)
+{
+    checkRequest(volume, options);
+
+    // Polygons of the level set, capped where the set reaches the sampled box.
+    Clock::time_point start = Clock::now();
+    const bool cut = !volume.indexBounds.empty() && touchesBox(*volume.surface, volume.indexBounds);
+    const openvdb::FloatGrid::Ptr closed = cut ? closedAtBox(*volume.surface, volume.indexBounds) : nullptr;
+    const openvdb::FloatGrid& surface = cut ? *closed : *volume.surface;
+    RawPolygons raw;
+    openvdb::tools::volumeToMesh(surface, raw.points, raw.triangles, raw.quads, 0.0, options.adaptivity);
+    if (times) times->mesh = secondsSince(start);
+    start = Clock::now();
+
+    Mesh mesh;
+    orientFaces(raw, mesh);
+    keepUsedPoints(raw, mesh);
+    if (options.normals) {
+        gradientNormals(surface, mesh);
+        fillFlatNormals(mesh);
+    }
+    if (options.iterations && volume.iterations) sampleIterations(*volume.iterations, mesh);
+    applyScale(scaleFor(mesh, options), mesh);
     if (times) times->attributes = secondsSince(start);
     return mesh;
 }
