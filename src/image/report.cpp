@@ -215,11 +215,18 @@ std::string Report::json() const
     return os.str();
 }
 
-std::string Report::html() const
+namespace {
+
+/// The overall status of a summary, as the page names it.
+const char* overallStatus(const Summary& s)
 {
-    const Summary s = summarize(mResults);
-    const char* overall = s.exitCode == 0 ? "PASS" : s.exitCode == 1 ? "WARN" : s.exitCode == 2 ? "FAIL" : "ERROR";
-    std::ostringstream os;
+    return s.exitCode == 0 ? "PASS" : s.exitCode == 1 ? "WARN" : s.exitCode == 2 ? "FAIL" : "ERROR";
+}
+
+/// The page's head (title and style sheet) and its heading, both naming the overall
+/// status.
+void writeHead(std::ostream& os, const char* overall)
+{
     os << "<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n"
           "<title>hamilton diff: " << overall << "</title>\n<style>\n"
           "body { font-family: sans-serif; margin: 16px; background: #f4f4f4; color: #222; }\n"
@@ -236,86 +243,132 @@ std::string Report::html() const
           "table { border-collapse: collapse; font-size: 13px; margin-top: 8px; }\n"
           "td, th { border: 1px solid #ccc; padding: 2px 6px; text-align: right; }\n"
           "tr.layer th, tr.layer td { background: #eef; } tr.all th, tr.all td { font-weight: bold; }\n"
-          "</style>\n</head>\n<body>\n<h1>hamilton diff: " << overall << "</h1>\n<p>A: <code>"
-       << escapeHtml(mInputA) << "</code><br>B: <code>" << escapeHtml(mInputB) << "</code><br>thresholds: fail "
-       << short6(mThresholds.fail) << ", failpercent " << short6(mThresholds.failPercent) << ", hardfail "
-       << short6(mThresholds.hardFail) << ", warn " << short6(mThresholds.warn) << ", warnpercent "
-       << short6(mThresholds.warnPercent) << ", hardwarn " << short6(mThresholds.hardWarn) << "</p>\n<p>"
-       << s.frames << (s.frames == 1 ? " comparison: " : " comparisons: ") << s.pass << " pass, " << s.warn
-       << " warn, " << s.fail << " fail, " << s.error << " cannot compare</p>\n";
-    if (mResults.size() > 1) {
-        // An index of the frames, each linking to its section.
-        os << "<table class=\"index\">\n<tr><th>frame</th><th>status</th><th>max</th><th>RMS</th>"
-              "<th>&gt; fail</th><th>SSIM</th></tr>\n";
-        for (size_t i = 0; i < mResults.size(); ++i) {
-            const FrameResult& r = mResults[i];
-            os << "<tr class=\"" << r.status() << "\"><th><a href=\"#f" << i << "\">"
-               << (r.frame ? std::to_string(*r.frame) : std::to_string(i + 1)) << "</a></th><td>" << r.status()
-               << "</td>";
-            if (r.comparison)
-                os << "<td>" << short6(r.comparison->all.max) << "</td><td>" << short6(r.comparison->all.rms)
-                   << "</td><td>" << short6(r.comparison->all.failPercent) << "%</td><td>"
-                   << short6(r.comparison->ssim) << "</td></tr>\n";
-            else
-                os << "<td colspan=\"4\">" << escapeHtml(r.error) << "</td></tr>\n";
-        }
-        os << "</table>\n";
+          "</style>\n</head>\n<body>\n<h1>hamilton diff: " << overall << "</h1>\n";
+}
+
+/// The inputs, the thresholds and the count of comparisons by status.
+void writeInputs(std::ostream& os, const std::string& inputA, const std::string& inputB, const Thresholds& t,
+                 const Summary& s)
+{
+    os << "<p>A: <code>" << escapeHtml(inputA) << "</code><br>B: <code>" << escapeHtml(inputB)
+       << "</code><br>thresholds: fail " << short6(t.fail) << ", failpercent " << short6(t.failPercent)
+       << ", hardfail " << short6(t.hardFail) << ", warn " << short6(t.warn) << ", warnpercent "
+       << short6(t.warnPercent) << ", hardwarn " << short6(t.hardWarn) << "</p>\n<p>" << s.frames
+       << (s.frames == 1 ? " comparison: " : " comparisons: ") << s.pass << " pass, " << s.warn << " warn, "
+       << s.fail << " fail, " << s.error << " cannot compare</p>\n";
+}
+
+/// An index of the frames, each linking to its section (pages of several frames).
+void writeFrameIndex(std::ostream& os, const std::vector<FrameResult>& results)
+{
+    os << "<table class=\"index\">\n<tr><th>frame</th><th>status</th><th>max</th><th>RMS</th>"
+          "<th>&gt; fail</th><th>SSIM</th></tr>\n";
+    for (size_t i = 0; i < results.size(); ++i) {
+        const FrameResult& r = results[i];
+        os << "<tr class=\"" << r.status() << "\"><th><a href=\"#f" << i << "\">"
+           << (r.frame ? std::to_string(*r.frame) : std::to_string(i + 1)) << "</a></th><td>" << r.status()
+           << "</td>";
+        if (r.comparison)
+            os << "<td>" << short6(r.comparison->all.max) << "</td><td>" << short6(r.comparison->all.rms)
+               << "</td><td>" << short6(r.comparison->all.failPercent) << "%</td><td>"
+               << short6(r.comparison->ssim) << "</td></tr>\n";
+        else
+            os << "<td colspan=\"4\">" << escapeHtml(r.error) << "</td></tr>\n";
     }
-    for (size_t i = 0; i < mResults.size(); ++i) {
-        const FrameResult& r = mResults[i];
-        const Pictures& p = mPictures[i];
-        os << "<section id=\"f" << i << "\" class=\"" << r.status() << "\">\n<h2>"
-           << (r.frame ? "frame " + std::to_string(*r.frame) + ": " : std::string()) << r.status() << "</h2>\n";
-        if (!r.comparison) {
-            os << "<p>cannot compare: " << escapeHtml(r.error) << "</p>\n</section>\n";
-            continue;
-        }
-        const Comparison& c = *r.comparison;
-        os << "<p>" << escapeHtml(c.reason) << "<br>" << c.width << "x" << c.height << ", SSIM "
-           << short6(c.ssim) << "</p>\n<div class=\"images\">\n";
-        // A picture, linked to its full-size file when there is one.
-        auto figure = [&](const std::string& data, const std::string& what, const std::string& caption,
-                          const char* id) {
-            os << "<figure>";
-            if (p.fullSize) os << "<a href=\"" << fullSizeImageName(i, what) << "\">";
-            if (!data.empty())
-                os << "<img" << id << " alt=\"" << escapeHtml(caption) << "\" src=\"data:image/png;base64," << data
-                   << "\">";
-            if (p.fullSize) os << "</a>";
-            os << "<figcaption>" << escapeHtml(caption) << "</figcaption></figure>\n";
-        };
-        const std::string idA = " id=\"f" + std::to_string(i) + "-A\"", idB = " id=\"f" + std::to_string(i) + "-B\"";
-        if (!p.a.empty() && !p.b.empty()) {
-            // The A/B toggle shows A's and B's pictures (copied by the script at the end).
-            os << "<figure class=\"ab\" data-frame=\"f" << i << "\" data-show=\"A\"><img alt=\"A/B toggle\">"
-               << "<figcaption>A/B toggle: click or press space to flip (A, B: show one); showing <b>A</b>";
-            if (p.fullSize)
-                os << "; full size: <a href=\"" << fullSizeImageName(i, "A") << "\">A</a>, <a href=\""
-                   << fullSizeImageName(i, "B") << "\">B</a>";
-            os << "</figcaption></figure>\n";
-        }
-        figure(p.a, "A", "A: " + r.pathA, idA.c_str());
-        figure(p.b, "B", "B: " + r.pathB, idB.c_str());
-        std::string scales;
-        for (size_t l = 0; l < c.layers.size() && l < r.heatScales.size(); ++l)
-            scales += (l ? ", " : "") + c.layers[l].name + " " + short6(r.heatScales[l]);
-        figure(p.heat, "diff", "difference: black 0, bright at " + scales, "");
+    os << "</table>\n";
+}
+
+/// The pictures of one frame's section (Report::Pictures, seen from here).
+struct SectionPictures {
+    const std::string& a;
+    const std::string& b;
+    const std::string& heat;
+    const std::vector<std::string>& layers;
+    bool fullSize;
+};
+
+/// A picture of frame `index`, linked to its full-size file when there is one.
+void writeFigure(std::ostream& os, size_t index, bool fullSize, const std::string& data, const std::string& what,
+                 const std::string& caption, const char* id)
+{
+    os << "<figure>";
+    if (fullSize) os << "<a href=\"" << Report::fullSizeImageName(index, what) << "\">";
+    if (!data.empty())
+        os << "<img" << id << " alt=\"" << escapeHtml(caption) << "\" src=\"data:image/png;base64," << data
+           << "\">";
+    if (fullSize) os << "</a>";
+    os << "<figcaption>" << escapeHtml(caption) << "</figcaption></figure>\n";
+}
+
+/// The A/B toggle of frame `index`: it shows A's and B's pictures (copied there by the
+/// script at the end of the page).
+void writeAbToggle(std::ostream& os, size_t index, bool fullSize)
+{
+    os << "<figure class=\"ab\" data-frame=\"f" << index << "\" data-show=\"A\"><img alt=\"A/B toggle\">"
+       << "<figcaption>A/B toggle: click or press space to flip (A, B: show one); showing <b>A</b>";
+    if (fullSize)
+        os << "; full size: <a href=\"" << Report::fullSizeImageName(index, "A") << "\">A</a>, <a href=\""
+           << Report::fullSizeImageName(index, "B") << "\">B</a>";
+    os << "</figcaption></figure>\n";
+}
+
+/// The pictures of a compared frame: the A/B toggle, A, B and the combined heat map,
+/// then the per-layer heat maps when there are several layers.
+void writeFramePictures(std::ostream& os, size_t index, const FrameResult& r, const SectionPictures& p)
+{
+    const Comparison& c = *r.comparison;
+    os << "<div class=\"images\">\n";
+    const std::string idA = " id=\"f" + std::to_string(index) + "-A\"",
+                      idB = " id=\"f" + std::to_string(index) + "-B\"";
+    if (!p.a.empty() && !p.b.empty()) writeAbToggle(os, index, p.fullSize);
+    writeFigure(os, index, p.fullSize, p.a, "A", "A: " + r.pathA, idA.c_str());
+    writeFigure(os, index, p.fullSize, p.b, "B", "B: " + r.pathB, idB.c_str());
+    std::string scales;
+    for (size_t l = 0; l < c.layers.size() && l < r.heatScales.size(); ++l)
+        scales += (l ? ", " : "") + c.layers[l].name + " " + short6(r.heatScales[l]);
+    writeFigure(os, index, p.fullSize, p.heat, "diff", "difference: black 0, bright at " + scales, "");
+    os << "</div>\n";
+    if (!p.layers.empty()) {
+        os << "<div class=\"layers\">\n";
+        for (size_t l = 0; l < p.layers.size(); ++l)
+            writeFigure(os, index, p.fullSize, p.layers[l], "diff." + c.layers[l].name,
+                        c.layers[l].name + ": black 0, bright " + short6(r.heatScales[l]), "");
         os << "</div>\n";
-        if (!p.layers.empty()) {
-            os << "<div class=\"layers\">\n";
-            for (size_t l = 0; l < p.layers.size(); ++l)
-                figure(p.layers[l], "diff." + c.layers[l].name,
-                       c.layers[l].name + ": black 0, bright " + short6(r.heatScales[l]), "");
-            os << "</div>\n";
-        }
-        os << "<table>\n<tr><th></th><th>mean</th><th>RMS</th><th>max</th><th>at</th>"
-              "<th>PSNR dB</th><th>&gt; warn</th><th>&gt; fail</th></tr>\n";
-        for (const ErrorStats& ch : c.channels) statsRow(os, ch, "channel");
-        for (const ErrorStats& l : c.layers) statsRow(os, l, "layer");
-        statsRow(os, c.all, "all");
-        os << "</table>\n</section>\n";
     }
-    // The A/B toggles: a click flips one, space flips all, A and B show one side.
+}
+
+/// The error statistics of a compared frame: per channel, per layer, all together.
+void writeStatsTable(std::ostream& os, const Comparison& c)
+{
+    os << "<table>\n<tr><th></th><th>mean</th><th>RMS</th><th>max</th><th>at</th>"
+          "<th>PSNR dB</th><th>&gt; warn</th><th>&gt; fail</th></tr>\n";
+    for (const ErrorStats& ch : c.channels) statsRow(os, ch, "channel");
+    for (const ErrorStats& l : c.layers) statsRow(os, l, "layer");
+    statsRow(os, c.all, "all");
+    os << "</table>\n";
+}
+
+/// The section of frame `index`: its status, and the reason it cannot be compared, or
+/// the comparison's reason, size, SSIM, pictures and statistics.
+void writeFrameSection(std::ostream& os, size_t index, const FrameResult& r, const SectionPictures& p)
+{
+    os << "<section id=\"f" << index << "\" class=\"" << r.status() << "\">\n<h2>"
+       << (r.frame ? "frame " + std::to_string(*r.frame) + ": " : std::string()) << r.status() << "</h2>\n";
+    if (!r.comparison) {
+        os << "<p>cannot compare: " << escapeHtml(r.error) << "</p>\n</section>\n";
+        return;
+    }
+    const Comparison& c = *r.comparison;
+    os << "<p>" << escapeHtml(c.reason) << "<br>" << c.width << "x" << c.height << ", SSIM " << short6(c.ssim)
+       << "</p>\n";
+    writeFramePictures(os, index, r, p);
+    writeStatsTable(os, c);
+    os << "</section>\n";
+}
+
+/// The A/B toggles: a click flips one, space flips all, A and B show one side.
+void writeToggleScript(std::ostream& os)
+{
     os << "<script>\n"
           "function show(f, side) {\n"
           "  const img = document.getElementById(f.dataset.frame + '-' + side);\n"
@@ -334,6 +387,22 @@ std::string Report::html() const
           "  else if (k === 'A' || k === 'B') toggles.forEach(f => show(f, k));\n"
           "});\n"
           "</script>\n";
+}
+
+} // namespace
+
+std::string Report::html() const
+{
+    const Summary s = summarize(mResults);
+    std::ostringstream os;
+    writeHead(os, overallStatus(s));
+    writeInputs(os, mInputA, mInputB, mThresholds, s);
+    if (mResults.size() > 1) writeFrameIndex(os, mResults);
+    for (size_t i = 0; i < mResults.size(); ++i) {
+        const Pictures& p = mPictures[i];
+        writeFrameSection(os, i, mResults[i], SectionPictures{p.a, p.b, p.heat, p.layers, p.fullSize});
+    }
+    writeToggleScript(os);
     os << "</body>\n</html>\n";
     return os.str();
 }
