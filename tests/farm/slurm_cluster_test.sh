@@ -137,18 +137,20 @@ for f in $chunk_frames; do
     [[ -f $(printf "%s/farm/f.%04d.exr" "$tmp" "$f") ]] || chunk_done=0
 done
 
+# A chunk that finished before the cancel reached it leaves nothing to resubmit, and
+# the re-run's case (submit only that chunk) untried: a failure of the test's set-up,
+# not a pass. Each frame builds a volume 512 voxels across (slice-sweep.toml), far
+# more work than fits in the one poll (0.2 s) between the task's start and the cancel.
+((!chunk_done)) ||
+    fail "task $cancelled ($(task_state)) wrote all its frames before the cancel reached it: nothing to resubmit, the re-run untested"
+((status_rc == 1)) || fail "farm status exited $status_rc with frames missing"
+[[ $(task_state) == CANCELLED ]] || fail "task $cancelled is $(task_state), not CANCELLED"
+
 echo "== re-run the same command"
 second=$("$hamilton" "${farm[@]}" --submit)
 echo "$second"
-if ((chunk_done)); then
-    echo "note: task $cancelled finished its frames before the cancel reached it"
-    [[ -z $second ]] || fail "re-run submitted work although chunk $cancelled was complete"
-else
-    ((status_rc == 1)) || fail "farm status exited $status_rc with frames missing"
-    [[ $(sed -n 's/^array_tasks: //p' <<<"$second") == "$cancelled" ]] ||
-        fail "re-run should submit only task $cancelled"
-    [[ $(task_state) == CANCELLED ]] || fail "task $cancelled is $(task_state), not CANCELLED"
-fi
+[[ $(sed -n 's/^array_tasks: //p' <<<"$second") == "$cancelled" ]] ||
+    fail "re-run should submit only task $cancelled"
 
 queue_empty() { [[ -z $(squeue -h -n "$jobname,$jobname-summary" -o %i) ]]; }
 wait_until 150 "every job to finish" queue_empty
@@ -172,12 +174,10 @@ cat "$summary_file"
 grep -qx 'complete: yes' "$summary_file" || fail "summary does not say complete"
 grep -qx 'done: 12 (1-12)' "$summary_file" || fail "summary does not count 12 frames done"
 grep -q '^time_per_frame: median ' "$summary_file" || fail "summary has no time per frame"
-if ((!chunk_done)); then
-    # The first summary depended on the array with the cancelled task (afterok and
-    # --kill-on-invalid-dep=yes): Slurm cancelled it instead of leaving it pending.
-    state=$(scontrol -o show job "$summary1" | sed -n 's/.*JobState=\([A-Z]*\).*/\1/p')
-    [[ $state == CANCELLED ]] || fail "first summary job is $state, not CANCELLED"
-fi
+# The first summary depended on the array with the cancelled task (afterok and
+# --kill-on-invalid-dep=yes): Slurm cancelled it instead of leaving it pending.
+state=$(scontrol -o show job "$summary1" | sed -n 's/.*JobState=\([A-Z]*\).*/\1/p')
+[[ $state == CANCELLED ]] || fail "first summary job is $state, not CANCELLED"
 
 echo "== a third run finds nothing to do"
 third=$("$hamilton" "${farm[@]}" --submit)
