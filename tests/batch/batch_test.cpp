@@ -363,18 +363,22 @@ TEST(Batch, ResumeRedoesMissingTruncatedAndStaleFrames)
 
 TEST(Batch, ResumeAfterSigkillGivesTheUninterruptedFrames)
 {
+    // 400 frames (the slice holds after frame 4), so that the kill lands inside the
+    // batch however late it comes: the six frames of the scene's range are done
+    // within a few polls of frame 2, and a kill after them left nothing to resume.
     const std::string dir = makeDir("sigkill");
     const std::string scene = dir + "/scene.toml";
-    const pid_t pid = spawn({"render", scene, "--threads", "1"}, dir + "/first.log");
+    const pid_t pid = spawn({"render", scene, "--frames", "1-400", "--threads", "1"}, dir + "/first.log");
     ASSERT_TRUE(waitForFile(frameFile(dir, 2)));
     ::kill(pid, SIGKILL);
     EXPECT_EQ(waitExit(pid), 128 + SIGKILL);
-    ASSERT_FALSE(fs::exists(frameFile(dir, 6))) << "the kill came after the batch; nothing to resume";
-    const int rc = waitExit(spawn({"render", scene, "--resume"}, dir + "/resume.log"));
+    ASSERT_FALSE(fs::exists(frameFile(dir, 400))) << "the kill came after the batch; nothing to resume";
+    const int rc = waitExit(spawn({"render", scene, "--frames", "1-400", "--resume"}, dir + "/resume.log"));
     EXPECT_EQ(rc, 0) << readText(dir + "/resume.log");
     expectSameFrames(dir, {1, 2, 3, 4, 5, 6});
+    EXPECT_TRUE(fs::exists(frameFile(dir, 400)));
     EXPECT_TRUE(temporaries(dir).empty());
-    EXPECT_NE(readText(dir + "/resume.log").find("frame 1 (1 of 6) complete on disk, skipped"), std::string::npos)
+    EXPECT_NE(readText(dir + "/resume.log").find("frame 1 (1 of 400) complete on disk, skipped"), std::string::npos)
         << readText(dir + "/resume.log");
 }
 
