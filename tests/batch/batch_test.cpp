@@ -7,7 +7,10 @@
 #include "util/parallel.h"
 #include "util/progress.h"
 #include "core/scene.h"
+#include "fractal/volume.h"
+#include "render/renderer.h"
 #include "util/error.h"
+#include "util/interrupt.h"
 
 #include <OpenImageIO/imageio.h>
 #include <gtest/gtest.h>
@@ -488,4 +491,78 @@ TEST(Progress, FormatDuration)
     EXPECT_EQ(formatDuration(3723), "1:02:03");
     EXPECT_EQ(formatDuration(-1), "0:00");
     EXPECT_EQ(formatDuration(0.4), "0:00");
+}
+
+namespace {
+
+/// Says stop once `path` exists: a batch given it stops after the frame that
+/// writes that file, at the next frame's start.
+class StopOnceFileExists final : public Interrupter {
+public:
+    explicit StopOnceFileExists(std::string path) : mPath(std::move(path)) {}
+    bool wasInterrupted() const noexcept override
+    {
+        std::error_code ec;
+        return fs::exists(mPath, ec);
+    }
+
+private:
+    std::string mPath;
+};
+
+} // namespace
+
+TEST(Batch, AnInterrupterStopsItsOwnBatchAndNoOther)
+{
+    // Two batches at once in one process, no signal: the first is told to stop once
+    // its frame 1 is on disk, the second is not. The first keeps frame 1 and no
+    // temporary; the second renders all six frames; the process-wide request a
+    // signal would set stays clear.
+    const std::string stopped = makeDir("interrupter-stopped"), running = makeDir("interrupter-running");
+    const StopOnceFileExists stop(frameFile(stopped, 1));
+    batch::BatchSummary first, second;
+    std::thread other([&] { second = batch::renderBatch(loadScene(running + "/scene.toml"), quietOptions()); });
+    auto options = quietOptions();
+    options.interrupter = &stop;
+    first = batch::renderBatch(loadScene(stopped + "/scene.toml"), options);
+    other.join();
+
+    EXPECT_TRUE(first.interrupted);
+    EXPECT_EQ(first.rendered, 1);
+    EXPECT_EQ(first.lastFrame, 1);
+    EXPECT_TRUE(fs::exists(frameFile(stopped, 1)));
+    for (int f = 2; f <= 6; ++f) EXPECT_FALSE(fs::exists(frameFile(stopped, f))) << f;
+    EXPECT_TRUE(temporaries(stopped).empty());
+
+    EXPECT_FALSE(second.interrupted);
+    EXPECT_EQ(second.rendered, 6);
+    for (int f = 1; f <= 6; ++f) EXPECT_TRUE(fs::exists(frameFile(running, f))) << f;
+    EXPECT_EQ(interruptSignal(), 0);
+}
+
+TEST(Batch, AStopFlagStopsABuildAndARenderWithoutASignal)
+{
+    // A flag set before the work: the build and the render throw Interrupted at
+    // their first block or tile, with no signal named; a fresh flag lets both run.
+    const std::string dir = makeDir("stop-flag");
+    const FrameParams params = evaluateFrame(loadScene(dir + "/scene.toml"), 1);
+    StopFlag flag;
+    flag.stop();
+    fractal::BuildOptions build;
+    build.interrupter = &flag;
+    try {
+        (void)fractal::buildVolume(params.fractal, params.volume, build);
+        ADD_FAILURE() << "the build ran past a stopped flag";
+    } catch (const Interrupted& e) {
+        EXPECT_EQ(e.signal(), 0);
+        EXPECT_STREQ(e.what(), "interrupted");
+    }
+    const StopFlag running;
+    build.interrupter = &running;
+    const fractal::Volume volume = fractal::buildVolume(params.fractal, params.volume, build);
+    render::RenderOptions renderOptions;
+    renderOptions.interrupter = &flag;
+    EXPECT_THROW((void)render::renderFrame(params, &volume, renderOptions), Interrupted);
+    renderOptions.interrupter = &running;
+    EXPECT_EQ(render::renderFrame(params, &volume, renderOptions).width, 64);
 }
