@@ -121,8 +121,17 @@ Summary summarize(const std::vector<FrameResult>& results)
         default: ++s.error; break;
         }
         s.exitCode = std::max(s.exitCode, r.exitCode());
+        if (r.comparison && r.comparison->all.max > s.largestError) {
+            s.largestError = r.comparison->all.max;
+            s.largestErrorFrame = r.frame.value_or(0);
+        }
     }
     return s;
+}
+
+const char* Summary::verdict() const
+{
+    return exitCode == 0 ? "PASS" : exitCode == 1 ? "WARN" : exitCode == 2 ? "FAIL" : "ERROR";
 }
 
 Report::Report(const std::string& inputA, const std::string& inputB, const Thresholds& thresholds,

@@ -52,6 +52,10 @@ FrameResult compareFramePair(const FramePair& pair, const CompareOptions& option
 struct Summary {
     int frames = 0, pass = 0, warn = 0, fail = 0, error = 0;
     int exitCode = 0;
+    double largestError = -1; ///< the largest max error of a compared frame (−1: none compared)
+    int largestErrorFrame = 0; ///< its frame
+    /// "PASS", "WARN", "FAIL" or "ERROR", by exitCode.
+    const char* verdict() const;
 };
 
 /// The counts of `results` and their exit code.

@@ -103,4 +103,16 @@ std::vector<FramePair> pairFrames(const std::string& a, InputKind kindA, const s
     return pairs;
 }
 
+std::vector<FramePair> comparisonPairs(const std::string& a, const std::string& b)
+{
+    const InputKind kindA = kindOf(a), kindB = kindOf(b);
+    if (kindA == InputKind::File && kindB == InputKind::File) return {{std::nullopt, a, b, ""}};
+    if (kindA == InputKind::File || kindB == InputKind::File) {
+        const std::string& file = kindA == InputKind::File ? a : b;
+        const std::string& seq = kindA == InputKind::File ? b : a;
+        throw IncomparableError(file + " is one image, " + seq + " is a sequence");
+    }
+    return pairFrames(a, kindA, b, kindB);
+}
+
 } // namespace hamilton::image

@@ -49,4 +49,9 @@ struct FramePair {
 /// (patterns or directories, of kinds `kindA` and `kindB`). Throws as listFrames.
 std::vector<FramePair> pairFrames(const std::string& a, InputKind kindA, const std::string& b, InputKind kindB);
 
+/// What `hamilton diff A B` compares: one pair of two images (frame absent), or
+/// every frame of two sequences (pairFrames). Throws IncomparableError when one is
+/// an image and the other a sequence.
+std::vector<FramePair> comparisonPairs(const std::string& a, const std::string& b);
+
 } // namespace hamilton::image

@@ -131,5 +131,29 @@ TEST_F(Sequence, TwoFilesForOneFrameAndEmptySequencesCannotBeCompared)
     }
 }
 
+TEST_F(Sequence, ComparisonPairsOfImagesAndSequences)
+{
+    // Two images: one pair, no frame. Two sequences: pairFrames. One of each: refused,
+    // naming which is which.
+    const std::string a = touch("a.exr"), b = touch("b.exr");
+    touch("s/img.0001.exr");
+    touch("s/img.0002.exr");
+    const std::vector<FramePair> single = comparisonPairs(a, b);
+    ASSERT_EQ(single.size(), 1u);
+    EXPECT_FALSE(single[0].frame.has_value());
+    EXPECT_EQ(single[0].a, a);
+    EXPECT_EQ(single[0].b, b);
+    const std::vector<FramePair> frames = comparisonPairs(path("s/img.####.exr"), path("s"));
+    ASSERT_EQ(frames.size(), 2u);
+    EXPECT_EQ(frames[1].frame, 2);
+    try {
+        (void)comparisonPairs(a, path("s/img.####.exr"));
+        ADD_FAILURE() << "an image against a sequence was compared";
+    } catch (const IncomparableError& e) {
+        EXPECT_EQ(std::string(e.what()), "cannot compare: " + a + " is one image, " + path("s/img.####.exr") +
+                                             " is a sequence");
+    }
+}
+
 } // namespace
 } // namespace hamilton::image

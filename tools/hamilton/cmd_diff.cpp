@@ -122,27 +122,15 @@ struct Options {
 
 int runComparisons(const Options& opt)
 {
-    using image::InputKind;
-    const InputKind kindA = image::kindOf(opt.a), kindB = image::kindOf(opt.b);
-    const bool sequence = kindA != InputKind::File || kindB != InputKind::File;
-    const bool jsonToStdout = opt.jsonPath == "-";
-    std::ostream& out = std::cout;
-
     // The pairs to compare, each with the error when one side is missing.
-    std::vector<image::FramePair> pairs;
-    if (!sequence) {
-        pairs.push_back({std::nullopt, opt.a, opt.b, ""});
-    } else {
-        if (kindA == InputKind::File || kindB == InputKind::File) {
-            const std::string& file = kindA == InputKind::File ? opt.a : opt.b;
-            const std::string& seq = kindA == InputKind::File ? opt.b : opt.a;
-            throw IncomparableError(file + " is one image, " + seq + " is a sequence");
-        }
+    const std::vector<image::FramePair> pairs = image::comparisonPairs(opt.a, opt.b);
+    const bool sequence = pairs.empty() || pairs.front().frame.has_value();
+    if (sequence)
         for (const std::string& d : opt.diffImages)
             if (!hasFramePattern(d))
                 throw ValueError("--diff-image " + d + " needs a frame pattern (# or %04d) for sequences");
-        pairs = image::pairFrames(opt.a, kindA, opt.b, kindB);
-    }
+    const bool jsonToStdout = opt.jsonPath == "-";
+    std::ostream& out = std::cout;
 
     image::Report report(opt.a, opt.b, opt.compare.thresholds, !opt.reportDir.empty(), 800, opt.reportDir);
     for (const image::FramePair& p : pairs) {
@@ -167,18 +155,11 @@ int runComparisons(const Options& opt)
 
     const image::Summary s = image::summarize(report.results());
     if (sequence && !jsonToStdout) {
-        double worst = -1;
-        int worstFrame = 0;
-        for (const auto& r : report.results())
-            if (r.comparison && r.comparison->all.max > worst) {
-                worst = r.comparison->all.max;
-                worstFrame = r.frame.value_or(0);
-            }
-        const char* verdict = s.exitCode == 0 ? "PASS" : s.exitCode == 1 ? "WARN" : s.exitCode == 2 ? "FAIL" : "ERROR";
         out << "summary: " << s.frames << " frames: " << s.pass << " pass, " << s.warn << " warn, " << s.fail
             << " fail, " << s.error << " cannot compare";
-        if (worst >= 0) out << "; largest error " << formatNumber(worst, 6) << " in frame " << worstFrame;
-        out << "; " << verdict << "\n";
+        if (s.largestError >= 0)
+            out << "; largest error " << formatNumber(s.largestError, 6) << " in frame " << s.largestErrorFrame;
+        out << "; " << s.verdict() << "\n";
     }
     if (jsonToStdout) out << report.json();
     else if (!opt.jsonPath.empty()) writeTextFile(opt.jsonPath, report.json());
