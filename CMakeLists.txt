@@ -50,8 +50,7 @@ find_package(OpenEXR REQUIRED)
 find_package(OpenVDB REQUIRED)
 find_package(embree 3 REQUIRED)
 find_package(OpenImageIO REQUIRED)
-find_package(CLI11 QUIET)
-find_package(fmt REQUIRED)
+find_package(CLI11 REQUIRED)  # tools/hamilton/arguments.h includes <CLI/CLI.hpp>
 
 # Debian's OpenImageIO target lists /usr/include/opencv4, which does not exist
 # unless OpenCV is installed; CMake then refuses the target. Filter it out.
@@ -140,10 +139,7 @@ target_link_libraries(hamilton_all INTERFACE hamilton_farm hamilton_image hamilt
 # execs `hamilton-engine` (everything else) beside it for the other commands.
 add_library(hamilton_command STATIC ${CMAKE_SOURCE_DIR}/tools/hamilton/arguments.cpp
   ${CMAKE_SOURCE_DIR}/tools/hamilton/commands.cpp ${CMAKE_SOURCE_DIR}/tools/hamilton/cmd_check.cpp)
-target_link_libraries(hamilton_command PUBLIC hamilton_core PRIVATE hamilton_warnings)
-if(TARGET CLI11::CLI11)
-  target_link_libraries(hamilton_command PUBLIC CLI11::CLI11)
-endif()
+target_link_libraries(hamilton_command PUBLIC hamilton_core CLI11::CLI11 PRIVATE hamilton_warnings)
 file(GLOB _engine_sources CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/tools/hamilton/cmd_*.cpp)
 list(REMOVE_ITEM _engine_sources ${CMAKE_SOURCE_DIR}/tools/hamilton/cmd_check.cpp)
 add_executable(hamilton-engine ${CMAKE_SOURCE_DIR}/tools/hamilton/engine.cpp ${_engine_sources})

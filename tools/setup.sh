@@ -45,7 +45,7 @@ render_packages=(
   build-essential cmake ninja-build pkg-config
   libopenvdb-dev libboost-iostreams-dev
   libopenimageio-dev openimageio-tools libopenexr-dev libimath-dev
-  libtbb-dev libembree-dev libtomlplusplus-dev libcli11-dev libfmt-dev
+  libtbb-dev libembree-dev libtomlplusplus-dev libcli11-dev
   fonts-dejavu-core  # the frame labels of `hamilton preview --sheet`
 )
 test_packages=(
