@@ -4,25 +4,28 @@ project(hamilton VERSION 0.1.0 LANGUAGES CXX)
 # Hamilton: an offscreen renderer for 3D slices of 4D quaternion Julia sets.
 # One static library per src/ folder, the `hamilton` command, GoogleTest tests
 # under tests/ (mirroring src/), benchmarks under tools/bench/. docs/DESIGN.md
-# describes the architecture. The libraries and what each may link (arrows
-# point from a library to what it uses; nothing points upward):
+# describes the architecture. The libraries and what each links (arrows point from
+# a library to what it uses; nothing points upward; each external library is linked
+# by the library whose sources include it, PUBLIC where its headers do):
 #
-#   util     <- TBB                     TBB door, atomic files, errors, frame lists,
-#                                       progress, memory, number formatting, processes
+#   util     -> TBB, Threads            TBB door, atomic files, errors, frame lists,
+#                                       progress, memory, number formatting, processes,
+#                                       stop requests, hashes
 #   core     -> util, toml++            quaternions, rotations, interpolation,
 #                                       animation, the scene model and loader
 #   fractal  -> core, OpenVDB           Julia kernels, the tiled volume builder, VDB I/O
-#   render   -> fractal, image, Embree, camera, accelerator, marcher, shading,
-#               OpenEXR                 renderer, framebuffer, EXR layout (written by image)
-#   image    -> util, OpenEXR           image I/O, frame files and encodings, comparison,
+#   render   -> fractal, image,         camera, accelerator, marcher, shading,
+#               Embree, Imath           renderer, framebuffer, EXR layout (written by image)
+#   image    -> util, OpenEXR, libdl    image I/O, frame files and encodings, comparison,
 #                                       reports, sequences, contact sheets, movies
 #                                       (no OpenVDB, no Embree); every OIIO call is in
 #                                       the module libhamilton_oiio.so, opened on first use
-#   batch    -> render                  the batch driver: frames, volume cache, resume
+#   batch    -> render, image           the batch driver: frames, volume cache, resume
 #   farm     -> batch                   Slurm scripts, sinfo/squeue, submission, status
 #   mesh     -> fractal                 polygon meshes of the level set, PLY/OBJ/STL files
-#   tools/hamilton -> farm, image, mesh argument parsing and printing only: the front
-#                                       `hamilton` (util, core) and `hamilton-engine`
+#   tools/hamilton                      argument parsing and printing only: the front
+#            -> core, CLI11             `hamilton` and
+#            -> farm, image, mesh       `hamilton-engine`
 #
 # Sources are collected per folder with CONFIGURE_DEPENDS globs, so adding a file
 # to a folder needs no edit here: every tests/**/NAME_test.cpp becomes one test
@@ -90,10 +93,10 @@ hamilton_library(hamilton_util util)
 target_link_libraries(hamilton_util PUBLIC TBB::tbb Threads::Threads)
 
 hamilton_library(hamilton_core core)
-target_link_libraries(hamilton_core PUBLIC hamilton_util tomlplusplus::tomlplusplus)
+target_link_libraries(hamilton_core PUBLIC hamilton_util PRIVATE tomlplusplus::tomlplusplus)
 
 hamilton_library(hamilton_fractal fractal)
-target_link_libraries(hamilton_fractal PUBLIC hamilton_core OpenVDB::openvdb TBB::tbb)
+target_link_libraries(hamilton_fractal PUBLIC hamilton_core OpenVDB::openvdb)
 # Debian's OpenVDB headers trigger -Wpedantic noise; treat them as system headers.
 target_include_directories(hamilton_fractal SYSTEM PUBLIC /usr/include/openvdb)
 # The batched Julia kernel vectorises only without sqrt's errno path and FP traps.
@@ -101,15 +104,15 @@ set_source_files_properties(${CMAKE_SOURCE_DIR}/src/fractal/julia_batch.cpp PROP
   COMPILE_OPTIONS "-fno-math-errno;-fno-trapping-math")
 
 hamilton_library(hamilton_render render)
-target_link_libraries(hamilton_render PUBLIC hamilton_fractal hamilton_image embree
-  OpenEXR::OpenEXR Imath::Imath TBB::tbb)
+target_link_libraries(hamilton_render PUBLIC hamilton_fractal hamilton_image
+  PRIVATE embree Imath::Imath)
 # The refinement's AVX-512 orbits must stay bitwise the scalar kernel's: no FMA may be
 # formed from its separate multiplies and adds (GCC contracts vector expressions).
 set_source_files_properties(${CMAKE_SOURCE_DIR}/src/render/direct.cpp PROPERTIES
   COMPILE_OPTIONS "-ffp-contract=off")
 
 hamilton_library(hamilton_image image)
-target_link_libraries(hamilton_image PUBLIC hamilton_util Imath::Imath PRIVATE OpenEXR::OpenEXR ${CMAKE_DL_LIBS})
+target_link_libraries(hamilton_image PUBLIC hamilton_util PRIVATE OpenEXR::OpenEXR ${CMAKE_DL_LIBS})
 # OpenImageIO lives in a module opened on first use (src/image/oiio_door.h): no
 # Hamilton program links it, so none pays its ~240 libraries at start-up.
 add_library(hamilton_oiio MODULE ${CMAKE_SOURCE_DIR}/src/image/oiio/module.cpp)
@@ -128,7 +131,7 @@ hamilton_library(hamilton_farm farm)
 target_link_libraries(hamilton_farm PUBLIC hamilton_batch)
 
 hamilton_library(hamilton_mesh mesh)
-target_link_libraries(hamilton_mesh PUBLIC hamilton_fractal TBB::tbb)
+target_link_libraries(hamilton_mesh PUBLIC hamilton_fractal)
 
 # Everything, for the command, end-to-end tests and benchmarks.
 add_library(hamilton_all INTERFACE)
@@ -176,6 +179,12 @@ if(HAMILTON_BUILD_TESTS)
     file(STRINGS ${_test} _uses_oiio REGEX "include <OpenImageIO/")
     if(_uses_oiio)
       target_link_libraries(${_target} PRIVATE OpenImageIO::OpenImageIO)
+    endif()
+    # A test that makes half floats or Imath quaternions itself (no library of ours
+    # hands Imath on).
+    file(STRINGS ${_test} _uses_imath REGEX "include <Imath/")
+    if(_uses_imath)
+      target_link_libraries(${_target} PRIVATE Imath::Imath)
     endif()
     target_compile_definitions(${_target} PRIVATE
       HAMILTON_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
