@@ -43,17 +43,33 @@ endif()
 option(HAMILTON_BUILD_TESTS "Build the test suite" ON)
 option(HAMILTON_BUILD_BENCHMARKS "Build the benchmarks under tools/bench" ON)
 
-list(APPEND CMAKE_MODULE_PATH "/usr/lib/x86_64-linux-gnu/cmake/OpenVDB")
-
 find_package(Threads REQUIRED)
 find_package(TBB REQUIRED)
 find_package(tomlplusplus REQUIRED)
 find_package(Imath REQUIRED)
 find_package(OpenEXR REQUIRED)
-find_package(OpenVDB REQUIRED)
 find_package(embree 3 REQUIRED)
 find_package(OpenImageIO REQUIRED)
 find_package(CLI11 REQUIRED)  # tools/hamilton/arguments.h includes <CLI/CLI.hpp>
+
+# OpenVDB installs no package configuration, only its own FindOpenVDB.cmake, under
+# <prefix>/lib[/<multiarch>|64]/cmake/OpenVDB (Debian: lib/x86_64-linux-gnu). Look
+# for it under every prefix CMake searches (CMAKE_PREFIX_PATH, the system ones), or
+# take OpenVDB_MODULE_DIR from the command line. The folder is on CMAKE_MODULE_PATH
+# only for this call: it also holds a FindTBB.cmake and a FindOpenEXR.cmake, which
+# would otherwise win over the packages' own configurations found above.
+find_path(OpenVDB_MODULE_DIR FindOpenVDB.cmake
+  PATH_SUFFIXES lib/${CMAKE_LIBRARY_ARCHITECTURE}/cmake/OpenVDB lib64/cmake/OpenVDB
+    lib/cmake/OpenVDB share/OpenVDB/cmake
+  DOC "Folder holding OpenVDB's FindOpenVDB.cmake")
+if(NOT OpenVDB_MODULE_DIR)
+  message(FATAL_ERROR "FindOpenVDB.cmake not found (Debian: libopenvdb-dev); "
+    "pass -DOpenVDB_MODULE_DIR=<folder holding it>")
+endif()
+set(_hamilton_module_path ${CMAKE_MODULE_PATH})
+list(APPEND CMAKE_MODULE_PATH ${OpenVDB_MODULE_DIR})
+find_package(OpenVDB REQUIRED)
+set(CMAKE_MODULE_PATH ${_hamilton_module_path})
 
 # Debian's OpenImageIO target lists /usr/include/opencv4, which does not exist
 # unless OpenCV is installed; CMake then refuses the target. Filter it out.
@@ -97,8 +113,6 @@ target_link_libraries(hamilton_core PUBLIC hamilton_util PRIVATE tomlplusplus::t
 
 hamilton_library(hamilton_fractal fractal)
 target_link_libraries(hamilton_fractal PUBLIC hamilton_core OpenVDB::openvdb)
-# Debian's OpenVDB headers trigger -Wpedantic noise; treat them as system headers.
-target_include_directories(hamilton_fractal SYSTEM PUBLIC /usr/include/openvdb)
 # The batched Julia kernel vectorises only without sqrt's errno path and FP traps.
 set_source_files_properties(${CMAKE_SOURCE_DIR}/src/fractal/julia_batch.cpp PROPERTIES
   COMPILE_OPTIONS "-fno-math-errno;-fno-trapping-math")
@@ -207,7 +221,6 @@ if(HAMILTON_BUILD_TESTS)
     target_compile_definitions(kernel_clone_${_arch} PRIVATE HAMILTON_CLONES=)
     target_compile_options(kernel_clone_${_arch} PRIVATE -march=x86-64-${_arch})
     target_link_libraries(kernel_clone_${_arch} PRIVATE hamilton_core hamilton_warnings)
-    target_include_directories(kernel_clone_${_arch} SYSTEM PRIVATE /usr/include/openvdb)
     set_target_properties(kernel_clone_${_arch} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tests)
     add_dependencies(hamilton kernel_clone_${_arch})
   endforeach()
