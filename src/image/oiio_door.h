@@ -15,7 +15,7 @@
 ///
 /// Where the module is looked for, in order: $HAMILTON_OIIO_MODULE (a path); the
 /// running executable's folder; its ../lib/hamilton; the build folder the program
-/// was built in. docs/DESIGN.md §2 says why a module and not a helper program.
+/// was built in. docs/DESIGN.md §1 (the rule on src/image) says why a module.
 
 #include "image/image_io.h"
 
