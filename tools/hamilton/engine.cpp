@@ -15,9 +15,10 @@ namespace {
 /// Ends the engine with `code` without the static destructors: when a command
 /// returns, its outputs are written, read back and renamed, its temporaries removed
 /// and its own objects freed; what is left is the libraries' teardown (TBB's worker
-/// threads, OpenVDB's and Embree's globals), ~30 ms of a 0.55 s 640×480 still
-/// (5 alternating runs each: 507–575 ms against 544–610 ms). The streams are
-/// flushed first. Sanitizer builds exit normally, for LeakSanitizer's report.
+/// threads, OpenVDB's and Embree's globals), which nothing after it needs and
+/// which costs a still a measurable part of its time (docs/DESIGN.md §1). The
+/// streams are flushed first. Sanitizer builds exit normally, for LeakSanitizer's
+/// report.
 [[noreturn]] void finish(int code)
 {
     std::cout.flush();

@@ -25,18 +25,15 @@ namespace {
 /// Asks glibc's malloc of the engine for transparent huge pages on its heaps
 /// (glibc >= 2.35 reads the tunables at start-up, so they are set before exec;
 /// older ones ignore them; a tunable that GLIBC_TUNABLES already names is left as
-/// the user set it). Pixels do not depend on them. The volume builder allocates
-/// some 80 MB in 2 KiB leaf buffers on the TBB threads' malloc arenas, and on this
-/// kind of virtual machine a 4 KiB page fault costs about 10 us (a 2 MiB one
-/// 1.3 ms, 5 times less per byte):
-/// - hugetlb=1: the heaps are advised for huge pages. The first 512^3 build of a
-///   process took ~28,000 page faults without it, ~10,000 with it.
+/// the user set it). Pixels do not depend on them. The volume builder allocates its
+/// 2 KiB leaf buffers on the TBB threads' malloc arenas, and on a virtual machine a
+/// 4 KiB page fault costs several times more per byte than a 2 MiB one:
+/// - hugetlb=1: the heaps are advised for huge pages;
 /// - top_pad=64 MiB: each extension of a heap asks for 64 MiB more than it needs,
 ///   so a thread arena's heap is made readable and advised whole (64 MiB, its
 ///   maximum) instead of growing a page at a time, which huge pages did not reach.
-///   The classic still at 1920x1080 then takes ~1,500 page faults instead of ~10,000
-///   and builds in 0.12-0.13 s instead of 0.18 s; 8, 16 and 32 MiB gave 7,500,
-///   6,000 and 3,600 faults (tools/bench/bench_commands, DESIGN.md section 7).
+/// The page faults and seconds each saves, and the commands that measure them:
+/// docs/DESIGN.md §1 (the rule on the two programs of the command).
 void askForHugePages()
 {
     const char* const kTunables[] = {"glibc.malloc.hugetlb=1", "glibc.malloc.top_pad=67108864"};
