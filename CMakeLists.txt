@@ -85,10 +85,14 @@ foreach(_oiio_target OpenImageIO::OpenImageIO OpenImageIO::OpenImageIO_Util)
   endif()
 endforeach()
 
-# Warnings: on, and kept clean.
+# Warnings: on, and kept clean. CI (tools/setup.sh test) builds with HAMILTON_WERROR=ON,
+# with GCC and with clang, so that a new warning fails it. Clang has no -Wshadow=local
+# (its -Wshadow also flags locals that shadow fields and globals): GCC's build holds that one.
+option(HAMILTON_WERROR "Treat compiler warnings as errors" OFF)
 add_library(hamilton_warnings INTERFACE)
 target_compile_options(hamilton_warnings INTERFACE
-  -Wall -Wextra -Wpedantic -Wshadow=local -Wnon-virtual-dtor -Wno-deprecated-declarations)
+  -Wall -Wextra -Wpedantic $<$<CXX_COMPILER_ID:GNU>:-Wshadow=local> -Wnon-virtual-dtor
+  -Wno-deprecated-declarations $<$<BOOL:${HAMILTON_WERROR}>:-Werror>)
 
 # Generated version header.
 configure_file(cmake/version.h.in ${CMAKE_BINARY_DIR}/generated/hamilton/version.h @ONLY)

@@ -4,19 +4,31 @@
 #   tools/setup.sh            set up and build everything (command, tests, benchmarks)
 #   tools/setup.sh render     install only what building and rendering need, build
 #                             the hamilton command, render scenes/classic.toml
-#   tools/setup.sh test       set up and build everything, run the whole test suite (ctest)
+#   tools/setup.sh test       set up and build everything, run the whole test suite (ctest);
+#                             under CI (CI=true, as .ci/run sets it) with -Werror, and
+#                             then also builds everything but the benchmarks with
+#                             clang-14 -O0 -Werror in build-clang (compiled, not run)
 #   tools/setup.sh bench      ... and run the benchmarks under tools/bench
 #   tools/setup.sh sanitize   build the test suite with ASan+UBSan in build-sanitize
 #                             and run it there (ctest arguments may follow)
 # Running it twice is harmless and fast: packages already installed are skipped,
-# and Ninja rebuilds only what changed. Environment: BUILD_DIR (default build),
-# HAMILTON_SKIP_APT=1 to skip the package step.
+# and Ninja rebuilds only what changed; builds go through ccache when it is
+# installed. Environment: BUILD_DIR (default build), CLANG_BUILD_DIR (default
+# build-clang), HAMILTON_SKIP_APT=1 to skip the package step, CI=true for the CI
+# checks of `test`.
 set -euo pipefail
 
 here=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
 action=${1:-build}
 build=${BUILD_DIR:-$here/build}
 cmake_args=(-DCMAKE_BUILD_TYPE=Release)
+# Warnings are errors under CI only: a developer's `test` on a newer compiler, with
+# warnings of its own, still builds and runs the suite (the warnings are printed),
+# and build/, which `build`, `bench` and `render` share, keeps one set of flags.
+ci=false
+case "${CI:-}" in true|TRUE|True|1) [ "$action" != test ] || ci=true ;; esac
+launcher=()
+if command -v ccache >/dev/null; then launcher=(-DCMAKE_CXX_COMPILER_LAUNCHER=ccache); fi
 if [ "$action" = sanitize ]; then
   # AddressSanitizer + UndefinedBehaviorSanitizer (gcc), asserts on, no benchmarks.
   # The options below are also needed at build time: gtest_discover_tests runs
@@ -56,7 +68,8 @@ test_packages=(
 # the Slurm farm test, the HTML report screenshot, movies from sequences).
 test_packages+=(blender povray slurmctld slurmd slurm-client munge chromium ffmpeg)
 # The fuzz targets (tools/fuzz/run.sh): clang with libFuzzer and the sanitizer
-# runtimes, llvm-symbolizer for readable stacks.
+# runtimes, llvm-symbolizer for readable stacks. clang-14 also makes the second
+# warnings build of `test` under CI.
 test_packages+=(clang-14 libclang-rt-14-dev llvm-14)
 packages=("${render_packages[@]}")
 if [ "$action" = render ]; then
@@ -83,8 +96,11 @@ if [ "${HAMILTON_SKIP_APT:-0}" != 1 ]; then
   fi
 fi
 
+$ci && suite_args+=(-DHAMILTON_WERROR=ON)
 if [ ! -f "$build/build.ninja" ]; then
-  cmake -S "$here" -B "$build" -G Ninja "${cmake_args[@]}" "${suite_args[@]}" >&2
+  cmake -S "$here" -B "$build" -G Ninja "${cmake_args[@]}" "${suite_args[@]}" "${launcher[@]}" >&2
+elif $ci && ! grep -q '^HAMILTON_WERROR:BOOL=ON$' "$build/CMakeCache.txt"; then
+  cmake "$build" "${suite_args[@]}" >&2
 elif [ "$action" != render ] && grep -Eq '^HAMILTON_BUILD_(TESTS|BENCHMARKS):BOOL=OFF$' "$build/CMakeCache.txt" &&
      { [ "$action" != sanitize ] || grep -q '^HAMILTON_BUILD_TESTS:BOOL=OFF$' "$build/CMakeCache.txt"; }; then
   # Configured by `render` (no tests, no benchmarks): turn them on.
@@ -101,8 +117,22 @@ case "$action" in
     "$build/hamilton" render "$here/scenes/classic.toml" "$@"
     ;;
   test)
-    cd "$build"
-    ctest --output-on-failure -j "$jobs" --timeout 1500
+    status=0
+    (cd "$build" && ctest --output-on-failure -j "$jobs" --timeout 1500) || status=$?
+    if $ci; then
+      # Clang's warnings beside GCC's: the libraries, the command and the tests, at
+      # -O0 (its warnings come from the front end, not the optimiser), test lists
+      # read when ctest runs, not at build time. Nothing here is run.
+      clang_build=${CLANG_BUILD_DIR:-$here/build-clang}
+      if [ ! -f "$clang_build/build.ninja" ]; then
+        cmake -S "$here" -B "$clang_build" -G Ninja -DCMAKE_CXX_COMPILER=clang++-14 \
+          -DCMAKE_BUILD_TYPE=Warnings -DCMAKE_CXX_FLAGS_WARNINGS=-O0 -DHAMILTON_WERROR=ON \
+          -DHAMILTON_BUILD_TESTS=ON -DHAMILTON_BUILD_BENCHMARKS=OFF \
+          -DCMAKE_GTEST_DISCOVER_TESTS_DISCOVERY_MODE=PRE_TEST "${launcher[@]}" >&2
+      fi
+      cmake --build "$clang_build" -j "$jobs" >&2 || status=$?
+    fi
+    exit "$status"
     ;;
   sanitize)
     shift || true
