@@ -66,7 +66,7 @@ std::ostream& operator<<(std::ostream& os, const BatchSummary& s)
 
 namespace {
 
-/// Whether a frame reads or writes the `iterations` grid: palette colouring reads
+/// Whether a frame reads or writes the `iterations` grid: palette coloring reads
 /// it at the hits, an EXR (`layered`) with the iterations layer stores it, and a
 /// --vdb frame (`withVdb`) writes it. Otherwise the build skips it (its leaves,
 /// their copies and their surface samples) and nothing written changes.
@@ -134,7 +134,7 @@ public:
         fractal::BuildOptions build;
         build.buildDensity = withVdb; // the fog grid is only written, never rendered
         build.buildIterations = needsIterationsGrid(params, mFilm->isLayered(), withVdb);
-        build.orbitTrap = fractal::orbitTrapFor(params.material); // the orbit_trap grid, when coloured by it
+        build.orbitTrap = fractal::orbitTrapFor(params.material); // the orbit_trap grid, when colored by it
         return build;
     }
 

@@ -32,7 +32,7 @@ public:
     std::optional<fractal::BuildOptions> volumeFor(const FrameParams& params) const override
     {
         fractal::BuildOptions build; // every grid Blender's import reads
-        build.orbitTrap = fractal::orbitTrapFor(params.material); // the orbit_trap grid, when coloured by it
+        build.orbitTrap = fractal::orbitTrapFor(params.material); // the orbit_trap grid, when colored by it
         return build;
     }
 

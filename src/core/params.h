@@ -78,7 +78,7 @@ struct LightParams {
 };
 
 /// A sky dome: radiance intensity · lerp(ground, color, (1 + ω_y)/2) from direction ω
-/// (the colour alone without a ground), replacing material.ambient when intensity > 0.
+/// (the color alone without a ground), replacing material.ambient when intensity > 0.
 struct SkyParams {
     double intensity = 0.0;                 ///< 0: off (material.ambient lights the scene)
     Vec3d color{1, 1, 1};                   ///< linear RGB, straight up (+y)
@@ -87,16 +87,16 @@ struct SkyParams {
 };
 
 struct MaterialParams {
-    Vec3d albedo{0.9, 0.6, 0.3};            ///< flat colour (linear RGB)
+    Vec3d albedo{0.9, 0.6, 0.3};            ///< flat color (linear RGB)
     double diffuse = 0.8;
     double specular = 0.3;
     double shininess = 20.0;                ///< Blinn-Phong exponent
     double ambient = 0.1;
     ColorMode colorMode = ColorMode::Flat;
-    std::vector<Vec3d> palette;             ///< colours over the colour value (palette, orbit_trap modes)
-    /// The colour value mapped to the palette's first and last colour (smooth
+    std::vector<Vec3d> palette;             ///< colors over the color value (palette, orbit_trap modes)
+    /// The color value mapped to the palette's first and last color (smooth
     /// iterations, or the trap distance in the orbit's 4D units); when absent, the volume's own
-    /// range (render/colour.h).
+    /// range (render/color.h).
     bool hasPaletteRange = false;
     double paletteLow = 0.0, paletteHigh = 1.0;
     TrapShape trapShape = TrapShape::Point;   ///< orbit trap: a point or a hyperplane of 4D space

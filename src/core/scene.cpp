@@ -64,7 +64,7 @@ std::string expectedType(ParamType type)
     case ParamType::Bounds: return "two corners [[x, y, z], [x, y, z]]";
     case ParamType::String:
     case ParamType::Enum: return "a string";
-    case ParamType::ColorList: return "an array of [r, g, b] colours";
+    case ParamType::ColorList: return "an array of [r, g, b] colors";
     case ParamType::Range: return "an array of 2 numbers [lo, hi]";
     case ParamType::NameList: return "an array of names";
     }
@@ -241,8 +241,8 @@ ParamValue readValue(const Origin& origin, const ParamInfo& info, const toml::no
     case ParamType::ColorList: {
         const toml::array* array = node.as_array();
         if (!array) failType(origin, node, path, expected);
-        for (const toml::node& colour : *array) {
-            const std::vector<double> c = readNumbers(origin, colour, path, 3, info.minimum, info.maximum, expected);
+        for (const toml::node& color : *array) {
+            const std::vector<double> c = readNumbers(origin, color, path, 3, info.minimum, info.maximum, expected);
             v.numbers.insert(v.numbers.end(), c.begin(), c.end());
         }
         break;

@@ -62,7 +62,7 @@ std::string toToml(const Scene& scene);
 std::string parameterTableMarkdown();
 
 /// True when the fractal and volume parameters are identical, and so is the orbit
-/// trap when either colours by it (the volume's `orbit_trap` grid), i.e. one volume
+/// trap when either colors by it (the volume's `orbit_trap` grid), i.e. one volume
 /// serves both frames.
 bool isSameVolume(const FrameParams& a, const FrameParams& b);
 

@@ -245,7 +245,7 @@ const std::vector<ParamInfo>& sceneParameters()
          nullptr, HAMILTON_VEC3(p.lights[size_t(i)].position)},
         {"light", "direction", T::Vec3, "", "direction a directional light travels", -kBig, kBig, nullptr,
          nullptr, HAMILTON_VEC3(p.lights[size_t(i)].direction)},
-        {"light", "color", T::Vec3, "linear RGB", "light colour", 0, kBig, nullptr, nullptr,
+        {"light", "color", T::Vec3, "linear RGB", "light color", 0, kBig, nullptr, nullptr,
          HAMILTON_VEC3(p.lights[size_t(i)].color)},
         {"light", "intensity", T::Real, "", "multiplies color", 0, kBig, nullptr, nullptr,
          HAMILTON_REAL(p.lights[size_t(i)].intensity)},
@@ -256,10 +256,10 @@ const std::vector<ParamInfo>& sceneParameters()
         // [sky]
         {"sky", "intensity", T::Real, "", "sky radiance scale; 0: off (material.ambient instead)", 0, kBig,
          nullptr, nullptr, HAMILTON_REAL(p.sky.intensity)},
-        {"sky", "color", T::Vec3, "linear RGB", "sky colour straight up (+y)", 0, kBig, nullptr, nullptr,
+        {"sky", "color", T::Vec3, "linear RGB", "sky color straight up (+y)", 0, kBig, nullptr, nullptr,
          HAMILTON_VEC3(p.sky.color)},
         {"sky", "ground", T::Vec3, "linear RGB",
-         "colour straight down (−y), blended linearly by the up component; absent: color", 0, kBig, nullptr,
+         "color straight down (−y), blended linearly by the up component; absent: color", 0, kBig, nullptr,
          nullptr, [](const FrameParams& p, int) { return vec3Value(p.sky.ground); },
          [](FrameParams& p, int, const ParamValue& v) {
              p.sky.ground = toVec3(v);
@@ -267,7 +267,7 @@ const std::vector<ParamInfo>& sceneParameters()
          },
          [](const FrameParams& p, int) { return p.sky.hasGround; }},
         // [material]
-        {"material", "albedo", T::Vec3, "linear RGB", "flat surface colour (also spelled color)", 0, 1, nullptr,
+        {"material", "albedo", T::Vec3, "linear RGB", "flat surface color", 0, 1, nullptr,
          "color", HAMILTON_VEC3(p.material.albedo)},
         {"material", "diffuse", T::Real, "", "Lambert weight", 0, 10, nullptr, nullptr,
          HAMILTON_REAL(p.material.diffuse)},
@@ -280,7 +280,7 @@ const std::vector<ParamInfo>& sceneParameters()
         {"material", "color_mode", T::Enum, "",
          "flat albedo, palette over the smooth iteration count, or palette over the orbit trap distance", 0, 0,
          &colorModeNames(), nullptr, HAMILTON_ENUM(p.material.colorMode, ColorMode, colorModeNames)},
-        {"material", "palette", T::ColorList, "linear RGB", "colours over the smooth iteration count", 0, kBig,
+        {"material", "palette", T::ColorList, "linear RGB", "colors over the smooth iteration count", 0, kBig,
          nullptr, nullptr,
          [](const FrameParams& p, int) {
              ParamValue v;
@@ -294,7 +294,7 @@ const std::vector<ParamInfo>& sceneParameters()
          },
          always},
         {"material", "palette_range", T::Range, "",
-         "colour values [lo, hi] at the first and last colour (smooth iterations, or trap distance); absent: "
+         "color values [lo, hi] at the first and last color (smooth iterations, or trap distance); absent: "
          "the volume's own range",
          -kBig, kBig, nullptr, nullptr,
          [](const FrameParams& p, int) { return numbers({p.material.paletteLow, p.material.paletteHigh}); },
@@ -323,7 +323,7 @@ const std::vector<ParamInfo>& sceneParameters()
          nullptr, nullptr, HAMILTON_INT(p.render.ambientOcclusion)},
         {"render", "ao_distance", T::Real, "world units", "ambient occlusion ray length", 0, kBig, nullptr,
          nullptr, HAMILTON_REAL(p.render.aoDistance)},
-        {"render", "background", T::Vec3, "linear RGB", "background colour (alpha 0 there)", 0, kBig, nullptr,
+        {"render", "background", T::Vec3, "linear RGB", "background color (alpha 0 there)", 0, kBig, nullptr,
          nullptr, HAMILTON_VEC3(p.render.background)},
         {"render", "refine", T::Bool, "", "refine hits with the analytic distance estimate", 0, 1, nullptr,
          nullptr, HAMILTON_BOOL(p.render.refine)},

@@ -53,7 +53,7 @@ const EnumTable& pixelFilterNames();
 const EnumTable& exrLayerNames(); ///< output.layers: "rgba", "z", "n", "p", "albedo", "iterations"
 
 /// A parameter value as numbers (Bool: 0/1; Int, Real: 1; Vec3: 3; Quat and
-/// Orientation: 4; Bounds: 6 (min then max); ColorList: 3 per colour; Range: 2;
+/// Orientation: 4; Bounds: 6 (min then max); ColorList: 3 per color; Range: 2;
 /// NameList: the values of the names, in the table's order) or text.
 struct ParamValue {
     std::vector<double> numbers;

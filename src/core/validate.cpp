@@ -65,7 +65,7 @@ std::optional<Problem> materialProblem(const MaterialParams& m)
         const char* mode = m.colorMode == ColorMode::Palette ? "palette" : "orbit_trap";
         return Problem{{"material.palette", "material.color_mode"},
                        std::string("material.palette: color_mode \"") + mode +
-                           "\" needs at least one colour, got an empty palette"};
+                           "\" needs at least one color, got an empty palette"};
     }
     if (m.colorMode == ColorMode::OrbitTrap && m.trapShape == TrapShape::Plane &&
         !(norm(m.trapNormal) > 0 && std::isfinite(norm(m.trapNormal))))
@@ -76,7 +76,7 @@ std::optional<Problem> materialProblem(const MaterialParams& m)
 std::optional<Problem> outputProblem(const OutputSettings& o)
 {
     // OpenEXR's compressions; the lossy ones (pxr24 rounds floats to 24 bits, b44
-    // and dwa quantise half colour channels; dwa also float "Y" channels).
+    // and dwa quantise half color channels; dwa also float "Y" channels).
     static const std::vector<std::string> lossless = {"none", "rle", "zips", "zip", "piz"};
     static const std::vector<std::string> lossy = {"pxr24", "b44", "b44a", "dwaa", "dwab"};
     const std::string& text = o.compression;

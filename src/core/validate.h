@@ -34,7 +34,7 @@ std::optional<Problem> cameraProblem(const CameraParams& camera);
 /// a zero or non-finite direction.
 std::optional<Problem> lightProblem(const LightParams& light, int index);
 
-/// The first problem of a material, if any: a palette or orbit_trap colour mode
+/// The first problem of a material, if any: a palette or orbit_trap color mode
 /// with an empty palette, an orbit-trap plane with a zero normal.
 std::optional<Problem> materialProblem(const MaterialParams& material);
 

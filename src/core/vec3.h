@@ -1,6 +1,6 @@
 #pragma once
 /// \file vec3.h
-/// A small 3-vector value type (world positions, directions, colours).
+/// A small 3-vector value type (world positions, directions, colors).
 
 #include <cmath>
 #include <ostream>
@@ -24,7 +24,7 @@ struct Vec3 {
     constexpr Vec3 operator-() const { return {-x, -y, -z}; }
     constexpr Vec3 operator*(T s) const { return {x * s, y * s, z * s}; }
     constexpr Vec3 operator/(T s) const { return {x / s, y / s, z / s}; }
-    /// Component-wise product (colours).
+    /// Component-wise product (colors).
     constexpr Vec3 operator*(const Vec3& b) const { return {x * b.x, y * b.y, z * b.z}; }
     constexpr Vec3& operator+=(const Vec3& b) { x += b.x; y += b.y; z += b.z; return *this; }
     constexpr Vec3& operator-=(const Vec3& b) { x -= b.x; y -= b.y; z -= b.z; return *this; }

@@ -26,7 +26,7 @@
 /// The robust ranges of `iterations` and `orbit_trap` (the 2nd and 98th percentiles
 /// of the value on the surface: interpolated linearly to each crossing of s = 0 along
 /// a lattice edge between two active voxels of a leaf) are kept on the Volume and
-/// written as VDB metadata: the default palette range (render/colour.h).
+/// written as VDB metadata: the default palette range (render/color.h).
 /// The builder's passes are outlined in volume.cpp; the culling bound and its safety
 /// factor are derived in culling.cpp, the surface following that skips the interior
 /// in surface_following.cpp.
@@ -91,7 +91,7 @@ struct BuildOptions {
     const Interrupter* interrupter = nullptr;
 };
 
-/// The orbit trap a material colours by (normal made unit), or none when its colour
+/// The orbit trap a material colors by (normal made unit), or none when its color
 /// mode is not orbit_trap.
 std::optional<OrbitTrap> orbitTrapFor(const MaterialParams& material);
 

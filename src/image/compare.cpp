@@ -500,11 +500,11 @@ std::vector<double> heatScales(const Comparison& comparison)
 
 namespace {
 
-/// `values` (each in [0, 1]) through the inferno colour map.
+/// `values` (each in [0, 1]) through the inferno color map.
 FloatImage infernoImage(const std::vector<float>& values, int w, int h)
 {
     FloatImage out;
-    if (const std::string failure = oiio::door().colourMap(values, w, h, "inferno", out); !failure.empty())
+    if (const std::string failure = oiio::door().colorMap(values, w, h, "inferno", out); !failure.empty())
         throw Error("heat map: " + failure);
     for (float& v : out.pixels) v = std::clamp(v, 0.0f, 1.0f);
     return out;
@@ -543,17 +543,17 @@ FloatImage layerHeatMap(const Comparison& comparison, size_t layer, double scale
 
 void writeDiffImage(const Comparison& comparison, const std::vector<double>& scales, const std::string& path)
 {
-    FloatImage colours = heatMap(comparison, scales);
+    FloatImage colors = heatMap(comparison, scales);
     std::string ext = path.size() >= 4 ? path.substr(path.size() - 4) : path;
     std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return char(std::tolower(c)); });
     if (ext != ".exr") {
-        writeImage(colours, path);
+        writeImage(colors, path);
         return;
     }
     FloatImage out(comparison.width, comparison.height, {"R", "G", "B", "error.Y"});
     for (size_t i = 0; i < comparison.pixelCount(); ++i) {
         for (int c = 0; c < 3; ++c) {
-            const float v = colours.pixels[i * 3 + size_t(c)];
+            const float v = colors.pixels[i * 3 + size_t(c)];
             out.pixels[i * 4 + size_t(c)] =
                 v <= 0.04045f ? v / 12.92f : std::pow((v + 0.055f) / 1.055f, 2.4f);
         }

@@ -159,11 +159,11 @@ bool isBackgroundValue(float v);
 
 /// **Heat maps.** Each layer (channel group: RGBA, Z, N, P, albedo, …) has its own
 /// scale, because the layers' units differ (a depth error of 0.01 world units and a
-/// colour error of 0.01 are not alike). The default scale of a layer is the largest
+/// color error of 0.01 are not alike). The default scale of a layer is the largest
 /// error over its finite, non-background values (layerErrorMaps), or 1 when that is
 /// 0 (equal layers stay black). A pixel of the combined map shows the largest
-/// e_layer / scale_layer over the layers, mapped through OIIO's "inferno" colour
-/// map with 0 → black and 1 → the brightest colour (larger values and +inf
+/// e_layer / scale_layer over the layers, mapped through OIIO's "inferno" color
+/// map with 0 → black and 1 → the brightest color (larger values and +inf
 /// saturate). Channels R, G, B in [0, 1], display-referred (sRGB-encoded).
 std::vector<double> heatScales(const Comparison& comparison);
 
@@ -176,8 +176,8 @@ FloatImage heatMap(const Comparison& comparison, double scale);
 FloatImage layerHeatMap(const Comparison& comparison, size_t layer, double scale);
 
 /// Writes the combined heat map to `path`: ".png" (any 8-bit format) gets the
-/// display colours; ".exr" gets R, G, B linearised (inverse sRGB, so an EXR viewer
-/// shows the same colours) plus the raw per-pixel error as channel "error.Y".
+/// display colors; ".exr" gets R, G, B linearised (inverse sRGB, so an EXR viewer
+/// shows the same colors) plus the raw per-pixel error as channel "error.Y".
 void writeDiffImage(const Comparison& comparison, const std::vector<double>& scales, const std::string& path);
 
 } // namespace hamilton::image

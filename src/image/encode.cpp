@@ -43,7 +43,7 @@ FrameFormat frameFormat(const std::string& path, int width, int height)
         return f;
     }
     if (f.format == "zfile" || f.format == "null" || f.format == "term")
-        refuse(path, "the " + f.format + " format cannot hold a colour picture; write one of " + kWorking);
+        refuse(path, "the " + f.format + " format cannot hold a color picture; write one of " + kWorking);
     if (f.format == "gif" || f.format == "ico")
         refuse(path, "the " + f.format + " format stores a reduced palette or small icons only; write one of " +
                          kWorking);
@@ -134,7 +134,7 @@ void writeBeauty(const std::string& path, const Beauty& beauty, const BeautySett
     spec.strings.emplace_back("oiio:ColorSpace", format.encoding == Encoding::Display ? "sRGB" : "Linear");
     if (format.encoding == Encoding::Layers) spec.strings.emplace_back("compression", "zip");
     if (format.format == "jpeg") {
-        // Quality 95 and full-resolution chroma: thin bright edges keep their colour.
+        // Quality 95 and full-resolution chroma: thin bright edges keep their color.
         spec.strings.emplace_back("Compression", "jpeg:95");
         spec.strings.emplace_back("jpeg:subsampling", "4:4:4");
     }

@@ -11,8 +11,8 @@
 /// | .jpg .jpeg .bmp .ppm .pnm, ... | display, 8 bits | R,G,B over render.background | view, clamped, sRGB |
 /// | .hdr | linear | R,G,B over render.background | linear, unclamped |
 ///
-/// The display encoding of a pixel with colour C (the EXR's R,G,B) and alpha A:
-/// straight colour S = (C − (1 − A)·background) / A where the format has alpha
+/// The display encoding of a pixel with color C (the EXR's R,G,B) and alpha A:
+/// straight color S = (C − (1 − A)·background) / A where the format has alpha
 /// (S = C where A = 0), else the composite C itself; then the view (standard:
 /// S itself; filmic: filmicTone), clamped to [0, 1], sRGB transfer function
 /// (IEC 61966-2-1), quantised to 8 or 16 bits. With the default black background
@@ -50,7 +50,7 @@ struct FrameFormat {
 /// The format of `path` by its extension, for an image of width × height pixels.
 /// Throws IoError "cannot write 'PATH': REASON" when no format fits: no extension,
 /// one OpenImageIO has no writer for (naming the formats that work), a format
-/// that cannot hold a colour picture (zfile, null, term), or a size the format
+/// that cannot hold a color picture (zfile, null, term), or a size the format
 /// cannot store (JPEG and WebP: 65,535 × 65,535 at most; GIF, ICO: refused).
 FrameFormat frameFormat(const std::string& path, int width, int height);
 
@@ -76,7 +76,7 @@ struct BeautySettings {
 /// half EXR, the preview form) through AtomicOutput, reads the file back before
 /// renaming it (OIIO's PNG writer misses short writes). Downscaling filters the
 /// linear, premultiplied values (OIIO's resize, Lanczos-3), before the straight
-/// colour is taken (dividing by the filtered alpha, as oiiotool --resize --unpremult).
+/// color is taken (dividing by the filtered alpha, as oiiotool --resize --unpremult).
 /// Throws IoError.
 void writeBeauty(const std::string& path, const Beauty& beauty, const BeautySettings& settings);
 

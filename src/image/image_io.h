@@ -52,7 +52,7 @@ void writeImage(const FloatImage& image, const std::string& path);
 
 /// The display transform of reports: RGB taken from channels R, G, B (or the first
 /// channel as grey when there is no R, G, B; alpha is ignored, since Hamilton's
-/// colour is premultiplied, i.e. already composited over black), clamped to
+/// color is premultiplied, i.e. already composited over black), clamped to
 /// [0, 1], then encoded with the sRGB transfer function (IEC 61966-2-1). The result
 /// has channels R, G, B with values in [0, 1].
 FloatImage displayImage(const FloatImage& image);

@@ -8,7 +8,7 @@
 /// time one of them is called. EXR frames never open it: they are written and read
 /// with OpenEXR directly (frame_file.cpp).
 ///
-/// The module is plain codec: it reads, writes, resizes, colour-maps and draws
+/// The module is plain codec: it reads, writes, resizes, color-maps and draws
 /// text, and returns failures as text. Everything with a policy — atomic outputs,
 /// read-back checks, error messages, the display transform — stays on this side,
 /// so the module links nothing of Hamilton's and shares no state with it.
@@ -84,15 +84,15 @@ struct Door {
                           std::vector<unsigned char>& bytes);
     /// `in` resampled to width × height with `filter` ("lanczos3"), every channel.
     std::string (*resize)(const FloatImage& in, int width, int height, const std::string& filter, FloatImage& out);
-    /// Values in [0, 1] (width × height, one channel) through the named colour map
+    /// Values in [0, 1] (width × height, one channel) through the named color map
     /// ("inferno") to R, G, B.
-    std::string (*colourMap)(const std::vector<float>& values, int width, int height, const std::string& map,
+    std::string (*colorMap)(const std::vector<float>& values, int width, int height, const std::string& map,
                              FloatImage& out);
     /// Draws `text` into `image` (3 channels; a label strip, since the image is copied
     /// in and out) with its baseline's left end at (x, y), in `font` at `size` pixels
-    /// and `colour`, clipped to the image.
+    /// and `color`, clipped to the image.
     std::string (*drawText)(FloatImage& image, int x, int y, const std::string& text, int size,
-                            const std::string& font, const float colour[3]);
+                            const std::string& font, const float color[3]);
 };
 
 /// The module's door, opened on first use (thread-safe). Throws IoError naming

@@ -52,16 +52,16 @@ FloatImage displayFrame(const std::string& path, int width, int height)
     const int r = in.channelIndex("R"), g = in.channelIndex("G"), b = in.channelIndex("B");
     const bool rgb = r >= 0 && g >= 0 && b >= 0;
     const int order[3] = {rgb ? r : 0, rgb ? g : 0, rgb ? b : 0};
-    FloatImage colour;
-    colour.width = in.width;
-    colour.height = in.height;
-    colour.channels = {"R", "G", "B"};
-    colour.pixels.resize(in.pixelCount() * 3);
+    FloatImage color;
+    color.width = in.width;
+    color.height = in.height;
+    color.channels = {"R", "G", "B"};
+    color.pixels.resize(in.pixelCount() * 3);
     for (std::size_t i = 0, n = in.pixelCount(); i < n; ++i)
         for (int c = 0; c < 3; ++c)
-            colour.pixels[3 * i + std::size_t(c)] = in.pixels[i * std::size_t(in.channelCount()) + std::size_t(order[c])];
+            color.pixels[3 * i + std::size_t(c)] = in.pixels[i * std::size_t(in.channelCount()) + std::size_t(order[c])];
     FloatImage out;
-    if (const std::string failure = door.resize(colour, width, height, "lanczos3", out); !failure.empty())
+    if (const std::string failure = door.resize(color, width, height, "lanczos3", out); !failure.empty())
         throw IoError("cannot read '" + path + "': " + failure);
     for (float& v : out.pixels) v = header.floating ? displayValue(v, View::Standard) : std::clamp(v, 0.0f, 1.0f);
     return out;

@@ -1,5 +1,7 @@
 #include "render/brick.h"
 
+#include "util/check.h"
+
 #include "util/memory.h"
 #include "util/parallel.h"
 
@@ -187,10 +189,12 @@ std::vector<openvdb::Coord> keptBricks(const openvdb::FloatTree& tree)
 
 void BrickSet::fillBox(unsigned primID, Marcher::Accessor& surface, Marcher::Accessor* iterations) const
 {
+    HAMILTON_CHECK(primID < boxes.size());
     std::atomic<std::uint8_t>& state = fill->state[primID];
     std::uint8_t expected = 0;
     if (!state.compare_exchange_strong(expected, 1, std::memory_order_acquire)) {
         // Another thread fills it (a few microseconds): wait until it is done.
+        HAMILTON_CHECK(expected == 1 || expected == kFilled); // no other slot state exists
         while (state.load(std::memory_order_acquire) != kFilled) _mm_pause();
         return;
     }
@@ -198,6 +202,9 @@ void BrickSet::fillBox(unsigned primID, Marcher::Accessor& surface, Marcher::Acc
     const openvdb::Coord origin(int(b.origin[0]), int(b.origin[1]), int(b.origin[2]));
     const std::uint32_t slot = fill->nextSlot.fetch_add(1, std::memory_order_relaxed);
     b.offset = slot * std::uint32_t(kBrickValues);
+    // One slot per box: the slots handed out never outrun the boxes, nor the memory.
+    HAMILTON_CHECK(slot < boxes.size());
+    HAMILTON_CHECK((std::size_t(slot) + 1) * kBrickValues * sizeof(float) <= values.bytes());
     if (iterations) iterationBlocks[primID] = leafBlocksAt(*iterations, origin);
     std::uint16_t neg[kBrickDim * kBrickDim];
     fillBrick(surface, origin, static_cast<float*>(values.data()) + b.offset, neg);

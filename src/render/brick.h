@@ -88,7 +88,7 @@ struct BrickSet {
     mutable std::vector<SkipMasks> skipMasks;           ///< per box, once filled
     /// Per box when built with an `iterations` grid (else empty), once filled: its
     /// leaves (or tile values) of the 2³ leaf blocks from the box's origin, so that
-    /// the colour look-up at a hit needs no tree walk.
+    /// the color look-up at a hit needs no tree walk.
     mutable std::vector<LeafBlocks> iterationBlocks;
     /// Per box: 0 empty, 1 being filled, 2 filled (prepare); and the next free slot.
     struct FillState {

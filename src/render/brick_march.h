@@ -13,6 +13,7 @@
 #include "render/brick.h"
 #include "render/marcher.h"
 #include "render/ray.h"
+#include "util/check.h"
 
 #include <immintrin.h>
 #include <x86intrin.h>
@@ -140,6 +141,7 @@ inline bool startLane(const Box& box, const Marcher& marcher, const Lane& lane, 
 inline void marchBox4(const BrickSet& bricks, const Marcher& marcher, unsigned primID, const Lane* lanes, int count,
                       bool anyHit, TraceCounters& counters, bool* hit, float* tHit)
 {
+    HAMILTON_CHECK(count >= 1 && count <= 4); // the lanes past `count` stay inactive
     const Box& box = bricks.boxes[primID];
     const float* brick = bricks.brick(box);
     const SkipMasks& masks = bricks.skipMasks[primID];
@@ -303,6 +305,7 @@ __attribute__((target("avx2"))) inline void marchBox8(const BrickSet& bricks, co
                                                       const Lane* lanes, int count, bool anyHit,
                                                       TraceCounters& counters, bool* hit, float* tHit)
 {
+    HAMILTON_CHECK(count >= 1 && count <= 8); // the lanes past `count` stay inactive
     const Box& box = bricks.boxes[primID];
     const float* brick = bricks.brick(box);
     // The masks as 32-bit words: word 2 (8 m + i) + (bit ≥ 32) of level m, x-slab i.

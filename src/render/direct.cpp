@@ -1,5 +1,6 @@
 #include "render/direct.h"
 
+#include "util/check.h"
 #include "util/error.h"
 #include "fractal/julia.h"
 
@@ -283,7 +284,9 @@ void DirectTracer::fillHit(const Ray& ray, double t, Hit* hit, bool* clamped) co
 void DirectTracer::orbits(const Vec3d* p, int count, double bailout2, int* steps, bool* escaped, double* zz,
                           double* dd) const
 {
-    // Up to 8 orbits: one AVX-512 batch, or AVX2 batches of four.
+    // Up to 8 orbits: one AVX-512 batch, or AVX2 batches of four. The tail lanes
+    // past `count` iterate lane 0's point; their answers are never read.
+    HAMILTON_CHECK(count >= 1 && count <= 8);
     Quatd z0[8];
     for (int i = 0; i < 8; ++i) z0[i] = fractal::slicePoint(mFractal, p[i < count ? i : 0]);
     if (count > 4 && mLanes == 8) {
@@ -455,6 +458,7 @@ bool DirectTracer::refine(const Ray& ray, double window, Hit* hit) const
 void DirectTracer::refineMany(const Ray* rays, const bool* found, int count, double window, Hit* hits,
                               bool* refined) const
 {
+    HAMILTON_CHECK(count >= 1 && count <= 8); // one packet's lanes
     // Fewer than four hits: each on its own (refine's speculative batches take fewer
     // passes for so few than the lockstep below).
     int hitCount = 0;

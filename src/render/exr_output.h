@@ -26,7 +26,7 @@ struct ExrScratch {
 
 /// Writes `fb` to `path` as one EXR (written to a temporary beside it and renamed):
 /// ZIP compression; R,G,B,A half (premultiplied); Z, N.X/Y/Z, P.X/Y/Z, iterations.Y
-/// float; albedo.R/G/B half (a colour). `frame` is stored as the int attribute
+/// float; albedo.R/G/B half (a color). `frame` is stored as the int attribute
 /// "hamilton:frame", each (key, value) as the string attribute "hamilton:<key>".
 /// Compression runs on as many threads as TBB may use. `scratch` (may be null) is
 /// reused between calls. Throws IoError when the file cannot be written.

@@ -36,7 +36,7 @@ void checkFrameMemory(const FrameParams& params, bool streamed = false);
 
 /// Throws IoError when `path` cannot receive a width × height frame: a directory,
 /// a device or pipe (util/atomic_file.h), or a format that cannot hold it
-/// (image::frameFormat: no extension, no OpenImageIO writer, no colour, too large).
+/// (image::frameFormat: no extension, no OpenImageIO writer, no color, too large).
 /// Any format OpenImageIO writes works: EXR gets every layer, the others the beauty
 /// (image/encode.h). Returns the format, so that a caller asks OpenImageIO once.
 image::FrameFormat checkFrameOutput(const std::string& path, int width = 0, int height = 0);

@@ -18,11 +18,11 @@ namespace hamilton::render {
 
 /// The channels of a Hamilton frame, in the order they are written to EXR.
 enum class Channel : int {
-    R, G, B, A,          ///< colour, premultiplied by A (linear RGB)
+    R, G, B, A,          ///< color, premultiplied by A (linear RGB)
     Z,                   ///< camera distance along the ray, world units (kFarDepth on background)
     NX, NY, NZ,          ///< world-space unit normal (0 on background)
     PX, PY, PZ,          ///< world-space position, world units (0 on background)
-    AlbedoR, AlbedoG, AlbedoB, ///< surface colour before lighting (0 on background)
+    AlbedoR, AlbedoG, AlbedoB, ///< surface color before lighting (0 on background)
     Iterations,          ///< smooth escape count at the hit (0 on background)
     Count
 };

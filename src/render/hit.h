@@ -2,7 +2,7 @@
 /// \file hit.h
 /// The hit record of a ray that the box march (brick_march.h) stopped in a box:
 /// position, the normal from the gradient of the trilinear field, and the
-/// `iterations` value for the colour. Internal to src/render.
+/// `iterations` value for the color. Internal to src/render.
 ///
 /// The `iterations` value is the trilinear gather of the cell's eight corners. The
 /// builder stores the kernel's value on every evaluated voxel of a leaf, active or

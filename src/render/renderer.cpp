@@ -353,7 +353,7 @@ bool FrameJob::traceSample(Tracer::Context& ctx, const Run& run, bool fromRun, s
         hit->t = 0;
         hit->position = ray.origin;
         hit->normal = -ray.direction;
-        shaded->albedo = shader.colouring().insideAlbedo();
+        shaded->albedo = shader.coloring().insideAlbedo();
         shaded->color = shaded->albedo * float(params.material.ambient);
         return true;
     }
@@ -542,7 +542,7 @@ public:
                 const RenderOptions& options, RenderStats* stats, int bandRows, const BandSink* sink)
         : mWall0(std::chrono::steady_clock::now()), mTsc0(__rdtsc()), mParams(checked(params)), mOptions(options),
           mStats(stats), mSink(sink), mFb(fb), mCamera(params.camera, params.render.width, params.render.height),
-          mShader(withVolumeRanges(params, options.direct ? nullptr : volume)), // colour.h
+          mShader(withVolumeRanges(params, options.direct ? nullptr : volume)), // color.h
           mTracer(params, volume, options), mWallSetup(std::chrono::steady_clock::now())
     {
         const RenderSettings& rs = params.render;

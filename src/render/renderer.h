@@ -47,7 +47,7 @@ namespace hamilton::render {
 class Accelerator;
 
 /// The volume's Embree scene (its boxes, bricks and BVH) kept from one frame to the
-/// next: frames that render the same volume (a camera, light or colour move) build it
+/// next: frames that render the same volume (a camera, light or color move) build it
 /// once. It holds the volume's grids; clear it before a volume is dropped so that
 /// their memory goes.
 class SceneCache {

@@ -19,7 +19,7 @@ constexpr int kSkyShiftIndex = 0x200000;
 }
 
 Shader::Shader(const FrameParams& p)
-    : mColouring(p), mDiffuse(float(p.material.diffuse)),
+    : mColoring(p), mDiffuse(float(p.material.diffuse)),
       mSpecular(float(p.material.specular)), mShininess(float(p.material.shininess)),
       mAmbient(float(p.material.ambient)),
       mShadows(p.render.shadows), mAoRays(p.render.ambientOcclusion),
@@ -252,7 +252,7 @@ ShadeResult Shader::shade(const Hit& hit, const Ray& ray, const Tracer& tracer, 
 
     const Vec3f n = hit.normal;
     const Vec3f v = -ray.direction;
-    const Vec3f albedo = mColouring.albedoAt(hit);
+    const Vec3f albedo = mColoring.albedoAt(hit);
     Vec3f color;
     if (mSky) {
         // The analytic open-sky term less what the occluders hide (see the header).

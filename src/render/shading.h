@@ -2,10 +2,10 @@
 /// \file shading.h
 /// Blinn-Phong shading of a hit: point (sphere) and directional (disc) lights with
 /// hard or soft shadows, a sky or a flat ambient term with ambient occlusion, and a
-/// flat colour or a palette over the smooth iteration count.
+/// flat color or a palette over the smooth iteration count.
 ///
-///   colour = albedo · A
-///          + Σ_lights intensity · colour_L · S_L
+///   color = albedo · A
+///          + Σ_lights intensity · color_L · S_L
 /// with, for a hard light (radius 0, angle 0) towards the unit vector l,
 ///   S_L = V · (k_d · albedo · max(0, n·l) + k_s · max(0, n·h)^shininess),
 /// h = normalize(l + v), v towards the camera, V ∈ {0, 1} the shadow test. Lights do not
@@ -29,7 +29,7 @@
 /// over M = render.ambient_occlusion cosine-weighted rays of length ao_distance
 /// (Zhukov et al. 1998), 1 when M = 0. With the sky on, the same rays are the sky's
 /// visibility: the sky's radiance is L(ω) = I · (g + (c − g)(1 + ω_y)/2) (I the
-/// intensity, c the colour, g the ground colour, c when absent), and
+/// intensity, c the color, g the ground color, c when absent), and
 ///   A = (1/π) ∫_H L(ω) V(ω) (n·ω) dω
 ///     = I · ((c + g)/2 + (c − g) n_y / 3) − (1/M) Σ_k L(ω_k) (1 − V_k)
 /// with ω_k cosine-weighted (pdf (n·ω)/π): the unoccluded integral is analytic
@@ -56,7 +56,7 @@
 /// 1/10-voxel minimum step.
 
 #include "core/params.h"
-#include "render/colour.h"
+#include "render/color.h"
 #include "render/ray.h"
 
 #include <cstdint>
@@ -89,10 +89,10 @@ public:
         const signed char* answers; ///< occlusionSlots() answers
     };
 
-    /// The surface colour at the hit; `pixel` and `sample` seed the shadow, sky and AO
+    /// The surface color at the hit; `pixel` and `sample` seed the shadow, sky and AO
     /// rays. `traced`, when given, holds the hit's occlusion rays with their answers,
     /// e.g. traced in packets; a slot still at kToTrace is traced here. Without it shade
-    /// makes and traces them itself: the same rays, so the same colour, bitwise.
+    /// makes and traces them itself: the same rays, so the same color, bitwise.
     ShadeResult shade(const Hit& hit, const Ray& ray, const Tracer& tracer, Tracer::Context& ctx,
                       std::uint64_t pixel, int sample, ShadeCounters* counters,
                       const Occlusion* traced = nullptr) const;
@@ -130,8 +130,8 @@ public:
     bool shadowRay(const Hit& hit, std::size_t light, float voxelSize, std::uint64_t pixel, int sample, int j,
                    Ray* ray, float* tMax) const;
 
-    /// The albedo of hits (colour.h).
-    const Colouring& colouring() const { return mColouring; }
+    /// The albedo of hits (color.h).
+    const Coloring& coloring() const { return mColoring; }
 
     /// The sky's radiance towards direction w (unit), linear RGB; zero when off.
     Vec3f skyRadiance(const Vec3f& w) const;
@@ -161,14 +161,14 @@ private:
         bool isPoint;
         Vec3f position;   ///< point lights
         Vec3f toLight;    ///< directional lights: unit vector towards the light
-        Vec3f radiance;   ///< colour · intensity
+        Vec3f radiance;   ///< color · intensity
         float radius;     ///< point lights, world units
         float cosHalfAngle; ///< directional lights: cos(angle / 2); 1: hard
         bool isHard;        ///< radius 0 or angle 0: one shadow ray
     };
     std::vector<Light> mLights;
     std::size_t mHardLights = 0;
-    Colouring mColouring;
+    Coloring mColoring;
     float mDiffuse, mSpecular, mShininess, mAmbient;
     bool mShadows;
     int mAoRays;

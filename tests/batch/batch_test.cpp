@@ -224,13 +224,13 @@ TEST(Batch, AFrameInABatchIsIdenticalToTheFrameAlone)
 
 TEST(Batch, ALayerSubsetHasTheEveryLayerFramesPixels)
 {
-    // RGBA + Z alone: with flat colour the build skips the iterations grid, which
-    // nothing written reads; with palette colouring the colour needs it. Either way
+    // RGBA + Z alone: with flat color the build skips the iterations grid, which
+    // nothing written reads; with palette coloring the color needs it. Either way
     // the channels are those of the every-layer frame, bit for bit.
-    for (const char* colour : {"flat", "palette"}) {
-        SCOPED_TRACE(colour);
-        const std::string dir = makeDir(std::string("subset-") + colour);
-        const std::string mode = std::string("material.color_mode=\"") + colour + "\"";
+    for (const char* color : {"flat", "palette"}) {
+        SCOPED_TRACE(color);
+        const std::string dir = makeDir(std::string("subset-") + color);
+        const std::string mode = std::string("material.color_mode=\"") + color + "\"";
         const std::string palette = "material.palette=[[0.9, 0.35, 0.1], [0.35, 0.55, 0.8]]";
         batch::renderBatch(loadScene(dir + "/scene.toml", {mode, palette}), quietOptions({2}));
         const std::vector<float> all = readPixels(frameFile(dir, 2));

@@ -46,7 +46,7 @@ protected:
         fs::create_directories(sDir + "/seqA");
         fs::create_directories(sDir + "/seqB");
         fs::create_directories(sDir + "/dirB");
-        // a.exr: a teal colour (0, 0.5, 0.5), A = 1; b.exr: R += 0.125 on x < 40 (25 %).
+        // a.exr: a teal color (0, 0.5, 0.5), A = 1; b.exr: R += 0.125 on x < 40 (25 %).
         FloatImage a(kW, kH, {"R", "G", "B", "A"}, 0.5f);
         for (int y = 0; y < kH; ++y)
             for (int x = 0; x < kW; ++x) {

@@ -53,18 +53,18 @@ FloatImage frame(int hitWidth, float dz)
     return image;
 }
 
-/// OIIO's inferno colour of `v` (the reference the heat maps are checked against).
+/// OIIO's inferno color of `v` (the reference the heat maps are checked against).
 std::array<float, 3> inferno(float v)
 {
     OIIO::ImageBuf one(OIIO::ImageSpec(1, 1, 1, OIIO::TypeDesc::FLOAT));
     one.setpixel(0, 0, &v);
-    const OIIO::ImageBuf colour = OIIO::ImageBufAlgo::color_map(one, 0, "inferno");
+    const OIIO::ImageBuf color = OIIO::ImageBufAlgo::color_map(one, 0, "inferno");
     std::array<float, 3> rgb{};
-    colour.getpixel(0, 0, rgb.data(), 3);
+    color.getpixel(0, 0, rgb.data(), 3);
     return rgb;
 }
 
-void expectColour(const FloatImage& png, int x, int y, const std::array<float, 3>& rgb, const std::string& what)
+void expectColor(const FloatImage& png, int x, int y, const std::array<float, 3>& rgb, const std::string& what)
 {
     // An 8-bit PNG holds each value to within half a step of 1/255.
     for (int c = 0; c < 3; ++c) EXPECT_NEAR(png.at(x, y, c), rgb[size_t(c)], 0.5 / 255 + 1e-6) << what << " channel " << c;
@@ -105,14 +105,14 @@ TEST(DiffReport, HeatMapsScaledOverFiniteNonBackgroundValues)
         ASSERT_EQ(z.width, kW);
         ASSERT_EQ(z.height, kH);
         const std::string frameName = "frame " + std::to_string(f + 1);
-        expectColour(z, 10, 3, inferno(1.0f), frameName + " largest depth difference");
-        expectColour(z, 10, 12, inferno(0.5f), frameName + " half of it");
-        expectColour(z, 10, 40, inferno(0.0f), frameName + " equal depths");
-        expectColour(z, 42, 40, inferno(1.0f), frameName + " silhouette");
-        expectColour(z, 80, 40, inferno(0.0f), frameName + " background in both");
+        expectColor(z, 10, 3, inferno(1.0f), frameName + " largest depth difference");
+        expectColor(z, 10, 12, inferno(0.5f), frameName + " half of it");
+        expectColor(z, 10, 40, inferno(0.0f), frameName + " equal depths");
+        expectColor(z, 42, 40, inferno(1.0f), frameName + " silhouette");
+        expectColor(z, 80, 40, inferno(0.0f), frameName + " background in both");
         // The combined map: Z rows 8-15 at half of Z's scale, RGBA equal there.
         const FloatImage all = readImage(dir + "/rep/images/f" + std::to_string(f) + ".diff.png");
-        expectColour(all, 10, 12, inferno(0.5f), frameName + " combined, half");
+        expectColor(all, 10, 12, inferno(0.5f), frameName + " combined, half");
     }
 
     // The page: A/B toggles (click, space, A and B keys), full-size links that exist.

@@ -99,14 +99,14 @@ expect_rc 2 "hamilton: cannot write '$work/adir': it is a directory" "--output n
 "$bin" render tiny.toml --frames 1 --output /dev/null > /dev/null 2> err.txt; rc=$?
 expect_rc 2 "hamilton: cannot write '/dev/null': it is not a regular file" "--output /dev/null"
 # Any format OpenImageIO writes works (tests/cli/outputs_test.sh); one it has no
-# writer for, or none that holds a colour picture, is refused with the reason.
+# writer for, or none that holds a color picture, is refused with the reason.
 works="write one of .exr (every layer), .png, .jpg, .tif, .hdr, .tga, .webp, .bmp"
 "$bin" render tiny.toml --frames 1 --output "img/f.####.txt" > /dev/null 2> err.txt; rc=$?
 expect_rc 2 "cannot write '$work/img/f.0001.txt': OpenImageIO has no writer for '.txt'; $works" "--output .txt"
 "$bin" render tiny.toml --frames 1 --output "img/f.####" > /dev/null 2> err.txt; rc=$?
 expect_rc 2 "cannot write '$work/img/f.0001': no extension to choose the format by; $works" "--output without extension"
 "$bin" render tiny.toml --frames 1 --output "img/f.####.zfile" > /dev/null 2> err.txt; rc=$?
-expect_rc 2 "cannot write '$work/img/f.0001.zfile': the zfile format cannot hold a colour picture; $works" "--output .zfile"
+expect_rc 2 "cannot write '$work/img/f.0001.zfile': the zfile format cannot hold a color picture; $works" "--output .zfile"
 "$bin" render tiny.toml --frames 1 --set render.width=65536 --output "img/f.####.jpg" > /dev/null 2> err.txt; rc=$?
 expect_rc 2 "cannot write '$work/img/f.0001.jpg': 65536x48 is larger than jpeg stores (65535 pixels a side)" "a JPEG too wide"
 [ ! -e img ] || fail "a refused format wrote something"

@@ -100,7 +100,7 @@ TEST(VdbIo, RoundTripKeepsGridsAndMetadata)
     expectSameGrid(*vol.density, *back.density);
     expectSameGrid(*vol.iterations, *back.iterations);
     expectSameGrid(*vol.orbitTrap, *back.orbitTrap);
-    // The ranges the renderer colours by travel as metadata (vec2d, exact).
+    // The ranges the renderer colors by travel as metadata (vec2d, exact).
     EXPECT_LT(vol.iterationsRange.low, vol.iterationsRange.high);
     EXPECT_EQ(back.iterationsRange.low, vol.iterationsRange.low);
     EXPECT_EQ(back.iterationsRange.high, vol.iterationsRange.high);

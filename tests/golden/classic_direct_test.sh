@@ -11,11 +11,11 @@
 # moves grazing hits and can flip single silhouette pixels. As a stand-in for that
 # (far larger than float rounding) the camera was moved by 1e-4 world units
 # (camera.position z -3.2 -> -3.2001, 3e-5 relative); measured here:
-#   colour max 1 (one silhouette pixel flips), 0.078 % over 0.01, 0.39 % over 0.002; depth 0.005 % over 0.01; normals 0.099 % over 0.05, 0.35 % over 0.01.
-#   iterations 1.3 % over 0.05, 2.1 % over 0.01; grossly off (the limits): colour 2, depth 1, normals 1, iterations 1 pixels.
+#   color max 1 (one silhouette pixel flips), 0.078 % over 0.01, 0.39 % over 0.002; depth 0.005 % over 0.01; normals 0.099 % over 0.05, 0.35 % over 0.01.
+#   iterations 1.3 % over 0.05, 2.1 % over 0.01; grossly off (the limits): color 2, depth 1, normals 1, iterations 1 pixels.
 # The failing budgets below are at least 5x those figures, while real changes fail by far:
-#   the volume path instead of the direct mode: 21 % of colour pixels, 1.2 % depth, 25 % normals.
-#   iterations 5.6 % over 0.05 (the volume path); the limits: 60 colour pixels over 0.25, 28 depth over 0.25.
+#   the volume path instead of the direct mode: 21 % of color pixels, 1.2 % depth, 25 % normals.
+#   iterations 5.6 % over 0.05 (the volume path); the limits: 60 color pixels over 0.25, 28 depth over 0.25.
 #
 # Usage: classic_direct_test.sh HAMILTON_BIN SOURCE_DIR BUILD_DIR  (no skip: a missing reference fails)
 set -euo pipefail
@@ -28,11 +28,11 @@ golden_begin "$1" "$2" "$3" classic-direct
 # background depth, the largest float 3.4e38).
 golden_compare layout "" --fail 1e39 --warn 1e39 --no-ssim
 
-# Colour (premultiplied RGBA and albedo, display range 0..1): a value fails beyond
+# Color (premultiplied RGBA and albedo, display range 0..1): a value fails beyond
 # 0.01 (2.5/255, below what one sees), and up to 0.5 % of the pixels (96 of 19200:
 # flipped silhouette pixels, grazing highlights) may; no --hardfail, since a flipped
 # silhouette pixel legitimately differs by up to 1. Warn beyond 0.002 on over 1 %.
-golden_compare colour RGBA,albedo --fail 0.01 --failpercent 0.5 --warn 0.002 --warnpercent 1
+golden_compare color RGBA,albedo --fail 0.01 --failpercent 0.5 --warn 0.002 --warnpercent 1
 
 # Geometry (Z camera distance and P position, world units; the camera is 3.2 away and
 # a voxel is 0.0117): fail beyond 0.01 on over 0.5 % of the pixels (a hit moving by

@@ -107,10 +107,10 @@ golden_limit() {
 }
 
 # golden_end: the test's exit status; keeps the output on a warning or failure.
-# The checks every golden scene shares after its colour, depth and normal groups.
+# The checks every golden scene shares after its color, depth and normal groups.
 golden_iterations_and_limits() {
-    # Iterations (iterations.Y, the smooth escape count that the palette colour mode
-    # colours by: 0 on the background, in [0, N + 1] = [0, 11] on hits): fail beyond 0.05
+    # Iterations (iterations.Y, the smooth escape count that the palette color mode
+    # colors by: 0 on the background, in [0, N + 1] = [0, 11] on hits): fail beyond 0.05
     # on over 4 % of the pixels, or any error beyond 11 (a value out of its range). The
     # budget is wide because the count jumps by about 1 across the boundary of K_N (a
     # point escaping at the last step counts about N + 1, one that never escapes N), and
@@ -121,10 +121,10 @@ golden_iterations_and_limits() {
 
     # Hard limits. The budgets above let up to 0.5 % of the pixels (96) fail by any
     # amount, so a wholly wrong patch of 96 pixels would pass them. At most 0.05 % (9
-    # pixels: silhouette flips) may be grossly wrong: off by more than 0.25 in colour,
+    # pixels: silhouette flips) may be grossly wrong: off by more than 0.25 in color,
     # 0.25 world units in depth, 0.75 in a normal component (about 45 degrees) or 1.5 in
     # the iteration count (beyond the jump of about 1 at the boundary of K_N).
-    golden_limit colour RGBA,albedo 0.25 0.05
+    golden_limit color RGBA,albedo 0.25 0.05
     golden_limit depth Z,P 0.25 0.05
     golden_limit normal N 0.75 0.05
     golden_limit iterations iterations.Y 1.5 0.05

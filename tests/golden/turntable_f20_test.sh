@@ -11,16 +11,16 @@
 # moves grazing hits and can flip single silhouette pixels. As a stand-in for that
 # (far larger than float rounding) the camera was moved by 1e-4 world units
 # (camera.orbit_distance 3.2 -> 3.2001, 3e-5 relative); measured here:
-#   colour max 0.16, 0.010 % over 0.01, 0.27 % over 0.002; depth 0.026 % over 0.01; normals 0.036 % over 0.05, 0.13 % over 0.01.
-#   iterations 0.01 % over 0.05, 0.22 % over 0.01; grossly off (the limits): colour 0, depth 0, normals 0, iterations 0 pixels.
+#   color max 0.16, 0.010 % over 0.01, 0.27 % over 0.002; depth 0.026 % over 0.01; normals 0.036 % over 0.05, 0.13 % over 0.01.
+#   iterations 0.01 % over 0.05, 0.22 % over 0.01; grossly off (the limits): color 0, depth 0, normals 0, iterations 0 pixels.
 # A real instance of such a change: the volume builder's rewrite onto the batched
 # kernel, run here as its AVX2/FMA clone (commit d588505; a CPU without AVX2 runs the
 # baseline clone, with other rounding) changed this render by
-#   colour 0.05 % of pixels over 0.01 (0.5 % over 0.002), depth 0.06 % over
+#   color 0.05 % of pixels over 0.01 (0.5 % over 0.002), depth 0.06 % over
 #   0.01, normals 0.09 % over 0.05.
 # The failing budgets below are at least 3x those figures, while real changes fail by far:
-#   frame 21 instead of 20 (3 degrees further round): 6.4 % of colour pixels, 41 % depth, 40 % normals.
-#   iterations 36 % over 0.05 (frame 21); the limits: 474 colour pixels over 0.25, 172 depth over 0.25.
+#   frame 21 instead of 20 (3 degrees further round): 6.4 % of color pixels, 41 % depth, 40 % normals.
+#   iterations 36 % over 0.05 (frame 21); the limits: 474 color pixels over 0.25, 172 depth over 0.25.
 #
 # Usage: turntable_f20_test.sh HAMILTON_BIN SOURCE_DIR BUILD_DIR  (no skip: a missing reference fails)
 set -euo pipefail
@@ -33,11 +33,11 @@ golden_begin "$1" "$2" "$3" turntable-f20
 # background depth, the largest float 3.4e38).
 golden_compare layout "" --fail 1e39 --warn 1e39 --no-ssim
 
-# Colour (premultiplied RGBA and albedo, display range 0..1): a value fails beyond
+# Color (premultiplied RGBA and albedo, display range 0..1): a value fails beyond
 # 0.01 (2.5/255, below what one sees), and up to 0.5 % of the pixels (96 of 19200:
 # flipped silhouette pixels, grazing highlights) may; no --hardfail, since a flipped
 # silhouette pixel legitimately differs by up to 1. Warn beyond 0.002 on over 1 %.
-golden_compare colour RGBA,albedo --fail 0.01 --failpercent 0.5 --warn 0.002 --warnpercent 1
+golden_compare color RGBA,albedo --fail 0.01 --failpercent 0.5 --warn 0.002 --warnpercent 1
 
 # Geometry (Z camera distance and P position, world units; the camera is 3.2 away and
 # a voxel is 0.0117): fail beyond 0.01 on over 0.5 % of the pixels (a hit moving by

@@ -374,7 +374,7 @@ TEST(HeatMap, EachLayerScaledOverFiniteNonBackgroundValues)
     // The statistics keep the raw error (FLT_MAX − 2 on the silhouette) ...
     EXPECT_EQ(c.layers[1].max, double(std::numeric_limits<float>::max()) - 2.0);
     // ... the scales do not: Z's is 0.25 (the silhouette, a hit against the
-    // background, is left out and saturates); RGBA's is 0.5 (the silhouette's colour
+    // background, is left out and saturates); RGBA's is 0.5 (the silhouette's color
     // against black: finite values). R differs by dr on rows 50-59.
     const double dr = double(0.5f + 0.01f) - 0.5;
     EXPECT_EQ(heatScales(c), (std::vector<double>{0.5, 0.25}));

@@ -37,7 +37,7 @@ bool hasProgram(const std::string& name)
     }
 }
 
-/// A beauty as the renderer makes it: straight colours S (some above 1) with
+/// A beauty as the renderer makes it: straight colors S (some above 1) with
 /// coverage A in [0, 1], stored as C = A·S + (1 − A)·background, rounded to half
 /// (what the EXR holds), so that the EXR and the direct encoding see the same values.
 struct Planes {
@@ -186,20 +186,20 @@ TEST_F(EncodeTest, JpegIsTheCompositeOverTheBackground)
     EXPECT_LT(sum / double(ours.pixels.size()), 0.1 / 255);
 }
 
-TEST_F(EncodeTest, PngStraightAlphaOverAColouredBackground)
+TEST_F(EncodeTest, PngStraightAlphaOverAColoredBackground)
 {
-    // With a background the straight colour is (C − (1 − A)·bg) / A: the colours
+    // With a background the straight color is (C − (1 − A)·bg) / A: the colors
     // before the composite, which oiiotool gets from a black-background beauty.
     const std::string dir = tempDir("png_bg");
-    const Planes black, coloured({0.2f, 0.3f, 0.4f});
+    const Planes black, colored({0.2f, 0.3f, 0.4f});
     writeExrBeauty(black, dir + "/black.exr");
     BeautySettings settings;
     settings.background = {0.2f, 0.3f, 0.4f};
-    writeBeauty(dir + "/ours.png", coloured.beauty(), settings);
+    writeBeauty(dir + "/ours.png", colored.beauty(), settings);
     oiiotool({dir + "/black.exr", "--ch", "R,G,B,A", "--unpremult", "--colorconvert", "linear", "sRGB", "-d",
               "uint8", "-o", dir + "/ref.png"});
     FloatImage ours = readImage(dir + "/ours.png"), ref = readImage(dir + "/ref.png");
-    // Where A = 0 the colour is meaningless (ours: the background; oiiotool: 0).
+    // Where A = 0 the color is meaningless (ours: the background; oiiotool: 0).
     // Elsewhere half rounding of C and A (2^-11 relative) is amplified by 1/A:
     // compare where A ≥ 0.25 (rows y ≥ 12 of the ramp, and the opaque columns).
     double worst = 0;
@@ -242,7 +242,7 @@ TEST_F(EncodeTest, DownscaledPreviewMatchesOiiotoolResize)
     EXPECT_EQ(ours.width, 32);
     EXPECT_EQ(ours.height, 24);  // 48 · 32 / 64
     // Half rounding of the EXR's C and A is amplified by 1/A: compare where the
-    // filtered alpha is at least 0.25 (as for the coloured background).
+    // filtered alpha is at least 0.25 (as for the colored background).
     double worst = 0;
     for (int y = 0; y < 24; ++y)
         for (int x = 0; x < 32; ++x) {
@@ -281,7 +281,7 @@ TEST(FrameFormat, RefusalsSayWhy)
     };
     EXPECT_EQ(message("out/f.0001"), "cannot write 'out/f.0001': no extension to choose the format by" + works);
     EXPECT_EQ(message("f.txt"), "cannot write 'f.txt': OpenImageIO has no writer for '.txt'" + works);
-    EXPECT_EQ(message("f.zfile"), "cannot write 'f.zfile': the zfile format cannot hold a colour picture" + works);
+    EXPECT_EQ(message("f.zfile"), "cannot write 'f.zfile': the zfile format cannot hold a color picture" + works);
     EXPECT_EQ(message("f.gif"),
               "cannot write 'f.gif': the gif format stores a reduced palette or small icons only" + works);
     EXPECT_EQ(message("f.jpg", 70000, 10),

@@ -1,5 +1,5 @@
 // Tests of the contact sheet (image/sheet.h) and the movie (image/movie.h): the
-// sheet read back (its size from the layout's formula, each tile's colour, label
+// sheet read back (its size from the layout's formula, each tile's color, label
 // pixels in every used strip and none in the unused cell), the movie read back by
 // ffprobe (codec, frame count, frame rate, size), and the refusals.
 
@@ -84,7 +84,7 @@ TEST(ContactSheet, ReadBackTilesAndLabels)
     const float grey = std::round(kSheetGrey * 255) / 255;
     int k = 0;
     for (const auto& [frame, file] : frames) {
-        // The tile: the frame's solid colour, sRGB-encoded (8 bits each way).
+        // The tile: the frame's solid color, sRGB-encoded (8 bits each way).
         const float want = srgbEncode(0.1f * float(frame - 2));
         EXPECT_NEAR(sheet.at(l.tileX(k) + 20, l.tileY(k) + 15, 0), want, 1.0 / 255 + 1e-6) << frame;
         // The label strip: some white text pixels, the rest the sheet's grey.

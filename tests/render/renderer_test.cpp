@@ -401,7 +401,7 @@ TEST(FrameMemory, AdaptiveSamplingCountsItsSums)
     // Adaptive sampling keeps one running sum per pixel for the whole frame: the
     // estimate must hold it, so a frame that fits without it can be refused with it.
     EXPECT_EQ(frameMemoryBytes(100, 50, true) - frameMemoryBytes(100, 50, false), 5000 * adaptivePixelBytes());
-    EXPECT_GE(adaptivePixelBytes(), 13 * sizeof(float) + 2 * sizeof(int)); // 4 colours/vectors, Y, z, Σ Y, Σ Y², 2 counts
+    EXPECT_GE(adaptivePixelBytes(), 13 * sizeof(float) + 2 * sizeof(int)); // 4 colors/vectors, Y, z, Σ Y, Σ Y², 2 counts
     FrameParams p;
     p.render.width = 1000;
     p.render.height = 1000;

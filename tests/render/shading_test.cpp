@@ -1,6 +1,6 @@
 // Shading (render/shading.h) against values worked by hand: a hard point or directional
 // light's Lambert and Blinn-Phong terms on a known normal, lit and in shadow, the soft
-// light's estimator, the sky's ambient term; then the palette colour mode
+// light's estimator, the sky's ambient term; then the palette color mode
 // (material.color_mode = "palette"): each hit's albedo is the palette interpolated at
 // the pixel's smooth iteration count.
 
@@ -59,7 +59,7 @@ ShadeResult shadeOne(const FrameParams& p, const Tracer& tracer, const Hit& hit,
 
 /// Flat albedo (0.9, 0.6, 0.3), k_d 0.8, k_s 0.3, shininess 20, ambient 0.1 (the
 /// defaults, written out because the expected values below are worked from them), one
-/// hard point light of colour (1, 0.5, 0.25) and intensity 2 at (3, 4, 0).
+/// hard point light of color (1, 0.5, 0.25) and intensity 2 at (3, 4, 0).
 FrameParams oneLight()
 {
     FrameParams p;
@@ -85,7 +85,7 @@ Hit originUp()
     return h;
 }
 
-void expectColour(const ShadeResult& r, double red, double green, double blue, const char* what)
+void expectColor(const ShadeResult& r, double red, double green, double blue, const char* what)
 {
     // The shader works in float: a few ulps of values near 1.
     const double tolerance = 1e-5;
@@ -96,7 +96,7 @@ void expectColour(const ShadeResult& r, double red, double green, double blue, c
 
 TEST(Shading, HardPointLightIsLambertPlusBlinnPhong)
 {
-    // colour = albedo · ambient + E · c · (k_d · albedo · n·l + k_s · (n·h)^20), with
+    // color = albedo · ambient + E · c · (k_d · albedo · n·l + k_s · (n·h)^20), with
     // n = (0, 1, 0) and l = (3, 4, 0) / 5 = (0.6, 0.8, 0): n·l = 0.8, E · c = (2, 1, 0.5).
     // Ambient: (0.09, 0.06, 0.03). Diffuse k_d · albedo · n·l = 0.64 · albedo
     // = (0.576, 0.384, 0.192).
@@ -107,24 +107,24 @@ TEST(Shading, HardPointLightIsLambertPlusBlinnPhong)
     //   R 0.09 + 2 · (0.576 + 0.3) = 1.842, G 0.06 + 1 · (0.384 + 0.3) = 0.744,
     //   B 0.03 + 0.5 · (0.192 + 0.3) = 0.276.
     const Ray mirror{Vec3f(-0.6f, 0.8f, 0), Vec3f(0.6f, -0.8f, 0)};
-    expectColour(shadeOne(p, open, originUp(), mirror), 1.842, 0.744, 0.276, "mirror view");
+    expectColor(shadeOne(p, open, originUp(), mirror), 1.842, 0.744, 0.276, "mirror view");
     // Seen from straight above, v = n: h = (0.6, 1.8, 0)/√3.6, n·h = 3/√10, and
     // (n·h)^20 = 0.9^10 = 0.3486784401, so the specular term is 0.10460353203:
     //   R 0.09 + 2 · 0.68060353203, G 0.06 + 0.48860353203, B 0.03 + 0.5 · 0.29660353203.
     const Ray above{Vec3f(0, 1, 0), Vec3f(0, -1, 0)};
     const ShadeResult fromAbove = shadeOne(p, open, originUp(), above);
-    expectColour(fromAbove, 1.45120706406, 0.54860353203, 0.17830176602, "view along n");
+    expectColor(fromAbove, 1.45120706406, 0.54860353203, 0.17830176602, "view along n");
     EXPECT_NEAR(fromAbove.albedo.x, 0.9, 1e-7);
-    // No fall-off: the light ten times as far along l gives the same colour.
+    // No fall-off: the light ten times as far along l gives the same color.
     FrameParams far = p;
     far.lights[0].position = {30, 40, 0};
-    expectColour(shadeOne(far, open, originUp(), above), 1.45120706406, 0.54860353203, 0.17830176602,
+    expectColor(shadeOne(far, open, originUp(), above), 1.45120706406, 0.54860353203, 0.17830176602,
                  "light ten times as far");
     // A directional light travelling along −l is the same light.
     FrameParams sun = p;
     sun.lights[0].type = LightType::Directional;
     sun.lights[0].direction = {-3, -4, 0};
-    expectColour(shadeOne(sun, open, originUp(), above), 1.45120706406, 0.54860353203, 0.17830176602,
+    expectColor(shadeOne(sun, open, originUp(), above), 1.45120706406, 0.54860353203, 0.17830176602,
                  "directional light");
 }
 
@@ -135,7 +135,7 @@ TEST(Shading, AHardShadowLeavesTheAmbientTerm)
     // In shadow: only albedo · ambient = (0.09, 0.06, 0.03), after one shadow ray.
     const ScriptedTracer blocked([](const Ray&) { return true; });
     ShadeCounters counters;
-    expectColour(shadeOne(p, blocked, originUp(), above, &counters), 0.09, 0.06, 0.03, "in shadow");
+    expectColor(shadeOne(p, blocked, originUp(), above, &counters), 0.09, 0.06, 0.03, "in shadow");
     EXPECT_EQ(counters.shadowRays, 1u);
     // The shadow ray: from 2 voxels (0.02) above the hit along n, towards the light,
     // ending at the light: t ≤ |light − origin| = 5 − 0.02.
@@ -149,14 +149,14 @@ TEST(Shading, AHardShadowLeavesTheAmbientTerm)
     FrameParams noShadows = p;
     noShadows.render.shadows = false;
     const ScriptedTracer unasked([](const Ray&) { return true; });
-    expectColour(shadeOne(noShadows, unasked, originUp(), above), 1.45120706406, 0.54860353203, 0.17830176602,
+    expectColor(shadeOne(noShadows, unasked, originUp(), above), 1.45120706406, 0.54860353203, 0.17830176602,
                  "shadows off");
     EXPECT_TRUE(unasked.mAsked.empty());
     // A light below the surface (n·l = −0.8) adds nothing and needs no ray.
     FrameParams below = p;
     below.lights[0].position = {3, -4, 0};
     const ScriptedTracer notAsked([](const Ray&) { return false; });
-    expectColour(shadeOne(below, notAsked, originUp(), above), 0.09, 0.06, 0.03, "light below the surface");
+    expectColor(shadeOne(below, notAsked, originUp(), above), 0.09, 0.06, 0.03, "light below the surface");
     EXPECT_TRUE(notAsked.mAsked.empty());
 }
 
@@ -164,7 +164,7 @@ TEST(Shading, ASphereShadowsTheFloorBelowItAndNotBeside)
 {
     // A real tracer: a sphere of radius 0.5 about (0, 1, 0) and floor points (normal +y,
     // not in the volume) lit from 3 above them. Under the sphere the shadow ray from
-    // (0, 0.04, 0) up to (0, 3, 0) crosses the sphere at y = 0.5: colour = ambient ·
+    // (0, 0.04, 0) up to (0, 3, 0) crosses the sphere at y = 0.5: color = ambient ·
     // albedo. At x = 2 the ray up x = 2 passes 2 − 0.5 = 1.5 from the sphere: lit, with
     // n·l = 1 and, seen from above (h = n), the full specular term:
     //   R 0.09 + 2 · (0.72 + 0.3) = 2.13, G 0.06 + (0.48 + 0.3) = 0.84,
@@ -176,12 +176,12 @@ TEST(Shading, ASphereShadowsTheFloorBelowItAndNotBeside)
     FrameParams p = oneLight();
     Hit under = originUp();
     p.lights[0].position = {0, 3, 0};
-    expectColour(shadeOne(p, tracer, under, above), 0.09, 0.06, 0.03, "under the sphere");
+    expectColor(shadeOne(p, tracer, under, above), 0.09, 0.06, 0.03, "under the sphere");
     Hit beside = originUp();
     beside.position = Vec3f(2, 0, 0);
     p.lights[0].position = {2, 3, 0};
     const Ray aboveBeside{Vec3f(2, 1, 0), Vec3f(0, -1, 0)};
-    expectColour(shadeOne(p, tracer, beside, aboveBeside), 2.13, 0.84, 0.30, "beside the sphere");
+    expectColor(shadeOne(p, tracer, beside, aboveBeside), 2.13, 0.84, 0.30, "beside the sphere");
 }
 
 TEST(Shading, ASoftLightFacingTheHitGivesItsIntensity)
@@ -189,7 +189,7 @@ TEST(Shading, ASoftLightFacingTheHitGivesItsIntensity)
     // A sphere light of radius 3 at distance 5 straight above the hit: sin θ = 0.6,
     // cos θ = 0.8. Its radiance is scaled so that an open surface facing it receives
     // the intensity: (1/(π sin²θ)) ∫_cone k_d · albedo · (n·ω) dω = k_d · albedo, since
-    // ∫_cone cos dω = π sin²θ about the axis. With k_s = 0 the colour is then
+    // ∫_cone cos dω = π sin²θ about the axis. With k_s = 0 the color is then
     // albedo · (ambient + E · c · k_d), as of a hard light overhead:
     //   R 0.9 · (0.1 + 2 · 0.8) = 1.53, G 0.6 · (0.1 + 0.8) = 0.54, B 0.3 · (0.1 + 0.4) = 0.15.
     // The estimator is (2/(1 + cos θ)) · k_d · albedo · mean_j(cos γ_j) with
@@ -214,7 +214,7 @@ TEST(Shading, ASoftLightFacingTheHitGivesItsIntensity)
     for (const ScriptedTracer::Asked& a : open.mAsked) ASSERT_GE(a.ray.direction.y, 0.8f - 1e-6f);
     // Wholly occluded: the ambient term alone, (0.09, 0.06, 0.03).
     const ScriptedTracer blocked([](const Ray&) { return true; });
-    expectColour(shadeOne(p, blocked, originUp(), above), 0.09, 0.06, 0.03, "soft light occluded");
+    expectColor(shadeOne(p, blocked, originUp(), above), 0.09, 0.06, 0.03, "soft light occluded");
 }
 
 TEST(Shading, TheSkyTermIsTheCosineWeightedSky)
@@ -225,7 +225,7 @@ TEST(Shading, TheSkyTermIsTheCosineWeightedSky)
     // With I = 0.5, c = (0.4, 0.6, 1), g = (0.3, 0.2, 0.1), no lights, albedo (0.9, 0.6, 0.3):
     //   n = +y: A = I (5c + g)/6 = (0.19166667, 0.26666667, 0.425);
     //   n = −y: A = I (c + 5g)/6 = (0.15833333, 0.13333333, 0.125);
-    //   n = +x: A = I (c + g)/2  = (0.175, 0.2, 0.275); colour = albedo · A.
+    //   n = +x: A = I (c + g)/2  = (0.175, 0.2, 0.275); color = albedo · A.
     FrameParams p = oneLight();
     p.lights.clear();
     p.sky.intensity = 0.5;
@@ -235,17 +235,17 @@ TEST(Shading, TheSkyTermIsTheCosineWeightedSky)
     const ScriptedTracer open([](const Ray&) { return false; });
     Hit h = originUp();
     const Ray ray{Vec3f(0, 1, 1), Vec3f(0, -0.70710678f, -0.70710678f)};
-    expectColour(shadeOne(p, open, h, ray), 0.9 * 0.19166667, 0.6 * 0.26666667, 0.3 * 0.425, "sky, n = +y");
+    expectColor(shadeOne(p, open, h, ray), 0.9 * 0.19166667, 0.6 * 0.26666667, 0.3 * 0.425, "sky, n = +y");
     h.normal = Vec3f(0, -1, 0);
-    expectColour(shadeOne(p, open, h, ray), 0.9 * 0.15833333, 0.6 * 0.13333333, 0.3 * 0.125, "sky, n = -y");
+    expectColor(shadeOne(p, open, h, ray), 0.9 * 0.15833333, 0.6 * 0.13333333, 0.3 * 0.125, "sky, n = -y");
     h.normal = Vec3f(1, 0, 0);
-    expectColour(shadeOne(p, open, h, ray), 0.9 * 0.175, 0.6 * 0.2, 0.3 * 0.275, "sky, n = +x");
+    expectColor(shadeOne(p, open, h, ray), 0.9 * 0.175, 0.6 * 0.2, 0.3 * 0.275, "sky, n = +x");
     // material.ambient is unused with the sky on, and sky rays that all reach the sky
     // leave the analytic term as it is (the rays estimate only what occluders hide).
     p.material.ambient = 0.7;
     p.render.ambientOcclusion = 16;
     h.normal = Vec3f(0, 1, 0);
-    expectColour(shadeOne(p, open, h, ray), 0.9 * 0.19166667, 0.6 * 0.26666667, 0.3 * 0.425, "open sky rays");
+    expectColor(shadeOne(p, open, h, ray), 0.9 * 0.19166667, 0.6 * 0.26666667, 0.3 * 0.425, "open sky rays");
     EXPECT_EQ(open.mAsked.size(), 16u);
     // A uniform sky (no ground: L = I · c everywhere) behind a wall on the +x side
     // (rays with ω_x > 0 blocked): A = I · c · (open rays)/M, the fraction of the 16
@@ -259,11 +259,11 @@ TEST(Shading, TheSkyTermIsTheCosineWeightedSky)
     EXPECT_GT(open16, 0);
     EXPECT_LT(open16, 16);
     const double fraction = open16 / 16.0;
-    expectColour(walled, 0.9 * 0.5 * 0.4 * fraction, 0.6 * 0.5 * 0.6 * fraction, 0.3 * 0.5 * 1.0 * fraction,
+    expectColor(walled, 0.9 * 0.5 * 0.4 * fraction, 0.6 * 0.5 * 0.6 * fraction, 0.3 * 0.5 * 1.0 * fraction,
                  "uniform sky behind a wall");
 }
 
-/// N + 1 palette colours (N = max_iterations), colour k = (k / N, k mod 2, 1 − k / N):
+/// N + 1 palette colors (N = max_iterations), color k = (k / N, k mod 2, 1 − k / N):
 /// one per integer iteration count, so hits (counts 7.5–11 on the classic set) span
 /// several segments and the clamp above N.
 std::vector<Vec3d> rampPalette(int maxIterations)
@@ -286,8 +286,8 @@ Vec3d rampAt(double iterations, int maxIterations)
 }
 
 /// Renders the classic set (from a 128³ volume, or in direct mode) with rampPalette
-/// and ambient light only (no lights: a hit's colour is ambient · albedo), and checks
-/// every hit pixel's albedo and colour against rampAt at its iterations value.
+/// and ambient light only (no lights: a hit's color is ambient · albedo), and checks
+/// every hit pixel's albedo and color against rampAt at its iterations value.
 void expectPaletteAtIterations(bool fromVolume)
 {
     FrameParams p; // the classic scene's defaults: c, camera
@@ -317,14 +317,14 @@ void expectPaletteAtIterations(bool fromVolume)
             (n >= p.fractal.maxIterations ? clamped : int(n) % 2 == 0 ? rising : falling) += 1;
             const Vec3d albedo(fb.at(Channel::AlbedoR, x, y), fb.at(Channel::AlbedoG, x, y),
                                fb.at(Channel::AlbedoB, x, y));
-            const Vec3d colour(fb.at(Channel::R, x, y), fb.at(Channel::G, x, y), fb.at(Channel::B, x, y));
+            const Vec3d color(fb.at(Channel::R, x, y), fb.at(Channel::G, x, y), fb.at(Channel::B, x, y));
             const double tolerance = 1e-6; // float interpolation of values in [0, 1]
             EXPECT_NEAR(albedo.x, expected.x, tolerance) << x << "," << y << " iterations " << n;
             EXPECT_NEAR(albedo.y, expected.y, tolerance) << x << "," << y << " iterations " << n;
             EXPECT_NEAR(albedo.z, expected.z, tolerance) << x << "," << y << " iterations " << n;
-            EXPECT_NEAR(colour.x, 0.5 * expected.x, tolerance) << x << "," << y << " iterations " << n;
-            EXPECT_NEAR(colour.y, 0.5 * expected.y, tolerance) << x << "," << y << " iterations " << n;
-            EXPECT_NEAR(colour.z, 0.5 * expected.z, tolerance) << x << "," << y << " iterations " << n;
+            EXPECT_NEAR(color.x, 0.5 * expected.x, tolerance) << x << "," << y << " iterations " << n;
+            EXPECT_NEAR(color.y, 0.5 * expected.y, tolerance) << x << "," << y << " iterations " << n;
+            EXPECT_NEAR(color.z, 0.5 * expected.z, tolerance) << x << "," << y << " iterations " << n;
         }
     std::printf("  %d hits: %d on rising, %d on falling segments, %d at or over N\n", hits, rising, falling,
                 clamped);
@@ -335,9 +335,9 @@ void expectPaletteAtIterations(bool fromVolume)
     EXPECT_GT(clamped, hits / 100);
 }
 
-TEST(Palette, DirectModeColoursByIterations) { expectPaletteAtIterations(false); }
+TEST(Palette, DirectModeColorsByIterations) { expectPaletteAtIterations(false); }
 
-TEST(Palette, VolumeColoursByIterations) { expectPaletteAtIterations(true); }
+TEST(Palette, VolumeColorsByIterations) { expectPaletteAtIterations(true); }
 
 TEST(Palette, FlatModeIgnoresThePalette)
 {

@@ -25,7 +25,7 @@ Vec3d openSky(double intensity, double ny) { return ((kUp + kDown) * 0.5 + (kUp 
 
 TEST(Sky, LoneSphereReceivesTheAnalyticIrradiance)
 {
-    // No lights; every hit pixel's colour is albedo · openSky(n_y) with n its normal AOV
+    // No lights; every hit pixel's color is albedo · openSky(n_y) with n its normal AOV
     // (one sample per pixel: the hit's own normal) and the albedo its AOV. The sky rays
     // (8 per hit) must find nothing: a convex surface does not occlude its own
     // hemisphere. render.refine is off: it refines hits on the scene's fractal (the

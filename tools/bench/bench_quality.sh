@@ -94,8 +94,8 @@ global_settings { assumed_gamma 1.0 radiosity { count 100 error_bound 0.8 recurs
 camera { perspective location <0,0,-3.2> look_at <0,0,0> up y right -x*16/9 angle 67.2 }
 light_source { <3,4,-5> color rgb 1 area_light <1,0,0>, <0,1,0>, 5, 5 adaptive 1 jitter circular orient }
 background { color rgb 0 }
-// The sky as ours: ground at -y to colour at +y, linear in y over [-1, 1] (gradient y alone
-// repeats over [0, 1] and put the ground colour overhead).
+// The sky as ours: ground at -y to color at +y, linear in y over [-1, 1] (gradient y alone
+// repeats over [0, 1] and put the ground color overhead).
 sky_sphere { pigment { gradient y scale 2 translate -y color_map { [0 color rgb <0.3,0.22,0.15>*0.3] [1 color rgb <0.55,0.7,1.0>*0.3] } } }
 julia_fractal { <-0.291,-0.399,0.339,0.437> quaternion sqr max_iteration 10 precision 200 slice <0,0,0,1>, 0
   pigment { color rgb <0.9,0.6,0.3> } finish { ambient 0 diffuse 0.8 specular 0.3 } }

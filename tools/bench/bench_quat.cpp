@@ -106,7 +106,7 @@ void rotateMatrix(benchmark::State& state)
 /// The console reporter, also keeping ns per item of every plain (non-aggregate) run.
 class TableReporter : public benchmark::ConsoleReporter {
 public:
-    /// Plain (uncoloured) console output, so the table reads well in logs.
+    /// Plain (uncolored) console output, so the table reads well in logs.
     TableReporter() : benchmark::ConsoleReporter(OO_None) {}
 
     void ReportRuns(const std::vector<Run>& runs) override

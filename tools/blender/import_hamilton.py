@@ -70,7 +70,7 @@ def parseArgs(argv):
     p.add_argument("--density-scale", type=float, default=200.0,
                    help="fog mode: extinction per world unit where density = 1 (200: the "
                    "outline of the surface; lower: translucent)")
-    p.add_argument("--color", nargs=3, type=float, default=[0.9, 0.6, 0.3], help="base colour")
+    p.add_argument("--color", nargs=3, type=float, default=[0.9, 0.6, 0.3], help="base color")
     p.add_argument("--threads", type=int, default=0, help="render threads (0 = all cores)")
     p.add_argument("--no-half-voxel-fix", action="store_true",
                    help="do not move the volume by -voxel/2 (to see Blender's shift)")

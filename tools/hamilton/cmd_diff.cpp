@@ -52,7 +52,7 @@ over the compared channels, each layer (RGBA, Z, N, ...) scaled by its own
 largest error over finite, non-background values (a far-depth 3.4e38 background
 against a hit saturates the map but does not set its scale), black 0 to bright
 yellow; --diff-scale X scales every layer at X instead. OUT ending .png gets an
-8-bit PNG, .exr an EXR with the colours (linear) and the raw error as channel
+8-bit PNG, .exr an EXR with the colors (linear) and the raw error as channel
 error.Y; give the option twice to write both. For sequences OUT needs a frame
 pattern.
 --report DIR writes DIR/index.html (previews embedded as PNG; an A/B toggle:

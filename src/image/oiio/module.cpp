@@ -185,26 +185,26 @@ std::string resize(const FloatImage& in, int width, int height, const std::strin
     });
 }
 
-std::string colourMap(const std::vector<float>& values, int width, int height, const std::string& map,
+std::string colorMap(const std::vector<float>& values, int width, int height, const std::string& map,
                       FloatImage& out)
 {
     return guarded([&]() -> std::string {
         OIIO::ImageBuf grey(OIIO::ImageSpec(width, height, 1, OIIO::TypeDesc::FLOAT));
         grey.set_pixels(OIIO::ROI(0, width, 0, height, 0, 1, 0, 1), OIIO::TypeDesc::FLOAT, values.data());
-        const OIIO::ImageBuf colours = OIIO::ImageBufAlgo::color_map(grey, 0, map);
-        if (colours.has_error()) return colours.geterror();
+        const OIIO::ImageBuf colors = OIIO::ImageBufAlgo::color_map(grey, 0, map);
+        if (colors.has_error()) return colors.geterror();
         out.channels = {"R", "G", "B"};
-        copyOut(colours, width, height, 3, out);
+        copyOut(colors, width, height, 3, out);
         return "";
     });
 }
 
 std::string drawText(FloatImage& image, int x, int y, const std::string& text, int size, const std::string& font,
-                     const float colour[3])
+                     const float color[3])
 {
     return guarded([&]() -> std::string {
         OIIO::ImageBuf buffer = bufferOf(image);
-        if (!OIIO::ImageBufAlgo::render_text(buffer, x, y, text, size, font, {colour, 3},
+        if (!OIIO::ImageBufAlgo::render_text(buffer, x, y, text, size, font, {color, 3},
                                              OIIO::ImageBufAlgo::TextAlignX::Left,
                                              OIIO::ImageBufAlgo::TextAlignY::Baseline))
             return buffer.geterror();
@@ -221,7 +221,7 @@ const Door kDoor = [] {
     d.write = write;
     d.encode = encode;
     d.resize = resize;
-    d.colourMap = colourMap;
+    d.colorMap = colorMap;
     d.drawText = drawText;
     return d;
 }();

@@ -1,4 +1,4 @@
-// The colour values of the volume (issue 15): the orbit trap of the scalar and
+// The color values of the volume (issue 15): the orbit trap of the scalar and
 // batched kernels against orbits iterated by hand, the trap leaving the other
 // results bitwise unchanged, the smooth count's interior value, the default range of
 // `iterations` against an independent enumeration of the voxels and against the
@@ -341,7 +341,7 @@ TEST(ValueRange, OrbitTrapGridAndRangesSurviveTheVdbRoundTrip)
     EXPECT_EQ(checked, 500);
     EXPECT_EQ(vol.orbitTrap->activeVoxelCount(), vol.surface->activeVoxelCount());
 
-    const std::filesystem::path dir = std::filesystem::temp_directory_path() / "hamilton_colour_values";
+    const std::filesystem::path dir = std::filesystem::temp_directory_path() / "hamilton_color_values";
     std::filesystem::create_directories(dir);
     const std::string path = (dir / "trap.vdb").string();
     VdbMetadata meta;

@@ -1,4 +1,4 @@
-#include "render/colour.h"
+#include "render/color.h"
 
 #include "core/validate.h"
 #include "fractal/volume.h"
@@ -36,7 +36,7 @@ fractal::JuliaSample sampleAt(const FractalParams& f, const Vec3d& p, const frac
 
 } // namespace
 
-Colouring::Colouring(const FrameParams& p)
+Coloring::Coloring(const FrameParams& p)
     : mMode(p.material.colorMode), mAlbedo(p.material.albedo), mFractal(p.fractal), mTrap(trapOf(p.material))
 {
     if (mMode == ColorMode::Flat) return;
@@ -53,7 +53,7 @@ Colouring::Colouring(const FrameParams& p)
                          std::to_string(mHigh) + "]");
 }
 
-Vec3f Colouring::paletteAt(float v) const
+Vec3f Coloring::paletteAt(float v) const
 {
     if (mPalette.empty()) return mAlbedo;
     if (mPalette.size() == 1) return mPalette[0];
@@ -64,13 +64,13 @@ Vec3f Colouring::paletteAt(float v) const
     return mPalette[i] * (1.0f - f) + mPalette[i + 1] * f;
 }
 
-double Colouring::orbitTrapAt(const Vec3d& p) const
+double Coloring::orbitTrapAt(const Vec3d& p) const
 {
     if (mMode != ColorMode::OrbitTrap) return std::numeric_limits<double>::infinity();
     return sampleAt(mFractal, p, &mTrap).orbitTrap;
 }
 
-Vec3f Colouring::albedoAt(const Hit& hit) const
+Vec3f Coloring::albedoAt(const Hit& hit) const
 {
     switch (mMode) {
     case ColorMode::Flat: return mAlbedo;
@@ -80,7 +80,7 @@ Vec3f Colouring::albedoAt(const Hit& hit) const
     return mAlbedo;
 }
 
-Vec3f Colouring::insideAlbedo() const
+Vec3f Coloring::insideAlbedo() const
 {
     return mMode == ColorMode::Flat || mPalette.empty() ? mAlbedo : mPalette.back();
 }

@@ -1,9 +1,9 @@
-// Colouring (render/colour.h): the continuity of the `iterations` layer along the
+// Coloring (render/color.h): the continuity of the `iterations` layer along the
 // surface, palette ranges, the default range from a volume, orbit traps.
 
 #include "core/scene.h"
 #include "fractal/volume.h"
-#include "render/colour.h"
+#include "render/color.h"
 #include "render/renderer.h"
 #include "util/error.h"
 
@@ -98,7 +98,7 @@ TEST(Iterations, ContinuousAlongTheSurfaceOfTheClassicSet)
 }
 
 /// Red, green, blue over [8, 10]: red at 8, green at 9, blue at 10, linear between.
-FrameParams threeColourPalette()
+FrameParams threeColorPalette()
 {
     FrameParams p;
     p.material.colorMode = ColorMode::Palette;
@@ -109,7 +109,7 @@ FrameParams threeColourPalette()
     return p;
 }
 
-void expectColour(const Vec3f& got, const Vec3f& expected, const char* what)
+void expectColor(const Vec3f& got, const Vec3f& expected, const char* what)
 {
     EXPECT_FLOAT_EQ(got.x, expected.x) << what;
     EXPECT_FLOAT_EQ(got.y, expected.y) << what;
@@ -118,36 +118,36 @@ void expectColour(const Vec3f& got, const Vec3f& expected, const char* what)
 
 TEST(Palette, RangeMapsTheEndsAndSegmentsExactly)
 {
-    const Colouring c(threeColourPalette());
+    const Coloring c(threeColorPalette());
     // u = clamp((v − 8) / 2, 0, 1) · 2: v = 8 → u = 0, 9 → 1, 9.5 → 1.5, 10 → 2.
-    expectColour(c.paletteAt(8.0f), {1, 0, 0}, "lo");
-    expectColour(c.paletteAt(9.0f), {0, 1, 0}, "middle");
-    expectColour(c.paletteAt(8.5f), {0.5f, 0.5f, 0}, "first segment");
-    expectColour(c.paletteAt(9.5f), {0, 0.5f, 0.5f}, "second segment");
-    expectColour(c.paletteAt(9.75f), {0, 0.25f, 0.75f}, "second segment, 3/4");
-    expectColour(c.paletteAt(10.0f), {0, 0, 1}, "hi");
-    expectColour(c.paletteAt(3.0f), {1, 0, 0}, "below lo: clamped");
-    expectColour(c.paletteAt(11.0f), {0, 0, 1}, "above hi: clamped");
+    expectColor(c.paletteAt(8.0f), {1, 0, 0}, "lo");
+    expectColor(c.paletteAt(9.0f), {0, 1, 0}, "middle");
+    expectColor(c.paletteAt(8.5f), {0.5f, 0.5f, 0}, "first segment");
+    expectColor(c.paletteAt(9.5f), {0, 0.5f, 0.5f}, "second segment");
+    expectColor(c.paletteAt(9.75f), {0, 0.25f, 0.75f}, "second segment, 3/4");
+    expectColor(c.paletteAt(10.0f), {0, 0, 1}, "hi");
+    expectColor(c.paletteAt(3.0f), {1, 0, 0}, "below lo: clamped");
+    expectColor(c.paletteAt(11.0f), {0, 0, 1}, "above hi: clamped");
     Hit hit;
     hit.iterations = 8.5f;
-    expectColour(c.albedoAt(hit), {0.5f, 0.5f, 0}, "a hit's iterations");
+    expectColor(c.albedoAt(hit), {0.5f, 0.5f, 0}, "a hit's iterations");
 }
 
-TEST(Palette, OneColourIsConstantAndFlatModeIgnoresThePalette)
+TEST(Palette, OneColorIsConstantAndFlatModeIgnoresThePalette)
 {
-    FrameParams p = threeColourPalette();
+    FrameParams p = threeColorPalette();
     p.material.palette = {{0.2, 0.4, 0.6}};
-    expectColour(Colouring(p).paletteAt(1.0f), {0.2f, 0.4f, 0.6f}, "one colour");
+    expectColor(Coloring(p).paletteAt(1.0f), {0.2f, 0.4f, 0.6f}, "one color");
     p.material.colorMode = ColorMode::Flat;
     Hit hit;
     hit.iterations = 9;
-    expectColour(Colouring(p).albedoAt(hit), Vec3f(p.material.albedo), "flat");
+    expectColor(Coloring(p).albedoAt(hit), Vec3f(p.material.albedo), "flat");
 }
 
 TEST(Palette, DefaultRangeIsTheVolumesOwn)
 {
     openvdb::initialize();
-    FrameParams p = threeColourPalette();
+    FrameParams p = threeColorPalette();
     p.material.hasPaletteRange = false;
     p.volume.voxelSize = 3.0 / 64;
     const fractal::Volume vol = fractal::buildVolume(p.fractal, p.volume);
@@ -156,11 +156,11 @@ TEST(Palette, DefaultRangeIsTheVolumesOwn)
     EXPECT_TRUE(resolved.material.hasPaletteRange);
     EXPECT_EQ(resolved.material.paletteLow, vol.iterationsRange.low);
     EXPECT_EQ(resolved.material.paletteHigh, vol.iterationsRange.high);
-    const Colouring c(resolved);
-    expectColour(c.paletteAt(float(vol.iterationsRange.low)), {1, 0, 0}, "the volume's lo");
-    expectColour(c.paletteAt(float(vol.iterationsRange.high)), {0, 0, 1}, "the volume's hi");
+    const Coloring c(resolved);
+    expectColor(c.paletteAt(float(vol.iterationsRange.low)), {1, 0, 0}, "the volume's lo");
+    expectColor(c.paletteAt(float(vol.iterationsRange.high)), {0, 0, 1}, "the volume's hi");
     // A range in the scene wins over the volume's.
-    EXPECT_EQ(withVolumeRanges(threeColourPalette(), &vol).material.paletteLow, 8.0);
+    EXPECT_EQ(withVolumeRanges(threeColorPalette(), &vol).material.paletteLow, 8.0);
     // Without a volume (direct mode) the probe's range lies within the volume's
     // values: smooth counts of points near the surface, at most N + 1.
     double lo = 0, hi = 0;
@@ -170,7 +170,7 @@ TEST(Palette, DefaultRangeIsTheVolumesOwn)
     EXPECT_LE(hi, p.fractal.maxIterations + 1.0);
 }
 
-TEST(OrbitTrapColour, ThePaletteOverTheTrapDistanceAtTheHit)
+TEST(OrbitTrapColor, ThePaletteOverTheTrapDistanceAtTheHit)
 {
     // c = 0, trap point 0: the orbit of a point of radius r < 1 is r², r⁴, …, r^(2^N),
     // so the trap is r^(2^N); with N = 2 at r = 0.8: 0.8⁴ = 0.4096. Over [0, 1] with
@@ -183,7 +183,7 @@ TEST(OrbitTrapColour, ThePaletteOverTheTrapDistanceAtTheHit)
     p.material.hasPaletteRange = true;
     p.material.paletteLow = 0;
     p.material.paletteHigh = 1;
-    const Colouring c(p);
+    const Coloring c(p);
     EXPECT_NEAR(c.orbitTrapAt({0.8, 0, 0}), 0.4096, 1e-15);
     Hit hit;
     hit.position = {0, 0.8f, 0}; // the orbit of 0.8 i: −0.64, 0.4096
@@ -193,14 +193,14 @@ TEST(OrbitTrapColour, ThePaletteOverTheTrapDistanceAtTheHit)
     // The plane Re z = 0 (normal (1, 0, 0, 0)) at 0.8 i: |−0.64|, |0.4096|: 0.4096 too;
     // at 0.5 + 0.5 i: z₁ = (0.25 − 0.25) + 0.5 i, Re z₁ = 0, the minimum 0.
     p.material.trapShape = TrapShape::Plane;
-    EXPECT_NEAR(Colouring(p).orbitTrapAt({0, 0.8, 0}), 0.4096, 1e-15);
-    EXPECT_EQ(Colouring(p).orbitTrapAt({0.5, 0.5, 0}), 0.0);
+    EXPECT_NEAR(Coloring(p).orbitTrapAt({0, 0.8, 0}), 0.4096, 1e-15);
+    EXPECT_EQ(Coloring(p).orbitTrapAt({0.5, 0.5, 0}), 0.0);
 }
 
 /// The message of loading `text` as a scene file.
 std::string loadError(const std::string& text)
 {
-    const std::filesystem::path path = std::filesystem::temp_directory_path() / "hamilton_colour_empty.toml";
+    const std::filesystem::path path = std::filesystem::temp_directory_path() / "hamilton_color_empty.toml";
     std::ofstream(path) << text;
     try {
         loadScene(path.string());
@@ -214,13 +214,13 @@ std::string loadError(const std::string& text)
 
 TEST(Palette, EmptyPaletteIsAnErrorAtItsLocation)
 {
-    const std::string path = (std::filesystem::temp_directory_path() / "hamilton_colour_empty.toml").string();
+    const std::string path = (std::filesystem::temp_directory_path() / "hamilton_color_empty.toml").string();
     EXPECT_EQ(loadError("[material]\ncolor_mode = \"palette\"\npalette = []\n"),
-              path + ":3:11: material.palette: color_mode \"palette\" needs at least one colour, got an empty "
+              path + ":3:11: material.palette: color_mode \"palette\" needs at least one color, got an empty "
                      "palette");
-    // No palette key: the colour mode is to blame.
+    // No palette key: the color mode is to blame.
     EXPECT_EQ(loadError("[material]\ncolor_mode = \"orbit_trap\"\n"),
-              path + ":2:14: material.palette: color_mode \"orbit_trap\" needs at least one colour, got an "
+              path + ":2:14: material.palette: color_mode \"orbit_trap\" needs at least one color, got an "
                      "empty palette");
     EXPECT_EQ(loadError("[material]\npalette_range = [2, 1]\n"),
               path + ":2:17: material.palette_range: expected lo < hi, got [2.0, 1.0]");
