@@ -80,6 +80,7 @@ void Film::begin(FrameAttributes attributes)
     mAttributes = std::move(attributes);
     if (!mPreviewPath.empty())
         mAttributes.emplace_back("preview", std::filesystem::absolute(mPreviewPath).lexically_normal().string());
+    mNextRow = 0;
     if (mStreamed)
         mStream = std::make_unique<ExrStream>(mImagePath, mParams.render.width, mParams.render.height,
                                               mParams.output, mAttributes, mFrame,
@@ -93,7 +94,9 @@ void Film::writeBand(const Framebuffer& band, int y0)
     HAMILTON_CHECK(mStream != nullptr);
     HAMILTON_CHECK(y0 >= 0 && band.height > 0 && y0 + band.height <= mParams.render.height);
     HAMILTON_CHECK(band.width == mParams.render.width);
+    HAMILTON_CHECK(y0 == mNextRow); // bands in order, none missing
     mStream->write(band, y0);
+    mNextRow = y0 + band.height;
 }
 
 FrameAttributes Film::stamped() const
@@ -109,6 +112,7 @@ void Film::finish(const Framebuffer& fb, double renderSeconds)
 {
     const std::pair<std::string, std::string> renderTime{"render_seconds", renderSecondsText(renderSeconds)};
     if (mStream) {
+        HAMILTON_CHECK(mNextRow == mParams.render.height); // every row is in the file
         mStream->finish({renderTime}); // its rows are in the file: the header's time, the rename
         mStream.reset();
     } else {

@@ -94,6 +94,7 @@ private:
     FilmMemory& mMemory;
     FrameAttributes mAttributes;
     std::unique_ptr<ExrStream> mStream;
+    int mNextRow = 0; ///< the first row the next band of a streamed frame holds
 };
 
 } // namespace hamilton::render
