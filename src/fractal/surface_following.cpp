@@ -104,8 +104,8 @@ std::vector<LeafResult> followSurface(const BuildContext& ctx, LeafLattice& latt
 {
     // Every evaluated leaf, in wave order. Each leaf is evaluated at most once, so
     // the leaves that are not culled bound the count: reserved once, the vector never
-    // moves its results (growing it by doubling took 12–20 ms of one thread in the
-    // first 512³ build of a process, most of it faulting in the new copies).
+    // moves its results (growing it by doubling copied them, and faulted in each new
+    // copy, on one thread).
     std::vector<LeafResult> results;
     results.reserve(size_t(std::count_if(lattice.state.begin(), lattice.state.end(),
                                          [](uint8_t st) { return st != LeafLattice::Culled; })));

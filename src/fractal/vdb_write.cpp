@@ -1,17 +1,15 @@
 /// \file vdb_write.cpp
 /// writeVdbGrids (vdb_write.h): OpenVDB's file layout, written on every core.
 ///
-/// io::File::write cost more than the build at 512³ (issue 17: a 0.18 s build, then
-/// about 0.5 s of writing on one core). perf of `hamilton volume` at 512³ (classic
-/// set, three grids, 53 MiB file; 957 samples of the write at 2 kHz) put its time in
-/// two places:
-/// - 279 samples in writev: libstdc++'s filebuf hands every write of 1 KiB or more
-///   straight to the kernel, and OpenVDB writes each leaf's Blosc block (about 2 KB)
-///   with its own os.write: one system call per leaf, ~50 000 per file;
-/// - the rest serialising the leaves on one thread: the active-mask selection,
-///   Blosc (LZ4 at level 9 with shuffle; LZ4 clears its 16 KiB state on every call,
-///   and Blosc splits a block of 4-byte values into 4 streams: 4 calls per leaf) and
-///   a few allocations of 2 KB per block.
+/// io::File::write took longer than the build itself. Where its time went (perf of
+/// `hamilton volume` at 512³, docs/DESIGN.md §3.9):
+/// - system calls: libstdc++'s filebuf hands every write of 1 KiB or more straight
+///   to the kernel, and OpenVDB writes each leaf's Blosc block (about 2 KB) with its
+///   own os.write: one system call per leaf;
+/// - serialising the leaves on one thread: the active-mask selection, Blosc (LZ4 at
+///   level 9 with shuffle; LZ4 clears its 16 KiB state on every call, and Blosc
+///   splits a block of 4-byte values into 4 streams: 4 calls per leaf) and a few
+///   allocations per block.
 /// So the file goes through our own stream buffer (FileBuffer: 4 MiB, pwrite, seeks
 /// for the grid offsets OpenVDB patches in), and each grid's leaf buffers are
 /// serialised in parallel: Grid::writeBuffers writes the leaves' own writeBuffers in
@@ -23,13 +21,11 @@
 /// offsets included, because the rest of the file is still written by
 /// io::Archive::write (vdb_write_test compares the file with io::File's).
 /// Chunks go in waves of 4 per thread into buffers reused across waves, so the
-/// extra memory is a few MiB, touched once.
-/// Measured by bench_volume_command (same run, 512³, 2 threads, load average 7):
-/// writeVdb 0.920 s wall, 0.440 s CPU; io::File::write of the same grids 1.166 s,
-/// 0.557 s CPU. The codec is unchanged (OpenVDB's Blosc/LZ4 call is fixed). Left:
-/// LZ4's per-call state clearing; Blosc's BLOSC_NEVER_SPLIT mode would make it one
-/// call per leaf, but its blocks carry a flag that only newer Blosc decoders read
-/// (Blosc's default split is its "forward compatible" mode), so it is not done.
+/// extra memory is a few MiB, touched once. The codec is unchanged (OpenVDB's
+/// Blosc/LZ4 call is fixed). Left: LZ4's per-call state clearing; Blosc's
+/// BLOSC_NEVER_SPLIT mode would make it one call per leaf, but its blocks carry a
+/// flag that only newer Blosc decoders read (Blosc's default split is its "forward
+/// compatible" mode), so it is not done.
 
 #include "fractal/vdb_write.h"
 

@@ -1,7 +1,7 @@
 /// \file frame_file.cpp
 /// Frame files. EXR frames are written and read with OpenEXR directly, so that a
 /// render, `--resume` and `hamilton farm status` never load OpenImageIO (its ~240
-/// libraries cost a process 0.25-0.36 s); other formats go through the module
+/// libraries' start-up cost, docs/DESIGN.md §1); other formats go through the module
 /// (image/oiio_door.h). The EXR header is the one OpenImageIO 2.4 wrote for the
 /// same frame (same channels and types, attributes, capDate for DateTime), so old
 /// and new frames resume alike.

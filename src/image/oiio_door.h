@@ -2,7 +2,8 @@
 /// \file oiio_door.h
 /// The door to OpenImageIO. Debian's OpenImageIO pulls in some 240 shared
 /// libraries (OpenCV, FFmpeg, GDAL, libheif, ...), and loading them cost every
-/// `hamilton` process 0.25-0.36 s before main. So no Hamilton program links it:
+/// `hamilton` process a noticeable part of a second before main (docs/DESIGN.md §1).
+/// So no Hamilton program links it:
 /// the few OpenImageIO operations src/image needs live in a module,
 /// libhamilton_oiio.so (src/image/oiio/module.cpp), opened with dlopen the first
 /// time one of them is called. EXR frames never open it: they are written and read

@@ -71,10 +71,9 @@ __attribute__((always_inline)) inline float brickSample(const float* b, float x,
 /// The boxes of a volume with their bricks, masks and iteration blocks, index for index.
 ///
 /// A box's brick, masks and iteration blocks are filled the first time a ray enters
-/// the box (prepare), not with the boxes: a frame's rays enter about a third of them
-/// (3,760 of 10,216 for the 640×480 benchmark classic, 3,789 at 1920×1080), and the
-/// fill of the others and the first touch of their memory were most of the scene's
-/// set-up (38 ms of a 0.3 s 640×480 still). The first thread to enter a box fills it
+/// the box (prepare), not with the boxes: a frame's rays enter about a third of them,
+/// and the fill of the others and the first touch of their memory were most of the
+/// scene's set-up (counts and times in docs/DESIGN.md §6). The first thread to enter a box fills it
 /// into the next free slot of `values`, the others wait for it; the values are the
 /// box's whatever the slot, so the pixels do not depend on the order (or on the
 /// thread count), only where in memory a brick lies does.

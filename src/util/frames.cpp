@@ -124,9 +124,8 @@ std::vector<int> parseFrameList(const std::string& text)
     all.reserve(size_t(count));
     for (const Item& it : items)
         for (long long f = it.first; f <= it.last; f += it.step) all.push_back(int(f));
-    // Duplicates keep their first place. Sorting copies of (frame, place) costs a
-    // quarter of a std::set at the largest list (10^6 frames: 0.09-0.12 s against
-    // 0.39 s, on this 2-core machine).
+    // Duplicates keep their first place. Sorting copies of (frame, place) is several
+    // times cheaper than a std::set at the largest lists (one allocation, not one a frame).
     std::vector<std::pair<int, std::size_t>> order(all.size());
     for (std::size_t i = 0; i < all.size(); ++i) order[i] = {all[i], i};
     std::sort(order.begin(), order.end());

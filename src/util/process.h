@@ -30,9 +30,9 @@ std::string selfExecutable();
 std::string commandExecutable();
 
 /// Keeps `memory` until the process exits and never frees it: for what a command
-/// still holds when it is done, which the exit gives back at once. Freeing a 512³
-/// volume node by node takes 12–17 ms of one thread on this project's machines
-/// (some 40,000 leaves), a twentieth of a 640×480 still. What is kept stays
+/// still holds when it is done, which the exit gives back at once: freeing a 512³
+/// volume node by node (some 40,000 leaves) takes one thread milliseconds after the
+/// last frame (measured in docs/DESIGN.md §7). What is kept stays
 /// reachable (from a static list), so leak checkers do not report it. Only for a
 /// process that is about to end: nothing kept here is given back before the exit.
 void keepUntilExit(std::shared_ptr<const void> memory);

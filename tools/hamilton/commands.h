@@ -8,7 +8,7 @@
 /// (main.cpp), links only util and core, so that `--help`, `--version` and
 /// `check` start in milliseconds; it hands every other command to
 /// `hamilton-engine` beside it (engine.cpp) by exec, which links OpenVDB, Embree
-/// and OpenEXR (OpenVDB's relocations alone cost 0.06 s of start-up).
+/// and OpenEXR (whose relocations dominate a process's start-up, docs/DESIGN.md §1).
 
 #include <iosfwd>
 
