@@ -2,13 +2,11 @@
 
 #include <algorithm>
 #include <cmath>
-#include <limits>
 
 namespace hamilton {
 
 namespace {
 
-constexpr double kInf = std::numeric_limits<double>::infinity();
 constexpr double kBig = 1e6; ///< generous bound for coordinates and intensities
 
 ParamValue numbers(std::vector<double> v) { return ParamValue{std::move(v), {}}; }

@@ -116,7 +116,7 @@ struct Accelerator::Impl {
     }
 
     /// Marches the valid lanes of a packet of n rays through box primID in groups
-    /// of four and calls onHit(lane, t) for each lane that hits.
+    /// of eight (AVX2) or four and calls onHit(lane, t) for each lane that hits.
     template <typename OnHit>
     void forLaneGroups(VolumeContext& ctx, const int* valid, unsigned n, RTCRayN* rays, unsigned primID,
                        bool anyHit, const OnHit& onHit) const

@@ -17,7 +17,7 @@
 /// - Streaming: an EXR frame with nothing else to make from the whole frame (no
 ///   preview, no adaptive rounds: isStreamedFrame) goes to its file a band of
 ///   kStreamBandRows rows at a time as the renderer hands them over, so the frame
-///   never needs its whole framebuffer (docs/DESIGN.md §7, "Streamed frames").
+///   never needs its whole framebuffer (docs/DESIGN.md §7, "Streamed EXR frames").
 /// - Every file appears at its path only once it is complete (a temporary beside
 ///   it, renamed after the write; util/atomic_file.h).
 

@@ -78,7 +78,7 @@ TEST(Quat, DoesNotCommuteAndTheCommutatorIsTwiceTheCrossProduct)
 template <typename T>
 class QuatTyped : public ::testing::Test {};
 using Precisions = ::testing::Types<float, double>;
-TYPED_TEST_SUITE(QuatTyped, Precisions);
+TYPED_TEST_SUITE(QuatTyped, Precisions, ::testing::internal::DefaultNameGenerator);
 
 TYPED_TEST(QuatTyped, AssociativeAndNormIsMultiplicativeOnRandomQuaternions)
 {

@@ -4,7 +4,7 @@
 /// parses its own arguments (argv[0] is the subcommand's name) and returns the
 /// process exit code. Errors are thrown as hamilton::Error and reported by main.
 ///
-/// Two programs share this table (docs/DESIGN.md §2): `hamilton`, the front
+/// Two programs share this table (docs/DESIGN.md §1): `hamilton`, the front
 /// (main.cpp), links only util and core, so that `--help`, `--version` and
 /// `check` start in milliseconds; it hands every other command to
 /// `hamilton-engine` beside it (engine.cpp) by exec, which links OpenVDB, Embree
