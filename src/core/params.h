@@ -108,6 +108,11 @@ struct RenderSettings {
     int width = 1920;                       ///< pixels
     int height = 1080;                      ///< pixels
     int samples = 1;                        ///< stratified samples per pixel
+    /// The sampling pattern (every random number hashes it, sampling.h). The same for
+    /// every frame, never the frame number: two frames of the same scene state are the
+    /// same picture, and an animation's noise does not boil. 1 is the pattern frame 1
+    /// had when frames were seeded by their number.
+    int seed = 1;
     bool shadows = true;
     int ambientOcclusion = 0;               ///< AO rays per hit; 0 = off
     double aoDistance = 0.5;                ///< world units

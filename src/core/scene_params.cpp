@@ -315,6 +315,8 @@ const std::vector<ParamInfo>& sceneParameters()
          HAMILTON_INT(p.render.height)},
         {"render", "samples", T::Int, "", "stratified samples per pixel", 1, 4096, nullptr, nullptr,
          HAMILTON_INT(p.render.samples)},
+        {"render", "seed", T::Int, "", "the sampling pattern, the same for every frame (equal frames are equal pictures)",
+         0, 2147483647, nullptr, nullptr, HAMILTON_INT(p.render.seed)},
         {"render", "shadows", T::Bool, "", "trace hard shadows", 0, 1, nullptr, nullptr,
          HAMILTON_BOOL(p.render.shadows)},
         {"render", "ambient_occlusion", T::Int, "rays", "ambient occlusion rays per hit; 0: off", 0, 1024,

@@ -199,7 +199,7 @@ inline Ray FrameJob::primaryRay(int x, int y, std::uint64_t pixel, int k) const 
 {
     const int n = params.render.samples;
     float dx, dy;
-    const float jx = random01(params.frame, pixel, k, 0), jy = random01(params.frame, pixel, k, 1);
+    const float jx = random01(params.render.seed, pixel, k, 0), jy = random01(params.render.seed, pixel, k, 1);
     if (k < n) {
         stratifiedOffset(k, n, jx, jy, &dx, &dy);
     } else {
@@ -222,7 +222,7 @@ inline Ray FrameJob::primaryRay(int x, int y, std::uint64_t pixel, int k) const 
     if (!camera.hasLens()) return camera.ray(double(x) + dx, double(y) + dy);
     // Lens samples: the pixel's R2 points (sampling.h), shifted per pixel.
     float u1, u2;
-    r2Point(std::uint32_t(k), random01(params.frame, pixel, 0, 2), random01(params.frame, pixel, 0, 3), &u1, &u2);
+    r2Point(std::uint32_t(k), random01(params.render.seed, pixel, 0, 2), random01(params.render.seed, pixel, 0, 3), &u1, &u2);
     return camera.ray(double(x) + dx, double(y) + dy, u1, u2);
 }
 

@@ -19,7 +19,7 @@
 /// Depth (`Z`) is the camera distance along the primary ray, |hit − camera| in world
 /// units; background pixels get kFarDepth. A camera inside the solid (s < 0 at the
 /// camera) sees the surface at distance 0 on every pixel (Z = 0, normal = −ray).
-/// Every random number derives from (frame, pixel, sample, index), so the image is
+/// Every random number derives from (render.seed, pixel, sample, index), so the image is
 /// bitwise identical for any thread count.
 
 #include "core/params.h"

@@ -1,8 +1,9 @@
 #pragma once
 /// \file sampling.h
 /// Deterministic random numbers and sample patterns. Every random number is a hash
-/// of (frame, pixel, sample, index), never of a thread or a call order, so images do
-/// not depend on the thread count.
+/// of (seed, pixel, sample, index), never of a thread or a call order, so images do
+/// not depend on the thread count; the seed is render.seed, the same for every
+/// frame, so frames of the same scene state are the same picture.
 
 #include "core/vec3.h"
 
@@ -20,10 +21,10 @@ inline std::uint64_t mix64(std::uint64_t z)
     return z ^ (z >> 31);
 }
 
-/// A uniform number in [0, 1) from (frame, pixel, sample, index).
-inline float random01(int frame, std::uint64_t pixel, int sample, int index)
+/// A uniform number in [0, 1) from (seed, pixel, sample, index).
+inline float random01(int seed, std::uint64_t pixel, int sample, int index)
 {
-    std::uint64_t h = mix64(std::uint64_t(std::uint32_t(frame)) * 0x9e3779b97f4a7c15ull + pixel);
+    std::uint64_t h = mix64(std::uint64_t(std::uint32_t(seed)) * 0x9e3779b97f4a7c15ull + pixel);
     h = mix64(h ^ (std::uint64_t(std::uint32_t(sample)) << 32 | std::uint32_t(index)));
     return float(h >> 40) * (1.0f / 16777216.0f); // 24 bits: exactly representable
 }

@@ -23,7 +23,7 @@ Shader::Shader(const FrameParams& p)
       mSpecular(float(p.material.specular)), mShininess(float(p.material.shininess)),
       mAmbient(float(p.material.ambient)),
       mShadows(p.render.shadows), mAoRays(p.render.ambientOcclusion),
-      mAoDistance(float(p.render.aoDistance)), mFrame(p.frame), mShadowSamples(p.render.shadowSamples),
+      mAoDistance(float(p.render.aoDistance)), mSeed(p.render.seed), mShadowSamples(p.render.shadowSamples),
       mSky(p.sky.intensity > 0), mSkyUp(p.sky.color * p.sky.intensity),
       mSkyDown((p.sky.hasGround ? p.sky.ground : p.sky.color) * p.sky.intensity)
 {
@@ -100,7 +100,7 @@ void Shader::coneDirection(const Light& light, std::size_t index, const Vec3f& a
     float u1, u2;
     const int shift = kLightShiftIndex + 2 * int(index);
     r2Point(std::uint32_t(sample) * std::uint32_t(mShadowSamples) + std::uint32_t(j),
-            random01(mFrame, pixel, 0, shift), random01(mFrame, pixel, 0, shift + 1), &u1, &u2);
+            random01(mSeed, pixel, 0, shift), random01(mSeed, pixel, 0, shift + 1), &u1, &u2);
     *w = uniformCone(axis, cosMax, u1, u2);
     if (!light.isPoint) {
         *t = std::numeric_limits<float>::infinity();
@@ -196,15 +196,15 @@ void Shader::occlusionRays(const Hit& hit, float voxelSize, std::uint64_t pixel,
     float* m = tMax + lights * perLight;
     signed char* a = answers + lights * perLight;
     const Vec3f origin = hit.position + n * rayOffset; // as shadowRay's
-    const float sx = mSky ? random01(mFrame, pixel, 0, kSkyShiftIndex) : 0.0f;
-    const float sy = mSky ? random01(mFrame, pixel, 0, kSkyShiftIndex + 1) : 0.0f;
+    const float sx = mSky ? random01(mSeed, pixel, 0, kSkyShiftIndex) : 0.0f;
+    const float sy = mSky ? random01(mSeed, pixel, 0, kSkyShiftIndex + 1) : 0.0f;
     for (int k = 0; k < mAoRays; ++k) {
         float u1, u2;
         if (mSky) {
             r2Point(std::uint32_t(sample) * std::uint32_t(mAoRays) + std::uint32_t(k), sx, sy, &u1, &u2);
         } else {
-            u1 = random01(mFrame, pixel, sample, 2 * k + 16);
-            u2 = random01(mFrame, pixel, sample, 2 * k + 17);
+            u1 = random01(mSeed, pixel, sample, 2 * k + 16);
+            u2 = random01(mSeed, pixel, sample, 2 * k + 17);
         }
         r[k] = Ray{origin, cosineHemisphere(n, u1, u2)};
         m[k] = mAoDistance;

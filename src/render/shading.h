@@ -40,8 +40,8 @@
 ///
 /// Samples. Shadow and sky directions come from the R2 low-discrepancy sequence
 /// (sampling.h) at index sample · N + j, shifted per pixel, light and purpose by
-/// random01(frame, pixel, 0, index): a pixel's samples together cover the cone or
-/// hemisphere evenly, and every number derives from (frame, pixel, sample, index). The
+/// random01(seed, pixel, 0, index): a pixel's samples together cover the cone or
+/// hemisphere evenly, and every number derives from (seed, pixel, sample, index). The
 /// AO rays with the sky off keep their original per-ray hashes (bitwise the old pictures).
 ///
 /// Ray offset. Shadow, sky and AO rays start 2 voxels + hit.surfaceError above the hit
@@ -173,7 +173,7 @@ private:
     bool mShadows;
     int mAoRays;
     float mAoDistance;
-    int mFrame;
+    int mSeed; ///< render.seed (sampling.h)
     int mShadowSamples;
     bool mSky;
     Vec3f mSkyUp, mSkyDown; ///< I·c and I·g

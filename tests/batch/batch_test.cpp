@@ -566,3 +566,28 @@ TEST(Batch, AStopFlagStopsABuildAndARenderWithoutASignal)
     renderOptions.interrupter = &running;
     EXPECT_EQ(render::renderFrame(params, &volume, renderOptions).width, 64);
 }
+
+TEST(Batch, FramesOfTheSameSceneStateAreTheSamePicture)
+{
+    // Frames 5 and 6 hold frame 4's slice (the track ends at 4) and nothing else
+    // moves: every channel bitwise equal, with several samples and soft shading, so
+    // that random numbers reach every pixel. Sampling hashes render.seed, not the
+    // frame number (sampling.h); an animation whose state holds does not boil.
+    const std::string dir = makeDir("held-state");
+    const Scene scene = loadScene(dir + "/scene.toml",
+                                  {"render.samples=4", "render.shadow_samples=2", "light[0].radius=0.5",
+                                   "render.ambient_occlusion=2", "sky.intensity=0.3"});
+    (void)batch::renderBatch(scene, quietOptions({4, 5, 6}));
+    const std::vector<float> five = readPixels(frameFile(dir, 5)), six = readPixels(frameFile(dir, 6));
+    ASSERT_FALSE(five.empty());
+    EXPECT_TRUE(five == six);
+    // The seed does change the picture: a frame rendered with another seed differs.
+    const Scene reseeded = loadScene(dir + "/scene.toml",
+                                     {"render.samples=4", "render.shadow_samples=2", "light[0].radius=0.5",
+                                      "render.ambient_occlusion=2", "sky.intensity=0.3", "render.seed=7",
+                                      "output.image=\"out/seed7.####.exr\""});
+    (void)batch::renderBatch(reseeded, quietOptions({6}));
+    const std::vector<float> seven = readPixels(dir + "/out/seed7.0006.exr");
+    ASSERT_EQ(seven.size(), six.size());
+    EXPECT_FALSE(seven == six);
+}
