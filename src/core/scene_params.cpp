@@ -332,7 +332,9 @@ const std::vector<ParamInfo>& sceneParameters()
         {"render", "exposure", T::Real, "stops", "the beauty (RGB) is multiplied by 2^exposure", -64, 64, nullptr,
          nullptr, HAMILTON_REAL(p.render.exposure)},
         {"render", "adaptive_threshold", T::Real, "",
-         "more samples where a pixel's luminance error or contrast to a neighbour exceeds this; 0: off", 0, kBig,
+         "more samples where a pixel's error or contrast to a neighbour, in display terms (the square root of "
+         "luminance), exceeds this; 0: off",
+         0, kBig,
          nullptr, nullptr, HAMILTON_REAL(p.render.adaptiveThreshold)},
         {"render", "max_samples", T::Int, "", "adaptive sampling cap, samples per pixel", 1, 65536, nullptr,
          nullptr, HAMILTON_INT(p.render.maxSamples)},

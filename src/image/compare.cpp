@@ -562,4 +562,48 @@ void writeDiffImage(const Comparison& comparison, const std::vector<double>& sca
     writeImage(out, path);
 }
 
+DisplayError displayError(const FloatImage& reference, const FloatImage& image, int block)
+{
+    if (reference.width != image.width || reference.height != image.height)
+        throw IncomparableError("display error: the images differ in size");
+    int ref[3], img[3];
+    const char* names[3] = {"R", "G", "B"};
+    for (int c = 0; c < 3; ++c) {
+        ref[c] = reference.channelIndex(names[c]);
+        img[c] = image.channelIndex(names[c]);
+        if (ref[c] < 0 || img[c] < 0) throw IncomparableError(std::string("display error: no channel ") + names[c]);
+    }
+    const int alpha = reference.channelIndex("A");
+    const int w = reference.width, h = reference.height, b = std::max(1, block);
+    DisplayError e;
+    double total = 0;
+    std::vector<double> blocks;
+    for (int by = 0; by < h; by += b)
+        for (int bx = 0; bx < w; bx += b) {
+            double sum = 0;
+            std::size_t count = 0;
+            for (int y = by; y < std::min(h, by + b); ++y)
+                for (int x = bx; x < std::min(w, bx + b); ++x) {
+                    if (alpha >= 0 && !(reference.at(x, y, alpha) > 0)) continue;
+                    for (int c = 0; c < 3; ++c) {
+                        const double d = 255.0 * (double(srgbEncode(image.at(x, y, img[c]))) -
+                                                  double(srgbEncode(reference.at(x, y, ref[c]))));
+                        sum += d * d;
+                    }
+                    ++count;
+                }
+            if (count == 0) continue;
+            total += sum;
+            e.pixels += count;
+            blocks.push_back(std::sqrt(sum / double(3 * count)));
+        }
+    e.blocks = blocks.size();
+    if (e.pixels == 0) return e;
+    e.rms = std::sqrt(total / double(3 * e.pixels));
+    std::sort(blocks.begin(), blocks.end());
+    const std::size_t rank = std::size_t(std::ceil(0.99 * double(blocks.size())));
+    e.p99Block = blocks[std::max<std::size_t>(rank, 1) - 1];
+    return e;
+}
+
 } // namespace hamilton::image

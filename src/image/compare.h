@@ -180,4 +180,19 @@ FloatImage layerHeatMap(const Comparison& comparison, size_t layer, double scale
 /// shows the same colors) plus the raw per-pixel error as channel "error.Y".
 void writeDiffImage(const Comparison& comparison, const std::vector<double>& scales, const std::string& path);
 
+/// Error as the eye sees it (linear RMSE lives in the highlights, the eye sees the
+/// shadows): R, G, B of both images (premultiplied, so "over black") clamped to
+/// [0, 1] and sRGB-encoded, in 1/255 of the 8-bit range, over the pixels the
+/// reference covers (A > 0; every pixel when it has no A).
+struct DisplayError {
+    double rms = 0;      ///< over every covered pixel's three channels
+    double p99Block = 0; ///< the 99th percentile (nearest rank) of the blocks' RMS
+    std::size_t pixels = 0, blocks = 0; ///< covered pixels; blocks holding one
+};
+
+/// displayError of `image` against `reference` (same size; R, G, B required), in
+/// blocks of `block` × `block` pixels. Throws IncomparableError on a size or
+/// channel mismatch.
+DisplayError displayError(const FloatImage& reference, const FloatImage& image, int block = 8);
+
 } // namespace hamilton::image

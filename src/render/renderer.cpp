@@ -77,11 +77,14 @@ private:
     std::size_t mSize;
 };
 
-/// Rec. 709 luminance of a sample, clamped to the display range [0, 1]: the adaptive
-/// criterion's measure (a highlight above 1 is as converged as white).
+/// The adaptive criterion's measure of a sample, in display terms: √Y of its Rec. 709
+/// luminance clamped to [0, 1] (a highlight above 1 is as converged as white). The
+/// square root is close to the display's encoding (sRGB is about Y^(1/2.2)), so an
+/// error is weighed as the eye sees it: the same linear noise counts several times
+/// more in a dark hollow than in a highlight, and the dark parts get the samples.
 inline float sampleLuminance(const Vec3f& c)
 {
-    return std::clamp(0.2126f * c.x + 0.7152f * c.y + 0.0722f * c.z, 0.0f, 1.0f);
+    return std::sqrt(std::clamp(0.2126f * c.x + 0.7152f * c.y + 0.0722f * c.z, 0.0f, 1.0f));
 }
 
 /// The samples of a run of up to kRun pixels of a row, traced in packets: slot

@@ -117,8 +117,8 @@ std::ostream& operator<<(std::ostream& os, const RenderStats& s);
 /// - Adaptive sampling (render.adaptive_threshold > 0): after the first pass, rounds
 ///   add samples [m, min(2m, max_samples)) for m = samples, 2·samples, … to the pixels
 ///   whose error estimate max(s, c)/√m exceeds the threshold (s: the standard deviation
-///   of the pixel's sample luminance, clamped to [0, 1]; c: the largest difference of its
-///   mean from a 4-neighbour's). Each round reads the whole frame after the previous
+///   of the square root of the pixel's sample luminance, clamped to [0, 1], a display
+///   measure; c: the largest difference of its mean from a 4-neighbour's). Each round reads the whole frame after the previous
 ///   one, so the choice does not depend on tiles or threads.
 /// - Exposure: R, G, B (the beauty, background included) are multiplied by
 ///   2^render.exposure; alpha and the AOVs are not. The EXR stays scene-linear.

@@ -502,3 +502,50 @@ TEST(Report, JsonHoldsTheNumbers)
     // The page embeds the heat map of the compared pair.
     EXPECT_NE(report.html().find("data:image/png;base64,iVBORw0KGgo"), std::string::npos);
 }
+
+TEST(DisplayError, IsMeasuredInSrgbOverCoveredPixelsWithBlockPercentiles)
+{
+    // 80×80 pixels, ten by ten 8×8 blocks; the reference is linear 0.2 grey with
+    // A = 1, except column 0..7 of row 0..7 (the first block) at A = 0: not covered.
+    // The image is the reference with two blocks raised to the linear value whose
+    // sRGB code is 10 more, and one covered pixel of a third block raised by 30 codes.
+    const int n = 80;
+    FloatImage reference(n, n, {"R", "G", "B", "A"}, 0.2f), image;
+    for (int y = 0; y < n; ++y)
+        for (int x = 0; x < n; ++x) reference.at(x, y, 3) = (x < 8 && y < 8) ? 0.0f : 1.0f;
+    image = reference;
+    const auto linearOf = [](double code) { // the sRGB decode of code/255
+        const double v = code / 255.0;
+        return float(v <= 0.04045 ? v / 12.92 : std::pow((v + 0.055) / 1.055, 2.4));
+    };
+    const double grey = 255.0 * double(srgbEncode(0.2f));
+    const float up10 = linearOf(grey + 10), up30 = linearOf(grey + 30);
+    for (int y = 8; y < 24; ++y) // blocks (0, 1) and (0, 2): rows 8..23, columns 0..7
+        for (int x = 0; x < 8; ++x)
+            for (int c = 0; c < 3; ++c) image.at(x, y, c) = up10;
+    for (int c = 0; c < 3; ++c) image.at(40, 40, c) = up30;
+    // Uncovered pixels do not count, whatever they hold.
+    for (int c = 0; c < 3; ++c) image.at(0, 0, c) = 1.0f;
+
+    const DisplayError e = displayError(reference, image);
+    EXPECT_EQ(e.pixels, std::size_t(n * n - 64));
+    EXPECT_EQ(e.blocks, 99u);
+    // Σ d² over channels: 128 pixels · 3 · 10² + 1 · 3 · 30²; RMS over 3 · 6336 values.
+    const double tolerance = 0.05; // the decode above and srgbEncode round to the same code within float error
+    EXPECT_NEAR(e.rms, std::sqrt((128.0 * 300.0 + 2700.0) / (3.0 * 6336.0)), tolerance);
+    // Blocks sorted: 96 at 0, the single-pixel block at 30/8 = 3.75, two at 10. The
+    // 99th percentile by nearest rank is the ⌈0.99 · 99⌉ = 99th: the largest, 10.
+    EXPECT_NEAR(e.p99Block, 10.0, tolerance);
+    // Every block covered (100), one at 10 only: the ⌈0.99 · 100⌉ = 99th of the sorted
+    // hundred is the second largest, the single-pixel block's 3.75.
+    for (int y = 0; y < 8; ++y)
+        for (int x = 0; x < 8; ++x) reference.at(x, y, 3) = 1.0f;
+    for (int y = 16; y < 24; ++y)
+        for (int x = 0; x < 8; ++x)
+            for (int c = 0; c < 3; ++c) image.at(x, y, c) = reference.at(x, y, c);
+    for (int c = 0; c < 3; ++c) image.at(0, 0, c) = reference.at(0, 0, c);
+    const DisplayError covered = displayError(reference, image);
+    EXPECT_EQ(covered.blocks, 100u);
+    EXPECT_NEAR(covered.p99Block, 3.75, tolerance);
+    EXPECT_THROW(displayError(reference, FloatImage(n, n - 1, {"R", "G", "B"})), IncomparableError);
+}
