@@ -1,11 +1,19 @@
 #!/usr/bin/env bash
-# bench_quality: issue 15's picture-quality figures, measured through the `hamilton`
-# command (the whole process: volume build, render, EXR write) on this machine.
+# bench_quality: the picture-quality figures (issues 15 and 30), measured through the
+# `hamilton` command (the whole process: volume build, render, EXR write) on this machine.
 #
 #   tools/bench/bench_quality.sh [BUILD_DIR] [THREADS]      (default build-r, 2)
-#   environment: SPP (default "1 4 16 64"), REPEAT (default 3), SECTIONS (default "d c a b"),
+#   environment: SPP (default "1 4 16 64"), REPEAT (default 3), SECTIONS (default "q d c a b"),
+#   REF_SPP (default 512, section q's references),
 #   BASE_BUILD (a second build folder that (d) times alternately in the same run, with the ratio)
 #
+# (q) Issue 30's table: the classic still and turntable frames 1, 30, 60, 90 at 640×360
+#     as shipped, each against its own REF_SPP-sample uniform render, in display space
+#     (bench/display_error: sRGB over black, in 1/255, over the pixels the reference
+#     covers): RMS and the 99th percentile of 8×8-block RMS, with the whole command's
+#     time. Then the boil: turntable frames 125 and 130 hold the same state (pixels
+#     that differ must be 0), and frames 30 → 31 of the moving turntable: the RMS of
+#     (f31 − f30) − (ref31 − ref30) in display space, what changes beyond the motion.
 # (a) Convergence: scenes/classic.toml at 640×360 at its own settings (2 samples,
 #     adaptive up to 16 at threshold 0.08) against a 256-spp uniform render of the same
 #     scene: RMSE of R,G,B (oiiotool --diff) and the whole command's wall time; then
@@ -47,8 +55,34 @@ render() { # OUTFILE ARGS... → prints the wall seconds of the whole process
     echo "$t1 - $t0" | bc -l
 }
 rmse() { oiiotool "$1" --ch R,G,B "$2" --ch R,G,B --diff 2>&1 | sed -n 's/.*RMS error = //p'; }
+DE=$ROOT/$BUILD/bench/display_error
 
 echo "bench_quality: $H, $THREADS threads, files in $OUT"
+section_q() {
+echo "(q) display-space error at 640x360 as shipped, against ${REF_SPP:-512} uniform samples (1/255 of sRGB)"
+local REF=(--set render.adaptive_threshold=0 --set render.samples=${REF_SPP:-512})
+printf '  %-26s %8s %8s %10s\n' "render" "wall s" "RMS" "p99 block"
+local TURN=$ROOT/scenes/turntable.toml
+for shot in "classic|$CLASSIC|1" "turntable 1|$TURN|1" "turntable 30|$TURN|30" "turntable 31|$TURN|31" \
+            "turntable 60|$TURN|60" "turntable 90|$TURN|90"; do
+    IFS='|' read -r name scene frame <<<"$shot"
+    local tag=${name// /_}
+    render "$OUT/q_ref_$tag.####.exr" "$scene" "${SMALL[@]}" "${REF[@]}" --frames "$frame" >/dev/null
+    t=$(render "$OUT/q_$tag.####.exr" "$scene" "${SMALL[@]}" --frames "$frame")
+    read -r e p _ < <("$DE" "$OUT/q_ref_$tag.$(printf %04d "$frame").exr" "$OUT/q_$tag.$(printf %04d "$frame").exr")
+    printf '  %-26s %8.3f %8s %10s\n' "$name" "$t" "$e" "$p"
+done
+render "$OUT/q_held.####.exr" "$TURN" "${SMALL[@]}" --frames 125,130 >/dev/null
+if idiff -q -fail 0 -failpercent 0 -warn 0 "$OUT/q_held.0125.exr" "$OUT/q_held.0130.exr" >/dev/null 2>&1; then
+    echo "  held state, turntable 125 vs 130: every pixel of every channel equal"
+else
+    echo "  held state, turntable 125 vs 130: DIFFER ($(idiff -fail 0 -failpercent 0 -warn 0 "$OUT/q_held.0125.exr" \
+        "$OUT/q_held.0130.exr" 2>&1 | grep -m1 -o '[0-9]* pixels ([0-9.e+-]*%) over 0'))"
+fi
+echo "  motion, turntable 30 -> 31: RMS of (f31 - f30) - (ref31 - ref30) = $("$DE" --motion \
+    "$OUT/q_ref_turntable_30.0030.exr" "$OUT/q_ref_turntable_31.0031.exr" \
+    "$OUT/q_turntable_30.0030.exr" "$OUT/q_turntable_31.0031.exr")"
+}
 section_a0() {
 echo "(a) convergence, classic 640x360, RMSE of RGB against 256 spp"
 UNIFORM=(--set render.adaptive_threshold=0)
@@ -141,8 +175,9 @@ printf '  best %.3f s (target 2.5 s on 2 cores)\n' "$best"
 return 0
 }
 
-for section in ${SECTIONS:-d c a b}; do
+for section in ${SECTIONS:-q d c a b}; do
     case $section in
+        q) section_q ;;
         a) section_a0; section_a ;;
         b) section_b ;;
         c) section_c ;;
