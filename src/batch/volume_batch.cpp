@@ -42,12 +42,16 @@ public:
         const std::string path = pathOf(params);
         const double before = context.writeTime.seconds;
         context.writeTime.measure([&] { fractal::writeVdb(path, *volume, {params.fractal, params.volume, params.frame}); });
+        // The file's size as written (what a user sees in `ls`), the grids' memory beside it.
+        std::error_code ec;
+        const double fileMiB = double(std::filesystem::file_size(path, ec)) / double(1 << 20);
         char line[512];
         std::snprintf(line, sizeof line,
-                      "hamilton: volume: frame %d: %zu active voxels, build %.2f s, write %.2f s, %.1f MiB -> %s\n",
+                      "hamilton: volume: frame %d: %zu active voxels, build %.2f s, write %.2f s, %.1f MiB file "
+                      "(%.1f MiB in memory) -> %s\n",
                       params.frame, volume->stats.activeVoxels, context.buildSeconds,
-                      context.writeTime.seconds - before, double(volume->stats.memoryBytes) / double(1 << 20),
-                      path.c_str());
+                      context.writeTime.seconds - before, ec ? 0.0 : fileMiB,
+                      double(volume->stats.memoryBytes) / double(1 << 20), path.c_str());
         mLine = line;
         return {};
     }

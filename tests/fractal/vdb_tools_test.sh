@@ -16,6 +16,10 @@ trap 'rm -rf "$work"' EXIT
     --set volume.voxel_size=0.0234375 --set fractal.slice=0.1 --half 2>"$work/stderr"
 grep -q "active voxels" "$work/stderr"
 [ -s "$work/julia.vdb" ]
+# The size it reports is the file's (to the 0.1 MiB it prints), not the grids' memory.
+reported=$(sed -n 's/.* \([0-9.]*\) MiB file (.*/\1/p' "$work/stderr")
+actual=$(awk -v b="$(stat -c %s "$work/julia.vdb")" 'BEGIN { printf "%.1f", b / 1048576 }')
+[ -n "$reported" ] && [ "$reported" = "$actual" ] || { echo "reported '$reported' MiB, the file has $actual MiB: $(cat "$work/stderr")"; exit 1; }
 ls -a "$work" | grep -q '\.tmp' && { echo "temporary file left behind"; exit 1; }
 
 vdb_print -l "$work/julia.vdb" >"$work/print"
