@@ -13,6 +13,7 @@
 #include "render/frame_checks.h"
 #include "render/renderer.h"
 #include "util/atomic_file.h"
+#include "util/format.h"
 #include "util/frames.h"
 #include "util/interrupt.h"
 #include "util/progress.h"
@@ -51,10 +52,10 @@ void describe(std::ostream& os, const BatchSummary& s, const char* doneWord, con
     char buffer[400];
     const double perFrame = s.rendered > 0 ? frameSeconds / s.rendered : 0;
     std::snprintf(buffer, sizeof buffer,
-                  "%d frames (%d %s, %d skipped) in %.2f s: build %.2f s (%d volumes), %s %.2f s, "
+                  "%s (%d %s, %d skipped) in %.2f s: build %.2f s (%s), %s %.2f s, "
                   "write %.2f s; %.3f s per %s frame",
-                  s.frames, s.rendered, doneWord, s.skipped, s.totalSeconds, s.buildSeconds, s.volumeBuilds, stage,
-                  s.renderSeconds, s.writeSeconds, perFrame, doneWord);
+                  countOf(s.frames, "frame").c_str(), s.rendered, doneWord, s.skipped, s.totalSeconds, s.buildSeconds,
+                  countOf(s.volumeBuilds, "volume").c_str(), stage, s.renderSeconds, s.writeSeconds, perFrame, doneWord);
     os << buffer;
 }
 

@@ -543,7 +543,7 @@ void Loader::resolveTracks()
         if (t.param->isArrayTable() && t.index >= int(scene.base.lights.size()))
             fail(t.origin, t.targetRegion,
                  path + ".target: " + t.track.target + " does not exist (the scene has " +
-                     std::to_string(scene.base.lights.size()) + " lights)");
+                     countOf((long long)scene.base.lights.size(), "light") + ")");
         if (!t.interpolationName.empty()) {
             const InterpolationInfo* found = nullptr;
             std::vector<std::string> allowed;
@@ -649,8 +649,8 @@ void Loader::applyOverride(const std::string& text)
     std::vector<LightParams>& lights = scene.base.lights;
     if (isLight && p.index > int(lights.size()))
         fail(origin, none,
-             "light[" + std::to_string(p.index) + "] does not exist (the scene has " + std::to_string(lights.size()) +
-                 " lights; light[" + std::to_string(lights.size()) + "] adds one)");
+             "light[" + std::to_string(p.index) + "] does not exist (the scene has " +
+                 countOf((long long)lights.size(), "light") + "; light[" + std::to_string(lights.size()) + "] adds one)");
     const ParamValue v = readValue(origin, *info, value, info->path(std::max(p.index, 0)));
     if (isLight && p.index == int(lights.size())) lights.emplace_back();
     info->set(scene.base, std::max(p.index, 0), v);

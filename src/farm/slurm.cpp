@@ -3,6 +3,7 @@
 #include "util/hash.h"
 
 #include "util/error.h"
+#include "util/format.h"
 
 #include <algorithm>
 #include <cstdint>
@@ -329,8 +330,8 @@ std::string timingLine(const std::string& key, const std::vector<double>& second
     const double median = s.size() % 2 ? s[mid] : 0.5 * (s[mid - 1] + s[mid]);
     std::ostringstream os;
     os << std::fixed << std::setprecision(3) << key << ": median " << median << " s, mean "
-       << sum / double(s.size()) << " s, min " << s.front() << " s, max " << s.back() << " s over " << s.size()
-       << " frames (" << source << ")\n";
+       << sum / double(s.size()) << " s, min " << s.front() << " s, max " << s.back() << " s over "
+       << countOf((long long)s.size(), "frame") << " (" << source << ")\n";
     return os.str();
 }
 

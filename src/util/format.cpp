@@ -39,4 +39,9 @@ std::string formatBytes(double bytes)
     return buf;
 }
 
+std::string countOf(long long count, const std::string& singular, const std::string& plural)
+{
+    return std::to_string(count) + " " + (count == 1 ? singular : plural.empty() ? singular + "s" : plural);
+}
+
 } // namespace hamilton

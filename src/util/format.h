@@ -22,4 +22,8 @@ std::string formatReal(double v);
 /// Bytes as "12.34 GiB", or "56.7 MiB" below 1 GiB.
 std::string formatBytes(double bytes);
 
+/// "1 frame", "3 frames": `count` and the noun, singular where the count is one.
+/// `plural` defaults to the singular with an "s".
+std::string countOf(long long count, const std::string& singular, const std::string& plural = "");
+
 } // namespace hamilton

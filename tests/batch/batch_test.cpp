@@ -591,3 +591,21 @@ TEST(Batch, FramesOfTheSameSceneStateAreTheSamePicture)
     ASSERT_EQ(seven.size(), six.size());
     EXPECT_FALSE(seven == six);
 }
+
+TEST(Batch, TheSummaryOfOneFrameSaysFrameAndVolumeInTheSingular)
+{
+    batch::BatchSummary s;
+    s.frames = 1;
+    s.rendered = 1;
+    s.volumeBuilds = 1;
+    std::ostringstream text;
+    text << s;
+    EXPECT_EQ(text.str().rfind("1 frame (1 rendered, 0 skipped) in 0.00 s: build 0.00 s (1 volume), render", 0), 0u)
+        << text.str();
+    s.frames = 2;
+    s.volumeBuilds = 2;
+    std::ostringstream two;
+    two << s;
+    EXPECT_EQ(two.str().rfind("2 frames (1 rendered, 0 skipped) in 0.00 s: build 0.00 s (2 volumes), render", 0), 0u)
+        << two.str();
+}

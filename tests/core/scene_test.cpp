@@ -254,7 +254,7 @@ TEST(SceneErrors, Animation)
               "scene.toml:2:10: animation.track[0].target: output.image cannot be animated (only numbers, vectors "
               "and quaternions can)");
     EXPECT_EQ(errorOf("[[animation.track]]\ntarget = \"light[3].position\"\nkeys = [{ frame = 1, value = [0, 0, 0] }]\n"),
-              "scene.toml:2:10: animation.track[0].target: light[3].position does not exist (the scene has 1 lights)");
+              "scene.toml:2:10: animation.track[0].target: light[3].position does not exist (the scene has 1 light)");
     EXPECT_EQ(errorOf("[[animation.track]]\ntarget = \"fractal.slice\"\ninterpolation = \"slerp\"\n"
                       "keys = [{ frame = 1, value = 0 }]\n"),
               "scene.toml:3:17: animation.track[0].interpolation: expected one of \"step\", \"linear\", \"smooth\", "
@@ -306,7 +306,7 @@ TEST(SceneOverrides, SameValidationAsTheFile)
     EXPECT_EQ(errorOf("", {"fractal.slice=abc"}),
               "--set fractal.slice=abc: fractal.slice: expected a number, got a string");
     EXPECT_EQ(errorOf("", {"light[5].intensity=1"}),
-              "--set light[5].intensity=1: light[5] does not exist (the scene has 1 lights; light[1] adds one)");
+              "--set light[5].intensity=1: light[5] does not exist (the scene has 1 light; light[1] adds one)");
     EXPECT_EQ(errorOf("", {"slice"}), "--set slice: expected key=value, such as fractal.slice=0.25");
     EXPECT_EQ(errorOf("", {"animation.track[0].interpolation=step"}),
               "--set animation.track[0].interpolation=step: animation.track[0] does not exist (the scene has 0 "

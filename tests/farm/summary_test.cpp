@@ -88,7 +88,7 @@ TEST_F(FarmSummary, TextOfAnIncompleteSequence)
               "frames: 4 (1-4)\ndone: 2 (1-2)\nmissing: 1 (4)\nincomplete: 1 (3)\n"
               "failed: 3-4\n"
               "complete: no\n"
-              "time_per_frame: median 2.500 s, mean 2.500 s, min 2.500 s, max 2.500 s over 1 frames "
+              "time_per_frame: median 2.500 s, mean 2.500 s, min 2.500 s, max 2.500 s over 1 frame "
               "(build, render and write: file mtimes of consecutive frames within a chunk)\n");
 }
 

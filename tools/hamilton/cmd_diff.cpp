@@ -155,7 +155,7 @@ int runComparisons(const Options& opt)
 
     const image::Summary s = image::summarize(report.results());
     if (sequence && !jsonToStdout) {
-        out << "summary: " << s.frames << " frames: " << s.pass << " pass, " << s.warn << " warn, " << s.fail
+        out << "summary: " << countOf(s.frames, "frame") << ": " << s.pass << " pass, " << s.warn << " warn, " << s.fail
             << " fail, " << s.error << " cannot compare";
         if (s.largestError >= 0)
             out << "; largest error " << formatNumber(s.largestError, 6) << " in frame " << s.largestErrorFrame;
