@@ -232,9 +232,14 @@ ParamValue readValue(const Origin& origin, const ParamInfo& info, const toml::no
     case ParamType::Enum: {
         auto s = node.as_string();
         if (!s) failType(origin, node, path, "one of " + info.enums->list());
-        if (info.enums->valueOf(s->get()) < 0)
-            fail(origin, node.source(),
-                 path + ": expected one of " + info.enums->list() + ", got \"" + s->get() + "\"");
+        if (info.enums->valueOf(s->get()) < 0) {
+            std::string message = path + ": expected one of " + info.enums->list() + ", got \"" + s->get() + "\"";
+            std::vector<std::string> names;
+            for (const EnumEntry& e : info.enums->entries) names.push_back(e.name);
+            const std::string hint = nearestName(s->get(), names);
+            if (!hint.empty()) message += "; did you mean \"" + hint + "\"?";
+            fail(origin, node.source(), message);
+        }
         v.text = s->get();
         break;
     }

@@ -199,8 +199,16 @@ TEST(SceneErrors, WrongTypes)
               "scene.toml:2:12: camera.position: expected an array of 3 numbers, got 2 elements");
     EXPECT_EQ(errorOf("[render]\nshadows = 1\n"),
               "scene.toml:2:11: render.shadows: expected a boolean, got an integer");
-    EXPECT_EQ(errorOf("[fractal]\nformula = \"z4\"\n"),
-              "scene.toml:2:11: fractal.formula: expected one of \"z2\", \"z3\", got \"z4\"");
+    EXPECT_EQ(errorOf("[fractal]\nformula = \"cube\"\n"),
+              "scene.toml:2:11: fractal.formula: expected one of \"z2\", \"z3\", got \"cube\"");
+}
+
+TEST(SceneErrors, AMisspeltEnumValueGetsADidYouMean)
+{
+    // Issue 27: keys had a hint, values of a name list did not.
+    EXPECT_EQ(errorOf("[material]\ncolor_mode = \"pallete\"\n"),
+              "scene.toml:2:14: material.color_mode: expected one of \"flat\", \"palette\", "
+              "\"orbit_trap\", got \"pallete\"; did you mean \"palette\"?");
 }
 
 TEST(SceneErrors, OutOfRange)
