@@ -108,9 +108,21 @@ std::optional<Problem> outputProblem(const OutputSettings& o)
     return std::nullopt;
 }
 
+std::optional<Problem> renderProblem(const RenderSettings& render)
+{
+    if (render.adaptiveThreshold > 0 && render.maxSamples < render.samples)
+        return Problem{{"render.max_samples", "render.samples"},
+                       "render.max_samples: expected at least render.samples (" + std::to_string(render.samples) +
+                           "), got " + std::to_string(render.maxSamples) + "; raise it (--set render.max_samples=" +
+                           std::to_string(render.samples) + ") or turn adaptive sampling off (--set "
+                           "render.adaptive_threshold=0)"};
+    return std::nullopt;
+}
+
 std::optional<Problem> frameProblem(const FrameParams& params)
 {
     if (auto p = cameraProblem(params.camera)) return p;
+    if (auto p = renderProblem(params.render)) return p;
     for (size_t i = 0; i < params.lights.size(); ++i)
         if (auto p = lightProblem(params.lights[i], int(i))) return p;
     if (auto p = materialProblem(params.material)) return p;

@@ -43,7 +43,12 @@ std::optional<Problem> materialProblem(const MaterialParams& material);
 /// (pxr24, b44, b44a, dwaa, dwab) while output.layers holds a float layer.
 std::optional<Problem> outputProblem(const OutputSettings& output);
 
-/// The first problem of the parameters of one frame (camera, lights, material, output).
+/// The first problem of the render settings, if any: max_samples below samples
+/// while adaptive sampling is on (the message says how to raise it).
+std::optional<Problem> renderProblem(const RenderSettings& render);
+
+/// The first problem of the parameters of one frame (camera, render, lights,
+/// material, output).
 std::optional<Problem> frameProblem(const FrameParams& params);
 
 /// Throws SceneError for the first problem of `params` (a frame of `scene`), at

@@ -2,6 +2,7 @@
 // --set overrides, the check round trip, and the example scenes.
 
 #include "core/scene.h"
+#include "core/validate.h"
 #include "scene_testing.h"
 #include "core/scene_params.h"
 #include "util/format.h"
@@ -415,4 +416,16 @@ TEST(ExampleScenes, ParameterTableIsCurrent)
     ASSERT_NE(e, std::string::npos);
     EXPECT_EQ(readme.substr(b + begin.size(), e - b - begin.size()), parameterTableMarkdown())
         << "scenes/README.md is stale; regenerate its table with: tools/gen_param_table.sh";
+}
+
+TEST(SceneErrors, MaxSamplesBelowSamplesSaysWhereItWasSetAndHowToRaiseIt)
+{
+    // Issue 27: --set render.samples=4096 failed on render.max_samples without saying
+    // where max_samples was set or how to raise it.
+    EXPECT_EQ(errorOf("[render]\nadaptive_threshold = 0.1\nmax_samples = 16\n", {"render.samples=4096"}),
+              "scene.toml:3:15: render.max_samples: expected at least render.samples (4096), got 16; raise it "
+              "(--set render.max_samples=4096) or turn adaptive sampling off (--set render.adaptive_threshold=0)");
+    // Without adaptive sampling max_samples means nothing: no problem.
+    const Scene uniform = parseScene("[render]\nmax_samples = 16\n", "scene.toml", {"render.samples=4096"});
+    EXPECT_NO_THROW(validateFrame(uniform, evaluateFrame(uniform, 1)));
 }
