@@ -99,6 +99,15 @@ grep -qx "incomplete: 1 (3)" status.txt || fail "farm status did not count the c
 grep -q "(1 rendered, 2 skipped)" err.txt || fail "resume with a cut preview: $(grep frames err.txt)"
 expect_eq "$(tail -1 err.txt)" "hamilton: wrote $work/seq/f.0003.exr, $work/seq/preview/p.0003.png" "resume prints the one frame it wrote"
 
+# --output redirects the render: the scene's preview (and VDB) are not written, so
+# the sequence's own preview stays as it was and --resume still sees it complete.
+before=$(md5sum seq/preview/p.0001.png)
+"$bin" render prev.toml --frames 1 --output wide.####.png 2> err.txt || fail "render --output: $(cat err.txt)"
+expect_eq "$(md5sum seq/preview/p.0001.png)" "$before" "render --output rewrote the scene's preview"
+expect_eq "$(tail -1 err.txt)" "hamilton: wrote $work/wide.0001.png" "render --output names only its own file"
+"$bin" render prev.toml --frames 1 --set 'output.vdb="seq/v.####.vdb"' --output alone.####.exr 2> err.txt || fail "render --output with a scene vdb: $(cat err.txt)"
+[ -e seq/v.0001.vdb ] && fail "render --output wrote the scene's VDB"
+
 # filmic view: brighter midtones are compressed, so the picture differs from standard.
 "$bin" render tiny.toml --frames 2 --set 'output.view="filmic"' --output filmic.####.png 2> /dev/null || fail "filmic"
 e=$(maxerr filmic.0002.png f.0002.png); le 0.02 "$e" || fail "filmic equals standard (max difference $e)"
