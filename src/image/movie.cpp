@@ -45,10 +45,11 @@ std::string findFfmpeg()
     return "";
 }
 
-void writeMovie(const std::map<int, std::string>& frames, const std::string& path, double fps, int width)
+void writeMovie(const std::map<int, std::string>& frames, const std::string& path, double fps, int width, int crf)
 {
     if (!(fps > 0) || !std::isfinite(fps)) throw ValueError("--fps must be above 0, got " + std::to_string(fps));
     if (width != 0 && width < 16) throw ValueError("--width must be at least 16 pixels, got " + std::to_string(width));
+    if (crf < 0 || crf > 51) throw ValueError("--crf must be in [0, 51], got " + std::to_string(crf));
     if (frames.empty()) throw ValueError("a movie needs at least one frame");
     checkOutputPath(path);
     const std::string ffmpeg = findFfmpeg();
@@ -75,7 +76,7 @@ void writeMovie(const std::map<int, std::string>& frames, const std::string& pat
     char rate[32];
     std::snprintf(rate, sizeof rate, "%.6g", fps);
     const ProgramResult r = runProgram({ffmpeg, "-hide_banner", "-loglevel", "error", "-nostdin", "-y", "-framerate",
-                                        rate, "-i", (pictures.path / "%06d.png").string(), "-c:v", "libx264",
+                                        rate, "-i", (pictures.path / "%06d.png").string(), "-c:v", "libx264", "-crf", std::to_string(crf),
                                         "-pix_fmt", "yuv420p", "-vf", "pad=ceil(iw/2)*2:ceil(ih/2)*2", "-r", rate,
                                         "-movflags", "+faststart", out.temporaryPath()});
     if (r.status != 0) {

@@ -16,11 +16,18 @@ namespace hamilton::image {
 /// The ffmpeg executable found on PATH, or "" when there is none.
 std::string findFfmpeg();
 
+/// x264's constant rate factor of a movie by default: 18, about visually lossless,
+/// so that fine folds and the remaining grain stay detail instead of turning to
+/// blotches (x264's own default, 23, gave ~630 kb/s on our 1280×720 sequences).
+inline constexpr int kDefaultMovieCrf = 18;
+
 /// Writes the movie of `frames` (frame number → file) to `path` at `fps` frames
-/// per second, `width` pixels wide (0: the first frame's width; height by aspect).
+/// per second, `width` pixels wide (0: the first frame's width; height by aspect),
+/// H.264 at constant rate factor `crf` (0 lossless … 51; lower is better and larger).
 /// Throws IoError "cannot write 'PATH': ffmpeg is not installed (...)" before any
 /// work when ffmpeg is missing, IoError with ffmpeg's own message when it fails,
-/// ValueError for fps ≤ 0 or a width below 16.
-void writeMovie(const std::map<int, std::string>& frames, const std::string& path, double fps, int width);
+/// ValueError for fps ≤ 0, a width below 16 or a crf outside [0, 51].
+void writeMovie(const std::map<int, std::string>& frames, const std::string& path, double fps, int width,
+                int crf = kDefaultMovieCrf);
 
 } // namespace hamilton::image

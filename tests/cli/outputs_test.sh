@@ -122,7 +122,7 @@ expect_eq "$(oiiotool --info sheet.png | sed 's/^.*: *//')" "104 x  128, 3 chann
 # The movie, at the scene's frame rate (default 24) or --fps.
 if command -v ffmpeg > /dev/null && command -v ffprobe > /dev/null; then
   "$bin" preview seq/f.####.exr --movie m.mp4 --scene prev.toml 2> err.txt || fail "movie: $(cat err.txt)"
-  expect_eq "$(cat err.txt)" "hamilton: wrote m.mp4 (3 frames at 24 fps, H.264)" "movie message"
+  expect_eq "$(cat err.txt)" "hamilton: wrote m.mp4 (3 frames at 24 fps, H.264 crf 18)" "movie message"
   probe=$(ffprobe -v error -count_frames -select_streams v:0 -show_entries stream=codec_name,r_frame_rate,nb_read_frames -of csv=p=0 m.mp4)
   expect_eq "$probe" "h264,24/1,3" "ffprobe of the movie"
   "$bin" preview seq/f.####.exr --movie m12.mp4 --fps 12 --width 32 2> /dev/null || fail "movie --fps 12"

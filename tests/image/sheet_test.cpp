@@ -125,6 +125,20 @@ TEST(Movie, FfprobeReadsBackH264)
     EXPECT_EQ(entries, 0);
 }
 
+TEST(Movie, ALowerCrfKeepsMoreDetail)
+{
+    // The same frames at crf 10 and 40: x264 spends more bits at the lower factor and
+    // the movie decodes closer to the frames (issue 27: the default 23 turned the
+    // grain to blotches; ours is 18). Size is x264's own measure of what it kept.
+    if (!hasProgram("ffmpeg") || !hasProgram("ffprobe")) GTEST_SKIP() << "ffmpeg is not installed";
+    const std::string dir = tempDir("movie-crf");
+    const std::string pattern = writeFrames(dir);
+    writeMovie(listFrames(pattern, kindOf(pattern)), dir + "/fine.mp4", 12, 0, 10);
+    writeMovie(listFrames(pattern, kindOf(pattern)), dir + "/coarse.mp4", 12, 0, 40);
+    EXPECT_GT(fs::file_size(dir + "/fine.mp4"), fs::file_size(dir + "/coarse.mp4"));
+    EXPECT_THROW(writeMovie(listFrames(pattern, kindOf(pattern)), dir + "/bad.mp4", 12, 0, 52), ValueError);
+}
+
 TEST(Movie, RefusedWithoutFfmpeg)
 {
     const std::string dir = tempDir("noffmpeg");

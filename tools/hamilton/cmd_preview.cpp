@@ -20,7 +20,7 @@ namespace hamilton::cli {
 int runPreview(int argc, char** argv)
 {
     std::string input, sheet, movie, scenePath;
-    int columns = 0, width = 0;
+    int columns = 0, width = 0, crf = image::kDefaultMovieCrf;
     double fps = 0;
     CLI::App app("Look at a sequence of frames (EXR or PNG; a pattern such as out/frame.####.exr, or a folder): "
                  "a contact sheet labelled with frame numbers, an H.264 movie (ffmpeg).",
@@ -35,6 +35,10 @@ int runPreview(int argc, char** argv)
         ->check(CLI::Range(16, 65536));
     auto* fpsOption = app.add_option("--fps", fps, "movie: frames per second (default: --scene's animation.fps, else 24)")
                           ->check(CLI::Range(0.01, 1000.0));
+    app.add_option("--crf", crf,
+                   "movie: H.264 quality, x264's constant rate factor: 0 lossless ... 51, lower is better and larger "
+                   "(default " + std::to_string(image::kDefaultMovieCrf) + ", about visually lossless)")
+        ->check(CLI::Range(0, 51));
     app.add_option("--scene", scenePath, "movie: read the frame rate from this scene's animation.fps")
         ->excludes(fpsOption);
     if (auto code = parseArguments(app, argc, argv, "preview")) return *code;
@@ -58,8 +62,9 @@ int runPreview(int argc, char** argv)
                   << " pixels)\n";
     }
     if (!movie.empty()) {
-        image::writeMovie(frames, movie, fps, width);
-        std::cerr << "hamilton: wrote " << movie << " (" << frames.size() << " frames at " << fps << " fps, H.264)\n";
+        image::writeMovie(frames, movie, fps, width, crf);
+        std::cerr << "hamilton: wrote " << movie << " (" << frames.size() << " frames at " << fps << " fps, H.264 crf "
+                  << crf << ")\n";
     }
     return 0;
 }
