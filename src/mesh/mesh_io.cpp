@@ -141,13 +141,17 @@ void writeObj(Writer& w, const Mesh& mesh, const std::string& tag)
             buffer.clear();
         }
     };
+    // OBJ is Y-up by convention, and importers convert it (Blender's default: forward
+    // −Z, up Y, so a file's (X, Y, Z) lands at (X, −Z, Y)). A point (x, y, z) is written
+    // (x, z, −y), so that it lands at (x, y, z), where the PLY, the STL and the VDB,
+    // which importers take as they are, put it.
     const auto putVector = [&](const char* key, const Vec3f& v) {
         buffer += key;
         putFloat(buffer, v.x);
         buffer += ' ';
-        putFloat(buffer, v.y);
-        buffer += ' ';
         putFloat(buffer, v.z);
+        buffer += ' ';
+        putFloat(buffer, -v.y);
         buffer += '\n';
         flush(false);
     };

@@ -51,3 +51,10 @@ if not abs(volume - want_volume) <= 1e-3 * abs(want_volume):
     problems.append("volume %.8g, ours %.8g" % (volume, want_volume))
 if problems:
     raise SystemExit("mesh_import: " + ext + ": " + "; ".join(problems))
+# Where it landed, in world space (the importer's axis conversion and the object's
+# transform applied): mesh_import_test.sh compares the formats' boxes.
+world = meshes[0].matrix_world
+corners = [world @ v.co for v in bm.verts]
+lo = [min(c[a] for c in corners) for a in range(3)]
+hi = [max(c[a] for c in corners) for a in range(3)]
+print("mesh_import: box %s %.5f %.5f %.5f %.5f %.5f %.5f" % (ext, lo[0], lo[1], lo[2], hi[0], hi[1], hi[2]))

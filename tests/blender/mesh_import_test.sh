@@ -32,6 +32,16 @@ for ext in ply obj stl; do
         "$work/classic.$ext" "$points" "$faces" "$volume" > "$work/blender-$ext.log" 2>&1 || rc=$?
     grep -E "^mesh_import|Error" "$work/blender-$ext.log" || true
     [ "$rc" == 0 ] || { echo "mesh_import: Blender failed on .$ext (exit $rc)" >&2; exit 1; }
+    sed -n "s/^mesh_import: box $ext //p" "$work/blender-$ext.log" > "$work/box-$ext"
+done
+# With the importers' defaults every format lands in one place: the same box in
+# Blender's world (to 1e-4 world units: the files round-trip floats; OBJ is Y-up and
+# its importer converts it, so ours writes it for that conversion).
+for ext in obj stl; do
+    paste "$work/box-ply" "$work/box-$ext" | awk -v e="$ext" '{
+        for (i = 1; i <= 6; ++i) { d = $i - $(i + 6); if (d < 0) d = -d; if (d > 1e-4) bad = 1 }
+        if (bad || NF != 12) { print "mesh_import: ." e " lands at " $7 " " $8 " " $9 " .. " $10 " " $11 " " $12 ", the PLY at " $1 " " $2 " " $3 " .. " $4 " " $5 " " $6 > "/dev/stderr"; exit 1 } }' ||
+        exit 1
 done
 rm -rf "$work"
-echo "mesh_import: PLY, OBJ and STL import into Blender with our counts, manifold"
+echo "mesh_import: PLY, OBJ and STL import into Blender with our counts, manifold, in one place"

@@ -135,7 +135,8 @@ ReadMesh readObj(const std::string& path)
         else if (key == "v" || key == "vn") {
             float x, y, z; // the file holds floats in shortest round-trip decimals
             w >> x >> y >> z;
-            (key == "v" ? m.points : m.normals).push_back(Vec3d(x, y, z));
+            // OBJ is Y-up: the file's (X, Y, Z) is our (X, −Z, Y) (mesh_io.cpp).
+            (key == "v" ? m.points : m.normals).push_back(Vec3d(x, -z, y));
         } else if (key == "f") {
             std::vector<uint32_t> f;
             std::string corner;
