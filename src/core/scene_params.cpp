@@ -323,7 +323,7 @@ const std::vector<ParamInfo>& sceneParameters()
          nullptr, nullptr, HAMILTON_INT(p.render.ambientOcclusion)},
         {"render", "ao_distance", T::Real, "world units", "ambient occlusion ray length", 0, kBig, nullptr,
          nullptr, HAMILTON_REAL(p.render.aoDistance)},
-        {"render", "background", T::Vec3, "linear RGB", "background color (alpha 0 there)", 0, kBig, nullptr,
+        {"render", "background", T::Vec3, "linear RGB", "background color: black is transparent (alpha 0 there), any other color opaque (alpha 1)", 0, kBig, nullptr,
          nullptr, HAMILTON_VEC3(p.render.background)},
         {"render", "refine", T::Bool, "", "refine hits with the analytic distance estimate", 0, 1, nullptr,
          nullptr, HAMILTON_BOOL(p.render.refine)},

@@ -122,6 +122,8 @@ struct FrameJob {
     /// Adaptive sampling: every pixel's sums, kept between rounds (null when off).
     PixelSums* sums;
     float exposureScale; ///< 2^exposure
+    /// A coloured render.background is opaque: A = 1 where it shows (isOpaqueBackground).
+    bool opaqueBackground;
 
     /// Adds samples [k0, k1) to the pixels of [x0, x1) × [y0, y1) whose `wanted` flag
     /// is set (an adaptive round), one ray at a time, and rewrites their values.
@@ -394,7 +396,9 @@ void FrameJob::writePixel(std::size_t i, const PixelSum& sum) const
         fb.plane(Channel::G)[i] = sum.rgb.y * invN;
         fb.plane(Channel::B)[i] = sum.rgb.z * invN;
     }
-    fb.plane(Channel::A)[i] = float(sum.hits) * invN;
+    // A is the samples' coverage over a transparent (black) background, 1 over an
+    // opaque one: never colour in a transparent pixel, which an "over" adds as a veil.
+    fb.plane(Channel::A)[i] = opaqueBackground ? 1.0f : float(sum.hits) * invN;
     if (sum.hits > 0) {
         const float invH = 1.0f / float(sum.hits);
         const float nl = length(sum.normal);
@@ -571,7 +575,8 @@ public:
     {
         FrameJob job{mParams, mCamera, *mTracer.tracer, mRefiner.get(), mShader,
                      dynamic_cast<const Accelerator*>(mTracer.tracer), mFb, 0, isCameraInside(), mStats != nullptr,
-                     mSums.get(), float(std::exp2(mParams.render.exposure))};
+                     mSums.get(), float(std::exp2(mParams.render.exposure)),
+                     isOpaqueBackground(mParams.render)};
         firstPass(job);
         adaptiveRounds(job);
         if (mStats) collectStats();
@@ -743,6 +748,11 @@ void renderFrameBands(Framebuffer& band, int bandRows, const FrameParams& params
         throw ValueError("renderFrameBands: adaptive sampling needs the whole frame (renderFrameInto)");
     if (bandRows < 1) throw ValueError("renderFrameBands: expected a band of at least one row");
     FrameRender(band, params, volume, options, stats, bandRows, &sink).run();
+}
+
+bool isOpaqueBackground(const RenderSettings& rs)
+{
+    return rs.background.x != 0 || rs.background.y != 0 || rs.background.z != 0;
 }
 
 bool usesAdaptiveSampling(const RenderSettings& rs)

@@ -154,6 +154,13 @@ using BandSink = std::function<void(const Framebuffer& band, int y0)>;
 void renderFrameBands(Framebuffer& band, int bandRows, const FrameParams& params, const fractal::Volume* volume,
                       const RenderOptions& options, const BandSink& sink, RenderStats* stats = nullptr);
 
+/// Whether render.background is opaque: any colour but black. The frame's alpha is
+/// then 1 everywhere and R, G, B hold the background where it shows (as Blender's
+/// Film ▸ Transparent off); over black (the default) A is the fraction of samples
+/// that hit and R, G, B are premultiplied: 0 where A is 0, so an "over" in a
+/// compositor adds no veil.
+bool isOpaqueBackground(const RenderSettings& rs);
+
 /// Whether these settings refine pixels adaptively (render.adaptive_threshold > 0
 /// and render.max_samples above render.samples).
 bool usesAdaptiveSampling(const RenderSettings& rs);

@@ -122,8 +122,10 @@ TEST(Marcher, CameraLookingAwaySeesBackground)
     p.camera.lookAt = {0.3, 0.2, -6.0};
     p.render.background = {0.25, 0.5, 0.75};
     const Framebuffer fb = renderFrame(p, &vol);
+    // A coloured background is opaque: A = 1 and its colour where it shows (issue 27:
+    // colour under A = 0 is a veil in a compositor's "over").
     for (std::size_t i = 0; i < fb.pixelCount(); ++i) {
-        ASSERT_EQ(fb.plane(Channel::A)[i], 0.0f);
+        ASSERT_EQ(fb.plane(Channel::A)[i], 1.0f);
         ASSERT_EQ(fb.plane(Channel::Z)[i], kFarDepth);
         ASSERT_FLOAT_EQ(fb.plane(Channel::G)[i], 0.5f);
     }
@@ -157,17 +159,24 @@ TEST(Marcher, CameraInsideTheSolidIsEmbedded)
     }
 }
 
-TEST(Marcher, EmptyVolumeIsTransparentBackground)
+TEST(Marcher, AnEmptyVolumeShowsABlackBackgroundTransparentAndAColoredOneOpaque)
 {
     openvdb::initialize();
     fractal::Volume vol;
     vol.surface = openvdb::createLevelSet<openvdb::FloatGrid>(kVoxel, 3.0);
     vol.voxelSize = kVoxel;
     FrameParams p = sphereScene(16, 12);
+    // Over black (the default) the background is transparent and clean: A = 0 and
+    // R = G = B = 0, premultiplied; a coloured one is opaque.
+    const Framebuffer clear = renderFrame(p, &vol);
+    for (std::size_t i = 0; i < clear.pixelCount(); ++i) {
+        ASSERT_EQ(clear.plane(Channel::A)[i], 0.0f);
+        for (Channel c : {Channel::R, Channel::G, Channel::B}) ASSERT_EQ(clear.plane(c)[i], 0.0f);
+    }
     p.render.background = {0.1, 0.2, 0.3};
     const Framebuffer fb = renderFrame(p, &vol);
     for (std::size_t i = 0; i < fb.pixelCount(); ++i) {
-        ASSERT_EQ(fb.plane(Channel::A)[i], 0.0f);
+        ASSERT_EQ(fb.plane(Channel::A)[i], 1.0f);
         ASSERT_FLOAT_EQ(fb.plane(Channel::B)[i], 0.3f);
     }
 }
