@@ -8,6 +8,7 @@
 #include "fractal/volume.h"
 #include "util/atomic_file.h"
 #include "util/check.h"
+#include "util/format.h"
 #include "util/frames.h"
 #include "util/interrupt.h"
 #include "util/parallel.h"
@@ -259,10 +260,12 @@ private:
         if (const std::optional<fractal::BuildOptions> needed = mProduct.volumeFor(params)) {
             fractal::BuildOptions build = *needed;
             build.interrupter = &mInterrupter;
+            const int builds = mSummary.volumeBuilds;
             volume = &mVolumes.volumeFor(params, build, mSummary, [&] {
                 if (!mPending.isActive()) mProgress.update(0, "build");
                 mProduct.releaseVolume();
             });
+            if (mSummary.volumeBuilds != builds) warnIfCut(params, *volume);
         }
         // The previous frame's write ends before this frame makes its product.
         finishPending(frame);
@@ -284,6 +287,23 @@ private:
         const bool overlap = mOverlap && !last && mProduct.canOverlap();
         mPending.start(frame, outputs, frameStart, std::move(write), overlap);
         if (!overlap) finishPending(0);
+    }
+
+    /// Warns, once a batch, when the frame's set reaches the faces of volume.bounds:
+    /// its shape is cut there, which a user who framed it tightly does not see.
+    void warnIfCut(const FrameParams& params, const fractal::Volume& volume)
+    {
+        if (mWarnedCut) return;
+        const std::vector<std::string> faces = fractal::cutFaces(volume);
+        if (faces.empty()) return;
+        mWarnedCut = true;
+        std::string list;
+        for (const std::string& f : faces) list += (list.empty() ? "" : ", ") + f;
+        const auto [lo, hi] = fractal::containingBounds(params.fractal, params.volume);
+        mLog << "hamilton: warning: frame " << params.frame << ": the set is cut by volume.bounds at its " << list
+             << (faces.size() == 1 ? " face" : " faces") << "; bounds that hold all of it: [[" << formatNumber(lo.x)
+             << ", " << formatNumber(lo.y) << ", " << formatNumber(lo.z) << "], [" << formatNumber(hi.x) << ", "
+             << formatNumber(hi.y) << ", " << formatNumber(hi.z) << "]]\n";
     }
 
     /// A frame complete on disk (resume).
@@ -346,6 +366,7 @@ private:
     // declared last, so that its destructor waits for the writer first.
     PendingWrite mPending;
     Clock::time_point mLastFrameEnd;
+    bool mWarnedCut = false; ///< the cut-by-bounds warning was given
 };
 
 } // namespace

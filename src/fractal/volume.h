@@ -39,6 +39,8 @@
 #include <cstddef>
 #include <optional>
 #include <string>
+#include <utility>
+#include <vector>
 
 namespace hamilton {
 class Interrupter; // util/interrupt.h
@@ -117,6 +119,18 @@ size_t memoryLimitBytes(const VolumeParams& volume);
 /// TBB-parallel; the result does not depend on the number of threads.
 Volume buildVolume(const FractalParams& fractal, const VolumeParams& volume,
                    const BuildOptions& options = {});
+
+/// The faces of the volume's index box that the solid reaches ("x-", "x+", "y-",
+/// "y+", "z-", "z+", in that order): faces where a voxel of `surface` on the box's
+/// outermost layer is inside (s ≤ 0), so that the set is cut there by
+/// volume.bounds. Empty when the box holds the whole surface.
+std::vector<std::string> cutFaces(const Volume& volume);
+
+/// A box, world units, that holds the whole set and its surface: |z| ≤ max(2, |c|)
+/// holds the filled Julia set of every orbit that does not escape, in any slice;
+/// ε (the surface's offset, outside the set) and a voxel are added, and the
+/// half-width rounded up to a twentieth.
+std::pair<Vec3d, Vec3d> containingBounds(const FractalParams& fractal, const VolumeParams& volume);
 
 /// What a `.vdb` file records besides the grids.
 struct VdbMetadata {

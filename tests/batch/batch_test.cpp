@@ -609,3 +609,24 @@ TEST(Batch, TheSummaryOfOneFrameSaysFrameAndVolumeInTheSingular)
     EXPECT_EQ(two.str().rfind("2 frames (1 rendered, 0 skipped) in 0.00 s: build 0.00 s (2 volumes), render", 0), 0u)
         << two.str();
 }
+
+TEST(Batch, ASetCutByItsBoundsIsWarnedOfOnceWithBoundsThatHoldIt)
+{
+    // Issue 27: tight bounds sliced the shape silently. The tiny scene's set spans
+    // about ±1 world units: bounds ending at z = 0.1 cut it at z+, once per batch
+    // however many frames build; the default ±1.5 holds it, and nothing is said. The
+    // suggested half-width: max(2, |c| = 0.741) + ε (half a voxel, 0.0234) + a voxel
+    // (0.0469) = 2.0703, rounded up to a twentieth: 2.1.
+    const std::string dir = makeDir("cut-bounds");
+    std::ostringstream cutLog, wholeLog;
+    auto options = quietOptions({1, 2});
+    options.log = &cutLog;
+    (void)batch::renderBatch(loadScene(dir + "/scene.toml", {"volume.bounds=[[-1.5,-1.5,-1.5],[1.5,1.5,0.1]]"}),
+                             options);
+    const std::string warning = "hamilton: warning: frame 1: the set is cut by volume.bounds at its z+ face; "
+                                "bounds that hold all of it: [[-2.1, -2.1, -2.1], [2.1, 2.1, 2.1]]\n";
+    EXPECT_EQ(cutLog.str(), warning);
+    options.log = &wholeLog;
+    (void)batch::renderBatch(loadScene(dir + "/scene.toml"), options);
+    EXPECT_EQ(wholeLog.str(), "");
+}
