@@ -319,8 +319,19 @@ LeafResult evaluateLeaf(const BuildContext& ctx, const openvdb::Coord& origin)
     r.neighbours = neighboursAbove(notInside);
     r.origin = origin;
     if (leaf.active.isOff()) { // no active voxel
-        r.wholeInside = notInside.isOff() && ctx.box.isInside(openvdb::CoordBBox(origin, origin.offsetBy(7)));
-        return r;
+        const openvdb::CoordBBox leafBox(origin, origin.offsetBy(7));
+        if (ctx.box.isInside(leafBox)) {
+            r.wholeInside = notInside.isOff();
+            return r;
+        }
+        // A leaf the box's face cuts: when the set fills its part of the box (voxels at
+        // or below −band there), it is kept as a leaf, inside in the box and outside
+        // beyond it, so that the surface closes half a voxel past the face (the mesh's
+        // cap, the renderer's). Dropped, it left the background there, and a hole in
+        // the cap wherever the set reached the box's upper faces deep inside.
+        openvdb::CoordBBox part = leafBox; // the leaf's voxels in the box
+        part.intersect(ctx.box);
+        if (part.empty() || notInside.countOn() >= part.volume()) return r;
     }
     if (ctx.leafCount->fetch_add(1) + 1 > ctx.leafLimit)
         throw ResourceError("volume: the build exceeded its memory budget of " +

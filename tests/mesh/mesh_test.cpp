@@ -5,6 +5,7 @@
 
 #include "mesh/mesh.h"
 #include "mesh/mesh_io.h"
+#include "util/format.h"
 
 #include "fractal/volume.h"
 #include "util/error.h"
@@ -344,6 +345,42 @@ TEST(Mesh, FractalFrameIsWatertightWithOutwardNormals)
     // step n ≤ N, and is N inside: trilinear samples stay in [0, N + 1].
     ASSERT_EQ(m.iterations.size(), m.points.size());
     for (float it : m.iterations) ASSERT_TRUE(it >= 0 && it <= 11) << it;
+}
+
+TEST(Mesh, EveryFaceOfAnyBoxIsCappedWatertightAndOutward)
+{
+    // Issue 27: bounds that cut the set off the leaves' grid left the upper faces open
+    // (660 boundary edges for z <= 0.1 at 256³): a leaf the face cuts whose part in
+    // the box was wholly inside had no active voxel and was dropped. Boxes cutting
+    // one, two and all six faces, at voxel sizes whose faces fall on and off leaf
+    // boundaries, at adaptivity 0 and 0.5.
+    const std::vector<std::pair<Vec3d, Vec3d>> boxes = {
+        {{-1.5, -1.5, -1.5}, {1.5, 1.5, 0.1}},
+        {{-0.8, -0.8, -0.8}, {0.8, 0.8, 0.8}},
+        {{-0.5, -1.5, -1.5}, {1.5, 1.5, 1.5}},
+        {{-1.5, -0.3, -1.5}, {0.37, 1.5, 0.55}}};
+    for (const auto& [lo, hi] : boxes)
+        for (int n : {96, 101})
+            for (double adaptivity : {0.0, 0.5}) {
+                SCOPED_TRACE("box " + formatNumber(lo.x) + " " + formatNumber(lo.y) + " " + formatNumber(lo.z) +
+                             " .. " + formatNumber(hi.x) + " " + formatNumber(hi.y) + " " + formatNumber(hi.z) +
+                             ", " + std::to_string(n) + " voxels, adaptivity " + formatNumber(adaptivity));
+                VolumeParams cut;
+                cut.boundsMin = lo;
+                cut.boundsMax = hi;
+                const fractal::Volume v = classicVolume(n, cut);
+                ASSERT_FALSE(fractal::cutFaces(v).empty()); // the box does cut the set
+                MeshOptions options;
+                options.adaptivity = adaptivity;
+                const MeshStats s = meshStats(meshVolume(v, options));
+                EXPECT_TRUE(s.isWatertight()) << s;
+                EXPECT_GT(s.signedVolume, 0) << s; // faces point out
+                // The caps lie at most half a voxel beyond the box.
+                for (int a = 0; a < 3; ++a) {
+                    EXPECT_GE(s.boundsMin[a], lo[a] - v.voxelSize);
+                    EXPECT_LE(s.boundsMax[a], hi[a] + v.voxelSize);
+                }
+            }
 }
 
 TEST(Mesh, BoxCuttingTheSetIsCappedHalfAVoxelBeyondIt)
