@@ -7,6 +7,9 @@
 #include "batch/frame_loop.h"
 #include "fractal/volume.h"
 #include "hamilton/version.h"
+#include "image/image_io.h"
+#include "render/color.h"
+#include "util/parallel.h"
 #include "mesh/mesh.h"
 #include "mesh/mesh_io.h"
 #include "util/format.h"
@@ -16,6 +19,7 @@
 #include "util/progress.h"
 
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <memory>
@@ -33,13 +37,18 @@ public:
     MeshProduct(const Scene& scene, const MeshBatchSettings& settings, const BatchOptions& options)
         : mSettings(settings)
     {
-        mSettings.mesh.iterations = mesh::meshFormatFor(settings.output) == mesh::MeshFormat::Ply; // only PLY carries them
+        const mesh::MeshFormat format = mesh::meshFormatFor(settings.output);
+        // PLY and OBJ carry the render's colors per vertex (STL has none); the palette
+        // reads the iterations, which only PLY also stores.
+        mColors = format != mesh::MeshFormat::Stl;
+        mSettings.mesh.iterations = mColors;
         // The tag names the scene (file + --set) and everything that changes the mesh,
         // so --resume never keeps a mesh made with other settings.
         const mesh::MeshOptions& m = mSettings.mesh;
         const std::string hash = options.sceneHash.empty() ? sceneHash(scene) : options.sceneHash;
         mId = hex16(fnv1a(hash + " adaptivity=" + formatNumber(m.adaptivity) + " scale=" + formatNumber(m.scale) +
-                          " size_mm=" + formatNumber(m.fitSize) + " normals=" + std::to_string(int(m.normals))));
+                          " size_mm=" + formatNumber(m.fitSize) + " normals=" + std::to_string(int(m.normals)) +
+                          " colors=" + std::to_string(int(mColors))));
     }
 
     const char* stage() const override { return "mesh"; }
@@ -66,7 +75,9 @@ public:
     {
         checkInterrupt(&context.interrupter);
         const auto start = std::chrono::steady_clock::now();
-        auto m = std::make_shared<const mesh::Mesh>(mesh::meshVolume(*volume, mSettings.mesh));
+        auto made = std::make_shared<mesh::Mesh>(mesh::meshVolume(*volume, mSettings.mesh));
+        if (mColors) colorPoints(params, *volume, *made);
+        std::shared_ptr<const mesh::Mesh> m = std::move(made);
         mFrame = Done{params.frame, pathOf(params), m, context.buildSeconds, secondsSince(start), 0};
         checkInterrupt(&context.interrupter);
         return [this, m, tag = tagOf(params)] {
@@ -100,6 +111,26 @@ public:
     }
 
 private:
+    /// Each point's albedo as the render colors a hit there (render/color.h: the
+    /// material's color mode and palette over the volume's range), sRGB in 8 bits.
+    static void colorPoints(const FrameParams& params, const fractal::Volume& volume, mesh::Mesh& m)
+    {
+        const render::Coloring coloring(render::withVolumeRanges(params, &volume));
+        m.colors.resize(m.points.size());
+        const float toWorld = float(1.0 / m.scale);
+        tbb::parallel_for(tbb::blocked_range<std::size_t>(0, m.points.size(), 4096),
+                          [&](const tbb::blocked_range<std::size_t>& r) {
+            for (std::size_t i = r.begin(); i != r.end(); ++i) {
+                render::Hit hit;
+                hit.position = m.points[i] * toWorld;
+                hit.iterations = m.iterations.empty() ? 0.0f : m.iterations[i];
+                const Vec3f a = coloring.albedoAt(hit);
+                const auto byte = [](float v) { return uint8_t(std::lround(255.0f * image::srgbEncode(v))); };
+                m.colors[i] = {byte(a.x), byte(a.y), byte(a.z)};
+            }
+        });
+    }
+
     std::string pathOf(const FrameParams& params) const
     {
         return std::filesystem::path(expandFramePattern(mSettings.output, params.frame)).lexically_normal().string();
@@ -119,6 +150,7 @@ private:
     };
 
     MeshBatchSettings mSettings;
+    bool mColors = false; ///< PLY and OBJ: colors per vertex
     std::string mId;
     Done mFrame;
 };

@@ -39,6 +39,9 @@ struct Mesh {
     std::vector<Vec3f> points;
     std::vector<Vec3f> normals;     ///< empty, or one unit vector per point (outward)
     std::vector<float> iterations;  ///< empty, or the smooth escape count per point
+    /// Empty, or a color per point: sRGB-encoded 8-bit R, G, B (what PLY's uchar red,
+    /// green, blue hold and Blender's importer reads).
+    std::vector<std::array<uint8_t, 3>> colors;
     std::vector<std::array<uint32_t, 3>> triangles; ///< counter-clockwise seen from outside
     std::vector<std::array<uint32_t, 4>> quads;     ///< counter-clockwise seen from outside
     double scale = 1;               ///< output units per world unit

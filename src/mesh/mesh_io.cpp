@@ -96,9 +96,10 @@ void writePly(Writer& w, const Mesh& mesh, const std::string& tag)
     std::string header = "ply\nformat binary_little_endian 1.0\ncomment " + tag + "\ncomment " + countsLine(mesh) +
                          "\nelement vertex " + std::to_string(mesh.points.size()) +
                          "\nproperty float x\nproperty float y\nproperty float z\n";
-    const bool normals = !mesh.normals.empty(), iterations = !mesh.iterations.empty();
+    const bool normals = !mesh.normals.empty(), iterations = !mesh.iterations.empty(), colors = !mesh.colors.empty();
     if (normals) header += "property float nx\nproperty float ny\nproperty float nz\n";
     if (iterations) header += "property float iterations\n";
+    if (colors) header += "property uchar red\nproperty uchar green\nproperty uchar blue\n";
     header += "element face " + std::to_string(mesh.triangles.size() + mesh.quads.size()) +
               "\nproperty list uchar int vertex_indices\nend_header\n";
     w.write(header);
@@ -115,6 +116,7 @@ void writePly(Writer& w, const Mesh& mesh, const std::string& tag)
         put(buffer, p.x), put(buffer, p.y), put(buffer, p.z);
         if (normals) put(buffer, mesh.normals[i].x), put(buffer, mesh.normals[i].y), put(buffer, mesh.normals[i].z);
         if (iterations) put(buffer, mesh.iterations[i]);
+        if (colors) buffer.append(reinterpret_cast<const char*>(mesh.colors[i].data()), 3);
         flush(false);
     }
     for (const auto& t : mesh.triangles) {
@@ -145,19 +147,25 @@ void writeObj(Writer& w, const Mesh& mesh, const std::string& tag)
     // −Z, up Y, so a file's (X, Y, Z) lands at (X, −Z, Y)). A point (x, y, z) is written
     // (x, z, −y), so that it lands at (x, y, z), where the PLY, the STL and the VDB,
     // which importers take as they are, put it.
-    const auto putVector = [&](const char* key, const Vec3f& v) {
+    const auto putVector = [&](const char* key, const Vec3f& v, const std::array<uint8_t, 3>* color) {
         buffer += key;
         putFloat(buffer, v.x);
         buffer += ' ';
         putFloat(buffer, v.z);
         buffer += ' ';
         putFloat(buffer, -v.y);
+        if (color)
+            for (uint8_t c : *color) {
+                buffer += ' ';
+                putFloat(buffer, float(c) / 255.0f);
+            }
         buffer += '\n';
         flush(false);
     };
-    for (const Vec3f& p : mesh.points) putVector("v ", p);
+    // Colors as the common extension "v x y z r g b", r g b in [0, 1] (sRGB, as PLY's).
+    for (size_t i = 0; i < mesh.points.size(); ++i) putVector("v ", mesh.points[i], mesh.colors.empty() ? nullptr : &mesh.colors[i]);
     if (normals)
-        for (const Vec3f& n : mesh.normals) putVector("vn ", n);
+        for (const Vec3f& n : mesh.normals) putVector("vn ", n, nullptr);
     const auto putFace = [&](const uint32_t* c, size_t n) {
         buffer += 'f';
         for (size_t k = 0; k < n; ++k) {
@@ -256,7 +264,7 @@ bool isPlyComplete(const std::string& path, const std::string& tag)
     if (lines.size() < 4 || lines.front() != "ply" || lines.back() != "end_header" ||
         lines[1] != "format binary_little_endian 1.0" || lines[2] != "comment " + tag)
         return false;
-    uint64_t v = 0, t = 0, q = 0, faces = 0, vertexFloats = 0;
+    uint64_t v = 0, t = 0, q = 0, faces = 0, vertexFloats = 0, vertexBytes = 0;
     if (!parseCounts(lines[3].substr(std::min<size_t>(8, lines[3].size())), v, t, q) ||
         lines[3].rfind("comment ", 0) != 0)
         return false;
@@ -265,10 +273,11 @@ bool isPlyComplete(const std::string& path, const std::string& tag)
         if (l == "element vertex " + std::to_string(v)) inVertex = haveVertex = true;
         else if (l == "element face " + std::to_string(t + q)) inVertex = false, haveFace = true, faces = t + q;
         else if (inVertex && l.rfind("property float ", 0) == 0) ++vertexFloats;
+        else if (inVertex && l.rfind("property uchar ", 0) == 0) ++vertexBytes;
     }
     if (!haveVertex || !haveFace || vertexFloats < 3) return false;
     (void)faces;
-    const uint64_t expected = headerBytes + v * vertexFloats * 4 + t * 13 + q * 17;
+    const uint64_t expected = headerBytes + v * (vertexFloats * 4 + vertexBytes) + t * 13 + q * 17;
     return fileSize(path) == expected;
 }
 

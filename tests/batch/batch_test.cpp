@@ -15,12 +15,15 @@
 #include <OpenImageIO/imageio.h>
 #include <gtest/gtest.h>
 
+#include <array>
 #include <chrono>
+#include <cmath>
 #include <csignal>
 #include <cstring>
 #include <fcntl.h>
 #include <filesystem>
 #include <fstream>
+#include <set>
 #include <sstream>
 #include <sys/wait.h>
 #include <thread>
@@ -629,4 +632,41 @@ TEST(Batch, ASetCutByItsBoundsIsWarnedOfOnceWithBoundsThatHoldIt)
     options.log = &wholeLog;
     (void)batch::renderBatch(loadScene(dir + "/scene.toml"), options);
     EXPECT_EQ(wholeLog.str(), "");
+}
+
+TEST(Batch, MeshesCarryTheRendersColorsPerVertex)
+{
+    // Issue 27: Blender reads PLY's (and OBJ's common extension's) vertex colors, not
+    // our iterations. Flat: every vertex holds the albedo, sRGB-encoded in 8 bits
+    // (0.9, 0.6, 0.3 linear give codes 243, 203, 149). Palette: the colors vary
+    // over the surface as the render's do. STL: none.
+    const std::string dir = makeDir("mesh-colors");
+    const auto vertexColors = [&](const std::string& path) {
+        std::ifstream in(path);
+        std::set<std::array<int, 3>> colors;
+        std::size_t lines = 0;
+        for (std::string line; std::getline(in, line);) {
+            if (line.rfind("v ", 0) != 0) continue;
+            std::istringstream w(line.substr(2));
+            float x, y, z, r = -1, g = -1, b = -1;
+            w >> x >> y >> z >> r >> g >> b;
+            colors.insert({int(std::lround(r * 255)), int(std::lround(g * 255)), int(std::lround(b * 255))});
+            ++lines;
+        }
+        EXPECT_GT(lines, 100u);
+        return colors;
+    };
+    batch::MeshBatchSettings settings;
+    settings.output = dir + "/flat.obj";
+    (void)batch::meshBatch(loadScene(dir + "/scene.toml", {"material.albedo=[0.9,0.6,0.3]"}), settings,
+                           quietOptions({1}));
+    const auto flat = vertexColors(dir + "/flat.obj");
+    ASSERT_EQ(flat.size(), 1u);
+    EXPECT_EQ(*flat.begin(), (std::array<int, 3>{243, 203, 149}));
+    settings.output = dir + "/palette.obj";
+    (void)batch::meshBatch(loadScene(dir + "/scene.toml", {"material.color_mode=\"palette\"",
+                                                          "material.palette=[[0.9,0.6,0.3],[0.3,0.5,0.9]]"}),
+                           settings,
+                           quietOptions({1}));
+    EXPECT_GT(vertexColors(dir + "/palette.obj").size(), 10u);
 }

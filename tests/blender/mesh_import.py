@@ -49,6 +49,18 @@ if non_manifold or boundary or not_contiguous:
 # 2.6e-4 relative at 0.03 per voxel); PLY and OBJ agreed with Blender to 1e-6.
 if not abs(volume - want_volume) <= 1e-3 * abs(want_volume):
     problems.append("volume %.8g, ours %.8g" % (volume, want_volume))
+# PLY and OBJ carry the render's colors per vertex, which Blender's importers read
+# into a color attribute (the classic set's palette: many colors).
+if ext in ("ply", "obj"):
+    colors = meshes[0].data.color_attributes
+    distinct = set()
+    if len(colors):
+        data = colors[0].data
+        for i in range(0, len(data), max(1, len(data) // 500)):
+            distinct.add(tuple(round(x, 3) for x in data[i].color))
+    print("mesh_import: %s: %d color attributes, %d distinct colors sampled" % (ext, len(colors), len(distinct)))
+    if len(distinct) < 10:
+        problems.append("%d distinct vertex colors, expected the palette's" % len(distinct))
 if problems:
     raise SystemExit("mesh_import: " + ext + ": " + "; ".join(problems))
 # Where it landed, in world space (the importer's axis conversion and the object's

@@ -30,7 +30,8 @@ int runMesh(int argc, char** argv)
     CLI::App app(
         "Mesh the 'surface' level set of each frame (its zero crossing, OpenVDB's volumeToMesh) and write "
         "PLY (binary little-endian; quads and triangles; x y z, nx ny nz with --normals, and the smooth escape "
-        "count as the float property 'iterations'), OBJ (text; quads and triangles) or STL (binary; "
+        "count as the float property 'iterations', the render's colors as uchar red, green, blue), OBJ (text; "
+        "quads and triangles; colors as 'v x y z r g b') or STL (binary; "
         "triangles, each quad split along its shorter diagonal), chosen by the extension. Coordinates are "
         "world units times --scale; --size-mm L scales the largest extent of the mesh to L and says "
         "millimetres in the file (STL itself has no units: slicers read its numbers as millimetres). Faces "
