@@ -105,8 +105,12 @@ before=$(md5sum seq/preview/p.0001.png)
 "$bin" render prev.toml --frames 1 --output wide.####.png 2> err.txt || fail "render --output: $(cat err.txt)"
 expect_eq "$(md5sum seq/preview/p.0001.png)" "$before" "render --output rewrote the scene's preview"
 expect_eq "$(tail -1 err.txt)" "hamilton: wrote $work/wide.0001.png" "render --output names only its own file"
-"$bin" render prev.toml --frames 1 --set 'output.vdb="seq/v.####.vdb"' --output alone.####.exr 2> err.txt || fail "render --output with a scene vdb: $(cat err.txt)"
+sed 's|^preview_width = 32$|preview_width = 32\nvdb = "seq/v.####.vdb"|' prev.toml > prevvdb.toml
+"$bin" render prevvdb.toml --frames 1 --output alone.####.exr 2> err.txt || fail "render --output with a scene vdb: $(cat err.txt)"
 [ -e seq/v.0001.vdb ] && fail "render --output wrote the scene's VDB"
+# What the command line itself names is written: a --set preview beside --output.
+"$bin" render prev.toml --frames 1 --set 'output.preview="asked/p.####.png"' --output asked.####.exr 2> err.txt || fail "render --output with a --set preview: $(cat err.txt)"
+[ -s asked/p.0001.png ] || fail "render --output dropped the preview --set asked for"
 
 # filmic view: brighter midtones are compressed, so the picture differs from standard.
 "$bin" render tiny.toml --frames 2 --set 'output.view="filmic"' --output filmic.####.png 2> /dev/null || fail "filmic"

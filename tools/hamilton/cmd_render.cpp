@@ -62,8 +62,8 @@ int runRender(int argc, char** argv)
     app.add_option("--frames", frameList, "frame list: 5, 1-120x2, 1-10,20-30");
     app.add_option("--output", output,
                    "frame pattern (# per digit or %04d): .exr holds every layer; .png, .jpg, .tif, .hdr, ... the "
-                   "beauty; default: the scene's output.image. It replaces the scene's outputs: its preview and "
-                   "VDB are not written (--vdb names a VDB)");
+                   "beauty; default: the scene's output.image. It replaces the scene file's outputs: its preview "
+                   "and VDB are not written (unless --vdb or --set names them)");
     app.add_option("--set", overrides, "override a scene parameter, key=value (repeatable)")
         ->allow_extra_args(false);
     app.add_flag("--resume", resume, "skip frames whose EXR is complete and names this scene and frame");
@@ -77,13 +77,19 @@ int runRender(int argc, char** argv)
     // (`hamilton farm status` computes it the same way).
     const std::string hash = sceneHash(scene);
     // --output and --vdb are relative to the working directory, not the scene. A
-    // render redirected by --output writes nothing else the scene names: not its
-    // preview, not its VDB (unless --vdb names one), so a test render never
-    // overwrites a sequence's files (which --resume would then call complete).
+    // render redirected by --output writes nothing else the scene file names: not its
+    // preview, not its VDB (what this command line asks, by --vdb or --set, it
+    // writes), so a test render never overwrites a sequence's files (which --resume
+    // would then call complete).
     if (!output.empty()) {
+        const auto asked = [&](const std::string& key) {
+            for (const std::string& o : overrides)
+                if (o.rfind(key + "=", 0) == 0) return true;
+            return false;
+        };
         scene.base.output.image = absolute(output);
-        scene.base.output.preview.clear();
-        scene.base.output.vdb.clear();
+        if (!asked("output.preview")) scene.base.output.preview.clear();
+        if (!asked("output.vdb")) scene.base.output.vdb.clear();
     }
     if (!vdb.empty()) scene.base.output.vdb = absolute(vdb);
     batch::BatchOptions options;
