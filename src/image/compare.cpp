@@ -606,4 +606,6 @@ DisplayError displayError(const FloatImage& reference, const FloatImage& image, 
     return e;
 }
 
+std::string ssimText(double ssim) { return std::isfinite(ssim) ? formatNumber(ssim, 6) : "n/a"; }
+
 } // namespace hamilton::image

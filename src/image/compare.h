@@ -195,4 +195,8 @@ struct DisplayError {
 /// channel mismatch.
 DisplayError displayError(const FloatImage& reference, const FloatImage& image, int block = 8);
 
+/// A comparison's SSIM as people read it: the number, or "n/a" where it has none
+/// (no R, G, B compared, e.g. --channels Z), never "nan".
+std::string ssimText(double ssim);
+
 } // namespace hamilton::image

@@ -200,7 +200,8 @@ std::string Report::json() const
         const Comparison& c = *r.comparison;
         os << ", \"reason\": " << jsonString(c.reason) << ",\n     \"width\": " << c.width
            << ", \"height\": " << c.height << ", \"pixels\": " << c.pixelCount()
-           << ", \"ssim\": " << jsonNumber(c.ssim) << ",\n     \"heat_scales\": {";
+           << ", \"ssim\": " << (std::isfinite(c.ssim) ? formatNumber(c.ssim) : std::string("null"))
+           << ",\n     \"heat_scales\": {";
         for (size_t l = 0; l < c.layers.size() && l < r.heatScales.size(); ++l)
             os << (l ? ", " : "") << jsonString(c.layers[l].name) << ": " << jsonNumber(r.heatScales[l]);
         os << "},\n     \"overall\": ";
@@ -280,7 +281,7 @@ void writeFrameIndex(std::ostream& os, const std::vector<FrameResult>& results)
         if (r.comparison)
             os << "<td>" << short6(r.comparison->all.max) << "</td><td>" << short6(r.comparison->all.rms)
                << "</td><td>" << short6(r.comparison->all.failPercent) << "%</td><td>"
-               << short6(r.comparison->ssim) << "</td></tr>\n";
+               << ssimText(r.comparison->ssim) << "</td></tr>\n";
         else
             os << "<td colspan=\"4\">" << escapeHtml(r.error) << "</td></tr>\n";
     }
@@ -368,7 +369,7 @@ void writeFrameSection(std::ostream& os, size_t index, const FrameResult& r, con
         return;
     }
     const Comparison& c = *r.comparison;
-    os << "<p>" << escapeHtml(c.reason) << "<br>" << c.width << "x" << c.height << ", SSIM " << short6(c.ssim)
+    os << "<p>" << escapeHtml(c.reason) << "<br>" << c.width << "x" << c.height << ", SSIM " << ssimText(c.ssim)
        << "</p>\n";
     writeFramePictures(os, index, r, p);
     writeStatsTable(os, c);

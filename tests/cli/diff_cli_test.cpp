@@ -102,6 +102,17 @@ TEST_F(DiffCli, IdenticalImagesPass)
     EXPECT_EQ(r.err, "");
 }
 
+TEST_F(DiffCli, SsimWithoutColorSaysSoNeverNan)
+{
+    // Issue 27: comparing Z (or N) alone printed "ssim nan"; SSIM is of R, G, B's
+    // luminance, so without them there is none, and the reader is told why.
+    const Outcome r = diff("a.exr a.exr --channels A"); // alpha alone: no R, G, B
+    EXPECT_EQ(r.code, 0) << r.err;
+    EXPECT_NE(r.out.find("SSIM (luminance, 11x11 Gaussian): n/a (no R, G, B compared)\n"), std::string::npos)
+        << r.out;
+    EXPECT_EQ(r.out.find(" nan"), std::string::npos) << r.out; // (not the "nan" of "luminance")
+}
+
 TEST_F(DiffCli, KnownPerturbationFailsWithKnownNumbers)
 {
     const Outcome r = diff("a.exr b.exr --json -");

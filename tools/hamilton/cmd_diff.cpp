@@ -88,7 +88,8 @@ void printTable(std::ostream& os, const image::FrameResult& r)
     for (const auto& s : c.channels) printStatsRow(os, s.name, s);
     for (const auto& s : c.layers) printStatsRow(os, "layer " + s.name, s);
     printStatsRow(os, "all", c.all);
-    os << "SSIM (luminance, 11x11 Gaussian): " << formatNumber(c.ssim, 6) << "\n"
+    os << "SSIM (luminance, 11x11 Gaussian): "
+       << (std::isfinite(c.ssim) ? formatNumber(c.ssim, 6) : "n/a (no R, G, B compared)") << "\n"
        << verdictName(c.verdict) << ": " << c.reason << "\n";
 }
 
@@ -107,7 +108,7 @@ std::string frameLine(const image::FrameResult& r)
                   r.frame.value_or(0), verdictName(c.verdict), formatNumber(c.all.max, 6).c_str(),
                   formatNumber(c.all.mean, 6).c_str(), formatNumber(c.all.rms, 6).c_str(),
                   formatNumber(c.all.psnr, 4).c_str(), c.all.failPixels, formatNumber(c.all.failPercent, 4).c_str(),
-                  c.all.warnPixels, formatNumber(c.all.warnPercent, 4).c_str(), formatNumber(c.ssim, 6).c_str());
+                  c.all.warnPixels, formatNumber(c.all.warnPercent, 4).c_str(), image::ssimText(c.ssim).c_str());
     return buf;
 }
 
