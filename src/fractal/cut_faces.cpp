@@ -17,7 +17,7 @@ std::vector<std::string> cutFaces(const Volume& volume)
     if (!volume.surface) return faces;
     const openvdb::CoordBBox box = volume.indexBounds;
     const openvdb::FloatTree& tree = volume.surface->tree();
-    // Inside where the value is ≤ 0: the voxels of the leaves and the tiles (interior
+    // Inside where the value is below 0 (the mesher's inside): the voxels of the leaves and the tiles (interior
     // tiles hold −band) that lie on one of the box's six outermost layers.
     std::array<bool, 6> cut{};
     const auto mark = [&](const openvdb::CoordBBox& region) {
@@ -39,23 +39,15 @@ std::vector<std::string> cutFaces(const Volume& volume)
         if (!touches) continue;
         for (auto v = leaf->cbeginValueAll(); v; ++v) {
             const openvdb::Coord p = v.getCoord();
-            if (*v <= 0.0f && box.isInside(p) && onFace(p)) mark(openvdb::CoordBBox(p, p));
+            if (*v < 0.0f && box.isInside(p) && onFace(p)) mark(openvdb::CoordBBox(p, p));
         }
     }
-    // Tiles only: the iterators stop above the leaves (whose voxels were seen above).
-    auto on = tree.cbeginValueOn();
-    on.setMaxDepth(openvdb::FloatTree::ValueOnCIter::LEAF_DEPTH - 1);
-    for (auto tile = on; tile; ++tile) {
-        if (*tile > 0.0f) continue;
-        openvdb::CoordBBox b;
-        tile.getBoundingBox(b);
-        b.intersect(box);
-        if (!b.empty()) mark(b);
-    }
-    auto off = tree.cbeginValueOff(); // interior tiles may be inactive
-    off.setMaxDepth(openvdb::FloatTree::ValueOffCIter::LEAF_DEPTH - 1);
-    for (auto tile = off; tile; ++tile) {
-        if (*tile > 0.0f) continue;
+    // Tiles, active or not (interior tiles are inactive): the iterator stops above the
+    // leaves, whose voxels were seen above.
+    auto tiles = tree.cbeginValueAll();
+    tiles.setMaxDepth(openvdb::FloatTree::ValueAllCIter::LEAF_DEPTH - 1);
+    for (auto tile = tiles; tile; ++tile) {
+        if (!(*tile < 0.0f)) continue;
         openvdb::CoordBBox b;
         tile.getBoundingBox(b);
         b.intersect(box);

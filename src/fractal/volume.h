@@ -122,7 +122,7 @@ Volume buildVolume(const FractalParams& fractal, const VolumeParams& volume,
 
 /// The faces of the volume's index box that the solid reaches ("x-", "x+", "y-",
 /// "y+", "z-", "z+", in that order): faces where a voxel of `surface` on the box's
-/// outermost layer is inside (s ≤ 0), so that the set is cut there by
+/// outermost layer is inside (s < 0), so that the set is cut there by
 /// volume.bounds. Empty when the box holds the whole surface.
 std::vector<std::string> cutFaces(const Volume& volume);
 

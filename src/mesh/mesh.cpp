@@ -36,24 +36,6 @@ size_t uniqueCorners(const std::array<uint32_t, N>& in, uint32_t out[N])
 
 Vec3f toVec(const openvdb::Vec3s& v) { return {v.x(), v.y(), v.z()}; }
 
-/// True when a voxel of the outermost layer of `box` is inside (value < 0).
-bool touchesBox(const openvdb::FloatGrid& grid, const openvdb::CoordBBox& box)
-{
-    const openvdb::FloatGrid::ConstAccessor acc = grid.getConstAccessor();
-    const openvdb::Coord lo = box.min(), hi = box.max();
-    for (int a = 0; a < 3; ++a) {
-        const int b = (a + 1) % 3, c = (a + 2) % 3;
-        for (int side : {lo[a], hi[a]}) {
-            openvdb::Coord ijk;
-            ijk[a] = side;
-            for (ijk[b] = lo[b]; ijk[b] <= hi[b]; ++ijk[b])
-                for (ijk[c] = lo[c]; ijk[c] <= hi[c]; ++ijk[c])
-                    if (acc.getValue(ijk) < 0) return true;
-        }
-    }
-    return false;
-}
-
 /// The level set closed at the box: a set that reaches the faces of the sampled box
 /// has interior values (voxels and tiles, −band·h) there, and signed flood fill may
 /// carry interior tiles past it; volumeToMesh meshes sign changes at leaf voxels only,
@@ -241,7 +223,7 @@ Mesh meshVolume(const fractal::Volume& volume, const MeshOptions& options, MeshT
 
     // Polygons of the level set, capped where the set reaches the sampled box.
     Clock::time_point start = Clock::now();
-    const bool cut = !volume.indexBounds.empty() && touchesBox(*volume.surface, volume.indexBounds);
+    const bool cut = !volume.indexBounds.empty() && !fractal::cutFaces(volume).empty();
     const openvdb::FloatGrid::Ptr closed = cut ? closedAtBox(*volume.surface, volume.indexBounds) : nullptr;
     const openvdb::FloatGrid& surface = cut ? *closed : *volume.surface;
     RawPolygons raw;
