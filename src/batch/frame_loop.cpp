@@ -116,7 +116,7 @@ public:
     PendingWrite& operator=(const PendingWrite&) = delete;
     ~PendingWrite() { wait(); } // an exception left the batch: the write ends, its error with it
 
-    bool isActive() const { return mThread.joinable() || mActive; }
+    bool isActive() const { return mActive; } ///< started and not yet finished
     int frame() const { return mFrame; }
     /// Whether the writer makes (one of) these files, so that another frame must wait
     /// for it before it touches them.

@@ -99,39 +99,29 @@ void Film::writeBand(const Framebuffer& band, int y0)
     mNextRow = y0 + band.height;
 }
 
-FrameAttributes Film::stamped() const
-{
-    // Formats without layers keep the frame number with the other attributes (as
-    // text: JPEG and TIFF keep only a description).
-    FrameAttributes a = mAttributes;
-    a.emplace(a.begin(), "frame", std::to_string(mFrame));
-    return a;
-}
-
 void Film::finish(const Framebuffer& fb, double renderSeconds)
 {
     const std::pair<std::string, std::string> renderTime{"render_seconds", renderSecondsText(renderSeconds)};
     if (mStream) {
         HAMILTON_CHECK(mNextRow == mParams.render.height); // every row is in the file
+        HAMILTON_CHECK(mPreviewPath.empty()); // a preview reads the whole frame: isStreamedFrame
         mStream->finish({renderTime}); // its rows are in the file: the header's time, the rename
         mStream.reset();
-    } else {
-        HAMILTON_CHECK(fb.width == mParams.render.width && fb.height == mParams.render.height);
-        FrameAttributes attributes = mAttributes;
-        attributes.push_back(renderTime);
-        if (mLayered) {
-            writeExr(mImagePath, fb, mParams.output, attributes, mFrame, &mMemory.exr());
-        } else {
-            FrameAttributes a = stamped();
-            a.push_back(renderTime);
-            image::writeBeauty(mImagePath, beautyOf(fb), beautySettings(mParams, a, 0));
-        }
+        return;
     }
-    if (!mPreviewPath.empty()) {
-        FrameAttributes a = stamped();
-        a.push_back(renderTime);
-        image::writeBeauty(mPreviewPath, beautyOf(fb), beautySettings(mParams, a, mParams.output.previewWidth));
-    }
+    FrameAttributes attributes = mAttributes;
+    attributes.push_back(renderTime);
+    // Formats without layers keep the frame number with the other attributes (as
+    // text: JPEG and TIFF keep only a description).
+    const auto writeBeauty = [&](const std::string& path, int width) {
+        FrameAttributes stamped = attributes;
+        stamped.emplace(stamped.begin(), "frame", std::to_string(mFrame));
+        image::writeBeauty(path, beautyOf(fb), beautySettings(mParams, stamped, width));
+    };
+    HAMILTON_CHECK(fb.width == mParams.render.width && fb.height == mParams.render.height);
+    if (mLayered) writeExr(mImagePath, fb, mParams.output, attributes, mFrame, &mMemory.exr());
+    else writeBeauty(mImagePath, 0);
+    if (!mPreviewPath.empty()) writeBeauty(mPreviewPath, mParams.output.previewWidth);
 }
 
 } // namespace hamilton::render

@@ -84,8 +84,6 @@ public:
     void finish(const Framebuffer& fb, double renderSeconds);
 
 private:
-    FrameAttributes stamped() const;
-
     FrameParams mParams;
     int mFrame;
     std::string mImagePath, mPreviewPath;

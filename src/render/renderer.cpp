@@ -561,13 +561,13 @@ public:
             vp.voxelSize = mTracer.tracer->voxelSize();
             mRefiner = std::make_unique<DirectTracer>(params.fractal, vp);
         }
-        mAdaptive = usesAdaptiveSampling(rs);
-        if (mAdaptive) mSums = std::make_unique<PixelSums>(fb.pixelCount());
+        const bool adaptive = usesAdaptiveSampling(rs);
+        if (adaptive) mSums = std::make_unique<PixelSums>(fb.pixelCount());
         mTilesX = (rs.width + kTileSize - 1) / kTileSize;
         mTileCount = mTilesX * ((rs.height + kTileSize - 1) / kTileSize);
         // Adaptive rounds after the first pass: [m, min(2m, max_samples)) for m = n, 2n, …
         // Progress counts a tile once per pass (rounds included).
-        if (mAdaptive)
+        if (adaptive)
             for (int m = rs.samples; m < rs.maxSamples; m *= 2) mRounds.emplace_back(m, std::min(2 * m, rs.maxSamples));
     }
 
@@ -721,7 +721,6 @@ private:
     const std::chrono::steady_clock::time_point mWallSetup;
     int mRowsPerBand = 0;
     std::unique_ptr<DirectTracer> mRefiner; ///< refines volume hits on the analytic estimate (render.refine)
-    bool mAdaptive = false;
     std::unique_ptr<PixelSums> mSums;       ///< adaptive sampling's per-pixel sums
     int mTilesX = 0, mTileCount = 0;
     std::vector<std::pair<int, int>> mRounds; ///< the adaptive rounds' sample ranges [m, m')
