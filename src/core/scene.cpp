@@ -576,9 +576,12 @@ void Loader::resolveTracks()
 // ---------------------------------------------------------------------------------
 // Overrides
 
+/// The origin of an override's location names it: "--set KEY=VALUE".
+constexpr const char* kOverrideOrigin = "--set ";
+
 void Loader::applyOverride(const std::string& text)
 {
-    const Origin origin{"--set " + text, false};
+    const Origin origin{kOverrideOrigin + text, false};
     const toml::source_region none{};
     const size_t equals = text.find('=');
     if (equals == std::string::npos || equals == 0)
@@ -801,6 +804,12 @@ bool isSameVolume(const FrameParams& a, const FrameParams& b)
            f.epsilon == g.epsilon && f.surface == g.surface && v.boundsMin == w.boundsMin &&
            v.boundsMax == w.boundsMax && v.voxelSize == w.voxelSize && v.band == w.band &&
            v.halfFloat == w.halfFloat && v.memoryLimitGiB == w.memoryLimitGiB && sameOrbitTrap(a.material, b.material);
+}
+
+bool isSetByOverride(const Scene& scene, const std::string& path)
+{
+    const auto it = scene.locations.find(path);
+    return it != scene.locations.end() && it->second.file.rfind(kOverrideOrigin, 0) == 0;
 }
 
 } // namespace hamilton

@@ -31,6 +31,10 @@ struct Scene {
     std::map<std::string, SourceLocation> locations;
 };
 
+/// Whether the parameter at `path` ("output.preview") took its value from a `--set`
+/// override (the last word on it), not from the scene file or its default.
+bool isSetByOverride(const Scene& scene, const std::string& path);
+
 /// Loads a scene file and applies overrides ("key=value", the value parsed as a TOML
 /// value: `fractal.slice=0.25`, `light[0].position=[1,2,3]`,
 /// `output.image="out/a.####.exr"`; a bare word is taken as a string). Throws

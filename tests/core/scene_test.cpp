@@ -429,3 +429,15 @@ TEST(SceneErrors, MaxSamplesBelowSamplesSaysWhereItWasSetAndHowToRaiseIt)
     const Scene uniform = parseScene("[render]\nmax_samples = 16\n", "scene.toml", {"render.samples=4096"});
     EXPECT_NO_THROW(validateFrame(uniform, evaluateFrame(uniform, 1)));
 }
+
+TEST(SceneLoad, IsSetByOverrideTellsTheCommandLineFromTheFile)
+{
+    // The file sets output.preview; --set sets output.vdb and then overrides the
+    // file's preview too; output.image keeps its default.
+    const Scene fileOnly = parseScene("[output]\npreview = \"p.####.png\"\n", "scene.toml", {"output.vdb=\"v.####.vdb\""});
+    EXPECT_FALSE(isSetByOverride(fileOnly, "output.preview"));
+    EXPECT_TRUE(isSetByOverride(fileOnly, "output.vdb"));
+    EXPECT_FALSE(isSetByOverride(fileOnly, "output.image"));
+    const Scene both = parseScene("[output]\npreview = \"p.####.png\"\n", "scene.toml", {"output.preview=\"q.####.png\""});
+    EXPECT_TRUE(isSetByOverride(both, "output.preview"));
+}

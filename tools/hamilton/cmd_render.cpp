@@ -82,14 +82,9 @@ int runRender(int argc, char** argv)
     // writes), so a test render never overwrites a sequence's files (which --resume
     // would then call complete).
     if (!output.empty()) {
-        const auto asked = [&](const std::string& key) {
-            for (const std::string& o : overrides)
-                if (o.rfind(key + "=", 0) == 0) return true;
-            return false;
-        };
         scene.base.output.image = absolute(output);
-        if (!asked("output.preview")) scene.base.output.preview.clear();
-        if (!asked("output.vdb")) scene.base.output.vdb.clear();
+        if (!isSetByOverride(scene, "output.preview")) scene.base.output.preview.clear();
+        if (!isSetByOverride(scene, "output.vdb")) scene.base.output.vdb.clear();
     }
     if (!vdb.empty()) scene.base.output.vdb = absolute(vdb);
     batch::BatchOptions options;
