@@ -580,22 +580,28 @@ DisplayError displayError(const FloatImage& reference, const FloatImage& image, 
     std::vector<double> blocks;
     for (int by = 0; by < h; by += b)
         for (int bx = 0; bx < w; bx += b) {
-            double sum = 0;
-            std::size_t count = 0;
+            double blockSum = 0;
+            std::size_t blockCount = 0;
+            bool anyCovered = false;
             for (int y = by; y < std::min(h, by + b); ++y)
                 for (int x = bx; x < std::min(w, bx + b); ++x) {
-                    if (alpha >= 0 && !(reference.at(x, y, alpha) > 0)) continue;
+                    const bool covered = !(alpha >= 0 && !(reference.at(x, y, alpha) > 0));
+                    double pixel = 0;
                     for (int c = 0; c < 3; ++c) {
                         const double d = 255.0 * (double(srgbEncode(image.at(x, y, img[c]))) -
                                                   double(srgbEncode(reference.at(x, y, ref[c]))));
-                        sum += d * d;
+                        pixel += d * d;
                     }
-                    ++count;
+                    blockSum += pixel;
+                    ++blockCount;
+                    if (!covered) continue;
+                    total += pixel;
+                    ++e.pixels;
+                    anyCovered = true;
                 }
-            if (count == 0) continue;
-            total += sum;
-            e.pixels += count;
-            blocks.push_back(std::sqrt(sum / double(3 * count)));
+            // A block is what the eye sees of an 8×8 patch: its RMS is over all its
+            // pixels; blocks that show nothing of the reference are left out.
+            if (anyCovered) blocks.push_back(std::sqrt(blockSum / double(3 * blockCount)));
         }
     e.blocks = blocks.size();
     if (e.pixels == 0) return e;

@@ -186,7 +186,9 @@ void writeDiffImage(const Comparison& comparison, const std::vector<double>& sca
 /// reference covers (A > 0; every pixel when it has no A).
 struct DisplayError {
     double rms = 0;      ///< over every covered pixel's three channels
-    double p99Block = 0; ///< the 99th percentile (nearest rank) of the blocks' RMS
+    /// The 99th percentile (nearest rank) of the blocks' RMS, each over all its pixels
+    /// (what the eye sees of the patch), over the blocks holding a covered pixel.
+    double p99Block = 0;
     std::size_t pixels = 0, blocks = 0; ///< covered pixels; blocks holding one
 };
 

@@ -549,3 +549,33 @@ TEST(DisplayError, IsMeasuredInSrgbOverCoveredPixelsWithBlockPercentiles)
     EXPECT_NEAR(covered.p99Block, 3.75, tolerance);
     EXPECT_THROW(displayError(reference, FloatImage(n, n - 1, {"R", "G", "B"})), IncomparableError);
 }
+
+TEST(DisplayError, ABlockIsMeasuredOverAllItsPixelsAsTheEyeSeesIt)
+{
+    // One 8×8 block whose left half is covered (A = 1) and right half not: a silhouette.
+    // The image is 20 sRGB codes off on one covered pixel and one uncovered one. The
+    // RMS counts the covered pixel only; the block's RMS is over all 64 pixels (a lone
+    // edge pixel is diluted by its block as on screen, not a block of its own).
+    FloatImage reference(8, 8, {"R", "G", "B", "A"}, 0.0f);
+    for (int y = 0; y < 8; ++y)
+        for (int x = 0; x < 4; ++x) {
+            for (int c = 0; c < 3; ++c) reference.at(x, y, c) = 0.2f;
+            reference.at(x, y, 3) = 1.0f;
+        }
+    FloatImage image = reference;
+    const double grey = 255.0 * double(srgbEncode(0.2f));
+    const double v = (grey + 20.0) / 255.0;
+    const float up20 = float(std::pow((v + 0.055) / 1.055, 2.4));
+    const double black20 = 20.0 / 255.0;
+    const float dark20 = float(std::pow((black20 + 0.055) / 1.055, 2.4)); // code 20 over black
+    for (int c = 0; c < 3; ++c) {
+        image.at(1, 1, c) = up20;
+        image.at(6, 6, c) = dark20;
+    }
+    const DisplayError e = displayError(reference, image);
+    const double tolerance = 0.05;
+    EXPECT_EQ(e.pixels, 32u);
+    EXPECT_EQ(e.blocks, 1u);
+    EXPECT_NEAR(e.rms, std::sqrt(400.0 / 32.0), tolerance);
+    EXPECT_NEAR(e.p99Block, std::sqrt(2.0 * 400.0 / 64.0), tolerance);
+}
