@@ -253,10 +253,12 @@ ShadeResult Shader::shade(const Hit& hit, const Ray& ray, const Tracer& tracer, 
     const Vec3f n = hit.normal;
     const Vec3f v = -ray.direction;
     const Vec3f albedo = mColoring.albedoAt(hit);
-    Vec3f color;
+    ShadeResult result;
+    result.albedo = albedo;
     if (mSky) {
         // The analytic open-sky term less what the occluders hide (see the header).
-        Vec3f ambient = skyIrradiance(n);
+        const Vec3f open = skyIrradiance(n);
+        Vec3f ambient = open;
         if (mAoRays > 0) {
             Vec3f hidden(0, 0, 0);
             for (int k = 0; k < mAoRays; ++k)
@@ -265,7 +267,8 @@ ShadeResult Shader::shade(const Hit& hit, const Ray& ray, const Tracer& tracer, 
             ambient -= hidden / float(mAoRays);
             ambient = Vec3f(std::max(0.0f, ambient.x), std::max(0.0f, ambient.y), std::max(0.0f, ambient.z));
         }
-        color = albedo * ambient;
+        result.ambientOpen = albedo * open;
+        result.ambientSeen = albedo * ambient;
     } else {
         float ao = 1.0f;
         if (mAoRays > 0) {
@@ -274,7 +277,8 @@ ShadeResult Shader::shade(const Hit& hit, const Ray& ray, const Tracer& tracer, 
                 if (answer(firstAo + std::size_t(k)) == kOccluded) ++occluded;
             ao = 1.0f - float(occluded) / float(mAoRays);
         }
-        color = albedo * (mAmbient * ao);
+        result.ambientOpen = albedo * mAmbient;
+        result.ambientSeen = albedo * (mAmbient * ao);
     }
 
     const std::size_t perLight = std::size_t(mShadowSamples);
@@ -287,21 +291,31 @@ ShadeResult Shader::shade(const Hit& hit, const Ray& ray, const Tracer& tracer, 
         if (!reaches(light, hit.position, n, &l, &distance, &cosMax)) continue;
         if (cosMax < 1.0f) {
             // A soft light: the mean over its N directions (see the header).
-            Vec3f sum(0, 0, 0);
-            for (std::size_t j = 0; j < perLight; ++j)
-                if (answer(first + j) == kOpen) sum += lit(n, v, r[j].direction, albedo);
-            color += light.radiance * (sum * (2.0f / ((1.0f + cosMax) * float(mShadowSamples))));
+            Vec3f seen(0, 0, 0), open(0, 0, 0);
+            for (std::size_t j = 0; j < perLight; ++j) {
+                const signed char a = answer(first + j);
+                if (a == kNoRay) continue;
+                const Vec3f term = lit(n, v, r[j].direction, albedo);
+                open += term;
+                if (a == kOpen) seen += term;
+            }
+            const float scale = 2.0f / ((1.0f + cosMax) * float(mShadowSamples));
+            result.lightSeen += light.radiance * (seen * scale);
+            result.lightOpen += light.radiance * (open * scale);
             continue;
         }
-        if (answer(first) != kOpen) continue; // in shadow
+        const bool lit = answer(first) == kOpen; // else in shadow
         const float nl = dot(n, l);
         const Vec3f hv = v + l;
         const float hlen = length(hv);
         const float nh = hlen > 0 ? std::max(0.0f, dot(n, hv / hlen)) : 0.0f;
         const float spec = mSpecular > 0 ? mSpecular * std::pow(nh, mShininess) : 0.0f;
-        color += light.radiance * (albedo * (mDiffuse * nl) + Vec3f(spec, spec, spec));
+        const Vec3f term = light.radiance * (albedo * (mDiffuse * nl) + Vec3f(spec, spec, spec));
+        result.lightOpen += term;
+        if (lit) result.lightSeen += term;
     }
-    return {color, albedo};
+    result.color = result.ambientSeen + result.lightSeen;
+    return result;
 }
 
 } // namespace hamilton::render

@@ -65,8 +65,13 @@
 namespace hamilton::render {
 
 struct ShadeResult {
-    Vec3f color;    ///< linear RGB, not premultiplied
+    Vec3f color;    ///< linear RGB, not premultiplied: ambientSeen + lightSeen
     Vec3f albedo;
+    /// The two stochastic terms of color, each as the occlusion rays saw it (seen) and
+    /// as it would be with every ray open (open), from the same directions: the ambient
+    /// (sky or AO) term and the sum of the lights' terms. seen / open is a visibility in
+    /// [0, 1] free of albedo and shading, which the denoiser (denoise.h) filters.
+    Vec3f ambientOpen, ambientSeen, lightOpen, lightSeen;
 };
 
 /// Counts of secondary rays (per thread, summed by the renderer).
@@ -98,6 +103,13 @@ public:
                       const Occlusion* traced = nullptr) const;
 
     std::size_t lightCount() const { return mLights.size(); }
+    /// Sky or AO rays per hit.
+    int aoRays() const { return mAoRays; }
+    /// Shadow rays per hit over every light (a hard light traces one).
+    int shadowRaysPerHit() const
+    {
+        return mShadows ? int(mHardLights) + int(mLights.size() - mHardLights) * mShadowSamples : 0;
+    }
 
     /// The slots of occlusionRays: shadow_samples per light, then the sky or AO rays.
     std::size_t occlusionSlots() const { return mLights.size() * std::size_t(mShadowSamples) + std::size_t(mAoRays); }
