@@ -128,6 +128,11 @@ target_link_libraries(hamilton_render PUBLIC hamilton_fractal hamilton_image
 # formed from its separate multiplies and adds (GCC contracts vector expressions).
 set_source_files_properties(${CMAKE_SOURCE_DIR}/src/render/direct.cpp PROPERTIES
   COMPILE_OPTIONS "-ffp-contract=off")
+# The denoiser's row loops hold float compares (max, the floor of its exp): GCC
+# vectorises them only when it may assume no FP trap is observed. It changes no result
+# (no FP exceptions are ever enabled); the loops are 3× faster.
+set_source_files_properties(${CMAKE_SOURCE_DIR}/src/render/denoise.cpp PROPERTIES
+  COMPILE_OPTIONS "-fno-trapping-math")
 
 hamilton_library(hamilton_image image)
 target_link_libraries(hamilton_image PUBLIC hamilton_util PRIVATE OpenEXR::OpenEXR ${CMAKE_DL_LIBS})

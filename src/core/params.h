@@ -21,7 +21,7 @@ enum class TrapShape { Point, Plane };         ///< material.trap_shape
 enum class ViewTransform { Standard, Filmic }; ///< output.view: plain sRGB or a filmic tone curve
 enum class PixelFilter { Box, BlackmanHarris }; ///< render.filter
 /// output.layers: the EXR layers, in the file's order (bits of OutputSettings::layers).
-enum class ExrLayer { Rgba, Z, N, P, Albedo, Iterations, Count };
+enum class ExrLayer { Rgba, Z, N, P, Albedo, Iterations, Raw, Count }; ///< Raw: only in denoised frames
 constexpr unsigned kAllExrLayers = (1u << int(ExrLayer::Count)) - 1;
 
 /// The fractal: a 3D slice of the 4D quaternion Julia set of c.
@@ -123,6 +123,10 @@ struct RenderSettings {
     double adaptiveThreshold = 0.0;         ///< adaptive sampling threshold (luminance); 0: off
     int maxSamples = 64;                    ///< adaptive sampling cap, samples per pixel
     PixelFilter filter = PixelFilter::Box;
+    /// Filter the sky's and the soft lights' visibility after sampling (render/denoise.h);
+    /// false: the raw estimate. Off by default (a reference render); the shipped scenes
+    /// turn it on.
+    bool denoise = false;
 };
 
 struct OutputSettings {

@@ -119,7 +119,8 @@ const EnumTable& exrLayerNames()
                               {"n", int(ExrLayer::N)},
                               {"p", int(ExrLayer::P)},
                               {"albedo", int(ExrLayer::Albedo)},
-                              {"iterations", int(ExrLayer::Iterations)}}};
+                              {"iterations", int(ExrLayer::Iterations)},
+                              {"raw", int(ExrLayer::Raw)}}};
     return t;
 }
 const EnumTable& pixelFilterNames()
@@ -340,6 +341,10 @@ const std::vector<ParamInfo>& sceneParameters()
          nullptr, HAMILTON_INT(p.render.maxSamples)},
         {"render", "filter", T::Enum, "", "pixel filter: box (1 pixel) or blackman-harris (1.5 pixels)", 0, 0,
          &pixelFilterNames(), nullptr, HAMILTON_ENUM(p.render.filter, PixelFilter, pixelFilterNames)},
+        {"render", "denoise", T::Bool, "",
+         "filter the sky's and the soft lights' visibility (not the colour), guided by normals and positions; "
+         "the EXR keeps the raw beauty as its raw layer",
+         0, 1, nullptr, nullptr, HAMILTON_BOOL(p.render.denoise)},
         // [output]
         {"output", "image", T::String, "path", "frame pattern (# per digit or %04d; .exr, .png, .jpg, .tif, .hdr, ...), relative to the scene",
          0, 0, nullptr, nullptr, HAMILTON_STRING(p.output.image)},

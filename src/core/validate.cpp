@@ -99,7 +99,8 @@ std::optional<Problem> outputProblem(const OutputSettings& o)
             return problem("output.compression", "expected a zlib level 1 to 9 after \"" + name + ":\", got \"" +
                                                      text + "\"");
     }
-    const unsigned floatLayers = kAllExrLayers & ~((1u << int(ExrLayer::Rgba)) | (1u << int(ExrLayer::Albedo)));
+    const unsigned floatLayers = kAllExrLayers & ~((1u << int(ExrLayer::Rgba)) | (1u << int(ExrLayer::Albedo)) |
+                                                  (1u << int(ExrLayer::Raw)));
     if (std::find(lossy.begin(), lossy.end(), name) != lossy.end() && (o.layers & floatLayers))
         return Problem{{"output.compression", "output.layers"},
                        "output.compression: \"" + name +

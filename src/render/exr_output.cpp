@@ -25,7 +25,7 @@ namespace {
 bool isHalfChannel(int c)
 {
     return c <= int(Channel::A) || c == int(Channel::AlbedoR) || c == int(Channel::AlbedoG) ||
-           c == int(Channel::AlbedoB);
+           c == int(Channel::AlbedoB) || c >= int(Channel::RawR);
 }
 
 /// The layer a channel belongs to (output.layers).
@@ -36,7 +36,8 @@ ExrLayer layerOf(int c)
     if (c <= int(Channel::NZ)) return ExrLayer::N;
     if (c <= int(Channel::PZ)) return ExrLayer::P;
     if (c <= int(Channel::AlbedoB)) return ExrLayer::Albedo;
-    return ExrLayer::Iterations;
+    if (c == int(Channel::Iterations)) return ExrLayer::Iterations;
+    return ExrLayer::Raw;
 }
 
 /// The channels a file holds (output.layers, in Channel order). The float channels
@@ -129,8 +130,9 @@ struct ExrStream::Impl {
 
 ExrStream::ExrStream(const std::string& path, int width, int height, const OutputSettings& output,
                      const std::vector<std::pair<std::string, std::string>>& stringAttributes, int frame,
-                     const std::vector<std::pair<std::string, int>>& lateAttributes, ExrScratch* scratch)
-    : mImpl(std::make_unique<Impl>(output.layers, scratch))
+                     const std::vector<std::pair<std::string, int>>& lateAttributes, ExrScratch* scratch,
+                     bool denoised)
+    : mImpl(std::make_unique<Impl>(denoised ? output.layers : output.layers & ~(1u << int(ExrLayer::Raw)), scratch))
 {
     if (width <= 0 || height <= 0) throw ValueError("writeExr: empty framebuffer for " + path);
     if (mImpl->layout.channels.empty()) throw ValueError("writeExr: no layers to write to " + path);
@@ -166,7 +168,7 @@ void writeExr(const std::string& path, const Framebuffer& fb, const OutputSettin
               ExrScratch* scratch)
 {
     if (fb.width <= 0 || fb.height <= 0) throw ValueError("writeExr: empty framebuffer for " + path);
-    ExrStream stream(path, fb.width, fb.height, output, stringAttributes, frame, {}, scratch);
+    ExrStream stream(path, fb.width, fb.height, output, stringAttributes, frame, {}, scratch, fb.denoised);
     stream.write(fb, 0);
     stream.finish();
 }
@@ -180,7 +182,8 @@ void writeExr(const std::string& path, const Framebuffer& fb,
 
 std::size_t exrPixelBytes()
 {
-    static const std::size_t bytes = NativeLayout(kAllExrLayers).pixelBytes; // every layer: an upper bound
+    // Every layer but the raw one (denoisePixelBytes counts it): an upper bound.
+    static const std::size_t bytes = NativeLayout(kAllExrLayers & ~(1u << int(ExrLayer::Raw))).pixelBytes;
     return bytes;
 }
 

@@ -26,7 +26,8 @@ struct ExrScratch {
 
 /// Writes `fb` to `path` as one EXR (written to a temporary beside it and renamed):
 /// ZIP compression; R,G,B,A half (premultiplied); Z, N.X/Y/Z, P.X/Y/Z, iterations.Y
-/// float; albedo.R/G/B half (a color). `frame` is stored as the int attribute
+/// float; albedo.R/G/B half (a color); raw.R/G/B half (the beauty before the denoiser,
+/// only when fb.denoised). `frame` is stored as the int attribute
 /// "hamilton:frame", each (key, value) as the string attribute "hamilton:<key>".
 /// Compression runs on as many threads as TBB may use. `scratch` (may be null) is
 /// reused between calls. Throws IoError when the file cannot be written.
@@ -47,12 +48,14 @@ void writeExr(const std::string& path, const Framebuffer& fb, const OutputSettin
 /// attributes "hamilton:<key>" known only at the end (the render's time): the
 /// header holds `width` spaces for each, and finish() writes the value there,
 /// right-aligned. The pixels are writeExr's of the whole frame, bit for bit (the
-/// same conversion per channel; writeExr is one band). Throws as writeExr.
+/// same conversion per channel; writeExr is one band). The raw layer is written only
+/// for a `denoised` frame (Framebuffer::denoised). Throws as writeExr.
 class ExrStream {
 public:
     ExrStream(const std::string& path, int width, int height, const OutputSettings& output,
               const std::vector<std::pair<std::string, std::string>>& stringAttributes, int frame,
-              const std::vector<std::pair<std::string, int>>& lateAttributes = {}, ExrScratch* scratch = nullptr);
+              const std::vector<std::pair<std::string, int>>& lateAttributes = {}, ExrScratch* scratch = nullptr,
+              bool denoised = false);
     ~ExrStream();
     ExrStream(const ExrStream&) = delete;
     ExrStream& operator=(const ExrStream&) = delete;

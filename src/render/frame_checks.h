@@ -19,18 +19,20 @@ inline constexpr int kStreamBandRows = 64;
 
 /// Whether a batch streams the frame a band of rows at a time to a file of `format`
 /// (checkFrameOutput's): the file is EXR (every layer), no preview is made from the
-/// frame (`withPreview` false) and there are no adaptive rounds (they read the
-/// whole frame).
+/// frame (`withPreview` false), there are no adaptive rounds and no denoiser (they
+/// read the whole frame).
 bool isStreamedFrame(const FrameParams& params, const image::FrameFormat& format, bool withPreview);
 
 /// Bytes a width × height frame holds at its peak: the framebuffer's float
 /// planes and the interleaved EXR buffer they are written through, plus the
-/// per-pixel sums adaptive sampling keeps when `adaptive` (renderer.h); for a
-/// `streamed` frame, those of one band of kStreamBandRows rows.
-std::size_t frameMemoryBytes(int width, int height, bool adaptive = false, bool streamed = false);
+/// per-pixel sums adaptive sampling keeps when `adaptive` (renderer.h) and the
+/// denoiser's planes when `denoised` (denoise.h); for a `streamed` frame, those of
+/// one band of kStreamBandRows rows.
+std::size_t frameMemoryBytes(int width, int height, bool adaptive = false, bool streamed = false,
+                             bool denoised = false);
 
 /// Throws ResourceError when frameMemoryBytes(render.width, render.height,
-/// adaptive sampling on, `streamed`) exceeds the memory limit (volume.memory_limit,
+/// adaptive sampling on, `streamed`, render.denoise) exceeds the memory limit (volume.memory_limit,
 /// or half the physical memory: fractal::memoryLimitBytes), naming both in GiB.
 void checkFrameMemory(const FrameParams& params, bool streamed = false);
 

@@ -17,6 +17,7 @@ Framebuffer::Framebuffer(int width_, int height_, Uninitialised) : width(width_)
 
 void Framebuffer::reshape(int width_, int height_, Uninitialised)
 {
+    denoised = false;
     width = width_;
     height = height_;
     for (int c = 0; c < kChannelCount; ++c) planes[c].resize(pixelCount()); // default-init: no fill
@@ -24,8 +25,9 @@ void Framebuffer::reshape(int width_, int height_, Uninitialised)
 
 bool Framebuffer::isIdentical(const Framebuffer& other) const
 {
-    if (width != other.width || height != other.height) return false;
-    for (int c = 0; c < kChannelCount; ++c)
+    if (width != other.width || height != other.height || denoised != other.denoised) return false;
+    const int channels = denoised ? kChannelCount : kFrameChannelCount; // raw planes: unspecified unless denoised
+    for (int c = 0; c < channels; ++c)
         if (planes[c].size() != other.planes[c].size() ||
             std::memcmp(planes[c].data(), other.planes[c].data(), planes[c].size() * sizeof(float)) != 0)
             return false;

@@ -24,15 +24,19 @@ enum class Channel : int {
     PX, PY, PZ,          ///< world-space position, world units (0 on background)
     AlbedoR, AlbedoG, AlbedoB, ///< surface color before lighting (0 on background)
     Iterations,          ///< smooth escape count at the hit (0 on background)
+    RawR, RawG, RawB,    ///< the beauty before the denoiser (render.denoise; Framebuffer::denoised)
     Count
 };
 
 constexpr int kChannelCount = int(Channel::Count);
+/// The channels every frame holds: all but the raw ones, which only a denoised frame
+/// has (Framebuffer::denoised).
+constexpr int kFrameChannelCount = int(Channel::RawR);
 
 /// EXR channel names, indexed by Channel.
 constexpr std::array<const char*, kChannelCount> kChannelNames = {
     "R", "G", "B", "A", "Z", "N.X", "N.Y", "N.Z", "P.X", "P.Y", "P.Z",
-    "albedo.R", "albedo.G", "albedo.B", "iterations.Y"};
+    "albedo.R", "albedo.G", "albedo.B", "iterations.Y", "raw.R", "raw.G", "raw.B"};
 
 /// Z of background pixels: the largest finite float (world units), so that depth
 /// compositing treats the background as infinitely far and no NaN/inf enters a file.
@@ -73,6 +77,9 @@ struct Framebuffer {
     int width = 0;
     int height = 0;
     std::array<Plane, kChannelCount> planes;
+    /// Whether the denoiser rewrote R, G, B (denoise.h): the raw planes then hold the
+    /// beauty before it; otherwise their values are unspecified and no file holds them.
+    bool denoised = false;
 
     /// Tag for the constructor that leaves the planes uninitialised.
     struct Uninitialised {};
@@ -95,7 +102,8 @@ struct Framebuffer {
     Plane& plane(Channel c) { return planes[int(c)]; }
     const Plane& plane(Channel c) const { return planes[int(c)]; }
 
-    /// Bitwise equality of every plane (the thread-count determinism test).
+    /// Bitwise equality of every plane (the raw ones where both are denoised), the
+    /// thread-count determinism test.
     bool isIdentical(const Framebuffer& other) const;
 };
 

@@ -8,6 +8,7 @@
 #include "fractal/volume.h"
 #include "render/accelerator.h"
 #include "render/camera.h"
+#include "render/denoise.h"
 #include "render/direct.h"
 #include "render/sampling.h"
 #include "render/shading.h"
@@ -48,13 +49,15 @@ struct TileStats {
 /// Sums over the samples of one pixel, for its framebuffer values.
 struct PixelSum {
     Vec3f rgb, normal, position, albedo;
+    /// The stochastic terms' sums (ShadeResult), for the denoiser.
+    Vec3f ambientOpen, ambientSeen, lightOpen, lightSeen;
     float iterations = 0, zMin = kFarDepth;
     int hits = 0;
     int count = 0;          ///< samples taken
     float lum = 0, lum2 = 0; ///< Σ Y and Σ Y² of the samples' luminance clamped to [0, 1] (adaptive)
 };
 
-/// Every pixel's sums while adaptive sampling is on (72 bytes a pixel, 150 MB at
+/// Every pixel's sums while adaptive sampling is on (120 bytes a pixel, 249 MB at
 /// 1920×1080), uninitialised: the first pass writes every pixel's, so the pages are
 /// first touched by the tiles, in parallel, instead of constructed on one thread
 /// (which had cost 3.6 % of the classic still's CPU time, and its wall time twice).
@@ -124,6 +127,10 @@ struct FrameJob {
     float exposureScale; ///< 2^exposure
     /// A coloured render.background is opaque: A = 1 where it shows (isOpaqueBackground).
     bool opaqueBackground;
+    /// render.denoise: each pixel's stochastic terms (denoise.h), else null.
+    VisibilityPlanes* visibility;
+    /// The visibility rays per hit of each term (ambient, lights), for their variance.
+    float raysPerHit[VisibilityPlanes::kTerms];
 
     /// Adds samples [k0, k1) to the pixels of [x0, x1) × [y0, y1) whose `wanted` flag
     /// is set (an adaptive round), one ray at a time, and rewrites their values.
@@ -178,6 +185,8 @@ private:
     }
     /// Writes the averages of a pixel's samples to its framebuffer values.
     void writePixel(std::size_t i, const PixelSum& sum) const;
+    /// Writes a pixel's stochastic terms to the visibility planes (render.denoise).
+    void writeVisibility(std::size_t i, const PixelSum& sum) const;
 };
 
 void FrameJob::renderTile(Tracer::Context& ctx, int x0, int y0, int x1, int y1, TileStats* ts) const
@@ -337,6 +346,10 @@ void FrameJob::addSample(Tracer::Context& ctx, const Run& run, bool fromRun, std
     }
     ++sum->hits;
     sum->rgb += shaded.color;
+    sum->ambientOpen += shaded.ambientOpen;
+    sum->ambientSeen += shaded.ambientSeen;
+    sum->lightOpen += shaded.lightOpen;
+    sum->lightSeen += shaded.lightSeen;
     sum->albedo += shaded.albedo;
     sum->normal += hit.normal;
     sum->position += hit.position;
@@ -416,7 +429,26 @@ void FrameJob::writePixel(std::size_t i, const PixelSum& sum) const
         fb.plane(Channel::Iterations)[i] = sum.iterations * invH;
     } else {
         fb.plane(Channel::Z)[i] = kFarDepth;
-        for (int c = int(Channel::NX); c < kChannelCount; ++c) fb.planes[c][i] = 0.0f;
+        for (int c = int(Channel::NX); c <= int(Channel::Iterations); ++c) fb.planes[c][i] = 0.0f;
+    }
+    if (visibility) writeVisibility(i, sum);
+}
+
+void FrameJob::writeVisibility(std::size_t i, const PixelSum& sum) const
+{
+    const float invN = 1.0f / float(sum.count);
+    const Vec3f open[VisibilityPlanes::kTerms] = {sum.ambientOpen, sum.lightOpen};
+    const Vec3f seen[VisibilityPlanes::kTerms] = {sum.ambientSeen, sum.lightSeen};
+    const auto luminance = [](const Vec3f& c) { return 0.2126f * c.x + 0.7152f * c.y + 0.0722f * c.z; };
+    for (int t = 0; t < VisibilityPlanes::kTerms; ++t) {
+        for (int c = 0; c < 3; ++c) visibility->open[t][c][i] = open[t][c] * invN;
+        const float yOpen = luminance(open[t]);
+        const float v = yOpen > 0 ? std::clamp(luminance(seen[t]) / yOpen, 0.0f, 1.0f) : 1.0f;
+        visibility->visibility[t][i] = v;
+        // The binomial variance of the pixel's K rays (denoise.h), kept off 0 and 1.
+        const float k = float(sum.hits) * raysPerHit[t];
+        const float m = (k * v + 0.5f) / (k + 1.0f);
+        visibility->variance[t][i] = k > 0 ? m * (1.0f - m) / k : 0.0f;
     }
 }
 
@@ -563,6 +595,11 @@ public:
         }
         const bool adaptive = usesAdaptiveSampling(rs);
         if (adaptive) mSums = std::make_unique<PixelSums>(fb.pixelCount());
+        if (rs.denoise) {
+            if (sink) throw ValueError("renderFrameBands: the denoiser needs the whole frame (renderFrameInto)");
+            mVisibility = std::make_unique<VisibilityPlanes>();
+            mVisibility->reshape(rs.width, rs.height);
+        }
         mTilesX = (rs.width + kTileSize - 1) / kTileSize;
         mTileCount = mTilesX * ((rs.height + kTileSize - 1) / kTileSize);
         // Adaptive rounds after the first pass: [m, min(2m, max_samples)) for m = n, 2n, …
@@ -576,9 +613,15 @@ public:
         FrameJob job{mParams, mCamera, *mTracer.tracer, mRefiner.get(), mShader,
                      dynamic_cast<const Accelerator*>(mTracer.tracer), mFb, 0, isCameraInside(), mStats != nullptr,
                      mSums.get(), float(std::exp2(mParams.render.exposure)),
-                     isOpaqueBackground(mParams.render)};
+                     isOpaqueBackground(mParams.render), mVisibility.get(),
+                     {float(mShader.aoRays()), float(mShader.shadowRaysPerHit())}};
         firstPass(job);
         adaptiveRounds(job);
+        if (mVisibility) {
+            const float pixelSize = float(2.0 * std::tan(0.5 * mParams.camera.fov * M_PI / 180.0) /
+                                          double(mParams.render.height));
+            denoiseFrame(mFb, *mVisibility, pixelSize, job.exposureScale);
+        }
         if (mStats) collectStats();
     }
 
@@ -722,6 +765,7 @@ private:
     int mRowsPerBand = 0;
     std::unique_ptr<DirectTracer> mRefiner; ///< refines volume hits on the analytic estimate (render.refine)
     std::unique_ptr<PixelSums> mSums;       ///< adaptive sampling's per-pixel sums
+    std::unique_ptr<VisibilityPlanes> mVisibility; ///< render.denoise: the stochastic terms
     int mTilesX = 0, mTileCount = 0;
     std::vector<std::pair<int, int>> mRounds; ///< the adaptive rounds' sample ranges [m, m')
     std::vector<char> mWanted;              ///< the pixels the current adaptive round adds samples to

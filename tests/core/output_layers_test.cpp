@@ -23,7 +23,7 @@ TEST(OutputLayers, DefaultIsEveryLayerAndRle)
     EXPECT_EQ(s.base.output.layers, kAllExrLayers);
     EXPECT_EQ(s.base.output.compression, "rle");
     const std::string toml = toToml(s);
-    EXPECT_NE(toml.find("layers = [\"rgba\", \"z\", \"n\", \"p\", \"albedo\", \"iterations\"]\n"), std::string::npos)
+    EXPECT_NE(toml.find("layers = [\"rgba\", \"z\", \"n\", \"p\", \"albedo\", \"iterations\", \"raw\"]\n"), std::string::npos)
         << toml;
     EXPECT_NE(toml.find("compression = \"rle\"\n"), std::string::npos) << toml;
 }
@@ -61,14 +61,14 @@ TEST(OutputLayers, BadNamesAreRefusedWithTheirPosition)
 {
     EXPECT_EQ(errorOf("[output]\nlayers = [\"rgba\", \"albdo\"]\n"),
               "scene.toml:2:19: output.layers: unknown name \"albdo\", expected one of \"rgba\", \"z\", \"n\", \"p\", "
-              "\"albedo\", \"iterations\"; did you mean \"albedo\"?");
+              "\"albedo\", \"iterations\", \"raw\"; did you mean \"albedo\"?");
     EXPECT_EQ(errorOf("[output]\nlayers = [\"z\", \"z\"]\n"), "scene.toml:2:16: output.layers: \"z\" is listed twice");
     EXPECT_EQ(errorOf("[output]\nlayers = []\n"),
               "scene.toml:2:10: output.layers: expected at least one of \"rgba\", \"z\", \"n\", \"p\", \"albedo\", "
-              "\"iterations\", got []");
+              "\"iterations\", \"raw\", got []");
     EXPECT_EQ(errorOf("[output]\nlayers = \"rgba\"\n"),
               "scene.toml:2:10: output.layers: expected an array of names from \"rgba\", \"z\", \"n\", \"p\", "
-              "\"albedo\", \"iterations\", got a string");
+              "\"albedo\", \"iterations\", \"raw\", got a string");
     EXPECT_EQ(errorOf("", {"output.layers=[\"rgb\"]"}).rfind("--set output.layers=[\"rgb\"]: output.layers: unknown "
                                                             "name \"rgb\"",
                                                             0),

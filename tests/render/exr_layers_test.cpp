@@ -87,7 +87,7 @@ TEST(ExrLayers, SubsetHasExactlyItsChannelsAndTheSamePixels)
     const std::string dir = outputDir();
     writeExr(dir + "/all.exr", frame(), OutputSettings{}, {}, 1);
     const Channels all = readChannels(dir + "/all.exr");
-    ASSERT_EQ(all.names.size(), std::size_t(kChannelCount));
+    ASSERT_EQ(all.names.size(), std::size_t(kFrameChannelCount)); // no raw layer: not denoised
 
     struct Case {
         unsigned layers;
@@ -130,8 +130,8 @@ TEST(ExrLayers, EachLosslessCompressionRoundTripsBitwise)
         const Channels back = readChannels(path);
         const std::string name = std::string(compression).substr(0, std::string(compression).find(':'));
         EXPECT_EQ(back.compression.substr(0, back.compression.find(':')), name) << compression;
-        ASSERT_EQ(back.names.size(), std::size_t(kChannelCount)) << compression;
-        for (int c = 0; c < kChannelCount; ++c) {
+        ASSERT_EQ(back.names.size(), std::size_t(kFrameChannelCount)) << compression;
+        for (int c = 0; c < kFrameChannelCount; ++c) {
             const bool half = back.types.at(kChannelNames[c]) == OIIO::TypeDesc::HALF;
             std::vector<float> expected;
             for (float v : fb.planes[c]) expected.push_back(half ? float(Imath::half(v)) : v);

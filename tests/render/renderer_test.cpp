@@ -66,7 +66,7 @@ TEST(Exr, ChannelsTypesCompressionAndAttributes)
     const OIIO::ImageSpec& spec = in->spec();
     EXPECT_EQ(spec.width, 40);
     EXPECT_EQ(spec.height, 30);
-    ASSERT_EQ(spec.nchannels, kChannelCount);
+    ASSERT_EQ(spec.nchannels, kFrameChannelCount); // no raw layer: not denoised
     std::map<std::string, OIIO::TypeDesc> types;
     for (int c = 0; c < spec.nchannels; ++c) types[spec.channelnames[c]] = spec.channelformat(c);
     for (const char* name : {"R", "G", "B", "A", "albedo.R", "albedo.G", "albedo.B"})
@@ -126,7 +126,7 @@ TEST(Renderer, BandsHoldTheWholeFramesPixelsBitForBit)
             EXPECT_EQ(y0, nextRow);
             EXPECT_EQ(b.width, p.render.width);
             EXPECT_EQ(b.height, std::min(expected, p.render.height - y0));
-            for (int c = 0; c < kChannelCount; ++c)
+            for (int c = 0; c < kFrameChannelCount; ++c)
                 for (int y = 0; y < b.height; ++y)
                     for (int x = 0; x < b.width; ++x)
                         assembled.planes[c][assembled.index(x, y0 + y)] = b.planes[c][b.index(x, y)];

@@ -235,7 +235,7 @@ TEST(Exposure, ScalesTheBeautyOnly)
     for (std::size_t i = 0; i < a.pixelCount(); ++i) {
         for (Channel c : {Channel::R, Channel::G, Channel::B})
             ASSERT_NEAR(b.plane(c)[i], a.plane(c)[i] * scale, 1e-6f * (1 + a.plane(c)[i]));
-        for (int c = int(Channel::A); c < kChannelCount; ++c) ASSERT_EQ(a.planes[c][i], b.planes[c][i]);
+        for (int c = int(Channel::A); c < kFrameChannelCount; ++c) ASSERT_EQ(a.planes[c][i], b.planes[c][i]);
     }
 }
 
