@@ -63,11 +63,11 @@ inline float normalWeight(float c)
 
 /// One set of the filter's planes: each term's visibility and its variance.
 struct Layer {
-    std::array<Plane, kTerms> v, var;
+    std::array<ScratchPlane, kTerms> v, var;
     void resize(std::size_t n)
     {
-        for (Plane& p : v) p.resize(n);
-        for (Plane& p : var) p.resize(n);
+        for (ScratchPlane& p : v) p.resize(n);
+        for (ScratchPlane& p : var) p.resize(n);
     }
 };
 
@@ -201,7 +201,7 @@ void VisibilityPlanes::reshape(int width_, int height_)
     height = height_;
     const std::size_t n = pixelCount();
     for (int t = 0; t < kTerms; ++t) {
-        for (Plane& p : open[t]) p.resize(n);
+        for (ScratchPlane& p : open[t]) p.resize(n);
         visibility[t].resize(n);
         variance[t].resize(n);
     }

@@ -54,8 +54,8 @@ namespace hamilton::render {
 struct VisibilityPlanes {
     static constexpr int kTerms = 2; ///< 0: ambient (sky or AO), 1: lights
     int width = 0, height = 0;
-    std::array<std::array<Plane, 3>, kTerms> open;
-    std::array<Plane, kTerms> visibility, variance;
+    std::array<std::array<ScratchPlane, 3>, kTerms> open;
+    std::array<ScratchPlane, kTerms> visibility, variance;
 
     /// Planes of width × height with unspecified values (the renderer writes every pixel).
     void reshape(int width_, int height_);

@@ -45,18 +45,28 @@ constexpr float kFarDepth = std::numeric_limits<float>::max();
 /// An allocator that default-initialises (leaves floats uninitialised), so that a
 /// renderer can allocate a frame's planes and let its tiles write (and fault in) the
 /// pages in parallel, once, instead of zeroing 60 bytes per pixel serially first;
-/// large planes come on huge pages (memory.h).
-template <typename T>
+/// large planes come on huge pages (memory.h) unless `HugePages` is false.
+template <typename T, bool HugePages = true>
 struct DefaultInitAllocator : std::allocator<T> {
     template <typename U>
     struct rebind {
-        using other = DefaultInitAllocator<U>;
+        using other = DefaultInitAllocator<U, HugePages>;
     };
     DefaultInitAllocator() = default;
     template <typename U>
-    DefaultInitAllocator(const DefaultInitAllocator<U>&) noexcept {}
-    T* allocate(std::size_t n) { return static_cast<T*>(allocateLarge(n * sizeof(T))); }
-    void deallocate(T* p, std::size_t) noexcept { freeLarge(p); }
+    DefaultInitAllocator(const DefaultInitAllocator<U, HugePages>&) noexcept {}
+    T* allocate(std::size_t n)
+    {
+        if (HugePages) return static_cast<T*>(allocateLarge(n * sizeof(T)));
+        return std::allocator<T>::allocate(n);
+    }
+    void deallocate(T* p, std::size_t n) noexcept
+    {
+        if (HugePages)
+            freeLarge(p);
+        else
+            std::allocator<T>::deallocate(p, n);
+    }
     template <typename U>
     void construct(U* p) noexcept
     {
@@ -71,6 +81,11 @@ struct DefaultInitAllocator : std::allocator<T> {
 
 /// One channel: width × height floats, row-major, row 0 at the top.
 using Plane = std::vector<float, DefaultInitAllocator<float>>;
+/// A plane on ordinary pages: for scratch planes that live a few milliseconds, whose
+/// huge pages the kernel compacts memory for on first touch (THP "madvise" defrag: the
+/// denoiser's planes on huge pages cost 1.0 s of system time at 1920×1080, on
+/// ordinary pages a tenth of it).
+using ScratchPlane = std::vector<float, DefaultInitAllocator<float, false>>;
 
 /// A width × height image of kChannelCount float planes.
 struct Framebuffer {

@@ -49,15 +49,17 @@ struct TileStats {
 /// Sums over the samples of one pixel, for its framebuffer values.
 struct PixelSum {
     Vec3f rgb, normal, position, albedo;
-    /// The stochastic terms' sums (ShadeResult), for the denoiser.
-    Vec3f ambientOpen, ambientSeen, lightOpen, lightSeen;
+    /// The stochastic terms' sums (ShadeResult), for the denoiser: open RGB, seen as
+    /// luminance (the denoiser's visibility is Y(seen) / Y(open)).
+    Vec3f ambientOpen, lightOpen;
+    float ambientSeen = 0, lightSeen = 0;
     float iterations = 0, zMin = kFarDepth;
     int hits = 0;
     int count = 0;          ///< samples taken
     float lum = 0, lum2 = 0; ///< Σ Y and Σ Y² of the samples' luminance clamped to [0, 1] (adaptive)
 };
 
-/// Every pixel's sums while adaptive sampling is on (120 bytes a pixel, 249 MB at
+/// Every pixel's sums while adaptive sampling is on (104 bytes a pixel, 216 MB at
 /// 1920×1080), uninitialised: the first pass writes every pixel's, so the pages are
 /// first touched by the tiles, in parallel, instead of constructed on one thread
 /// (which had cost 3.6 % of the classic still's CPU time, and its wall time twice).
@@ -80,6 +82,9 @@ private:
     std::size_t mSize;
 };
 
+/// Rec. 709 luminance of linear RGB.
+inline float luminance(const Vec3f& c) { return 0.2126f * c.x + 0.7152f * c.y + 0.0722f * c.z; }
+
 /// The adaptive criterion's measure of a sample, in display terms: √Y of its Rec. 709
 /// luminance clamped to [0, 1] (a highlight above 1 is as converged as white). The
 /// square root is close to the display's encoding (sRGB is about Y^(1/2.2)), so an
@@ -87,7 +92,7 @@ private:
 /// more in a dark hollow than in a highlight, and the dark parts get the samples.
 inline float sampleLuminance(const Vec3f& c)
 {
-    return std::sqrt(std::clamp(0.2126f * c.x + 0.7152f * c.y + 0.0722f * c.z, 0.0f, 1.0f));
+    return std::sqrt(std::clamp(luminance(c), 0.0f, 1.0f));
 }
 
 /// The samples of a run of up to kRun pixels of a row, traced in packets: slot
@@ -346,10 +351,12 @@ void FrameJob::addSample(Tracer::Context& ctx, const Run& run, bool fromRun, std
     }
     ++sum->hits;
     sum->rgb += shaded.color;
-    sum->ambientOpen += shaded.ambientOpen;
-    sum->ambientSeen += shaded.ambientSeen;
-    sum->lightOpen += shaded.lightOpen;
-    sum->lightSeen += shaded.lightSeen;
+    if (visibility) {
+        sum->ambientOpen += shaded.ambientOpen;
+        sum->ambientSeen += luminance(shaded.ambientSeen);
+        sum->lightOpen += shaded.lightOpen;
+        sum->lightSeen += luminance(shaded.lightSeen);
+    }
     sum->albedo += shaded.albedo;
     sum->normal += hit.normal;
     sum->position += hit.position;
@@ -438,12 +445,11 @@ void FrameJob::writeVisibility(std::size_t i, const PixelSum& sum) const
 {
     const float invN = 1.0f / float(sum.count);
     const Vec3f open[VisibilityPlanes::kTerms] = {sum.ambientOpen, sum.lightOpen};
-    const Vec3f seen[VisibilityPlanes::kTerms] = {sum.ambientSeen, sum.lightSeen};
-    const auto luminance = [](const Vec3f& c) { return 0.2126f * c.x + 0.7152f * c.y + 0.0722f * c.z; };
+    const float seen[VisibilityPlanes::kTerms] = {sum.ambientSeen, sum.lightSeen};
     for (int t = 0; t < VisibilityPlanes::kTerms; ++t) {
         for (int c = 0; c < 3; ++c) visibility->open[t][c][i] = open[t][c] * invN;
         const float yOpen = luminance(open[t]);
-        const float v = yOpen > 0 ? std::clamp(luminance(seen[t]) / yOpen, 0.0f, 1.0f) : 1.0f;
+        const float v = yOpen > 0 ? std::clamp(seen[t] / yOpen, 0.0f, 1.0f) : 1.0f;
         visibility->visibility[t][i] = v;
         // The binomial variance of the pixel's K rays (denoise.h), kept off 0 and 1.
         const float k = float(sum.hits) * raysPerHit[t];
@@ -618,6 +624,7 @@ public:
         firstPass(job);
         adaptiveRounds(job);
         if (mVisibility) {
+            mSums.reset(); // the rounds are done: its memory goes before the denoiser's comes
             const float pixelSize = float(2.0 * std::tan(0.5 * mParams.camera.fov * M_PI / 180.0) /
                                           double(mParams.render.height));
             denoiseFrame(mFb, *mVisibility, pixelSize, job.exposureScale);
