@@ -4,7 +4,7 @@
 # what is kept on failure, and tools/update_golden.sh to regenerate the reference).
 #
 # Why these thresholds. The renderer is deterministic (every random number derives
-# from frame, pixel and sample; no stochastic feature is on in this scene), so on the
+# from the seed, pixel and sample; the denoiser is deterministic too), so on the
 # machine and build that made the reference the output is bitwise identical, at any
 # thread count. The thresholds absorb what another compiler, libm or CPU may change
 # (FMA contraction, SIMD width, exp/log rounding): a few ulps in a hit distance, which
@@ -28,7 +28,8 @@ set -euo pipefail
 source "$2/tests/golden/golden_lib.sh"
 golden_begin "$1" "$2" "$3" turntable-f20
 
-# Layout: same size and the same 15 channels (R,G,B,A, Z, N, P, albedo, iterations),
+# Layout: same size and the same 18 channels (R,G,B,A, Z, N, P, albedo, iterations, and
+# raw: the shipped scenes are denoised),
 # none NaN where the reference is finite; no value threshold (1e39 exceeds even the
 # background depth, the largest float 3.4e38).
 golden_compare layout "" --fail 1e39 --warn 1e39 --no-ssim
