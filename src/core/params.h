@@ -23,6 +23,9 @@ enum class PixelFilter { Box, BlackmanHarris }; ///< render.filter
 /// output.layers: the EXR layers, in the file's order (bits of OutputSettings::layers).
 enum class ExrLayer { Rgba, Z, N, P, Albedo, Iterations, Count };
 constexpr unsigned kAllExrLayers = (1u << int(ExrLayer::Count)) - 1;
+/// output.grids: the grids of a .vdb file, in the file's order (bits of OutputSettings::grids).
+enum class VdbGrid { Surface, Density, Iterations, OrbitTrap, Count };
+constexpr unsigned kAllVdbGrids = (1u << int(VdbGrid::Count)) - 1;
 
 /// The fractal: a 3D slice of the 4D quaternion Julia set of c.
 struct FractalParams {
@@ -133,7 +136,11 @@ struct OutputSettings {
     ViewTransform view = ViewTransform::Standard; ///< 8- and 16-bit outputs only
     unsigned layers = kAllExrLayers;          ///< EXR layers written: bit (1 << ExrLayer); default all
     std::string compression = "rle";          ///< EXR compression, OpenEXR's name[:level] (exr_output.cpp)
+    /// VDB grids written: bit (1 << VdbGrid); default all (orbit_trap only when
+    /// material.color_mode is orbit_trap: the trap is the material's)
+    unsigned grids = kAllVdbGrids;
     bool hasLayer(ExrLayer l) const { return (layers >> int(l)) & 1u; }
+    bool hasGrid(VdbGrid g) const { return (grids >> int(g)) & 1u; }
 };
 
 /// Everything one frame needs, after evaluating the animation at `frame`.

@@ -1,10 +1,19 @@
 // Writing and reading the fractal volume as a .vdb file (see volume.h).
 //
-// Blosc compression (OpenVDB skips zip for level sets and fog volumes anyway),
-// written by vdb_write.cpp (OpenVDB's layout, the leaf buffers on every core),
-// optional half floats, and the frame's parameters as metadata on the file and on
-// every grid (Blender and vdb_print show grid metadata). The creator string is
+// The grids asked for (output.grids), active-mask compression without Blosc,
+// half floats for density, iterations and orbit_trap (and surface with
+// volume.half_float), written by vdb_write.cpp (OpenVDB's layout, the leaf buffers
+// on every core), and the frame's parameters as metadata on the file and on every
+// grid (Blender and vdb_print show grid metadata). The creator string is
 // "hamilton <version>": Blender rotates volumes whose creator starts with "Houdini".
+//
+// Why no Blosc (issue 29): on these grids it saved 26 % of the bytes (52.9 against
+// 71.4 MiB at 512³, all float) for 65 % of the write's CPU time (0.38 against
+// 0.13 s): the values of a narrow band are noise to LZ4 after the active mask has
+// dropped the background. Half floats where they cannot be seen save more: density
+// (0 to 1) is within 2^-12 of its float, iterations and orbit_trap within 2^-11 of
+// their value; surface, whose zero crossing is the shape, stays float unless
+// volume.half_float asks (docs/DESIGN.md §3.9).
 
 #include "fractal/vdb_check.h"
 #include "fractal/vdb_write.h"
@@ -99,18 +108,20 @@ E readEnumMeta(const openvdb::MetaMap& m, const std::string& path, const char* n
 
 } // namespace
 
-void writeVdb(const std::string& path, const Volume& volume, const VdbMetadata& metadata)
+void writeVdb(const std::string& path, const Volume& volume, const VdbMetadata& metadata, unsigned gridMask)
 {
     if (!volume.surface) throw IoError("cannot write '" + path + "': the volume has no surface grid");
     openvdb::initialize();
     std::vector<openvdb::FloatGrid::Ptr> grids;
-    for (const openvdb::FloatGrid::Ptr& g : {volume.surface, volume.density, volume.iterations, volume.orbitTrap}) {
-        if (!g) continue;
+    const openvdb::FloatGrid::Ptr all[] = {volume.surface, volume.density, volume.iterations, volume.orbitTrap};
+    for (int i = 0; i < int(VdbGrid::Count); ++i) {
+        const openvdb::FloatGrid::Ptr& g = all[i];
+        if (!g || (i != int(VdbGrid::Surface) && !((gridMask >> i) & 1u))) continue;
         // A shallow copy shares the tree; metadata and the half flag stay ours.
         openvdb::FloatGrid::Ptr copy = g->copy();
         addMetadata(*copy, metadata, volume.voxelSize);
         addRanges(*copy, volume);
-        copy->setSaveFloatAsHalf(metadata.volume.halfFloat);
+        copy->setSaveFloatAsHalf(i != int(VdbGrid::Surface) || metadata.volume.halfFloat);
         grids.push_back(copy);
     }
     openvdb::MetaMap fileMeta;
@@ -119,11 +130,9 @@ void writeVdb(const std::string& path, const Volume& volume, const VdbMetadata& 
 
     AtomicOutput out(path);
     try {
-        uint32_t compression = openvdb::io::COMPRESS_ACTIVE_MASK;
-        if (openvdb::io::Archive::hasBloscCompression()) compression |= openvdb::io::COMPRESS_BLOSC;
-        else compression |= openvdb::io::COMPRESS_ZIP;
-        // OpenVDB's layout, leaf buffers serialised on every core (vdb_write.cpp).
-        detail::writeVdbGrids(out.temporaryPath(), grids, fileMeta, compression);
+        // OpenVDB's layout, leaf buffers serialised on every core (vdb_write.cpp);
+        // the active mask only (no Blosc: the file comment).
+        detail::writeVdbGrids(out.temporaryPath(), grids, fileMeta, openvdb::io::COMPRESS_ACTIVE_MASK);
     } catch (const openvdb::Exception& e) {
         out.fail(e.what());
     } catch (const IoError& e) {

@@ -21,11 +21,12 @@
 /// offsets included, because the rest of the file is still written by
 /// io::Archive::write (vdb_write_test compares the file with io::File's).
 /// Chunks go in waves of 4 per thread into buffers reused across waves, so the
-/// extra memory is a few MiB, touched once. The codec is unchanged (OpenVDB's
-/// Blosc/LZ4 call is fixed). Left: LZ4's per-call state clearing; Blosc's
-/// BLOSC_NEVER_SPLIT mode would make it one call per leaf, but its blocks carry a
-/// flag that only newer Blosc decoders read (Blosc's default split is its "forward
-/// compatible" mode), so it is not done.
+/// extra memory is a few MiB, touched once. The codec is the caller's
+/// (`compression`); writeVdb asks for the active mask alone since issue 29: Blosc
+/// (OpenVDB's fixed LZ4 call, which clears its 16 KiB state on every call, four
+/// calls per leaf) cost two thirds of the write for a quarter of the bytes
+/// (vdb_io.cpp). Its BLOSC_NEVER_SPLIT mode would make it one call per leaf, but
+/// its blocks carry a flag that only newer Blosc decoders read, so it is not used.
 
 #include "fractal/vdb_write.h"
 

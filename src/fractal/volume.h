@@ -139,13 +139,16 @@ struct VdbMetadata {
     int frame = 1;
 };
 
-/// Writes the grids that exist (surface, density, iterations, orbit_trap) with Blosc compression
-/// (half floats when metadata.volume.halfFloat) and the metadata: creator
+/// Writes `surface` and those of density, iterations and orbit_trap that exist and
+/// `grids` (bits of 1 << VdbGrid, output.grids) names, with active-mask compression
+/// (no Blosc), density, iterations and orbit_trap as half floats (surface too when
+/// metadata.volume.halfFloat), and the metadata: creator
 /// "hamilton <version>", c, slice, formula, max_iterations, bailout, epsilon (world
 /// units), voxel_size, band, frame, and the non-empty value ranges as vec2d
 /// `iterations_range` and `orbit_trap_range`. Atomic (temporary file, then rename).
 /// Throws IoError.
-void writeVdb(const std::string& path, const Volume& volume, const VdbMetadata& metadata);
+void writeVdb(const std::string& path, const Volume& volume, const VdbMetadata& metadata,
+              unsigned grids = kAllVdbGrids);
 
 /// Reads a file written by writeVdb (grids by name; a missing `density`,
 /// `iterations` or `orbit_trap` grid leaves that pointer null; `surface` is

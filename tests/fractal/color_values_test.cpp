@@ -352,8 +352,9 @@ TEST(ValueRange, OrbitTrapGridAndRangesSurviveTheVdbRoundTrip)
     ASSERT_NE(back.orbitTrap, nullptr);
     EXPECT_EQ(back.orbitTrap->getName(), "orbit_trap");
     EXPECT_EQ(back.orbitTrap->activeVoxelCount(), vol.orbitTrap->activeVoxelCount());
+    // Stored as half floats (vdb_io.cpp): each value the nearest half of its float.
     for (auto it = vol.orbitTrap->cbeginValueOn(); it; ++it)
-        ASSERT_EQ(back.orbitTrap->tree().getValue(it.getCoord()), *it);
+        ASSERT_EQ(back.orbitTrap->tree().getValue(it.getCoord()), float(openvdb::math::half(*it)));
     EXPECT_EQ(back.iterationsRange.low, vol.iterationsRange.low);
     EXPECT_EQ(back.iterationsRange.high, vol.iterationsRange.high);
     EXPECT_EQ(back.orbitTrapRange.low, vol.orbitTrapRange.low);

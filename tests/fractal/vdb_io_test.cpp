@@ -1,13 +1,17 @@
 // Writing and reading .vdb files: grids, classes and metadata survive the round
-// trip; half floats round to half precision; errors are IoError.
+// trip (surface bitwise, the half-float grids as the nearest half); only the grids
+// asked are written; half floats round to half precision; errors are IoError.
 
+#include "fractal/vdb_check.h"
 #include "fractal/volume.h"
 
 #include "util/error.h"
 #include "hamilton/version.h"
 
 #include <gtest/gtest.h>
+#include <openvdb/io/File.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <cmath>
 #include <cstdlib>
@@ -15,6 +19,7 @@
 #include <filesystem>
 #include <stdexcept>
 #include <string>
+#include <vector>
 
 using namespace hamilton;
 using namespace hamilton::fractal;
@@ -30,27 +35,66 @@ std::string tempDir(const std::string& name)
     return pattern;
 }
 
+/// How writeVdb stores a grid's values: as float, or rounded to the nearest half
+/// float (OpenVDB's saveFloatAsHalf, Imath's round to nearest even): density,
+/// iterations and orbit_trap always, surface with volume.half_float.
+enum class Storage { Float, Half };
+
+float stored(float v, Storage storage) { return storage == Storage::Float ? v : float(openvdb::math::half(v)); }
+
 /// `back` is `written` as read back: the same name, class and background, the same
-/// active topology (tree structure and active states), and every active value bitwise
-/// equal (Blosc is lossless and the grid is stored as float).
-void expectSameGrid(const openvdb::FloatGrid& written, const openvdb::FloatGrid& back)
+/// active topology (tree structure and active states), and every value of every
+/// leaf (active or not: the renderer's gather reads the inactive ones of
+/// iterations) and every active tile bitwise the stored value of the written one
+/// (the active-mask compression is lossless; Storage says what rounding there is).
+void expectSameGrid(const openvdb::FloatGrid& written, const openvdb::FloatGrid& back,
+                    Storage storage = Storage::Float)
 {
     SCOPED_TRACE(written.getName());
     EXPECT_EQ(back.getName(), written.getName());
     EXPECT_EQ(back.getGridClass(), written.getGridClass());
-    EXPECT_EQ(back.background(), written.background());
+    EXPECT_EQ(back.background(), stored(written.background(), storage));
     EXPECT_EQ(back.activeVoxelCount(), written.activeVoxelCount());
     EXPECT_TRUE(back.tree().hasSameTopology(written.tree()));
     auto acc = back.getConstAccessor();
     std::size_t values = 0, inactive = 0, differing = 0;
     for (auto it = written.cbeginValueOn(); it; ++it) {
         ++values;
+        const float expected = stored(*it, storage);
         if (!acc.isValueOn(it.getCoord())) ++inactive;
-        else if (std::memcmp(&acc.getValue(it.getCoord()), &*it, sizeof(float)) != 0) ++differing;
+        else if (std::memcmp(&acc.getValue(it.getCoord()), &expected, sizeof(float)) != 0) ++differing;
     }
     EXPECT_GT(values, 0u);
     EXPECT_EQ(inactive, 0u);
     EXPECT_EQ(differing, 0u);
+    std::size_t leafValues = 0, leafDiffering = 0, missingLeaves = 0;
+    for (auto leaf = written.tree().cbeginLeaf(); leaf; ++leaf) {
+        const auto* other = back.tree().probeConstLeaf(leaf->origin());
+        if (!other) {
+            ++missingLeaves;
+            continue;
+        }
+        for (openvdb::Index i = 0; i < leaf->SIZE; ++i) {
+            ++leafValues;
+            const float expected = stored(leaf->getValue(i), storage);
+            if (std::memcmp(&other->getValue(i), &expected, sizeof(float)) != 0) ++leafDiffering;
+        }
+    }
+    EXPECT_GT(leafValues, 0u);
+    EXPECT_EQ(missingLeaves, 0u);
+    EXPECT_EQ(leafDiffering, 0u);
+}
+
+/// The names of the grids in the file at `path`, sorted (io::File lists them so).
+std::vector<std::string> gridNames(const std::string& path)
+{
+    openvdb::io::File file(path);
+    file.open();
+    std::vector<std::string> names;
+    for (auto it = file.beginName(); it != file.endName(); ++it) names.push_back(it.gridName());
+    file.close();
+    std::sort(names.begin(), names.end());
+    return names;
 }
 
 VdbMetadata metadataFor(const FractalParams& f, const VolumeParams& v, int frame)
@@ -96,10 +140,13 @@ TEST(VdbIo, RoundTripKeepsGridsAndMetadata)
     EXPECT_EQ(back.density->getGridClass(), openvdb::GRID_FOG_VOLUME);
     EXPECT_DOUBLE_EQ(back.voxelSize, v.voxelSize);
     EXPECT_EQ(back.indexBounds, vol.indexBounds);
+    // surface as float: bitwise, so its zero crossing is the build's; the others as
+    // half floats, each the nearest half of its float (relative 2^-11 and less).
     expectSameGrid(*vol.surface, *back.surface);
-    expectSameGrid(*vol.density, *back.density);
-    expectSameGrid(*vol.iterations, *back.iterations);
-    expectSameGrid(*vol.orbitTrap, *back.orbitTrap);
+    expectSameGrid(*vol.density, *back.density, Storage::Half);
+    expectSameGrid(*vol.iterations, *back.iterations, Storage::Half);
+    expectSameGrid(*vol.orbitTrap, *back.orbitTrap, Storage::Half);
+    EXPECT_EQ(gridNames(path), (std::vector<std::string>{"density", "iterations", "orbit_trap", "surface"}));
     // The ranges the renderer colors by travel as metadata (vec2d, exact).
     EXPECT_LT(vol.iterationsRange.low, vol.iterationsRange.high);
     EXPECT_EQ(back.iterationsRange.low, vol.iterationsRange.low);
@@ -141,6 +188,39 @@ TEST(VdbIo, HalfFloatStorage)
     auto acc = back.surface->getConstAccessor();
     for (auto it = vol.surface->cbeginValueOn(); it; ++it)
         ASSERT_NEAR(acc.getValue(it.getCoord()), *it, 4.9e-4 * std::fabs(*it) + 1e-7);
+    // Each value is the nearest half of its float, so no voxel changes side of the
+    // surface (a value under half's smallest subnormal, 2^-24, would round to ±0).
+    expectSameGrid(*vol.surface, *back.surface, Storage::Half);
+    size_t sideChanged = 0;
+    for (auto it = vol.surface->cbeginValueOn(); it; ++it)
+        if (std::fabs(*it) >= 0x1p-24f && (acc.getValue(it.getCoord()) < 0) != (*it < 0)) ++sideChanged;
+    EXPECT_EQ(sideChanged, 0u);
+    std::filesystem::remove_all(dir);
+}
+
+// output.grids: the file holds surface and the grids asked, no other; the
+// completeness check finds the ones written and misses the one left out.
+TEST(VdbIo, WritesOnlyTheGridsAsked)
+{
+    FractalParams f;
+    VolumeParams v;
+    v.voxelSize = 3.0 / 64;
+    const Volume vol = buildVolume(f, v);
+    ASSERT_TRUE(vol.surface && vol.density && vol.iterations);
+    const std::string dir = tempDir("grids");
+    const std::string path = dir + "/a.vdb";
+    writeVdb(path, vol, metadataFor(f, v, 1), 1u << int(VdbGrid::Density));
+    EXPECT_EQ(gridNames(path), (std::vector<std::string>{"density", "surface"}));
+    const Volume back = readVdb(path);
+    ASSERT_TRUE(back.surface && back.density);
+    EXPECT_EQ(back.iterations, nullptr);
+    expectSameGrid(*vol.surface, *back.surface);
+    expectSameGrid(*vol.density, *back.density, Storage::Half);
+    EXPECT_EQ(vdbFileProblem(path, {"surface", "density"}), std::nullopt);
+    EXPECT_NE(vdbFileProblem(path, {"surface", "density", "iterations"}), std::nullopt);
+    // surface is written whatever the mask says (every reader needs it).
+    writeVdb(path, vol, metadataFor(f, v, 1), 0u);
+    EXPECT_EQ(gridNames(path), (std::vector<std::string>{"surface"}));
     std::filesystem::remove_all(dir);
 }
 
