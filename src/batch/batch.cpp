@@ -5,6 +5,7 @@
 #include "batch/batch.h"
 
 #include "batch/frame_loop.h"
+#include "core/scene_params.h"
 #include "fractal/vdb_check.h"
 #include "fractal/volume.h"
 #include "hamilton/version.h"
@@ -37,9 +38,21 @@ bool isFrameComplete(const std::string& path, const std::string& sceneHash, int 
 
 bool isPreviewComplete(const std::string& path) { return image::readFrameStamp(path).readable; }
 
-bool isVolumeFileComplete(const std::string& path)
+bool isVolumeFileComplete(const std::string& path, const std::vector<std::string>& grids)
 {
-    return !fractal::vdbFileProblem(path, {"surface", "density", "iterations"});
+    return !fractal::vdbFileProblem(path, grids);
+}
+
+std::vector<std::string> volumeFileGrids(const FrameParams& params)
+{
+    std::vector<std::string> names;
+    for (int g = 0; g < int(VdbGrid::Count); ++g) {
+        const VdbGrid grid = VdbGrid(g);
+        if (grid != VdbGrid::Surface && !params.output.hasGrid(grid)) continue;
+        if (grid == VdbGrid::OrbitTrap && !fractal::orbitTrapFor(params.material)) continue;
+        names.push_back(vdbGridNames().nameOf(g));
+    }
+    return names;
 }
 
 void describe(std::ostream& os, const BatchSummary& s, const char* doneWord, const char* stage)
@@ -69,7 +82,7 @@ namespace {
 
 /// Whether a frame reads or writes the `iterations` grid: palette coloring reads
 /// it at the hits, an EXR (`layered`) with the iterations layer stores it, and a
-/// --vdb frame (`withVdb`) writes it. Otherwise the build skips it (its leaves,
+/// --vdb frame whose output.grids names it (`withVdb`) writes it. Otherwise the build skips it (its leaves,
 /// their copies and their surface samples) and nothing written changes.
 bool needsIterationsGrid(const FrameParams& params, bool layered, bool withVdb)
 {
@@ -114,7 +127,7 @@ public:
     {
         const RenderPaths paths(params);
         return isFrameComplete(paths.image, mHash, params.frame, mMode) &&
-               (paths.vdb.empty() || isVolumeFileComplete(paths.vdb)) &&
+               (paths.vdb.empty() || isVolumeFileComplete(paths.vdb, volumeFileGrids(params))) &&
                (paths.preview.empty() || isPreviewComplete(paths.preview));
     }
 
@@ -133,8 +146,10 @@ public:
         const bool withVdb = !params.output.vdb.empty();
         if (mOptions.direct && !withVdb) return std::nullopt;
         fractal::BuildOptions build;
-        build.buildDensity = withVdb; // the fog grid is only written, never rendered
-        build.buildIterations = needsIterationsGrid(params, mFilm->isLayered(), withVdb);
+        // The fog grid is only written, never rendered; output.grids may leave it out.
+        build.buildDensity = withVdb && params.output.hasGrid(VdbGrid::Density);
+        build.buildIterations =
+            needsIterationsGrid(params, mFilm->isLayered(), withVdb && params.output.hasGrid(VdbGrid::Iterations));
         build.orbitTrap = fractal::orbitTrapFor(params.material); // the orbit_trap grid, when colored by it
         return build;
     }
@@ -158,7 +173,10 @@ public:
         // overlapped VDB write would hold two volumes at once).
         const RenderPaths paths(params);
         if (!paths.vdb.empty())
-            writeTime.measure([&] { fractal::writeVdb(paths.vdb, *volume, {params.fractal, params.volume, params.frame}); });
+            writeTime.measure([&] {
+                fractal::writeVdb(paths.vdb, *volume, {params.fractal, params.volume, params.frame},
+                                  params.output.grids);
+            });
         // The pictures read the framebuffer (and the film's memory) only.
         return [this, film, renderSeconds] { film->finish(mFramebuffer, renderSeconds); };
     }

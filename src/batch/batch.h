@@ -136,10 +136,17 @@ BatchSummary meshBatch(const Scene& scene, const MeshBatchSettings& settings, co
 bool isFrameComplete(const std::string& path, const std::string& sceneHash, int frame,
                      const std::string& renderMode);
 
-/// True when the VDB file at `path` is whole and holds the grids a `--vdb` frame
-/// writes (surface, density, iterations): fractal::vdbFileProblem finds nothing.
-/// A zero-length, random or cut-short file is not complete.
-bool isVolumeFileComplete(const std::string& path);
+/// True when the VDB file at `path` is whole and holds `grids` (by default those a
+/// `--vdb` frame writes with the default output.grids: surface, density,
+/// iterations): fractal::vdbFileProblem finds nothing. A zero-length, random or
+/// cut-short file is not complete.
+bool isVolumeFileComplete(const std::string& path,
+                          const std::vector<std::string>& grids = {"surface", "density", "iterations"});
+
+/// The grids a frame's VDB file holds: surface, and those of density, iterations
+/// and orbit_trap (this one only when the material colours by an orbit trap) that
+/// output.grids names, in the file's order.
+std::vector<std::string> volumeFileGrids(const FrameParams& params);
 
 /// True when the preview picture at `path` exists and every pixel reads back (a
 /// missing, zero-length or cut-short preview is not complete).

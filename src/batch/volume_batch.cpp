@@ -27,12 +27,20 @@ public:
     const char* label() const override { return "volume: "; }
 
     std::vector<std::string> outputs(const FrameParams& params) const override { return {pathOf(params)}; }
-    bool isComplete(const FrameParams& params) const override { return isVolumeFileComplete(pathOf(params)); }
+    bool isComplete(const FrameParams& params) const override
+    {
+        return isVolumeFileComplete(pathOf(params), volumeFileGrids(params));
+    }
 
     std::optional<fractal::BuildOptions> volumeFor(const FrameParams& params) const override
     {
-        fractal::BuildOptions build; // every grid Blender's import reads
-        build.orbitTrap = fractal::orbitTrapFor(params.material); // the orbit_trap grid, when colored by it
+        // The grids output.grids names (by default every grid Blender's import reads)
+        // and no other: the build skips the rest.
+        fractal::BuildOptions build;
+        build.buildDensity = params.output.hasGrid(VdbGrid::Density);
+        build.buildIterations = params.output.hasGrid(VdbGrid::Iterations);
+        if (params.output.hasGrid(VdbGrid::OrbitTrap))
+            build.orbitTrap = fractal::orbitTrapFor(params.material); // the orbit_trap grid, when colored by it
         return build;
     }
 
@@ -41,7 +49,9 @@ public:
     {
         const std::string path = pathOf(params);
         const double before = context.writeTime.seconds;
-        context.writeTime.measure([&] { fractal::writeVdb(path, *volume, {params.fractal, params.volume, params.frame}); });
+        context.writeTime.measure([&] {
+            fractal::writeVdb(path, *volume, {params.fractal, params.volume, params.frame}, params.output.grids);
+        });
         // The file's size as written (what a user sees in `ls`), the grids' memory beside it.
         std::error_code ec;
         const double fileMiB = double(std::filesystem::file_size(path, ec)) / double(1 << 20);

@@ -49,7 +49,7 @@ struct VolumeParams {
     Vec3d boundsMax{1.5, 1.5, 1.5};         ///< world units
     double voxelSize = 3.0 / 512.0;         ///< world units
     int band = 3;                           ///< narrow-band half-width, voxels
-    bool halfFloat = false;                 ///< store grids as half floats in .vdb files
+    bool halfFloat = false;                 ///< store surface as half floats in .vdb files too (the others always are)
     double memoryLimitGiB = 0.0;            ///< refuse builds estimated above this; 0: a fraction of RAM
 };
 

@@ -122,6 +122,14 @@ const EnumTable& exrLayerNames()
                               {"iterations", int(ExrLayer::Iterations)}}};
     return t;
 }
+const EnumTable& vdbGridNames()
+{
+    static const EnumTable t{{{"surface", int(VdbGrid::Surface)},
+                              {"density", int(VdbGrid::Density)},
+                              {"iterations", int(VdbGrid::Iterations)},
+                              {"orbit_trap", int(VdbGrid::OrbitTrap)}}};
+    return t;
+}
 const EnumTable& pixelFilterNames()
 {
     static const EnumTable t{{{"box", int(PixelFilter::Box)}, {"blackman-harris", int(PixelFilter::BlackmanHarris)}}};
@@ -207,8 +215,9 @@ const std::vector<ParamInfo>& sceneParameters()
          HAMILTON_REAL(p.volume.voxelSize)},
         {"volume", "band", T::Int, "voxels", "narrow-band half-width of the level set", 1, 64, nullptr,
          nullptr, HAMILTON_INT(p.volume.band)},
-        {"volume", "half_float", T::Bool, "", "store grids as half floats in .vdb files", 0, 1, nullptr, nullptr,
-         HAMILTON_BOOL(p.volume.halfFloat)},
+        {"volume", "half_float", T::Bool, "",
+         "store the surface grid as half floats in .vdb files too (density, iterations, orbit_trap always are)", 0,
+         1, nullptr, nullptr, HAMILTON_BOOL(p.volume.halfFloat)},
         {"volume", "memory_limit", T::Real, "GiB", "refuse builds estimated above this; 0: a fraction of RAM",
          0, kBig, nullptr, nullptr, HAMILTON_REAL(p.volume.memoryLimitGiB)},
         // [camera]
@@ -345,6 +354,21 @@ const std::vector<ParamInfo>& sceneParameters()
          0, 0, nullptr, nullptr, HAMILTON_STRING(p.output.image)},
         {"output", "vdb", T::String, "path", "VDB frame pattern, relative to the scene; empty: none", 0, 0,
          nullptr, nullptr, HAMILTON_STRING(p.output.vdb)},
+        {"output", "grids", T::NameList, "",
+         "grids of each .vdb file (surface always; orbit_trap only when material.color_mode is orbit_trap); "
+         "only these are built for a volume frame",
+         0, 0, &vdbGridNames(), nullptr,
+         [](const FrameParams& p, int) {
+             ParamValue v;
+             for (int g = 0; g < int(VdbGrid::Count); ++g)
+                 if (p.output.hasGrid(VdbGrid(g))) v.numbers.push_back(double(g));
+             return v;
+         },
+         [](FrameParams& p, int, const ParamValue& v) {
+             p.output.grids = 0;
+             for (const double g : v.numbers) p.output.grids |= 1u << unsigned(g);
+         },
+         always},
         {"output", "preview", T::String, "path",
          "picture written beside every frame (PNG, JPEG, ...: the beauty in sRGB), relative to the scene; "
          "empty: none", 0, 0, nullptr, nullptr, HAMILTON_STRING(p.output.preview)},

@@ -51,6 +51,7 @@ const EnumTable& trapShapeNames();
 const EnumTable& viewTransformNames();
 const EnumTable& pixelFilterNames();
 const EnumTable& exrLayerNames(); ///< output.layers: "rgba", "z", "n", "p", "albedo", "iterations"
+const EnumTable& vdbGridNames();  ///< output.grids: "surface", "density", "iterations", "orbit_trap"
 
 /// A parameter value as numbers (Bool: 0/1; Int, Real: 1; Vec3: 3; Quat and
 /// Orientation: 4; Bounds: 6 (min then max); ColorList: 3 per color; Range: 2;

@@ -99,6 +99,9 @@ std::optional<Problem> outputProblem(const OutputSettings& o)
             return problem("output.compression", "expected a zlib level 1 to 9 after \"" + name + ":\", got \"" +
                                                      text + "\"");
     }
+    if (!o.hasGrid(VdbGrid::Surface))
+        return problem("output.grids", "expected \"surface\" among the grids: every reader of the file needs the "
+                                       "level set (--resume, Blender's Volume to Mesh); add it to the list");
     const unsigned floatLayers = kAllExrLayers & ~((1u << int(ExrLayer::Rgba)) | (1u << int(ExrLayer::Albedo)));
     if (std::find(lossy.begin(), lossy.end(), name) != lossy.end() && (o.layers & floatLayers))
         return Problem{{"output.compression", "output.layers"},

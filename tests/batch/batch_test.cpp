@@ -670,3 +670,37 @@ TEST(Batch, MeshesCarryTheRendersColorsPerVertex)
                            quietOptions({1}));
     EXPECT_GT(vertexColors(dir + "/palette.obj").size(), 10u);
 }
+
+// output.grids (issue 29): a volume frame writes and builds only the grids asked,
+// and --resume asks of the file exactly those: a file that has them is complete,
+// one from a run that asked fewer is made again.
+TEST(Batch, ResumeAsksTheFileForTheGridsOfOutputGrids)
+{
+    const std::string dir = makeDir("grids");
+    const std::string vdb = dir + "/out/julia_####.vdb";
+    const std::string first = dir + "/out/julia_0001.vdb";
+    const Scene surfaceOnly = loadScene(dir + "/scene.toml", {"output.grids=[\"surface\"]"});
+    const FrameParams params = evaluateFrame(surfaceOnly, 1);
+    EXPECT_EQ(batch::volumeFileGrids(params), std::vector<std::string>{"surface"});
+    EXPECT_EQ(batch::volumeFileGrids(evaluateFrame(loadScene(dir + "/scene.toml"), 1)),
+              (std::vector<std::string>{"surface", "density", "iterations"})); // not coloured by an orbit trap
+    batch::volumeBatch(surfaceOnly, vdb, false, quietOptions({1}));
+    const fractal::Volume written = fractal::readVdb(first);
+    ASSERT_TRUE(written.surface);
+    EXPECT_EQ(written.density, nullptr);
+    EXPECT_EQ(written.iterations, nullptr);
+    EXPECT_TRUE(batch::isVolumeFileComplete(first, batch::volumeFileGrids(params)));
+    EXPECT_FALSE(batch::isVolumeFileComplete(first)); // the default grids: density and iterations are missing
+
+    auto options = quietOptions({1});
+    options.resume = true;
+    batch::BatchSummary s = batch::volumeBatch(surfaceOnly, vdb, false, options);
+    EXPECT_EQ(s.skipped, 1);
+    EXPECT_EQ(s.rendered, 0);
+    // The default grids: the file lacks two of them, so the frame is made again.
+    s = batch::volumeBatch(loadScene(dir + "/scene.toml"), vdb, false, options);
+    EXPECT_EQ(s.skipped, 0);
+    EXPECT_EQ(s.rendered, 1);
+    const fractal::Volume again = fractal::readVdb(first);
+    EXPECT_TRUE(again.surface && again.density && again.iterations);
+}

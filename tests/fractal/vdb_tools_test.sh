@@ -50,3 +50,14 @@ assert sum(lit) > 0.1 * w * h, "the level set should cover part of the image"
 assert sum(lit) < 0.9 * w * h, "the background should show around the fractal"
 assert centre > 0.5 * (w // 3) * (h // 3), "the fractal should fill the middle of the image"
 PY
+
+# output.grids: only the grids asked, as vdb_print sees them (surface always first
+# in the file); density's values are stored as half floats, surface's as float.
+"$hamilton" volume "$source/scenes/classic.toml" --output "$work/fog.vdb" \
+    --set volume.voxel_size=0.0234375 --set 'output.grids=["density","surface"]' 2>"$work/stderr_fog"
+vdb_print -l "$work/fog.vdb" >"$work/print_fog"
+[ "$(grep '^Name: ' "$work/print_fog" | sort | tr '\n' ' ')" = "Name: density Name: surface " ] ||
+    { echo "expected grids density and surface: $(grep '^Name: ' "$work/print_fog")"; exit 1; }
+grep -q '^ *is_saved_as_half_float: true' "$work/print_fog"
+[ "$(grep -c '^ *is_saved_as_half_float: true' "$work/print_fog")" -eq 1 ] ||
+    { echo "expected density alone saved as half: $(grep half "$work/print_fog")"; exit 1; }

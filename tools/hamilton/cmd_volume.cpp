@@ -28,7 +28,7 @@ int runVolume(int argc, char** argv)
     app.add_option("--frame", frame, "the frame whose parameters to use (default 1)");
     app.add_option("--set", overrides, "override a scene parameter, key=value (repeatable)")
         ->allow_extra_args(false);
-    app.add_flag("--half", half, "store the grids as half floats (same as --set volume.half_float=true)");
+    app.add_flag("--half", half, "store the surface grid as half floats too (the others always are; same as --set volume.half_float=true)");
     app.add_option("--threads", threads, "worker threads; 0: every core")->check(CLI::NonNegativeNumber);
     if (auto code = parseArguments(app, argc, argv, "volume")) return *code;
 
