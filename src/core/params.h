@@ -23,6 +23,9 @@ enum class PixelFilter { Box, BlackmanHarris }; ///< render.filter
 /// output.layers: the EXR layers, in the file's order (bits of OutputSettings::layers).
 enum class ExrLayer { Rgba, Z, N, P, Albedo, Iterations, Raw, Count }; ///< Raw: only in denoised frames
 constexpr unsigned kAllExrLayers = (1u << int(ExrLayer::Count)) - 1;
+/// output.grids: the grids of a .vdb file, in the file's order (bits of OutputSettings::grids).
+enum class VdbGrid { Surface, Density, Iterations, OrbitTrap, Count };
+constexpr unsigned kAllVdbGrids = (1u << int(VdbGrid::Count)) - 1;
 
 /// The fractal: a 3D slice of the 4D quaternion Julia set of c.
 struct FractalParams {
@@ -46,7 +49,7 @@ struct VolumeParams {
     Vec3d boundsMax{1.5, 1.5, 1.5};         ///< world units
     double voxelSize = 3.0 / 512.0;         ///< world units
     int band = 3;                           ///< narrow-band half-width, voxels
-    bool halfFloat = false;                 ///< store grids as half floats in .vdb files
+    bool halfFloat = false;                 ///< store surface as half floats in .vdb files too (the others always are)
     double memoryLimitGiB = 0.0;            ///< refuse builds estimated above this; 0: a fraction of RAM
 };
 
@@ -137,7 +140,11 @@ struct OutputSettings {
     ViewTransform view = ViewTransform::Standard; ///< 8- and 16-bit outputs only
     unsigned layers = kAllExrLayers;          ///< EXR layers written: bit (1 << ExrLayer); default all
     std::string compression = "rle";          ///< EXR compression, OpenEXR's name[:level] (exr_output.cpp)
+    /// VDB grids written: bit (1 << VdbGrid); default all (orbit_trap only when
+    /// material.color_mode is orbit_trap: the trap is the material's)
+    unsigned grids = kAllVdbGrids;
     bool hasLayer(ExrLayer l) const { return (layers >> int(l)) & 1u; }
+    bool hasGrid(VdbGrid g) const { return (grids >> int(g)) & 1u; }
 };
 
 /// Everything one frame needs, after evaluating the animation at `frame`.
