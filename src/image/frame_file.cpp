@@ -280,7 +280,7 @@ struct LayerStream::Impl {
 };
 
 LayerStream::LayerStream(const std::string& path, const LayeredImage& image,
-                         std::vector<std::pair<std::string, int>> lateStrings)
+                         std::vector<std::pair<std::string, int>> late)
 {
     if (image.width <= 0 || image.height <= 0 || image.channels.empty() ||
         (!image.planes.empty() && image.planes.size() != image.channels.size()))
@@ -300,7 +300,11 @@ LayerStream::LayerStream(const std::string& path, const LayeredImage& image,
     Imf::addCapDate(header, captureDate());
     for (const auto& [key, value] : image.ints) header.insert(key, Imf::IntAttribute(value));
     for (const auto& [key, value] : image.strings) header.insert(key, Imf::StringAttribute(value));
-    for (const auto& [key, width] : lateStrings) header.insert(key, Imf::StringAttribute(std::string(std::size_t(width), ' ')));
+    for (const auto& [key, width] : late) {
+        if (width < 0) throw ValueError("writeLayers: late attribute " + key + " of width " + std::to_string(width));
+        if (width == kLateFloat) header.insert(key, Imf::FloatAttribute(0.0f));
+        else header.insert(key, Imf::StringAttribute(std::string(std::size_t(width), ' ')));
+    }
     setExrThreads(image.threads);
     mImpl = std::make_unique<Impl>(path);
     mImpl->width = image.width;
@@ -308,7 +312,7 @@ LayerStream::LayerStream(const std::string& path, const LayeredImage& image,
     mImpl->channels = image.channels;
     mImpl->isPlane = std::move(isPlane);
     mImpl->pixelBytes = pixelBytes;
-    mImpl->late = std::move(lateStrings);
+    mImpl->late = std::move(late);
     try {
         mImpl->file = std::make_unique<Imf::OutputFile>(mImpl->out.temporaryPath().c_str(), header);
     } catch (const std::exception& e) {
@@ -361,9 +365,29 @@ void LayerStream::finish(const std::vector<std::pair<std::string, std::string>>&
     if (mImpl->nextRow != mImpl->height)
         throw ValueError("writeLayers: " + path + " finished at row " + std::to_string(mImpl->nextRow) + " of " +
                          std::to_string(mImpl->height));
+    // The late values as the bytes they take in the header: a string right-aligned
+    // in its spaces, a float as OpenEXR stores it (IEEE 754 single, little-endian).
+    std::vector<std::string> lateBytes;
+    for (const auto& [key, width] : mImpl->late) {
+        std::string value;
+        for (const auto& [k, v] : lateValues)
+            if (k == key) value = v;
+        if (width != kLateFloat) {
+            if (value.size() > std::size_t(width)) value.resize(std::size_t(width));
+            lateBytes.push_back(std::string(std::size_t(width) - value.size(), ' ') + value);
+            continue;
+        }
+        char* end = nullptr;
+        const float number = value.empty() ? 0.0f : std::strtof(value.c_str(), &end);
+        if (!value.empty() && (end == value.c_str() || *end != '\0'))
+            throw ValueError("writeLayers: late attribute " + key + " of " + path + " is a float, got '" + value + "'");
+        std::uint32_t bits = 0;
+        std::memcpy(&bits, &number, sizeof bits);
+        lateBytes.push_back({char(bits & 0xff), char(bits >> 8 & 0xff), char(bits >> 16 & 0xff), char(bits >> 24)});
+    }
     mImpl->file.reset(); // writes the line offsets and closes
     if (!mImpl->late.empty()) {
-        // The late strings' values, right-aligned in the spaces the header holds.
+        // The late values, over the placeholders the header holds.
         const std::string& temporary = mImpl->out.temporaryPath();
         std::error_code ec;
         const auto fileSize = std::filesystem::file_size(temporary, ec);
@@ -371,13 +395,12 @@ void LayerStream::finish(const std::vector<std::pair<std::string, std::string>>&
         if (!f) mImpl->out.fail(std::strerror(errno));
         std::vector<std::pair<std::uint64_t, std::string>> patches;
         walkExrHeader(f, fileSize, [&](const char* name, const char* type, std::uint64_t at, std::uint32_t bytes) {
-            for (const auto& [key, width] : mImpl->late) {
-                if (key != name || std::strcmp(type, "string") != 0 || bytes != std::uint32_t(width)) continue;
-                std::string value;
-                for (const auto& [k, v] : lateValues)
-                    if (k == key) value = v;
-                if (value.size() > std::size_t(width)) value.resize(std::size_t(width));
-                patches.emplace_back(at, std::string(std::size_t(width) - value.size(), ' ') + value);
+            for (std::size_t i = 0; i < mImpl->late.size(); ++i) {
+                const auto& [key, width] = mImpl->late[i];
+                if (key != name || std::strcmp(type, width == kLateFloat ? "float" : "string") != 0 ||
+                    bytes != lateBytes[i].size())
+                    continue;
+                patches.emplace_back(at, lateBytes[i]);
             }
         });
         bool ok = patches.size() == mImpl->late.size();

@@ -45,19 +45,26 @@ struct LayeredImage {
 /// (one write call, no conversion). Throws IoError "cannot write 'PATH': REASON".
 void writeLayers(const std::string& path, const LayeredImage& image);
 
+/// The width of a late attribute of LayerStream that is a float, not a string.
+constexpr int kLateFloat = 0;
+
 /// writeLayers for an image that is never whole in memory: the file is opened with
 /// the header of `image` (size, channels and which of them come as planes,
 /// compression, threads, attributes; its pixels are not read), takes the rows a
 /// band at a time, top to bottom (writeRows), and appears at `path` only when
 /// finish() succeeded (AtomicOutput: destroyed before that, the temporary goes).
-/// `lateStrings` (name, width) are string attributes known only at the end: the
-/// header holds `width` spaces for each, and finish() writes the value there,
-/// right-aligned (cut to `width`). Throws IoError "cannot write 'PATH': REASON",
-/// ValueError for rows out of order or a band laid out unlike the header.
+/// `late` (name, width) are attributes known only at the end. A width above 0 is a
+/// string attribute: the header holds `width` spaces, and finish() writes the value
+/// there, right-aligned (cut to `width`). Width kLateFloat is a float attribute
+/// (what readers such as OpenImageIO and `oiiotool --info -v` show as a number): the
+/// header holds 0, and finish() writes the value, a number as text, over its four
+/// bytes. Throws IoError "cannot write 'PATH': REASON", ValueError for rows out of
+/// order, a band laid out unlike the header or a late float value that is not a
+/// number.
 class LayerStream {
 public:
     LayerStream(const std::string& path, const LayeredImage& image,
-                std::vector<std::pair<std::string, int>> lateStrings = {});
+                std::vector<std::pair<std::string, int>> late = {});
     ~LayerStream();
     LayerStream(const LayerStream&) = delete;
     LayerStream& operator=(const LayerStream&) = delete;
@@ -66,8 +73,9 @@ public:
     /// `band` is laid out as the header's image (band.width its width), its planes
     /// and pixels holding those rows only.
     void writeRows(const LayeredImage& band, int y0);
-    /// Closes the file once every row is written, fills in the late strings from
-    /// `lateValues` (a missing one stays spaces) and renames it into place.
+    /// Closes the file once every row is written, fills in the late attributes from
+    /// `lateValues` (a missing string stays spaces, a missing float 0) and renames it
+    /// into place.
     void finish(const std::vector<std::pair<std::string, std::string>>& lateValues = {});
 
 private:

@@ -4,6 +4,7 @@
 #include "render/film.h"
 
 #include "image/encode.h"
+#include "image/frame_file.h"
 #include "render/exr_output.h"
 #include "render/frame_checks.h"
 #include "util/check.h"
@@ -15,9 +16,9 @@ namespace hamilton::render {
 
 namespace {
 
-/// hamilton:render_seconds is written right-aligned in this many characters, so that
-/// a streamed frame's header holds its place until the render's end.
-constexpr int kRenderSecondsWidth = 12;
+/// The EXR attributes known only at the render's end, held in the header until then:
+/// hamilton:render_seconds, a float.
+const std::vector<std::pair<std::string, int>> kLateAttributes{{"render_seconds", image::kLateFloat}};
 
 /// The beauty planes of `fb` (R, G, B, A) for image::writeBeauty.
 image::Beauty beautyOf(const Framebuffer& fb)
@@ -42,11 +43,11 @@ image::BeautySettings beautySettings(const FrameParams& params, const FrameAttri
     return b;
 }
 
-/// hamilton:render_seconds, right-aligned in its reserved width.
+/// hamilton:render_seconds as text, to the millisecond (an EXR stores the number).
 std::string renderSecondsText(double seconds)
 {
     char text[32];
-    std::snprintf(text, sizeof text, "%*.3f", kRenderSecondsWidth, seconds);
+    std::snprintf(text, sizeof text, "%.3f", seconds);
     return text;
 }
 
@@ -83,9 +84,7 @@ void Film::begin(FrameAttributes attributes)
     mNextRow = 0;
     if (mStreamed)
         mStream = std::make_unique<ExrStream>(mImagePath, mParams.render.width, mParams.render.height,
-                                              mParams.output, mAttributes, mFrame,
-                                              std::vector<std::pair<std::string, int>>{
-                                                  {"render_seconds", kRenderSecondsWidth}},
+                                              mParams.output, mAttributes, mFrame, kLateAttributes,
                                               &mMemory.exr());
 }
 
@@ -109,18 +108,24 @@ void Film::finish(const Framebuffer& fb, double renderSeconds)
         mStream.reset();
         return;
     }
-    FrameAttributes attributes = mAttributes;
-    attributes.push_back(renderTime);
-    // Formats without layers keep the frame number with the other attributes (as
-    // text: JPEG and TIFF keep only a description).
+    // Formats without layers keep the frame number and the render's time with the
+    // other attributes (as text: JPEG and TIFF keep only a description).
     const auto writeBeauty = [&](const std::string& path, int width) {
-        FrameAttributes stamped = attributes;
+        FrameAttributes stamped = mAttributes;
         stamped.emplace(stamped.begin(), "frame", std::to_string(mFrame));
+        stamped.push_back(renderTime);
         image::writeBeauty(path, beautyOf(fb), beautySettings(mParams, stamped, width));
     };
     HAMILTON_CHECK(fb.width == mParams.render.width && fb.height == mParams.render.height);
-    if (mLayered) writeExr(mImagePath, fb, mParams.output, attributes, mFrame, &mMemory.exr());
-    else writeBeauty(mImagePath, 0);
+    if (mLayered) {
+        // writeExr's stream of one band, with the time as the streamed frame's float.
+        ExrStream exr(mImagePath, fb.width, fb.height, mParams.output, mAttributes, mFrame, kLateAttributes,
+                      &mMemory.exr());
+        exr.write(fb, 0);
+        exr.finish({renderTime});
+    } else {
+        writeBeauty(mImagePath, 0);
+    }
     if (!mPreviewPath.empty()) writeBeauty(mPreviewPath, mParams.output.previewWidth);
 }
 

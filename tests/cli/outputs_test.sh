@@ -21,6 +21,11 @@ write_tiny_scene tiny.toml
 # frames are deterministic, so both renders hold the same beauty).
 "$bin" render tiny.toml --frames 2 --output f.####.exr 2> err.txt || fail "render exr: $(cat err.txt)"
 expect_eq "$(tail -1 err.txt)" "hamilton: wrote $work/f.0002.exr" "render prints the file of a still"
+# The render's time is a number (issue 27): oiiotool prints a float attribute
+# unquoted (a string quoted). This frame streamed; the preview's below did not.
+render_seconds() { oiiotool --info -v "$1" | sed -n 's/^ *hamilton:render_seconds: *//p'; }
+[[ "$(render_seconds f.0002.exr)" =~ ^[0-9]+\.[0-9]+$ ]] ||
+  fail "render_seconds of a streamed EXR is not a float: [$(render_seconds f.0002.exr)]"
 for ext in png tif jpg hdr; do
   "$bin" render tiny.toml --frames 2 --output "f.####.$ext" 2> err.txt || fail "render .$ext: $(cat err.txt)"
   [ -s "f.0002.$ext" ] || fail "no f.0002.$ext"
@@ -82,6 +87,11 @@ expect_eq "$(tail -1 err.txt)" "hamilton: wrote 3 frames (1-3): $work/seq/f.####
 for f in 1 2 3; do
   expect_eq "$(oiiotool --info seq/preview/p.000$f.png | sed 's/^.*: *//')" "32 x   24, 4 channel, uint8 png" "preview $f size"
 done
+[[ "$(render_seconds seq/f.0002.exr)" =~ ^[0-9]+\.[0-9]+$ ]] ||
+  fail "render_seconds of an EXR with a preview is not a float: [$(render_seconds seq/f.0002.exr)]"
+# A PNG keeps it as text, unpadded.
+[[ "$(render_seconds seq/preview/p.0002.png)" =~ ^\"[0-9]+\.[0-9]{3}\"$ ]] ||
+  fail "render_seconds of a PNG preview: [$(render_seconds seq/preview/p.0002.png)]"
 oiiotool seq/f.0002.exr --ch R,G,B,A --resize:filter=lanczos3 32x24 --unpremult --colorconvert linear sRGB -d uint8 -o ref_prev.png
 e=$(maxerr seq/preview/p.0002.png ref_prev.png); le "$e" 0.00393 || fail "preview vs oiiotool --resize: max error $e > 1/255"
 

@@ -145,6 +145,43 @@ TEST(FrameFile, ExrPixelsReadBackBitwiseThroughOpenImageIO)
     }
 }
 
+TEST(FrameFile, ALateFloatIsANumberOpenImageIOReads)
+{
+    // A late float (hamilton:render_seconds) is an EXR float attribute, filled in at
+    // finish(): OpenImageIO reads it as a float (its text is the float's "%.9g", not
+    // the string written), next to a late string right-aligned in its spaces.
+    const Frame frame;
+    const std::string path = tempPath("late.exr");
+    LayeredImage image = frame.image("zips:1");
+    image.strings.clear();
+    {
+        LayerStream stream(path, image, {{"hamilton:render_seconds", kLateFloat}, {"hamilton:note", 6}});
+        stream.writeRows(image, 0);
+        stream.finish({{"hamilton:render_seconds", "0.798"}, {"hamilton:note", "ok"}});
+    }
+    const std::string bytes = fileBytes(path);
+    EXPECT_NE(attributeSizeAt(bytes, "hamilton:render_seconds", "float"), std::string::npos);
+    EXPECT_EQ(attributeSizeAt(bytes, "hamilton:render_seconds", "string"), std::string::npos);
+    char expected[32];
+    std::snprintf(expected, sizeof expected, "%.9g", double(0.798f));
+    oiio::Header spec;
+    ASSERT_EQ(oiio::door().readHeader(path, spec), "");
+    ASSERT_NE(spec.attribute("hamilton:render_seconds"), nullptr);
+    EXPECT_EQ(*spec.attribute("hamilton:render_seconds"), expected);
+    ASSERT_NE(spec.attribute("hamilton:note"), nullptr);
+    EXPECT_EQ(*spec.attribute("hamilton:note"), "    ok");
+    EXPECT_EQ(readHeaderAttribute(path, "hamilton:render_seconds").value_or("missing"), expected);
+
+    // Not a number: refused, and nothing is left.
+    const std::string bad = tempPath("late-bad.exr");
+    {
+        LayerStream stream(bad, image, {{"hamilton:render_seconds", kLateFloat}});
+        stream.writeRows(image, 0);
+        EXPECT_THROW(stream.finish({{"hamilton:render_seconds", "soon"}}), ValueError);
+    }
+    EXPECT_FALSE(fs::exists(bad));
+}
+
 TEST(FrameFile, ACutShortOrForeignFileIsNoFrame)
 {
     const Frame frame;
