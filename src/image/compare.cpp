@@ -30,6 +30,10 @@ struct ChannelAccumulator {
     double sum = 0, sumSquares = 0, max = 0;
     int maxX = -1, maxY = -1;
     std::size_t warnCount = 0, failCount = 0;
+    /// The same sums over the values without a background difference, and how many
+    /// values had one (e > 0 with a background value on a side).
+    double foregroundSum = 0, foregroundSumSquares = 0;
+    std::size_t backgroundCount = 0;
 };
 
 /// The results of one row, or of all rows once reduced (in row order, so that sums
@@ -150,10 +154,17 @@ void accumulateRow(const FloatImage& a, const FloatImage& b, const ChannelPlan& 
             const float va = a.at(x, y, plan.indexA[size_t(c)]), vb = b.at(x, y, plan.indexB[size_t(c)]);
             const double e = valueError(va, vb);
             double& shown = layerMax[size_t(plan.layerIndex[size_t(c)])];
-            shown = std::max(shown, e > 0 && (isBackgroundValue(va) || isBackgroundValue(vb)) ? kInf : e);
+            const bool background = e > 0 && (isBackgroundValue(va) || isBackgroundValue(vb));
+            shown = std::max(shown, background ? kInf : e);
             ChannelAccumulator& acc = row.channels[size_t(c)];
             acc.sum += e;
             acc.sumSquares += e * e;
+            if (background) {
+                ++acc.backgroundCount;
+            } else {
+                acc.foregroundSum += e;
+                acc.foregroundSumSquares += e * e;
+            }
             if (e > acc.max) {
                 acc.max = e;
                 acc.maxX = x;
@@ -224,6 +235,9 @@ RowAccumulator reduceRows(const std::vector<RowAccumulator>& rows, const Channel
             }
             acc.warnCount += r.warnCount;
             acc.failCount += r.failCount;
+            acc.foregroundSum += r.foregroundSum;
+            acc.foregroundSumSquares += r.foregroundSumSquares;
+            acc.backgroundCount += r.backgroundCount;
         }
         for (int l = 0; l < nlayers; ++l) {
             total.layerWarn[size_t(l)] += row.layerWarn[size_t(l)];
@@ -235,19 +249,33 @@ RowAccumulator reduceRows(const std::vector<RowAccumulator>& rows, const Channel
     return total;
 }
 
+/// How the mean, RMS and PSNR of a row are taken.
+enum class Averages {
+    Members,    ///< over its channels, every value
+    Colour,     ///< over its colour channels (isColourChannel) only
+    Foreground, ///< over its channels, leaving out the values with a background difference
+};
+
 /// The statistics over the compared channels `members` (indices into plan.names)
-/// of an image of `pixels` pixels.
+/// of an image of `pixels` pixels; mean, RMS and PSNR as `averages` says.
 ErrorStats statsOf(const std::string& name, const std::vector<int>& members, std::size_t warnPixels,
-                   std::size_t failPixels, const RowAccumulator& total, const ChannelPlan& plan, double pixels)
+                   std::size_t failPixels, const RowAccumulator& total, const ChannelPlan& plan, double pixels,
+                   Averages averages = Averages::Members)
 {
     ErrorStats s;
     s.name = name;
-    double sum = 0, sumSquares = 0;
+    double sum = 0, sumSquares = 0, count = 0;
     for (int c : members) {
         const ChannelAccumulator& acc = total.channels[size_t(c)];
         s.channels.push_back(plan.names[size_t(c)]);
-        sum += acc.sum;
-        sumSquares += acc.sumSquares;
+        if (averages != Averages::Colour || isColourChannel(plan.names[size_t(c)])) {
+            s.averaged.push_back(plan.names[size_t(c)]);
+            const bool foreground = averages == Averages::Foreground;
+            sum += foreground ? acc.foregroundSum : acc.sum;
+            sumSquares += foreground ? acc.foregroundSumSquares : acc.sumSquares;
+            count += pixels - (foreground ? double(acc.backgroundCount) : 0.0);
+            if (foreground) s.backgroundValues += acc.backgroundCount;
+        }
         // The largest error; ties go to the earlier pixel in scan order.
         const bool better = acc.max > s.max ||
                             (acc.max == s.max && acc.maxY >= 0 &&
@@ -259,9 +287,8 @@ ErrorStats statsOf(const std::string& name, const std::vector<int>& members, std
             s.maxChannel = plan.names[size_t(c)];
         }
     }
-    const double count = pixels * double(members.size());
-    s.mean = sum / count;
-    const double mse = sumSquares / count;
+    s.mean = count > 0 ? sum / count : 0.0;
+    const double mse = count > 0 ? sumSquares / count : 0.0;
     s.rms = std::sqrt(mse);
     s.psnr = mse > 0 ? 10.0 * std::log10(1.0 / mse) : kInf;
     s.warnPixels = warnPixels;
@@ -289,7 +316,12 @@ void setStatistics(Comparison& result, const RowAccumulator& total, const Channe
         result.layers.push_back(statsOf(plan.layerNames[size_t(l)], members, total.layerWarn[size_t(l)],
                                         total.layerFail[size_t(l)], total, plan, n));
     }
-    result.all = statsOf("all", allMembers, total.warn, total.fail, total, plan, n);
+    // The summary row's averages: over the colour channels when any is compared (the
+    // values a PSNR of peak 1 is meant for), else over every channel without the
+    // background differences (a silhouette against the far depth, 3.4e38 apart).
+    const bool anyColour = std::any_of(plan.names.begin(), plan.names.end(), isColourChannel);
+    result.all = statsOf("all", allMembers, total.warn, total.fail, total, plan, n,
+                         anyColour ? Averages::Colour : Averages::Foreground);
 }
 
 /// Sets result.verdict and result.reason from result.all, as idiff decides (but
@@ -398,6 +430,12 @@ std::string layerOf(const std::string& channel)
     if (dot != std::string::npos) return channel.substr(0, dot);
     if (channel == "R" || channel == "G" || channel == "B" || channel == "A") return "RGBA";
     return channel;
+}
+
+bool isColourChannel(const std::string& channel)
+{
+    const std::string last = channel.substr(channel.rfind('.') == std::string::npos ? 0 : channel.rfind('.') + 1);
+    return last == "R" || last == "G" || last == "B" || last == "A" || channel == "Y";
 }
 
 bool isBackgroundValue(float v) { return !std::isfinite(v) || std::abs(v) >= std::numeric_limits<float>::max(); }

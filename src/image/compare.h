@@ -25,6 +25,15 @@
 /// **PSNR** = 10 log10(1 / MSE) dB with peak value 1 (images normalised to
 /// [0, 1]; for HDR or depth channels it is only a relative figure); +inf when
 /// identical.
+///
+/// **The summary row "all"**: its maximum and its warning and failing pixels are
+/// over every compared channel (they decide the verdict). Its mean, RMS and PSNR
+/// are over the colour channels compared (isColourChannel: R, G, B, A, Y, and
+/// LAYER.R/G/B/A such as albedo.R) when there is one, since depth, position,
+/// normals and iteration counts are in other units; else over every compared
+/// channel, leaving out the values where a background value (isBackgroundValue)
+/// differs, so that a silhouette against the far depth (3.4e38 apart) does not set
+/// them. ErrorStats::averaged names the channels they are over.
 
 #include "util/error.h"
 #include "image/image_io.h"
@@ -67,6 +76,12 @@ struct ErrorStats {
     int maxX = -1, maxY = -1;           ///< its first pixel in scan order, x from the left, y from the top (-1: all zero)
     std::string maxChannel;             ///< and its channel
     double psnr = std::numeric_limits<double>::infinity();  ///< 10 log10(1/MSE), dB
+    /// The channels mean, RMS and PSNR are over: `channels`, except in the summary
+    /// row "all" (see above).
+    std::vector<std::string> averaged;
+    /// Values left out of mean, RMS and PSNR for a background difference (the
+    /// summary row without colour channels only; else 0).
+    std::size_t backgroundValues = 0;
     std::size_t warnPixels = 0;         ///< pixels with some e > warn
     std::size_t failPixels = 0;         ///< pixels with some e > fail
     double warnPercent = 0;             ///< 100 · warnPixels / pixels
@@ -156,6 +171,10 @@ double meanSsim(const std::vector<float>& x, const std::vector<float>& y, int wi
 /// or of magnitude FLT_MAX (3.4028235e38, the depth Hamilton's EXR holds where no
 /// ray hit). Heat maps leave such values out of their scale.
 bool isBackgroundValue(float v);
+
+/// Whether `channel` holds a colour (R, G, B, A, Y, or LAYER.R/G/B/A such as
+/// albedo.R): the channels the summary row's mean, RMS and PSNR are over.
+bool isColourChannel(const std::string& channel);
 
 /// **Heat maps.** Each layer (channel group: RGBA, Z, N, P, albedo, …) has its own
 /// scale, because the layers' units differ (a depth error of 0.01 world units and a

@@ -69,8 +69,15 @@ void statsJson(std::ostream& os, const ErrorStats& s)
        << ", \"max\": " << jsonNumber(s.max) << ", \"max_x\": " << s.maxX << ", \"max_y\": " << s.maxY
        << ", \"max_channel\": " << jsonString(s.maxChannel) << ", \"psnr\": " << jsonNumber(s.psnr)
        << ", \"warn_pixels\": " << s.warnPixels << ", \"warn_percent\": " << jsonNumber(s.warnPercent)
-       << ", \"fail_pixels\": " << s.failPixels << ", \"fail_percent\": " << jsonNumber(s.failPercent)
-       << "}";
+       << ", \"fail_pixels\": " << s.failPixels << ", \"fail_percent\": " << jsonNumber(s.failPercent);
+    // Where the summary row's mean, RMS and PSNR cover other values than its channels
+    // (compare.h): which channels, and how many background values were left out.
+    if (s.averaged != s.channels || s.backgroundValues > 0) {
+        os << ", \"averaged\": [";
+        for (size_t i = 0; i < s.averaged.size(); ++i) os << (i ? ", " : "") << jsonString(s.averaged[i]);
+        os << "], \"background_values\": " << s.backgroundValues;
+    }
+    os << "}";
 }
 
 void statsRow(std::ostream& os, const ErrorStats& s, const char* cls)

@@ -113,6 +113,57 @@ TEST(Compare, KnownPerturbationGivesKnownStatistics)
     EXPECT_EQ(c.errorMap[size_t(5) * kW + 40], 0.0f);
 }
 
+TEST(Compare, TheSummaryRowAveragesColourNotTheDepthBackground)
+{
+    // A frame's R, G, B, A and Z, where B's surface grew by the left quarter's
+    // column x = 0 (A's depth there is the background, FLT_MAX) and its Z is 0.5
+    // nearer on the rest of the quarter, and R is 0.125 brighter on the quarter.
+    const float far = std::numeric_limits<float>::max();
+    FloatImage a(kW, kH, {"R", "G", "B", "A", "Z"}, 0.5f);
+    for (int y = 0; y < kH; ++y) {
+        for (int x = 0; x < kW; ++x) a.at(x, y, 4) = 2.0f;
+        a.at(0, y, 4) = far;
+    }
+    FloatImage b = a;
+    for (int y = 0; y < kH; ++y)
+        for (int x = 0; x < kW / 4; ++x) {
+            b.at(x, y, 0) += 0.125f;
+            b.at(x, y, 4) = 1.5f;
+        }
+    const Comparison c = compareImages(a, b, {});
+    // Every channel: the verdict's maximum is the background difference, in Z.
+    EXPECT_EQ(c.all.max, double(far) - 1.5);
+    EXPECT_EQ(c.all.maxChannel, "Z");
+    EXPECT_EQ(c.all.failPixels, 4800u);
+    // Mean, RMS and PSNR: those of the colour layer (30.103 dB), not -737 dB.
+    EXPECT_EQ(c.all.averaged, (std::vector<std::string>{"R", "G", "B", "A"}));
+    EXPECT_DOUBLE_EQ(c.all.mean, 0.03125 / 4);
+    EXPECT_DOUBLE_EQ(c.all.rms, 0.03125);
+    EXPECT_NEAR(c.all.psnr, 10 * std::log10(1024.0), 1e-12);
+    EXPECT_EQ(c.all.backgroundValues, 0u);
+    ASSERT_EQ(c.layers.size(), 2u);
+    EXPECT_LT(c.layers[1].psnr, -700.0); // the Z row itself keeps every value
+
+    // Depth alone: over Z without the 120 background values; 4680 of the other
+    // 19080 values are 0.5 apart.
+    CompareOptions z;
+    z.channels = {"Z"};
+    const Comparison d = compareImages(a, b, z);
+    EXPECT_EQ(d.all.averaged, (std::vector<std::string>{"Z"}));
+    EXPECT_EQ(d.all.backgroundValues, std::size_t(kH));
+    EXPECT_DOUBLE_EQ(d.all.mean, 0.5 * 4680 / 19080);
+    EXPECT_DOUBLE_EQ(d.all.rms, std::sqrt(0.25 * 4680 / 19080));
+    EXPECT_NEAR(d.all.psnr, 10 * std::log10(19080 / (0.25 * 4680)), 1e-12);
+    EXPECT_EQ(d.all.max, double(far) - 1.5);
+    EXPECT_EQ(d.verdict, Verdict::Fail);
+}
+
+TEST(Compare, ColourChannels)
+{
+    for (const char* name : {"R", "G", "B", "A", "Y", "albedo.R", "diffuse.A"}) EXPECT_TRUE(isColourChannel(name)) << name;
+    for (const char* name : {"Z", "N.X", "P.Y", "iterations.Y", "RGB", "N.Y"}) EXPECT_FALSE(isColourChannel(name)) << name;
+}
+
 TEST(Compare, MaximumIsTheFirstInScanOrder)
 {
     FloatImage b = grey();

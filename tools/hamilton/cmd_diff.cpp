@@ -88,6 +88,15 @@ void printTable(std::ostream& os, const image::FrameResult& r)
     for (const auto& s : c.channels) printStatsRow(os, s.name, s);
     for (const auto& s : c.layers) printStatsRow(os, "layer " + s.name, s);
     printStatsRow(os, "all", c.all);
+    if (c.all.averaged != c.all.channels || c.all.backgroundValues > 0) {
+        std::string over;
+        for (const std::string& name : c.all.averaged) over += (over.empty() ? "" : ",") + name;
+        os << "all: mean, rms and PSNR over " << (over.empty() ? "no channel" : over)
+           << (c.all.averaged != c.all.channels ? " (the colour channels)" : "");
+        if (c.all.backgroundValues > 0)
+            os << ", leaving out " << c.all.backgroundValues << " background values (no hit in A or B)";
+        os << "\n";
+    }
     os << "SSIM (luminance, 11x11 Gaussian): "
        << (std::isfinite(c.ssim) ? formatNumber(c.ssim, 6) : "n/a (no R, G, B compared)") << "\n"
        << verdictName(c.verdict) << ": " << c.reason << "\n";
