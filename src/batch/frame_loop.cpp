@@ -57,24 +57,6 @@ private:
     double mCpu;
 };
 
-/// Removes temporaries that a killed run left beside `path` (".NAME.tmp-PID-N.EXT"
-/// whose PID is not alive), so a resumed batch leaves a clean directory.
-void removeStaleTemporaries(const std::string& path)
-{
-    namespace fs = std::filesystem;
-    const fs::path target(path);
-    const fs::path dir = target.parent_path().empty() ? fs::path(".") : target.parent_path();
-    const std::string prefix = "." + target.stem().string() + ".tmp-";
-    std::error_code ec;
-    for (fs::directory_iterator it(dir, ec), end; !ec && it != end; it.increment(ec)) {
-        const std::string name = it->path().filename().string();
-        if (name.rfind(prefix, 0) != 0) continue;
-        const long pid = std::strtol(name.c_str() + prefix.size(), nullptr, 10);
-        if (pid > 0 && pid != long(::getpid()) && ::kill(pid_t(pid), 0) == 0) continue; // still being written
-        fs::remove(it->path(), ec);
-    }
-}
-
 /// The last volume built, kept while the next frames' fractal and volume
 /// parameters are the same and it holds the grids they ask for.
 class VolumeCache {

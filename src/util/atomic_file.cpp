@@ -3,6 +3,9 @@
 #include "util/error.h"
 
 #include <atomic>
+#include <cctype>
+#include <csignal>
+#include <cstdint>
 #include <cerrno>
 #include <cstdio>
 #include <cstring>
@@ -10,6 +13,7 @@
 #include <filesystem>
 #include <fstream>
 #include <mutex>
+#include <random>
 #include <unistd.h>
 
 namespace hamilton {
@@ -39,7 +43,96 @@ void unregisterLive(const char* path)
 
 std::atomic<unsigned> gCounter{0};
 
+/// The first line of a small file under /proc, or "".
+std::string firstLine(const char* path)
+{
+    std::ifstream in(path);
+    std::string line;
+    std::getline(in, line);
+    return line;
+}
+
+/// This process's "HOST-BOOT-PIDNS" (temporaryOwner without the PID), found once.
+const std::string& ownerPrefix()
+{
+    static const std::string prefix = [] {
+        char name[256] = {};
+        std::string host;
+        if (::gethostname(name, sizeof name - 1) == 0)
+            for (const char* c = name; *c && host.size() < 16; ++c)
+                if (std::isalnum(static_cast<unsigned char>(*c)) || *c == '-') host += *c;
+        if (host.empty()) host = "host";
+        std::string boot;
+        for (const char c : firstLine("/proc/sys/kernel/random/boot_id"))
+            if (std::isxdigit(static_cast<unsigned char>(c)) && boot.size() < 12) boot += c;
+        if (boot.empty()) boot = "0";
+        // readlink gives "pid:[4026531836]"; the digits are the namespace's inode.
+        char link[64] = {};
+        std::string ns;
+        if (::readlink("/proc/self/ns/pid", link, sizeof link - 1) > 0)
+            for (const char* c = link; *c; ++c)
+                if (std::isdigit(static_cast<unsigned char>(*c))) ns += *c;
+        if (ns.empty()) ns = "0";
+        return host + "-" + boot + "-" + ns;
+    }();
+    return prefix;
+}
+
+/// 16 random hex digits.
+std::string randomHex()
+{
+    static std::mutex mutex;
+    static std::mt19937_64 engine = [] {
+        std::random_device device;
+        std::seed_seq seed{device(), device(), device(), device(), unsigned(::getpid())};
+        return std::mt19937_64(seed);
+    }();
+    std::uint64_t v;
+    {
+        const std::lock_guard<std::mutex> lock(mutex);
+        v = engine() ^ gCounter++;
+    }
+    char text[17];
+    std::snprintf(text, sizeof text, "%016llx", static_cast<unsigned long long>(v));
+    return text;
+}
+
 } // namespace
+
+std::string temporaryOwner(long pid)
+{
+    return ownerPrefix() + "-" + std::to_string(pid < 0 ? long(::getpid()) : pid);
+}
+
+int removeStaleTemporaries(const std::string& path)
+{
+    namespace fs = std::filesystem;
+    const fs::path target(path);
+    const fs::path dir = target.parent_path().empty() ? fs::path(".") : target.parent_path();
+    const std::string prefix = "." + target.stem().string() + ".tmp-" + ownerPrefix() + "-";
+    const std::string extension = target.extension().string();
+    int removed = 0;
+    std::error_code ec;
+    for (fs::directory_iterator it(dir, ec), end; !ec && it != end; it.increment(ec)) {
+        const std::string name = it->path().filename().string();
+        // ".NAME.tmp-" OWNERPREFIX "-" PID "-" 16 hex digits EXT, and nothing else.
+        if (name.size() <= prefix.size() + 18 + extension.size() || name.rfind(prefix, 0) != 0 ||
+            name.compare(name.size() - extension.size(), extension.size(), extension) != 0)
+            continue;
+        const std::string rest = name.substr(prefix.size(), name.size() - prefix.size() - extension.size());
+        const std::size_t dash = rest.find('-');
+        if (dash == std::string::npos || dash == 0 || rest.size() - dash - 1 != 16 ||
+            rest.find_first_not_of("0123456789") != dash ||
+            rest.find_first_not_of("0123456789abcdef", dash + 1) != std::string::npos)
+            continue;
+        const long pid = std::strtol(rest.c_str(), nullptr, 10);
+        if (pid <= 0 || pid == long(::getpid())) continue; // ours: its writer removes it
+        if (::kill(pid_t(pid), 0) == 0 || errno != ESRCH) continue; // alive (EPERM: another user's)
+        if (fs::remove(it->path(), ec)) ++removed;
+        ec.clear();
+    }
+    return removed;
+}
 
 void createDirectories(const std::string& dir)
 {
@@ -88,8 +181,8 @@ AtomicOutput::AtomicOutput(std::string path) : mPath(std::move(path))
     checkOutputPath(mPath);
     const std::filesystem::path target(mPath);
     createDirectories(target.parent_path().string());
-    const std::string name = "." + target.stem().string() + ".tmp-" + std::to_string(::getpid()) +
-                             "-" + std::to_string(gCounter++) + target.extension().string();
+    const std::string name = "." + target.stem().string() + ".tmp-" + temporaryOwner() + "-" + randomHex() +
+                             target.extension().string();
     mTemporary = (target.parent_path() / name).string();
     registerLive(mTemporary.c_str());
 }

@@ -15,7 +15,9 @@ namespace hamilton {
 class AtomicOutput {
 public:
     /// Creates the parent directory of `path` if needed and picks the temporary
-    /// name `DIR/.NAME.tmp-PID-N` (hidden, same directory, same file system).
+    /// name `DIR/.NAME.tmp-OWNER-RANDOM.EXT` (hidden, same directory, same file
+    /// system; OWNER is temporaryOwner(), RANDOM 16 hex digits, so that names are
+    /// unique across hosts that share the directory and across PID namespaces).
     /// The temporary keeps the extension of `path` as a suffix so that writers
     /// that choose a format by extension (OIIO, OpenVDB) still do.
     explicit AtomicOutput(std::string path);
@@ -43,6 +45,21 @@ private:
     std::string mTemporary;
     bool mCommitted = false;
 };
+
+/// Who writes a temporary, as its name says it: "HOST-BOOT-PIDNS-PID", HOST the
+/// host name (letters, digits and '-' only, at most 16), BOOT the first 12 hex
+/// digits of the kernel's boot id (one per machine and boot), PIDNS the inode of
+/// the PID namespace and PID the process id in it (`pid`, or this process's).
+/// Two writers with the same HOST-BOOT-PIDNS share a process table, so kill(2)
+/// tells whether the other is still alive.
+std::string temporaryOwner(long pid = -1);
+
+/// Removes the temporaries that a killed run left beside `path`, only where they
+/// are provably stale: named `.NAME.tmp-OWNER-RANDOM.EXT` for `path`, with OWNER on
+/// this host, boot and PID namespace and a PID that no longer exists (kill(2) says
+/// ESRCH). Another host's, another namespace's, a live process's (any user's) and
+/// a name of another form are left alone. Returns how many were removed.
+int removeStaleTemporaries(const std::string& path);
 
 /// Removes every temporary file still registered (for SIGINT/SIGTERM handlers;
 /// async-signal-safe: unlink only).

@@ -9,10 +9,12 @@
 #include "core/scene.h"
 #include "fractal/volume.h"
 #include "render/renderer.h"
+#include "util/atomic_file.h"
 #include "util/error.h"
 #include "util/interrupt.h"
 
 #include <OpenImageIO/imageio.h>
+
 #include <gtest/gtest.h>
 
 #include <array>
@@ -355,7 +357,7 @@ TEST(Batch, ResumeRedoesMissingTruncatedAndStaleFrames)
     const pid_t dead = ::fork();
     if (dead == 0) ::_exit(0);
     waitExit(dead);
-    const std::string stale = dir + "/out/.julia.0005.tmp-" + std::to_string(dead) + "-0.exr";
+    const std::string stale = dir + "/out/.julia.0005.tmp-" + temporaryOwner(dead) + "-0123456789abcdef.exr";
     std::ofstream(stale) << "partial";
 
     auto options = quietOptions();

@@ -9,6 +9,9 @@
 #include <sstream>
 
 #include <sys/stat.h>
+#include <sys/wait.h>
+#include <unistd.h>
+#include <vector>
 
 namespace hamilton {
 namespace {
@@ -79,6 +82,60 @@ std::string readAll(const fs::path& path)
     std::ostringstream text;
     text << in.rdbuf();
     return text.str();
+}
+
+TEST(AtomicOutput, TemporariesAreNamedForTheirHostNamespaceAndProcess)
+{
+    // Two outputs of one target never share a temporary, and the name says whose
+    // it is: the host, the boot, the PID namespace and the process (a second
+    // namespace on the same machine has the same PIDs, so the PID alone collided).
+    const fs::path dir = scratch("atomic_names");
+    const std::string target = (dir / "f.0001.exr").string();
+    AtomicOutput a(target), b(target);
+    EXPECT_NE(a.temporaryPath(), b.temporaryPath());
+    const std::string owner = temporaryOwner();
+    const std::string expectedStart = (dir / (".f.0001.tmp-" + owner + "-")).string();
+    EXPECT_EQ(a.temporaryPath().rfind(expectedStart, 0), 0u) << a.temporaryPath();
+    EXPECT_EQ(a.temporaryPath().size(), expectedStart.size() + 16 + 4) << a.temporaryPath(); // 16 hex, ".exr"
+    char host[256] = {};
+    ASSERT_EQ(::gethostname(host, sizeof host - 1), 0);
+    const std::string hostStart = std::string(host).substr(0, 4);
+    EXPECT_EQ(owner.rfind(hostStart, 0), 0u) << owner;
+    EXPECT_EQ(owner.substr(owner.rfind('-') + 1), std::to_string(::getpid()));
+    char ns[64] = {};
+    ASSERT_GT(::readlink("/proc/self/ns/pid", ns, sizeof ns - 1), 0);
+    const std::string nsText(ns); // "pid:[INODE]"
+    const std::string inode = nsText.substr(5, nsText.size() - 6);
+    EXPECT_NE(owner.find("-" + inode + "-"), std::string::npos) << owner << " " << nsText;
+}
+
+TEST(AtomicOutput, CleanUpRemovesOnlyProvablyStaleTemporaries)
+{
+    const fs::path dir = scratch("atomic_stale");
+    fs::create_directories(dir);
+    const std::string target = (dir / "f.0001.exr").string();
+    const pid_t dead = ::fork();
+    if (dead == 0) ::_exit(0);
+    int status = 0;
+    ASSERT_EQ(::waitpid(dead, &status, 0), dead);
+    const std::string hex = "-0123456789abcdef.exr";
+    const std::string here = temporaryOwner(dead);         // this host and namespace, process gone
+    const std::string prefix = here.substr(0, here.rfind('-'));
+    const std::vector<std::string> kept = {
+        ".f.0001.tmp-" + temporaryOwner(1) + hex,          // alive (init; or another user's: EPERM)
+        ".f.0001.tmp-" + temporaryOwner() + hex,           // this process's own
+        ".f.0001.tmp-otherhost-0123456789ab-4026531836-" + std::to_string(dead) + hex, // another host
+        ".f.0001.tmp-" + prefix + "7-" + std::to_string(dead) + hex, // another PID namespace
+        ".f.0001.tmp-" + std::to_string(dead) + "-0.exr",  // the old form: whose it is is unknown
+        ".f.0001.tmp-" + here + "-0123.exr",               // not our form
+        ".f.0002.tmp-" + here + hex,                       // another frame's
+    };
+    const std::string stale = ".f.0001.tmp-" + here + hex;
+    for (const std::string& name : kept) std::ofstream(dir / name) << "x";
+    std::ofstream(dir / stale) << "x";
+    EXPECT_EQ(removeStaleTemporaries(target), 1);
+    EXPECT_FALSE(fs::exists(dir / stale));
+    for (const std::string& name : kept) EXPECT_TRUE(fs::exists(dir / name)) << name;
 }
 
 TEST(WriteTextFile, WritesTheTextWithTheModeLessTheUmask)
