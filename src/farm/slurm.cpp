@@ -94,9 +94,37 @@ std::string outputArguments(const SlurmRequest& r)
 std::string commonDirectives(const SlurmRequest& r)
 {
     std::string s;
-    if (!r.partition.empty()) s += "#SBATCH --partition=" + r.partition + "\n";
+    if (!r.partition.empty()) s += "#SBATCH --partition=" + directiveQuote(r.partition) + "\n";
     return s;
 }
+
+/// Throws ValueError when a text that reaches a script holds a control character:
+/// a newline ends a `#SBATCH` comment and starts a command, and no quoting keeps
+/// every reader (sbatch's directive parser, bash, a log) safe from the others.
+void checkScriptText(const char* what, const std::string& text)
+{
+    for (std::size_t i = 0; i < text.size(); ++i) {
+        const unsigned char c = static_cast<unsigned char>(text[i]);
+        if (c >= 0x20 && c != 0x7f) continue;
+        std::string shown;
+        for (const char d : text) {
+            const unsigned char u = static_cast<unsigned char>(d);
+            if (u >= 0x20 && u != 0x7f) {
+                shown += d;
+                continue;
+            }
+            char hex[8];
+            std::snprintf(hex, sizeof hex, "\\x%02x", unsigned(u));
+            shown += hex;
+        }
+        char code[8];
+        std::snprintf(code, sizeof code, "0x%02x", unsigned(c));
+        throw ValueError(std::string(what) + " '" + shown + "' holds the control character " + code +
+                         " at byte " + std::to_string(i) +
+                         "; a farm script takes no control characters (expected printable text)");
+    }
+}
+
 
 } // namespace
 
@@ -140,6 +168,38 @@ std::string shellQuote(const std::string& word)
     return out + "'";
 }
 
+void checkScriptTexts(const SlurmRequest& r)
+{
+    checkScriptText("the hamilton path", r.hamilton);
+    checkScriptText("the scene", r.scene);
+    checkScriptText("--output", r.output);
+    checkScriptText("--vdb", r.vdb);
+    for (const std::string& o : r.overrides) checkScriptText("--set", o);
+    checkScriptText("the frame list", r.frames);
+    checkScriptText("the job name", r.jobName);
+    checkScriptText("--partition", r.partition);
+    checkScriptText("the log directory", r.logDir);
+    checkScriptText("--summary", r.summary);
+}
+
+std::string directiveQuote(const std::string& value)
+{
+    bool plain = !value.empty();
+    for (char c : value) {
+        const bool ok = (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9') ||
+                        c == '/' || c == '.' || c == '_' || c == '-' || c == '+' || c == ',' || c == ':' ||
+                        c == '=' || c == '@' || c == '%';
+        if (!ok) plain = false;
+    }
+    if (plain) return value;
+    std::string out = "\"";
+    for (char c : value) {
+        if (c == '"' || c == '\\') out += '\\';
+        out += c;
+    }
+    return out + "\"";
+}
+
 std::string jobNameFor(const SlurmRequest& r, int chunkSize)
 {
     std::uint64_t h = fnv1a(r.scene);
@@ -154,6 +214,7 @@ std::string jobNameFor(const SlurmRequest& r, int chunkSize)
 
 std::string arrayScript(const SlurmRequest& r)
 {
+    checkScriptTexts(r);
     std::ostringstream s;
     s << "#!/bin/bash\n"
          "# Written by `hamilton farm slurm`: array task i renders chunk i of the frames\n"
@@ -163,7 +224,7 @@ std::string arrayScript(const SlurmRequest& r)
       << "#SBATCH --array=" << arraySpec(r.submit, r.maxRunning) << "\n"
       << "#SBATCH --ntasks=1\n"
       << "#SBATCH --cpus-per-task=" << r.cpusPerTask << "\n"
-      << "#SBATCH --output=" << r.logDir << "/%A_%a.log\n"
+      << "#SBATCH --output=" << directiveQuote(r.logDir + "/%A_%a.log") << "\n"
       << commonDirectives(r) << "set -euo pipefail\n"
       << "chunks=(\n";
     for (std::size_t i = 0; i < r.chunks.size(); ++i) {
@@ -180,6 +241,7 @@ std::string arrayScript(const SlurmRequest& r)
 
 std::string summaryScript(const SlurmRequest& r)
 {
+    checkScriptTexts(r);
     std::ostringstream s;
     s << "#!/bin/bash\n"
          "# Written by `hamilton farm slurm`: runs after the array and checks that every\n"
@@ -187,7 +249,7 @@ std::string summaryScript(const SlurmRequest& r)
       << "#SBATCH --job-name=" << r.jobName << "-summary\n"
       << "#SBATCH --ntasks=1\n"
       << "#SBATCH --cpus-per-task=1\n"
-      << "#SBATCH --output=" << r.logDir << "/%j.summary.log\n"
+      << "#SBATCH --output=" << directiveQuote(r.logDir + "/%j.summary.log") << "\n"
       << commonDirectives(r) << "set -euo pipefail\n"
       << "exec " << shellQuote(r.hamilton) << " farm status " << shellQuote(r.scene) << " --frames "
       << shellQuote(r.frames) << outputArguments(r)

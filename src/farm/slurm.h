@@ -37,6 +37,12 @@ std::string arraySpec(const std::vector<int>& indices, int maxRunning = 0);
 /// characters that need none).
 std::string shellQuote(const std::string& word);
 
+/// `value` as one argument of an `#SBATCH` line: as it is when it holds only
+/// shellQuote's plain characters, else in double quotes with `"` and `\` escaped by
+/// a backslash (sbatch's directive parser: a space or `#` outside quotes ends the
+/// value). Control characters never get here: the scripts refuse them.
+std::string directiveQuote(const std::string& value);
+
 /// One `hamilton farm slurm` request, every path absolute.
 struct SlurmRequest {
     std::string hamilton;                    ///< the hamilton binary
@@ -59,6 +65,11 @@ struct SlurmRequest {
 /// name without extension, HASH 8 hex digits of FNV-1a over the scene path, the
 /// frame list, the chunk size, the output patterns and the overrides.
 std::string jobNameFor(const SlurmRequest& request, int chunkSize);
+
+/// Throws ValueError "WHAT 'TEXT' holds the control character 0xNN at byte I; ..."
+/// (TEXT with control characters as \xNN) when a path, option or name of `request`
+/// that reaches a script holds one. arrayScript and summaryScript check it too.
+void checkScriptTexts(const SlurmRequest& request);
 
 /// The job-array script: #SBATCH lines (job name, array, cpus-per-task, output,
 /// partition), the chunk table, and `hamilton render SCENE --frames CHUNK --output

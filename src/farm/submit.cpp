@@ -56,6 +56,7 @@ SlurmRequest slurmRequest(const SequenceRequest& o, const Sequence& seq, const S
     r.logDir = (outDir / "logs").string();
     r.summary = so.summary.empty() ? (outDir / "logs" / (r.jobName + ".summary.txt")).string()
                                    : absolutePath(so.summary);
+    checkScriptTexts(r); // before any folder is made for it
     return r;
 }
 

@@ -40,4 +40,24 @@ else
   skip "the PID-namespace race (needs root and unshare --pid)"
 fi
 
+# 2. Farm scripts: a newline in --output or --partition ran the next line as a
+# command (touch pwned); it is refused, with the character escaped. A directory
+# with a space and quotes is quoted for sbatch and bash: the script, run as its
+# array task 0, renders into that very directory.
+"$bin" farm slurm tiny.toml --output $'dir\ntouch pwned\n/f.####.exr' > /dev/null 2> err.txt; rc=$?
+expect_rc 2 "hamilton: --output '$work/dir\x0atouch pwned\x0a/f.####.exr' holds the control character 0x0a at byte" "farm --output with a newline"
+"$bin" farm slurm tiny.toml --output farm/f.####.exr --partition $'render\nid>x' > /dev/null 2> err.txt; rc=$?
+expect_rc 2 "hamilton: --partition 'render\x0aid>x' holds the control character 0x0a" "farm --partition with a newline"
+[ ! -e pwned ] && [ ! -e x ] && [ ! -e dir ] && [ ! -e farm ] || fail "a refused farm request wrote something"
+shots="my shots/it's \"q\" #1"
+"$bin" farm slurm tiny.toml --output "$shots/f.####.exr" --partition 'render x' > out.txt 2> err.txt ||
+  fail "farm slurm with a quoted directory: $(cat err.txt)"
+script=$(ls "$work/$shots"/farm/*.sh 2> /dev/null | grep -v summary | head -1)
+grep -qxF "#SBATCH --output=\"$work/my shots/it's \\\"q\\\" #1/logs/%A_%a.log\"" "$script" ||
+  fail "the directive is not quoted: $(grep 'SBATCH --output' "$script")"
+grep -qxF '#SBATCH --partition="render x"' "$script" || fail "the partition is not quoted: $(grep partition "$script")"
+(cd / && SLURM_ARRAY_TASK_ID=0 SLURM_ARRAY_JOB_ID=1 bash "$script" > /dev/null 2> "$work/task.txt") ||
+  fail "the array script failed: $(cat task.txt)"
+for f in 1 2 3; do [ -s "$shots/f.000$f.exr" ] || fail "the array script did not write $shots/f.000$f.exr"; done
+
 cli_end hostile_test

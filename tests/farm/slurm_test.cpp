@@ -9,6 +9,8 @@
 #include <gtest/gtest.h>
 
 #include <functional>
+#include <utility>
+#include <vector>
 #include <sstream>
 
 namespace hamilton::farm {
@@ -133,6 +135,41 @@ TEST(FarmScript, RerunSubmitsOnlyTheGivenIndicesWithPartitionVdbAndThrottle)
     // Every chunk stays in the table, so index 1 still means frames 4-6.
     EXPECT_NE(script.find("  [0]=1-3\n  [1]=4-6\n  [2]=7-8\n"), std::string::npos) << script;
     EXPECT_NE(script.find(" --vdb '/renders/sweep/vol.####.vdb' "), std::string::npos) << script;
+}
+
+TEST(FarmScript, ControlCharactersAreRefusedAndDirectivesQuoted)
+{
+    // A newline in the output directory or the partition ended the #SBATCH comment
+    // and ran the next line as a command; a space cut the directive short.
+    for (const auto& [field, value] :
+         std::vector<std::pair<std::string, std::string>>{{"output", "/r/dir\ntouch pwned\n/f.####.exr"},
+                                                           {"partition", "render\nid>x"},
+                                                           {"set", "render.width=64\r"}}) {
+        SlurmRequest r = request();
+        if (field == "output") r.output = r.logDir = value;
+        if (field == "partition") r.partition = value;
+        if (field == "set") r.overrides = {value};
+        try {
+            arrayScript(r);
+            ADD_FAILURE() << field << " was accepted";
+        } catch (const ValueError& e) {
+            const std::string what = e.what();
+            EXPECT_NE(what.find("holds the control character 0x"), std::string::npos) << what;
+            EXPECT_EQ(what.find('\n'), std::string::npos) << "the message prints it raw: " << what;
+        }
+        EXPECT_THROW(summaryScript(r), ValueError) << field;
+    }
+    SlurmRequest r = request();
+    r.partition = "render x";
+    r.logDir = "/renders/my shots/it's \"q\"#1/logs";
+    const std::string script = arrayScript(r);
+    EXPECT_NE(script.find("#SBATCH --output=\"/renders/my shots/it's \\\"q\\\"#1/logs/%A_%a.log\"\n"),
+              std::string::npos) << script;
+    EXPECT_NE(script.find("#SBATCH --partition=\"render x\"\n"), std::string::npos) << script;
+    EXPECT_NE(summaryScript(r).find("#SBATCH --output=\"/renders/my shots/it's \\\"q\\\"#1/logs/%j.summary.log\"\n"),
+              std::string::npos);
+    EXPECT_EQ(directiveQuote("/a/b/%A_%a.log"), "/a/b/%A_%a.log");
+    EXPECT_EQ(directiveQuote("a\\b"), "\"a\\\\b\"");
 }
 
 TEST(FarmScript, SummaryJobAndItsDependency)
