@@ -101,12 +101,12 @@ public:
     const char* stage() const override { return "render"; }
     const char* doneWord() const override { return "rendered"; }
 
-    std::vector<std::string> outputs(const FrameParams& params) const override
+    std::vector<OutputFile> outputs(const FrameParams& params) const override
     {
         const RenderPaths paths(params);
-        std::vector<std::string> out{paths.image};
-        if (!paths.vdb.empty()) out.push_back(paths.vdb);
-        if (!paths.preview.empty()) out.push_back(paths.preview);
+        std::vector<OutputFile> out{{paths.image, OutputKind::Image}};
+        if (!paths.vdb.empty()) out.push_back({paths.vdb, OutputKind::Volume});
+        if (!paths.preview.empty()) out.push_back({paths.preview, OutputKind::Image});
         return out;
     }
 
@@ -124,7 +124,7 @@ public:
     {
         const RenderPaths paths(params);
         mFilm = std::make_unique<render::Film>(params, params.frame, paths.image, paths.preview, &mFilmMemory);
-        if (!paths.vdb.empty()) checkOutputPath(paths.vdb);
+        if (!paths.vdb.empty()) checkOutputTarget(paths.vdb, OutputKind::Volume);
         render::checkFrameMemory(params, mFilm->isStreamed());
     }
 

@@ -218,14 +218,15 @@ private:
         for (int frame : mFrames) {
             const FrameParams params = evaluateFrame(mScene, frame);
             validateFrame(mScene, params);
-            for (const std::string& path : mProduct.outputs(params)) checkOutputPath(path);
+            for (const OutputFile& file : mProduct.outputs(params)) checkOutputTarget(file.path, file.kind);
         }
     }
 
     void runFrame(int frame)
     {
         const FrameParams params = evaluateFrame(mScene, frame);
-        const std::vector<std::string> outputs = mProduct.outputs(params);
+        std::vector<std::string> outputs;
+        for (const OutputFile& file : mProduct.outputs(params)) outputs.push_back(file.path);
         // A writer still at work on one of this frame's files finishes first.
         if (mPending.writes(outputs)) finishPending(0);
         if (!mPending.isActive()) mProgress.beginFrame(frame);

@@ -24,6 +24,7 @@
 /// the loop's; a product only says what it makes.
 
 #include "batch/batch.h"
+#include "util/output_kind.h"
 
 #include <functional>
 #include <optional>
@@ -36,6 +37,12 @@ struct BuildOptions;
 } // namespace hamilton::fractal
 
 namespace hamilton::batch {
+
+/// One file a frame writes, and what it is.
+struct OutputFile {
+    std::string path;
+    OutputKind kind;
+};
 
 /// Wall-clock and CPU seconds a product spent writing inside FrameProduct::make (a
 /// streamed frame's bands, a VDB), which count to the write stage, not to make's.
@@ -73,8 +80,9 @@ public:
     virtual const char* doneWord() const = 0;
     virtual const char* label() const { return ""; }
 
-    /// The files the frame writes (one path each, already expanded).
-    virtual std::vector<std::string> outputs(const FrameParams& params) const = 0;
+    /// The files the frame writes (one path each, already expanded, with its kind:
+    /// checkOutputTarget refuses a path of another kind before any frame's work).
+    virtual std::vector<OutputFile> outputs(const FrameParams& params) const = 0;
     /// Whether those files are complete on disk, made from these parameters.
     virtual bool isComplete(const FrameParams& params) const = 0;
     /// Refuses the frame before any work (throws what the checks throw).

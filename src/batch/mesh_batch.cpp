@@ -55,7 +55,10 @@ public:
     const char* doneWord() const override { return "meshed"; }
     const char* label() const override { return "mesh: "; }
 
-    std::vector<std::string> outputs(const FrameParams& params) const override { return {pathOf(params)}; }
+    std::vector<OutputFile> outputs(const FrameParams& params) const override
+    {
+        return {{pathOf(params), OutputKind::Mesh}};
+    }
     bool isComplete(const FrameParams& params) const override
     {
         return mesh::isMeshFileComplete(pathOf(params), tagOf(params));

@@ -26,7 +26,10 @@ public:
     const char* doneWord() const override { return "built"; }
     const char* label() const override { return "volume: "; }
 
-    std::vector<std::string> outputs(const FrameParams& params) const override { return {pathOf(params)}; }
+    std::vector<OutputFile> outputs(const FrameParams& params) const override
+    {
+        return {{pathOf(params), OutputKind::Volume}};
+    }
     bool isComplete(const FrameParams& params) const override { return isVolumeFileComplete(pathOf(params)); }
 
     std::optional<fractal::BuildOptions> volumeFor(const FrameParams& params) const override

@@ -129,8 +129,8 @@ SubmissionPlan planSubmission(const SequenceRequest& o, const SlurmOptions& so, 
 void writeScripts(const SubmissionPlan& plan)
 {
     createDirectories(plan.request.logDir);  // sbatch does not create --output's directory
-    writeTextFile(plan.scriptPath, arrayScript(plan.request), 0755);
-    writeTextFile(plan.summaryScriptPath, summaryScript(plan.request), 0755);
+    writeTextFile(plan.scriptPath, arrayScript(plan.request), OutputKind::Script, 0755);
+    writeTextFile(plan.summaryScriptPath, summaryScript(plan.request), OutputKind::Script, 0755);
 }
 
 std::string manualSubmitCommand(const SubmissionPlan& plan)

@@ -117,7 +117,7 @@ void writeVdb(const std::string& path, const Volume& volume, const VdbMetadata& 
     addMetadata(fileMeta, metadata, volume.voxelSize);
     addRanges(fileMeta, volume);
 
-    AtomicOutput out(path);
+    AtomicOutput out(path, OutputKind::Volume);
     try {
         uint32_t compression = openvdb::io::COMPRESS_ACTIVE_MASK;
         if (openvdb::io::Archive::hasBloscCompression()) compression |= openvdb::io::COMPRESS_BLOSC;

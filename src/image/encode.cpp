@@ -148,7 +148,7 @@ void writeBeauty(const std::string& path, const Beauty& beauty, const BeautySett
     }
     if (!description.empty()) spec.strings.emplace_back("ImageDescription", description);
 
-    AtomicOutput file(path);
+    AtomicOutput file(path, OutputKind::Image);
     oiio::writeChecked(file, spec, out.data());
 }
 

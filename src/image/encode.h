@@ -2,7 +2,7 @@
 /// \file encode.h
 /// Frames and previews in the formats people open. The renderer's beauty (linear
 /// RGB with the background already averaged in, and A the fraction of samples that
-/// hit) is written to any image format OpenImageIO writes, chosen by extension:
+/// hit) is written to the image formats of OutputKind::Image (util/output_kind.h), by extension:
 ///
 /// | Extension | Encoding | Channels | Values |
 /// |---|---|---|---|

@@ -276,7 +276,7 @@ struct LayerStream::Impl {
     std::unique_ptr<Imf::OutputFile> file;
     int nextRow = 0;
 
-    explicit Impl(const std::string& path) : out(path) {}
+    explicit Impl(const std::string& path) : out(path, OutputKind::Image) {}
 };
 
 LayerStream::LayerStream(const std::string& path, const LayeredImage& image,

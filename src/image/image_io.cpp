@@ -60,7 +60,7 @@ std::vector<float> clampedValues(const std::vector<float>& values)
 
 void writeImage(const FloatImage& image, const std::string& path)
 {
-    AtomicOutput out(path);
+    AtomicOutput out(path, OutputKind::Image);
     const oiio::Door& door = oiio::door();
     std::string format;
     bool alpha = false;

@@ -51,7 +51,7 @@ void writeMovie(const std::map<int, std::string>& frames, const std::string& pat
     if (width != 0 && width < 16) throw ValueError("--width must be at least 16 pixels, got " + std::to_string(width));
     if (crf < 0 || crf > 51) throw ValueError("--crf must be in [0, 51], got " + std::to_string(crf));
     if (frames.empty()) throw ValueError("a movie needs at least one frame");
-    checkOutputPath(path);
+    checkOutputTarget(path, OutputKind::Movie);
     const std::string ffmpeg = findFfmpeg();
     if (ffmpeg.empty())
         throw IoError("cannot write '" + path +
@@ -63,7 +63,7 @@ void writeMovie(const std::map<int, std::string>& frames, const std::string& pat
     const int w = width > 0 ? width : first.width;
     const int h = std::max(1, int(std::lround(double(w) * first.height / first.width)));
 
-    AtomicOutput out(path);
+    AtomicOutput out(path, OutputKind::Movie);
     TemporaryFolder pictures;
     pictures.path = std::filesystem::path(out.temporaryPath()).replace_extension(".frames");
     createDirectories(pictures.path.string());

@@ -427,8 +427,8 @@ std::string Report::html() const
 void Report::write(const std::string& dir) const
 {
     createDirectories(dir);
-    writeTextFile(dir + "/report.json", json());
-    writeTextFile(dir + "/index.html", html());
+    writeTextFile(dir + "/report.json", json(), OutputKind::Json);
+    writeTextFile(dir + "/index.html", html(), OutputKind::Html);
 }
 
 } // namespace hamilton::image

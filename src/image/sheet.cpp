@@ -71,7 +71,7 @@ SheetLayout writeContactSheet(const std::map<int, std::string>& frames, const st
                               int tileWidth)
 {
     if (frames.empty()) throw ValueError("a contact sheet needs at least one frame");
-    checkOutputPath(path);
+    checkOutputTarget(path, OutputKind::Image);
     const std::string font = labelFont();
     // The first frame's size sets the tiles' aspect.
     const oiio::Door& door = oiio::door();
@@ -109,7 +109,7 @@ SheetLayout writeContactSheet(const std::map<int, std::string>& frames, const st
         ++k;
     }
 
-    AtomicOutput out(path);
+    AtomicOutput out(path, OutputKind::Image);
     oiio::WriteSpec spec;
     spec.width = layout.width;
     spec.height = layout.height;

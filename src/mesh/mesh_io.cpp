@@ -344,7 +344,7 @@ void writeMesh(const std::string& path, const Mesh& mesh, const std::string& tag
     if (mesh.points.size() > size_t(INT32_MAX))
         throw ValueError("a mesh file holds at most 2147483647 points, this mesh has " +
                          std::to_string(mesh.points.size()));
-    AtomicOutput out(path);
+    AtomicOutput out(path, OutputKind::Mesh);
     {
         Writer w(out);
         switch (format) {

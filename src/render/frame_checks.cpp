@@ -52,7 +52,7 @@ void checkFrameMemory(const FrameParams& params, bool streamed)
 
 image::FrameFormat checkFrameOutput(const std::string& path, int width, int height)
 {
-    checkOutputPath(path);
+    checkOutputTarget(path, OutputKind::Image);
     return image::frameFormat(path, width, height);
 }
 

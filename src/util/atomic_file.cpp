@@ -176,9 +176,9 @@ std::string writeProbeFailure(const std::string& dir)
     return reason;
 }
 
-AtomicOutput::AtomicOutput(std::string path) : mPath(std::move(path))
+AtomicOutput::AtomicOutput(std::string path, OutputKind kind) : mPath(std::move(path)), mKind(kind)
 {
-    checkOutputPath(mPath);
+    checkOutputTarget(mPath, mKind);
     const std::filesystem::path target(mPath);
     createDirectories(target.parent_path().string());
     const std::string name = "." + target.stem().string() + ".tmp-" + temporaryOwner() + "-" + randomHex() +
@@ -201,8 +201,25 @@ void AtomicOutput::fail(const std::string& detail) const
     throw IoError("cannot write '" + mPath + "': " + (reason.empty() ? detail : reason));
 }
 
+void AtomicOutput::writeBytes(const void* data, std::size_t size, unsigned mode) const
+{
+    const int fd = ::open(mTemporary.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, mode_t(mode));
+    if (fd < 0) throw IoError("cannot write '" + mPath + "': " + std::strerror(errno));
+    std::string reason;
+    const char* bytes = static_cast<const char*>(data);
+    for (std::size_t done = 0; done < size && reason.empty();) {
+        const ssize_t n = ::write(fd, bytes + done, size - done);
+        if (n < 0 && errno == EINTR) continue;
+        if (n <= 0) reason = std::strerror(n < 0 ? errno : ENOSPC);
+        else done += std::size_t(n);
+    }
+    if (::close(fd) != 0 && reason.empty()) reason = std::strerror(errno);
+    if (!reason.empty()) throw IoError("cannot write '" + mPath + "': " + reason);
+}
+
 void AtomicOutput::commit()
 {
+    checkOutputTarget(mPath, mKind);
     if (std::rename(mTemporary.c_str(), mPath.c_str()) != 0) {
         const std::string reason = std::strerror(errno);
         throw IoError("cannot rename '" + mTemporary + "' to '" + mPath + "': " + reason);
@@ -211,19 +228,10 @@ void AtomicOutput::commit()
     unregisterLive(mTemporary.c_str());
 }
 
-void writeTextFile(const std::string& path, const std::string& text, unsigned mode)
+void writeTextFile(const std::string& path, const std::string& text, OutputKind kind, unsigned mode)
 {
-    AtomicOutput out(path);
-    // Create the temporary with the mode (the umask applies), then stream into it.
-    const int fd = ::open(out.temporaryPath().c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, mode_t(mode));
-    if (fd < 0) throw IoError("cannot write '" + path + "': " + std::strerror(errno));
-    ::close(fd);
-    {
-        std::ofstream file(out.temporaryPath(), std::ios::binary | std::ios::trunc);
-        file << text;
-        file.close();
-        if (!file) out.fail("the stream failed");
-    }
+    AtomicOutput out(path, kind);
+    out.writeBytes(text.data(), text.size(), mode);
     out.commit();
 }
 

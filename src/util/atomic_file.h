@@ -4,6 +4,9 @@
 /// place, so a reader (or an interrupted batch) sees either the old file or a
 /// complete new one, never a partial file.
 
+#include "util/output_kind.h"
+
+#include <cstddef>
 #include <string>
 
 namespace hamilton {
@@ -19,8 +22,11 @@ public:
     /// system; OWNER is temporaryOwner(), RANDOM 16 hex digits, so that names are
     /// unique across hosts that share the directory and across PID namespaces).
     /// The temporary keeps the extension of `path` as a suffix so that writers
-    /// that choose a format by extension (OIIO, OpenVDB) still do.
-    explicit AtomicOutput(std::string path);
+    /// that choose a format by extension (OIIO, OpenVDB) still do. First
+    /// checkOutputTarget(path, kind): a name of another kind's extension, or a file
+    /// there that is not empty and not of `kind`, is refused (IoError) before
+    /// anything is written.
+    AtomicOutput(std::string path, OutputKind kind);
     ~AtomicOutput();
     AtomicOutput(const AtomicOutput&) = delete;
     AtomicOutput& operator=(const AtomicOutput&) = delete;
@@ -28,7 +34,13 @@ public:
     /// Where to write.
     const std::string& temporaryPath() const { return mTemporary; }
     const std::string& path() const { return mPath; }
-    /// Renames the temporary onto the target. Call it only after the writer's
+    /// Writes `size` bytes at `data` to the temporary (created with `mode` less the
+    /// umask, or truncated), checking every write(2) and the close; on failure
+    /// throws IoError "cannot write 'PATH': REASON" in the system's words ("No
+    /// space left on device", "File too large").
+    void writeBytes(const void* data, std::size_t size, unsigned mode = 0644) const;
+    /// Renames the temporary onto the target, after checkOutputTarget once more (a
+    /// file may have appeared there while this one was written). Call it only after the writer's
     /// stream and close were checked (on failure call fail(): the destructor then
     /// removes the temporary, never renamed). Throws IoError on failure. (No
     /// fsync: write(2) reports a full disk at once on local file systems, and a
@@ -43,6 +55,7 @@ public:
 private:
     std::string mPath;
     std::string mTemporary;
+    OutputKind mKind;
     bool mCommitted = false;
 };
 
@@ -77,10 +90,10 @@ std::string writeProbeFailure(const std::string& dir);
 /// Creates `dir` and its parents (no error if it exists). Throws IoError.
 void createDirectories(const std::string& dir);
 
-/// Writes `text` to `path` through AtomicOutput: the temporary is created with
-/// permissions `mode` less the umask (as open(2) does; 0755 for a script), the
-/// stream and its close are checked, and only a complete file is renamed onto
-/// `path`. Throws IoError "cannot write 'PATH': REASON".
-void writeTextFile(const std::string& path, const std::string& text, unsigned mode = 0644);
+/// Writes `text` to `path` through AtomicOutput (a file of `kind`): the temporary
+/// is created with permissions `mode` less the umask (as open(2) does; 0755 for a
+/// script), every write and the close are checked, and only a complete file is
+/// renamed onto `path`. Throws IoError "cannot write 'PATH': REASON".
+void writeTextFile(const std::string& path, const std::string& text, OutputKind kind, unsigned mode = 0644);
 
 } // namespace hamilton

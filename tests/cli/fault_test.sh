@@ -62,7 +62,7 @@ fi
 # 2. --resume and farm status trust only VDB files that read back.
 "$bin" render tiny.toml --output seq/f.####.exr --vdb seq/v.####.vdb > /dev/null 2>&1 || fail "render seq"
 : > seq/v.0001.vdb                                              # zero length
-head -c 5000 /dev/urandom > seq/v.0002.vdb                      # random
+{ printf ' BDV'; head -c 5000 /dev/urandom; } > seq/v.0002.vdb  # a VDB's magic, then random
 size=$(stat -c %s seq/v.0003.vdb); head -c $((size / 2)) seq/v.0003.vdb > cut && mv cut seq/v.0003.vdb # half
 "$bin" farm status tiny.toml --output seq/f.####.exr --vdb seq/v.####.vdb > status.txt 2> err.txt; rc=$?
 expect_eq "$rc" 1 "farm status of a sequence with broken VDBs"
@@ -102,11 +102,11 @@ expect_rc 2 "hamilton: cannot write '/dev/null': it is not a regular file" "--ou
 # writer for, or none that holds a color picture, is refused with the reason.
 works="write one of .exr (every layer), .png, .jpg, .tif, .hdr, .tga, .webp, .bmp"
 "$bin" render tiny.toml --frames 1 --output "img/f.####.txt" > /dev/null 2> err.txt; rc=$?
-expect_rc 2 "cannot write '$work/img/f.0001.txt': OpenImageIO has no writer for '.txt'; $works" "--output .txt"
+expect_rc 2 "cannot write '$work/img/f.0001.txt': '.txt' is not an image format Hamilton writes; $works" "--output .txt"
 "$bin" render tiny.toml --frames 1 --output "img/f.####" > /dev/null 2> err.txt; rc=$?
 expect_rc 2 "cannot write '$work/img/f.0001': no extension to choose the format by; $works" "--output without extension"
 "$bin" render tiny.toml --frames 1 --output "img/f.####.zfile" > /dev/null 2> err.txt; rc=$?
-expect_rc 2 "cannot write '$work/img/f.0001.zfile': the zfile format cannot hold a color picture; $works" "--output .zfile"
+expect_rc 2 "cannot write '$work/img/f.0001.zfile': '.zfile' is not an image format Hamilton writes; $works" "--output .zfile"
 "$bin" render tiny.toml --frames 1 --set render.width=65536 --output "img/f.####.jpg" > /dev/null 2> err.txt; rc=$?
 expect_rc 2 "cannot write '$work/img/f.0001.jpg': 65536x48 is larger than jpeg stores (65535 pixels a side)" "a JPEG too wide"
 [ ! -e img ] || fail "a refused format wrote something"

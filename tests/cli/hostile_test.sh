@@ -60,4 +60,77 @@ grep -qxF '#SBATCH --partition="render x"' "$script" || fail "the partition is n
   fail "the array script failed: $(cat task.txt)"
 for f in 1 2 3; do [ -s "$shots/f.000$f.exr" ] || fail "the array script did not write $shots/f.000$f.exr"; done
 
+# 3. A name in a scene file or on the command line replaced any file (issue 28):
+# output.vdb = "../important.txt" made it a VDB. An output's name must end in its
+# kind's extension, and a file already there that is neither empty nor of that kind
+# (by its magic bytes) is never replaced: exit 2, what was found and expected, and
+# nothing written, before any frame's work.
+printf 'precious words\n' > words.txt
+keep() { # keep FILE DESCRIPTION: FILE still holds the words
+  [ "$(cat "$1" 2> /dev/null)" = "precious words" ] || fail "$2: $1 was replaced"
+}
+refused() { # refused DESCRIPTION MESSAGE FILE [RC]: exit RC (2; diff's error is 3), the message, FILE kept, nothing written
+  expect_rc "${4:-2}" "$2" "$1"
+  keep "$3" "$1"
+  local written
+  written=$(find . -maxdepth 1 -name 'f.0001.*'; find . -name '.*.tmp-*')
+  [ -z "$written" ] || fail "$1: something was written: $written"
+}
+mkdir -p scenes && cp tiny.toml scenes/evil.toml && cp words.txt important.txt
+printf '[output]\nimage = "../f.####.exr"\nvdb = "../important.txt"\n' >> scenes/evil.toml
+"$bin" render scenes/evil.toml --frames 1 > /dev/null 2> err.txt; rc=$?
+refused "output.vdb naming a .txt" "hamilton: cannot write 'scenes/../important.txt': an OpenVDB volume is written here, so the name must end in .vdb; got '.txt'" important.txt
+for name in victim.vdb victim.exr victim.png victim.jpg victim.ply victim.mp4 victim.json victim.html; do
+  cp words.txt "$name"
+done
+"$bin" render tiny.toml --frames 1 --output f.####.exr --set 'output.vdb="victim.vdb"' > /dev/null 2> err.txt; rc=$?
+refused "--set output.vdb over text" "hamilton: cannot write 'victim.vdb': it exists and holds text, not an OpenVDB volume; Hamilton replaces only an empty file or an OpenVDB volume (remove the file or choose another name)" victim.vdb
+"$bin" render tiny.toml --frames 1 --output f.####.exr --vdb victim.vdb > /dev/null 2> err.txt; rc=$?
+refused "--vdb over text" "it exists and holds text, not an OpenVDB volume" victim.vdb
+"$bin" volume tiny.toml --output victim.vdb > /dev/null 2> err.txt; rc=$?
+refused "volume --output over text" "hamilton: cannot write 'victim.vdb': it exists and holds text, not an OpenVDB volume" victim.vdb
+"$bin" volume tiny.toml --output important.txt > /dev/null 2> err.txt; rc=$?
+refused "volume --output .txt" "must end in .vdb; got '.txt'" important.txt
+"$bin" render tiny.toml --frames 1 --output victim.exr > /dev/null 2> err.txt; rc=$?
+refused "--output .exr over text" "hamilton: cannot write '$work/victim.exr': it exists and holds text, not an image" victim.exr
+"$bin" render tiny.toml --frames 1 --output victim.jpg > /dev/null 2> err.txt; rc=$?
+refused "--output .jpg over text" "it exists and holds text, not an image" victim.jpg
+"$bin" render tiny.toml --frames 1 --output f.####.exr --set 'output.preview="victim.png"' > /dev/null 2> err.txt; rc=$?
+refused "output.preview over text" "cannot write 'victim.png': it exists and holds text, not an image" victim.png
+"$bin" mesh tiny.toml --frames 1 --output victim.ply > /dev/null 2> err.txt; rc=$?
+refused "mesh --output over text" "it exists and holds text, not a mesh" victim.ply
+"$bin" mesh tiny.toml --frames 1 --output important.txt > /dev/null 2> err.txt; rc=$?
+refused "mesh --output .txt" "hamilton: cannot write 'important.txt': meshes are written as .ply, .obj or .stl (got '.txt')" important.txt
+"$bin" render tiny.toml --frames 1-2 --output seq/f.####.exr > /dev/null 2>&1 || fail "render a sequence"
+"$bin" preview seq/f.####.exr --sheet victim.png > /dev/null 2> err.txt; rc=$?
+refused "preview --sheet over text" "cannot write 'victim.png': it exists and holds text, not an image" victim.png
+"$bin" preview seq/f.####.exr --movie victim.mp4 > /dev/null 2> err.txt; rc=$?
+refused "preview --movie over text" "cannot write 'victim.mp4': it exists and holds text, not a movie" victim.mp4
+"$bin" preview seq/f.####.exr --movie important.txt > /dev/null 2> err.txt; rc=$?
+refused "preview --movie .txt" "a movie is written here, so the name must end in .mp4, .mov, .mkv; got '.txt'" important.txt
+"$bin" diff seq/f.0001.exr seq/f.0002.exr --diff-image victim.png > /dev/null 2> err.txt; rc=$?
+refused "diff --diff-image over text" "cannot write 'victim.png': it exists and holds text, not an image" victim.png 3
+"$bin" diff seq/f.0001.exr seq/f.0002.exr --json victim.json > /dev/null 2> err.txt; rc=$?
+refused "diff --json over text" "cannot write 'victim.json': it exists and holds text, not a JSON file" victim.json 3
+mkdir -p report && cp words.txt report/index.html
+"$bin" diff seq/f.0001.exr seq/f.0002.exr --report report > /dev/null 2> err.txt; rc=$?
+refused "diff --report over text" "cannot write 'report/index.html': it exists and holds text, not an HTML page" report/index.html 3
+[ "$(ls report)" = index.html ] || fail "diff --report wrote beside a refused page: $(ls report)"
+# A VDB name holding random bytes is not ours either, --resume or not.
+head -c 5000 /dev/urandom > noise.vdb
+"$bin" render tiny.toml --frames 1 --output f.####.exr --vdb noise.vdb --resume > /dev/null 2> err.txt; rc=$?
+expect_rc 2 "cannot write '$work/noise.vdb': it exists and holds binary data of no kind Hamilton writes, not an OpenVDB volume" "--resume over random bytes"
+# Our own kind, and an empty file, are replaced: a re-render works.
+: > empty.png
+"$bin" render tiny.toml --frames 1 --output empty.png > /dev/null 2> err.txt || fail "render over an empty file: $(cat err.txt)"
+"$bin" render tiny.toml --frames 1 --output f.####.exr --vdb v.vdb --set 'output.preview="p.jpg"' > /dev/null 2>&1 &&
+  "$bin" render tiny.toml --frames 1 --output f.####.exr --vdb v.vdb --set 'output.preview="p.jpg"' \
+    --set render.width=32 > /dev/null 2> err.txt || fail "a re-render over our own files: $(cat err.txt)"
+"$bin" render tiny.toml --frames 1 --output seq/f.0001.png > /dev/null 2>&1 &&
+  "$bin" render tiny.toml --frames 1 --output seq/f.0001.tif --set render.width=32 > /dev/null 2>&1 &&
+  mv seq/f.0001.tif seq/f.0001.png &&  # a TIFF under a .png name: still an image
+  "$bin" render tiny.toml --frames 1 --output seq/f.0001.png > /dev/null 2> err.txt || fail "an image over an image: $(cat err.txt)"
+"$bin" mesh tiny.toml --frames 1 --output m.obj > /dev/null 2>&1 && "$bin" mesh tiny.toml --frames 1 --output m.obj \
+  --set render.width=32 > /dev/null 2> err.txt || fail "a mesh over our own mesh: $(cat err.txt)"
+
 cli_end hostile_test

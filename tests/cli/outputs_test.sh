@@ -57,11 +57,11 @@ e=$(maxerr f.0002.hdr ref_lin.exr); le "$e" 0.01 || fail "HDR vs the linear beau
 # 2. Refusals, before any rendering, with the reason.
 "$bin" render tiny.toml --frames 1 --output never/f.####.txt > /dev/null 2> err.txt; rc=$?
 expect_eq "$rc" 2 "exit code of .txt"
-expect_eq "$(cat err.txt)" "hamilton: cannot write '$work/never/f.0001.txt': OpenImageIO has no writer for '.txt'; write one of .exr (every layer), .png, .jpg, .tif, .hdr, .tga, .webp, .bmp" ".txt message"
+expect_eq "$(cat err.txt)" "hamilton: cannot write '$work/never/f.0001.txt': '.txt' is not an image format Hamilton writes; write one of .exr (every layer), .png, .jpg, .tif, .hdr, .tga, .webp, .bmp" ".txt message"
 "$bin" render tiny.toml --frames 1 --set 'output.preview="never/p.####.gif"' > /dev/null 2> err.txt; rc=$?
 expect_eq "$rc" 2 "exit code of a .gif preview"
 # (output.* paths are relative to the scene file, here in the working directory.)
-expect_eq "$(cat err.txt)" "hamilton: cannot write 'never/p.0001.gif': the gif format stores a reduced palette or small icons only; write one of .exr (every layer), .png, .jpg, .tif, .hdr, .tga, .webp, .bmp" ".gif preview message"
+expect_eq "$(cat err.txt)" "hamilton: cannot write 'never/p.0001.gif': '.gif' is not an image format Hamilton writes; write one of .exr (every layer), .png, .jpg, .tif, .hdr, .tga, .webp, .bmp" ".gif preview message"
 [ ! -e never ] || fail "a refused format wrote something"
 
 # 3. The preview: beside every frame, downscaled, same encoding; the summary line.

@@ -65,7 +65,7 @@ TEST_F(FarmStatus, DoneMissingIncomplete)
     EXPECT_EQ(exrFrameState(expandFramePattern(mPattern, 1), hash, 1, expandFramePattern(vdb, 1)),
               farm::FrameState::Incomplete);
     // ... and read back: a file that merely exists is not a volume.
-    std::ofstream(expandFramePattern(vdb, 1)) << "vdb";
+    std::ofstream(expandFramePattern(vdb, 1)) << " BDV" << "vdb";  // a VDB's magic, cut short
     EXPECT_EQ(exrFrameState(expandFramePattern(mPattern, 1), hash, 1, expandFramePattern(vdb, 1)),
               farm::FrameState::Incomplete);
     FractalParams f;

@@ -25,13 +25,21 @@ fs::path scratch(const char* name)
     return dir;
 }
 
+std::string readAll(const fs::path& path)
+{
+    std::ifstream in(path, std::ios::binary);
+    std::ostringstream text;
+    text << in.rdbuf();
+    return text.str();
+}
+
 TEST(AtomicOutput, CommitRenamesAndCreatesTheDirectory)
 {
     const fs::path dir = scratch("atomic_commit");
     const fs::path target = dir / "sub" / "frame.0001.exr";
     std::string tmp;
     {
-        AtomicOutput out(target.string());
+        AtomicOutput out(target.string(), OutputKind::Image);
         tmp = out.temporaryPath();
         EXPECT_EQ(fs::path(tmp).parent_path(), target.parent_path());
         EXPECT_EQ(fs::path(tmp).extension(), ".exr");
@@ -52,36 +60,26 @@ TEST(AtomicOutput, AbandonedOutputLeavesTheOldFileAndNoTemporary)
     const fs::path dir = scratch("atomic_abandon");
     const fs::path target = dir / "frame.exr";
     fs::create_directories(dir);
-    std::ofstream(target) << "old";
+    const std::string old = std::string("\x76\x2f\x31\x01", 4) + "old";  // an EXR's magic
+    std::ofstream(target, std::ios::binary) << old;
     std::string tmp;
     {
-        AtomicOutput out(target.string());
+        AtomicOutput out(target.string(), OutputKind::Image);
         tmp = out.temporaryPath();
         std::ofstream(tmp) << "partial";
     } // no commit: as if an exception was thrown mid-write
     EXPECT_FALSE(fs::exists(tmp));
-    std::ifstream in(target);
-    std::string text;
-    in >> text;
-    EXPECT_EQ(text, "old");
+    EXPECT_EQ(readAll(target), old);
 }
 
 TEST(AtomicOutput, RemoveAllTemporariesUnlinksLiveFiles)
 {
     const fs::path dir = scratch("atomic_signal");
-    AtomicOutput out((dir / "a.vdb").string());
+    AtomicOutput out((dir / "a.vdb").string(), OutputKind::Volume);
     std::ofstream(out.temporaryPath()) << "partial";
     ASSERT_TRUE(fs::exists(out.temporaryPath()));
     removeAllTemporaries();
     EXPECT_FALSE(fs::exists(out.temporaryPath()));
-}
-
-std::string readAll(const fs::path& path)
-{
-    std::ifstream in(path, std::ios::binary);
-    std::ostringstream text;
-    text << in.rdbuf();
-    return text.str();
 }
 
 TEST(AtomicOutput, TemporariesAreNamedForTheirHostNamespaceAndProcess)
@@ -91,7 +89,7 @@ TEST(AtomicOutput, TemporariesAreNamedForTheirHostNamespaceAndProcess)
     // namespace on the same machine has the same PIDs, so the PID alone collided).
     const fs::path dir = scratch("atomic_names");
     const std::string target = (dir / "f.0001.exr").string();
-    AtomicOutput a(target), b(target);
+    AtomicOutput a(target, OutputKind::Image), b(target, OutputKind::Image);
     EXPECT_NE(a.temporaryPath(), b.temporaryPath());
     const std::string owner = temporaryOwner();
     const std::string expectedStart = (dir / (".f.0001.tmp-" + owner + "-")).string();
@@ -142,9 +140,9 @@ TEST(WriteTextFile, WritesTheTextWithTheModeLessTheUmask)
 {
     const fs::path dir = scratch("text_file");
     const mode_t previous = ::umask(022);
-    writeTextFile((dir / "report.json").string(), "{}\n");
-    writeTextFile((dir / "job.sh").string(), "#!/bin/bash\n", 0755);
-    writeTextFile((dir / "job.sh").string(), "#!/bin/bash\nexit 0\n", 0777);  // replaces; umask applies
+    writeTextFile((dir / "report.json").string(), "{}\n", OutputKind::Json);
+    writeTextFile((dir / "job.sh").string(), "#!/bin/bash\n", OutputKind::Script, 0755);
+    writeTextFile((dir / "job.sh").string(), "#!/bin/bash\nexit 0\n", OutputKind::Script, 0777);  // replaces; umask applies
     ::umask(previous);
     EXPECT_EQ(readAll(dir / "report.json"), "{}\n");
     EXPECT_EQ(readAll(dir / "job.sh"), "#!/bin/bash\nexit 0\n");
@@ -160,7 +158,7 @@ TEST(WriteTextFile, AFailedRenameLeavesNoTemporary)
 {
     const fs::path dir = scratch("text_file_fail");
     fs::create_directories(dir / "taken" / "child");  // a non-empty directory cannot be replaced
-    EXPECT_THROW(writeTextFile((dir / "taken").string(), "text"), IoError);
+    EXPECT_THROW(writeTextFile((dir / "taken").string(), "text", OutputKind::Script), IoError);
     EXPECT_EQ(std::distance(fs::directory_iterator(dir), fs::directory_iterator()), 1);  // only "taken"
 }
 

@@ -9,6 +9,7 @@
 #include "util/error.h"
 #include "util/format.h"
 #include "util/frames.h"
+#include "util/output_kind.h"
 #include "image/compare.h"
 #include "image/image_io.h"
 #include "image/report.h"
@@ -141,6 +142,17 @@ int runComparisons(const Options& opt)
                 throw ValueError("--diff-image " + d + " needs a frame pattern (# or %04d) for sequences");
     const bool jsonToStdout = opt.jsonPath == "-";
     std::ostream& out = std::cout;
+    // Outputs that would replace a file of another kind are refused before any work.
+    if (!opt.jsonPath.empty() && !jsonToStdout) checkOutputTarget(opt.jsonPath, OutputKind::Json);
+    if (!opt.reportDir.empty()) {
+        checkOutputTarget(opt.reportDir + "/index.html", OutputKind::Html);
+        checkOutputTarget(opt.reportDir + "/report.json", OutputKind::Json);
+    }
+    for (const std::string& d : opt.diffImages)
+        for (const image::FramePair& p : pairs) {
+            checkOutputTarget(p.frame ? expandFramePattern(d, *p.frame) : d, OutputKind::Image);
+            if (!p.frame) break;
+        }
 
     image::Report report(opt.a, opt.b, opt.compare.thresholds, !opt.reportDir.empty(), 800, opt.reportDir);
     for (const image::FramePair& p : pairs) {
@@ -172,7 +184,7 @@ int runComparisons(const Options& opt)
         out << "; " << s.verdict() << "\n";
     }
     if (jsonToStdout) out << report.json();
-    else if (!opt.jsonPath.empty()) writeTextFile(opt.jsonPath, report.json());
+    else if (!opt.jsonPath.empty()) writeTextFile(opt.jsonPath, report.json(), OutputKind::Json);
     if (!opt.reportDir.empty()) {
         report.write(opt.reportDir);
         std::cerr << "hamilton: wrote " << opt.reportDir << "/index.html and " << opt.reportDir

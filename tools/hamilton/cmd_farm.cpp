@@ -55,7 +55,7 @@ int runStatus(const farm::SequenceRequest& o, const std::string& summaryPath, in
     const farm::SequenceStatus status = farm::exrSequenceStatus(seq.output, seq.frames, seq.hash, seq.vdb);
     std::cout << status;
     if (!summaryPath.empty()) {
-        writeTextFile(farm::absolutePath(summaryPath), farm::statusSummary(seq, status, chunk));
+        writeTextFile(farm::absolutePath(summaryPath), farm::statusSummary(seq, status, chunk), OutputKind::Summary);
         std::cerr << "hamilton: farm: wrote " << summaryPath << "\n";
     }
     return status.isComplete() ? 0 : 1;
