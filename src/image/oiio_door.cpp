@@ -84,7 +84,24 @@ const Door& door()
 void writeChecked(AtomicOutput& out, const WriteSpec& spec, const float* pixels)
 {
     const Door& d = door();
-    if (const std::string failure = d.write(out.temporaryPath(), spec, pixels); !failure.empty()) out.fail(failure);
+    // Encoded in memory and written here: a codec that writes a file itself may
+    // miss a failed write(2) (libpng) or end the process on one (libjpeg's "Output
+    // file write error --- out of disk space?" exits 1), so no library writes to
+    // the disk; writeBytes checks every write(2) and says the system's words.
+    std::string format;
+    bool alpha = false;
+    if (const std::string failure = d.writerFor(out.path(), format, alpha); !failure.empty()) out.fail(failure);
+    if (format == "tiff") {
+        // OIIO 2.4's TIFF writer through an IOProxy leaves out the ImageLength field
+        // (the file does not read back); libtiff reports a failed write(2) as an
+        // error, so TIFF writes its temporary itself, and the read-back below checks it.
+        if (const std::string failure = d.write(out.temporaryPath(), spec, pixels); !failure.empty())
+            out.fail(failure);
+    } else {
+        std::vector<unsigned char> bytes;
+        if (const std::string failure = d.encode(format, spec, pixels, bytes); !failure.empty()) out.fail(failure);
+        out.writeBytes(bytes.data(), bytes.size());
+    }
     FloatImage back;
     Header header;
     const std::string failure = d.readPixels(out.temporaryPath(), back, header);

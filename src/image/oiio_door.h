@@ -100,11 +100,15 @@ struct Door {
 /// the places looked in when the module cannot be found or loaded.
 const Door& door();
 
-/// Writes `pixels` through the module to `out`'s temporary, reads the file back and
-/// commits it. Some writers (PNG through libpng) miss a failed write(2): a full disk
-/// leaves a short file and no error, so the file counts only once it reads back
-/// whole, at spec's size and channel count. On failure AtomicOutput::fail (IoError
-/// "cannot write 'PATH': REASON"; the temporary is removed).
+/// Encodes `pixels` in memory through the module (the format by `out.path()`'s
+/// extension), writes the bytes to `out`'s temporary with AtomicOutput::writeBytes,
+/// reads the file back and commits it. No codec writes to the disk itself: libpng
+/// misses a failed write(2) and libjpeg exits the process on one. (Except TIFF:
+/// OIIO 2.4's TIFF writer through memory omits ImageLength, so libtiff, which
+/// reports a failed write, writes the temporary.) The file counts
+/// only once it reads back whole, at spec's size and channel count. On failure an
+/// IoError "cannot write 'PATH': REASON", in the system's words where write(2)
+/// failed ("No space left on device", "File too large"); the temporary is removed.
 void writeChecked(AtomicOutput& out, const WriteSpec& spec, const float* pixels);
 
 /// Whether this process has opened the module (tests: an EXR batch must not).

@@ -133,4 +133,46 @@ expect_rc 2 "cannot write '$work/noise.vdb': it exists and holds binary data of 
 "$bin" mesh tiny.toml --frames 1 --output m.obj > /dev/null 2>&1 && "$bin" mesh tiny.toml --frames 1 --output m.obj \
   --set render.width=32 > /dev/null 2> err.txt || fail "a mesh over our own mesh: $(cat err.txt)"
 
+# 4. A JPEG on a full disk exited 1 from inside libjpeg ("Output file write error ---
+# out of disk space?"): no message of ours, no summary, a temporary left. Pictures are
+# now encoded in memory and written by us, so every format's failed write(2) is our
+# error: exit 2, the system's words, nothing left. RLIMIT_FSIZE (ulimit -f, SIGXFSZ
+# ignored) makes a real write(2) fail with EFBIG without root; a 64 KiB tmpfs gives
+# ENOSPC where mount(8) may be used.
+"$bin" render tiny.toml --frames 1-2 --set render.width=256 --set render.height=256 \
+  --output big/f.####.exr > /dev/null 2>&1 || fail "render the 256x256 frames"
+mkdir -p limited
+limited() { # limited KIB COMMAND...: runs COMMAND with files limited to KIB KiB, stderr in err.txt
+  local kib=$1
+  shift
+  (trap '' XFSZ && ulimit -f "$kib" && "$@") > /dev/null 2> err.txt
+}
+limited 4 "$bin" render tiny.toml --frames 1 --set render.width=256 --set render.height=256 --output limited/f.jpg; rc=$?
+expect_rc 2 "hamilton: cannot write '$work/limited/f.jpg': File too large" "render .jpg past the file size limit"
+limited 4 "$bin" preview big/f.####.exr --sheet limited/sheet.jpg; rc=$?
+expect_rc 2 "hamilton: cannot write 'limited/sheet.jpg': File too large" "preview --sheet .jpg past the file size limit"
+limited 4 "$bin" diff big/f.0001.exr big/f.0002.exr --diff-image limited/d.jpg; rc=$?
+expect_rc 3 "hamilton: diff: cannot write 'limited/d.jpg': File too large" "diff --diff-image .jpg past the file size limit"
+[ -z "$(ls -A limited)" ] || fail "a failed picture left files: $(ls -A limited)"
+if [ "$(id -u)" = 0 ] && mkdir -p tiny && mount -t tmpfs -o size=64k tmpfs tiny 2> /dev/null; then
+  trap 'umount "$work/tiny" 2> /dev/null' EXIT
+  head -c 56k /dev/zero > tiny/filler 2> /dev/null  # about 8 KiB left
+  for ext in jpg png tif; do
+    "$bin" render tiny.toml --frames 1 --set render.width=512 --set render.height=512 --output tiny/f.$ext \
+      > /dev/null 2> err.txt; rc=$?
+    expect_rc 2 "hamilton: cannot write '$work/tiny/f.$ext': No space left on device" "render .$ext on a full tmpfs"
+  done
+  "$bin" render tiny.toml --frames 1 --output f.####.exr --set 'output.preview="tiny/p.jpg"' \
+    --set render.width=512 --set render.height=512 > /dev/null 2> err.txt; rc=$?
+  expect_rc 2 "cannot write 'tiny/p.jpg': No space left on device" "output.preview .jpg on a full tmpfs"
+  "$bin" preview big/f.####.exr --sheet tiny/sheet.jpg > /dev/null 2> err.txt; rc=$?
+  expect_rc 2 "hamilton: cannot write 'tiny/sheet.jpg': No space left on device" "preview --sheet on a full tmpfs"
+  "$bin" diff big/f.0001.exr big/f.0002.exr --diff-image tiny/d.jpg > /dev/null 2> err.txt; rc=$?
+  expect_rc 3 "hamilton: diff: cannot write 'tiny/d.jpg': No space left on device" "diff --diff-image on a full tmpfs"
+  [ "$(ls -A tiny)" = filler ] || fail "a failed picture on a full tmpfs left files: $(ls -A tiny)"
+  umount tiny && trap - EXIT
+else
+  skip "the full-tmpfs pictures (need root and mount -t tmpfs)"
+fi
+
 cli_end hostile_test
