@@ -10,9 +10,7 @@
 #include <OpenImageIO/imagebufalgo.h>
 #include <OpenImageIO/imageio.h>
 
-#include <algorithm>
 #include <cstdio>
-#include <cstring>
 #include <exception>
 #include <memory>
 
@@ -139,50 +137,13 @@ std::string write(const std::string& path, const WriteSpec& w, const float* pixe
     });
 }
 
-/// An in-memory file with a file's semantics: a write lands at the position (seek
-/// included) and what was written reads back. libtiff seeks back over what it
-/// wrote and reads it, and OIIO 2.4's IOVecOutput, write-only, gave a TIFF
-/// without its ImageLength field.
-class MemoryFile final : public OIIO::Filesystem::IOVecOutput {
-public:
-    using IOVecOutput::IOVecOutput;
-    size_t write(const void* buf, size_t size) override
-    {
-        const size_t n = pwrite(buf, size, m_pos);
-        m_pos += int64_t(n);
-        return n;
-    }
-    size_t pwrite(const void* buf, size_t size, int64_t offset) override
-    {
-        if (offset < 0) return 0;
-        std::vector<unsigned char>& b = buffer();
-        if (b.size() < size_t(offset) + size) b.resize(size_t(offset) + size);
-        std::memcpy(b.data() + offset, buf, size);
-        return size;
-    }
-    size_t read(void* buf, size_t size) override
-    {
-        const size_t n = pread(buf, size, m_pos);
-        m_pos += int64_t(n);
-        return n;
-    }
-    size_t pread(void* buf, size_t size, int64_t offset) override
-    {
-        const std::vector<unsigned char>& b = buffer();
-        if (offset < 0 || size_t(offset) >= b.size()) return 0;
-        const size_t n = std::min(size, b.size() - size_t(offset));
-        std::memcpy(buf, b.data() + offset, n);
-        return n;
-    }
-};
-
 std::string encode(const std::string& format, const WriteSpec& w, const float* pixels,
                    std::vector<unsigned char>& bytes)
 {
     return guarded([&]() -> std::string {
         // In memory, so that no codec writes to a disk (or a file that a size
         // limit cuts short) itself.
-        MemoryFile proxy(bytes);
+        OIIO::Filesystem::IOVecOutput proxy(bytes);
         std::unique_ptr<OIIO::ImageOutput> writer = OIIO::ImageOutput::create(format);
         if (!writer) return lastError("no " + format + " writer");
         // Without it the writer would ignore the proxy and write a file "memory.FORMAT".
