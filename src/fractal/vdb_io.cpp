@@ -128,7 +128,7 @@ void writeVdb(const std::string& path, const Volume& volume, const VdbMetadata& 
     addMetadata(fileMeta, metadata, volume.voxelSize);
     addRanges(fileMeta, volume);
 
-    AtomicOutput out(path);
+    AtomicOutput out(path, OutputKind::Volume);
     try {
         // OpenVDB's layout, leaf buffers serialised on every core (vdb_write.cpp);
         // the active mask only (no Blosc: the file comment).

@@ -44,10 +44,11 @@ void writeExr(const std::string& path, const Framebuffer& fb, const OutputSettin
 
 /// writeExr a band of rows at a time (renderFrameBands' sink): the file is opened
 /// with its header at construction, takes each band in order (write), and appears
-/// at `path` when finish() succeeds. `lateAttributes` (key, width) are string
-/// attributes "hamilton:<key>" known only at the end (the render's time): the
-/// header holds `width` spaces for each, and finish() writes the value there,
-/// right-aligned. The pixels are writeExr's of the whole frame, bit for bit (the
+/// at `path` when finish() succeeds. `lateAttributes` (key, width) are attributes
+/// "hamilton:<key>" known only at the end (the render's time): a string, for which
+/// the header holds `width` spaces and finish() writes the value there,
+/// right-aligned; or, at width image::kLateFloat, a float whose four bytes finish()
+/// writes from the value's text (image/frame_file.h). The pixels are writeExr's of the whole frame, bit for bit (the
 /// same conversion per channel; writeExr is one band). The raw layer is written only
 /// for a `denoised` frame (Framebuffer::denoised). Throws as writeExr.
 class ExrStream {

@@ -3,6 +3,9 @@
 #include "util/error.h"
 
 #include <atomic>
+#include <cctype>
+#include <csignal>
+#include <cstdint>
 #include <cerrno>
 #include <cstdio>
 #include <cstring>
@@ -10,6 +13,7 @@
 #include <filesystem>
 #include <fstream>
 #include <mutex>
+#include <random>
 #include <unistd.h>
 
 namespace hamilton {
@@ -39,7 +43,96 @@ void unregisterLive(const char* path)
 
 std::atomic<unsigned> gCounter{0};
 
+/// The first line of a small file under /proc, or "".
+std::string firstLine(const char* path)
+{
+    std::ifstream in(path);
+    std::string line;
+    std::getline(in, line);
+    return line;
+}
+
+/// This process's "HOST-BOOT-PIDNS" (temporaryOwner without the PID), found once.
+const std::string& ownerPrefix()
+{
+    static const std::string prefix = [] {
+        char name[256] = {};
+        std::string host;
+        if (::gethostname(name, sizeof name - 1) == 0)
+            for (const char* c = name; *c && host.size() < 16; ++c)
+                if (std::isalnum(static_cast<unsigned char>(*c)) || *c == '-') host += *c;
+        if (host.empty()) host = "host";
+        std::string boot;
+        for (const char c : firstLine("/proc/sys/kernel/random/boot_id"))
+            if (std::isxdigit(static_cast<unsigned char>(c)) && boot.size() < 12) boot += c;
+        if (boot.empty()) boot = "0";
+        // readlink gives "pid:[4026531836]"; the digits are the namespace's inode.
+        char link[64] = {};
+        std::string ns;
+        if (::readlink("/proc/self/ns/pid", link, sizeof link - 1) > 0)
+            for (const char* c = link; *c; ++c)
+                if (std::isdigit(static_cast<unsigned char>(*c))) ns += *c;
+        if (ns.empty()) ns = "0";
+        return host + "-" + boot + "-" + ns;
+    }();
+    return prefix;
+}
+
+/// 16 random hex digits.
+std::string randomHex()
+{
+    static std::mutex mutex;
+    static std::mt19937_64 engine = [] {
+        std::random_device device;
+        std::seed_seq seed{device(), device(), device(), device(), unsigned(::getpid())};
+        return std::mt19937_64(seed);
+    }();
+    std::uint64_t v;
+    {
+        const std::lock_guard<std::mutex> lock(mutex);
+        v = engine() ^ gCounter++;
+    }
+    char text[17];
+    std::snprintf(text, sizeof text, "%016llx", static_cast<unsigned long long>(v));
+    return text;
+}
+
 } // namespace
+
+std::string temporaryOwner(long pid)
+{
+    return ownerPrefix() + "-" + std::to_string(pid < 0 ? long(::getpid()) : pid);
+}
+
+int removeStaleTemporaries(const std::string& path)
+{
+    namespace fs = std::filesystem;
+    const fs::path target(path);
+    const fs::path dir = target.parent_path().empty() ? fs::path(".") : target.parent_path();
+    const std::string prefix = "." + target.stem().string() + ".tmp-" + ownerPrefix() + "-";
+    const std::string extension = target.extension().string();
+    int removed = 0;
+    std::error_code ec;
+    for (fs::directory_iterator it(dir, ec), end; !ec && it != end; it.increment(ec)) {
+        const std::string name = it->path().filename().string();
+        // ".NAME.tmp-" OWNERPREFIX "-" PID "-" 16 hex digits EXT, and nothing else.
+        if (name.size() <= prefix.size() + 18 + extension.size() || name.rfind(prefix, 0) != 0 ||
+            name.compare(name.size() - extension.size(), extension.size(), extension) != 0)
+            continue;
+        const std::string rest = name.substr(prefix.size(), name.size() - prefix.size() - extension.size());
+        const std::size_t dash = rest.find('-');
+        if (dash == std::string::npos || dash == 0 || rest.size() - dash - 1 != 16 ||
+            rest.find_first_not_of("0123456789") != dash ||
+            rest.find_first_not_of("0123456789abcdef", dash + 1) != std::string::npos)
+            continue;
+        const long pid = std::strtol(rest.c_str(), nullptr, 10);
+        if (pid <= 0 || pid == long(::getpid())) continue; // ours: its writer removes it
+        if (::kill(pid_t(pid), 0) == 0 || errno != ESRCH) continue; // alive (EPERM: another user's)
+        if (fs::remove(it->path(), ec)) ++removed;
+        ec.clear();
+    }
+    return removed;
+}
 
 void createDirectories(const std::string& dir)
 {
@@ -83,13 +176,13 @@ std::string writeProbeFailure(const std::string& dir)
     return reason;
 }
 
-AtomicOutput::AtomicOutput(std::string path) : mPath(std::move(path))
+AtomicOutput::AtomicOutput(std::string path, OutputKind kind) : mPath(std::move(path)), mKind(kind)
 {
-    checkOutputPath(mPath);
+    checkOutputTarget(mPath, mKind);
     const std::filesystem::path target(mPath);
     createDirectories(target.parent_path().string());
-    const std::string name = "." + target.stem().string() + ".tmp-" + std::to_string(::getpid()) +
-                             "-" + std::to_string(gCounter++) + target.extension().string();
+    const std::string name = "." + target.stem().string() + ".tmp-" + temporaryOwner() + "-" + randomHex() +
+                             target.extension().string();
     mTemporary = (target.parent_path() / name).string();
     registerLive(mTemporary.c_str());
 }
@@ -108,8 +201,25 @@ void AtomicOutput::fail(const std::string& detail) const
     throw IoError("cannot write '" + mPath + "': " + (reason.empty() ? detail : reason));
 }
 
+void AtomicOutput::writeBytes(const void* data, std::size_t size, unsigned mode) const
+{
+    const int fd = ::open(mTemporary.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, mode_t(mode));
+    if (fd < 0) throw IoError("cannot write '" + mPath + "': " + std::strerror(errno));
+    std::string reason;
+    const char* bytes = static_cast<const char*>(data);
+    for (std::size_t done = 0; done < size && reason.empty();) {
+        const ssize_t n = ::write(fd, bytes + done, size - done);
+        if (n < 0 && errno == EINTR) continue;
+        if (n <= 0) reason = std::strerror(n < 0 ? errno : ENOSPC);
+        else done += std::size_t(n);
+    }
+    if (::close(fd) != 0 && reason.empty()) reason = std::strerror(errno);
+    if (!reason.empty()) throw IoError("cannot write '" + mPath + "': " + reason);
+}
+
 void AtomicOutput::commit()
 {
+    checkOutputTarget(mPath, mKind);
     if (std::rename(mTemporary.c_str(), mPath.c_str()) != 0) {
         const std::string reason = std::strerror(errno);
         throw IoError("cannot rename '" + mTemporary + "' to '" + mPath + "': " + reason);
@@ -118,19 +228,10 @@ void AtomicOutput::commit()
     unregisterLive(mTemporary.c_str());
 }
 
-void writeTextFile(const std::string& path, const std::string& text, unsigned mode)
+void writeTextFile(const std::string& path, const std::string& text, OutputKind kind, unsigned mode)
 {
-    AtomicOutput out(path);
-    // Create the temporary with the mode (the umask applies), then stream into it.
-    const int fd = ::open(out.temporaryPath().c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, mode_t(mode));
-    if (fd < 0) throw IoError("cannot write '" + path + "': " + std::strerror(errno));
-    ::close(fd);
-    {
-        std::ofstream file(out.temporaryPath(), std::ios::binary | std::ios::trunc);
-        file << text;
-        file.close();
-        if (!file) out.fail("the stream failed");
-    }
+    AtomicOutput out(path, kind);
+    out.writeBytes(text.data(), text.size(), mode);
     out.commit();
 }
 

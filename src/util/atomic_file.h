@@ -4,6 +4,9 @@
 /// place, so a reader (or an interrupted batch) sees either the old file or a
 /// complete new one, never a partial file.
 
+#include "util/output_kind.h"
+
+#include <cstddef>
 #include <string>
 
 namespace hamilton {
@@ -15,10 +18,15 @@ namespace hamilton {
 class AtomicOutput {
 public:
     /// Creates the parent directory of `path` if needed and picks the temporary
-    /// name `DIR/.NAME.tmp-PID-N` (hidden, same directory, same file system).
+    /// name `DIR/.NAME.tmp-OWNER-RANDOM.EXT` (hidden, same directory, same file
+    /// system; OWNER is temporaryOwner(), RANDOM 16 hex digits, so that names are
+    /// unique across hosts that share the directory and across PID namespaces).
     /// The temporary keeps the extension of `path` as a suffix so that writers
-    /// that choose a format by extension (OIIO, OpenVDB) still do.
-    explicit AtomicOutput(std::string path);
+    /// that choose a format by extension (OIIO, OpenVDB) still do. First
+    /// checkOutputTarget(path, kind): a name of another kind's extension, or a file
+    /// there that is not empty and not of `kind`, is refused (IoError) before
+    /// anything is written.
+    AtomicOutput(std::string path, OutputKind kind);
     ~AtomicOutput();
     AtomicOutput(const AtomicOutput&) = delete;
     AtomicOutput& operator=(const AtomicOutput&) = delete;
@@ -26,7 +34,13 @@ public:
     /// Where to write.
     const std::string& temporaryPath() const { return mTemporary; }
     const std::string& path() const { return mPath; }
-    /// Renames the temporary onto the target. Call it only after the writer's
+    /// Writes `size` bytes at `data` to the temporary (created with `mode` less the
+    /// umask, or truncated), checking every write(2) and the close; on failure
+    /// throws IoError "cannot write 'PATH': REASON" in the system's words ("No
+    /// space left on device", "File too large").
+    void writeBytes(const void* data, std::size_t size, unsigned mode = 0644) const;
+    /// Renames the temporary onto the target, after checkOutputTarget once more (a
+    /// file may have appeared there while this one was written). Call it only after the writer's
     /// stream and close were checked (on failure call fail(): the destructor then
     /// removes the temporary, never renamed). Throws IoError on failure. (No
     /// fsync: write(2) reports a full disk at once on local file systems, and a
@@ -41,8 +55,24 @@ public:
 private:
     std::string mPath;
     std::string mTemporary;
+    OutputKind mKind;
     bool mCommitted = false;
 };
+
+/// Who writes a temporary, as its name says it: "HOST-BOOT-PIDNS-PID", HOST the
+/// host name (letters, digits and '-' only, at most 16), BOOT the first 12 hex
+/// digits of the kernel's boot id (one per machine and boot), PIDNS the inode of
+/// the PID namespace and PID the process id in it (`pid`, or this process's).
+/// Two writers with the same HOST-BOOT-PIDNS share a process table, so kill(2)
+/// tells whether the other is still alive.
+std::string temporaryOwner(long pid = -1);
+
+/// Removes the temporaries that a killed run left beside `path`, only where they
+/// are provably stale: named `.NAME.tmp-OWNER-RANDOM.EXT` for `path`, with OWNER on
+/// this host, boot and PID namespace and a PID that no longer exists (kill(2) says
+/// ESRCH). Another host's, another namespace's, a live process's (any user's) and
+/// a name of another form are left alone. Returns how many were removed.
+int removeStaleTemporaries(const std::string& path);
 
 /// Removes every temporary file still registered (for SIGINT/SIGTERM handlers;
 /// async-signal-safe: unlink only).
@@ -60,10 +90,10 @@ std::string writeProbeFailure(const std::string& dir);
 /// Creates `dir` and its parents (no error if it exists). Throws IoError.
 void createDirectories(const std::string& dir);
 
-/// Writes `text` to `path` through AtomicOutput: the temporary is created with
-/// permissions `mode` less the umask (as open(2) does; 0755 for a script), the
-/// stream and its close are checked, and only a complete file is renamed onto
-/// `path`. Throws IoError "cannot write 'PATH': REASON".
-void writeTextFile(const std::string& path, const std::string& text, unsigned mode = 0644);
+/// Writes `text` to `path` through AtomicOutput (a file of `kind`): the temporary
+/// is created with permissions `mode` less the umask (as open(2) does; 0755 for a
+/// script), every write and the close are checked, and only a complete file is
+/// renamed onto `path`. Throws IoError "cannot write 'PATH': REASON".
+void writeTextFile(const std::string& path, const std::string& text, OutputKind kind, unsigned mode = 0644);
 
 } // namespace hamilton

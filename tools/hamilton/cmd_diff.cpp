@@ -9,6 +9,7 @@
 #include "util/error.h"
 #include "util/format.h"
 #include "util/frames.h"
+#include "util/output_kind.h"
 #include "image/compare.h"
 #include "image/image_io.h"
 #include "image/report.h"
@@ -88,6 +89,15 @@ void printTable(std::ostream& os, const image::FrameResult& r)
     for (const auto& s : c.channels) printStatsRow(os, s.name, s);
     for (const auto& s : c.layers) printStatsRow(os, "layer " + s.name, s);
     printStatsRow(os, "all", c.all);
+    if (c.all.averaged != c.all.channels || c.all.backgroundValues > 0) {
+        std::string over;
+        for (const std::string& name : c.all.averaged) over += (over.empty() ? "" : ",") + name;
+        os << "all: mean, rms and PSNR over " << (over.empty() ? "no channel" : over)
+           << (c.all.averaged != c.all.channels ? " (the colour channels)" : "");
+        if (c.all.backgroundValues > 0)
+            os << ", leaving out " << c.all.backgroundValues << " background values (no hit in A or B)";
+        os << "\n";
+    }
     os << "SSIM (luminance, 11x11 Gaussian): "
        << (std::isfinite(c.ssim) ? formatNumber(c.ssim, 6) : "n/a (no R, G, B compared)") << "\n"
        << verdictName(c.verdict) << ": " << c.reason << "\n";
@@ -132,6 +142,17 @@ int runComparisons(const Options& opt)
                 throw ValueError("--diff-image " + d + " needs a frame pattern (# or %04d) for sequences");
     const bool jsonToStdout = opt.jsonPath == "-";
     std::ostream& out = std::cout;
+    // Outputs that would replace a file of another kind are refused before any work.
+    if (!opt.jsonPath.empty() && !jsonToStdout) checkOutputTarget(opt.jsonPath, OutputKind::Json);
+    if (!opt.reportDir.empty()) {
+        checkOutputTarget(opt.reportDir + "/index.html", OutputKind::Html);
+        checkOutputTarget(opt.reportDir + "/report.json", OutputKind::Json);
+    }
+    for (const std::string& d : opt.diffImages)
+        for (const image::FramePair& p : pairs) {
+            checkOutputTarget(p.frame ? expandFramePattern(d, *p.frame) : d, OutputKind::Image);
+            if (!p.frame) break;
+        }
 
     image::Report report(opt.a, opt.b, opt.compare.thresholds, !opt.reportDir.empty(), 800, opt.reportDir);
     for (const image::FramePair& p : pairs) {
@@ -163,7 +184,7 @@ int runComparisons(const Options& opt)
         out << "; " << s.verdict() << "\n";
     }
     if (jsonToStdout) out << report.json();
-    else if (!opt.jsonPath.empty()) writeTextFile(opt.jsonPath, report.json());
+    else if (!opt.jsonPath.empty()) writeTextFile(opt.jsonPath, report.json(), OutputKind::Json);
     if (!opt.reportDir.empty()) {
         report.write(opt.reportDir);
         std::cerr << "hamilton: wrote " << opt.reportDir << "/index.html and " << opt.reportDir

@@ -141,10 +141,13 @@ std::string encode(const std::string& format, const WriteSpec& w, const float* p
                    std::vector<unsigned char>& bytes)
 {
     return guarded([&]() -> std::string {
-        // OIIO 2.4's PNG writer accepts an in-memory IOProxy.
+        // In memory, so that no codec writes to a disk (or a file that a size
+        // limit cuts short) itself.
         OIIO::Filesystem::IOVecOutput proxy(bytes);
         std::unique_ptr<OIIO::ImageOutput> writer = OIIO::ImageOutput::create(format);
         if (!writer) return lastError("no " + format + " writer");
+        // Without it the writer would ignore the proxy and write a file "memory.FORMAT".
+        if (!writer->supports("ioproxy")) return "OpenImageIO's " + format + " writer cannot encode to memory";
         OIIO::ImageSpec spec = specOf(w);
         OIIO::Filesystem::IOProxy* proxyPtr = &proxy;
         spec.attribute("oiio:ioproxy", OIIO::TypeDesc::PTR, &proxyPtr);
