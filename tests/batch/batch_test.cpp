@@ -597,6 +597,23 @@ TEST(Batch, FramesOfTheSameSceneStateAreTheSamePicture)
     EXPECT_FALSE(seven == six);
 }
 
+TEST(Batch, DenoisedFramesOfTheSameSceneStateAreTheSamePictureWithTheirRawLayer)
+{
+    // As above with render.denoise: the held frames stay bitwise equal, and each file
+    // holds the raw layer (18 channels, against 15 without the denoiser).
+    const std::string dir = makeDir("held-state-denoised");
+    const std::vector<std::string> look{"render.samples=2", "render.shadow_samples=2", "light[0].radius=0.5",
+                                        "render.ambient_occlusion=2", "sky.intensity=0.3", "render.denoise=true"};
+    (void)batch::renderBatch(loadScene(dir + "/scene.toml", look), quietOptions({4, 5, 6}));
+    const std::vector<float> five = readPixels(frameFile(dir, 5)), six = readPixels(frameFile(dir, 6));
+    ASSERT_FALSE(five.empty());
+    EXPECT_TRUE(five == six);
+    auto in = OIIO::ImageInput::open(frameFile(dir, 5));
+    ASSERT_TRUE(in);
+    EXPECT_EQ(in->spec().nchannels, 18);
+    EXPECT_GE(in->spec().channelindex("raw.R"), 0);
+}
+
 TEST(Batch, TheSummaryOfOneFrameSaysFrameAndVolumeInTheSingular)
 {
     batch::BatchSummary s;
