@@ -14,7 +14,7 @@ project(hamilton VERSION 0.1.0 LANGUAGES CXX)
 #   core     -> util, toml++            quaternions, rotations, interpolation,
 #                                       animation, the scene model and loader
 #   fractal  -> core, OpenVDB           Julia kernels, the tiled volume builder, VDB I/O
-#   render   -> fractal, image,         camera, accelerator, marcher, shading,
+#   render   -> fractal, image,         camera, accelerator, marcher, shading, denoiser,
 #               Embree, Imath           renderer, framebuffer, EXR layout (written by image)
 #   image    -> util, OpenEXR, libdl    image I/O, frame files and encodings, comparison,
 #                                       reports, sequences, contact sheets, movies

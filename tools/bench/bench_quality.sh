@@ -4,14 +4,16 @@
 #
 #   tools/bench/bench_quality.sh [BUILD_DIR] [THREADS]      (default build-r, 2)
 #   environment: SPP (default "1 4 16 64"), REPEAT (default 3), SECTIONS (default "q d c a b"),
-#   REF_SPP (default 512, section q's references),
+#   REF_SPP (default 512, section q's references), REF_DIR (a folder holding them from an
+#   earlier run, q_ref_TAG.FRAME.exr, e.g. that run's files: the references are the
+#   denoiser-off uniform renders, the same for any build that renders them alike),
 #   BASE_BUILD (a second build folder that (d) times alternately in the same run, with the ratio)
 #
 # (q) Issue 30's table: the classic still and turntable frames 1, 30, 60, 90 at 640×360
-#     as shipped, each against its own REF_SPP-sample uniform render, in display space
-#     (bench/display_error: sRGB over black, in 1/255, over the pixels the reference
-#     covers): RMS and the 99th percentile of 8×8-block RMS, with the whole command's
-#     time. Then the boil: turntable frames 125 and 130 hold the same state (pixels
+#     as shipped, each against its own REF_SPP-sample uniform render (denoiser off), in
+#     display space (bench/display_error: sRGB over black, in 1/255, over the pixels the
+#     reference covers): RMS and the 99th percentile of 8×8-block RMS (each block over
+#     its 64 pixels), with the whole command's time. Then the boil: turntable frames 125 and 130 hold the same state (pixels
 #     that differ must be 0), and frames 30 → 31 of the moving turntable: the RMS of
 #     (f31 − f30) − (ref31 − ref30) in display space, what changes beyond the motion.
 # (a) Convergence: scenes/classic.toml at 640×360 at its own settings (2 samples,
@@ -60,14 +62,19 @@ DE=$ROOT/$BUILD/bench/display_error
 echo "bench_quality: $H, $THREADS threads, files in $OUT"
 section_q() {
 echo "(q) display-space error at 640x360 as shipped, against ${REF_SPP:-512} uniform samples (1/255 of sRGB)"
-local REF=(--set render.adaptive_threshold=0 --set render.samples=${REF_SPP:-512})
+local REF=(--set render.adaptive_threshold=0 --set render.samples=${REF_SPP:-512} --set render.denoise=false)
 printf '  %-26s %8s %8s %10s\n' "render" "wall s" "RMS" "p99 block"
 local TURN=$ROOT/scenes/turntable.toml
 for shot in "classic|$CLASSIC|1" "turntable 1|$TURN|1" "turntable 30|$TURN|30" "turntable 31|$TURN|31" \
             "turntable 60|$TURN|60" "turntable 90|$TURN|90"; do
     IFS='|' read -r name scene frame <<<"$shot"
     local tag=${name// /_}
-    render "$OUT/q_ref_$tag.####.exr" "$scene" "${SMALL[@]}" "${REF[@]}" --frames "$frame" >/dev/null
+    local ref="$OUT/q_ref_$tag.$(printf %04d "$frame").exr"
+    if [ -n "${REF_DIR:-}" ] && [ -f "$REF_DIR/q_ref_$tag.$(printf %04d "$frame").exr" ]; then
+        ln -sf "$REF_DIR/q_ref_$tag.$(printf %04d "$frame").exr" "$ref" # kept references (REF_DIR)
+    else
+        render "$OUT/q_ref_$tag.####.exr" "$scene" "${SMALL[@]}" "${REF[@]}" --frames "$frame" >/dev/null
+    fi
     t=$(render "$OUT/q_$tag.####.exr" "$scene" "${SMALL[@]}" --frames "$frame")
     read -r e p _ < <("$DE" "$OUT/q_ref_$tag.$(printf %04d "$frame").exr" "$OUT/q_$tag.$(printf %04d "$frame").exr")
     printf '  %-26s %8.3f %8s %10s\n' "$name" "$t" "$e" "$p"
