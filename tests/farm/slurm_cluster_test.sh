@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # End to end on a real Slurm: a one-node cluster on loopback (tools/farm/local-slurm.sh),
-# a 12-frame job in chunks of 3 with `hamilton farm slurm --submit`, one running array
+# a 12-frame job in chunks of 3 with `hamilton farm slurm --submit` into a folder whose
+# name holds a space and both quotes, one running array
 # task cancelled, the same command run again (it must submit only the chunk with
 # missing frames), then every frame checked pixel-identical to a local batch render,
 # the summary job's report read, and exactly the daemons this test started stopped.
@@ -39,6 +40,9 @@ fi
 cluster=$source_dir/tools/farm/local-slurm.sh
 tmp=$(mktemp -d /tmp/hamilton-slurm-test.XXXXXX)
 chmod 0755 "$tmp"
+# The farm's folder holds a space and both quotes (issue 28): sbatch's #SBATCH parser
+# and bash must both read the log and output paths back whole.
+farm_dir="$tmp/farm out/it's \"q\""
 started=0
 cleanup() {
     local rc=$?
@@ -46,7 +50,7 @@ cleanup() {
         if ((rc != 0)); then
             echo "--- cluster logs (test failed) ---"
             tail -n 20 "$tmp"/slurm/log/slurmctld.log "$tmp"/slurm/log/slurmd.log 2>/dev/null || true
-            for log in "$tmp"/farm/logs/*.log; do
+            for log in "$farm_dir"/logs/*.log; do
                 [[ -f $log ]] && { echo "--- $log"; tail -n 20 "$log"; }
             done
         fi
@@ -77,7 +81,7 @@ wait_until() {
 
 scene=$source_dir/scenes/slice-sweep.toml
 settings=(--set render.width=64 --set render.height=48)
-request=(farm slurm "$scene" --frames 1-12 --output "$tmp/farm/f.####.exr" "${settings[@]}")
+request=(farm slurm "$scene" --frames 1-12 --output "$farm_dir/f.####.exr" "${settings[@]}")
 farm=("${request[@]}" --chunk 3)
 
 echo "== local reference render"
@@ -128,7 +132,7 @@ echo "task $cancelled: $(task_state)"
 # What is missing now decides what the re-run must submit: the cancelled chunk if any
 # of its frames is missing (the other chunks are done, or still queued or running).
 status_rc=0
-status=$("$hamilton" farm status "$scene" --frames 1-12 --output "$tmp/farm/f.####.exr" "${settings[@]}") ||
+status=$("$hamilton" farm status "$scene" --frames 1-12 --output "$farm_dir/f.####.exr" "${settings[@]}") ||
     status_rc=$?
 echo "$status"
 chunk_frames=$(seq $((cancelled * 3 + 1)) $((cancelled * 3 + 3)))
@@ -156,19 +160,19 @@ queue_empty() { [[ -z $(squeue -h -n "$jobname,$jobname-summary" -o %i) ]]; }
 wait_until 150 "every job to finish" queue_empty
 
 echo "== results"
-"$hamilton" farm status "$scene" --frames 1-12 --output "$tmp/farm/f.####.exr" "${settings[@]}" ||
+"$hamilton" farm status "$scene" --frames 1-12 --output "$farm_dir/f.####.exr" "${settings[@]}" ||
     fail "farm status says the sequence is not complete"
 for f in $(seq 1 12); do
     name=$(printf "f.%04d.exr" "$f")
-    [[ -f $tmp/farm/$name ]] || fail "frame $f missing"
-    idiff -q -fail 0 -warn 0 "$tmp/local/$name" "$tmp/farm/$name" >/dev/null ||
-        fail "frame $f differs from the local render: $(idiff -fail 0 "$tmp/local/$name" "$tmp/farm/$name" 2>&1 | tail -n 3)"
+    [[ -f $farm_dir/$name ]] || fail "frame $f missing"
+    idiff -q -fail 0 -warn 0 "$tmp/local/$name" "$farm_dir/$name" >/dev/null ||
+        fail "frame $f differs from the local render: $(idiff -fail 0 "$tmp/local/$name" "$farm_dir/$name" 2>&1 | tail -n 3)"
 done
 echo "12 frames pixel-identical to the local render"
 for ((i = 0; i < 4; ++i)); do
-    [[ -s $tmp/farm/logs/${job}_$i.log ]] || fail "no log for task $i"
+    [[ -s $farm_dir/logs/${job}_$i.log ]] || fail "no log for task $i"
 done
-summary_file=$tmp/farm/logs/$jobname.summary.txt
+summary_file=$farm_dir/logs/$jobname.summary.txt
 [[ -f $summary_file ]] || fail "the summary job wrote no $summary_file"
 cat "$summary_file"
 grep -qx 'complete: yes' "$summary_file" || fail "summary does not say complete"
