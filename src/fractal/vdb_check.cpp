@@ -1,5 +1,7 @@
 #include "fractal/vdb_check.h"
 
+#include "util/input_file.h"
+
 #include <openvdb/io/Archive.h>
 #include <openvdb/io/GridDescriptor.h>
 #include <openvdb/io/DelayedLoadMetadata.h>
@@ -123,6 +125,8 @@ public:
 std::optional<std::string> vdbFileProblem(const std::string& path, const std::vector<std::string>& requiredGrids)
 {
     openvdb::initialize();
+    // Asked before opening: opening a FIFO for reading blocks until a writer comes.
+    if (const std::optional<std::string> what = notRegularFile(path)) return "it " + *what;
     std::ifstream in(path, std::ios::binary | std::ios::ate);
     if (!in) return std::string("it cannot be opened");
     const std::int64_t size = std::int64_t(in.tellg());

@@ -3,6 +3,7 @@
 #include "image/oiio_door.h"
 #include "util/atomic_file.h"
 #include "util/error.h"
+#include "util/input_file.h"
 
 #include <algorithm>
 #include <cmath>
@@ -32,11 +33,7 @@ std::ostream& operator<<(std::ostream& os, const FloatImage& image)
 
 FloatImage readImage(const std::string& path)
 {
-    std::error_code ec;
-    if (!std::filesystem::exists(path, ec))
-        throw IoError("cannot read '" + path + "': no such file");
-    if (std::filesystem::is_directory(path, ec))
-        throw IoError("cannot read '" + path + "': is a directory");
+    requireRegularFile(path);  // before anything opens it: a FIFO would block
     FloatImage image;
     oiio::Header header;
     const std::string failure = oiio::door().readPixels(path, image, header);

@@ -5,6 +5,7 @@
 #include "image/sheet.h"
 #include "util/atomic_file.h"
 #include "util/error.h"
+#include "util/input_file.h"
 #include "util/process.h"
 
 
@@ -58,6 +59,7 @@ void writeMovie(const std::map<int, std::string>& frames, const std::string& pat
                       "': ffmpeg is not installed (no ffmpeg on PATH; install the Debian package ffmpeg)");
 
     oiio::Header first;
+    requireRegularFile(frames.begin()->second);  // before anything opens it: a FIFO would block
     if (const std::string failure = oiio::door().readHeader(frames.begin()->second, first); !failure.empty())
         throw IoError("cannot read '" + frames.begin()->second + "': " + failure);
     const int w = width > 0 ? width : first.width;

@@ -4,6 +4,7 @@
 #include "image/oiio_door.h"
 #include "util/atomic_file.h"
 #include "util/error.h"
+#include "util/input_file.h"
 
 #include <algorithm>
 #include <cmath>
@@ -42,8 +43,7 @@ std::string labelFont()
 
 FloatImage displayFrame(const std::string& path, int width, int height)
 {
-    std::error_code ec;
-    if (!std::filesystem::is_regular_file(path, ec)) throw IoError("cannot read '" + path + "': no such file");
+    requireRegularFile(path);  // before anything opens it: a FIFO would block
     const oiio::Door& door = oiio::door();
     FloatImage in;
     oiio::Header header;
@@ -76,6 +76,7 @@ SheetLayout writeContactSheet(const std::map<int, std::string>& frames, const st
     // The first frame's size sets the tiles' aspect.
     const oiio::Door& door = oiio::door();
     oiio::Header first;
+    requireRegularFile(frames.begin()->second);
     if (const std::string failure = door.readHeader(frames.begin()->second, first); !failure.empty())
         throw IoError("cannot read '" + frames.begin()->second + "': " + failure);
     const SheetLayout layout = sheetLayout(int(frames.size()), first.width, first.height, columns, tileWidth);

@@ -1,6 +1,7 @@
 #include "util/atomic_file.h"
 
 #include "util/error.h"
+#include "util/input_file.h"
 
 #include <atomic>
 #include <cctype>
@@ -149,10 +150,10 @@ void checkOutputPath(const std::string& path)
     if (std::filesystem::is_directory(st))
         throw IoError("cannot write '" + path + "': it is a directory (expected a file name, such as '" +
                       (std::filesystem::path(path) / "frame.####.exr").string() + "')");
-    if (std::filesystem::exists(st) && !std::filesystem::is_regular_file(st))
-        throw IoError("cannot write '" + path +
-                      "': it is not a regular file (a device or a pipe); outputs are written to a temporary "
-                      "beside the target and renamed onto it, so the target must be a file name");
+    if (const std::optional<std::string> what = notRegularFile(path))
+        throw IoError("cannot write '" + path + "': it " + *what +
+                      "; outputs are written to a temporary beside the target and renamed onto it, so the "
+                      "target must be a file name");
 }
 
 std::string writeProbeFailure(const std::string& dir)

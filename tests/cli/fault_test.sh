@@ -97,7 +97,7 @@ mkdir -p adir
 "$bin" render tiny.toml --frames 1 --output adir > /dev/null 2> err.txt; rc=$?
 expect_rc 2 "hamilton: cannot write '$work/adir': it is a directory" "--output naming a directory"
 "$bin" render tiny.toml --frames 1 --output /dev/null > /dev/null 2> err.txt; rc=$?
-expect_rc 2 "hamilton: cannot write '/dev/null': it is not a regular file" "--output /dev/null"
+expect_rc 2 "hamilton: cannot write '/dev/null': it is a character device, not a regular file" "--output /dev/null"
 # Any format OpenImageIO writes works (tests/cli/outputs_test.sh); one it has no
 # writer for, or none that holds a color picture, is refused with the reason.
 works="write one of .exr (every layer), .png, .jpg, .tif, .hdr, .tga, .webp, .bmp"
