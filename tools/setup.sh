@@ -31,10 +31,13 @@ launcher=()
 if command -v ccache >/dev/null; then launcher=(-DCMAKE_CXX_COMPILER_LAUNCHER=ccache); fi
 if [ "$action" = sanitize ]; then
   # AddressSanitizer + UndefinedBehaviorSanitizer (gcc), asserts on, no benchmarks.
+  # float-cast-overflow is not part of "undefined": a double out of an integer's
+  # range cast to it (max_iterations = 9223372036854775807 did, issue 28).
   # The options below are also needed at build time: gtest_discover_tests runs
   # every test program once to list its tests.
   build=${BUILD_DIR:-$here/build-sanitize}
-  sanitize_flags="-fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer"
+  sanitize_flags="-fsanitize=address,undefined,float-cast-overflow"
+  sanitize_flags+=" -fno-sanitize-recover=undefined,float-cast-overflow -fno-omit-frame-pointer"
   cmake_args=(-DCMAKE_BUILD_TYPE=Sanitize -DHAMILTON_BUILD_BENCHMARKS=OFF
     "-DCMAKE_CXX_FLAGS_SANITIZE=-O2 -g1 $sanitize_flags"
     "-DCMAKE_EXE_LINKER_FLAGS_SANITIZE=$sanitize_flags")

@@ -77,13 +77,24 @@ std::string expectedType(ParamType type)
     fail(origin, node.source(), path + ": expected " + expected + ", got " + describe(node));
 }
 
-/// A finite number (integer or float) within [lo, hi].
-/// A number as the scene wrote it: integers without a decimal point.
+/// A bound of a range as a message prints it: integers without a decimal point.
+/// Only a double inside the range of long long is converted to one (casting
+/// 2^63 or more is undefined behaviour); any other prints as a real.
 std::string numberText(double value, bool isInteger)
 {
-    return isInteger ? std::to_string(static_cast<long long>(value)) : formatReal(value);
+    const bool fits = value >= -9223372036854775808.0 && value < 9223372036854775808.0;
+    return isInteger && fits ? std::to_string(static_cast<long long>(value)) : formatReal(value);
 }
 
+/// The number `node` holds as the scene wrote it: an integer's own digits (a double
+/// holds only 53 bits of an int64: 9223372036854775807 would read as 2^63).
+std::string writtenText(const toml::node& node, double value)
+{
+    if (auto i = node.as_integer()) return std::to_string(i->get());
+    return formatReal(value);
+}
+
+/// A finite number (integer or float) within [lo, hi].
 double readNumber(const Origin& origin, const toml::node& node, const std::string& path, double lo, double hi,
                   const std::string& expected = "a number")
 {
@@ -96,7 +107,7 @@ double readNumber(const Origin& origin, const toml::node& node, const std::strin
         const bool isInteger = node.is_integer() && lo == std::floor(lo) && hi == std::floor(hi);
         fail(origin, node.source(),
              path + ": expected a value in [" + numberText(lo, isInteger) + ", " + numberText(hi, isInteger) +
-                 "], got " + numberText(value, node.is_integer()));
+                 "], got " + writtenText(node, value));
     }
     return value;
 }

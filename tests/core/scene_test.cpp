@@ -226,6 +226,18 @@ TEST(SceneErrors, OutOfRange)
               "scene.toml:2:15: camera.orientation: expected a non-zero quaternion, got [0, 0, 0, 0]");
 }
 
+TEST(SceneErrors, AnIntegerBeyondADoubleIsReportedAsWritten)
+{
+    // Issue 28: INT64_MAX read as the double 2^63, whose cast back to an integer
+    // was undefined (UBSan float-cast-overflow) and printed -9223372036854775808.
+    EXPECT_EQ(errorOf("[fractal]\nmax_iterations = 9223372036854775807\n"),
+              "scene.toml:2:18: fractal.max_iterations: expected a value in [1, 10000], got 9223372036854775807");
+    EXPECT_EQ(errorOf("[fractal]\nmax_iterations = -9223372036854775808\n"),
+              "scene.toml:2:18: fractal.max_iterations: expected a value in [1, 10000], got -9223372036854775808");
+    EXPECT_EQ(errorOf("[fractal]\nmax_iterations = 9007199254740993\n"),
+              "scene.toml:2:18: fractal.max_iterations: expected a value in [1, 10000], got 9007199254740993");
+}
+
 TEST(SceneErrors, ValuesThatAreValidAloneButNotTogether)
 {
     // hamilton check and render load scenes through parseScene, so both refuse
