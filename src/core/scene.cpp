@@ -7,6 +7,7 @@
 #include "core/scene_params.h"
 #include "core/validate.h"
 #include "util/format.h"
+#include "util/frames.h"
 
 #include <toml++/toml.h>
 
@@ -420,6 +421,15 @@ void readFrames(const Origin& origin, const toml::node& node, Animation& animati
         fail(origin, node.source(),
              "animation.frames: expected first <= last, got [" + std::to_string(int(f[0])) + ", " +
                  std::to_string(int(f[1])) + "]");
+    // The cap of frame lists applies to the scene's own range: validation evaluates
+    // every frame, and defaultFrames lists them (issue 28: [1, 1000000000] hung
+    // `check` and `render --frames 1`).
+    const long long count = static_cast<long long>(f[1]) - static_cast<long long>(f[0]) + 1;
+    if (count > kMaxFrameListSize)
+        fail(origin, node.source(),
+             "animation.frames: [" + std::to_string(int(f[0])) + ", " + std::to_string(int(f[1])) + "] spans " +
+                 std::to_string(count) + " frames, more than " + std::to_string(kMaxFrameListSize) +
+                 " (the most one command renders); split the animation into several scenes");
     animation.firstFrame = int(f[0]);
     animation.lastFrame = int(f[1]);
 }

@@ -266,6 +266,15 @@ TEST(SceneErrors, Animation)
 {
     EXPECT_EQ(errorOf("[animation]\nframes = [10, 1]\n"),
               "scene.toml:2:10: animation.frames: expected first <= last, got [10, 1]");
+    // Issue 28: validation evaluated each of a billion frames (check hung); the
+    // frame-list cap applies to the scene's own range. The cap itself is allowed.
+    EXPECT_EQ(errorOf("[animation]\nframes = [1, 1000000000]\n"),
+              "scene.toml:2:10: animation.frames: [1, 1000000000] spans 1000000000 frames, more than 1000000 "
+              "(the most one command renders); split the animation into several scenes");
+    EXPECT_EQ(errorOf("[animation]\nframes = [-1000000000, 1000000000]\n"),
+              "scene.toml:2:10: animation.frames: [-1000000000, 1000000000] spans 2000000001 frames, more than "
+              "1000000 (the most one command renders); split the animation into several scenes");
+    EXPECT_EQ(errorOf("[animation]\nframes = [1, 1000000]\n"), "(no error)");
     EXPECT_EQ(errorOf("[animation]\nfsp = 24\n"),
               "scene.toml:2:1: unknown key 'fsp' in [animation]; did you mean 'fps'?");
     EXPECT_EQ(errorOf("[[animation.track]]\ntarget = \"fractal.slise\"\nkeys = [{ frame = 1, value = 0 }]\n"),
