@@ -7,6 +7,7 @@
 #include "core/scene_params.h"
 #include "core/validate.h"
 #include "util/format.h"
+#include "util/frames.h"
 
 #include <toml++/toml.h>
 
@@ -77,13 +78,24 @@ std::string expectedType(ParamType type)
     fail(origin, node.source(), path + ": expected " + expected + ", got " + describe(node));
 }
 
-/// A finite number (integer or float) within [lo, hi].
-/// A number as the scene wrote it: integers without a decimal point.
+/// A bound of a range as a message prints it: integers without a decimal point.
+/// Only a double inside the range of long long is converted to one (casting
+/// 2^63 or more is undefined behaviour); any other prints as a real.
 std::string numberText(double value, bool isInteger)
 {
-    return isInteger ? std::to_string(static_cast<long long>(value)) : formatReal(value);
+    const bool fits = value >= -9223372036854775808.0 && value < 9223372036854775808.0;
+    return isInteger && fits ? std::to_string(static_cast<long long>(value)) : formatReal(value);
 }
 
+/// The number `node` holds as the scene wrote it: an integer's own digits (a double
+/// holds only 53 bits of an int64: 9223372036854775807 would read as 2^63).
+std::string writtenText(const toml::node& node, double value)
+{
+    if (auto i = node.as_integer()) return std::to_string(i->get());
+    return formatReal(value);
+}
+
+/// A finite number (integer or float) within [lo, hi].
 double readNumber(const Origin& origin, const toml::node& node, const std::string& path, double lo, double hi,
                   const std::string& expected = "a number")
 {
@@ -96,7 +108,7 @@ double readNumber(const Origin& origin, const toml::node& node, const std::strin
         const bool isInteger = node.is_integer() && lo == std::floor(lo) && hi == std::floor(hi);
         fail(origin, node.source(),
              path + ": expected a value in [" + numberText(lo, isInteger) + ", " + numberText(hi, isInteger) +
-                 "], got " + numberText(value, node.is_integer()));
+                 "], got " + writtenText(node, value));
     }
     return value;
 }
@@ -409,6 +421,15 @@ void readFrames(const Origin& origin, const toml::node& node, Animation& animati
         fail(origin, node.source(),
              "animation.frames: expected first <= last, got [" + std::to_string(int(f[0])) + ", " +
                  std::to_string(int(f[1])) + "]");
+    // The cap of frame lists applies to the scene's own range: validation evaluates
+    // every frame, and defaultFrames lists them (issue 28: [1, 1000000000] hung
+    // `check` and `render --frames 1`).
+    const long long count = static_cast<long long>(f[1]) - static_cast<long long>(f[0]) + 1;
+    if (count > kMaxFrameListSize)
+        fail(origin, node.source(),
+             "animation.frames: [" + std::to_string(int(f[0])) + ", " + std::to_string(int(f[1])) + "] spans " +
+                 std::to_string(count) + " frames, more than " + std::to_string(kMaxFrameListSize) +
+                 " (the most one command renders); split the animation into several scenes");
     animation.firstFrame = int(f[0]);
     animation.lastFrame = int(f[1]);
 }

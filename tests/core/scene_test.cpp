@@ -226,6 +226,18 @@ TEST(SceneErrors, OutOfRange)
               "scene.toml:2:15: camera.orientation: expected a non-zero quaternion, got [0, 0, 0, 0]");
 }
 
+TEST(SceneErrors, AnIntegerBeyondADoubleIsReportedAsWritten)
+{
+    // Issue 28: INT64_MAX read as the double 2^63, whose cast back to an integer
+    // was undefined (UBSan float-cast-overflow) and printed -9223372036854775808.
+    EXPECT_EQ(errorOf("[fractal]\nmax_iterations = 9223372036854775807\n"),
+              "scene.toml:2:18: fractal.max_iterations: expected a value in [1, 10000], got 9223372036854775807");
+    EXPECT_EQ(errorOf("[fractal]\nmax_iterations = -9223372036854775808\n"),
+              "scene.toml:2:18: fractal.max_iterations: expected a value in [1, 10000], got -9223372036854775808");
+    EXPECT_EQ(errorOf("[fractal]\nmax_iterations = 9007199254740993\n"),
+              "scene.toml:2:18: fractal.max_iterations: expected a value in [1, 10000], got 9007199254740993");
+}
+
 TEST(SceneErrors, ValuesThatAreValidAloneButNotTogether)
 {
     // hamilton check and render load scenes through parseScene, so both refuse
@@ -254,6 +266,15 @@ TEST(SceneErrors, Animation)
 {
     EXPECT_EQ(errorOf("[animation]\nframes = [10, 1]\n"),
               "scene.toml:2:10: animation.frames: expected first <= last, got [10, 1]");
+    // Issue 28: validation evaluated each of a billion frames (check hung); the
+    // frame-list cap applies to the scene's own range. The cap itself is allowed.
+    EXPECT_EQ(errorOf("[animation]\nframes = [1, 1000000000]\n"),
+              "scene.toml:2:10: animation.frames: [1, 1000000000] spans 1000000000 frames, more than 1000000 "
+              "(the most one command renders); split the animation into several scenes");
+    EXPECT_EQ(errorOf("[animation]\nframes = [-1000000000, 1000000000]\n"),
+              "scene.toml:2:10: animation.frames: [-1000000000, 1000000000] spans 2000000001 frames, more than "
+              "1000000 (the most one command renders); split the animation into several scenes");
+    EXPECT_EQ(errorOf("[animation]\nframes = [1, 1000000]\n"), "(no error)");
     EXPECT_EQ(errorOf("[animation]\nfsp = 24\n"),
               "scene.toml:2:1: unknown key 'fsp' in [animation]; did you mean 'fps'?");
     EXPECT_EQ(errorOf("[[animation.track]]\ntarget = \"fractal.slise\"\nkeys = [{ frame = 1, value = 0 }]\n"),
