@@ -11,6 +11,7 @@
 // limit, so an underestimate still stops with ResourceError before memory runs out.
 
 #include "fractal/memory_guard.h"
+#include "util/memory.h"
 
 #include "fractal/build_context.h"
 #include "fractal/julia_batch.h"
@@ -35,10 +36,7 @@ constexpr int kProbeSamples = 32;   ///< memory probe: samples along the longest
 size_t memoryLimitBytes(const VolumeParams& volume)
 {
     if (volume.memoryLimitGiB > 0) return size_t(volume.memoryLimitGiB * double(1ull << 30));
-    const long pages = sysconf(_SC_PHYS_PAGES);
-    const long pageSize = sysconf(_SC_PAGE_SIZE);
-    if (pages <= 0 || pageSize <= 0) return size_t(8) << 30; // unknown: assume 16 GiB of RAM
-    return size_t(pages) * size_t(pageSize) / 2;
+    return defaultMemoryLimitBytes();
 }
 
 size_t estimateVolumeBytes(const FractalParams& fractal, const VolumeParams& volume)

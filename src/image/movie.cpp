@@ -64,6 +64,8 @@ void writeMovie(const std::map<int, std::string>& frames, const std::string& pat
         throw IoError("cannot read '" + frames.begin()->second + "': " + failure);
     const int w = width > 0 ? width : first.width;
     const int h = std::max(1, int(std::lround(double(w) * first.height / first.width)));
+    checkPictureMemory("a " + std::to_string(w) + "x" + std::to_string(h) + " movie picture", w, h, first.width,
+                       first.height, "ask for a smaller --width");
 
     AtomicOutput out(path, OutputKind::Movie);
     TemporaryFolder pictures;

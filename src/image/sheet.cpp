@@ -4,7 +4,9 @@
 #include "image/oiio_door.h"
 #include "util/atomic_file.h"
 #include "util/error.h"
+#include "util/format.h"
 #include "util/input_file.h"
+#include "util/memory.h"
 
 #include <algorithm>
 #include <cmath>
@@ -67,6 +69,19 @@ FloatImage displayFrame(const std::string& path, int width, int height)
     return out;
 }
 
+void checkPictureMemory(const std::string& what, int width, int height, int sourceWidth, int sourceHeight,
+                        const std::string& hint)
+{
+    const double picture = double(width) * double(height) * (3 * sizeof(float) + 3);
+    const double source = double(sourceWidth) * double(sourceHeight) * 4 * sizeof(float);
+    const double bytes = picture + source;
+    const double limit = double(defaultMemoryLimitBytes());
+    if (bytes <= limit) return;
+    throw ResourceError(what + " needs about " + formatBytes(bytes) + " (the " + std::to_string(sourceWidth) + "x" +
+                        std::to_string(sourceHeight) + " frame read as float, the picture as float and as 8 bits), "
+                        "above the limit of " + formatBytes(limit) + " (half the physical memory); " + hint);
+}
+
 SheetLayout writeContactSheet(const std::map<int, std::string>& frames, const std::string& path, int columns,
                               int tileWidth)
 {
@@ -80,6 +95,9 @@ SheetLayout writeContactSheet(const std::map<int, std::string>& frames, const st
     if (const std::string failure = door.readHeader(frames.begin()->second, first); !failure.empty())
         throw IoError("cannot read '" + frames.begin()->second + "': " + failure);
     const SheetLayout layout = sheetLayout(int(frames.size()), first.width, first.height, columns, tileWidth);
+    checkPictureMemory("a " + std::to_string(layout.width) + "x" + std::to_string(layout.height) + " contact sheet",
+                       layout.width, layout.height, first.width, first.height,
+                       "ask for smaller tiles (--width) or fewer --columns");
 
     FloatImage sheet(layout.width, layout.height, {"R", "G", "B"}, kSheetGrey);
     const float white[3] = {1, 1, 1};

@@ -38,6 +38,14 @@ struct SheetLayout {
 /// a negative column count or a tile width < 16.
 SheetLayout sheetLayout(int count, int frameWidth, int frameHeight, int columns, int tileWidth);
 
+/// Throws ResourceError, before any pixel is read, when making a width × height
+/// display picture from a sourceWidth × sourceHeight frame (`what`: the picture's
+/// name and kind, e.g. "a 65536x36864 movie picture") would need more than half the
+/// physical memory: the source frame read as float RGBA, the picture as float RGB
+/// and its 8-bit encoding. `hint` says how to ask for less.
+void checkPictureMemory(const std::string& what, int width, int height, int sourceWidth, int sourceHeight,
+                        const std::string& hint);
+
 /// One frame file as a display picture (channels R, G, B, values in [0, 1]) of
 /// width × height: float files (EXR, HDR) are scaled in linear light (Lanczos-3)
 /// and then clamped and sRGB-encoded, their R,G,B being the composite over

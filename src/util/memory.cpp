@@ -1,5 +1,7 @@
 #include "util/memory.h"
 
+#include <unistd.h>
+
 #include <sys/mman.h>
 
 #include <cstdlib>
@@ -9,6 +11,14 @@ namespace hamilton {
 
 namespace {
 constexpr std::size_t kHugePage = std::size_t(2) << 20;
+}
+
+std::size_t defaultMemoryLimitBytes()
+{
+    const long pages = sysconf(_SC_PHYS_PAGES);
+    const long pageSize = sysconf(_SC_PAGE_SIZE);
+    if (pages <= 0 || pageSize <= 0) return std::size_t(8) << 30; // unknown: assume 16 GiB of RAM
+    return std::size_t(pages) * std::size_t(pageSize) / 2;
 }
 
 void* allocateLarge(std::size_t bytes)

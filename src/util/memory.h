@@ -9,6 +9,10 @@
 
 namespace hamilton {
 
+/// Half the machine's physical memory (8 GiB where it cannot be read): the default
+/// limit of every memory guard (volume.memory_limit, frames, pictures).
+std::size_t defaultMemoryLimitBytes();
+
 /// At least `bytes` bytes, uninitialised; never null (throws std::bad_alloc).
 void* allocateLarge(std::size_t bytes);
 /// Frees memory from allocateLarge (nullptr is ignored).

@@ -9,6 +9,7 @@
 #include "image/sequence.h"
 #include "image/sheet.h"
 #include "util/error.h"
+#include "util/memory.h"
 #include "util/process.h"
 
 #include <gtest/gtest.h>
@@ -157,4 +158,37 @@ TEST(Movie, RefusedWithoutFfmpeg)
     setenv("PATH", saved.c_str(), 1);
     EXPECT_FALSE(fs::exists(dir + "/m.mp4"));
     EXPECT_THROW(writeMovie(listFrames(pattern, kindOf(pattern)), dir + "/m.mp4", 0, 0), ValueError);
+}
+
+TEST(PictureMemory, AHugeSheetOrMoviePictureIsRefusedBeforeAnyWork)
+{
+    // Issue 28: --width 65536 aborted inside OpenImageIO (movie) or ran out of memory
+    // (sheet). A 65536-pixel-wide tile of the 64x48 frames is 49152 high: the sheet's
+    // float RGB alone is 65536 · 49152 · 12 bytes = 36 GiB per column, and the movie's
+    // picture as much: above half the physical memory of any machine this runs on
+    // (asserted below, so the test cannot pass by accident on a huge one).
+    const double picture = 65536.0 * 49152.0 * 15.0;
+    ASSERT_GT(picture, double(defaultMemoryLimitBytes())) << "a machine with over 72 GiB of memory";
+    const std::string dir = tempDir("huge");
+    const std::string pattern = writeFrames(dir);
+    try {
+        writeContactSheet(listFrames(pattern, kindOf(pattern)), dir + "/sheet.png", 5, 65536);
+        ADD_FAILURE() << "a 65536-pixel tile was not refused";
+    } catch (const ResourceError& e) {
+        EXPECT_NE(std::string(e.what()).find("contact sheet needs about"), std::string::npos) << e.what();
+        EXPECT_NE(std::string(e.what()).find("--width"), std::string::npos) << e.what();
+    }
+    if (hasProgram("ffmpeg")) {
+        try {
+            writeMovie(listFrames(pattern, kindOf(pattern)), dir + "/m.mp4", 24, 65536);
+            ADD_FAILURE() << "a 65536-pixel movie picture was not refused";
+        } catch (const ResourceError& e) {
+            EXPECT_NE(std::string(e.what()).find("65536x49152 movie picture"), std::string::npos) << e.what();
+        }
+    }
+    // Nothing written: only the five frames are there, no temporary, no picture folder.
+    int entries = 0;
+    for (const auto& e : fs::directory_iterator(dir)) entries += e.path().extension() != ".png" || e.path().filename().string()[0] == '.';
+    EXPECT_EQ(entries, 0);
+    EXPECT_FALSE(fs::exists(dir + "/sheet.png"));
 }
