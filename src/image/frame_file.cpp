@@ -431,7 +431,7 @@ FrameStamp readFrameStamp(const std::string& path, bool readPixels)
     // (Reading past its end, OpenImageIO 2.4's PNG reader longjmps out of libpng over
     // a string it owns and leaks it.)
     const bool cutShortPng = readPixels && lowerExtension(path) == ".png" && !endsWithPngIend(path);
-    const std::string failure = readPixels && !cutShortPng ? oiio::door().readPixels(path, pixels, spec)
+    const std::string failure = readPixels && !cutShortPng ? oiio::readPixelsWithin(path, pixels, spec)
                                                            : oiio::door().readHeader(path, spec);
     stamp.width = spec.width;
     stamp.height = spec.height;

@@ -36,7 +36,7 @@ FloatImage readImage(const std::string& path)
     requireRegularFile(path);  // before anything opens it: a FIFO would block
     FloatImage image;
     oiio::Header header;
-    const std::string failure = oiio::door().readPixels(path, image, header);
+    const std::string failure = oiio::readPixelsWithin(path, image, header);
     if (!failure.empty()) throw IoError("cannot read '" + path + "': " + failure);
     return image;
 }

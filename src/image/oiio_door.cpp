@@ -2,6 +2,8 @@
 
 #include "util/atomic_file.h"
 #include "util/error.h"
+#include "util/format.h"
+#include "util/memory.h"
 
 #include <dlfcn.h>
 
@@ -109,6 +111,19 @@ void writeChecked(AtomicOutput& out, const WriteSpec& spec, const float* pixels)
         back.channels.size() != spec.channels.size())
         out.fail("the written file does not read back" + (failure.empty() ? std::string() : ": " + failure));
     out.commit();
+}
+
+std::string readPixelsWithin(const std::string& path, FloatImage& image, Header& header)
+{
+    const Door& d = door();
+    if (std::string failure = d.readHeader(path, header); !failure.empty()) return failure;
+    const double bytes = double(header.width) * double(header.height) * double(header.channels.size()) * sizeof(float);
+    const double limit = double(defaultMemoryLimitBytes());
+    if (bytes > limit)
+        return "it declares " + std::to_string(header.width) + "x" + std::to_string(header.height) + " pixels of " +
+               std::to_string(header.channels.size()) + " channels, " + formatBytes(bytes) +
+               " as float, above the limit of " + formatBytes(limit) + " (half the physical memory)";
+    return d.readPixels(path, image, header);
 }
 
 bool doorOpened() { return gOpened; }

@@ -111,6 +111,13 @@ const Door& door();
 /// failed ("No space left on device", "File too large"); the temporary is removed.
 void writeChecked(AtomicOutput& out, const WriteSpec& spec, const float* pixels);
 
+/// door().readPixels, after its header: a file whose declared size, read as float,
+/// needs more than half the physical memory (util::defaultMemoryLimitBytes) is
+/// refused before any pixel is read, with its size and the limit, so that a small
+/// file declaring a huge image (a hostile or broken header) cannot exhaust memory.
+/// Returns "" or the reason, as the door's functions do.
+std::string readPixelsWithin(const std::string& path, FloatImage& image, Header& header);
+
 /// Whether this process has opened the module (tests: an EXR batch must not).
 bool doorOpened();
 

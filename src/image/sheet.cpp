@@ -49,7 +49,7 @@ FloatImage displayFrame(const std::string& path, int width, int height)
     const oiio::Door& door = oiio::door();
     FloatImage in;
     oiio::Header header;
-    if (const std::string failure = door.readPixels(path, in, header); !failure.empty())
+    if (const std::string failure = oiio::readPixelsWithin(path, in, header); !failure.empty())
         throw IoError("cannot read '" + path + "': " + failure);
     const int r = in.channelIndex("R"), g = in.channelIndex("G"), b = in.channelIndex("B");
     const bool rgb = r >= 0 && g >= 0 && b >= 0;

@@ -8,6 +8,7 @@
 #include "image/image_io.h"
 #include "image/oiio_door.h"
 #include "util/error.h"
+#include "util/memory.h"
 
 #include <gtest/gtest.h>
 
@@ -283,4 +284,52 @@ TEST(FrameFile, AHeaderClaimingAHugeFrameIsNoFrame)
     const FrameStamp stamp = readFrameStamp(path);
     EXPECT_EQ(stamp.width, 12320832);  // the header still reads: that is what it claims
     EXPECT_FALSE(stamp.readable);
+}
+
+/// The CRC-32 of PNG chunks (ISO 3309), bit by bit.
+std::uint32_t pngCrc(const std::string& bytes)
+{
+    std::uint32_t c = 0xffffffffu;
+    for (const unsigned char byte : bytes) {
+        c ^= byte;
+        for (int k = 0; k < 8; ++k) c = (c >> 1) ^ (0xedb88320u & (0u - (c & 1u)));
+    }
+    return c ^ 0xffffffffu;
+}
+
+std::string bigEndian(std::uint32_t v)
+{
+    return {char(v >> 24), char((v >> 16) & 0xff), char((v >> 8) & 0xff), char(v & 0xff)};
+}
+
+/// A PNG chunk: length, type, data, CRC of type and data.
+std::string pngChunk(const std::string& type, const std::string& data)
+{
+    return bigEndian(std::uint32_t(data.size())) + type + data + bigEndian(pngCrc(type + data));
+}
+
+TEST(FrameFile, ASmallFileDeclaringAHugeImageIsRefusedBeforeItsPixels)
+{
+    // Issue 28: a 65-byte PNG whose header declares 200000 × 200000 RGBA pixels (no
+    // pixel data): 640 GB as float, above half the memory of any machine this runs on
+    // (asserted). readImage (diff, reports), displayFrame (sheets, movies) and the
+    // frame stamps (resume, farm status) refuse it from the header, naming the size
+    // and the limit, instead of allocating it.
+    const std::string path = tempPath("declared.png");
+    std::string ihdr = bigEndian(200000) + bigEndian(200000);
+    ihdr += std::string{char(8), char(6), char(0), char(0), char(0)}; // 8 bits, RGBA
+    const std::string emptyZlib("\x78\x9c\x03\x00\x00\x00\x00\x01", 8); // a zlib stream of nothing
+    writeBytes(path, std::string("\x89PNG\r\n\x1a\n", 8) + pngChunk("IHDR", ihdr) + pngChunk("IDAT", emptyZlib) +
+                         pngChunk("IEND", ""));
+    const double declared = 200000.0 * 200000.0 * 4 * sizeof(float);
+    ASSERT_GT(declared, double(defaultMemoryLimitBytes()));
+    try {
+        (void)readImage(path);
+        ADD_FAILURE() << "a header declaring 200000 x 200000 pixels was read";
+    } catch (const IoError& e) {
+        EXPECT_NE(std::string(e.what()).find("it declares 200000x200000 pixels of 4 channels"), std::string::npos)
+            << e.what();
+        EXPECT_NE(std::string(e.what()).find("half the physical memory"), std::string::npos) << e.what();
+    }
+    EXPECT_FALSE(readFrameStamp(path).readable);
 }
