@@ -304,15 +304,10 @@ ShadeResult Shader::shade(const Hit& hit, const Ray& ray, const Tracer& tracer, 
             result.lightOpen += light.radiance * (open * scale);
             continue;
         }
-        const bool lit = answer(first) == kOpen; // else in shadow
-        const float nl = dot(n, l);
-        const Vec3f hv = v + l;
-        const float hlen = length(hv);
-        const float nh = hlen > 0 ? std::max(0.0f, dot(n, hv / hlen)) : 0.0f;
-        const float spec = mSpecular > 0 ? mSpecular * std::pow(nh, mShininess) : 0.0f;
-        const Vec3f term = light.radiance * (albedo * (mDiffuse * nl) + Vec3f(spec, spec, spec));
+        // A hard light: its one ray decides (n·l > 0 here: reaches).
+        const Vec3f term = light.radiance * lit(n, v, l, albedo);
         result.lightOpen += term;
-        if (lit) result.lightSeen += term;
+        if (answer(first) == kOpen) result.lightSeen += term; // else in shadow
     }
     result.color = result.ambientSeen + result.lightSeen;
     return result;
