@@ -77,14 +77,17 @@ struct LayerView {
     const float* var[kTerms];
 };
 
-LayerView viewOf(const Layer& l) { return {{l.v[0].data(), l.v[1].data()}, {l.var[0].data(), l.var[1].data()}}; }
+LayerView viewOf(const std::array<ScratchPlane, kTerms>& v, const std::array<ScratchPlane, kTerms>& var)
+{
+    return {{v[0].data(), v[1].data()}, {var[0].data(), var[1].data()}};
+}
 
 /// The guides, read by every pass: normal, position, the footprint's inverse and,
 /// per term, 1 where it takes part, else 0.
 struct Guides {
     const float *nx, *ny, *nz, *px, *py, *pz;
-    std::vector<float> invFoot;
-    std::array<std::vector<float>, kTerms> valid;
+    ScratchPlane invFoot;
+    std::array<ScratchPlane, kTerms> valid;
 };
 
 /// A row's running sums (per thread).
@@ -231,8 +234,9 @@ void denoiseFrame(Framebuffer& fb, const VisibilityPlanes& planes, float pixelSi
     // Which terms take part where: a hit (a finite depth) whose term is open (open > 0).
     Guides g{fb.plane(Channel::NX).data(), fb.plane(Channel::NY).data(), fb.plane(Channel::NZ).data(),
              fb.plane(Channel::PX).data(), fb.plane(Channel::PY).data(), fb.plane(Channel::PZ).data(),
-             std::vector<float>(n), {}};
-    for (auto& v : g.valid) v.resize(n);
+             {}, {}};
+    g.invFoot.resize(n); // every value is written below
+    for (ScratchPlane& v : g.valid) v.resize(n);
     const Plane& depth = fb.plane(Channel::Z);
     forRows(height, [&](int y) {
         for (int x = 0; x < width; ++x) {
@@ -251,12 +255,11 @@ void denoiseFrame(Framebuffer& fb, const VisibilityPlanes& planes, float pixelSi
     Layer a, b;
     a.resize(n);
     b.resize(n);
-    LayerView in{{planes.visibility[0].data(), planes.visibility[1].data()},
-                 {planes.variance[0].data(), planes.variance[1].data()}};
+    LayerView in = viewOf(planes.visibility, planes.variance);
     Layer* out = &a;
     for (int pass = 0; pass < kDenoiseIterations; ++pass) {
         filterPass(g, width, height, 1 << pass, in, *out);
-        in = viewOf(*out);
+        in = viewOf(out->v, out->var);
         out = out == &a ? &b : &a;
     }
 

@@ -75,7 +75,7 @@ std::size_t denoisePixelBytes();
 /// Filters `planes`' visibilities guided by `fb`'s normals (N), positions (P) and
 /// depth (Z), and rewrites fb's R, G, B as the header says, after copying them to
 /// the raw planes (Channel::RawR…); sets fb.denoised. `pixelSize`: the world size of
-/// a pixel one unit from the camera (2 tan(fov/2) / height). `exposureScale`:
+/// a pixel one unit from the camera (its angle, Camera::pixelAngle). `exposureScale`:
 /// 2^render.exposure, which fb's R, G, B already carry and `planes`' open values do
 /// not. Throws ValueError when the planes' size is not fb's.
 void denoiseFrame(Framebuffer& fb, const VisibilityPlanes& planes, float pixelSize, float exposureScale);

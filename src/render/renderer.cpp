@@ -134,8 +134,6 @@ struct FrameJob {
     bool opaqueBackground;
     /// render.denoise: each pixel's stochastic terms (denoise.h), else null.
     VisibilityPlanes* visibility;
-    /// The visibility rays per hit of each term (ambient, lights), for their variance.
-    float raysPerHit[VisibilityPlanes::kTerms];
 
     /// Adds samples [k0, k1) to the pixels of [x0, x1) × [y0, y1) whose `wanted` flag
     /// is set (an adaptive round), one ray at a time, and rewrites their values.
@@ -446,6 +444,7 @@ void FrameJob::writeVisibility(std::size_t i, const PixelSum& sum) const
     const float invN = 1.0f / float(sum.count);
     const Vec3f open[VisibilityPlanes::kTerms] = {sum.ambientOpen, sum.lightOpen};
     const float seen[VisibilityPlanes::kTerms] = {sum.ambientSeen, sum.lightSeen};
+    const float raysPerHit[VisibilityPlanes::kTerms] = {float(shader.aoRays()), float(shader.shadowRaysPerHit())};
     for (int t = 0; t < VisibilityPlanes::kTerms; ++t) {
         for (int c = 0; c < 3; ++c) visibility->open[t][c][i] = open[t][c] * invN;
         const float yOpen = luminance(open[t]);
@@ -619,15 +618,12 @@ public:
         FrameJob job{mParams, mCamera, *mTracer.tracer, mRefiner.get(), mShader,
                      dynamic_cast<const Accelerator*>(mTracer.tracer), mFb, 0, isCameraInside(), mStats != nullptr,
                      mSums.get(), float(std::exp2(mParams.render.exposure)),
-                     isOpaqueBackground(mParams.render), mVisibility.get(),
-                     {float(mShader.aoRays()), float(mShader.shadowRaysPerHit())}};
+                     isOpaqueBackground(mParams.render), mVisibility.get()};
         firstPass(job);
         adaptiveRounds(job);
         if (mVisibility) {
             mSums.reset(); // the rounds are done: its memory goes before the denoiser's comes
-            const float pixelSize = float(2.0 * std::tan(0.5 * mParams.camera.fov * M_PI / 180.0) /
-                                          double(mParams.render.height));
-            denoiseFrame(mFb, *mVisibility, pixelSize, job.exposureScale);
+            denoiseFrame(mFb, *mVisibility, float(mCamera.pixelAngle()), job.exposureScale);
         }
         if (mStats) collectStats();
     }
