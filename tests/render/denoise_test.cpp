@@ -1,7 +1,7 @@
 // The denoiser (render/denoise.h): on synthetic frames with a known truth its error
 // falls by a stated factor, it does not cross edges between normals or depths, it
 // leaves colour edges and noise-free visibility alone; on rendered frames the raw
-// layer is the denoiser-off render, pixels are the same for 1 and 2 threads, and the
+// layer is the denoiser-off render, pixels are the same for 1 and 7 threads, and the
 // EXR holds the raw layer only when denoised.
 
 #include "util/error.h"
@@ -11,6 +11,7 @@
 #include "render/exr_output.h"
 #include "render/renderer.h"
 #include "render/sampling.h"
+#include "render_threads.h"
 #include "sphere_volume.h"
 
 #include <OpenImageIO/imageio.h>
@@ -215,7 +216,7 @@ TEST(Denoise, TheRawLayerIsTheDenoiserOffRenderAndTheOtherLayersTooBitForBit)
     EXPECT_GT(changed, 100); // it did something
 }
 
-TEST(Denoise, SameImageForOneAndTwoThreadsAdaptiveOrNot)
+TEST(Denoise, SameImageForOneAndSevenThreadsAdaptiveOrNot)
 {
     const fractal::Volume vol = twoSpheres();
     for (const double threshold : {0.0, 0.05}) {
@@ -224,16 +225,7 @@ TEST(Denoise, SameImageForOneAndTwoThreadsAdaptiveOrNot)
         p.render.denoise = true;
         p.render.adaptiveThreshold = threshold;
         p.render.maxSamples = 8;
-        Framebuffer one, two;
-        {
-            ThreadLimit limit(1);
-            one = renderFrame(p, &vol);
-        }
-        {
-            ThreadLimit limit(2);
-            two = renderFrame(p, &vol);
-        }
-        EXPECT_TRUE(one.isIdentical(two));
+        EXPECT_TRUE(testing::renderOnThreads(p, &vol, 1).isIdentical(testing::renderOnThreads(p, &vol, 7)));
     }
 }
 

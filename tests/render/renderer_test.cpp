@@ -9,6 +9,7 @@
 #include "render/exr_output.h"
 #include "render/renderer.h"
 #include "render/shading.h"
+#include "render_threads.h"
 #include "sphere_volume.h"
 
 #include <OpenImageIO/imageio.h>
@@ -199,16 +200,8 @@ TEST(Renderer, SameImageForOneAndTwoThreads)
     p.render.samples = 4;
     p.render.ambientOcclusion = 4;
     p.render.shadows = true;
-    Framebuffer one, two;
-    {
-        ThreadLimit limit(1);
-        one = renderFrame(p, &vol);
-    }
-    {
-        ThreadLimit limit(2);
-        two = renderFrame(p, &vol);
-    }
-    EXPECT_TRUE(one.isIdentical(two));
+    const Framebuffer one = testing::renderOnThreads(p, &vol, 1);
+    EXPECT_TRUE(one.isIdentical(testing::renderOnThreads(p, &vol, 2)));
     // Anti-aliasing did something: some pixels are partly covered.
     int partial = 0;
     for (float a : one.plane(Channel::A)) partial += a > 0 && a < 1;

@@ -8,6 +8,7 @@
 #include "fractal/volume.h"
 #include "render/renderer.h"
 #include "render/sampling.h"
+#include "render_threads.h"
 #include "sphere_volume.h"
 
 #include <openvdb/tools/Composite.h>
@@ -176,9 +177,7 @@ TEST(Adaptive, ConvergesToTheUniformImage)
 TEST(Determinism, OneThreadAndSevenThreadsWithEveryFeature)
 {
     // One thread against seven, more than a small runner has cores: a different split
-    // of the tiles wherever it runs ("all threads" is one thread on a one-core runner,
-    // which would compare a render with itself). ThreadLimit alone only caps TBB: its
-    // default arena has one slot per core, so the seven run in an arena of seven slots.
+    // of the tiles wherever it runs (render_threads.h runs the seven in an arena of seven).
     const fractal::Volume vol = sphereAndFloor();
     FrameParams p = featureScene();
     p.render.samples = 2;
@@ -192,11 +191,7 @@ TEST(Determinism, OneThreadAndSevenThreadsWithEveryFeature)
     // would find no root near their hits. Refined hits come below, on a Julia volume.
     p.render.refine = false;
     const auto render = [&](int threads, const fractal::Volume* volume) {
-        const ThreadLimit limit(threads);
-        tbb::task_arena arena(threads);
-        Framebuffer fb;
-        arena.execute([&] { fb = renderFrame(p, volume); });
-        return fb;
+        return testing::renderOnThreads(p, volume, threads);
     };
     EXPECT_TRUE(render(1, &vol).isIdentical(render(7, &vol)));
     // Refined hits (render.refine on a volume of p.fractal, the classic set) and the
