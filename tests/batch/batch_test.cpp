@@ -24,6 +24,7 @@
 #include <cstring>
 #include <fcntl.h>
 #include <filesystem>
+#include <initializer_list>
 #include <fstream>
 #include <set>
 #include <sstream>
@@ -572,6 +573,20 @@ TEST(Batch, AStopFlagStopsABuildAndARenderWithoutASignal)
     EXPECT_EQ(render::renderFrame(params, &volume, renderOptions).width, 64);
 }
 
+namespace {
+
+/// Overrides for soft shading that draws on every per-pixel sequence (a sphere light,
+/// the sky and their rays), then `more`.
+std::vector<std::string> softLook(std::initializer_list<std::string> more)
+{
+    std::vector<std::string> v{"render.shadow_samples=2", "light[0].radius=0.5", "render.ambient_occlusion=2",
+                               "sky.intensity=0.3"};
+    v.insert(v.end(), more);
+    return v;
+}
+
+} // namespace
+
 TEST(Batch, FramesOfTheSameSceneStateAreTheSamePicture)
 {
     // Frames 5 and 6 hold frame 4's slice (the track ends at 4) and nothing else
@@ -579,18 +594,14 @@ TEST(Batch, FramesOfTheSameSceneStateAreTheSamePicture)
     // that random numbers reach every pixel. Sampling hashes render.seed, not the
     // frame number (sampling.h); an animation whose state holds does not boil.
     const std::string dir = makeDir("held-state");
-    const Scene scene = loadScene(dir + "/scene.toml",
-                                  {"render.samples=4", "render.shadow_samples=2", "light[0].radius=0.5",
-                                   "render.ambient_occlusion=2", "sky.intensity=0.3"});
+    const Scene scene = loadScene(dir + "/scene.toml", softLook({"render.samples=4"}));
     (void)batch::renderBatch(scene, quietOptions({4, 5, 6}));
     const std::vector<float> five = readPixels(frameFile(dir, 5)), six = readPixels(frameFile(dir, 6));
     ASSERT_FALSE(five.empty());
     EXPECT_TRUE(five == six);
     // The seed does change the picture: a frame rendered with another seed differs.
-    const Scene reseeded = loadScene(dir + "/scene.toml",
-                                     {"render.samples=4", "render.shadow_samples=2", "light[0].radius=0.5",
-                                      "render.ambient_occlusion=2", "sky.intensity=0.3", "render.seed=7",
-                                      "output.image=\"out/seed7.####.exr\""});
+    const Scene reseeded = loadScene(
+        dir + "/scene.toml", softLook({"render.samples=4", "render.seed=7", "output.image=\"out/seed7.####.exr\""}));
     (void)batch::renderBatch(reseeded, quietOptions({6}));
     const std::vector<float> seven = readPixels(dir + "/out/seed7.0006.exr");
     ASSERT_EQ(seven.size(), six.size());
@@ -602,9 +613,8 @@ TEST(Batch, DenoisedFramesOfTheSameSceneStateAreTheSamePictureWithTheirRawLayer)
     // As above with render.denoise: the held frames stay bitwise equal, and each file
     // holds the raw layer (18 channels, against 15 without the denoiser).
     const std::string dir = makeDir("held-state-denoised");
-    const std::vector<std::string> look{"render.samples=2", "render.shadow_samples=2", "light[0].radius=0.5",
-                                        "render.ambient_occlusion=2", "sky.intensity=0.3", "render.denoise=true"};
-    (void)batch::renderBatch(loadScene(dir + "/scene.toml", look), quietOptions({4, 5, 6}));
+    (void)batch::renderBatch(loadScene(dir + "/scene.toml", softLook({"render.samples=2", "render.denoise=true"})),
+                             quietOptions({4, 5, 6}));
     const std::vector<float> five = readPixels(frameFile(dir, 5)), six = readPixels(frameFile(dir, 6));
     ASSERT_FALSE(five.empty());
     EXPECT_TRUE(five == six);
