@@ -252,7 +252,7 @@ RowAccumulator reduceRows(const std::vector<RowAccumulator>& rows, const Channel
 /// How the mean, RMS and PSNR of a row are taken.
 enum class Averages {
     Members,    ///< over its channels, every value
-    Colour,     ///< over its colour channels (isColourChannel) only
+    Color,      ///< over its colour channels (isColorChannel) only
     Foreground, ///< over its channels, leaving out the values with a background difference
 };
 
@@ -268,7 +268,7 @@ ErrorStats statsOf(const std::string& name, const std::vector<int>& members, std
     for (int c : members) {
         const ChannelAccumulator& acc = total.channels[size_t(c)];
         s.channels.push_back(plan.names[size_t(c)]);
-        if (averages != Averages::Colour || isColourChannel(plan.names[size_t(c)])) {
+        if (averages != Averages::Color || isColorChannel(plan.names[size_t(c)])) {
             s.averaged.push_back(plan.names[size_t(c)]);
             const bool foreground = averages == Averages::Foreground;
             sum += foreground ? acc.foregroundSum : acc.sum;
@@ -319,9 +319,9 @@ void setStatistics(Comparison& result, const RowAccumulator& total, const Channe
     // The summary row's averages: over the colour channels when any is compared (the
     // values a PSNR of peak 1 is meant for), else over every channel without the
     // background differences (a silhouette against the far depth, 3.4e38 apart).
-    const bool anyColour = std::any_of(plan.names.begin(), plan.names.end(), isColourChannel);
+    const bool anyColor = std::any_of(plan.names.begin(), plan.names.end(), isColorChannel);
     result.all = statsOf("all", allMembers, total.warn, total.fail, total, plan, n,
-                         anyColour ? Averages::Colour : Averages::Foreground);
+                         anyColor ? Averages::Color : Averages::Foreground);
 }
 
 /// Sets result.verdict and result.reason from result.all, as idiff decides (but
@@ -432,7 +432,7 @@ std::string layerOf(const std::string& channel)
     return channel;
 }
 
-bool isColourChannel(const std::string& channel)
+bool isColorChannel(const std::string& channel)
 {
     const std::string last = channel.substr(channel.rfind('.') == std::string::npos ? 0 : channel.rfind('.') + 1);
     return last == "R" || last == "G" || last == "B" || last == "A" || channel == "Y";
@@ -623,7 +623,7 @@ DisplayError displayError(const FloatImage& reference, const FloatImage& image, 
             bool anyCovered = false;
             for (int y = by; y < std::min(h, by + b); ++y)
                 for (int x = bx; x < std::min(w, bx + b); ++x) {
-                    const bool covered = !(alpha >= 0 && !(reference.at(x, y, alpha) > 0));
+                    const bool covered = alpha < 0 || reference.at(x, y, alpha) > 0;
                     double pixel = 0;
                     for (int c = 0; c < 3; ++c) {
                         const double d = 255.0 * (double(srgbEncode(image.at(x, y, img[c]))) -

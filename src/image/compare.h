@@ -28,7 +28,7 @@
 ///
 /// **The summary row "all"**: its maximum and its warning and failing pixels are
 /// over every compared channel (they decide the verdict). Its mean, RMS and PSNR
-/// are over the colour channels compared (isColourChannel: R, G, B, A, Y, and
+/// are over the colour channels compared (isColorChannel: R, G, B, A, Y, and
 /// LAYER.R/G/B/A such as albedo.R) when there is one, since depth, position,
 /// normals and iteration counts are in other units; else over every compared
 /// channel, leaving out the values where a background value (isBackgroundValue)
@@ -174,7 +174,7 @@ bool isBackgroundValue(float v);
 
 /// Whether `channel` holds a colour (R, G, B, A, Y, or LAYER.R/G/B/A such as
 /// albedo.R): the channels the summary row's mean, RMS and PSNR are over.
-bool isColourChannel(const std::string& channel);
+bool isColorChannel(const std::string& channel);
 
 /// **Heat maps.** Each layer (channel group: RGBA, Z, N, P, albedo, …) has its own
 /// scale, because the layers' units differ (a depth error of 0.01 world units and a

@@ -113,7 +113,7 @@ TEST(Compare, KnownPerturbationGivesKnownStatistics)
     EXPECT_EQ(c.errorMap[size_t(5) * kW + 40], 0.0f);
 }
 
-TEST(Compare, TheSummaryRowAveragesColourNotTheDepthBackground)
+TEST(Compare, TheSummaryRowAveragesColorNotTheDepthBackground)
 {
     // A frame's R, G, B, A and Z, where B's surface grew by the left quarter's
     // column x = 0 (A's depth there is the background, FLT_MAX) and its Z is 0.5
@@ -158,10 +158,10 @@ TEST(Compare, TheSummaryRowAveragesColourNotTheDepthBackground)
     EXPECT_EQ(d.verdict, Verdict::Fail);
 }
 
-TEST(Compare, ColourChannels)
+TEST(Compare, ColorChannels)
 {
-    for (const char* name : {"R", "G", "B", "A", "Y", "albedo.R", "diffuse.A"}) EXPECT_TRUE(isColourChannel(name)) << name;
-    for (const char* name : {"Z", "N.X", "P.Y", "iterations.Y", "RGB", "N.Y"}) EXPECT_FALSE(isColourChannel(name)) << name;
+    for (const char* name : {"R", "G", "B", "A", "Y", "albedo.R", "diffuse.A"}) EXPECT_TRUE(isColorChannel(name)) << name;
+    for (const char* name : {"Z", "N.X", "P.Y", "iterations.Y", "RGB", "N.Y"}) EXPECT_FALSE(isColorChannel(name)) << name;
 }
 
 TEST(Compare, MaximumIsTheFirstInScanOrder)
