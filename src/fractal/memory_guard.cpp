@@ -18,8 +18,6 @@
 #include "util/error.h"
 #include "util/format.h"
 
-#include <unistd.h>
-
 #include <algorithm>
 #include <cmath>
 #include <limits>
