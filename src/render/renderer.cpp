@@ -214,24 +214,10 @@ void FrameJob::renderTile(Tracer::Context& ctx, int x0, int y0, int x1, int y1, 
 
 inline Ray FrameJob::primaryRay(int x, int y, std::uint64_t pixel, int k) const // inline: per sample
 {
-    const int n = params.render.samples;
+    // The pixel's Owen-scrambled Sobol' points (sampling.h), one sequence across the
+    // first pass and every adaptive round, so each pixel's 2^m samples are stratified.
     float dx, dy;
-    const float jx = random01(params.render.seed, pixel, k, 0), jy = random01(params.render.seed, pixel, k, 1);
-    if (k < n) {
-        stratifiedOffset(k, n, jx, jy, &dx, &dy);
-    } else {
-        // Adaptive round [m, e): m = n·2^r ≤ k < 2m, e = min(2m, max_samples); its
-        // e − m samples are stratified on their own (one sample: jittered over the pixel).
-        int m = n;
-        while (k >= 2 * m) m *= 2;
-        const int count = std::min(2 * m, params.render.maxSamples) - m;
-        if (count <= 1) {
-            dx = jx;
-            dy = jy;
-        } else {
-            stratifiedOffset(k - m, count, jx, jy, &dx, &dy);
-        }
-    }
+    pixelSamplePoint(pixelScramble(params.render.seed, pixel), std::uint32_t(k), &dx, &dy);
     if (params.render.filter == PixelFilter::BlackmanHarris) {
         dx = blackmanHarrisOffset(dx);
         dy = blackmanHarrisOffset(dy);

@@ -29,19 +29,76 @@ inline float random01(int seed, std::uint64_t pixel, int sample, int index)
     return float(h >> 40) * (1.0f / 16777216.0f); // 24 bits: exactly representable
 }
 
-/// Sub-pixel offset in [0, 1)² of sample k of n, stratified on a ⌈√n⌉ × ⌈n/⌈√n⌉⌉ grid
-/// and jittered in its cell; n == 1 gives the pixel centre (½, ½).
-inline void stratifiedOffset(int k, int n, float jitterX, float jitterY, float* dx, float* dy)
+/// The 64 bits that scramble a pixel's sample pattern (two 32-bit seeds, sobolPoint):
+/// a hash of (seed, pixel) apart from every random01 value.
+inline std::uint64_t pixelScramble(int seed, std::uint64_t pixel)
 {
-    if (n <= 1) {
-        *dx = 0.5f;
-        *dy = 0.5f;
-        return;
-    }
-    const int cols = int(std::ceil(std::sqrt(double(n))));
-    const int rows = (n + cols - 1) / cols;
-    *dx = (float(k % cols) + jitterX) / float(cols);
-    *dy = (float(k / cols) + jitterY) / float(rows);
+    return mix64(mix64(std::uint64_t(std::uint32_t(seed)) * 0x9e3779b97f4a7c15ull + pixel) ^ 0x50b01u);
+}
+
+/// Sample i of a pixel's progressive 2D pattern: the Sobol' (0, 2)-sequence in base 2
+/// (dimension 0 the van der Corput radical inverse, dimension 1 Sobol's second, whose
+/// generator matrix is Pascal's triangle mod 2), each dimension Owen-scrambled by the
+/// hash-based nested uniform scramble of Burley (2020, "Practical hash-based Owen
+/// scrambling"; the permutation of Laine and Karras 2011) seeded per pixel. Owen
+/// scrambling keeps the sequence's nets: every run of 2^m samples from the start is
+/// stratified in all 2^m elementary intervals of the pixel (2^m columns, 2^m rows and
+/// every shape between), which is what an adaptive round that doubles a pixel's
+/// samples needs, while the scrambles decorrelate neighbouring pixels. An edge's
+/// coverage error then falls about as N^−3/4 instead of the N^−1/2 of independent
+/// rounds. seedX, seedY: the pixel's two scramble seeds. Returns [0, 1)² in 24 bits.
+namespace detail {
+inline std::uint32_t reverseBits(std::uint32_t x)
+{
+    x = (x << 16) | (x >> 16);
+    x = ((x & 0x00ff00ffu) << 8) | ((x & 0xff00ff00u) >> 8);
+    x = ((x & 0x0f0f0f0fu) << 4) | ((x & 0xf0f0f0f0u) >> 4);
+    x = ((x & 0x33333333u) << 2) | ((x & 0xccccccccu) >> 2);
+    return ((x & 0x55555555u) << 1) | ((x & 0xaaaaaaaau) >> 1);
+}
+/// Owen scrambling of x's bits, most significant first: each bit flipped by a hash of
+/// the bits above it (Laine–Karras permutation on the reversed word).
+inline std::uint32_t owenScramble(std::uint32_t x, std::uint32_t seed)
+{
+    x = reverseBits(x);
+    x += seed;
+    x ^= x * 0x6c50b47cu;
+    x ^= x * 0xb82f1e52u;
+    x ^= x * 0xc7afe638u;
+    x ^= x * 0x8d22f6e6u;
+    return reverseBits(x);
+}
+/// Sobol's second dimension: Σ over the set bits j of i of v_j, v_0 = 2^31, v_j = v_{j−1} ⊕ (v_{j−1} >> 1).
+inline std::uint32_t sobolSecond(std::uint32_t i)
+{
+    std::uint32_t r = 0;
+    for (std::uint32_t v = 1u << 31; i != 0; i >>= 1, v ^= v >> 1)
+        if (i & 1u) r ^= v;
+    return r;
+}
+} // namespace detail
+
+inline void sobolPoint(std::uint32_t i, std::uint32_t seedX, std::uint32_t seedY, float* u, float* v)
+{
+    const std::uint32_t x = detail::owenScramble(detail::reverseBits(i), seedX);
+    const std::uint32_t y = detail::owenScramble(detail::sobolSecond(i), seedY);
+    *u = float(x >> 8) * (1.0f / 16777216.0f); // 24 bits: exactly representable, below 1
+    *v = float(y >> 8) * (1.0f / 16777216.0f);
+}
+
+/// Sample k of a pixel in [0, 1)²: its Sobol' point k (sobolPoint, scrambled by the
+/// two halves of `scramble`) shifted on the torus so that sample 0 is the pixel centre
+/// (½, ½). A shift keeps every 2^m run stratified (each box of the shifted grid holds
+/// one point) and one sample stays the centre's: a jittered single sample measured
+/// 8.25 against the centre's 6.06 (display RMS, 1/255, classic at 640×360, hard light).
+inline void pixelSamplePoint(std::uint64_t scramble, std::uint32_t k, float* u, float* v)
+{
+    const std::uint32_t sx = std::uint32_t(scramble), sy = std::uint32_t(scramble >> 32);
+    const std::uint32_t x0 = detail::owenScramble(0, sx), y0 = detail::owenScramble(0, sy);
+    const std::uint32_t x = detail::owenScramble(detail::reverseBits(k), sx) ^ x0 ^ 0x80000000u;
+    const std::uint32_t y = detail::owenScramble(detail::sobolSecond(k), sy) ^ y0 ^ 0x80000000u;
+    *u = float(x >> 8) * (1.0f / 16777216.0f);
+    *v = float(y >> 8) * (1.0f / 16777216.0f);
 }
 
 /// A cosine-weighted direction about the unit normal n from two uniform numbers

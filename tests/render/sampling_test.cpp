@@ -19,6 +19,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <vector>
 
 namespace hamilton::render {
 namespace {
@@ -98,6 +99,44 @@ TEST(Sampling, R2PointsAreEquidistributed)
         EXPECT_GE(c, 13);
         EXPECT_LE(c, 19);
     }
+}
+
+TEST(Sampling, EveryPowerOfTwoRunOfAPixelsSamplesIsANet)
+{
+    // The (0, 2)-sequence property that adaptive doubling relies on: for every m ≤ 10,
+    // the first 2^m samples put exactly one point in each of the 2^m elementary
+    // intervals of every shape 2^a × 2^(m−a) — and sample 0 is the pixel centre. Random
+    // points fail this from m = 2 on (four points in four quadrants: probability 3/32).
+    for (const std::uint64_t scramble : {std::uint64_t(0), std::uint64_t(0x123456789abcdefull), pixelScramble(7, 4242)}) {
+        float u0, v0;
+        pixelSamplePoint(scramble, 0, &u0, &v0);
+        EXPECT_EQ(u0, 0.5f);
+        EXPECT_EQ(v0, 0.5f);
+        for (int m = 0; m <= 10; ++m) {
+            const int n = 1 << m;
+            std::vector<float> u(static_cast<std::size_t>(n)), v(static_cast<std::size_t>(n));
+            for (int k = 0; k < n; ++k) {
+                pixelSamplePoint(scramble, std::uint32_t(k), &u[std::size_t(k)], &v[std::size_t(k)]);
+                ASSERT_GE(u[std::size_t(k)], 0.0f);
+                ASSERT_LT(u[std::size_t(k)], 1.0f);
+                ASSERT_GE(v[std::size_t(k)], 0.0f);
+                ASSERT_LT(v[std::size_t(k)], 1.0f);
+            }
+            for (int a = 0; a <= m; ++a) {
+                const int cols = 1 << a, rows = 1 << (m - a);
+                std::vector<int> cells(static_cast<std::size_t>(n), 0);
+                for (int k = 0; k < n; ++k)
+                    ++cells[std::size_t(int(u[std::size_t(k)] * float(cols)) * rows + int(v[std::size_t(k)] * float(rows)))];
+                EXPECT_EQ(*std::max_element(cells.begin(), cells.end()), 1)
+                    << "scramble " << scramble << ", 2^" << m << " samples in " << cols << " x " << rows;
+            }
+        }
+    }
+    // Neighbouring pixels' patterns differ (the scramble decorrelates them).
+    float a, b, c, d;
+    pixelSamplePoint(pixelScramble(1, 10), 1, &a, &b);
+    pixelSamplePoint(pixelScramble(1, 11), 1, &c, &d);
+    EXPECT_TRUE(a != c || b != d);
 }
 
 /// A sphere over a floor, soft light, sky: every new feature has something to do.
