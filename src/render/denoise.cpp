@@ -83,11 +83,14 @@ LayerView viewOf(const std::array<ScratchPlane, kTerms>& v, const std::array<Scr
 }
 
 /// The guides, read by every pass: normal, position, the footprint's inverse and,
-/// per term, 1 where it takes part, else 0.
+/// per term, 1 where it takes part, else 0; per row, the span [first, last) of the
+/// pixels where any term takes part (a pass filters only those: the others keep their
+/// values, as a pixel without a valid term does anyway).
 struct Guides {
     const float *nx, *ny, *nz, *px, *py, *pz;
     ScratchPlane invFoot;
     std::array<ScratchPlane, kTerms> valid;
+    std::vector<int> first, last;
 };
 
 /// A row's running sums (per thread).
@@ -147,9 +150,10 @@ void filterPass(const Guides& g, int width, int height, int step, const LayerVie
         RowSums& s = scratch.local();
         s.resize(std::size_t(width));
         const std::size_t row = std::size_t(y) * std::size_t(width);
+        const int lo = g.first[std::size_t(y)], hi = g.last[std::size_t(y)];
         for (int t = 0; t < kTerms; ++t) {
             const float* var = in.var[t] + row;
-            for (int x = 0; x < width; ++x) {
+            for (int x = lo; x < hi; ++x) {
                 s.invSigma[t][x] = 1.0f / (kSigmaLuminance * std::sqrt(std::max(0.0f, var[x])) + kLuminanceEpsilon);
                 s.sum[t][x] = 0;
                 s.weight[t][x] = 0;
@@ -161,7 +165,7 @@ void filterPass(const Guides& g, int width, int height, int step, const LayerVie
             if (qy < 0 || qy >= height) continue;
             for (int dx = -1; dx <= 1; ++dx) {
                 const int off = dx * step;
-                const int x0 = std::max(0, -off), x1 = std::min(width, width - off);
+                const int x0 = std::max(lo, -off), x1 = std::min(hi, width - off);
                 if (x0 >= x1) continue;
                 const float h = kKernel[dx + 1] * kKernel[dy + 1];
                 // Signed offsets: the loops' indices then evolve affinely (an unsigned
@@ -186,11 +190,19 @@ void filterPass(const Guides& g, int width, int height, int step, const LayerVie
             const float *vIn = in.v[t] + row, *varIn = in.var[t] + row;
             float *vOut = out.v[t].data() + row, *varOut = out.var[t].data() + row;
             const float *sum = s.sum[t].data(), *weight = s.weight[t].data(), *var = s.var[t].data();
-            for (int x = 0; x < width; ++x) {
+            for (int x = 0; x < lo; ++x) {
+                vOut[x] = vIn[x];
+                varOut[x] = varIn[x];
+            }
+            for (int x = lo; x < hi; ++x) {
                 const bool filtered = valid[x] > 0 && weight[x] > 0;
                 const float inv = filtered ? 1.0f / weight[x] : 0.0f;
                 vOut[x] = filtered ? sum[x] * inv : vIn[x];
                 varOut[x] = filtered ? var[x] * inv * inv : varIn[x];
+            }
+            for (int x = hi; x < width; ++x) {
+                vOut[x] = vIn[x];
+                varOut[x] = varIn[x];
             }
         }
     });
@@ -234,21 +246,32 @@ void denoiseFrame(Framebuffer& fb, const VisibilityPlanes& planes, float pixelSi
     // Which terms take part where: a hit (a finite depth) whose term is open (open > 0).
     Guides g{fb.plane(Channel::NX).data(), fb.plane(Channel::NY).data(), fb.plane(Channel::NZ).data(),
              fb.plane(Channel::PX).data(), fb.plane(Channel::PY).data(), fb.plane(Channel::PZ).data(),
-             {}, {}};
+             {}, {}, std::vector<int>(std::size_t(height)), std::vector<int>(std::size_t(height))};
     g.invFoot.resize(n); // every value is written below
     for (ScratchPlane& v : g.valid) v.resize(n);
     const Plane& depth = fb.plane(Channel::Z);
     forRows(height, [&](int y) {
+        int first = width, last = 0;
         for (int x = 0; x < width; ++x) {
             const std::size_t i = fb.index(x, y);
             const bool hit = depth[i] < kFarDepth;
             // A plane distance of one pixel's footprint at p weighs 1/e: taps on the
             // surface's own plane count at any step, another fold a few footprints off does not.
             g.invFoot[i] = 1.0f / std::max(1e-12f, depth[i] * pixelSize);
-            for (int t = 0; t < kTerms; ++t)
-                g.valid[t][i] =
-                    hit && luminance(planes.open[t][0][i], planes.open[t][1][i], planes.open[t][2][i]) > 0 ? 1.0f : 0.0f;
+            bool any = false;
+            for (int t = 0; t < kTerms; ++t) {
+                const bool valid =
+                    hit && luminance(planes.open[t][0][i], planes.open[t][1][i], planes.open[t][2][i]) > 0;
+                g.valid[t][i] = valid ? 1.0f : 0.0f;
+                any = any || valid;
+            }
+            if (any) {
+                first = std::min(first, x);
+                last = x + 1;
+            }
         }
+        g.first[std::size_t(y)] = std::min(first, last);
+        g.last[std::size_t(y)] = last;
     });
 
     // Pass 0 reads the renderer's planes; the passes then alternate between a and b.
