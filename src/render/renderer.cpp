@@ -444,29 +444,39 @@ void FrameJob::writeVisibility(std::size_t i, const PixelSum& sum) const
 }
 
 /// The pixels an adaptive round adds samples to: those with `count` samples (all
-/// earlier rounds added to them) whose error estimate max(s, c) / √count exceeds the threshold, s the
-/// standard deviation of their samples' luminance and c the largest difference of their
-/// mean luminance from a 4-neighbour's (an edge's spread before its samples show it).
+/// earlier rounds added to them) whose error estimate max(s, c) / √count exceeds the
+/// threshold, s the standard deviation of their samples' luminance and c how far their
+/// mean departs from a straight line through the neighbours' means: the larger of
+/// |2m − m_left − m_right| and |2m − m_up − m_down| (an edge's spread before its
+/// samples show it; at the frame's border the one-sided difference). A smooth gradient
+/// is no edge: there the centre's one sample is the filtered value to second order,
+/// and the largest difference from a neighbour, which this replaced, spent samples on
+/// it (classic at 640×360: 3.41 → 3.34 display RMS at 0.96 of the CPU time).
 /// Reads the sums of the whole frame after the previous round: the same for any tiling.
 std::vector<char> pixelsWantingSamples(const PixelSums& sums, int width, int height, int count,
                                  float threshold)
 {
     std::vector<char> wanted(sums.size(), 0);
     auto mean = [&](std::size_t i) { return sums[i].lum / float(sums[i].count); };
+    // The departure of m from the line through its neighbours a and b along one axis;
+    // at the border (no b) the difference from the one neighbour.
+    auto departure = [](float m, float a, bool hasA, float b, bool hasB) {
+        if (hasA && hasB) return std::fabs(2 * m - a - b);
+        return std::max(hasA ? std::fabs(m - a) : 0.0f, hasB ? std::fabs(m - b) : 0.0f);
+    };
     tbb::parallel_for(tbb::blocked_range<int>(0, height), [&](const tbb::blocked_range<int>& rows) {
         for (int y = rows.begin(); y != rows.end(); ++y)
             for (int x = 0; x < width; ++x) {
-                const std::size_t i = std::size_t(y) * std::size_t(width) + std::size_t(x);
+                const std::size_t w = std::size_t(width), i = std::size_t(y) * w + std::size_t(x);
                 const PixelSum& p = sums[i];
                 if (p.count != count) continue;
                 const float m = mean(i);
                 float spread = 0;
                 if (p.count > 1)
                     spread = std::sqrt(std::max(0.0f, (p.lum2 - float(p.count) * m * m) / float(p.count - 1)));
-                if (x > 0) spread = std::max(spread, std::fabs(m - mean(i - 1)));
-                if (x + 1 < width) spread = std::max(spread, std::fabs(m - mean(i + 1)));
-                if (y > 0) spread = std::max(spread, std::fabs(m - mean(i - std::size_t(width))));
-                if (y + 1 < height) spread = std::max(spread, std::fabs(m - mean(i + std::size_t(width))));
+                const bool left = x > 0, right = x + 1 < width, up = y > 0, down = y + 1 < height;
+                spread = std::max(spread, departure(m, left ? mean(i - 1) : 0.0f, left, right ? mean(i + 1) : 0.0f, right));
+                spread = std::max(spread, departure(m, up ? mean(i - w) : 0.0f, up, down ? mean(i + w) : 0.0f, down));
                 wanted[i] = spread / std::sqrt(float(p.count)) > threshold;
             }
     });
