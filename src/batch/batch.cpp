@@ -29,11 +29,18 @@
 
 namespace hamilton::batch {
 
-bool isFrameComplete(const std::string& path, const std::string& sceneHash, int frame, const std::string& renderMode)
+bool isFrameComplete(const std::string& path, const std::string& sceneHash, int frame, const std::string& renderMode,
+                     int width, int height)
 {
+    const auto isThisFrame = [&](const image::FrameStamp& stamp) {
+        return stamp.readable && stamp.frame == frame && stamp.sceneHash == sceneHash &&
+               stamp.renderMode == renderMode && (width <= 0 || (stamp.width == width && stamp.height == height));
+    };
+    // The header first: a file that is another frame, scene, mode or size is not this
+    // frame, and its pixels (a few bytes may declare gigabytes of them) are not read.
+    if (!isThisFrame(image::readFrameStamp(path, false))) return false;
     const image::FrameStamp stamp = image::readFrameStamp(path);
-    return stamp.readable && stamp.frame == frame && stamp.sceneHash == sceneHash && stamp.renderMode == renderMode &&
-           (stamp.preview.empty() || isPreviewComplete(stamp.preview));
+    return isThisFrame(stamp) && (stamp.preview.empty() || isPreviewComplete(stamp.preview));
 }
 
 bool isPreviewComplete(const std::string& path) { return image::readFrameStamp(path).readable; }
@@ -126,7 +133,7 @@ public:
     bool isComplete(const FrameParams& params) const override
     {
         const RenderPaths paths(params);
-        return isFrameComplete(paths.image, mHash, params.frame, mMode) &&
+        return isFrameComplete(paths.image, mHash, params.frame, mMode, params.render.width, params.render.height) &&
                (paths.vdb.empty() || isVolumeFileComplete(paths.vdb, volumeFileGrids(params))) &&
                (paths.preview.empty() || isPreviewComplete(paths.preview));
     }

@@ -130,11 +130,13 @@ struct MeshBatchSettings {
 BatchSummary meshBatch(const Scene& scene, const MeshBatchSettings& settings, const BatchOptions& options = {});
 
 /// True when the frame file at `path` (any format) is a complete frame `frame` of the scene with hash
-/// `sceneHash` rendered in `renderMode` ("volume" or "direct"): it exists, its
-/// header names them, its pixels read back, and the preview its header names
-/// ("hamilton:preview", written with the frame) exists and reads back.
+/// `sceneHash` rendered in `renderMode` ("volume" or "direct"), `width` × `height`
+/// pixels (0: any size): it exists, its header names them and declares that size,
+/// its pixels read back, and the preview its header names ("hamilton:preview",
+/// written with the frame) exists and reads back. The header is checked before any
+/// pixel is read: a small file declaring a huge image of another size costs nothing.
 bool isFrameComplete(const std::string& path, const std::string& sceneHash, int frame,
-                     const std::string& renderMode);
+                     const std::string& renderMode, int width = 0, int height = 0);
 
 /// True when the VDB file at `path` is whole and holds `grids` (by default those a
 /// `--vdb` frame writes with the default output.grids: surface, density,

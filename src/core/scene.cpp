@@ -8,6 +8,7 @@
 #include "core/validate.h"
 #include "util/format.h"
 #include "util/frames.h"
+#include "util/printable.h"
 
 #include <toml++/toml.h>
 
@@ -754,10 +755,10 @@ Scene parseScene(const std::string& text, const std::string& name, const std::ve
 Scene loadScene(const std::string& path, const std::vector<std::string>& overrides)
 {
     std::ifstream in(path, std::ios::binary);
-    if (!in) throw IoError("cannot read scene '" + path + "'");
+    if (!in) throw IoError("cannot read scene " + quotedName(path));
     std::ostringstream text;
     text << in.rdbuf();
-    if (in.bad()) throw IoError("cannot read scene '" + path + "'");
+    if (in.bad()) throw IoError("cannot read scene " + quotedName(path));
     return parse(text.str(), path, overrides, directoryOf(path));
 }
 

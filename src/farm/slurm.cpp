@@ -4,6 +4,7 @@
 
 #include "util/error.h"
 #include "util/format.h"
+#include "util/printable.h"
 
 #include <algorithm>
 #include <cstdint>
@@ -106,20 +107,9 @@ void checkScriptText(const char* what, const std::string& text)
     for (std::size_t i = 0; i < text.size(); ++i) {
         const unsigned char c = static_cast<unsigned char>(text[i]);
         if (c >= 0x20 && c != 0x7f) continue;
-        std::string shown;
-        for (const char d : text) {
-            const unsigned char u = static_cast<unsigned char>(d);
-            if (u >= 0x20 && u != 0x7f) {
-                shown += d;
-                continue;
-            }
-            char hex[8];
-            std::snprintf(hex, sizeof hex, "\\x%02x", unsigned(u));
-            shown += hex;
-        }
         char code[8];
         std::snprintf(code, sizeof code, "0x%02x", unsigned(c));
-        throw ValueError(std::string(what) + " '" + shown + "' holds the control character " + code +
+        throw ValueError(std::string(what) + " " + quotedName(text) + " holds the control character " + code +
                          " at byte " + std::to_string(i) +
                          "; a farm script takes no control characters (expected printable text)");
     }

@@ -4,6 +4,7 @@
 
 #include "util/format.h"
 #include "util/parallel.h"
+#include "util/printable.h"
 
 
 #include <algorithm>
@@ -54,16 +55,6 @@ std::vector<std::string> selectChannels(const FloatImage& image, const std::stri
     return out;
 }
 
-/// Throws IncomparableError "NAME_A is WxH, NAME_B is WxH" unless `a` and `b` have
-/// the same size.
-void checkSameSize(const FloatImage& a, const FloatImage& b, const std::string& nameA, const std::string& nameB)
-{
-    if (a.width != b.width || a.height != b.height)
-        throw IncomparableError(nameA + " is " + std::to_string(a.width) + "x" +
-                                std::to_string(a.height) + ", " + nameB + " is " +
-                                std::to_string(b.width) + "x" + std::to_string(b.height));
-}
-
 /// Every channel, in A's order, when both images have the same channel set.
 std::vector<std::string> allChannels(const FloatImage& a, const FloatImage& b, const std::string& nameA,
                                      const std::string& nameB)
@@ -75,9 +66,9 @@ std::vector<std::string> allChannels(const FloatImage& a, const FloatImage& b, c
         if (a.channelIndex(c) < 0) onlyB.push_back(c);
     if (!onlyA.empty() || !onlyB.empty()) {
         std::string msg = "channels differ:";
-        if (!onlyA.empty()) msg += " only in " + nameA + ": " + joined(onlyA);
+        if (!onlyA.empty()) msg += " only in " + printable(nameA) + ": " + joined(onlyA);
         if (!onlyA.empty() && !onlyB.empty()) msg += ";";
-        if (!onlyB.empty()) msg += " only in " + nameB + ": " + joined(onlyB);
+        if (!onlyB.empty()) msg += " only in " + printable(nameB) + ": " + joined(onlyB);
         throw IncomparableError(msg);
     }
     return a.channels;
@@ -92,15 +83,15 @@ std::vector<std::string> requestedChannels(const FloatImage& a, const FloatImage
     std::set<std::string> wanted;
     for (const std::string& request : requests) {
         const std::vector<std::string> inA = selectChannels(a, request);
-        if (inA.empty()) throw IncomparableError("channel " + request + " is not in " + nameA);
+        if (inA.empty()) throw IncomparableError("channel " + request + " is not in " + printable(nameA));
         if (selectChannels(b, request).empty())
-            throw IncomparableError("channel " + request + " is not in " + nameB);
+            throw IncomparableError("channel " + request + " is not in " + printable(nameB));
         wanted.insert(inA.begin(), inA.end());
     }
     std::vector<std::string> names;
     for (const std::string& c : a.channels)
         if (wanted.count(c)) {
-            if (b.channelIndex(c) < 0) throw IncomparableError("channel " + c + " is not in " + nameB);
+            if (b.channelIndex(c) < 0) throw IncomparableError("channel " + c + " is not in " + printable(nameB));
             names.push_back(c);
         }
     return names;
@@ -451,11 +442,11 @@ double valueError(float a, float b)
 Comparison compareImages(const FloatImage& a, const FloatImage& b, const CompareOptions& options,
                          const std::string& nameA, const std::string& nameB)
 {
-    checkSameSize(a, b, nameA, nameB);
+    checkSameSize(a.width, a.height, b.width, b.height, nameA, nameB);
     std::vector<std::string> names = options.channels.empty()
                                          ? allChannels(a, b, nameA, nameB)
                                          : requestedChannels(a, b, options.channels, nameA, nameB);
-    if (names.empty()) throw IncomparableError(nameA + " has no channels");
+    if (names.empty()) throw IncomparableError(printable(nameA) + " has no channels");
     const ChannelPlan plan = planChannels(a, b, std::move(names));
 
     Comparison result;
@@ -651,5 +642,13 @@ DisplayError displayError(const FloatImage& reference, const FloatImage& image, 
 }
 
 std::string ssimText(double ssim) { return std::isfinite(ssim) ? formatNumber(ssim, 6) : "n/a"; }
+
+void checkSameSize(int widthA, int heightA, int widthB, int heightB, const std::string& nameA, const std::string& nameB)
+{
+    if (widthA != widthB || heightA != heightB)
+        throw IncomparableError(printable(nameA) + " is " + std::to_string(widthA) + "x" + std::to_string(heightA) +
+                                ", " + printable(nameB) + " is " + std::to_string(widthB) + "x" +
+                                std::to_string(heightB));
+}
 
 } // namespace hamilton::image

@@ -142,6 +142,11 @@ private:
 /// "Z" → "Z", "a.b.c" → "a.b".
 std::string layerOf(const std::string& channel);
 
+/// Throws IncomparableError "NAME_A is WxH, NAME_B is WxH" unless the two sizes
+/// (pixels) are the same.
+void checkSameSize(int widthA, int heightA, int widthB, int heightB, const std::string& nameA,
+                   const std::string& nameB);
+
 /// Compares `a` with `b`. `nameA` and `nameB` name them in messages. Throws
 /// IncomparableError "NAME_A is WxH, NAME_B is WxH" for different sizes,
 /// "channels differ: only in NAME_A: Z; only in NAME_B: N.X" for different channel

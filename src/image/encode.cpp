@@ -5,6 +5,7 @@
 #include "util/atomic_file.h"
 #include "util/error.h"
 #include "util/path.h"
+#include "util/printable.h"
 
 #include <algorithm>
 #include <cctype>
@@ -18,7 +19,7 @@ namespace {
 
 [[noreturn]] void refuse(const std::string& path, const std::string& reason)
 {
-    throw IoError("cannot write '" + path + "': " + reason);
+    throw IoError("cannot write " + quotedName(path) + ": " + reason);
 }
 
 constexpr const char* kWorking = ".exr (every layer), .png, .jpg, .tif, .hdr, .tga, .webp, .bmp";

@@ -4,6 +4,7 @@
 #include "util/atomic_file.h"
 #include "util/error.h"
 #include "util/input_file.h"
+#include "util/printable.h"
 
 #include <algorithm>
 #include <cmath>
@@ -37,8 +38,17 @@ FloatImage readImage(const std::string& path)
     FloatImage image;
     oiio::Header header;
     const std::string failure = oiio::readPixelsWithin(path, image, header);
-    if (!failure.empty()) throw IoError("cannot read '" + path + "': " + failure);
+    if (!failure.empty()) throw IoError("cannot read " + quotedName(path) + ": " + failure);
     return image;
+}
+
+ImageSize readImageSize(const std::string& path)
+{
+    requireRegularFile(path);
+    oiio::Header header;
+    if (const std::string failure = oiio::door().readHeader(path, header); !failure.empty())
+        throw IoError("cannot read " + quotedName(path) + ": " + failure);
+    return {header.width, header.height};
 }
 
 namespace {
@@ -62,7 +72,7 @@ void writeImage(const FloatImage& image, const std::string& path)
     std::string format;
     bool alpha = false;
     if (const std::string failure = door.writerFor(path, format, alpha); !failure.empty())
-        throw IoError("cannot write '" + path + "': " + failure);
+        throw IoError("cannot write " + quotedName(path) + ": " + failure);
     const bool isExr = format == "openexr";
     oiio::WriteSpec spec;
     spec.width = image.width;

@@ -44,6 +44,13 @@ std::ostream& operator<<(std::ostream& os, const FloatImage& image);
 /// ("no such file" when it does not exist).
 FloatImage readImage(const std::string& path);
 
+/// The size (pixels) of subimage 0's data window, as `path`'s header declares
+/// it; no pixel is read. Throws IoError as readImage.
+struct ImageSize {
+    int width = 0, height = 0;
+};
+ImageSize readImageSize(const std::string& path);
+
 /// Writes `image` to `path` through hamilton::AtomicOutput; the format follows the
 /// extension. EXR is written as float with ZIP compression; 8-bit formats (PNG)
 /// get the values clamped to [0, 1] and quantised as they are (apply

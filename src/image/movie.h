@@ -11,6 +11,10 @@
 #include <map>
 #include <string>
 
+namespace hamilton {
+class Interrupter;
+}
+
 namespace hamilton::image {
 
 /// The ffmpeg executable found on PATH, or "" when there is none.
@@ -27,7 +31,11 @@ inline constexpr int kDefaultMovieCrf = 18;
 /// Throws IoError "cannot write 'PATH': ffmpeg is not installed (...)" before any
 /// work when ffmpeg is missing, IoError with ffmpeg's own message when it fails,
 /// ValueError for fps ≤ 0, a width below 16 or a crf outside [0, 51].
+/// `interrupter` (may be null: never) is asked between frames and while ffmpeg
+/// runs: a stop throws Interrupted after ffmpeg has ended (util/process.h:
+/// runProgram stops it), with the PNG folder and the movie's temporary removed and
+/// nothing at `path`.
 void writeMovie(const std::map<int, std::string>& frames, const std::string& path, double fps, int width,
-                int crf = kDefaultMovieCrf);
+                int crf = kDefaultMovieCrf, const Interrupter* interrupter = nullptr);
 
 } // namespace hamilton::image

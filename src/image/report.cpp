@@ -103,6 +103,10 @@ FrameResult compareFramePair(const FramePair& pair, const CompareOptions& option
         return r;
     }
     try {
+        // The headers first: two sizes that differ cannot be compared, which is said
+        // before a pixel is read (a file of a few bytes may declare gigabytes of them).
+        const ImageSize sizeA = readImageSize(pair.a), sizeB = readImageSize(pair.b);
+        checkSameSize(sizeA.width, sizeA.height, sizeB.width, sizeB.height, pair.a, pair.b);
         a = readImage(pair.a);
         b = readImage(pair.b);
         r.comparison = compareImages(*a, *b, options, pair.a, pair.b);

@@ -1,8 +1,9 @@
 #include "image/sequence.h"
 
+#include "image/compare.h"
 #include "util/frames.h"
 #include "util/path.h"
-#include "image/compare.h"
+#include "util/printable.h"
 
 #include <algorithm>
 #include <cctype>
@@ -66,9 +67,9 @@ std::map<int, std::string> listDirectory(const std::string& dir)
         const int frame = std::stoi(digits);
         auto [it, inserted] = frames.emplace(frame, p.string());
         if (!inserted)
-            throw IncomparableError(dir + " holds two files for frame " + std::to_string(frame) + ": " +
-                                    fs::path(it->second).filename().string() + " and " +
-                                    p.filename().string());
+            throw IncomparableError(printable(dir) + " holds two files for frame " + std::to_string(frame) + ": " +
+                                    printable(fs::path(it->second).filename().string()) + " and " +
+                                    printable(p.filename().string()));
     }
     return frames;
 }
@@ -77,8 +78,8 @@ std::map<int, std::string> listFrames(const std::string& input, InputKind kind)
 {
     std::map<int, std::string> frames = kind == InputKind::Pattern ? listPattern(input) : listDirectory(input);
     if (frames.empty())
-        throw IncomparableError(kind == InputKind::Pattern ? "no files match " + input
-                                                           : "no numbered image files in " + input);
+        throw IncomparableError(kind == InputKind::Pattern ? "no files match " + printable(input)
+                                                           : "no numbered image files in " + printable(input));
     return frames;
 }
 
@@ -89,8 +90,8 @@ std::vector<FramePair> pairFrames(const std::string& a, InputKind kindA, const s
     for (const auto& [f, p] : framesA) frames.insert(f);
     for (const auto& [f, p] : framesB) frames.insert(f);
     auto missing = [](const std::string& input, InputKind kind, int frame) {
-        return kind == InputKind::Pattern ? expandFramePattern(input, frame) + " does not exist"
-                                          : "no file for frame " + std::to_string(frame) + " in " + input;
+        return kind == InputKind::Pattern ? printable(expandFramePattern(input, frame)) + " does not exist"
+                                          : "no file for frame " + std::to_string(frame) + " in " + printable(input);
     };
     std::vector<FramePair> pairs;
     for (int f : frames) {
@@ -110,7 +111,7 @@ std::vector<FramePair> comparisonPairs(const std::string& a, const std::string& 
     if (kindA == InputKind::File || kindB == InputKind::File) {
         const std::string& file = kindA == InputKind::File ? a : b;
         const std::string& seq = kindA == InputKind::File ? b : a;
-        throw IncomparableError(file + " is one image, " + seq + " is a sequence");
+        throw IncomparableError(printable(file) + " is one image, " + printable(seq) + " is a sequence");
     }
     return pairFrames(a, kindA, b, kindB);
 }

@@ -6,7 +6,9 @@
 #include "util/error.h"
 #include "util/format.h"
 #include "util/input_file.h"
+#include "util/interrupt.h"
 #include "util/memory.h"
+#include "util/printable.h"
 
 #include <algorithm>
 #include <cmath>
@@ -50,7 +52,7 @@ FloatImage displayFrame(const std::string& path, int width, int height)
     FloatImage in;
     oiio::Header header;
     if (const std::string failure = oiio::readPixelsWithin(path, in, header); !failure.empty())
-        throw IoError("cannot read '" + path + "': " + failure);
+        throw IoError("cannot read " + quotedName(path) + ": " + failure);
     const int r = in.channelIndex("R"), g = in.channelIndex("G"), b = in.channelIndex("B");
     const bool rgb = r >= 0 && g >= 0 && b >= 0;
     const int order[3] = {rgb ? r : 0, rgb ? g : 0, rgb ? b : 0};
@@ -64,7 +66,7 @@ FloatImage displayFrame(const std::string& path, int width, int height)
             color.pixels[3 * i + std::size_t(c)] = in.pixels[i * std::size_t(in.channelCount()) + std::size_t(order[c])];
     FloatImage out;
     if (const std::string failure = door.resize(color, width, height, "lanczos3", out); !failure.empty())
-        throw IoError("cannot read '" + path + "': " + failure);
+        throw IoError("cannot read " + quotedName(path) + ": " + failure);
     for (float& v : out.pixels) v = header.floating ? displayValue(v, View::Standard) : std::clamp(v, 0.0f, 1.0f);
     return out;
 }
@@ -83,7 +85,7 @@ void checkPictureMemory(const std::string& what, int width, int height, int sour
 }
 
 SheetLayout writeContactSheet(const std::map<int, std::string>& frames, const std::string& path, int columns,
-                              int tileWidth)
+                              int tileWidth, const Interrupter* interrupter)
 {
     if (frames.empty()) throw ValueError("a contact sheet needs at least one frame");
     checkOutputTarget(path, OutputKind::Image);
@@ -93,7 +95,7 @@ SheetLayout writeContactSheet(const std::map<int, std::string>& frames, const st
     oiio::Header first;
     requireRegularFile(frames.begin()->second);
     if (const std::string failure = door.readHeader(frames.begin()->second, first); !failure.empty())
-        throw IoError("cannot read '" + frames.begin()->second + "': " + failure);
+        throw IoError("cannot read " + quotedName(frames.begin()->second) + ": " + failure);
     const SheetLayout layout = sheetLayout(int(frames.size()), first.width, first.height, columns, tileWidth);
     checkPictureMemory("a " + std::to_string(layout.width) + "x" + std::to_string(layout.height) + " contact sheet",
                        layout.width, layout.height, first.width, first.height,
@@ -114,6 +116,7 @@ SheetLayout writeContactSheet(const std::map<int, std::string>& frames, const st
     };
     int k = 0;
     for (const auto& [frame, file] : frames) {
+        checkInterrupt(interrupter);
         FloatImage tile = displayFrame(file, layout.tileWidth, layout.tileHeight);
         const int x0 = layout.tileX(k), y0 = layout.tileY(k);
         copyBlock(tile, x0, y0, true);

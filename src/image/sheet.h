@@ -15,6 +15,10 @@
 #include <map>
 #include <string>
 
+namespace hamilton {
+class Interrupter;
+}
+
 namespace hamilton::image {
 
 constexpr int kSheetGap = 8;
@@ -60,8 +64,9 @@ std::string labelFont();
 
 /// Writes the contact sheet of `frames` (frame number → file) to `path` (8-bit,
 /// format by extension) through AtomicOutput, read back before the rename.
-/// Throws IoError, ValueError (as sheetLayout).
+/// Throws IoError, ValueError (as sheetLayout). `interrupter` (may be null:
+/// never) is asked before each frame: a stop throws Interrupted, nothing written.
 SheetLayout writeContactSheet(const std::map<int, std::string>& frames, const std::string& path, int columns,
-                              int tileWidth);
+                              int tileWidth, const Interrupter* interrupter = nullptr);
 
 } // namespace hamilton::image

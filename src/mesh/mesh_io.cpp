@@ -3,6 +3,7 @@
 #include "util/atomic_file.h"
 #include "util/error.h"
 #include "util/path.h"
+#include "util/printable.h"
 
 #include <algorithm>
 #include <cctype>
@@ -325,7 +326,7 @@ MeshFormat meshFormatFor(const std::string& path)
     if (ext == ".ply") return MeshFormat::Ply;
     if (ext == ".obj") return MeshFormat::Obj;
     if (ext == ".stl") return MeshFormat::Stl;
-    throw ValueError("cannot write '" + path + "': meshes are written as .ply, .obj or .stl (got " +
+    throw ValueError("cannot write " + quotedName(path) + ": meshes are written as .ply, .obj or .stl (got " +
                      (ext.empty() ? std::string("no extension") : "'" + ext + "'") + ")");
 }
 

@@ -1,8 +1,11 @@
 #include "util/atomic_file.h"
 
 #include "util/error.h"
+#include "util/hash.h"
 #include "util/input_file.h"
+#include "util/printable.h"
 
+#include <algorithm>
 #include <atomic>
 #include <cctype>
 #include <csignal>
@@ -98,7 +101,36 @@ std::string randomHex()
     return text;
 }
 
+/// The longest OWNER temporaryOwner() gives: HOST (16) - BOOT (12) - PIDNS (a
+/// 32-bit inode: 10 digits) - PID (pid_max is at most 2^22: 7 digits).
+constexpr std::size_t kMaxOwner = 16 + 1 + 12 + 1 + 10 + 1 + 7;
+
+/// "s" with every occurrence of "from" replaced by "to".
+std::string replaced(std::string s, const std::string& from, const std::string& to)
+{
+    if (from.empty()) return s;
+    for (std::size_t at = s.find(from); at != std::string::npos; at = s.find(from, at + to.size()))
+        s.replace(at, from.size(), to);
+    return s;
+}
+
 } // namespace
+
+std::string temporaryStem(const std::string& path)
+{
+    const std::filesystem::path target(path);
+    const std::string stem = target.stem().string();
+    // ".STEM.tmp-OWNER-RANDOM.EXT" within NAME_MAX (255 bytes) for the longest OWNER,
+    // and for a sibling of the temporary whose suffix has up to 8 bytes in place of
+    // .EXT (the movie's ".frames" folder of pictures).
+    const std::size_t fixed = 1 + 5 + kMaxOwner + 1 + 16 + std::max<std::size_t>(target.extension().string().size(), 8);
+    if (fixed + stem.size() <= kMaxFileName) return stem;
+    const std::string tag = "~" + hex16(fnv1a(stem)).substr(0, 8);
+    std::size_t keep = kMaxFileName > fixed + tag.size() ? kMaxFileName - fixed - tag.size() : 0;
+    // Never cut inside a UTF-8 sequence (a continuation byte is 10xxxxxx).
+    while (keep > 0 && (static_cast<unsigned char>(stem[keep]) & 0xc0) == 0x80) --keep;
+    return stem.substr(0, keep) + tag;
+}
 
 std::string temporaryOwner(long pid)
 {
@@ -110,7 +142,7 @@ int removeStaleTemporaries(const std::string& path)
     namespace fs = std::filesystem;
     const fs::path target(path);
     const fs::path dir = target.parent_path().empty() ? fs::path(".") : target.parent_path();
-    const std::string prefix = "." + target.stem().string() + ".tmp-" + ownerPrefix() + "-";
+    const std::string prefix = "." + temporaryStem(path) + ".tmp-" + ownerPrefix() + "-";
     const std::string extension = target.extension().string();
     int removed = 0;
     std::error_code ec;
@@ -140,7 +172,7 @@ void createDirectories(const std::string& dir)
     if (dir.empty()) return;
     std::error_code ec;
     std::filesystem::create_directories(dir, ec);
-    if (ec) throw IoError("cannot create directory '" + dir + "': " + ec.message());
+    if (ec) throw IoError("cannot create directory " + quotedName(dir) + ": " + ec.message());
 }
 
 void checkOutputPath(const std::string& path)
@@ -148,10 +180,10 @@ void checkOutputPath(const std::string& path)
     std::error_code ec;
     const std::filesystem::file_status st = std::filesystem::status(path, ec);
     if (std::filesystem::is_directory(st))
-        throw IoError("cannot write '" + path + "': it is a directory (expected a file name, such as '" +
-                      (std::filesystem::path(path) / "frame.####.exr").string() + "')");
+        throw IoError("cannot write " + quotedName(path) + ": it is a directory (expected a file name, such as " +
+                      quotedName((std::filesystem::path(path) / "frame.####.exr").string()) + ")");
     if (const std::optional<std::string> what = notRegularFile(path))
-        throw IoError("cannot write '" + path + "': it " + *what +
+        throw IoError("cannot write " + quotedName(path) + ": it " + *what +
                       "; outputs are written to a temporary beside the target and renamed onto it, so the "
                       "target must be a file name");
 }
@@ -182,7 +214,7 @@ AtomicOutput::AtomicOutput(std::string path, OutputKind kind) : mPath(std::move(
     checkOutputTarget(mPath, mKind);
     const std::filesystem::path target(mPath);
     createDirectories(target.parent_path().string());
-    const std::string name = "." + target.stem().string() + ".tmp-" + temporaryOwner() + "-" + randomHex() +
+    const std::string name = "." + temporaryStem(mPath) + ".tmp-" + temporaryOwner() + "-" + randomHex() +
                              target.extension().string();
     mTemporary = (target.parent_path() / name).string();
     registerLive(mTemporary.c_str());
@@ -199,13 +231,14 @@ void AtomicOutput::fail(const std::string& detail) const
     // The failed temporary still holds its space, so a full disk stays full
     // for the probe.
     const std::string reason = writeProbeFailure(std::filesystem::path(mPath).parent_path().string());
-    throw IoError("cannot write '" + mPath + "': " + (reason.empty() ? detail : reason));
+    // A writer's words name the file it wrote, the temporary: the user's name instead.
+    throw IoError("cannot write " + quotedName(mPath) + ": " + (reason.empty() ? replaced(detail, mTemporary, mPath) : reason));
 }
 
 void AtomicOutput::writeBytes(const void* data, std::size_t size, unsigned mode) const
 {
     const int fd = ::open(mTemporary.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, mode_t(mode));
-    if (fd < 0) throw IoError("cannot write '" + mPath + "': " + std::strerror(errno));
+    if (fd < 0) throw IoError("cannot write " + quotedName(mPath) + ": " + std::strerror(errno));
     std::string reason;
     const char* bytes = static_cast<const char*>(data);
     for (std::size_t done = 0; done < size && reason.empty();) {
@@ -215,7 +248,7 @@ void AtomicOutput::writeBytes(const void* data, std::size_t size, unsigned mode)
         else done += std::size_t(n);
     }
     if (::close(fd) != 0 && reason.empty()) reason = std::strerror(errno);
-    if (!reason.empty()) throw IoError("cannot write '" + mPath + "': " + reason);
+    if (!reason.empty()) throw IoError("cannot write " + quotedName(mPath) + ": " + reason);
 }
 
 void AtomicOutput::commit()
@@ -223,7 +256,7 @@ void AtomicOutput::commit()
     checkOutputTarget(mPath, mKind);
     if (std::rename(mTemporary.c_str(), mPath.c_str()) != 0) {
         const std::string reason = std::strerror(errno);
-        throw IoError("cannot rename '" + mTemporary + "' to '" + mPath + "': " + reason);
+        throw IoError("cannot write " + quotedName(mPath) + ": " + reason);
     }
     mCommitted = true;
     unregisterLive(mTemporary.c_str());

@@ -19,8 +19,10 @@ class AtomicOutput {
 public:
     /// Creates the parent directory of `path` if needed and picks the temporary
     /// name `DIR/.NAME.tmp-OWNER-RANDOM.EXT` (hidden, same directory, same file
-    /// system; OWNER is temporaryOwner(), RANDOM 16 hex digits, so that names are
+    /// system; NAME is temporaryStem(path), short enough for any valid `path`;
+    /// OWNER is temporaryOwner(), RANDOM 16 hex digits, so that names are
     /// unique across hosts that share the directory and across PID namespaces).
+    /// Every error names `path`, never the temporary.
     /// The temporary keeps the extension of `path` as a suffix so that writers
     /// that choose a format by extension (OIIO, OpenVDB) still do. First
     /// checkOutputTarget(path, kind): a name of another kind's extension, or a file
@@ -49,7 +51,8 @@ public:
     /// For a writer that failed (OpenEXR's "File output failed", a short VDB):
     /// throws IoError "cannot write 'PATH': REASON", where REASON is the system's
     /// own words when writing beside the target fails now ("No space left on
-    /// device", "Permission denied", "Read-only file system"), else `detail`.
+    /// device", "Permission denied", "Read-only file system"), else `detail`
+    /// with the temporary's path in it replaced by PATH.
     [[noreturn]] void fail(const std::string& detail) const;
 
 private:
@@ -58,6 +61,17 @@ private:
     OutputKind mKind;
     bool mCommitted = false;
 };
+
+/// The longest file name (one path component) Linux file systems take: NAME_MAX.
+inline constexpr std::size_t kMaxFileName = 255;
+
+/// The NAME of the temporaries for `path` (`.NAME.tmp-OWNER-RANDOM.EXT`): the
+/// stem of `path`, or, where a temporary named by it could pass kMaxFileName (a
+/// stem over 176 bytes, in a name that is itself valid), its first bytes (never part of
+/// a UTF-8 character), '~' and the first 8 hex digits of the whole stem's FNV-1a:
+/// the same for every writer of `path` (clean-up finds them by it), different for
+/// two long names that share their beginning.
+std::string temporaryStem(const std::string& path);
 
 /// Who writes a temporary, as its name says it: "HOST-BOOT-PIDNS-PID", HOST the
 /// host name (letters, digits and '-' only, at most 16), BOOT the first 12 hex

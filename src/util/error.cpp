@@ -1,11 +1,13 @@
 #include "util/error.h"
 
+#include "util/printable.h"
+
 namespace hamilton {
 
 std::string SourceLocation::str() const
 {
-    if (line <= 0) return file;
-    return file + ":" + std::to_string(line) + ":" + std::to_string(column);
+    if (line <= 0) return printable(file);
+    return printable(file) + ":" + std::to_string(line) + ":" + std::to_string(column);
 }
 
 namespace {

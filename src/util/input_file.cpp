@@ -1,6 +1,7 @@
 #include "util/input_file.h"
 
 #include "util/error.h"
+#include "util/printable.h"
 
 #include <sys/stat.h>
 
@@ -35,8 +36,8 @@ void requireRegularFile(const std::string& path)
 {
     // One stat(2) answers both: whether it is there, and what it is.
     struct stat st {};
-    if (::stat(path.c_str(), &st) != 0) throw IoError("cannot read '" + path + "': no such file");
-    if (const std::optional<std::string> what = notRegular(st)) throw IoError("cannot read '" + path + "': " + *what);
+    if (::stat(path.c_str(), &st) != 0) throw IoError("cannot read " + quotedName(path) + ": no such file");
+    if (const std::optional<std::string> what = notRegular(st)) throw IoError("cannot read " + quotedName(path) + ": " + *what);
 }
 
 } // namespace hamilton

@@ -1,6 +1,7 @@
 #include "util/interrupt.h"
 
 #include "util/atomic_file.h"
+#include "util/process.h"
 
 #include <atomic>
 #include <string>
@@ -17,7 +18,9 @@ extern "C" void onStopSignal(int signal)
     // The request is read by SignalInterrupter, which the command line's batches
     // pass to their work.
     if (requestInterrupt(signal) != 0) {
-        // A second signal: leave now, without temporaries (async-signal-safe calls only).
+        // A second signal: leave now, without temporaries or a child still writing
+        // one (async-signal-safe calls only).
+        stopAllChildren();
         removeAllTemporaries();
         static const char message[] = "\nhamilton: interrupted again; stopped at once\n";
         const ssize_t ignored = ::write(STDERR_FILENO, message, sizeof message - 1);

@@ -81,8 +81,9 @@ int interruptSignal() noexcept;
 void clearInterrupt() noexcept;
 
 /// SIGINT and SIGTERM request an interrupt while this object lives (the previous
-/// handlers come back after it); a second signal removes every temporary of
-/// util/atomic_file.h and exits 130 at once. Forgets an earlier request when
+/// handlers come back after it); a second signal kills the children runProgram
+/// runs (util/process.h), removes every temporary of util/atomic_file.h and exits
+/// 130 at once. Forgets an earlier request when
 /// made. The command line's batches hold one for their run.
 class StopSignals {
 public:

@@ -3,6 +3,7 @@
 #include "util/atomic_file.h"
 #include "util/error.h"
 #include "util/path.h"
+#include "util/printable.h"
 
 #include <algorithm>
 #include <cctype>
@@ -249,18 +250,18 @@ void checkOutputTarget(const std::string& path, OutputKind kind)
         // "f.0001" (a pattern "f.####" without extension) has none either.
         const bool none = ext.find_first_not_of(".0123456789") == std::string::npos;
         if (kind == OutputKind::Image)  // the words of image::frameFormat, which chooses the format
-            throw IoError("cannot write '" + path + "': " +
+            throw IoError("cannot write " + quotedName(path) + ": " +
                           (none ? std::string("no extension to choose the format by")
                                 : "'" + ext + "' is not an image format Hamilton writes") +
                           "; write one of .exr (every layer), .png, .jpg, .tif, .hdr, .tga, .webp, .bmp");
-        throw IoError("cannot write '" + path + "': " + k.name + " is written here, so the name must end in " +
+        throw IoError("cannot write " + quotedName(path) + ": " + k.name + " is written here, so the name must end in " +
                       extensionList(k) + "; got " + (none ? std::string("no extension") : "'" + ext + "'"));
     }
 
     std::error_code ec;
     if (!std::filesystem::is_regular_file(path, ec)) return;  // nothing there (checkOutputPath refused the rest)
     std::ifstream in(path, std::ios::binary);
-    if (!in) throw IoError("cannot write '" + path + "': it exists and cannot be read to tell what it holds");
+    if (!in) throw IoError("cannot write " + quotedName(path) + ": it exists and cannot be read to tell what it holds");
     std::string head(4096, '\0');
     in.read(head.data(), std::streamsize(head.size()));
     head.resize(std::size_t(in.gcount()));
@@ -274,7 +275,7 @@ void checkOutputTarget(const std::string& path, OutputKind kind)
     }
     const Found found = identify(head, tail, ec ? head.size() : size);
     if (found == Found::Empty || isKind(found, kind)) return;
-    throw IoError("cannot write '" + path + "': it exists and holds " + nameOf(found) + ", not " + k.name +
+    throw IoError("cannot write " + quotedName(path) + ": it exists and holds " + nameOf(found) + ", not " + k.name +
                   "; Hamilton replaces only an empty file or " + k.name +
                   " (remove the file or choose another name)");
 }

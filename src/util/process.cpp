@@ -1,8 +1,11 @@
 #include "util/process.h"
 
 #include "util/error.h"
+#include "util/interrupt.h"
 
+#include <atomic>
 #include <cerrno>
+#include <csignal>
 #include <cstring>
 #include <filesystem>
 #include <mutex>
@@ -18,7 +21,63 @@ extern char** environ;
 
 namespace hamilton {
 
-ProgramResult runProgram(const std::vector<std::string>& args)
+namespace {
+
+// The children runProgram is waiting for, in slots a signal handler may read
+// (0: free), as util/atomic_file.cpp keeps its live temporaries.
+constexpr int kMaxChildren = 16;
+std::atomic<pid_t> gChildren[kMaxChildren];
+static_assert(std::atomic<pid_t>::is_always_lock_free, "a signal handler may only touch lock-free atomics");
+
+/// Registers `pid` while it lives (a slot is not needed for correctness, only for
+/// stopAllChildren: when all are taken, the child goes unregistered).
+class RegisteredChild {
+public:
+    explicit RegisteredChild(pid_t pid)
+    {
+        for (auto& slot : gChildren) {
+            pid_t expected = 0;
+            if (slot.compare_exchange_strong(expected, pid)) {
+                mSlot = &slot;
+                return;
+            }
+        }
+    }
+    ~RegisteredChild()
+    {
+        if (mSlot) mSlot->store(0);
+    }
+    RegisteredChild(const RegisteredChild&) = delete;
+    RegisteredChild& operator=(const RegisteredChild&) = delete;
+
+private:
+    std::atomic<pid_t>* mSlot = nullptr;
+};
+
+/// Waits for `pid` and returns its waitpid status.
+int waitFor(pid_t pid)
+{
+    int status = 0;
+    while (waitpid(pid, &status, 0) < 0 && errno == EINTR) {
+    }
+    return status;
+}
+
+/// Stops `pid`: SIGTERM, then SIGKILL when it has not ended 2 s later; waits for it.
+void stopChild(pid_t pid)
+{
+    ::kill(pid, SIGTERM);
+    int status = 0;
+    for (int i = 0; i < 200; ++i) {
+        if (waitpid(pid, &status, WNOHANG) == pid) return;
+        ::usleep(10000);
+    }
+    ::kill(pid, SIGKILL);
+    waitFor(pid);
+}
+
+/// runProgram, and runStoppableProgram with an interrupter.
+ProgramResult run(const std::vector<std::string>& args, const Interrupter* interrupter)
 {
     if (args.empty()) throw ValueError("runProgram: no program to run");
     int outPipe[2], errPipe[2];
@@ -48,13 +107,24 @@ ProgramResult runProgram(const std::vector<std::string>& args)
         close(errPipe[0]);
         throw IoError("cannot run " + args[0] + ": " + std::strerror(rc));
     }
-    // Read both pipes until both close, so that neither fills and blocks the child.
+    const RegisteredChild registered(pid);
+    // Read both pipes until both close, so that neither fills and blocks the child;
+    // between reads (and at least every 50 ms) ask the interrupter.
     ProgramResult result;
     pollfd fds[2] = {{outPipe[0], POLLIN, 0}, {errPipe[0], POLLIN, 0}};
     std::string* sinks[2] = {&result.out, &result.err};
+    const auto closePipes = [&fds] {
+        for (pollfd& p : fds)
+            if (p.fd >= 0) close(p.fd);
+    };
     int open = 2;
     while (open > 0) {
-        if (poll(fds, 2, -1) < 0) {
+        if (interrupter && interrupter->wasInterrupted()) {
+            stopChild(pid);
+            closePipes();
+            throw Interrupted(interrupter->signal());
+        }
+        if (poll(fds, 2, interrupter ? 50 : -1) < 0) {
             if (errno == EINTR) continue;
             break;
         }
@@ -71,13 +141,40 @@ ProgramResult runProgram(const std::vector<std::string>& args)
             }
         }
     }
-    for (const pollfd& p : fds)
-        if (p.fd >= 0) close(p.fd);
+    closePipes();
+    // A child may close its streams before it ends: the wait is asked too.
     int status = 0;
-    while (waitpid(pid, &status, 0) < 0 && errno == EINTR) {
+    if (interrupter) {
+        for (;;) {
+            const pid_t done = waitpid(pid, &status, WNOHANG);
+            if (done == pid || (done < 0 && errno != EINTR)) break;
+            if (interrupter->wasInterrupted()) {
+                stopChild(pid);
+                throw Interrupted(interrupter->signal());
+            }
+            ::usleep(10000);
+        }
+    } else {
+        status = waitFor(pid);
     }
+    checkInterrupt(interrupter);
     result.status = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
     return result;
+}
+
+} // namespace
+
+ProgramResult runProgram(const std::vector<std::string>& args) { return run(args, nullptr); }
+
+ProgramResult runStoppableProgram(const std::vector<std::string>& args, const Interrupter& interrupter)
+{
+    return run(args, &interrupter);
+}
+
+void stopAllChildren() noexcept
+{
+    for (auto& slot : gChildren)
+        if (const pid_t pid = slot.load(); pid > 0) ::kill(pid, SIGKILL);
 }
 
 std::string selfExecutable()

@@ -10,6 +10,8 @@
 
 namespace hamilton {
 
+class Interrupter;
+
 /// What a finished child process returned.
 struct ProgramResult {
     int status = -1;       ///< exit code; 128 + signal when killed
@@ -20,6 +22,20 @@ struct ProgramResult {
 /// and waits for it, capturing stdout and stderr. Throws IoError "cannot run
 /// PROGRAM: REASON" when it cannot be started (not installed, say).
 ProgramResult runProgram(const std::vector<std::string>& args);
+
+/// runProgram, asking `interrupter` while the child runs, at least every 50 ms:
+/// when it says stop, the child is sent SIGTERM (SIGKILL if it is still there 2 s
+/// later), waited for, and Interrupted is thrown, so that no child outlives the
+/// stop and nothing it writes appears after it. A child that ends while a stop is
+/// pending (a terminal's Ctrl-C reaches the whole process group) also throws
+/// Interrupted, whatever it returned. While it runs the child is registered for
+/// stopAllChildren().
+ProgramResult runStoppableProgram(const std::vector<std::string>& args, const Interrupter& interrupter);
+
+/// Sends SIGKILL to every child that runProgram or runStoppableProgram runs now (for a signal
+/// handler that ends the process at once: no child is left behind writing;
+/// async-signal-safe: kill(2) only).
+void stopAllChildren() noexcept;
 
 /// The absolute path of the running executable (/proc/self/exe). Throws IoError.
 std::string selfExecutable();

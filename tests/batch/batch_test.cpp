@@ -345,6 +345,19 @@ TEST(Batch, HeaderNamesSceneFrameAndMode)
     EXPECT_FALSE(batch::isFrameComplete(dir + "/out/none.exr", hash, 2, "volume"));
 }
 
+TEST(Batch, AFrameIsCompleteOnlyAtTheSizeAsked)
+{
+    // --resume knows the frame's size: a file that declares another is not the
+    // frame, decided from its header (a few bytes may declare gigabytes of pixels).
+    const std::string dir = referenceDir();
+    const Scene scene = loadScene(dir + "/scene.toml");
+    const std::string hash = sceneHash(scene);
+    const int w = scene.base.render.width, h = scene.base.render.height;
+    EXPECT_TRUE(batch::isFrameComplete(frameFile(dir, 2), hash, 2, "volume", w, h));
+    EXPECT_FALSE(batch::isFrameComplete(frameFile(dir, 2), hash, 2, "volume", w + 1, h));
+    EXPECT_FALSE(batch::isFrameComplete(frameFile(dir, 2), hash, 2, "volume", w, 2 * h));
+}
+
 TEST(Batch, ResumeRedoesMissingTruncatedAndStaleFrames)
 {
     const std::string dir = makeDir("resume");

@@ -136,6 +136,92 @@ TEST(AtomicOutput, CleanUpRemovesOnlyProvablyStaleTemporaries)
     for (const std::string& name : kept) EXPECT_TRUE(fs::exists(dir / name)) << name;
 }
 
+TEST(AtomicOutput, AValidNameOfManyBytesGetsATemporaryWithinNameMax)
+{
+    // A 244-byte name is valid (NAME_MAX is 255), but ".NAME.tmp-OWNER-RANDOM.exr"
+    // passed 255 and every write failed with "File name too long".
+    const fs::path dir = scratch("atomic_long");
+    const std::string stem(240, 'n');
+    const fs::path target = dir / (stem + ".exr");
+    {
+        AtomicOutput out(target.string(), OutputKind::Image);
+        const std::string name = fs::path(out.temporaryPath()).filename().string();
+        EXPECT_LE(name.size(), kMaxFileName) << name;
+        EXPECT_EQ(name.rfind("." + temporaryStem(target.string()) + ".tmp-" + temporaryOwner() + "-", 0), 0u) << name;
+        out.writeBytes("complete", 8);
+        out.commit();
+    }
+    EXPECT_EQ(readAll(target), "complete");
+    EXPECT_EQ(std::distance(fs::directory_iterator(dir), fs::directory_iterator()), 1);  // no temporary
+}
+
+TEST(TemporaryStem, IsTheStemUnlessATemporaryCouldPassNameMax)
+{
+    EXPECT_EQ(temporaryStem("out/f.0001.exr"), "f.0001");
+    const std::string fits(255 - (1 + 5 + 48 + 1 + 16 + 8), 'a');  // the longest stem kept
+    EXPECT_EQ(temporaryStem("out/" + fits + ".exr"), fits);
+    // Longer: cut, with a hash of the whole stem, the same for every writer, and
+    // different for two names that differ only past the cut.
+    const std::string a = std::string(230, 'a') + "1", b = std::string(230, 'a') + "2";
+    const std::string stemA = temporaryStem("out/" + a + ".exr");
+    EXPECT_EQ(stemA.size(), fits.size());
+    EXPECT_EQ(stemA.substr(0, fits.size() - 9), fits.substr(0, fits.size() - 9));
+    EXPECT_EQ(stemA[fits.size() - 9], '~');
+    EXPECT_EQ(stemA, temporaryStem("elsewhere/" + a + ".exr"));
+    EXPECT_NE(stemA, temporaryStem("out/" + b + ".exr"));
+    // Never half a UTF-8 character: 'é' is two bytes, so 100 of them cannot be cut
+    // at an odd byte.
+    std::string accents;
+    for (int i = 0; i < 100; ++i) accents += "\xc3\xa9";
+    const std::string stemE = temporaryStem(accents + ".exr");
+    const std::string kept = stemE.substr(0, stemE.find('~'));
+    EXPECT_EQ(kept.size() % 2, 0u);
+    EXPECT_EQ(kept, accents.substr(0, kept.size()));
+}
+
+TEST(AtomicOutput, CleanUpFindsTheStaleTemporaryOfALongName)
+{
+    const fs::path dir = scratch("atomic_stale_long");
+    fs::create_directories(dir);
+    const std::string target = (dir / (std::string(240, 'n') + ".exr")).string();
+    const pid_t dead = ::fork();
+    if (dead == 0) ::_exit(0);
+    int status = 0;
+    ASSERT_EQ(::waitpid(dead, &status, 0), dead);
+    const fs::path stale = dir / ("." + temporaryStem(target) + ".tmp-" + temporaryOwner(dead) + "-0123456789abcdef.exr");
+    std::ofstream(stale) << "x";
+    ASSERT_TRUE(fs::exists(stale));
+    EXPECT_EQ(removeStaleTemporaries(target), 1);
+    EXPECT_FALSE(fs::exists(stale));
+}
+
+TEST(AtomicOutput, AFailureNamesTheFileAskedForNotTheTemporary)
+{
+    const fs::path dir = scratch("atomic_fail_name");
+    const std::string target = (dir / "movie.mp4").string();
+    AtomicOutput out(target, OutputKind::Movie);
+    try {
+        out.fail(out.temporaryPath() + ": Invalid argument");
+        FAIL() << "no IoError";
+    } catch (const IoError& e) {
+        EXPECT_EQ(std::string(e.what()), "cannot write '" + target + "': " + target + ": Invalid argument");
+    }
+}
+
+TEST(AtomicOutput, MessagesShowControlCharactersInTheNameEscaped)
+{
+    const fs::path dir = scratch("atomic_control");
+    fs::create_directories(dir / "a\nb.exr");  // a directory: cannot be an output
+    try {
+        checkOutputPath((dir / "a\nb.exr").string());
+        FAIL() << "no IoError";
+    } catch (const IoError& e) {
+        const std::string shown = dir.string() + "/a\\x0ab.exr";
+        EXPECT_EQ(std::string(e.what()), "cannot write '" + shown + "': it is a directory (expected a file name, such as '" +
+                                             shown + "/frame.####.exr')");
+    }
+}
+
 TEST(WriteTextFile, WritesTheTextWithTheModeLessTheUmask)
 {
     const fs::path dir = scratch("text_file");

@@ -1,9 +1,10 @@
 #include "arguments.h"
 
+#include "core/scene.h"
 #include "util/error.h"
 #include "util/frames.h"
+#include "util/printable.h"
 #include "util/spelling.h"
-#include "core/scene.h"
 
 #include <cctype>
 #include <cerrno>
@@ -105,7 +106,7 @@ void checkSceneReadable(const std::string& path)
         else if (S_ISDIR(st.st_mode)) error = EISDIR;
         ::close(fd);
     }
-    if (error != 0) throw IoError("cannot read scene '" + path + "': " + std::strerror(error));
+    if (error != 0) throw IoError("cannot read scene " + quotedName(path) + ": " + std::strerror(error));
 }
 
 std::optional<int> parseArguments(CLI::App& app, int argc, char** argv, const std::string& name,
@@ -155,21 +156,31 @@ std::string shellQuote(const std::string& s)
     if (!s.empty() && s.find_first_not_of("abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ0123456789_-./=:,+@%") ==
                           std::string::npos)
         return s;
+    if (printable(s) != s) {
+        // Control characters: bash's $'...' words, so that the printed command stays
+        // one line with nothing raw for the terminal, and still runs as it was given.
+        std::string out = "$'";
+        for (char c : s)
+            out += c == '\'' ? std::string("\\'") : c == '\\' ? std::string("\\\\") : printable(std::string(1, c));
+        return out + "'";
+    }
     std::string out = "'";
     for (char c : s) out += c == '\'' ? std::string("'\\''") : std::string(1, c);
     return out + "'";
 }
 
-/// The command that resumes this batch: the same arguments plus --resume.
-std::string resumeCommand(int argc, char** argv)
+std::string commandLine(int argc, char** argv)
 {
     std::string command = "hamilton";
-    bool hasResume = false;
-    for (int i = 0; i < argc; ++i) {
-        command += " " + shellQuote(argv[i]);
-        hasResume = hasResume || std::string(argv[i]) == "--resume";
-    }
-    return hasResume ? command : command + " --resume";
+    for (int i = 0; i < argc; ++i) command += " " + shellQuote(argv[i]);
+    return command;
+}
+
+std::string resumeCommand(int argc, char** argv)
+{
+    for (int i = 0; i < argc; ++i)
+        if (std::string(argv[i]) == "--resume") return commandLine(argc, argv);
+    return commandLine(argc, argv) + " --resume";
 }
 
 } // namespace hamilton::cli

@@ -55,8 +55,12 @@ std::vector<int> framesToRender(const Scene& scene, const std::string& frameList
 std::string framesOutsideRangeWarning(const Scene& scene, const std::string& list, const std::vector<int>& frames);
 
 /// `s` as one shell word: as it is when it holds only safe characters, else in
-/// single quotes.
+/// single quotes; with control characters, as bash's $'...' with each as \xNN.
 std::string shellQuote(const std::string& s);
+
+/// The command as it was run: `hamilton` and the arguments, each quoted for the
+/// shell (to run it again).
+std::string commandLine(int argc, char** argv);
 
 /// The command that resumes an interrupted run: the same arguments plus --resume
 /// (once), each quoted for the shell.

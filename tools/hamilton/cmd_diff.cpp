@@ -10,6 +10,7 @@
 #include "util/format.h"
 #include "util/frames.h"
 #include "util/output_kind.h"
+#include "util/printable.h"
 #include "image/compare.h"
 #include "image/image_io.h"
 #include "image/report.h"
@@ -170,7 +171,7 @@ int runComparisons(const Options& opt)
             for (const std::string& d : opt.diffImages) {
                 const std::string path = p.frame ? expandFramePattern(d, *p.frame) : d;
                 image::writeDiffImage(*r.comparison, r.heatScales, path);
-                std::cerr << "hamilton: wrote " << path << "\n";
+                std::cerr << "hamilton: wrote " << printable(path) << "\n";
             }
         report.add(r, a ? &*a : nullptr, b ? &*b : nullptr);
     }
@@ -187,7 +188,7 @@ int runComparisons(const Options& opt)
     else if (!opt.jsonPath.empty()) writeTextFile(opt.jsonPath, report.json(), OutputKind::Json);
     if (!opt.reportDir.empty()) {
         report.write(opt.reportDir);
-        std::cerr << "hamilton: wrote " << opt.reportDir << "/index.html and " << opt.reportDir
+        std::cerr << "hamilton: wrote " << printable(opt.reportDir) << "/index.html and " << printable(opt.reportDir)
                   << "/report.json\n";
     }
     return s.exitCode;

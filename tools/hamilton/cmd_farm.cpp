@@ -8,6 +8,7 @@
 
 #include "util/atomic_file.h"
 #include "util/error.h"
+#include "util/printable.h"
 #include "farm/sequence.h"
 #include "farm/slurm.h"
 #include "farm/status.h"
@@ -56,7 +57,7 @@ int runStatus(const farm::SequenceRequest& o, const std::string& summaryPath, in
     std::cout << status;
     if (!summaryPath.empty()) {
         writeTextFile(farm::absolutePath(summaryPath), farm::statusSummary(seq, status, chunk), OutputKind::Summary);
-        std::cerr << "hamilton: farm: wrote " << summaryPath << "\n";
+        std::cerr << "hamilton: farm: wrote " << printable(summaryPath) << "\n";
     }
     return status.isComplete() ? 0 : 1;
 }

@@ -11,6 +11,7 @@
 #include "util/format.h"
 #include "util/frames.h"
 #include "util/parallel.h"
+#include "util/printable.h"
 #include "util/progress.h"
 
 #include "arguments.h"
@@ -74,7 +75,7 @@ int runMesh(int argc, char** argv)
     batch::BatchOptions options;
     options.frames = frameList.empty() ? std::vector<int>{frame} : parseFrameList(frameList);
     if (!hasFramePattern(output) && options.frames.size() > 1)
-        throw ValueError("'" + output + "' has no frame placeholder (# or %04d) but " +
+        throw ValueError(quotedName(output) + " has no frame placeholder (# or %04d) but " +
                          std::to_string(options.frames.size()) + " frames are meshed");
     options.resume = resume;
     options.interactive = Progress::isStderrTerminal();

@@ -10,6 +10,8 @@
 #include "image/sequence.h"
 #include "image/sheet.h"
 #include "util/error.h"
+#include "util/interrupt.h"
+#include "util/printable.h"
 
 #include "arguments.h"
 
@@ -47,24 +49,38 @@ int runPreview(int argc, char** argv)
 
     // Refused before any work: no ffmpeg for a movie, a scene that does not load.
     if (!movie.empty() && image::findFfmpeg().empty())
-        throw IoError("cannot write '" + movie +
-                      "': ffmpeg is not installed (no ffmpeg on PATH; install the Debian package ffmpeg)");
+        throw IoError("cannot write " + quotedName(movie) +
+                      ": ffmpeg is not installed (no ffmpeg on PATH; install the Debian package ffmpeg)");
     if (!movie.empty() && fps == 0) fps = scenePath.empty() ? 24.0 : loadScene(scenePath).animation.fps;
 
     const image::InputKind kind = image::kindOf(input);
     if (kind == image::InputKind::File)
-        throw ValueError("preview: '" + input + "' is neither a frame pattern (# or %04d) nor a folder");
+        throw ValueError("preview: " + quotedName(input) + " is neither a frame pattern (# or %04d) nor a folder");
     const std::map<int, std::string> frames = image::listFrames(input, kind);
-    if (!sheet.empty()) {
-        const image::SheetLayout l = image::writeContactSheet(frames, sheet, columns, width > 0 ? width : 256);
-        std::cerr << "hamilton: wrote " << sheet << " (" << frames.size() << " frames, " << l.columns << "x" << l.rows
-                  << " tiles of " << l.tileWidth << "x" << l.tileHeight << ", " << l.width << "x" << l.height
-                  << " pixels)\n";
-    }
-    if (!movie.empty()) {
-        image::writeMovie(frames, movie, fps, width, crf);
-        std::cerr << "hamilton: wrote " << movie << " (" << frames.size() << " frames at " << fps << " fps, H.264 crf "
-                  << crf << ")\n";
+    // SIGINT and SIGTERM stop the work as they stop a render batch: the output being
+    // written is abandoned (its temporary, and the movie's PNG folder, removed; ffmpeg
+    // stopped and waited for), and the command says so and exits 130.
+    const StopSignals stopSignals;
+    const SignalInterrupter signals;
+    const std::string* current = &sheet;
+    try {
+        if (!sheet.empty()) {
+            const image::SheetLayout l =
+                image::writeContactSheet(frames, sheet, columns, width > 0 ? width : 256, &signals);
+            std::cerr << "hamilton: wrote " << printable(sheet) << " (" << frames.size() << " frames, " << l.columns << "x"
+                      << l.rows << " tiles of " << l.tileWidth << "x" << l.tileHeight << ", " << l.width << "x"
+                      << l.height << " pixels)\n";
+        }
+        current = &movie;
+        if (!movie.empty()) {
+            image::writeMovie(frames, movie, fps, width, crf, &signals);
+            std::cerr << "hamilton: wrote " << printable(movie) << " (" << frames.size() << " frames at " << fps
+                      << " fps, H.264 crf " << crf << ")\n";
+        }
+    } catch (const Interrupted&) {
+        std::cerr << "hamilton: interrupted; " << quotedName(*current) << " not written, temporary files removed. Run again with:\n  "
+                  << commandLine(argc, argv) << "\n";
+        return 130;
     }
     return 0;
 }

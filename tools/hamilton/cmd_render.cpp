@@ -5,12 +5,13 @@
 
 #include "commands.h"
 
-#include "util/frames.h"
-#include "util/progress.h"
-#include "core/scene.h"
-#include "util/parallel.h"
 #include "batch/batch.h"
+#include "core/scene.h"
 #include "farm/slurm.h"
+#include "util/frames.h"
+#include "util/parallel.h"
+#include "util/printable.h"
+#include "util/progress.h"
 
 #include "arguments.h"
 
@@ -41,7 +42,7 @@ std::string writtenLine(const Scene& scene, const batch::BatchSummary& summary)
     for (const auto& [what, pattern] : outputs) {
         if (pattern.empty()) continue;
         line += (first ? "" : ", ") + std::string(frames.size() > 1 ? what : "") +
-                absolute(frames.size() > 1 ? pattern : expandFramePattern(pattern, frames.front()));
+                printable(absolute(frames.size() > 1 ? pattern : expandFramePattern(pattern, frames.front())));
         first = false;
     }
     return line;
@@ -91,7 +92,7 @@ int runRender(int argc, char** argv)
     options.frames = framesToRender(scene, frameList);  // warns outside the animation range
     for (const std::string* pattern : {&scene.base.output.image, &scene.base.output.vdb, &scene.base.output.preview}) {
         if (!pattern->empty() && !hasFramePattern(*pattern) && options.frames.size() > 1)
-            throw ValueError("'" + *pattern + "' has no frame placeholder (# or %04d) but " +
+            throw ValueError(quotedName(*pattern) + " has no frame placeholder (# or %04d) but " +
                              std::to_string(options.frames.size()) + " frames are rendered");
     }
     options.sceneHash = hash;

@@ -1,8 +1,9 @@
 #include "commands.h"
 
-#include "util/error.h"
-#include "util/spelling.h"
 #include "hamilton/version.h"
+#include "util/error.h"
+#include "util/printable.h"
+#include "util/spelling.h"
 
 #include <cstring>
 #include <exception>
@@ -91,7 +92,7 @@ int unknownCommand(const char* name)
     std::vector<std::string> names = {"--help", "--version"};
     for (const CommandInfo& c : kCommands) names.push_back(c.name);
     const std::string hint = nearestName(name, names);
-    std::cerr << "hamilton: unknown command '" << name << "'"
+    std::cerr << "hamilton: unknown command " << quotedName(name)
               << (hint.empty() ? "" : "; did you mean '" + hint + "'?") << " (see 'hamilton --help')\n";
     return 2;
 }
@@ -101,10 +102,10 @@ int reportCurrentException()
     try {
         throw;
     } catch (const Error& e) {
-        std::cerr << "hamilton: " << e.what() << "\n";
+        std::cerr << "hamilton: " << printableLines(e.what()) << "\n";
         return 2;
     } catch (const std::exception& e) {
-        std::cerr << "hamilton: internal error: " << e.what() << "\n";
+        std::cerr << "hamilton: internal error: " << printableLines(e.what()) << "\n";
         return 70;
     }
 }
