@@ -126,13 +126,6 @@ bool endsWithJpegEoi(const std::string& path)
     return endsWith(path, eoi, sizeof eoi);
 }
 
-/// A whole PNG ends with its IEND chunk: length 0, "IEND", the chunk's CRC.
-bool endsWithPngIend(const std::string& path)
-{
-    static const unsigned char iend[12] = {0, 0, 0, 0, 'I', 'E', 'N', 'D', 0xAE, 0x42, 0x60, 0x82};
-    return endsWith(path, iend, sizeof iend);
-}
-
 /// An EXR header attribute as text (string, int, float), or nothing.
 std::optional<std::string> exrAttribute(const Imf::Header& header, const std::string& name)
 {
@@ -427,12 +420,10 @@ FrameStamp readFrameStamp(const std::string& path, bool readPixels)
     FrameStamp stamp;
     oiio::Header spec;
     FloatImage pixels;
-    // A PNG without its IEND chunk is cut short: its header is read, not its pixels.
-    // (Reading past its end, OpenImageIO 2.4's PNG reader longjmps out of libpng over
-    // a string it owns and leaks it.)
-    const bool cutShortPng = readPixels && lowerExtension(path) == ".png" && !endsWithPngIend(path);
-    const std::string failure = readPixels && !cutShortPng ? oiio::readPixelsWithin(path, pixels, spec)
-                                                           : oiio::door().readHeader(path, spec);
+    // A cut-short PNG is refused after its header, before its pixels
+    // (readPixelsWithin: image/png_structure.h).
+    const std::string failure =
+        readPixels ? oiio::readPixelsWithin(path, pixels, spec) : oiio::door().readHeader(path, spec);
     stamp.width = spec.width;
     stamp.height = spec.height;
     const std::string* described = spec.attribute("ImageDescription");
@@ -447,7 +438,7 @@ FrameStamp readFrameStamp(const std::string& path, bool readPixels)
     stamp.preview = preview ? *preview : "";
     // The pixels must read back: a truncated file has a valid header. libjpeg fills
     // a cut-short JPEG with grey and reports no error: a whole JPEG ends with EOI.
-    stamp.readable = failure.empty() && !cutShortPng &&
+    stamp.readable = failure.empty() &&
                      (spec.format != "jpeg" || !readPixels || endsWithJpegEoi(path));
     return stamp;
 }

@@ -1,5 +1,7 @@
 #include "image/oiio_door.h"
 
+#include "image/png_structure.h"
+
 #include "util/atomic_file.h"
 #include "util/error.h"
 #include "util/format.h"
@@ -106,7 +108,7 @@ void writeChecked(AtomicOutput& out, const WriteSpec& spec, const float* pixels)
     }
     FloatImage back;
     Header header;
-    const std::string failure = d.readPixels(out.temporaryPath(), back, header);
+    const std::string failure = readPixelsWithin(out.temporaryPath(), back, header);
     if (!failure.empty() || back.width != spec.width || back.height != spec.height ||
         back.channels.size() != spec.channels.size())
         out.fail("the written file does not read back" + (failure.empty() ? std::string() : ": " + failure));
@@ -123,6 +125,8 @@ std::string readPixelsWithin(const std::string& path, FloatImage& image, Header&
         return "it declares " + std::to_string(header.width) + "x" + std::to_string(header.height) + " pixels of " +
                std::to_string(header.channels.size()) + " channels, " + formatBytes(bytes) +
                " as float, above the limit of " + formatBytes(limit) + " (half the physical memory)";
+    if (header.format == "png")
+        if (std::string problem = pngStructureProblem(path); !problem.empty()) return problem;
     return d.readPixels(path, image, header);
 }
 

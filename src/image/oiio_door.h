@@ -115,7 +115,9 @@ void writeChecked(AtomicOutput& out, const WriteSpec& spec, const float* pixels)
 /// needs more than half the physical memory (util::defaultMemoryLimitBytes) is
 /// refused before any pixel is read, with its size and the limit, so that a small
 /// file declaring a huge image (a hostile or broken header) cannot exhaust memory.
-/// Returns "" or the reason, as the door's functions do.
+/// A PNG whose chunks do not fit the file is refused too (png_structure.h: libpng's
+/// error path leaks inside OpenImageIO on one). Returns "" or the reason, as the
+/// door's functions do.
 std::string readPixelsWithin(const std::string& path, FloatImage& image, Header& header);
 
 /// Whether this process has opened the module (tests: an EXR batch must not).

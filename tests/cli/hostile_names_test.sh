@@ -1,8 +1,8 @@
 #!/usr/bin/env bash
 # Names and headers from other people (issue 28): a valid file name too long for
 # its temporary, a writer's error that named the temporary, control characters in
-# a printed name, and a small file declaring a huge image of another size. Each
-# case failed before its fix.
+# a printed name, a small file declaring a huge image of another size, and a PNG
+# cut short inside a chunk. Each case failed before its fix.
 #   bash hostile_names_test.sh HAMILTON_BIN SOURCE_DIR BUILD_DIR
 set -uo pipefail
 # shellcheck source=cli_testing.sh
@@ -52,17 +52,30 @@ expect_rc 2 "hamilton: cannot compare: no files match dir\\x0d/f.####.png" "a pa
 #    pixels (6.4 GB as float) were read before the sizes were compared. Under a
 #    3 GB address-space limit that read failed ("std::bad_alloc"); the sizes are now
 #    compared from the headers, before any pixel.
-#    huge.png is made from seq/f.0001.png.
-python3 - <<'PY'
+# 5. A PNG cut short inside its IDAT chunk, with an IEND chunk appended: OpenImageIO's
+#    reader hit the end of the file inside libpng (and leaked 31 bytes under
+#    LeakSanitizer); its chunks are now checked first. huge.png and cut.png are
+#    made from seq/f.0001.png; the script prints cut.png's IDAT offset, length and
+#    file size.
+read -r at length size < <(python3 - <<'PY'
 import struct, zlib
 d = open("seq/f.0001.png", "rb").read()
 i = d.index(b"IHDR")
 ihdr = struct.pack(">II", 20000, 20000) + d[i + 12:i + 17]
 crc = struct.pack(">I", zlib.crc32(b"IHDR" + ihdr) & 0xffffffff)
 open("huge.png", "wb").write(d[:i + 4] + ihdr + crc + d[i + 21:])
+j = d.index(b"IDAT")
+n = struct.unpack(">I", d[j - 4:j])[0]
+cut = d[:j + 4 + n // 2] + d[-12:]
+open("cut.png", "wb").write(cut)
+print(j - 4, n, len(cut))
 PY
+)
 (ulimit -v 3000000; "$bin" diff huge.png seq/f.0001.png > /dev/null 2> err.txt); rc=$?
 expect_rc 3 "hamilton: cannot compare: huge.png is 20000x20000, seq/f.0001.png is 32x24" \
   "a small file declaring 20000x20000"
+"$bin" diff cut.png seq/f.0001.png > /dev/null 2> err.txt; rc=$?
+expect_rc 3 "hamilton: cannot compare: cannot read 'cut.png': it is not a whole PNG: chunk IDAT at byte $at declares $length bytes, but the file ends at byte $size (cut short?)" \
+  "a PNG cut short inside IDAT"
 
 cli_end hostile_names_test
