@@ -158,14 +158,28 @@ void validateFrame(const Scene& scene, const FrameParams& params)
     throw SceneError(where, message);
 }
 
+std::vector<int> representativeFrames(const Scene& scene)
+{
+    const Animation& a = scene.animation;
+    if (!a.isAnimated) return {1};
+    // The span of every track's keys; outside it every parameter holds.
+    int firstKey = a.lastFrame, lastKey = a.firstFrame;
+    for (const Track& track : a.tracks) {
+        if (track.keys.empty()) continue;
+        firstKey = std::min(firstKey, track.keys.front().frame);
+        lastKey = std::max(lastKey, track.keys.back().frame);
+    }
+    // Frames up to the first key have the range's first frame's parameters, frames
+    // from the last key on the last key's: each is stood for by the first frame that has them.
+    const int from = std::max(firstKey, a.firstFrame), to = std::min(lastKey, a.lastFrame);
+    std::vector<int> frames{a.firstFrame};
+    for (int f = from + 1; f <= to; ++f) frames.push_back(f);
+    return frames;
+}
+
 void validateScene(const Scene& scene)
 {
-    if (!scene.animation.isAnimated) {
-        validateFrame(scene, evaluateFrame(scene, 1));
-        return;
-    }
-    for (int f = scene.animation.firstFrame; f <= scene.animation.lastFrame; ++f)
-        validateFrame(scene, evaluateFrame(scene, f));
+    for (int f : representativeFrames(scene)) validateFrame(scene, evaluateFrame(scene, f));
 }
 
 } // namespace hamilton

@@ -57,7 +57,18 @@ std::optional<Problem> frameProblem(const FrameParams& params);
 /// is added for animated scenes.
 void validateFrame(const Scene& scene, const FrameParams& params);
 
-/// validateFrame for every frame of the scene's animation range (or the still).
+/// The frames whose parameters stand for every frame of the scene's range: its
+/// first frame, and each frame after the first key of all tracks up to their last
+/// key (within the range). Tracks hold their end values outside their keys, so a
+/// frame up to the first key has the range's first frame's parameters, and one
+/// after the last key the last key's frame's; each set is stood for by its first
+/// frame, so validation reports the first frame with a problem, as a walk over the
+/// whole range would. A still: {1}. Increasing, no repeats: the work is the keys'
+/// span, not the range's (a range of 1,000,000 frames keyed at 1 and 3 is 3 frames).
+std::vector<int> representativeFrames(const Scene& scene);
+
+/// validateFrame for each of representativeFrames(scene): the first problem of any
+/// frame of the animation range (or the still), at the first frame that has it.
 void validateScene(const Scene& scene);
 
 } // namespace hamilton

@@ -262,6 +262,37 @@ TEST(SceneErrors, ValuesThatAreValidAloneButNotTogether)
               "scene.toml:3:1: camera: position and look_at coincide at [0, 0, 0] (at frame 2)");
 }
 
+TEST(Validation, TheFramesCheckedAreTheKeysSpanNotTheRange)
+{
+    // Keyed at 1 and 3 in a range of a million frames: frames 4 … 1000000 hold frame
+    // 3's values, so they are stood for by frame 3 (validation walked all of them).
+    const std::string track = "[[animation.track]]\ntarget = \"fractal.slice\"\n"
+                              "keys = [{ frame = 1, value = -0.1 }, { frame = 3, value = 0.1 }]\n";
+    EXPECT_EQ(representativeFrames(parseScene("[animation]\nframes = [1, 1000000]\n" + track, "s.toml")),
+              (std::vector<int>{1, 2, 3}));
+    // A range starting inside the keys, and one ending before the last key.
+    EXPECT_EQ(representativeFrames(parseScene("[animation]\nframes = [2, 9]\n" + track, "s.toml")),
+              (std::vector<int>{2, 3}));
+    EXPECT_EQ(representativeFrames(parseScene("[animation]\nframes = [-5, 2]\n" + track, "s.toml")),
+              (std::vector<int>{-5, 2}));
+    // Keys after the range: every frame has the first key's values.
+    EXPECT_EQ(representativeFrames(parseScene("[animation]\nframes = [-9, -1]\n" + track, "s.toml")),
+              (std::vector<int>{-9}));
+    // No tracks, or a still: one frame.
+    EXPECT_EQ(representativeFrames(parseScene("[animation]\nframes = [1, 500000]\n", "s.toml")),
+              (std::vector<int>{1}));
+    EXPECT_EQ(representativeFrames(parseScene("", "s.toml")), (std::vector<int>{1}));
+}
+
+TEST(Validation, AProblemAfterTheLastKeyIsReportedAtItsFirstFrame)
+{
+    // Camera and look_at meet from the last key (frame 3) on: frame 3 is named, as a
+    // walk over every frame named it, not the range's last frame.
+    EXPECT_EQ(errorOf("[animation]\nframes = [1, 1000000]\n[[animation.track]]\ntarget = \"camera.position\"\n"
+                      "keys = [{ frame = 1, value = [0, 0, -3] }, { frame = 3, value = [0, 0, 0] }]\n"),
+              "scene.toml:3:1: camera: position and look_at coincide at [0, 0, 0] (at frame 3)");
+}
+
 TEST(SceneErrors, Animation)
 {
     EXPECT_EQ(errorOf("[animation]\nframes = [10, 1]\n"),
