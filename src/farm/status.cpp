@@ -2,6 +2,7 @@
 
 #include "util/frames.h"
 #include "batch/batch.h"
+#include "core/scene.h"
 #include "image/frame_file.h"
 
 #include <cstdlib>
@@ -10,22 +11,29 @@
 namespace hamilton::farm {
 
 farm::FrameState exrFrameState(const std::string& path, const std::string& sceneHash, int frame,
-                               const std::string& vdbPath)
+                               const std::string& vdbPath, int width, int height)
 {
     std::error_code ec;
     if (!std::filesystem::exists(path, ec)) return farm::FrameState::Missing;
     // The preview its header names (hamilton:preview) is checked by isFrameComplete.
-    const bool complete = batch::isFrameComplete(path, sceneHash, frame, "volume") &&
+    const bool complete = batch::isFrameComplete(path, sceneHash, frame, "volume", width, height) &&
                           (vdbPath.empty() || batch::isVolumeFileComplete(vdbPath));
     return complete ? farm::FrameState::Done : farm::FrameState::Incomplete;
 }
 
 farm::SequenceStatus exrSequenceStatus(const std::string& pattern, const std::vector<int>& frames,
-                                       const std::string& sceneHash, const std::string& vdbPattern)
+                                       const std::string& sceneHash, const std::string& vdbPattern,
+                                       const Scene* scene)
 {
     return farm::sequenceStatus(frames, [&](int f) {
+        int width = 0, height = 0;  // any size
+        if (scene) {
+            const RenderSettings render = evaluateFrame(*scene, f).render;
+            width = render.width;
+            height = render.height;
+        }
         return exrFrameState(expandFramePattern(pattern, f), sceneHash, f,
-                             vdbPattern.empty() ? "" : expandFramePattern(vdbPattern, f));
+                             vdbPattern.empty() ? "" : expandFramePattern(vdbPattern, f), width, height);
     });
 }
 

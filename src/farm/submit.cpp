@@ -102,7 +102,7 @@ SubmissionPlan planSubmission(const SequenceRequest& o, const SlurmOptions& so, 
 
     // What is left to do: chunks with a frame not done, less those still queued or
     // running under this request's job name.
-    plan.status = exrSequenceStatus(r.output, seq.frames, seq.hash, seq.vdb);
+    plan.status = exrSequenceStatus(r.output, seq.frames, seq.hash, seq.vdb, &seq.scene);
     std::vector<int> todo = chunksToRender(r.chunks, plan.status);
     if (plan.clusterChecked) {
         const std::string queued = runSlurm({"squeue", "-h", "-r", "-n", r.jobName, "-t",

@@ -44,6 +44,18 @@ protected:
     std::string mPattern;
 };
 
+TEST_F(FarmStatus, AFrameOfAnotherSizeIsIncomplete)
+{
+    // The scene says the frame's size: a file that declares another is not that
+    // frame, decided from its header.
+    const std::string hash = "0123456789abcdef";
+    write(1, hash, 1);  // 4x3
+    const std::string path = expandFramePattern(mPattern, 1);
+    EXPECT_EQ(exrFrameState(path, hash, 1, "", 4, 3), farm::FrameState::Done);
+    EXPECT_EQ(exrFrameState(path, hash, 1, "", 5, 3), farm::FrameState::Incomplete);
+    EXPECT_EQ(exrFrameState(path, hash, 1, "", 4, 30000), farm::FrameState::Incomplete);
+}
+
 TEST_F(FarmStatus, DoneMissingIncomplete)
 {
     const std::string hash = "0123456789abcdef";

@@ -60,9 +60,11 @@ protected:
     /// Writes frames `frames` as complete EXRs of the request's scene.
     void renderDone(const std::vector<int>& frames)
     {
+        // At the scene's size: a frame of another size is not the scene's frame.
         const Sequence seq = loadSequence(mRequest);
+        const render::Framebuffer picture(seq.scene.base.render.width, seq.scene.base.render.height);
         for (int f : frames)
-            render::writeExr(expandFramePattern(seq.output, f), render::Framebuffer(2, 2),
+            render::writeExr(expandFramePattern(seq.output, f), picture,
                              {{"scene_hash", seq.hash}, {"render_mode", "volume"}}, f);
     }
 

@@ -53,7 +53,7 @@ void addSequenceOptions(CLI::App* app, farm::SequenceRequest& o)
 int runStatus(const farm::SequenceRequest& o, const std::string& summaryPath, int chunk)
 {
     const farm::Sequence seq = farm::loadSequence(o);
-    const farm::SequenceStatus status = farm::exrSequenceStatus(seq.output, seq.frames, seq.hash, seq.vdb);
+    const farm::SequenceStatus status = farm::exrSequenceStatus(seq.output, seq.frames, seq.hash, seq.vdb, &seq.scene);
     std::cout << status;
     if (!summaryPath.empty()) {
         writeTextFile(farm::absolutePath(summaryPath), farm::statusSummary(seq, status, chunk), OutputKind::Summary);
