@@ -8,6 +8,7 @@
 
 #include "util/atomic_file.h"
 #include "util/error.h"
+#include "util/printable.h"
 #include "farm/sequence.h"
 #include "farm/slurm.h"
 #include "farm/status.h"
@@ -52,11 +53,11 @@ void addSequenceOptions(CLI::App* app, farm::SequenceRequest& o)
 int runStatus(const farm::SequenceRequest& o, const std::string& summaryPath, int chunk)
 {
     const farm::Sequence seq = farm::loadSequence(o);
-    const farm::SequenceStatus status = farm::exrSequenceStatus(seq.output, seq.frames, seq.hash, seq.vdb);
+    const farm::SequenceStatus status = farm::exrSequenceStatus(seq.output, seq.frames, seq.hash, seq.vdb, &seq.scene);
     std::cout << status;
     if (!summaryPath.empty()) {
         writeTextFile(farm::absolutePath(summaryPath), farm::statusSummary(seq, status, chunk), OutputKind::Summary);
-        std::cerr << "hamilton: farm: wrote " << summaryPath << "\n";
+        std::cerr << "hamilton: farm: wrote " << printable(summaryPath) << "\n";
     }
     return status.isComplete() ? 0 : 1;
 }
