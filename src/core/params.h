@@ -13,7 +13,7 @@
 
 namespace hamilton {
 
-enum class Formula { Z2, Z3 };           ///< z ← z² + c or z ← z³ + c
+enum class Formula { Z2, Z3, Zn };       ///< z ← z² + c, z ← z³ + c or z ← z^n + c (fractal/formula.h)
 enum class SurfaceMode { Distance, Escape }; ///< ε-offset surface or ∂K_N
 enum class LightType { Point, Directional };
 enum class ColorMode { Flat, Palette, OrbitTrap }; ///< material.color_mode
@@ -34,6 +34,7 @@ struct FractalParams {
     Quatd sliceLeft{1, 0, 0, 0};            ///< 4D rotation of the slice: p4 ↦ l · p4 · r
     Quatd sliceRight{1, 0, 0, 0};
     Formula formula = Formula::Z2;
+    double power = 2.0;                     ///< n of the zn formula (real, ≥ 2)
     int maxIterations = 10;
     double bailout = 4.0;                   ///< escape radius R (|z| > R escapes)
     double epsilon = -1.0;                  ///< surface offset, world units; < 0: half a voxel

@@ -64,10 +64,10 @@ constexpr int kBlockSize = 32; ///< voxels per side of a parallel work unit
 /// comment), in double. Non-finite when there is no information. `toKN` receives
 /// the (penalised) linearised distance to {q : |z_n(q)| ≤ R} at the escape step n,
 /// a bound on the distance to K_N (the escape-time set, which d does not see).
-double blockValue(const BuildContext& ctx, const Vec3d& p, double r, double* toKN)
+template <typename Form>
+double blockValueWith(const Form& form, const BuildContext& ctx, const Vec3d& p, double r, double* toKN)
 {
     const FractalParams& f = ctx.fractal;
-    const bool cube = f.formula == Formula::Z3;
     const bool escapeMode = f.surface == SurfaceMode::Escape;
     const double freeze2 = escapeMode ? kEscapeFreezeRadius * kEscapeFreezeRadius : f.bailout * f.bailout;
     Quatd z = slicePoint(f, p);
@@ -76,11 +76,11 @@ double blockValue(const BuildContext& ctx, const Vec3d& p, double r, double* toK
     bool escaped = false;
     for (int n = 0; n < f.maxIterations; ++n) {
         // |z_n(q)| ≥ |z_n| − |z'_n| r over the ball, so the factor |z|^(k−1) of the
-        // derivative can grow by at most (1 + r |z'_n| / |z_n|)^(k−1) and, from
-        // there on, d shrink by that factor.
+        // derivative can grow by at most (1 + r |z'_n| / |z_n|)^(k−1) (the formula's
+        // penalty) and, from there on, d shrink by that factor.
         const double growth = 1.0 + r * std::sqrt(normSquared(dz) / normSquared(z));
-        penalty *= cube ? growth * growth : growth;
-        juliaStep(z, dz, f.c, cube);
+        penalty *= form.penalty(growth);
+        form.step(z, dz, f.c);
         if (normSquared(z) > freeze2) {
             escaped = true;
             break;
@@ -92,6 +92,11 @@ double blockValue(const BuildContext& ctx, const Vec3d& p, double r, double* toK
     if (!escaped && !escapeMode) return -std::numeric_limits<double>::infinity(); // in K_N: never outside
     const double v = escapeMode ? kn : 0.5 * zn * std::log(zn) / dzn;
     return v > 0 ? v / penalty : v;
+}
+
+double blockValue(const BuildContext& ctx, const Vec3d& p, double r, double* toKN)
+{
+    return withFormula(ctx.fractal, [&](const auto& form) { return blockValueWith(form, ctx, p, r, toKN); });
 }
 
 /// True when the bound proves the block of `size` voxels per side at index

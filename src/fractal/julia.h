@@ -2,10 +2,11 @@
 /// \file julia.h
 /// The scalar reference kernel of the quaternion Julia iteration and the 4D slice.
 ///
-/// Iteration: z₀ = p4, z ← z² + c (or z³ + c), with the running derivative
-/// z' ← 2 z z' (z² formula; z'₀ = 1), escape when |z| > R (the bailout), at most
-/// N = max_iterations steps. The distance estimate (Hart, Sandin & Kauffman 1989;
-/// Crane 2005, "Ray tracing quaternion Julia sets on the GPU") is
+/// Iteration: z₀ = p4, z ← f(z) + c with the running derivative z' ← f'(z) z'
+/// (z'₀ = 1; for z²: z' ← 2 z z'), escape when |z| > R (the bailout), at most
+/// N = max_iterations steps. The formula f, its derivative and its degree k come
+/// from fractal/formula.h; the functions below are written once over it. The
+/// distance estimate (Hart, Sandin & Kauffman 1989; Crane 2005, "Ray tracing quaternion Julia sets on the GPU") is
 ///     d(p) = ½ |z| ln|z| / |z'|
 /// evaluated at escape. With c = 0, z_n = p^(2^n) and |z'_n| = 2^n |p|^(2^n − 1), so
 /// d = ½ |p| ln|p^(2^n)| / 2^n = ½ r ln r exactly, at every iteration count.
@@ -25,6 +26,7 @@
 
 #include "core/params.h"
 #include "core/quat.h"
+#include "fractal/formula.h"
 
 #include <algorithm>
 #include <cmath>
@@ -81,35 +83,16 @@ inline Quatd slicePoint(const FractalParams& f, const Vec3d& p)
     return slicePoint(p, f.slice, f.sliceLeft, f.sliceRight);
 }
 
-/// z² for a quaternion z = (w, v): (w² − |v|², 2 w v). The cross terms of the
-/// Hamilton product cancel exactly (v × v = 0); written out so the batched kernel
-/// (julia_batch.h) performs the same operations in the same order.
+/// z² for a quaternion z = (w, v): (w² − |v|², 2 w v), the z2 formula's square.
 template <typename T>
 constexpr Quat<T> square(const Quat<T>& z)
 {
-    const T w2 = z.w + z.w;
-    return {z.w * z.w - z.x * z.x - z.y * z.y - z.z * z.z, w2 * z.x, w2 * z.y, w2 * z.z};
+    return SquareFormula::square(z);
 }
 
-/// One step of the iteration with its derivative: z ← z² + c, z' ← 2 z z' (or, for
-/// the cube, z ← z³ + c, z' ← z² z' + z z' z + z' z², since quaternions do not commute).
-inline void juliaStep(Quatd& z, Quatd& dz, const Quatd& c, bool cube)
-{
-    if (!cube) {
-        dz = (z + z) * dz;
-        z = square(z) + c;
-    } else {
-        const Quatd z2 = square(z);
-        dz = z2 * dz + z * dz * z + dz * z2;
-        z = z2 * z + c;
-    }
-}
-
-/// Iterates z ← z^k + c from z0 (k = 2 or 3) with the derivative, as documented above.
-/// For the cube, the derivative of z³ in the direction z' is z² z' + z z' z + z' z²
-/// (quaternions do not commute); its norm is what the distance estimate needs.
-/// With `trap`, also the orbit trap (the other results are the same either way).
-inline JuliaSample iterate(const Quatd& z0, const FractalParams& f, const OrbitTrap* trap = nullptr)
+/// iterate() for a given formula (formula.h).
+template <typename Form>
+inline JuliaSample iterateWith(const Form& form, const Quatd& z0, const FractalParams& f, const OrbitTrap* trap)
 {
     Quatd z = z0;
     Quatd dz(1, 0, 0, 0);
@@ -117,7 +100,7 @@ inline JuliaSample iterate(const Quatd& z0, const FractalParams& f, const OrbitT
     JuliaSample s;
     int n = 0;
     for (; n < f.maxIterations; ++n) {
-        juliaStep(z, dz, f.c, f.formula == Formula::Z3);
+        form.step(z, dz, f.c);
         if (trap) s.orbitTrap = std::min(s.orbitTrap, trapDistance(*trap, z));
         if (normSquared(z) > bailout2) {
             s.escaped = true;
@@ -129,10 +112,9 @@ inline JuliaSample iterate(const Quatd& z0, const FractalParams& f, const OrbitT
     s.zNorm = std::sqrt(normSquared(z));
     s.dzNorm = std::sqrt(normSquared(dz));
     if (s.escaped) {
-        const double degree = f.formula == Formula::Z2 ? 2.0 : 3.0;
         // Smooth escape count: n + 1 − log_k(ln|z| / ln R), continuous across bands.
         s.smoothIterations =
-            double(n) + 1.0 - std::log(std::log(s.zNorm) / std::log(f.bailout)) / std::log(degree);
+            double(n) + 1.0 - std::log(std::log(s.zNorm) / std::log(f.bailout)) / std::log(form.degree());
         s.distance = s.dzNorm > 0 ? 0.5 * s.zNorm * std::log(s.zNorm) / s.dzNorm
                                   : std::numeric_limits<double>::infinity();
     } else {
@@ -140,6 +122,14 @@ inline JuliaSample iterate(const Quatd& z0, const FractalParams& f, const OrbitT
         s.distance = -1.0;
     }
     return s;
+}
+
+/// Iterates z ← f(z) + c from z0 with the derivative, as documented above (f the
+/// scene's formula). With `trap`, also the orbit trap (the other results are the
+/// same either way).
+inline JuliaSample iterate(const Quatd& z0, const FractalParams& f, const OrbitTrap* trap = nullptr)
+{
+    return withFormula(f, [&](const auto& form) { return iterateWith(form, z0, f, trap); });
 }
 
 /// The linearised distance to the boundary of K_N = {p : |z_k| ≤ R, k ≤ N}:
@@ -171,7 +161,9 @@ inline double signedDistance(const JuliaSample& s, double bailout)
 /// s = r (ln r − ln R / 2^N), zero at r = R^(1/2^N) (4^(1/1024) ≈ 1.001355).
 /// In the returned sample, `distance` is s, `escaped`/`iterations` refer to the
 /// first step with |z| > R, and the smooth count is taken at that step.
-inline JuliaSample iterateEscape(const Quatd& z0, const FractalParams& f, const OrbitTrap* trap = nullptr)
+template <typename Form>
+inline JuliaSample iterateEscapeWith(const Form& form, const Quatd& z0, const FractalParams& f,
+                                     const OrbitTrap* trap)
 {
     constexpr double freeze = 1e6; // kEscapeFreezeRadius
     Quatd z = z0;
@@ -180,7 +172,7 @@ inline JuliaSample iterateEscape(const Quatd& z0, const FractalParams& f, const 
     JuliaSample s;
     double escapeNorm2 = 0;
     for (int n = 1; n <= f.maxIterations; ++n) {
-        juliaStep(z, dz, f.c, f.formula == Formula::Z3);
+        form.step(z, dz, f.c);
         if (trap) s.orbitTrap = std::min(s.orbitTrap, trapDistance(*trap, z));
         const double r2 = normSquared(z);
         if (!s.escaped && r2 > bailout2) {
@@ -195,14 +187,19 @@ inline JuliaSample iterateEscape(const Quatd& z0, const FractalParams& f, const 
     const double e = s.zNorm * (std::log(s.zNorm) - std::log(f.bailout)) / s.dzNorm;
     s.distance = std::isnan(e) ? -std::numeric_limits<double>::infinity() : e;
     if (s.escaped) {
-        const double degree = f.formula == Formula::Z2 ? 2.0 : 3.0;
         s.smoothIterations = double(s.iterations) + 1.0 -
-                             std::log(std::log(std::sqrt(escapeNorm2)) / std::log(f.bailout)) / std::log(degree);
+                             std::log(std::log(std::sqrt(escapeNorm2)) / std::log(f.bailout)) / std::log(form.degree());
     } else {
         s.iterations = f.maxIterations;
         s.smoothIterations = double(f.maxIterations) + 1.0;
     }
     return s;
+}
+
+/// iterateEscapeWith for the scene's formula.
+inline JuliaSample iterateEscape(const Quatd& z0, const FractalParams& f, const OrbitTrap* trap = nullptr)
+{
+    return withFormula(f, [&](const auto& form) { return iterateEscapeWith(form, z0, f, trap); });
 }
 
 /// The escape-mode value s(p) of a volume point (world units); see iterateEscape.

@@ -12,9 +12,12 @@
 
 #include "fractal/julia_batch.h"
 
+#include "fractal/formula.h"
+
 #include <cmath>
 #include <cstring>
 #include <limits>
+#include <type_traits>
 
 // CMakeLists.txt compiles this file with -fno-math-errno (sqrt never needs errno:
 // every argument is a sum of squares) and -fno-trapping-math (we never test
@@ -40,13 +43,14 @@ KernelParams<T> KernelParams<T>::make(const FractalParams& f)
     }
     k.slice = T(f.slice);
     k.identitySlice = f.sliceLeft == Quatd(1, 0, 0, 0) && f.sliceRight == Quatd(1, 0, 0, 0);
-    k.cube = f.formula == Formula::Z3;
+    k.formula = f.formula;
+    k.power = T(f.power);
     k.escapeMode = f.surface == SurfaceMode::Escape;
     k.maxIterations = f.maxIterations;
     k.bailout = T(f.bailout);
     k.bailout2 = T(f.bailout * f.bailout);
     k.logBailout = T(std::log(f.bailout));
-    k.invLogDegree = T(1.0 / std::log(k.cube ? 3.0 : 2.0));
+    k.invLogDegree = T(1.0 / std::log(formulaDegree(f)));
     return k;
 }
 
@@ -67,7 +71,7 @@ bool needsDouble(const FractalParams& f)
 {
     // Before escape |z_n| ≤ R, so |z'| grows at most by k R^(k−1) per step; after
     // escape (escape mode) at most by k · freeze^(k−1) · (a few steps). In log10.
-    const double k = f.formula == Formula::Z3 ? 3.0 : 2.0;
+    const double k = formulaDegree(f);
     const double perStep = std::log10(k) + (k - 1) * std::log10(std::max(f.bailout, 1.0));
     double total = f.maxIterations * perStep;
     if (f.surface == SurfaceMode::Escape) total += (k - 1) * 6.0 + 2.0;
@@ -137,62 +141,22 @@ struct alignas(64) Lanes {
 };
 
 /// One step of every lane, from `a` into `b` (two buffers: GCC if-converts the
-/// selects only when the stores do not go back to the arrays just read).
-template <typename T, bool Cube, bool Escape, int Trap = 0, int N = B>
-HAMILTON_INLINE void stepLanes(const KernelParams<T>& k, const Lanes<T, N>& a, Lanes<T, N>& b, T step)
+/// selects only when the stores do not go back to the arrays just read). The step
+/// itself is the formula's (formula.h), on one lane's components.
+template <typename T, typename Form, bool Escape, int Trap = 0, int N = B>
+HAMILTON_INLINE void stepLanes(const KernelParams<T>& k, const Form& form, const Lanes<T, N>& a, Lanes<T, N>& b,
+                               T step)
 {
-    const T cw = k.c[0], cx = k.c[1], cy = k.c[2], cz = k.c[3];
+    const Quat<T> c(k.c[0], k.c[1], k.c[2], k.c[3]);
     const T limit2 = Escape ? T(kEscapeFreezeRadius * kEscapeFreezeRadius) : k.bailout2;
     const T bailout2 = k.bailout2;
     for (int l = 0; l < N; ++l) {
         const T w = a.zw[l], x = a.zx[l], y = a.zy[l], z = a.zz[l];
         const T aw = a.dw[l], ax = a.dx[l], ay = a.dy[l], az = a.dz[l];
-        T nw, nx, ny, nz, ndw, ndx, ndy, ndz;
-        if constexpr (!Cube) {
-            // z' ← (z + z) z' and z ← z² + c, exactly as the scalar kernel.
-            const T w2 = w + w, x2 = x + x, y2 = y + y, z2 = z + z;
-            ndw = w2 * aw - x2 * ax - y2 * ay - z2 * az;
-            ndx = w2 * ax + x2 * aw + y2 * az - z2 * ay;
-            ndy = w2 * ay - x2 * az + y2 * aw + z2 * ax;
-            ndz = w2 * az + x2 * ay - y2 * ax + z2 * aw;
-            nw = w * w - x * x - y * y - z * z + cw;
-            nx = w2 * x + cx;
-            ny = w2 * y + cy;
-            nz = w2 * z + cz;
-        } else {
-            // s = z²; z' ← s z' + z z' z + z' s; z ← s z + c.
-            const T w2 = w + w;
-            const T sw = w * w - x * x - y * y - z * z, sx = w2 * x, sy = w2 * y, sz = w2 * z;
-            // s z'
-            const T pw = sw * aw - sx * ax - sy * ay - sz * az;
-            const T px = sw * ax + sx * aw + sy * az - sz * ay;
-            const T py = sw * ay - sx * az + sy * aw + sz * ax;
-            const T pz = sw * az + sx * ay - sy * ax + sz * aw;
-            // t = z z'
-            const T tw = w * aw - x * ax - y * ay - z * az;
-            const T tx = w * ax + x * aw + y * az - z * ay;
-            const T ty = w * ay - x * az + y * aw + z * ax;
-            const T tz = w * az + x * ay - y * ax + z * aw;
-            // u = t z
-            const T uw = tw * w - tx * x - ty * y - tz * z;
-            const T ux = tw * x + tx * w + ty * z - tz * y;
-            const T uy = tw * y - tx * z + ty * w + tz * x;
-            const T uz = tw * z + tx * y - ty * x + tz * w;
-            // v = z' s
-            const T vw = aw * sw - ax * sx - ay * sy - az * sz;
-            const T vx = aw * sx + ax * sw + ay * sz - az * sy;
-            const T vy = aw * sy - ax * sz + ay * sw + az * sx;
-            const T vz = aw * sz + ax * sy - ay * sx + az * sw;
-            ndw = pw + uw + vw;
-            ndx = px + ux + vx;
-            ndy = py + uy + vy;
-            ndz = pz + uz + vz;
-            // s z + c
-            nw = sw * w - sx * x - sy * y - sz * z + cw;
-            nx = sw * x + sx * w + sy * z - sz * y + cx;
-            ny = sw * y - sx * z + sy * w + sz * x + cy;
-            nz = sw * z + sx * y - sy * x + sz * w + cz;
-        }
+        Quat<T> zq(w, x, y, z), dq(aw, ax, ay, az);
+        form.step(zq, dq, c);
+        const T nw = zq.w, nx = zq.x, ny = zq.y, nz = zq.z;
+        const T ndw = dq.w, ndx = dq.x, ndy = dq.y, ndz = dq.z;
         const T r2 = nw * nw + nx * nx + ny * ny + nz * nz;
         const T st = a.stop[l];
         const bool live = st == T(0);
@@ -278,10 +242,10 @@ HAMILTON_INLINE void startLanes(const KernelParams<T>& k, const T* px, const T* 
     }
 }
 
-/// The iteration of one batch. Cube: z³ + c. Escape: iterate N steps, freezing an
-/// orbit only past kEscapeFreezeRadius; otherwise freeze at the bailout.
-template <typename T, bool Cube, bool Escape, int Trap>
-HAMILTON_INLINE void run(const KernelParams<T>& k, const BatchPoints<T>& in, BatchResult<T>& out)
+/// The iteration of one batch under the formula `form`. Escape: iterate N steps,
+/// freezing an orbit only past kEscapeFreezeRadius; otherwise freeze at the bailout.
+template <typename T, typename Form, bool Escape, int Trap>
+HAMILTON_INLINE void run(const KernelParams<T>& k, const Form& form, const BatchPoints<T>& in, BatchResult<T>& out)
 {
     Lanes<T> bufA, bufB;
     startLanes(k, in.x, in.y, in.z, bufA);
@@ -289,10 +253,10 @@ HAMILTON_INLINE void run(const KernelParams<T>& k, const BatchPoints<T>& in, Bat
     // Two steps per round, A → B → A, so the state ends in bufA or bufB.
     const Lanes<T>* last = &bufA;
     for (int n = 1; n <= k.maxIterations; n += 2) {
-        stepLanes<T, Cube, Escape, Trap>(k, bufA, bufB, T(n));
+        stepLanes<T, Form, Escape, Trap>(k, form, bufA, bufB, T(n));
         last = &bufB;
         if (!anyRunning(bufB) || n + 1 > k.maxIterations) break;
-        stepLanes<T, Cube, Escape, Trap>(k, bufB, bufA, T(n + 1));
+        stepLanes<T, Form, Escape, Trap>(k, form, bufB, bufA, T(n + 1));
         last = &bufA;
         if (!anyRunning(bufA)) break;
     }
@@ -343,9 +307,11 @@ HAMILTON_INLINE void run(const KernelParams<T>& k, const BatchPoints<T>& in, Bat
 
 /// The culling bound of kBoundBatch blocks (julia_batch.h, evaluateBounds): the
 /// orbit of each centre with the penalty ∏ (1 + r |z'_n| / |z_n|)^(k−1) of its
-/// running lanes, frozen at the bailout (the freeze radius in escape mode).
-template <bool Cube, bool Escape>
-HAMILTON_INLINE void runBounds(const KernelParams<double>& k, const BoundPoints& in, double r, BoundResult& out)
+/// running lanes (the formula's penalty), frozen at the bailout (the freeze radius
+/// in escape mode).
+template <typename Form, bool Escape>
+HAMILTON_INLINE void runBounds(const KernelParams<double>& k, const Form& form, const BoundPoints& in, double r,
+                               BoundResult& out)
 {
     constexpr int N = kBoundBatch;
     Lanes<double, N> bufA, bufB;
@@ -357,18 +323,18 @@ HAMILTON_INLINE void runBounds(const KernelParams<double>& k, const BoundPoints&
             const double dz2 = a.dw[l] * a.dw[l] + a.dx[l] * a.dx[l] + a.dy[l] * a.dy[l] + a.dz[l] * a.dz[l];
             const double z2 = a.zw[l] * a.zw[l] + a.zx[l] * a.zx[l] + a.zy[l] * a.zy[l] + a.zz[l] * a.zz[l];
             const double growth = 1.0 + r * std::sqrt(dz2 / z2);
-            const double factor = Cube ? growth * growth : growth;
+            const double factor = form.penalty(growth);
             penalty[l] = a.stop[l] == 0.0 ? penalty[l] * factor : penalty[l];
         }
     };
     const Lanes<double, N>* last = &bufA;
     for (int n = 1; n <= k.maxIterations; n += 2) {
         grow(bufA);
-        stepLanes<double, Cube, Escape, 0, N>(k, bufA, bufB, double(n));
+        stepLanes<double, Form, Escape, 0, N>(k, form, bufA, bufB, double(n));
         last = &bufB;
         if (!anyRunning(bufB) || n + 1 > k.maxIterations) break;
         grow(bufB);
-        stepLanes<double, Cube, Escape, 0, N>(k, bufB, bufA, double(n + 1));
+        stepLanes<double, Form, Escape, 0, N>(k, form, bufB, bufA, double(n + 1));
         last = &bufA;
         if (!anyRunning(bufA)) break;
     }
@@ -385,16 +351,26 @@ HAMILTON_INLINE void runBounds(const KernelParams<double>& k, const BoundPoints&
     }
 }
 
+/// Calls fn with the formula of `k` (formula.h's withFormula, from the kernel's copy).
+template <typename T, typename Fn>
+HAMILTON_INLINE void withKernelFormula(const KernelParams<T>& k, Fn&& fn)
+{
+    switch (k.formula) {
+    case Formula::Z3: fn(CubeFormula{}); return;
+    case Formula::Zn: fn(PowerFormula{double(k.power)}); return;
+    case Formula::Z2: break;
+    }
+    fn(SquareFormula{});
+}
+
 template <typename T, int Trap>
 HAMILTON_INLINE void dispatchTrap(const KernelParams<T>& k, const BatchPoints<T>& in, BatchResult<T>& out)
 {
-    if (k.cube) {
-        if (k.escapeMode) run<T, true, true, Trap>(k, in, out);
-        else run<T, true, false, Trap>(k, in, out);
-    } else {
-        if (k.escapeMode) run<T, false, true, Trap>(k, in, out);
-        else run<T, false, false, Trap>(k, in, out);
-    }
+    withKernelFormula(k, [&](const auto& form) HAMILTON_INLINE_LAMBDA {
+        using Form = std::decay_t<decltype(form)>;
+        if (k.escapeMode) run<T, Form, true, Trap>(k, form, in, out);
+        else run<T, Form, false, Trap>(k, form, in, out);
+    });
 }
 
 template <typename T>
@@ -422,13 +398,11 @@ HAMILTON_CLONES void evaluateBatch(const KernelParams<double>& k, const BatchPoi
 HAMILTON_CLONES void evaluateBounds(const KernelParams<double>& k, const BoundPoints& in, double r,
                                     BoundResult& out)
 {
-    if (k.cube) {
-        if (k.escapeMode) runBounds<true, true>(k, in, r, out);
-        else runBounds<true, false>(k, in, r, out);
-    } else {
-        if (k.escapeMode) runBounds<false, true>(k, in, r, out);
-        else runBounds<false, false>(k, in, r, out);
-    }
+    withKernelFormula(k, [&](const auto& form) HAMILTON_INLINE_LAMBDA {
+        using Form = std::decay_t<decltype(form)>;
+        if (k.escapeMode) runBounds<Form, true>(k, form, in, r, out);
+        else runBounds<Form, false>(k, form, in, r, out);
+    });
 }
 
 HAMILTON_CLONES void logArray(const float* x, float* out, int n)

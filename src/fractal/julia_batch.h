@@ -41,13 +41,14 @@ struct KernelParams {
     T left[4] = {1, 0, 0, 0};    ///< slice rotation p4 ↦ l · p4 · r
     T right[4] = {1, 0, 0, 0};
     bool identitySlice = true;
-    bool cube = false;           ///< z³ + c instead of z² + c
+    Formula formula = Formula::Z2; ///< fractal/formula.h
+    T power = 2;                 ///< n of the zn formula
     bool escapeMode = false;     ///< SurfaceMode::Escape
     int maxIterations = 10;
     T bailout = 4;               ///< R
     T bailout2 = 16;             ///< R²
     T logBailout = 0;            ///< ln R
-    T invLogDegree = 0;          ///< 1 / ln k
+    T invLogDegree = 0;          ///< 1 / ln k, k the formula's degree
     int trap = 0;                ///< orbit trap: 0 none, 1 point, 2 plane
     /// Compute the smooth escape count (smoothIterations); off, that output is
     /// unspecified and the distance is computed by the same instructions.
@@ -105,7 +106,8 @@ struct alignas(64) BoundResult {
 void evaluateBounds(const KernelParams<double>& k, const BoundPoints& in, double r, BoundResult& out);
 
 /// True when |z'| may leave the float range within max_iterations (the builder then
-/// uses the double kernel): the bound (k R^(k−1))^N · (freeze radius growth) > 1e30.
+/// uses the double kernel): the bound (k R^(k−1))^N · (freeze radius growth) > 1e30,
+/// k the formula's degree.
 bool needsDouble(const FractalParams& f);
 
 /// ln x for float, vectorisable (Cephes logf: |error| ≤ 2 ulp on normal numbers);

@@ -2,6 +2,7 @@
 
 #include "util/check.h"
 #include "util/error.h"
+#include "fractal/formula.h"
 #include "fractal/julia.h"
 
 #include <immintrin.h>
@@ -11,6 +12,7 @@
 #include <cmath>
 #include <cstdint>
 #include <limits>
+#include <type_traits>
 
 namespace hamilton::render {
 
@@ -22,11 +24,12 @@ constexpr double kBracket = 0.01;  ///< voxels
 constexpr double kResidual = 0.005; ///< voxels
 
 /// True when every orbit from |z₀| = r provably passes the bailout within the
-/// iteration limit: r_{n+1} = r_n^k − |c| bounds |z_{n+1}| from below while r_n > r_b.
+/// iteration limit: r_{n+1} = r_n^k − |c| bounds |z_{n+1}| from below while r_n > r_b
+/// (k the formula's degree: |f(z)| = |z|^k for every formula of formula.h).
 bool escapesInTime(const FractalParams& f, double r)
 {
     const double c = norm(f.c);
-    const int k = f.formula == Formula::Z2 ? 2 : 3;
+    const double k = fractal::formulaDegree(f);
     for (int n = 0; n < f.maxIterations; ++n) {
         const double next = std::pow(r, k) - c;
         if (next <= r) return false; // not provably growing
@@ -47,114 +50,122 @@ double escapeRadius(const FractalParams& f)
     return hi;
 }
 
-/// The orbits of four 4D points under z ← z² + c, as fractal::iterate computes them
-/// (julia.h), in AVX2 lanes: the same operations in the same order, no FMA (the
-/// scalar code of this file has none either), each lane frozen at its escape. So
-/// every result is bitwise the scalar kernel's. Per lane: the steps taken (n of
-/// iterate), whether it escaped, |z|² and |z′|² at the end.
-__attribute__((target("avx2"))) void orbits4(const Quatd* z0, const Quatd& c, int maxIterations,
-                                             double bailout2, int* steps, bool* escaped, double* zz, double* dd)
-{
-    __m256d zw = _mm256_set_pd(z0[3].w, z0[2].w, z0[1].w, z0[0].w);
-    __m256d zx = _mm256_set_pd(z0[3].x, z0[2].x, z0[1].x, z0[0].x);
-    __m256d zy = _mm256_set_pd(z0[3].y, z0[2].y, z0[1].y, z0[0].y);
-    __m256d zz4 = _mm256_set_pd(z0[3].z, z0[2].z, z0[1].z, z0[0].z);
-    __m256d dw = _mm256_set1_pd(1.0), dx = _mm256_setzero_pd(), dy = _mm256_setzero_pd(), dz = _mm256_setzero_pd();
-    const __m256d cw = _mm256_set1_pd(c.w), cx = _mm256_set1_pd(c.x), cy = _mm256_set1_pd(c.y),
-                  cz = _mm256_set1_pd(c.z), b2 = _mm256_set1_pd(bailout2);
-    __m256d active = _mm256_castsi256_pd(_mm256_set1_epi64x(-1));
-    __m256i n = _mm256_setzero_si256();
-    const __m256i one = _mm256_set1_epi64x(1);
-    const auto mul = _mm256_mul_pd;
-    const auto add = _mm256_add_pd;
-    const auto sub = _mm256_sub_pd;
-    for (int k = 0; k < maxIterations && _mm256_movemask_pd(active); ++k) {
-        // dz = (z + z) * dz (the Hamilton product of quat.h, in its order), z = square(z) + c.
-        const __m256d aw = add(zw, zw), ax = add(zx, zx), ay = add(zy, zy), az = add(zz4, zz4);
-        const __m256d ndw = sub(sub(sub(mul(aw, dw), mul(ax, dx)), mul(ay, dy)), mul(az, dz));
-        const __m256d ndx = sub(add(add(mul(aw, dx), mul(ax, dw)), mul(ay, dz)), mul(az, dy));
-        const __m256d ndy = add(add(sub(mul(aw, dy), mul(ax, dz)), mul(ay, dw)), mul(az, dx));
-        const __m256d ndz = add(sub(add(mul(aw, dz), mul(ax, dy)), mul(ay, dx)), mul(az, dw));
-        const __m256d w2 = add(zw, zw);
-        const __m256d nzw = add(sub(sub(sub(mul(zw, zw), mul(zx, zx)), mul(zy, zy)), mul(zz4, zz4)), cw);
-        const __m256d nzx = add(mul(w2, zx), cx), nzy = add(mul(w2, zy), cy), nzz = add(mul(w2, zz4), cz);
-        zw = _mm256_blendv_pd(zw, nzw, active);
-        zx = _mm256_blendv_pd(zx, nzx, active);
-        zy = _mm256_blendv_pd(zy, nzy, active);
-        zz4 = _mm256_blendv_pd(zz4, nzz, active);
-        dw = _mm256_blendv_pd(dw, ndw, active);
-        dx = _mm256_blendv_pd(dx, ndx, active);
-        dy = _mm256_blendv_pd(dy, ndy, active);
-        dz = _mm256_blendv_pd(dz, ndz, active);
-        n = _mm256_add_epi64(n, _mm256_and_si256(_mm256_castpd_si256(active), one));
-        const __m256d r2 = add(add(add(mul(zw, zw), mul(zx, zx)), mul(zy, zy)), mul(zz4, zz4));
-        active = _mm256_andnot_pd(_mm256_cmp_pd(r2, b2, _CMP_GT_OQ), active);
+/// The raw GCC vector types of N double lanes and their masks (vector_size cannot
+/// depend on a template parameter, hence one specialisation per width).
+template <int N>
+struct RawLanes;
+template <>
+struct RawLanes<4> {
+    typedef double Real __attribute__((vector_size(32)));
+    typedef long long Mask __attribute__((vector_size(32)));
+};
+template <>
+struct RawLanes<8> {
+    typedef double Real __attribute__((vector_size(64)));
+    typedef long long Mask __attribute__((vector_size(64)));
+};
+
+/// N doubles as one number: the lane type the formulas' step (formula.h) runs on.
+/// Its operators are GCC's vector extensions, not intrinsics, so they inline into a
+/// function of any instruction set and compile to that set's registers (ymm in
+/// orbits4, zmm in orbits8); each is one IEEE operation per lane, no FMA (this file
+/// is compiled with -ffp-contract=off), so every lane is bitwise the scalar kernel's.
+template <int N>
+struct LaneVec {
+    using Raw = typename RawLanes<N>::Real;
+    Raw v;
+    LaneVec() = default;
+    inline __attribute__((always_inline)) LaneVec(double s)
+    {
+        for (int i = 0; i < N; ++i) v[i] = s;
     }
-    const __m256d r2 = add(add(add(mul(zw, zw), mul(zx, zx)), mul(zy, zy)), mul(zz4, zz4));
-    const __m256d d2 = add(add(add(mul(dw, dw), mul(dx, dx)), mul(dy, dy)), mul(dz, dz));
-    alignas(32) std::int64_t nn[4];
-    _mm256_store_si256(reinterpret_cast<__m256i*>(nn), n);
-    _mm256_storeu_pd(zz, r2);
-    _mm256_storeu_pd(dd, d2);
-    const int act = _mm256_movemask_pd(active);
-    for (int i = 0; i < 4; ++i) {
-        steps[i] = int(nn[i]);
-        escaped[i] = !((act >> i) & 1);
+    inline __attribute__((always_inline)) explicit LaneVec(Raw r) : v(r) {}
+};
+template <int N>
+inline __attribute__((always_inline)) LaneVec<N> operator+(const LaneVec<N>& a, const LaneVec<N>& b)
+{
+    return LaneVec<N>(a.v + b.v);
+}
+template <int N>
+inline __attribute__((always_inline)) LaneVec<N> operator-(const LaneVec<N>& a, const LaneVec<N>& b)
+{
+    return LaneVec<N>(a.v - b.v);
+}
+template <int N>
+inline __attribute__((always_inline)) LaneVec<N> operator*(const LaneVec<N>& a, const LaneVec<N>& b)
+{
+    return LaneVec<N>(a.v * b.v);
+}
+
+/// The orbits of N 4D points under the formula `form`, as fractal::iterate computes
+/// them (julia.h): the formula's own step on LaneVec<N>, the same operations in the
+/// same order, each lane frozen at its escape. So every result is bitwise the scalar
+/// kernel's. Per lane: the steps taken (n of iterate), whether it escaped, |z|² and
+/// |z′|² at the end. Written once; orbits4 and orbits8 instantiate it per
+/// instruction set.
+template <typename Form, int N>
+inline __attribute__((always_inline)) void orbitLanes(const Form& form, const Quatd* z0, const Quatd& c,
+                                                      int maxIterations, double bailout2, int* steps,
+                                                      bool* escaped, double* zz, double* dd)
+{
+    using V = LaneVec<N>;
+    using Mask = typename RawLanes<N>::Mask;
+    Quat<V> z(V(0.0), V(0.0), V(0.0), V(0.0));
+    Quat<V> dz(V(1.0), V(0.0), V(0.0), V(0.0));
+    const Quat<V> cq(V(c.w), V(c.x), V(c.y), V(c.z));
+    for (int i = 0; i < N; ++i) {
+        z.w.v[i] = z0[i].w;
+        z.x.v[i] = z0[i].x;
+        z.y.v[i] = z0[i].y;
+        z.z.v[i] = z0[i].z;
+    }
+    Mask active = Mask{} - 1, n = Mask{}; // −1: the lane runs
+    const V b2(bailout2);
+    const auto anyActive = [&]() __attribute__((always_inline)) {
+        long long any = 0;
+        for (int i = 0; i < N; ++i) any |= active[i];
+        return any != 0;
+    };
+    for (int k = 0; k < maxIterations && anyActive(); ++k) {
+        Quat<V> nz = z, ndz = dz;
+        form.step(nz, ndz, cq);
+        z.w.v = active ? nz.w.v : z.w.v;
+        z.x.v = active ? nz.x.v : z.x.v;
+        z.y.v = active ? nz.y.v : z.y.v;
+        z.z.v = active ? nz.z.v : z.z.v;
+        dz.w.v = active ? ndz.w.v : dz.w.v;
+        dz.x.v = active ? ndz.x.v : dz.x.v;
+        dz.y.v = active ? ndz.y.v : dz.y.v;
+        dz.z.v = active ? ndz.z.v : dz.z.v;
+        n -= active;
+        const V r2 = normSquared(z);
+        active &= ~(r2.v > b2.v);
+    }
+    const V r2 = normSquared(z), d2 = normSquared(dz);
+    for (int i = 0; i < N; ++i) {
+        steps[i] = int(n[i]);
+        escaped[i] = active[i] == 0;
+        zz[i] = r2.v[i];
+        dd[i] = d2.v[i];
     }
 }
 
-/// orbits4 for eight points in one AVX-512 register per component: the same
-/// operations in the same order (this file is compiled with -ffp-contract=off, so
-/// no FMA is formed here either), each lane frozen at its escape by a mask; bitwise
-/// orbits4's values. On this project's CPUs (AMD EPYC, Zen 4) a batch of eight
-/// costs what a batch of four does on AVX2 (71 against 75 ns).
-__attribute__((target("avx512f"))) void orbits8(const Quatd* z0, const Quatd& c, int maxIterations,
-                                               double bailout2, int* steps, bool* escaped, double* zz, double* dd)
+/// orbitLanes in AVX2: four lanes per register.
+template <typename Form>
+__attribute__((target("avx2"))) void orbits4(const Form& form, const Quatd* z0, const Quatd& c, int maxIterations,
+                                             double bailout2, int* steps, bool* escaped, double* zz, double* dd)
 {
-    alignas(64) double w[8], x[8], y[8], z[8];
-    for (int i = 0; i < 8; ++i) w[i] = z0[i].w, x[i] = z0[i].x, y[i] = z0[i].y, z[i] = z0[i].z;
-    __m512d zw = _mm512_load_pd(w), zx = _mm512_load_pd(x), zy = _mm512_load_pd(y), zz8 = _mm512_load_pd(z);
-    __m512d dw = _mm512_set1_pd(1.0), dx = _mm512_setzero_pd(), dy = _mm512_setzero_pd(), dz = _mm512_setzero_pd();
-    const __m512d cw = _mm512_set1_pd(c.w), cx = _mm512_set1_pd(c.x), cy = _mm512_set1_pd(c.y),
-                  cz = _mm512_set1_pd(c.z), b2 = _mm512_set1_pd(bailout2);
-    __mmask8 active = 0xff;
-    __m512i n = _mm512_setzero_si512();
-    const __m512i one = _mm512_set1_epi64(1);
-    const auto mul = _mm512_mul_pd;
-    const auto add = _mm512_add_pd;
-    const auto sub = _mm512_sub_pd;
-    for (int k = 0; k < maxIterations && active; ++k) {
-        // orbits4's loop body, lane for lane.
-        const __m512d aw = add(zw, zw), ax = add(zx, zx), ay = add(zy, zy), az = add(zz8, zz8);
-        const __m512d ndw = sub(sub(sub(mul(aw, dw), mul(ax, dx)), mul(ay, dy)), mul(az, dz));
-        const __m512d ndx = sub(add(add(mul(aw, dx), mul(ax, dw)), mul(ay, dz)), mul(az, dy));
-        const __m512d ndy = add(add(sub(mul(aw, dy), mul(ax, dz)), mul(ay, dw)), mul(az, dx));
-        const __m512d ndz = add(sub(add(mul(aw, dz), mul(ax, dy)), mul(ay, dx)), mul(az, dw));
-        const __m512d w2 = add(zw, zw);
-        const __m512d nzw = add(sub(sub(sub(mul(zw, zw), mul(zx, zx)), mul(zy, zy)), mul(zz8, zz8)), cw);
-        const __m512d nzx = add(mul(w2, zx), cx), nzy = add(mul(w2, zy), cy), nzz = add(mul(w2, zz8), cz);
-        zw = _mm512_mask_mov_pd(zw, active, nzw);
-        zx = _mm512_mask_mov_pd(zx, active, nzx);
-        zy = _mm512_mask_mov_pd(zy, active, nzy);
-        zz8 = _mm512_mask_mov_pd(zz8, active, nzz);
-        dw = _mm512_mask_mov_pd(dw, active, ndw);
-        dx = _mm512_mask_mov_pd(dx, active, ndx);
-        dy = _mm512_mask_mov_pd(dy, active, ndy);
-        dz = _mm512_mask_mov_pd(dz, active, ndz);
-        n = _mm512_mask_add_epi64(n, active, n, one);
-        const __m512d r2 = add(add(add(mul(zw, zw), mul(zx, zx)), mul(zy, zy)), mul(zz8, zz8));
-        active = __mmask8(active & ~_mm512_cmp_pd_mask(r2, b2, _CMP_GT_OQ));
-    }
-    const __m512d r2 = add(add(add(mul(zw, zw), mul(zx, zx)), mul(zy, zy)), mul(zz8, zz8));
-    const __m512d d2 = add(add(add(mul(dw, dw), mul(dx, dx)), mul(dy, dy)), mul(dz, dz));
-    alignas(64) std::int64_t nn[8];
-    _mm512_store_si512(nn, n);
-    _mm512_storeu_pd(zz, r2);
-    _mm512_storeu_pd(dd, d2);
-    for (int i = 0; i < 8; ++i) {
-        steps[i] = int(nn[i]);
-        escaped[i] = !((active >> i) & 1);
-    }
+    orbitLanes<Form, 4>(form, z0, c, maxIterations, bailout2, steps, escaped, zz, dd);
+}
+
+/// orbitLanes in AVX-512: eight lanes per register. On this project's CPUs (AMD
+/// EPYC, Zen 4) a batch of eight costs what a batch of four does on AVX2.
+template <typename Form>
+__attribute__((target("avx512f"))) void orbits8(const Form& form, const Quatd* z0, const Quatd& c,
+                                               int maxIterations, double bailout2, int* steps, bool* escaped,
+                                               double* zz, double* dd)
+{
+    orbitLanes<Form, 8>(form, z0, c, maxIterations, bailout2, steps, escaped, zz, dd);
 }
 
 /// True when this CPU runs orbits4 (AVX2).
@@ -199,7 +210,8 @@ DirectTracer::DirectTracer(const FractalParams& fractal, const VolumeParams& vol
                          std::to_string(mVoxelSize));
     mEscape = fractal.surface == SurfaceMode::Escape;
     mStepFactor = mEscape ? kEscapeSafety : kSafety;
-    mBatch = maxLanes >= 4 && !mEscape && fractal.formula == Formula::Z2 && hasAvx2();
+    const bool simdFormula = fractal::withFormula(fractal, [](const auto& form) { return form.kSimd; });
+    mBatch = maxLanes >= 4 && !mEscape && simdFormula && hasAvx2();
     mLanes = mBatch && maxLanes >= 8 && hasAvx512() ? 8 : 4;
     mRadius = mEscape ? escapeRadius(fractal) + 2.0 * mVoxelSize
                       : escapeRadius(fractal) + 8.0 * mEpsilon + 2.0 * mVoxelSize;
@@ -289,13 +301,20 @@ void DirectTracer::orbits(const Vec3d* p, int count, double bailout2, int* steps
     HAMILTON_CHECK(count >= 1 && count <= 8);
     Quatd z0[8];
     for (int i = 0; i < 8; ++i) z0[i] = fractal::slicePoint(mFractal, p[i < count ? i : 0]);
-    if (count > 4 && mLanes == 8) {
-        orbits8(z0, mFractal.c, mFractal.maxIterations, bailout2, steps, escaped, zz, dd);
-        return;
-    }
-    for (int first = 0; first < count; first += 4)
-        orbits4(z0 + first, mFractal.c, mFractal.maxIterations, bailout2, steps + first, escaped + first, zz + first,
-                dd + first);
+    fractal::withFormula(mFractal, [&](const auto& form) {
+        using Form = std::decay_t<decltype(form)>;
+        if constexpr (Form::kSimd) {
+            if (count > 4 && mLanes == 8) {
+                orbits8(form, z0, mFractal.c, mFractal.maxIterations, bailout2, steps, escaped, zz, dd);
+                return;
+            }
+            for (int first = 0; first < count; first += 4)
+                orbits4(form, z0 + first, mFractal.c, mFractal.maxIterations, bailout2, steps + first,
+                        escaped + first, zz + first, dd + first);
+        } else {
+            HAMILTON_CHECK(!"orbits: a formula without SIMD steps is never batched (mBatch)");
+        }
+    });
 }
 
 void DirectTracer::signedValues(const Vec3d* p, int count, double* s, double* smooth) const
@@ -316,6 +335,7 @@ void DirectTracer::signedValues(const Vec3d* p, int count, double* s, double* sm
     bool escaped[8];
     double zz[8], dd[8];
     orbits(p, count, mFractal.bailout * mFractal.bailout, steps, escaped, zz, dd);
+    const double logDegree = std::log(fractal::formulaDegree(mFractal));
     for (int i = 0; i < count; ++i) {
         // fractal::iterate's epilogue and signedValue, expression for expression
         // (ln|z| once: the same call on the same value; ln R from the constructor,
@@ -329,7 +349,7 @@ void DirectTracer::signedValues(const Vec3d* p, int count, double* s, double* sm
         }
         s[i] = std::max(distance, 0.0) - mEpsilon;
         if (smooth && ((smoothMask >> i) & 1u))
-            smooth[i] = escaped[i] ? double(steps[i]) + 1.0 - std::log(logZ / mLogBailout) / std::log(2.0)
+            smooth[i] = escaped[i] ? double(steps[i]) + 1.0 - std::log(logZ / mLogBailout) / logDegree
                                    : double(mFractal.maxIterations) + 1.0;
     }
 }

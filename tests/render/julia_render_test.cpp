@@ -181,34 +181,39 @@ TEST(JuliaRender, BatchedOrbitValuesAreTheScalarKernelsBitwise)
     // each value must be the scalar kernel's to the bit (same operations, same order,
     // no FMA), or refined pictures would depend on how points are grouped. Random
     // points about the classic set (orbits escape at every step count, or never) on
-    // a slice off the default.
-    FractalParams f;
-    f.slice = 0.13;
-    VolumeParams v;
-    v.voxelSize = 3.0 / 256.0;
-    const DirectTracer tracer(f, v);
-    std::mt19937 rng(17);
-    std::uniform_real_distribution<double> u(-1.3, 1.3);
-    const auto same = [](double a, double b) { return std::memcmp(&a, &b, sizeof a) == 0; };
-    int kinds[2] = {0, 0};
-    for (int trial = 0; trial < 4000; ++trial) {
-        Vec3d p[8];
-        for (Vec3d& q : p) q = Vec3d(u(rng), u(rng), u(rng));
-        const int count = 1 + trial % 8;
-        double s[8], smooth[8], e[8];
-        tracer.signedValues(p, count, s, smooth);
-        tracer.escapeValues(p, count, e);
-        for (int i = 0; i < count; ++i) {
-            const fractal::JuliaSample js = fractal::sample(f, p[i]);
-            ASSERT_TRUE(same(s[i], std::max(js.distance, 0.0) - f.epsilonFor(v.voxelSize))) << trial;
-            ASSERT_TRUE(same(smooth[i], js.smoothIterations)) << trial;
-            ASSERT_TRUE(same(e[i], fractal::escapeDistance(f, p[i]))) << trial;
-            ++kinds[js.escaped ? 1 : 0];
+    // a slice off the default; and about a z³ set (the cube's batched orbits run the
+    // same formula text, fractal/formula.h, on SIMD lanes).
+    for (const Formula formula : {Formula::Z2, Formula::Z3}) {
+        FractalParams f;
+        f.slice = 0.13;
+        f.formula = formula;
+        if (formula == Formula::Z3) f.c = Quatd(-0.45, 0.3, 0.2, 0.1);
+        VolumeParams v;
+        v.voxelSize = 3.0 / 256.0;
+        const DirectTracer tracer(f, v);
+        std::mt19937 rng(17);
+        std::uniform_real_distribution<double> u(-1.3, 1.3);
+        const auto same = [](double a, double b) { return std::memcmp(&a, &b, sizeof a) == 0; };
+        int kinds[2] = {0, 0};
+        for (int trial = 0; trial < 4000; ++trial) {
+            Vec3d p[8];
+            for (Vec3d& q : p) q = Vec3d(u(rng), u(rng), u(rng));
+            const int count = 1 + trial % 8;
+            double s[8], smooth[8], e[8];
+            tracer.signedValues(p, count, s, smooth);
+            tracer.escapeValues(p, count, e);
+            for (int i = 0; i < count; ++i) {
+                const fractal::JuliaSample js = fractal::sample(f, p[i]);
+                ASSERT_TRUE(same(s[i], std::max(js.distance, 0.0) - f.epsilonFor(v.voxelSize))) << trial;
+                ASSERT_TRUE(same(smooth[i], js.smoothIterations)) << trial;
+                ASSERT_TRUE(same(e[i], fractal::escapeDistance(f, p[i]))) << trial;
+                ++kinds[js.escaped ? 1 : 0];
+            }
         }
+        // Both kinds of point were tried (the test cannot pass on one branch only).
+        EXPECT_GT(kinds[0], 100) << int(formula);
+        EXPECT_GT(kinds[1], 100) << int(formula);
     }
-    // Both kinds of point were tried (the test cannot pass on one branch only).
-    EXPECT_GT(kinds[0], 100);
-    EXPECT_GT(kinds[1], 100);
 }
 
 /// The refinement tests' setting: the classic set at 256³, the direct tracer at each

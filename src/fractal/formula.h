@@ -1,0 +1,124 @@
+#pragma once
+/// \file formula.h
+/// The iteration formulas, each one definition that every consumer takes from here:
+/// the scalar kernel (julia.h), the batched kernel (julia_batch.cpp, every SIMD
+/// width GCC clones it for), the direct tracer's SIMD orbits (render/direct.cpp),
+/// the culling bound (culling.cpp) and the float/double choice (needsDouble).
+///
+/// A formula is a small value type with
+///  - `step(z, dz, c)`: z ← f(z) + c and the running derivative z' ← f'(z) z'
+///    (z'₀ = 1), a template over the number type V of the components (float, double,
+///    or a SIMD lane type with +, − and *), so one text serves every kernel;
+///  - `degree()`: k with |f(z)| ≈ |z|^k for large |z|. It gives the smooth escape
+///    count's log base (μ = n + 1 − log_k(ln|z| / ln R)), the growth bound of |z'|
+///    before escape (k R^(k−1) per step: needsDouble) and the lower bound
+///    |z_{n+1}| ≥ |z_n|^k − |c| of the direct tracer's bounding sphere;
+///  - `penalty(g)`: g^(k−1), the culling bound's factor by which |z'| can grow over
+///    a block when |z| can grow by g (culling.cpp, |f'(z)| ∝ |z|^(k−1));
+///  - `kSimd`: whether `step` uses only +, − and * (so it runs on SIMD lane types).
+/// The escape test is the same for every formula: |z|² > R² (R the bailout).
+///
+/// Adding a formula: a struct below (or in its own header included here), its
+/// enumerator in core/params.h's Formula with its name in scene_params.cpp's
+/// formulaNames(), and one case in withFormula(); docs/DESIGN.md walks through z^n.
+
+#include "core/params.h"
+#include "core/quat.h"
+
+#include <cmath>
+
+#define HAMILTON_FORMULA_INLINE inline __attribute__((always_inline))
+
+namespace hamilton::fractal {
+
+/// z ← z² + c, z' ← 2 z z' (formula "z2").
+struct SquareFormula {
+    static constexpr bool kSimd = true;
+    static constexpr double degree() { return 2.0; }
+    template <typename V>
+    static HAMILTON_FORMULA_INLINE V penalty(V growth) { return growth; }
+    /// z² for z = (w, v) is (w² − |v|², 2 w v): the cross terms of the Hamilton
+    /// product cancel exactly (v × v = 0), so they are not computed.
+    template <typename V>
+    static HAMILTON_FORMULA_INLINE Quat<V> square(const Quat<V>& z)
+    {
+        const V w2 = z.w + z.w;
+        return {z.w * z.w - z.x * z.x - z.y * z.y - z.z * z.z, w2 * z.x, w2 * z.y, w2 * z.z};
+    }
+    template <typename V>
+    HAMILTON_FORMULA_INLINE void step(Quat<V>& z, Quat<V>& dz, const Quat<V>& c) const
+    {
+        dz = (z + z) * dz;
+        z = square(z) + c;
+    }
+};
+
+/// z ← z³ + c, z' ← z² z' + z z' z + z' z² (formula "z3"; quaternions do not
+/// commute, so the derivative of z³ in the direction z' has three terms).
+struct CubeFormula {
+    static constexpr bool kSimd = true;
+    static constexpr double degree() { return 3.0; }
+    template <typename V>
+    static HAMILTON_FORMULA_INLINE V penalty(V growth) { return growth * growth; }
+    template <typename V>
+    HAMILTON_FORMULA_INLINE void step(Quat<V>& z, Quat<V>& dz, const Quat<V>& c) const
+    {
+        // One statement per term: the operands of + are unsequenced, and the order
+        // of the products decides which of them GCC contracts into FMAs.
+        const Quat<V> z2 = SquareFormula::square(z);
+        const Quat<V> left = z2 * dz;
+        const Quat<V> middle = z * dz * z;
+        const Quat<V> right = dz * z2;
+        dz = left + middle + right;
+        z = z2 * z + c;
+    }
+};
+
+/// z ← z^n + c for a real power n ≥ 2 (formula "zn", fractal.power), by the polar
+/// form: z = |z| (cos θ + u sin θ) with θ ∈ [0, π] the angle from the real axis and
+/// u the unit vector part, z^n = |z|^n (cos nθ + u sin nθ) (u² = −1, so this is the
+/// power series of exp(n ln z) restricted to the complex plane of 1 and u). A real
+/// z (v = 0) keeps u = 0: z^n = |z|^n cos nθ, the real part of either branch.
+/// The derivative is the scalar running derivative of the norm: |z|' ← n |z|^(n−1)
+/// |z|', the Mandelbulb's (exact in norm for n = 2, where |2 z z'| = 2 |z| |z'|),
+/// held in the real component of dz so that |dz| is what the distance estimate uses.
+struct PowerFormula {
+    static constexpr bool kSimd = false;
+    double n = 2.0;
+    double degree() const { return n; }
+    template <typename V>
+    HAMILTON_FORMULA_INLINE V penalty(V growth) const { return std::pow(growth, V(n - 1.0)); }
+    template <typename V>
+    HAMILTON_FORMULA_INLINE void step(Quat<V>& z, Quat<V>& dz, const Quat<V>& c) const
+    {
+        const V p = V(n);
+        const V v2 = z.x * z.x + z.y * z.y + z.z * z.z;
+        const V r = std::sqrt(z.w * z.w + v2), v = std::sqrt(v2);
+        const V theta = std::atan2(v, z.w);
+        const V rn1 = std::pow(r, p - V(1));
+        dz = Quat<V>(p * rn1 * std::sqrt(normSquared(dz)), V(0), V(0), V(0));
+        const V rn = rn1 * r;
+        const V s = v > V(0) ? rn * std::sin(p * theta) / v : V(0);
+        z = Quat<V>(rn * std::cos(p * theta) + c.w, s * z.x + c.x, s * z.y + c.y, s * z.z + c.z);
+    }
+};
+
+/// Calls fn with the formula of `f` (one of the structs above) and returns its result.
+template <typename Fn>
+HAMILTON_FORMULA_INLINE decltype(auto) withFormula(const FractalParams& f, Fn&& fn)
+{
+    switch (f.formula) {
+    case Formula::Z3: return fn(CubeFormula{});
+    case Formula::Zn: return fn(PowerFormula{f.power});
+    case Formula::Z2: break;
+    }
+    return fn(SquareFormula{});
+}
+
+/// The degree k of the formula of `f` (see the file comment).
+inline double formulaDegree(const FractalParams& f)
+{
+    return withFormula(f, [](const auto& form) { return form.degree(); });
+}
+
+} // namespace hamilton::fractal
