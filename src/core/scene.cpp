@@ -816,15 +816,14 @@ static bool sameOrbitTrap(const MaterialParams& a, const MaterialParams& b)
 
 bool isSameVolume(const FrameParams& a, const FrameParams& b)
 {
-    const FractalParams& f = a.fractal;
-    const FractalParams& g = b.fractal;
-    const VolumeParams& v = a.volume;
-    const VolumeParams& w = b.volume;
-    return f.c == g.c && f.slice == g.slice && f.sliceLeft == g.sliceLeft && f.sliceRight == g.sliceRight &&
-           f.formula == g.formula && f.maxIterations == g.maxIterations && f.bailout == g.bailout &&
-           f.epsilon == g.epsilon && f.surface == g.surface && v.boundsMin == w.boundsMin &&
-           v.boundsMax == w.boundsMax && v.voxelSize == w.voxelSize && v.band == w.band &&
-           v.halfFloat == w.halfFloat && v.memoryLimitGiB == w.memoryLimitGiB && sameOrbitTrap(a.material, b.material);
+    // Every [fractal] and [volume] entry of the parameter table, so that a parameter
+    // added there is part of the volume's identity without a second list to forget.
+    for (const ParamInfo& p : sceneParameters()) {
+        const std::string table = p.table;
+        if (table != "fractal" && table != "volume") continue;
+        if (!(p.get(a, 0) == p.get(b, 0))) return false;
+    }
+    return sameOrbitTrap(a.material, b.material);
 }
 
 bool isSetByOverride(const Scene& scene, const std::string& path)
