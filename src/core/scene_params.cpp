@@ -82,7 +82,7 @@ std::string EnumTable::list() const
 
 const EnumTable& formulaNames()
 {
-    static const EnumTable t{{{"z2", int(Formula::Z2)}, {"z3", int(Formula::Z3)}}};
+    static const EnumTable t{{{"z2", int(Formula::Z2)}, {"z3", int(Formula::Z3)}, {"zn", int(Formula::Zn)}}};
     return t;
 }
 const EnumTable& surfaceModeNames()
@@ -188,8 +188,15 @@ const std::vector<ParamInfo>& sceneParameters()
         {"fractal", "slice_right", T::Orientation, "",
          "right factor r of the 4D slice rotation p4 ↦ l·p4·r (normalised)", -kBig, kBig, nullptr, nullptr,
          HAMILTON_QUAT(p.fractal.sliceRight)},
-        {"fractal", "formula", T::Enum, "", "iteration z ← z² + c (z2) or z ← z³ + c (z3)", 0, 0,
+        {"fractal", "formula", T::Enum, "",
+         "iteration z ← z² + c (z2), z ← z³ + c (z3) or z ← z^n + c (zn, n = fractal.power)", 0, 0,
          &formulaNames(), nullptr, HAMILTON_ENUM(p.fractal.formula, Formula, formulaNames)},
+        {"fractal", "power", T::Real, "", "n of the zn formula (real; 2 unless set); only with formula = \"zn\"",
+         2, 64, nullptr, nullptr,
+         [](const FrameParams& p, int) { return numbers({p.fractal.power}); },
+         [](FrameParams& p, int, const ParamValue& v) { p.fractal.power = v.numbers[0]; },
+         // Printed only for zn: another formula refuses it (validate.cpp).
+         [](const FrameParams& p, int) { return p.fractal.formula == Formula::Zn; }},
         {"fractal", "max_iterations", T::Int, "", "iteration count N", 1, 10000, nullptr, nullptr,
          HAMILTON_INT(p.fractal.maxIterations)},
         {"fractal", "bailout", T::Real, "", "escape radius R: |z| > R escapes", 1, kBig, nullptr, nullptr,

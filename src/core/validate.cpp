@@ -1,6 +1,7 @@
 #include "core/validate.h"
 
 #include "core/scene.h"
+#include "core/scene_params.h"
 #include "util/error.h"
 #include "util/format.h"
 #include "util/spelling.h"
@@ -158,8 +159,23 @@ void validateFrame(const Scene& scene, const FrameParams& params)
     throw SceneError(where, message);
 }
 
+/// A key that only some formulas read, set (in the file, by --set or by a track)
+/// for one that does not: fractal.power without formula = "zn".
+void validateFormulaKeys(const Scene& scene)
+{
+    if (scene.base.fractal.formula == Formula::Zn) return;
+    const std::string key = "fractal.power";
+    const std::string formula = formulaNames().nameOf(int(scene.base.fractal.formula));
+    const std::string message =
+        key + ": only the zn formula has a power (fractal.formula = \"zn\"), but the formula is \"" + formula + "\"";
+    for (const Track& track : scene.animation.tracks)
+        if (track.target == key) throw SceneError(track.where, message);
+    if (auto it = scene.locations.find(key); it != scene.locations.end()) throw SceneError(it->second, message);
+}
+
 void validateScene(const Scene& scene)
 {
+    validateFormulaKeys(scene);
     if (!scene.animation.isAnimated) {
         validateFrame(scene, evaluateFrame(scene, 1));
         return;

@@ -201,7 +201,7 @@ TEST(SceneErrors, WrongTypes)
     EXPECT_EQ(errorOf("[render]\nshadows = 1\n"),
               "scene.toml:2:11: render.shadows: expected a boolean, got an integer");
     EXPECT_EQ(errorOf("[fractal]\nformula = \"cube\"\n"),
-              "scene.toml:2:11: fractal.formula: expected one of \"z2\", \"z3\", got \"cube\"");
+              "scene.toml:2:11: fractal.formula: expected one of \"z2\", \"z3\", \"zn\", got \"cube\"");
 }
 
 TEST(SceneErrors, AMisspeltEnumValueGetsADidYouMean)
@@ -210,6 +210,27 @@ TEST(SceneErrors, AMisspeltEnumValueGetsADidYouMean)
     EXPECT_EQ(errorOf("[material]\ncolor_mode = \"pallete\"\n"),
               "scene.toml:2:14: material.color_mode: expected one of \"flat\", \"palette\", "
               "\"orbit_trap\", got \"pallete\"; did you mean \"palette\"?");
+}
+
+TEST(SceneErrors, PowerBelowTwo)
+{
+    EXPECT_EQ(errorOf("[fractal]\nformula = \"zn\"\npower = 1.5\n"),
+              "scene.toml:3:9: fractal.power: expected a value in [2.0, 64.0], got 1.5");
+}
+
+TEST(SceneErrors, PowerWithoutTheZnFormula)
+{
+    // Only zn reads fractal.power: set for another formula it would be ignored silently.
+    EXPECT_EQ(errorOf("[fractal]\nformula = \"z3\"\npower = 4\n"),
+              "scene.toml:3:9: fractal.power: only the zn formula has a power (fractal.formula = \"zn\"), "
+              "but the formula is \"z3\"");
+    EXPECT_EQ(errorOf("[fractal]\npower = 4\n"),
+              "scene.toml:2:9: fractal.power: only the zn formula has a power (fractal.formula = \"zn\"), "
+              "but the formula is \"z2\"");
+    EXPECT_EQ(errorOf("[fractal]\nformula = \"zn\"\npower = 4\n"), "(no error)");
+    const Scene s = parseScene("[fractal]\nformula = \"zn\"\npower = 5.5\n", "scene.toml");
+    EXPECT_EQ(s.base.fractal.formula, Formula::Zn);
+    EXPECT_EQ(s.base.fractal.power, 5.5);
 }
 
 TEST(SceneErrors, OutOfRange)
