@@ -90,16 +90,11 @@ protected:
 
     std::streamsize xsputn(const char* s, std::streamsize n) override
     {
-        if (n <= epptr() - pptr()) {
-            std::memcpy(pptr(), s, size_t(n));
-            pbump(int(n));
+        if (size_t(n) >= kDirectBytes) { // a chunk of leaves: straight to the file, not copied
+            if (!flush() || !writeAt(s, size_t(n))) return 0;
             return n;
         }
-        if (!flush()) return 0;
-        if (size_t(n) >= mBuffer.size() / 2) { // large: straight to the file
-            if (!writeAt(s, size_t(n))) return 0;
-            return n;
-        }
+        if (n > epptr() - pptr() && !flush()) return 0;
         std::memcpy(pptr(), s, size_t(n));
         pbump(int(n));
         return n;
@@ -125,6 +120,7 @@ protected:
 
 private:
     static constexpr size_t kBytes = size_t(4) << 20;
+    static constexpr size_t kDirectBytes = size_t(64) << 10; ///< written without the copy
 
     bool flush()
     {
@@ -199,23 +195,45 @@ public:
         leaves.reserve(tree().leafCount());
         for (auto it = tree().cbeginLeaf(); it; ++it) leaves.push_back(it.getLeaf()); // writeBuffers' order
         const bool toHalf = saveFloatAsHalf();
+        // OpenVDB's per-stream I/O state (iword/pword), copied once: the chunks copy
+        // it from here while `os` is being written.
+        std::ostream state(nullptr);
+        state.copyfmt(os);
         const size_t chunks = (leaves.size() + kLeavesPerChunk - 1) / kLeavesPerChunk;
         const size_t perWave = std::min(chunks, size_t(4) * size_t(std::max(1, threadCount())));
-        std::vector<MemoryBuffer> buffers(perWave);
-        for (size_t first = 0; first < chunks; first += perWave) {
+        // Two sets of buffers: the wave being written to `os` on this thread and the
+        // next one being serialised on the others (the write is sequential, and was
+        // half the write's wall time with the other cores idle while it ran).
+        std::vector<MemoryBuffer> buffers(2 * perWave);
+        const auto serialise = [&](size_t first, MemoryBuffer* set) {
             const size_t count = std::min(perWave, chunks - first);
             tbb::parallel_for(tbb::blocked_range<size_t>(0, count, 1), [&](const tbb::blocked_range<size_t>& r) {
                 for (size_t i = r.begin(); i != r.end(); ++i) {
-                    MemoryBuffer& buffer = buffers[i];
+                    MemoryBuffer& buffer = set[i];
                     buffer.clear();
                     std::ostream chunk(&buffer);
-                    chunk.copyfmt(os); // OpenVDB's per-stream I/O state (iword/pword)
+                    chunk.copyfmt(state);
                     const size_t begin = (first + i) * kLeavesPerChunk;
                     const size_t end = std::min(leaves.size(), begin + kLeavesPerChunk);
                     for (size_t l = begin; l != end; ++l) leaves[l]->writeBuffers(chunk, toHalf);
                 }
             });
-            for (size_t i = 0; i < count; ++i) os.write(buffers[i].data(), std::streamsize(buffers[i].size()));
+        };
+        if (chunks == 0) return;
+        serialise(0, buffers.data());
+        tbb::task_group next;
+        try {
+            for (size_t first = 0, wave = 0; first < chunks; first += perWave, ++wave) {
+                MemoryBuffer* current = buffers.data() + (wave % 2) * perWave;
+                MemoryBuffer* following = buffers.data() + ((wave + 1) % 2) * perWave;
+                if (first + perWave < chunks) next.run([&, first, following] { serialise(first + perWave, following); });
+                const size_t count = std::min(perWave, chunks - first);
+                for (size_t i = 0; i < count; ++i) os.write(current[i].data(), std::streamsize(current[i].size()));
+                next.wait();
+            }
+        } catch (...) {
+            next.wait(); // the task refers to this frame's buffers
+            throw;
         }
     }
 

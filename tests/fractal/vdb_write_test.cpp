@@ -53,36 +53,41 @@ const Volume& classicVolume()
     return v;
 }
 
-std::vector<openvdb::FloatGrid::Ptr> copies(const Volume& v, bool half)
+/// How the grids are stored: all float, all half, or as writeVdb stores them (surface
+/// float, the others half).
+enum class Storage { Float, Half, AsWriteVdb };
+
+std::vector<openvdb::FloatGrid::Ptr> copies(const Volume& v, Storage storage)
 {
     std::vector<openvdb::FloatGrid::Ptr> grids;
     for (const openvdb::FloatGrid::Ptr& g : {v.surface, v.density, v.iterations, v.orbitTrap}) {
         openvdb::FloatGrid::Ptr c = g->copy();
         c->insertMeta("frame", openvdb::Int32Metadata(7));
-        c->setSaveFloatAsHalf(half);
+        c->setSaveFloatAsHalf(storage == Storage::Half || (storage == Storage::AsWriteVdb && g != v.surface));
         grids.push_back(c);
     }
     return grids;
 }
 
 constexpr uint32_t kCompression = openvdb::io::COMPRESS_ACTIVE_MASK | openvdb::io::COMPRESS_BLOSC;
+constexpr uint32_t kWriteVdbCompression = openvdb::io::COMPRESS_ACTIVE_MASK; ///< what writeVdb asks
 
 /// Writes the grids with io::File and with writeVdbGrids and compares the files, the
 /// UUID of ours replaced by io::File's (both are 36 characters at the same offset,
 /// found as the tag each archive reports).
-void expectSameBytes(const std::string& name, bool half, int threads)
+void expectSameBytes(const std::string& name, Storage storage, int threads, uint32_t compression = kCompression)
 {
     const std::string dir = tempDir(name);
     openvdb::MetaMap meta;
     meta.insertMeta("creator", openvdb::StringMetadata("hamilton test"));
-    const std::vector<openvdb::FloatGrid::Ptr> grids = copies(classicVolume(), half);
+    const std::vector<openvdb::FloatGrid::Ptr> grids = copies(classicVolume(), storage);
     openvdb::io::File file(dir + "/openvdb.vdb");
-    file.setCompression(kCompression);
+    file.setCompression(compression);
     file.write(openvdb::GridCPtrVec(grids.begin(), grids.end()), meta);
     file.close();
     {
         const ThreadLimit limit(threads);
-        fractal::detail::writeVdbGrids(dir + "/ours.vdb", grids, meta, kCompression);
+        fractal::detail::writeVdbGrids(dir + "/ours.vdb", grids, meta, compression);
     }
     const std::string a = readBytes(dir + "/openvdb.vdb");
     std::string b = readBytes(dir + "/ours.vdb");
@@ -114,14 +119,28 @@ TEST(VdbWrite, SameBytesAsOpenVdbFile)
 {
     openvdb::initialize();
     ASSERT_GT(classicVolume().surface->tree().leafCount(), 4u * 128u);
-    expectSameBytes("full", false, 0);
+    expectSameBytes("full", Storage::Float, 0);
 }
 
 TEST(VdbWrite, SameBytesWithHalfFloatsAndOneThread)
 {
     openvdb::initialize();
-    expectSameBytes("half", true, 0);
-    expectSameBytes("one", false, 1);
+    expectSameBytes("half", Storage::Half, 0);
+    expectSameBytes("one", Storage::Float, 1);
+}
+
+TEST(VdbWrite, SameBytesAsOpenVdbFileAsWriteVdbStoresThemOnAnyThreadCount)
+{
+    openvdb::initialize();
+    // One thread serialises 4 chunks of 128 leaves a wave, two threads 8 and seven
+    // 28: the surface's leaves go in 2, 1 and 1 waves, each wave written while the
+    // next is serialised.
+    const size_t chunks = (classicVolume().surface->tree().leafCount() + 127) / 128;
+    ASSERT_GT(chunks, 4u);
+    ASSERT_LE(chunks, 8u);
+    expectSameBytes("as_write_vdb_1", Storage::AsWriteVdb, 1, kWriteVdbCompression);
+    expectSameBytes("as_write_vdb_2", Storage::AsWriteVdb, 2, kWriteVdbCompression);
+    expectSameBytes("as_write_vdb_7", Storage::AsWriteVdb, 7, kWriteVdbCompression);
 }
 
 TEST(VdbWrite, FullDiskIsAnIoErrorWithTheSystemsReason)
@@ -130,7 +149,7 @@ TEST(VdbWrite, FullDiskIsAnIoErrorWithTheSystemsReason)
     if (!std::filesystem::exists("/dev/full")) GTEST_SKIP() << "no /dev/full";
     openvdb::MetaMap meta;
     try {
-        fractal::detail::writeVdbGrids("/dev/full", copies(classicVolume(), false), meta, kCompression);
+        fractal::detail::writeVdbGrids("/dev/full", copies(classicVolume(), Storage::Float), meta, kCompression);
         FAIL() << "no error";
     } catch (const IoError& e) {
         EXPECT_STREQ(e.what(), "No space left on device");
@@ -142,7 +161,7 @@ TEST(VdbWrite, UnwritablePathIsAnIoError)
     openvdb::initialize();
     openvdb::MetaMap meta;
     try {
-        fractal::detail::writeVdbGrids("/nonexistent-dir/x.vdb", copies(classicVolume(), false), meta, kCompression);
+        fractal::detail::writeVdbGrids("/nonexistent-dir/x.vdb", copies(classicVolume(), Storage::Float), meta, kCompression);
         FAIL() << "no error";
     } catch (const IoError& e) {
         EXPECT_STREQ(e.what(), "No such file or directory");
