@@ -20,8 +20,11 @@
 /// copies) and appended in order. The result is OpenVDB's own bytes, header and
 /// offsets included, because the rest of the file is still written by
 /// io::Archive::write (vdb_write_test compares the file with io::File's).
-/// Chunks go in waves of 4 per thread into buffers reused across waves, so the
-/// extra memory is a few MiB, touched once. The codec is the caller's
+/// Chunks go in waves of 4 per thread, and while one wave is written to the file
+/// (on the calling thread: the copy into the page cache is sequential) the next is
+/// serialised by the other threads into a second set of buffers; both sets are
+/// reused across waves, so the extra memory is a few MiB, touched once. A chunk
+/// goes to pwrite as it is, not through the stream buffer's copy. The codec is the caller's
 /// (`compression`); writeVdb asks for the active mask alone since issue 29: Blosc
 /// (OpenVDB's fixed LZ4 call, which clears its 16 KiB state on every call, four
 /// calls per leaf) cost two thirds of the write for a quarter of the bytes
@@ -202,8 +205,8 @@ public:
         const size_t chunks = (leaves.size() + kLeavesPerChunk - 1) / kLeavesPerChunk;
         const size_t perWave = std::min(chunks, size_t(4) * size_t(std::max(1, threadCount())));
         // Two sets of buffers: the wave being written to `os` on this thread and the
-        // next one being serialised on the others (the write is sequential, and was
-        // half the write's wall time with the other cores idle while it ran).
+        // next one being serialised by the other threads (the write is sequential,
+        // and the other cores waited while it ran).
         std::vector<MemoryBuffer> buffers(2 * perWave);
         const auto serialise = [&](size_t first, MemoryBuffer* set) {
             const size_t count = std::min(perWave, chunks - first);
