@@ -37,6 +37,7 @@
 #include "util/parallel.h"
 
 #include <openvdb/io/Archive.h>
+#include <openvdb/io/Compression.h>
 
 #include <fcntl.h>
 #include <unistd.h>
@@ -163,6 +164,7 @@ public:
     void clear() { mBytes.clear(); }
     const char* data() const { return mBytes.data(); }
     size_t size() const { return mBytes.size(); }
+    std::vector<char>& bytes() { return mBytes; } ///< to append to without the stream
 
 protected:
     int_type overflow(int_type c) override
@@ -180,6 +182,85 @@ private:
     std::vector<char> mBytes;
 };
 
+using Leaf = openvdb::FloatTree::LeafNodeType;
+using LeafMask = Leaf::NodeMaskType;
+
+/// Appends `n` bytes at `p` to `out`.
+void append(std::vector<char>& out, const void* p, size_t n)
+{
+    const size_t at = out.size();
+    out.resize(at + n);
+    std::memcpy(out.data() + at, p, n);
+}
+
+/// Appends the words of `mask` (NodeMask::save).
+void appendMask(std::vector<char>& out, const LeafMask& mask)
+{
+    LeafMask::Word words[LeafMask::WORD_COUNT];
+    for (openvdb::Index w = 0; w < LeafMask::WORD_COUNT; ++w) words[w] = mask.getWord<LeafMask::Word>(w);
+    append(out, words, sizeof words);
+}
+
+/// Appends `count` floats, as floats or as OpenVDB's half floats (io::HalfWriter).
+void appendValues(std::vector<char>& out, const float* values, size_t count, bool toHalf)
+{
+    if (!toHalf) {
+        append(out, values, count * sizeof(float));
+        return;
+    }
+    uint16_t bits[Leaf::SIZE];
+    for (size_t i = 0; i < count; ++i) bits[i] = openvdb::math::half(values[i]).bits();
+    append(out, bits, count * sizeof(uint16_t));
+}
+
+/// Appends what `leaf.writeBuffers(os, toHalf)` writes to a stream whose compression
+/// is the active mask alone (or none) and whose grid background is `background`: the
+/// value mask, then io::writeCompressedValues' bytes (its indicator byte from
+/// io::MaskCompress, up to two inactive values, the selection mask, the values kept).
+/// The same bytes without a stream call or an allocation per leaf: the active values
+/// are gathered a mask word at a time (vdb_write_test compares with io::File's bytes).
+void appendLeaf(std::vector<char>& out, const Leaf& leaf, float background, bool maskCompress, bool toHalf)
+{
+    using namespace openvdb::io;
+    const LeafMask& mask = leaf.getValueMask();
+    appendMask(out, mask);
+    const float* values = leaf.buffer().data();
+    if (!maskCompress) {
+        const int8_t metadata = NO_MASK_AND_ALL_VALS;
+        append(out, &metadata, 1);
+        appendValues(out, values, Leaf::SIZE, toHalf);
+        return;
+    }
+    const MaskCompress<float, LeafMask> compress(mask, LeafMask(), values, background);
+    const int8_t metadata = compress.metadata;
+    append(out, &metadata, 1);
+    if (metadata == NO_MASK_AND_ONE_INACTIVE_VAL || metadata == MASK_AND_ONE_INACTIVE_VAL ||
+        metadata == MASK_AND_TWO_INACTIVE_VALS) {
+        const int stored = metadata == MASK_AND_TWO_INACTIVE_VALS ? 2 : 1;
+        for (int i = 0; i < stored; ++i) {
+            const float v = toHalf ? float(truncateRealToHalf(compress.inactiveVal[i])) : compress.inactiveVal[i];
+            append(out, &v, sizeof v);
+        }
+    }
+    if (metadata == NO_MASK_AND_ALL_VALS) {
+        appendValues(out, values, Leaf::SIZE, toHalf);
+        return;
+    }
+    float active[Leaf::SIZE];
+    size_t count = 0;
+    for (openvdb::Index w = 0; w < LeafMask::WORD_COUNT; ++w)
+        for (LeafMask::Word word = mask.getWord<LeafMask::Word>(w); word; word &= word - 1)
+            active[count++] = values[w * 64 + openvdb::Index(__builtin_ctzll(word))];
+    if (metadata == MASK_AND_NO_INACTIVE_VALS || metadata == MASK_AND_ONE_INACTIVE_VAL ||
+        metadata == MASK_AND_TWO_INACTIVE_VALS) {
+        LeafMask selection; // which inactive voxels hold inactiveVal[1]
+        for (auto it = mask.beginOff(); it; ++it)
+            if (MaskCompress<float, LeafMask>::eq(values[it.pos()], compress.inactiveVal[1])) selection.setOn(it.pos());
+        appendMask(out, selection);
+    }
+    appendValues(out, active, count, toHalf);
+}
+
 /// A float grid (sharing the tree, metadata and transform of another) whose leaf
 /// buffers are serialised in parallel (see the file comment). The archive calls
 /// writeBuffers through GridBase; everything else is FloatGrid's.
@@ -189,7 +270,6 @@ public:
 
     void writeBuffers(std::ostream& os) const override
     {
-        using Leaf = openvdb::FloatTree::LeafNodeType;
         if (hasMultiPassIO()) { // never for float trees; kept for completeness
             openvdb::FloatGrid::writeBuffers(os);
             return;
@@ -202,6 +282,13 @@ public:
         // it from here while `os` is being written.
         std::ostream state(nullptr);
         state.copyfmt(os);
+        // Without Blosc or zip the leaves are serialised by appendLeaf, else by their
+        // own writeBuffers into a stream that carries that state.
+        const uint32_t compression = openvdb::io::getDataCompression(os);
+        const bool ours = !(compression & (openvdb::io::COMPRESS_BLOSC | openvdb::io::COMPRESS_ZIP));
+        const bool maskCompress = compression & openvdb::io::COMPRESS_ACTIVE_MASK;
+        const void* backgroundPtr = openvdb::io::getGridBackgroundValuePtr(os);
+        const float background = backgroundPtr ? *static_cast<const float*>(backgroundPtr) : 0.0f;
         const size_t chunks = (leaves.size() + kLeavesPerChunk - 1) / kLeavesPerChunk;
         const size_t perWave = std::min(chunks, size_t(4) * size_t(std::max(1, threadCount())));
         // Two sets of buffers: the wave being written to `os` on this thread and the
@@ -214,10 +301,15 @@ public:
                 for (size_t i = r.begin(); i != r.end(); ++i) {
                     MemoryBuffer& buffer = set[i];
                     buffer.clear();
-                    std::ostream chunk(&buffer);
-                    chunk.copyfmt(state);
                     const size_t begin = (first + i) * kLeavesPerChunk;
                     const size_t end = std::min(leaves.size(), begin + kLeavesPerChunk);
+                    if (ours) {
+                        for (size_t l = begin; l != end; ++l)
+                            appendLeaf(buffer.bytes(), *leaves[l], background, maskCompress, toHalf);
+                        continue;
+                    }
+                    std::ostream chunk(&buffer);
+                    chunk.copyfmt(state);
                     for (size_t l = begin; l != end; ++l) leaves[l]->writeBuffers(chunk, toHalf);
                 }
             });
