@@ -261,12 +261,74 @@ void appendLeaf(std::vector<char>& out, const Leaf& leaf, float background, bool
     appendValues(out, active, count, toHalf);
 }
 
+/// The bounding box of `leaf`'s active voxels (empty when none), from its mask: voxel
+/// (x, y, z) of a leaf is bit y·8 + z of word x.
+openvdb::CoordBBox activeBox(const Leaf& leaf)
+{
+    const LeafMask& mask = leaf.getValueMask();
+    int xMin = 8, xMax = -1;
+    LeafMask::Word any = 0; // bit y·8 + z set where some x has (x, y, z) active
+    for (int x = 0; x < 8; ++x) {
+        const LeafMask::Word word = mask.getWord<LeafMask::Word>(openvdb::Index(x));
+        if (!word) continue;
+        xMin = std::min(xMin, x);
+        xMax = x;
+        any |= word;
+    }
+    if (!any) return {};
+    unsigned zs = 0; // bit z set where some (x, y) has z active
+    int yMin = 8, yMax = -1;
+    for (int y = 0; y < 8; ++y) {
+        const unsigned row = unsigned(any >> (8 * y)) & 0xffu;
+        if (!row) continue;
+        yMin = std::min(yMin, y);
+        yMax = y;
+        zs |= row;
+    }
+    const int zMin = __builtin_ctz(zs), zMax = 31 - __builtin_clz(zs);
+    const openvdb::Coord o = leaf.origin();
+    return {o.offsetBy(xMin, yMin, zMin), o.offsetBy(xMax, yMax, zMax)};
+}
+
 /// A float grid (sharing the tree, metadata and transform of another) whose leaf
 /// buffers are serialised in parallel (see the file comment). The archive calls
 /// writeBuffers through GridBase; everything else is FloatGrid's.
 class ParallelWriteGrid final : public openvdb::FloatGrid {
 public:
     explicit ParallelWriteGrid(openvdb::FloatGrid& grid) : openvdb::FloatGrid(grid, openvdb::ShallowCopy()) {}
+
+    /// Shallow copies of our kind: io::Archive adds the file's statistics to a copy.
+    openvdb::GridBase::Ptr copyGrid() override { return std::make_shared<ParallelWriteGrid>(*this); }
+    openvdb::GridBase::ConstPtr copyGrid() const override
+    {
+        return std::make_shared<ParallelWriteGrid>(const_cast<ParallelWriteGrid&>(*this));
+    }
+
+    /// The archive's `file_bbox_min`/`file_bbox_max` (GridBase::addStatsMetadata):
+    /// Tree::evalActiveVoxelBoundingBox visits every active voxel on one thread; the
+    /// same box is the union of each leaf's box, read from its mask words, in
+    /// parallel, and of the active tiles' boxes (min and max: the same for any split).
+    openvdb::CoordBBox evalActiveVoxelBoundingBox() const override
+    {
+        std::vector<const Leaf*> leaves;
+        leaves.reserve(tree().leafCount());
+        for (auto it = tree().cbeginLeaf(); it; ++it) leaves.push_back(it.getLeaf());
+        openvdb::CoordBBox box = tbb::parallel_reduce(
+            tbb::blocked_range<size_t>(0, leaves.size(), 256), openvdb::CoordBBox(),
+            [&](const tbb::blocked_range<size_t>& r, openvdb::CoordBBox b) {
+                for (size_t i = r.begin(); i != r.end(); ++i) b.expand(activeBox(*leaves[i]));
+                return b;
+            },
+            [](openvdb::CoordBBox a, const openvdb::CoordBBox& b) {
+                a.expand(b);
+                return a;
+            });
+        auto tile = tree().cbeginValueOn();
+        tile.setMaxDepth(tile.getLeafDepth() - 1); // tiles, not the leaves' voxels
+        for (openvdb::CoordBBox b; tile; ++tile)
+            if (tile.getBoundingBox(b)) box.expand(b);
+        return box;
+    }
 
     void writeBuffers(std::ostream& os) const override
     {

@@ -75,12 +75,12 @@ constexpr uint32_t kWriteVdbCompression = openvdb::io::COMPRESS_ACTIVE_MASK; ///
 /// Writes the grids with io::File and with writeVdbGrids and compares the files, the
 /// UUID of ours replaced by io::File's (both are 36 characters at the same offset,
 /// found as the tag each archive reports).
-void expectSameBytes(const std::string& name, Storage storage, int threads, uint32_t compression = kCompression)
+void expectSameBytes(const std::string& name, const std::vector<openvdb::FloatGrid::Ptr>& grids, int threads,
+                     uint32_t compression)
 {
     const std::string dir = tempDir(name);
     openvdb::MetaMap meta;
     meta.insertMeta("creator", openvdb::StringMetadata("hamilton test"));
-    const std::vector<openvdb::FloatGrid::Ptr> grids = copies(classicVolume(), storage);
     openvdb::io::File file(dir + "/openvdb.vdb");
     file.setCompression(compression);
     file.write(openvdb::GridCPtrVec(grids.begin(), grids.end()), meta);
@@ -91,7 +91,7 @@ void expectSameBytes(const std::string& name, Storage storage, int threads, uint
     }
     const std::string a = readBytes(dir + "/openvdb.vdb");
     std::string b = readBytes(dir + "/ours.vdb");
-    ASSERT_GT(a.size(), 100000u);
+    ASSERT_GT(a.size(), 1000u);
     ASSERT_EQ(a.size(), b.size());
     // The header: magic (8), file version (4), library version (8), offsets flag (1),
     // then the UUID as 36 characters.
@@ -111,6 +111,12 @@ void expectSameBytes(const std::string& name, Storage storage, int threads, uint
     }
     in.close();
     std::filesystem::remove_all(dir);
+}
+
+/// The same for the classic volume's grids stored as `storage`.
+void expectSameBytes(const std::string& name, Storage storage, int threads, uint32_t compression = kCompression)
+{
+    expectSameBytes(name, copies(classicVolume(), storage), threads, compression);
 }
 
 } // namespace
@@ -141,6 +147,27 @@ TEST(VdbWrite, SameBytesAsOpenVdbFileAsWriteVdbStoresThemOnAnyThreadCount)
     expectSameBytes("as_write_vdb_1", Storage::AsWriteVdb, 1, kWriteVdbCompression);
     expectSameBytes("as_write_vdb_2", Storage::AsWriteVdb, 2, kWriteVdbCompression);
     expectSameBytes("as_write_vdb_7", Storage::AsWriteVdb, 7, kWriteVdbCompression);
+}
+
+TEST(VdbWrite, SameStatisticsWhereActiveTilesReachBeyondTheLeaves)
+{
+    openvdb::initialize();
+    // The file's file_bbox_min/max are the union of the leaves' active voxels and the
+    // active tiles: here a 128³ tile (level 2) and a 8³ tile (level 1) on either side
+    // of two leaves with one and two active voxels, and an inactive tile farther out.
+    openvdb::FloatGrid::Ptr grid = openvdb::FloatGrid::create(3.0f);
+    grid->setName("tiles");
+    openvdb::FloatTree& tree = grid->tree();
+    tree.setValueOn(openvdb::Coord(5, 6, 7), 1.0f);
+    tree.setValueOn(openvdb::Coord(-20, 3, 9), -2.0f);
+    tree.setValueOn(openvdb::Coord(-17, 1, 14), 0.5f);
+    tree.addTile(2, openvdb::Coord(128, 0, 0), 2.0f, true);
+    tree.addTile(1, openvdb::Coord(-8, -64, 0), 4.0f, true);
+    tree.addTile(2, openvdb::Coord(-1024, 0, 0), 6.0f, false);
+    openvdb::CoordBBox box;
+    ASSERT_TRUE(tree.evalActiveVoxelBoundingBox(box));
+    ASSERT_EQ(box, openvdb::CoordBBox(openvdb::Coord(-20, -64, 0), openvdb::Coord(255, 127, 127)));
+    expectSameBytes("tiles", {grid}, 2, kWriteVdbCompression);
 }
 
 TEST(VdbWrite, FullDiskIsAnIoErrorWithTheSystemsReason)
