@@ -298,11 +298,17 @@ public:
     explicit ParallelWriteGrid(openvdb::FloatGrid& grid) : openvdb::FloatGrid(grid, openvdb::ShallowCopy()) {}
 
     /// Shallow copies of our kind: io::Archive adds the file's statistics to a copy.
-    openvdb::GridBase::Ptr copyGrid() override { return std::make_shared<ParallelWriteGrid>(*this); }
+    /// (Through FloatGrid&: Grid's copy constructor would copy the tree.)
+    openvdb::GridBase::Ptr copyGrid() override
+    {
+        return std::make_shared<ParallelWriteGrid>(static_cast<openvdb::FloatGrid&>(*this));
+    }
     openvdb::GridBase::ConstPtr copyGrid() const override
     {
-        return std::make_shared<ParallelWriteGrid>(const_cast<ParallelWriteGrid&>(*this));
+        return const_cast<ParallelWriteGrid&>(*this).copyGrid();
     }
+    ParallelWriteGrid(const ParallelWriteGrid&) = delete;
+    ParallelWriteGrid& operator=(const ParallelWriteGrid&) = delete;
 
     /// The archive's `file_bbox_min`/`file_bbox_max` (GridBase::addStatsMetadata):
     /// Tree::evalActiveVoxelBoundingBox visits every active voxel on one thread; the
