@@ -24,7 +24,13 @@
 /// (on the calling thread: the copy into the page cache is sequential) the next is
 /// serialised by the other threads into a second set of buffers; both sets are
 /// reused across waves, so the extra memory is a few MiB, touched once. A chunk
-/// goes to pwrite as it is, not through the stream buffer's copy. The codec is the caller's
+/// goes to pwrite as it is, not through the stream buffer's copy. Without Blosc or
+/// zip (writeVdb's files) a leaf is serialised by appendLeaf instead of its own
+/// writeBuffers: the same bytes without the stream calls and heap blocks of each
+/// leaf. And io::Archive's file_bbox_min/max, which OpenVDB finds by visiting the
+/// active voxels of each leaf not yet inside the box so far, on one thread, come
+/// from the leaves' mask words in parallel
+/// (ParallelWriteGrid::evalActiveVoxelBoundingBox). The codec is the caller's
 /// (`compression`); writeVdb asks for the active mask alone since issue 29: Blosc
 /// (OpenVDB's fixed LZ4 call, which clears its 16 KiB state on every call, four
 /// calls per leaf) cost two thirds of the write for a quarter of the bytes
@@ -311,9 +317,10 @@ public:
     ParallelWriteGrid& operator=(const ParallelWriteGrid&) = delete;
 
     /// The archive's `file_bbox_min`/`file_bbox_max` (GridBase::addStatsMetadata):
-    /// Tree::evalActiveVoxelBoundingBox visits every active voxel on one thread; the
-    /// same box is the union of each leaf's box, read from its mask words, in
-    /// parallel, and of the active tiles' boxes (min and max: the same for any split).
+    /// Tree::evalActiveVoxelBoundingBox visits the active voxels of each leaf not yet
+    /// inside the box so far, one by one on one thread; the same box is the union of
+    /// each leaf's box, read from its mask words, in parallel, and of the active
+    /// tiles' boxes (min and max: the same for any split).
     openvdb::CoordBBox evalActiveVoxelBoundingBox() const override
     {
         std::vector<const Leaf*> leaves;
