@@ -20,8 +20,17 @@
 /// copies) and appended in order. The result is OpenVDB's own bytes, header and
 /// offsets included, because the rest of the file is still written by
 /// io::Archive::write (vdb_write_test compares the file with io::File's).
-/// Chunks go in waves of 4 per thread into buffers reused across waves, so the
-/// extra memory is a few MiB, touched once. The codec is the caller's
+/// Chunks go in waves of 4 per thread, and while one wave is written to the file
+/// (on the calling thread: the copy into the page cache is sequential) the next is
+/// serialised by the other threads into a second set of buffers; both sets are
+/// reused across waves, so the extra memory is a few MiB, touched once. A chunk
+/// goes to pwrite as it is, not through the stream buffer's copy. Without Blosc or
+/// zip (writeVdb's files) a leaf is serialised by appendLeaf instead of its own
+/// writeBuffers: the same bytes without the stream calls and heap blocks of each
+/// leaf. And io::Archive's file_bbox_min/max, which OpenVDB finds by visiting the
+/// active voxels of each leaf not yet inside the box so far, on one thread, come
+/// from the leaves' mask words in parallel
+/// (ParallelWriteGrid::evalActiveVoxelBoundingBox). The codec is the caller's
 /// (`compression`); writeVdb asks for the active mask alone since issue 29: Blosc
 /// (OpenVDB's fixed LZ4 call, which clears its 16 KiB state on every call, four
 /// calls per leaf) cost two thirds of the write for a quarter of the bytes
@@ -34,6 +43,7 @@
 #include "util/parallel.h"
 
 #include <openvdb/io/Archive.h>
+#include <openvdb/io/Compression.h>
 
 #include <fcntl.h>
 #include <unistd.h>
@@ -90,16 +100,11 @@ protected:
 
     std::streamsize xsputn(const char* s, std::streamsize n) override
     {
-        if (n <= epptr() - pptr()) {
-            std::memcpy(pptr(), s, size_t(n));
-            pbump(int(n));
+        if (size_t(n) >= kDirectBytes) { // a chunk of leaves: straight to the file, not copied
+            if (!flush() || !writeAt(s, size_t(n))) return 0;
             return n;
         }
-        if (!flush()) return 0;
-        if (size_t(n) >= mBuffer.size() / 2) { // large: straight to the file
-            if (!writeAt(s, size_t(n))) return 0;
-            return n;
-        }
+        if (n > epptr() - pptr() && !flush()) return 0;
         std::memcpy(pptr(), s, size_t(n));
         pbump(int(n));
         return n;
@@ -125,6 +130,7 @@ protected:
 
 private:
     static constexpr size_t kBytes = size_t(4) << 20;
+    static constexpr size_t kDirectBytes = size_t(64) << 10; ///< written without the copy
 
     bool flush()
     {
@@ -164,6 +170,7 @@ public:
     void clear() { mBytes.clear(); }
     const char* data() const { return mBytes.data(); }
     size_t size() const { return mBytes.size(); }
+    std::vector<char>& bytes() { return mBytes; } ///< to append to without the stream
 
 protected:
     int_type overflow(int_type c) override
@@ -181,6 +188,114 @@ private:
     std::vector<char> mBytes;
 };
 
+using Leaf = openvdb::FloatTree::LeafNodeType;
+using LeafMask = Leaf::NodeMaskType;
+
+/// Appends `n` bytes at `p` to `out`.
+void append(std::vector<char>& out, const void* p, size_t n)
+{
+    const size_t at = out.size();
+    out.resize(at + n);
+    std::memcpy(out.data() + at, p, n);
+}
+
+/// Appends the words of `mask` (NodeMask::save).
+void appendMask(std::vector<char>& out, const LeafMask& mask)
+{
+    LeafMask::Word words[LeafMask::WORD_COUNT];
+    for (openvdb::Index w = 0; w < LeafMask::WORD_COUNT; ++w) words[w] = mask.getWord<LeafMask::Word>(w);
+    append(out, words, sizeof words);
+}
+
+/// Appends `count` floats, as floats or as OpenVDB's half floats (io::HalfWriter).
+void appendValues(std::vector<char>& out, const float* values, size_t count, bool toHalf)
+{
+    if (!toHalf) {
+        append(out, values, count * sizeof(float));
+        return;
+    }
+    uint16_t bits[Leaf::SIZE];
+    for (size_t i = 0; i < count; ++i) bits[i] = openvdb::math::half(values[i]).bits();
+    append(out, bits, count * sizeof(uint16_t));
+}
+
+/// Appends what `leaf.writeBuffers(os, toHalf)` writes to a stream whose compression
+/// is the active mask alone (or none) and whose grid background is `background`: the
+/// value mask, then io::writeCompressedValues' bytes (its indicator byte from
+/// io::MaskCompress, up to two inactive values, the selection mask, the values kept).
+/// The same bytes without a stream call or an allocation per leaf: the active values
+/// are gathered a mask word at a time (vdb_write_test compares with io::File's bytes).
+void appendLeaf(std::vector<char>& out, const Leaf& leaf, float background, bool maskCompress, bool toHalf)
+{
+    using namespace openvdb::io;
+    const LeafMask& mask = leaf.getValueMask();
+    appendMask(out, mask);
+    const float* values = leaf.buffer().data();
+    if (!maskCompress) {
+        const int8_t metadata = NO_MASK_AND_ALL_VALS;
+        append(out, &metadata, 1);
+        appendValues(out, values, Leaf::SIZE, toHalf);
+        return;
+    }
+    const MaskCompress<float, LeafMask> compress(mask, LeafMask(), values, background);
+    const int8_t metadata = compress.metadata;
+    append(out, &metadata, 1);
+    if (metadata == NO_MASK_AND_ONE_INACTIVE_VAL || metadata == MASK_AND_ONE_INACTIVE_VAL ||
+        metadata == MASK_AND_TWO_INACTIVE_VALS) {
+        const int stored = metadata == MASK_AND_TWO_INACTIVE_VALS ? 2 : 1;
+        for (int i = 0; i < stored; ++i) {
+            const float v = toHalf ? float(truncateRealToHalf(compress.inactiveVal[i])) : compress.inactiveVal[i];
+            append(out, &v, sizeof v);
+        }
+    }
+    if (metadata == NO_MASK_AND_ALL_VALS) {
+        appendValues(out, values, Leaf::SIZE, toHalf);
+        return;
+    }
+    float active[Leaf::SIZE];
+    size_t count = 0;
+    for (openvdb::Index w = 0; w < LeafMask::WORD_COUNT; ++w)
+        for (LeafMask::Word word = mask.getWord<LeafMask::Word>(w); word; word &= word - 1)
+            active[count++] = values[w * 64 + openvdb::Index(__builtin_ctzll(word))];
+    if (metadata == MASK_AND_NO_INACTIVE_VALS || metadata == MASK_AND_ONE_INACTIVE_VAL ||
+        metadata == MASK_AND_TWO_INACTIVE_VALS) {
+        LeafMask selection; // which inactive voxels hold inactiveVal[1]
+        for (auto it = mask.beginOff(); it; ++it)
+            if (MaskCompress<float, LeafMask>::eq(values[it.pos()], compress.inactiveVal[1])) selection.setOn(it.pos());
+        appendMask(out, selection);
+    }
+    appendValues(out, active, count, toHalf);
+}
+
+/// The bounding box of `leaf`'s active voxels (empty when none), from its mask: voxel
+/// (x, y, z) of a leaf is bit y·8 + z of word x.
+openvdb::CoordBBox activeBox(const Leaf& leaf)
+{
+    const LeafMask& mask = leaf.getValueMask();
+    int xMin = 8, xMax = -1;
+    LeafMask::Word any = 0; // bit y·8 + z set where some x has (x, y, z) active
+    for (int x = 0; x < 8; ++x) {
+        const LeafMask::Word word = mask.getWord<LeafMask::Word>(openvdb::Index(x));
+        if (!word) continue;
+        xMin = std::min(xMin, x);
+        xMax = x;
+        any |= word;
+    }
+    if (!any) return {};
+    unsigned zs = 0; // bit z set where some (x, y) has z active
+    int yMin = 8, yMax = -1;
+    for (int y = 0; y < 8; ++y) {
+        const unsigned row = unsigned(any >> (8 * y)) & 0xffu;
+        if (!row) continue;
+        yMin = std::min(yMin, y);
+        yMax = y;
+        zs |= row;
+    }
+    const int zMin = __builtin_ctz(zs), zMax = 31 - __builtin_clz(zs);
+    const openvdb::Coord o = leaf.origin();
+    return {o.offsetBy(xMin, yMin, zMin), o.offsetBy(xMax, yMax, zMax)};
+}
+
 /// A float grid (sharing the tree, metadata and transform of another) whose leaf
 /// buffers are serialised in parallel (see the file comment). The archive calls
 /// writeBuffers through GridBase; everything else is FloatGrid's.
@@ -188,9 +303,48 @@ class ParallelWriteGrid final : public openvdb::FloatGrid {
 public:
     explicit ParallelWriteGrid(openvdb::FloatGrid& grid) : openvdb::FloatGrid(grid, openvdb::ShallowCopy()) {}
 
+    /// Shallow copies of our kind: io::Archive adds the file's statistics to a copy.
+    /// (Through FloatGrid&: Grid's copy constructor would copy the tree.)
+    openvdb::GridBase::Ptr copyGrid() override
+    {
+        return std::make_shared<ParallelWriteGrid>(static_cast<openvdb::FloatGrid&>(*this));
+    }
+    openvdb::GridBase::ConstPtr copyGrid() const override
+    {
+        return const_cast<ParallelWriteGrid&>(*this).copyGrid();
+    }
+    ParallelWriteGrid(const ParallelWriteGrid&) = delete;
+    ParallelWriteGrid& operator=(const ParallelWriteGrid&) = delete;
+
+    /// The archive's `file_bbox_min`/`file_bbox_max` (GridBase::addStatsMetadata):
+    /// Tree::evalActiveVoxelBoundingBox visits the active voxels of each leaf not yet
+    /// inside the box so far, one by one on one thread; the same box is the union of
+    /// each leaf's box, read from its mask words, in parallel, and of the active
+    /// tiles' boxes (min and max: the same for any split).
+    openvdb::CoordBBox evalActiveVoxelBoundingBox() const override
+    {
+        std::vector<const Leaf*> leaves;
+        leaves.reserve(tree().leafCount());
+        for (auto it = tree().cbeginLeaf(); it; ++it) leaves.push_back(it.getLeaf());
+        openvdb::CoordBBox box = tbb::parallel_reduce(
+            tbb::blocked_range<size_t>(0, leaves.size(), 256), openvdb::CoordBBox(),
+            [&](const tbb::blocked_range<size_t>& r, openvdb::CoordBBox b) {
+                for (size_t i = r.begin(); i != r.end(); ++i) b.expand(activeBox(*leaves[i]));
+                return b;
+            },
+            [](openvdb::CoordBBox a, const openvdb::CoordBBox& b) {
+                a.expand(b);
+                return a;
+            });
+        auto tile = tree().cbeginValueOn();
+        tile.setMaxDepth(tile.getLeafDepth() - 1); // tiles, not the leaves' voxels
+        for (openvdb::CoordBBox b; tile; ++tile)
+            if (tile.getBoundingBox(b)) box.expand(b);
+        return box;
+    }
+
     void writeBuffers(std::ostream& os) const override
     {
-        using Leaf = openvdb::FloatTree::LeafNodeType;
         if (hasMultiPassIO()) { // never for float trees; kept for completeness
             openvdb::FloatGrid::writeBuffers(os);
             return;
@@ -199,23 +353,57 @@ public:
         leaves.reserve(tree().leafCount());
         for (auto it = tree().cbeginLeaf(); it; ++it) leaves.push_back(it.getLeaf()); // writeBuffers' order
         const bool toHalf = saveFloatAsHalf();
+        // OpenVDB's per-stream I/O state (iword/pword), copied once: the chunks copy
+        // it from here while `os` is being written.
+        std::ostream state(nullptr);
+        state.copyfmt(os);
+        // Without Blosc or zip the leaves are serialised by appendLeaf, else by their
+        // own writeBuffers into a stream that carries that state.
+        const uint32_t compression = openvdb::io::getDataCompression(os);
+        const bool ours = !(compression & (openvdb::io::COMPRESS_BLOSC | openvdb::io::COMPRESS_ZIP));
+        const bool maskCompress = compression & openvdb::io::COMPRESS_ACTIVE_MASK;
+        const void* backgroundPtr = openvdb::io::getGridBackgroundValuePtr(os);
+        const float background = backgroundPtr ? *static_cast<const float*>(backgroundPtr) : 0.0f;
         const size_t chunks = (leaves.size() + kLeavesPerChunk - 1) / kLeavesPerChunk;
         const size_t perWave = std::min(chunks, size_t(4) * size_t(std::max(1, threadCount())));
-        std::vector<MemoryBuffer> buffers(perWave);
-        for (size_t first = 0; first < chunks; first += perWave) {
+        // Two sets of buffers: the wave being written to `os` on this thread and the
+        // next one being serialised by the other threads (the write is sequential,
+        // and the other cores waited while it ran).
+        std::vector<MemoryBuffer> buffers(2 * perWave);
+        const auto serialise = [&](size_t first, MemoryBuffer* set) {
             const size_t count = std::min(perWave, chunks - first);
             tbb::parallel_for(tbb::blocked_range<size_t>(0, count, 1), [&](const tbb::blocked_range<size_t>& r) {
                 for (size_t i = r.begin(); i != r.end(); ++i) {
-                    MemoryBuffer& buffer = buffers[i];
+                    MemoryBuffer& buffer = set[i];
                     buffer.clear();
-                    std::ostream chunk(&buffer);
-                    chunk.copyfmt(os); // OpenVDB's per-stream I/O state (iword/pword)
                     const size_t begin = (first + i) * kLeavesPerChunk;
                     const size_t end = std::min(leaves.size(), begin + kLeavesPerChunk);
+                    if (ours) {
+                        for (size_t l = begin; l != end; ++l)
+                            appendLeaf(buffer.bytes(), *leaves[l], background, maskCompress, toHalf);
+                        continue;
+                    }
+                    std::ostream chunk(&buffer);
+                    chunk.copyfmt(state);
                     for (size_t l = begin; l != end; ++l) leaves[l]->writeBuffers(chunk, toHalf);
                 }
             });
-            for (size_t i = 0; i < count; ++i) os.write(buffers[i].data(), std::streamsize(buffers[i].size()));
+        };
+        if (chunks == 0) return;
+        serialise(0, buffers.data());
+        tbb::task_group next;
+        try {
+            for (size_t first = 0, wave = 0; first < chunks; first += perWave, ++wave) {
+                MemoryBuffer* current = buffers.data() + (wave % 2) * perWave;
+                MemoryBuffer* following = buffers.data() + ((wave + 1) % 2) * perWave;
+                if (first + perWave < chunks) next.run([&, first, following] { serialise(first + perWave, following); });
+                const size_t count = std::min(perWave, chunks - first);
+                for (size_t i = 0; i < count; ++i) os.write(current[i].data(), std::streamsize(current[i].size()));
+                next.wait();
+            }
+        } catch (...) {
+            next.wait(); // the task refers to this frame's buffers
+            throw;
         }
     }
 
