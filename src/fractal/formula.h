@@ -28,6 +28,9 @@
 #include <cmath>
 
 #define HAMILTON_FORMULA_INLINE inline __attribute__((always_inline))
+/// The same for a lambda (after its parameter list): withFormula's callers pass one
+/// per formula, and GCC left the larger ones (z³) out of line, a call per sample.
+#define HAMILTON_FORMULA_INLINE_LAMBDA __attribute__((always_inline))
 
 namespace hamilton::fractal {
 
@@ -103,13 +106,25 @@ struct PowerFormula {
     }
 };
 
+namespace detail {
+/// fn(form) out of line: the polar formula's pow, atan2, sin and cos, inlined beside
+/// z² and z³ in a hot caller (the direct tracer's signedValue), made the classic's
+/// direct render 4.0 % slower than before formula.h; out of line, 1.9 % (farm-bench,
+/// same run). z³ inline: out of line it cost z³ renders 9 %.
+template <typename Fn, typename Form>
+[[gnu::noinline]] decltype(auto) callOutOfLine(Fn& fn, const Form& form)
+{
+    return fn(form);
+}
+} // namespace detail
+
 /// Calls fn with the formula of `f` (one of the structs above) and returns its result.
 template <typename Fn>
 HAMILTON_FORMULA_INLINE decltype(auto) withFormula(const FractalParams& f, Fn&& fn)
 {
     switch (f.formula) {
     case Formula::Z3: return fn(CubeFormula{});
-    case Formula::Zn: return fn(PowerFormula{f.power});
+    case Formula::Zn: return detail::callOutOfLine(fn, PowerFormula{f.power});
     case Formula::Z2: break;
     }
     return fn(SquareFormula{});

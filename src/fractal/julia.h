@@ -92,7 +92,8 @@ constexpr Quat<T> square(const Quat<T>& z)
 
 /// iterate() for a given formula (formula.h).
 template <typename Form>
-inline JuliaSample iterateWith(const Form& form, const Quatd& z0, const FractalParams& f, const OrbitTrap* trap)
+HAMILTON_FORMULA_INLINE JuliaSample iterateWith(const Form& form, const Quatd& z0, const FractalParams& f,
+                                                const OrbitTrap* trap)
 {
     Quatd z = z0;
     Quatd dz(1, 0, 0, 0);
@@ -127,9 +128,9 @@ inline JuliaSample iterateWith(const Form& form, const Quatd& z0, const FractalP
 /// Iterates z ← f(z) + c from z0 with the derivative, as documented above (f the
 /// scene's formula). With `trap`, also the orbit trap (the other results are the
 /// same either way).
-inline JuliaSample iterate(const Quatd& z0, const FractalParams& f, const OrbitTrap* trap = nullptr)
+HAMILTON_FORMULA_INLINE JuliaSample iterate(const Quatd& z0, const FractalParams& f, const OrbitTrap* trap = nullptr)
 {
-    return withFormula(f, [&](const auto& form) { return iterateWith(form, z0, f, trap); });
+    return withFormula(f, [&](const auto& form) HAMILTON_FORMULA_INLINE_LAMBDA { return iterateWith(form, z0, f, trap); });
 }
 
 /// The linearised distance to the boundary of K_N = {p : |z_k| ≤ R, k ≤ N}:
@@ -162,7 +163,7 @@ inline double signedDistance(const JuliaSample& s, double bailout)
 /// In the returned sample, `distance` is s, `escaped`/`iterations` refer to the
 /// first step with |z| > R, and the smooth count is taken at that step.
 template <typename Form>
-inline JuliaSample iterateEscapeWith(const Form& form, const Quatd& z0, const FractalParams& f,
+HAMILTON_FORMULA_INLINE JuliaSample iterateEscapeWith(const Form& form, const Quatd& z0, const FractalParams& f,
                                      const OrbitTrap* trap)
 {
     constexpr double freeze = 1e6; // kEscapeFreezeRadius
@@ -199,7 +200,7 @@ inline JuliaSample iterateEscapeWith(const Form& form, const Quatd& z0, const Fr
 /// iterateEscapeWith for the scene's formula.
 inline JuliaSample iterateEscape(const Quatd& z0, const FractalParams& f, const OrbitTrap* trap = nullptr)
 {
-    return withFormula(f, [&](const auto& form) { return iterateEscapeWith(form, z0, f, trap); });
+    return withFormula(f, [&](const auto& form) HAMILTON_FORMULA_INLINE_LAMBDA { return iterateEscapeWith(form, z0, f, trap); });
 }
 
 /// The escape-mode value s(p) of a volume point (world units); see iterateEscape.
@@ -209,7 +210,7 @@ inline double escapeDistance(const FractalParams& f, const Vec3d& p)
 }
 
 /// The Julia sample of a volume point (world units) under the scene's slice.
-inline JuliaSample sample(const FractalParams& f, const Vec3d& p, const OrbitTrap* trap = nullptr)
+HAMILTON_FORMULA_INLINE JuliaSample sample(const FractalParams& f, const Vec3d& p, const OrbitTrap* trap = nullptr)
 {
     return iterate(slicePoint(f, p), f, trap);
 }
