@@ -79,7 +79,9 @@ struct LaneVec {
     {
         for (int i = 0; i < N; ++i) v[i] = s;
     }
-    inline __attribute__((always_inline)) explicit LaneVec(Raw r) : v(r) {}
+    // By reference: a vector argument by value would change the ABI of a function
+    // compiled without AVX (clang's -Wpsabi), though every use is inlined.
+    inline __attribute__((always_inline)) explicit LaneVec(const Raw& r) : v(r) {}
 };
 template <int N>
 inline __attribute__((always_inline)) LaneVec<N> operator+(const LaneVec<N>& a, const LaneVec<N>& b)
