@@ -29,24 +29,13 @@ inline float random01(int seed, std::uint64_t pixel, int sample, int index)
     return float(h >> 40) * (1.0f / 16777216.0f); // 24 bits: exactly representable
 }
 
-/// The 64 bits that scramble a pixel's sample pattern (two 32-bit seeds, sobolPoint):
-/// a hash of (seed, pixel) apart from every random01 value.
+/// The 64 bits that scramble a pixel's sample pattern (two 32-bit seeds,
+/// pixelSamplePoint): a hash of (seed, pixel) apart from every random01 value.
 inline std::uint64_t pixelScramble(int seed, std::uint64_t pixel)
 {
     return mix64(mix64(std::uint64_t(std::uint32_t(seed)) * 0x9e3779b97f4a7c15ull + pixel) ^ 0x50b01u);
 }
 
-/// Sample i of a pixel's progressive 2D pattern: the Sobol' (0, 2)-sequence in base 2
-/// (dimension 0 the van der Corput radical inverse, dimension 1 Sobol's second, whose
-/// generator matrix is Pascal's triangle mod 2), each dimension Owen-scrambled by the
-/// hash-based nested uniform scramble of Burley (2020, "Practical hash-based Owen
-/// scrambling"; the permutation of Laine and Karras 2011) seeded per pixel. Owen
-/// scrambling keeps the sequence's nets: every run of 2^m samples from the start is
-/// stratified in all 2^m elementary intervals of the pixel (2^m columns, 2^m rows and
-/// every shape between), which is what an adaptive round that doubles a pixel's
-/// samples needs, while the scrambles decorrelate neighbouring pixels. An edge's
-/// coverage error then falls about as N^−3/4 instead of the N^−1/2 of independent
-/// rounds. seedX, seedY: the pixel's two scramble seeds. Returns [0, 1)² in 24 bits.
 namespace detail {
 inline std::uint32_t reverseBits(std::uint32_t x)
 {
@@ -78,26 +67,28 @@ inline std::uint32_t sobolSecond(std::uint32_t i)
 }
 } // namespace detail
 
-inline void sobolPoint(std::uint32_t i, std::uint32_t seedX, std::uint32_t seedY, float* u, float* v)
-{
-    const std::uint32_t x = detail::owenScramble(detail::reverseBits(i), seedX);
-    const std::uint32_t y = detail::owenScramble(detail::sobolSecond(i), seedY);
-    *u = float(x >> 8) * (1.0f / 16777216.0f); // 24 bits: exactly representable, below 1
-    *v = float(y >> 8) * (1.0f / 16777216.0f);
-}
-
-/// Sample k of a pixel in [0, 1)²: its Sobol' point k (sobolPoint, scrambled by the
-/// two halves of `scramble`) shifted on the torus so that sample 0 is the pixel centre
-/// (½, ½). A shift keeps every 2^m run stratified (each box of the shifted grid holds
-/// one point) and one sample stays the centre's: a jittered single sample measured
-/// 8.25 against the centre's 6.06 (display RMS, 1/255, classic at 640×360, hard light).
+/// Sample k of a pixel in [0, 1)², 24 bits each: point k of the Sobol' (0, 2)-sequence
+/// in base 2 (dimension 0 the van der Corput radical inverse, dimension 1 Sobol's
+/// second, whose generator matrix is Pascal's triangle mod 2), each dimension
+/// Owen-scrambled by the hash-based nested uniform scramble of Burley (2020,
+/// "Practical hash-based Owen scrambling"; the permutation of Laine and Karras 2011)
+/// seeded by the two halves of `scramble` (pixelScramble), then XORed with the
+/// scrambled point 0 and ½ so that sample 0 is the pixel centre (½, ½). Owen
+/// scrambling keeps the sequence's nets and so does an XOR (a digital shift, itself a
+/// scramble): every run of 2^m samples from the start is stratified in all 2^m
+/// elementary intervals of the pixel (2^m columns, 2^m rows and every shape between),
+/// which is what an adaptive round that doubles a pixel's samples needs, while the
+/// scrambles decorrelate neighbouring pixels. An edge's coverage error then falls
+/// about as N^−3/4 instead of the N^−1/2 of independent rounds. One sample stays the
+/// centre's: a jittered single sample measured 8.25 against the centre's 6.06
+/// (display RMS, 1/255, classic at 640×360, hard light).
 inline void pixelSamplePoint(std::uint64_t scramble, std::uint32_t k, float* u, float* v)
 {
     const std::uint32_t sx = std::uint32_t(scramble), sy = std::uint32_t(scramble >> 32);
     const std::uint32_t x0 = detail::owenScramble(0, sx), y0 = detail::owenScramble(0, sy);
     const std::uint32_t x = detail::owenScramble(detail::reverseBits(k), sx) ^ x0 ^ 0x80000000u;
     const std::uint32_t y = detail::owenScramble(detail::sobolSecond(k), sy) ^ y0 ^ 0x80000000u;
-    *u = float(x >> 8) * (1.0f / 16777216.0f);
+    *u = float(x >> 8) * (1.0f / 16777216.0f); // 24 bits: exactly representable, below 1
     *v = float(y >> 8) * (1.0f / 16777216.0f);
 }
 
