@@ -83,13 +83,6 @@ inline Quatd slicePoint(const FractalParams& f, const Vec3d& p)
     return slicePoint(p, f.slice, f.sliceLeft, f.sliceRight);
 }
 
-/// z² for a quaternion z = (w, v): (w² − |v|², 2 w v), the z2 formula's square.
-template <typename T>
-constexpr Quat<T> square(const Quat<T>& z)
-{
-    return SquareFormula::square(z);
-}
-
 /// iterate() for a given formula (formula.h).
 template <typename Form>
 HAMILTON_FORMULA_INLINE JuliaSample iterateWith(const Form& form, const Quatd& z0, const FractalParams& f,

@@ -205,7 +205,8 @@ bool hasAvx512()
 
 DirectTracer::DirectTracer(const FractalParams& fractal, const VolumeParams& volume, int maxLanes)
     : mFractal(fractal), mVoxelSize(volume.voxelSize), mEpsilon(fractal.epsilonFor(volume.voxelSize)),
-      mLogBailout(std::log(fractal.bailout)), mBoundsMin(volume.boundsMin), mBoundsMax(volume.boundsMax)
+      mLogBailout(std::log(fractal.bailout)), mLogDegree(std::log(fractal::formulaDegree(fractal))),
+      mBoundsMin(volume.boundsMin), mBoundsMax(volume.boundsMax)
 {
     if (!(mVoxelSize > 0) || !std::isfinite(mVoxelSize))
         throw ValueError("render: direct mode needs a positive voxel size, got " +
@@ -337,7 +338,6 @@ void DirectTracer::signedValues(const Vec3d* p, int count, double* s, double* sm
     bool escaped[8];
     double zz[8], dd[8];
     orbits(p, count, mFractal.bailout * mFractal.bailout, steps, escaped, zz, dd);
-    const double logDegree = std::log(fractal::formulaDegree(mFractal));
     for (int i = 0; i < count; ++i) {
         // fractal::iterate's epilogue and signedValue, expression for expression
         // (ln|z| once: the same call on the same value; ln R from the constructor,
@@ -351,7 +351,7 @@ void DirectTracer::signedValues(const Vec3d* p, int count, double* s, double* sm
         }
         s[i] = std::max(distance, 0.0) - mEpsilon;
         if (smooth && ((smoothMask >> i) & 1u))
-            smooth[i] = escaped[i] ? double(steps[i]) + 1.0 - std::log(logZ / mLogBailout) / logDegree
+            smooth[i] = escaped[i] ? double(steps[i]) + 1.0 - std::log(logZ / mLogBailout) / mLogDegree
                                    : double(mFractal.maxIterations) + 1.0;
     }
 }

@@ -113,9 +113,10 @@ private:
     double mRadius;
     double mStepFactor; ///< κ or κ_e
     bool mEscape;       ///< SurfaceMode::Escape
-    bool mBatch;        ///< refine on the AVX2 orbit kernel (z², distance mode, AVX2 CPU)
+    bool mBatch;        ///< refine on the SIMD orbit kernel (a kSimd formula, distance mode, AVX2 CPU)
     int mLanes;         ///< orbits per batch: 8 with AVX-512F, else 4
     double mLogBailout; ///< ln R, as the smooth count's std::log(bailout)
+    double mLogDegree;  ///< ln k, as the smooth count's std::log(form.degree())
     Vec3d mBoundsMin, mBoundsMax;
 };
 

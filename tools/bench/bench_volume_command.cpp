@@ -25,6 +25,7 @@
 // 29's target: ≤ 0.5 at 1024³). The load average is printed with the figures: on a
 // shared machine compare only figures from the same run.
 
+#include "fractal/formula.h"
 #include "fractal/julia.h"
 #include "fractal/volume.h"
 #include "util/process.h"
@@ -95,8 +96,7 @@ float floatSample(const Quatf& c, float w, float bailout, int maxIterations, flo
     int n = 0;
     bool escaped = false;
     for (; n < maxIterations; ++n) {
-        dq = (q + q) * dq;
-        q = fractal::square(q) + c;
+        fractal::SquareFormula{}.step(q, dq, c); // formula.h's z² + c, in float
         if (normSquared(q) > bailout2) {
             escaped = true;
             ++n;
