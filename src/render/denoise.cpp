@@ -190,19 +190,16 @@ void filterPass(const Guides& g, int width, int height, int step, const LayerVie
             const float *vIn = in.v[t] + row, *varIn = in.var[t] + row;
             float *vOut = out.v[t].data() + row, *varOut = out.var[t].data() + row;
             const float *sum = s.sum[t].data(), *weight = s.weight[t].data(), *var = s.var[t].data();
-            for (int x = 0; x < lo; ++x) {
-                vOut[x] = vIn[x];
-                varOut[x] = varIn[x];
-            }
+            // Outside the span the values stay.
+            std::copy(vIn, vIn + lo, vOut);
+            std::copy(varIn, varIn + lo, varOut);
+            std::copy(vIn + hi, vIn + width, vOut + hi);
+            std::copy(varIn + hi, varIn + width, varOut + hi);
             for (int x = lo; x < hi; ++x) {
                 const bool filtered = valid[x] > 0 && weight[x] > 0;
                 const float inv = filtered ? 1.0f / weight[x] : 0.0f;
                 vOut[x] = filtered ? sum[x] * inv : vIn[x];
                 varOut[x] = filtered ? var[x] * inv * inv : varIn[x];
-            }
-            for (int x = hi; x < width; ++x) {
-                vOut[x] = vIn[x];
-                varOut[x] = varIn[x];
             }
         }
     });
