@@ -296,6 +296,15 @@ openvdb::CoordBBox activeBox(const Leaf& leaf)
     return {o.offsetBy(xMin, yMin, zMin), o.offsetBy(xMax, yMax, zMax)};
 }
 
+/// The leaves of `tree` in its own order (the order writeBuffers writes them in).
+std::vector<const Leaf*> leavesOf(const openvdb::FloatTree& tree)
+{
+    std::vector<const Leaf*> leaves;
+    leaves.reserve(tree.leafCount());
+    for (auto it = tree.cbeginLeaf(); it; ++it) leaves.push_back(it.getLeaf());
+    return leaves;
+}
+
 /// A float grid (sharing the tree, metadata and transform of another) whose leaf
 /// buffers are serialised in parallel (see the file comment). The archive calls
 /// writeBuffers through GridBase; everything else is FloatGrid's.
@@ -323,9 +332,7 @@ public:
     /// tiles' boxes (min and max: the same for any split).
     openvdb::CoordBBox evalActiveVoxelBoundingBox() const override
     {
-        std::vector<const Leaf*> leaves;
-        leaves.reserve(tree().leafCount());
-        for (auto it = tree().cbeginLeaf(); it; ++it) leaves.push_back(it.getLeaf());
+        const std::vector<const Leaf*> leaves = leavesOf(tree());
         openvdb::CoordBBox box = tbb::parallel_reduce(
             tbb::blocked_range<size_t>(0, leaves.size(), 256), openvdb::CoordBBox(),
             [&](const tbb::blocked_range<size_t>& r, openvdb::CoordBBox b) {
@@ -349,9 +356,7 @@ public:
             openvdb::FloatGrid::writeBuffers(os);
             return;
         }
-        std::vector<const Leaf*> leaves;
-        leaves.reserve(tree().leafCount());
-        for (auto it = tree().cbeginLeaf(); it; ++it) leaves.push_back(it.getLeaf()); // writeBuffers' order
+        const std::vector<const Leaf*> leaves = leavesOf(tree()); // writeBuffers' order
         const bool toHalf = saveFloatAsHalf();
         // OpenVDB's per-stream I/O state (iword/pword), copied once: the chunks copy
         // it from here while `os` is being written.
