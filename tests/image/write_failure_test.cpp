@@ -7,6 +7,8 @@
 #include "image/image_io.h"
 #include "util/error.h"
 
+#include "../util/scratch_files.h"
+
 #include <gtest/gtest.h>
 
 #include <csignal>
@@ -23,14 +25,7 @@ using namespace hamilton::image;
 namespace {
 
 namespace fs = std::filesystem;
-
-fs::path scratch(const char* name)
-{
-    fs::path dir = fs::path(HAMILTON_BINARY_DIR) / "tests" / "scratch" / name;
-    fs::remove_all(dir);
-    fs::create_directories(dir);
-    return dir;
-}
+using hamilton::testing::emptyScratch;
 
 /// Files larger than `bytes` cannot be written while it lives (SIGXFSZ ignored).
 class FileSizeLimit {
@@ -85,7 +80,7 @@ std::size_t entries(const fs::path& dir)
 
 TEST(WriteFailure, EveryDisplayFormatReportsTheSystemsWordsAndLeavesNothing)
 {
-    const fs::path dir = scratch("write_failure_beauty");
+    const fs::path dir = emptyScratch("write_failure_beauty");
     constexpr int w = 256, h = 256;
     const std::vector<float> r = noise(w * h), g = noise(w * h + 7), b = noise(w * h + 13);
     const std::vector<float> a(std::size_t(w) * h, 1.0f);
@@ -105,7 +100,7 @@ TEST(WriteFailure, EveryDisplayFormatReportsTheSystemsWordsAndLeavesNothing)
 
 TEST(WriteFailure, DiffImagesReportTheSystemsWordsAndLeaveNothing)
 {
-    const fs::path dir = scratch("write_failure_image");
+    const fs::path dir = emptyScratch("write_failure_image");
     FloatImage image(256, 256, {"R", "G", "B"});
     image.pixels = noise(image.pixels.size());
     const FileSizeLimit limit(16 * 1024);

@@ -1,6 +1,8 @@
 #include "util/atomic_file.h"
 #include "util/error.h"
 
+#include "scratch_files.h"
+
 #include <gtest/gtest.h>
 
 #include <filesystem>
@@ -17,25 +19,12 @@ namespace hamilton {
 namespace {
 
 namespace fs = std::filesystem;
-
-fs::path scratch(const char* name)
-{
-    fs::path dir = fs::path(HAMILTON_BINARY_DIR) / "tests" / "scratch" / name;
-    fs::remove_all(dir);
-    return dir;
-}
-
-std::string readAll(const fs::path& path)
-{
-    std::ifstream in(path, std::ios::binary);
-    std::ostringstream text;
-    text << in.rdbuf();
-    return text.str();
-}
+using testing::readAll;
+using testing::scratchPath;
 
 TEST(AtomicOutput, CommitRenamesAndCreatesTheDirectory)
 {
-    const fs::path dir = scratch("atomic_commit");
+    const fs::path dir = scratchPath("atomic_commit");
     const fs::path target = dir / "sub" / "frame.0001.exr";
     std::string tmp;
     {
@@ -57,7 +46,7 @@ TEST(AtomicOutput, CommitRenamesAndCreatesTheDirectory)
 
 TEST(AtomicOutput, AbandonedOutputLeavesTheOldFileAndNoTemporary)
 {
-    const fs::path dir = scratch("atomic_abandon");
+    const fs::path dir = scratchPath("atomic_abandon");
     const fs::path target = dir / "frame.exr";
     fs::create_directories(dir);
     const std::string old = std::string("\x76\x2f\x31\x01", 4) + "old";  // an EXR's magic
@@ -74,7 +63,7 @@ TEST(AtomicOutput, AbandonedOutputLeavesTheOldFileAndNoTemporary)
 
 TEST(AtomicOutput, RemoveAllTemporariesUnlinksLiveFiles)
 {
-    const fs::path dir = scratch("atomic_signal");
+    const fs::path dir = scratchPath("atomic_signal");
     AtomicOutput out((dir / "a.vdb").string(), OutputKind::Volume);
     std::ofstream(out.temporaryPath()) << "partial";
     ASSERT_TRUE(fs::exists(out.temporaryPath()));
@@ -87,7 +76,7 @@ TEST(AtomicOutput, TemporariesAreNamedForTheirHostNamespaceAndProcess)
     // Two outputs of one target never share a temporary, and the name says whose
     // it is: the host, the boot, the PID namespace and the process (a second
     // namespace on the same machine has the same PIDs, so the PID alone collided).
-    const fs::path dir = scratch("atomic_names");
+    const fs::path dir = scratchPath("atomic_names");
     const std::string target = (dir / "f.0001.exr").string();
     AtomicOutput a(target, OutputKind::Image), b(target, OutputKind::Image);
     EXPECT_NE(a.temporaryPath(), b.temporaryPath());
@@ -109,7 +98,7 @@ TEST(AtomicOutput, TemporariesAreNamedForTheirHostNamespaceAndProcess)
 
 TEST(AtomicOutput, CleanUpRemovesOnlyProvablyStaleTemporaries)
 {
-    const fs::path dir = scratch("atomic_stale");
+    const fs::path dir = scratchPath("atomic_stale");
     fs::create_directories(dir);
     const std::string target = (dir / "f.0001.exr").string();
     const pid_t dead = ::fork();
@@ -140,7 +129,7 @@ TEST(AtomicOutput, AValidNameOfManyBytesGetsATemporaryWithinNameMax)
 {
     // A 244-byte name is valid (NAME_MAX is 255), but ".NAME.tmp-OWNER-RANDOM.exr"
     // passed 255 and every write failed with "File name too long".
-    const fs::path dir = scratch("atomic_long");
+    const fs::path dir = scratchPath("atomic_long");
     const std::string stem(240, 'n');
     const fs::path target = dir / (stem + ".exr");
     {
@@ -181,7 +170,7 @@ TEST(TemporaryStem, IsTheStemUnlessATemporaryCouldPassNameMax)
 
 TEST(AtomicOutput, CleanUpFindsTheStaleTemporaryOfALongName)
 {
-    const fs::path dir = scratch("atomic_stale_long");
+    const fs::path dir = scratchPath("atomic_stale_long");
     fs::create_directories(dir);
     const std::string target = (dir / (std::string(240, 'n') + ".exr")).string();
     const pid_t dead = ::fork();
@@ -197,7 +186,7 @@ TEST(AtomicOutput, CleanUpFindsTheStaleTemporaryOfALongName)
 
 TEST(AtomicOutput, AFailureNamesTheFileAskedForNotTheTemporary)
 {
-    const fs::path dir = scratch("atomic_fail_name");
+    const fs::path dir = scratchPath("atomic_fail_name");
     const std::string target = (dir / "movie.mp4").string();
     AtomicOutput out(target, OutputKind::Movie);
     try {
@@ -210,7 +199,7 @@ TEST(AtomicOutput, AFailureNamesTheFileAskedForNotTheTemporary)
 
 TEST(AtomicOutput, MessagesShowControlCharactersInTheNameEscaped)
 {
-    const fs::path dir = scratch("atomic_control");
+    const fs::path dir = scratchPath("atomic_control");
     fs::create_directories(dir / "a\nb.exr");  // a directory: cannot be an output
     try {
         checkOutputPath((dir / "a\nb.exr").string());
@@ -224,7 +213,7 @@ TEST(AtomicOutput, MessagesShowControlCharactersInTheNameEscaped)
 
 TEST(WriteTextFile, WritesTheTextWithTheModeLessTheUmask)
 {
-    const fs::path dir = scratch("text_file");
+    const fs::path dir = scratchPath("text_file");
     const mode_t previous = ::umask(022);
     writeTextFile((dir / "report.json").string(), "{}\n", OutputKind::Json);
     writeTextFile((dir / "job.sh").string(), "#!/bin/bash\n", OutputKind::Script, 0755);
@@ -242,7 +231,7 @@ TEST(WriteTextFile, WritesTheTextWithTheModeLessTheUmask)
 
 TEST(WriteTextFile, AFailedRenameLeavesNoTemporary)
 {
-    const fs::path dir = scratch("text_file_fail");
+    const fs::path dir = scratchPath("text_file_fail");
     fs::create_directories(dir / "taken" / "child");  // a non-empty directory cannot be replaced
     EXPECT_THROW(writeTextFile((dir / "taken").string(), "text", OutputKind::Script), IoError);
     EXPECT_EQ(std::distance(fs::directory_iterator(dir), fs::directory_iterator()), 1);  // only "taken"

@@ -4,6 +4,8 @@
 #include "util/error.h"
 #include "util/output_kind.h"
 
+#include "scratch_files.h"
+
 #include <gtest/gtest.h>
 
 #include <filesystem>
@@ -14,24 +16,10 @@ namespace hamilton {
 namespace {
 
 namespace fs = std::filesystem;
-
-fs::path scratch(const char* name)
-{
-    fs::path dir = fs::path(HAMILTON_BINARY_DIR) / "tests" / "scratch" / name;
-    fs::remove_all(dir);
-    fs::create_directories(dir);
-    return dir;
-}
+using testing::emptyScratch;
+using testing::readAll;
 
 void put(const fs::path& path, const std::string& bytes) { std::ofstream(path, std::ios::binary) << bytes; }
-
-std::string readAll(const fs::path& path)
-{
-    std::ifstream in(path, std::ios::binary);
-    std::ostringstream text;
-    text << in.rdbuf();
-    return text.str();
-}
 
 std::string refusal(const std::string& path, OutputKind kind)
 {
@@ -51,7 +39,7 @@ std::string found(const std::string& bytes)
 
 TEST(OutputKind, TheNameMustEndInTheKindsExtension)
 {
-    const fs::path dir = scratch("kind_extension");
+    const fs::path dir = emptyScratch("kind_extension");
     const std::string txt = (dir / "important.txt").string();
     EXPECT_EQ(refusal(txt, OutputKind::Volume),
               "cannot write '" + txt + "': an OpenVDB volume is written here, so the name must end in .vdb; got '.txt'");
@@ -72,7 +60,7 @@ TEST(OutputKind, TheNameMustEndInTheKindsExtension)
 
 TEST(OutputKind, AFileOfAnotherKindIsNeverReplaced)
 {
-    const fs::path dir = scratch("kind_foreign");
+    const fs::path dir = emptyScratch("kind_foreign");
     const fs::path passwd = dir / "passwd.vdb";
     put(passwd, "root:x:0:0:root:/root:/bin/bash\n");
     EXPECT_EQ(refusal(passwd.string(), OutputKind::Volume),
@@ -98,7 +86,7 @@ TEST(OutputKind, AFileOfAnotherKindIsNeverReplaced)
 
 TEST(OutputKind, AnEmptyFileOrOneOfTheKindIsReplaced)
 {
-    const fs::path dir = scratch("kind_same");
+    const fs::path dir = emptyScratch("kind_same");
     put(dir / "empty.vdb", "");
     EXPECT_EQ(refusal((dir / "empty.vdb").string(), OutputKind::Volume), "");
     const std::pair<const char*, std::string> ours[] = {
@@ -140,7 +128,7 @@ TEST(OutputKind, AnEmptyFileOrOneOfTheKindIsReplaced)
 
 TEST(OutputKind, CommitRefusesAFileOfAnotherKindThatAppearedMeanwhile)
 {
-    const fs::path dir = scratch("kind_commit");
+    const fs::path dir = emptyScratch("kind_commit");
     const fs::path target = dir / "v.vdb";
     std::string temporary;
     {
