@@ -20,20 +20,6 @@
 
 namespace hamilton::image {
 
-namespace {
-
-/// A folder removed with everything in it when the scope ends.
-struct TemporaryFolder {
-    std::filesystem::path path;
-    ~TemporaryFolder()
-    {
-        std::error_code ec;
-        if (!path.empty()) std::filesystem::remove_all(path, ec);
-    }
-};
-
-} // namespace
-
 std::string findFfmpeg()
 {
     const char* env = std::getenv("PATH");
@@ -70,16 +56,14 @@ void writeMovie(const std::map<int, std::string>& frames, const std::string& pat
                        first.height, "ask for a smaller --width");
 
     AtomicOutput out(path, OutputKind::Movie);
-    TemporaryFolder pictures;
-    pictures.path = std::filesystem::path(out.temporaryPath()).replace_extension(".frames");
-    createDirectories(pictures.path.string());
+    const TemporaryFolder pictures(std::filesystem::path(out.temporaryPath()).replace_extension(".frames").string());
     int k = 0;
     for (const auto& entry : frames) {
         checkInterrupt(interrupter);
         char name[32];
         std::snprintf(name, sizeof name, "%06d.png", k++);
         const FloatImage display = displayFrame(entry.second, w, h);
-        const std::string picture = (pictures.path / name).string();
+        const std::string picture = (std::filesystem::path(pictures.path()) / name).string();
         try {
             writeImage(display, picture);
         } catch (const IoError& e) {
@@ -93,7 +77,7 @@ void writeMovie(const std::map<int, std::string>& frames, const std::string& pat
     char rate[32];
     std::snprintf(rate, sizeof rate, "%.6g", fps);
     const std::vector<std::string> command = {ffmpeg, "-hide_banner", "-loglevel", "error", "-nostdin", "-y", "-framerate",
-                                        rate, "-i", (pictures.path / "%06d.png").string(), "-c:v", "libx264", "-crf", std::to_string(crf),
+                                        rate, "-i", (std::filesystem::path(pictures.path()) / "%06d.png").string(), "-c:v", "libx264", "-crf", std::to_string(crf),
                                         "-pix_fmt", "yuv420p", "-vf", "pad=ceil(iw/2)*2:ceil(ih/2)*2", "-r", rate,
                                         "-movflags", "+faststart", out.temporaryPath()};
     const ProgramResult r = interrupter ? runStoppableProgram(command, *interrupter) : runProgram(command);

@@ -18,6 +18,8 @@
 #include <fstream>
 #include <mutex>
 #include <random>
+#include <sys/syscall.h>
+#include <utility>
 #include <unistd.h>
 
 namespace hamilton {
@@ -43,6 +45,33 @@ void unregisterLive(const char* path)
         const char* expected = path;
         if (slot.compare_exchange_strong(expected, nullptr)) return;
     }
+}
+
+/// The same for TemporaryFolder's folders (one file level, which is what they hold).
+constexpr int kMaxLiveFolders = 8;
+std::atomic<const char*> gLiveFolders[kMaxLiveFolders];
+
+/// Removes the files in `path` and then the folder, with async-signal-safe calls
+/// only: no opendir (it allocates), the raw getdents64 into a static buffer.
+void removeFolderInHandler(const char* path)
+{
+    const int fd = ::open(path, O_RDONLY | O_DIRECTORY | O_CLOEXEC);
+    if (fd < 0) return;
+    alignas(8) static char buffer[4096];
+    for (;;) {
+        const long n = ::syscall(SYS_getdents64, fd, buffer, sizeof buffer);
+        if (n <= 0) break;
+        for (long at = 0; at < n;) {
+            // struct linux_dirent64: ino (8), off (8), reclen (2), type (1), name.
+            unsigned short reclen;
+            std::memcpy(&reclen, buffer + at + 16, sizeof reclen);
+            const char* name = buffer + at + 19;
+            if (std::strcmp(name, ".") != 0 && std::strcmp(name, "..") != 0) ::unlinkat(fd, name, 0);
+            at += reclen;
+        }
+    }
+    ::close(fd);
+    ::rmdir(path);
 }
 
 std::atomic<unsigned> gCounter{0};
@@ -269,11 +298,34 @@ void writeTextFile(const std::string& path, const std::string& text, OutputKind 
     out.commit();
 }
 
+TemporaryFolder::TemporaryFolder(std::string path) : mPath(std::move(path))
+{
+    createDirectories(mPath);
+    for (auto& slot : gLiveFolders) {
+        const char* expected = nullptr;
+        if (slot.compare_exchange_strong(expected, mPath.c_str())) return;
+    }
+}
+
+TemporaryFolder::~TemporaryFolder()
+{
+    for (auto& slot : gLiveFolders) {
+        const char* expected = mPath.c_str();
+        if (slot.compare_exchange_strong(expected, nullptr)) break;
+    }
+    std::error_code ec;
+    std::filesystem::remove_all(mPath, ec);
+}
+
 void removeAllTemporaries()
 {
     for (auto& slot : gLive) {
         const char* path = slot.load();
         if (path) ::unlink(path);
+    }
+    for (auto& slot : gLiveFolders) {
+        const char* path = slot.load();
+        if (path) removeFolderInHandler(path);
     }
 }
 

@@ -88,8 +88,24 @@ std::string temporaryOwner(long pid = -1);
 /// a name of another form are left alone. Returns how many were removed.
 int removeStaleTemporaries(const std::string& path);
 
-/// Removes every temporary file still registered (for SIGINT/SIGTERM handlers;
-/// async-signal-safe: unlink only).
+/// A folder of temporary files (a movie's pictures), created by the constructor and
+/// removed with everything in it by the destructor. Registered, as AtomicOutput's
+/// temporaries are, so that removeAllTemporaries (a second signal) removes it too.
+class TemporaryFolder {
+public:
+    /// Creates `path` (and its parents); throws IoError when it cannot.
+    explicit TemporaryFolder(std::string path);
+    ~TemporaryFolder();
+    TemporaryFolder(const TemporaryFolder&) = delete;
+    TemporaryFolder& operator=(const TemporaryFolder&) = delete;
+    const std::string& path() const { return mPath; }
+
+private:
+    std::string mPath;
+};
+
+/// Removes every temporary file and folder still registered (for SIGINT/SIGTERM
+/// handlers; async-signal-safe: open, getdents64, unlinkat, rmdir and unlink only).
 void removeAllTemporaries();
 
 /// Throws IoError when `path` cannot be an output file: it is a directory, or

@@ -78,4 +78,36 @@ signal_case INT 1 "SIGINT while an ffmpeg that ignores SIGTERM runs"
 # gives it as bash's $'...' (nothing raw reaches the terminal).
 signal_case INT 0 "SIGINT, a movie name with a newline" $'out/m\n.mp4' 'out/m\x0a.mp4' "\$'out/m\\x0a.mp4'"
 
+# A second SIGINT while the first waits for an ffmpeg that ignores SIGTERM (2 s of
+# grace): the handler leaves at once, and still removes the movie's temporary and its
+# PNG folder (before: the `.frames` folder and its pictures were left behind).
+rm -rf out ffmpeg.pid
+FAKE_FFMPEG_PID=$PWD/ffmpeg.pid FAKE_FFMPEG_IGNORES_TERM=1 PATH="$PWD/fake:$PATH" \
+  "$bin" preview seq/f.####.png --movie out/m.mp4 > /dev/null 2> err.txt &
+pid=$!
+for ((i = 0; i < 600; ++i)); do
+  [ -e ffmpeg.pid ] && break
+  kill -0 "$pid" 2> /dev/null || break
+  sleep 0.1
+done
+if [ -e ffmpeg.pid ]; then
+  child=$(cat ffmpeg.pid)
+  kill -INT "$pid"
+  sleep 0.5
+  kill -INT "$pid"
+  wait_exit "$pid"; rc=$?
+  expect_eq "$rc" 130 "second SIGINT: exit code ($(cat err.txt))"
+  grep -q "^hamilton: interrupted again; stopped at once$" err.txt || fail "second SIGINT: message: $(cat err.txt)"
+  # Killed with the command, it is reaped by init a moment later (a zombie answers kill -0).
+  for ((i = 0; i < 50; ++i)); do kill -0 "$child" 2> /dev/null || break; sleep 0.1; done
+  if kill -0 "$child" 2> /dev/null; then
+    fail "second SIGINT: ffmpeg (pid $child) outlived the command"
+    kill -KILL "$child"
+  fi
+  expect_eq "$(find out -mindepth 1)" "" "second SIGINT: what is left in out/"
+else
+  kill -KILL "$pid" 2> /dev/null; wait "$pid"
+  fail "second SIGINT: ffmpeg never started: $(cat err.txt)"
+fi
+
 cli_end preview_signals_test
