@@ -15,6 +15,8 @@ namespace hamilton {
 
 enum class Formula { Z2, Z3, Zn };       ///< z ← z² + c, z ← z³ + c or z ← z^n + c (fractal/formula.h)
 enum class SurfaceMode { Distance, Escape }; ///< ε-offset surface or ∂K_N
+/// fractal.convention: what max_iterations and bailout mean (core/convention.h).
+enum class Convention { Hamilton, Pov };
 enum class LightType { Point, Directional };
 enum class ColorMode { Flat, Palette, OrbitTrap }; ///< material.color_mode
 enum class TrapShape { Point, Plane };         ///< material.trap_shape
@@ -35,10 +37,14 @@ struct FractalParams {
     Quatd sliceRight{1, 0, 0, 0};
     Formula formula = Formula::Z2;
     double power = 2.0;                     ///< n of the zn formula (real, ≥ 2)
-    int maxIterations = 10;
-    double bailout = 4.0;                   ///< escape radius R (|z| > R escapes)
+    int maxIterations = 10;                 ///< as the scene gives it (see convention)
+    double bailout = 4.0;                   ///< escape radius R (|z| > R escapes); unused under Pov
     double epsilon = -1.0;                  ///< surface offset, world units; < 0: half a voxel
     SurfaceMode surface = SurfaceMode::Distance;
+    /// Hamilton's meaning of maxIterations and bailout, or POV-Ray 3.7's (maxIterations
+    /// is its max_iteration, bailout its own): read both through escapeLimits()
+    /// (core/convention.h), never directly.
+    Convention convention = Convention::Hamilton;
 
     /// The effective ε for a given voxel size (world units).
     double epsilonFor(double voxelSize) const { return epsilon < 0 ? 0.5 * voxelSize : epsilon; }

@@ -85,6 +85,11 @@ const EnumTable& formulaNames()
     static const EnumTable t{{{"z2", int(Formula::Z2)}, {"z3", int(Formula::Z3)}, {"zn", int(Formula::Zn)}}};
     return t;
 }
+const EnumTable& conventionNames()
+{
+    static const EnumTable t{{{"hamilton", int(Convention::Hamilton)}, {"pov", int(Convention::Pov)}}};
+    return t;
+}
 const EnumTable& surfaceModeNames()
 {
     static const EnumTable t{{{"distance", int(SurfaceMode::Distance)}, {"escape", int(SurfaceMode::Escape)}}};
@@ -197,10 +202,19 @@ const std::vector<ParamInfo>& sceneParameters()
          [](FrameParams& p, int, const ParamValue& v) { p.fractal.power = v.numbers[0]; },
          // Printed only for zn: another formula refuses it (validate.cpp).
          [](const FrameParams& p, int) { return p.fractal.formula == Formula::Zn; }},
-        {"fractal", "max_iterations", T::Int, "", "iteration count N", 1, 10000, nullptr, nullptr,
-         HAMILTON_INT(p.fractal.maxIterations)},
-        {"fractal", "bailout", T::Real, "", "escape radius R: |z| > R escapes", 1, kBig, nullptr, nullptr,
-         HAMILTON_REAL(p.fractal.bailout)},
+        {"fractal", "max_iterations", T::Int, "",
+         "iteration count N; under convention \"pov\" POV-Ray's max_iteration M (N = M − 1)", 1, 10000, nullptr,
+         nullptr, HAMILTON_INT(p.fractal.maxIterations)},
+        {"fractal", "bailout", T::Real, "",
+         "escape radius R: |z| > R escapes; not set under convention \"pov\" (POV-Ray's: min(1 + |c|, 2))", 1,
+         kBig, nullptr, nullptr,
+         [](const FrameParams& p, int) { return numbers({p.fractal.bailout}); },
+         [](FrameParams& p, int, const ParamValue& v) { p.fractal.bailout = v.numbers[0]; },
+         // Printed only under "hamilton": "pov" refuses it (validate.cpp).
+         [](const FrameParams& p, int) { return p.fractal.convention == Convention::Hamilton; }},
+        {"fractal", "convention", T::Enum, "",
+         "what max_iterations and bailout mean: Hamilton's (hamilton) or POV-Ray 3.7's julia_fractal (pov)", 0, 0,
+         &conventionNames(), nullptr, HAMILTON_ENUM(p.fractal.convention, Convention, conventionNames)},
         {"fractal", "epsilon", T::Real, "world units", "surface offset ε; negative: half a voxel", -1, 1,
          nullptr, nullptr, HAMILTON_REAL(p.fractal.epsilon)},
         {"fractal", "surface", T::Enum, "",

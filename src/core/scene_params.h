@@ -44,6 +44,7 @@ struct EnumTable {
 };
 
 const EnumTable& formulaNames();
+const EnumTable& conventionNames(); ///< fractal.convention: "hamilton", "pov"
 const EnumTable& surfaceModeNames();
 const EnumTable& lightTypeNames();
 const EnumTable& colorModeNames();

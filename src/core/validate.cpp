@@ -1,5 +1,6 @@
 #include "core/validate.h"
 
+#include "core/convention.h"
 #include "core/scene.h"
 #include "core/scene_params.h"
 #include "util/error.h"
@@ -124,8 +125,15 @@ std::optional<Problem> renderProblem(const RenderSettings& render)
     return std::nullopt;
 }
 
+std::optional<Problem> fractalProblem(const FractalParams& f)
+{
+    if (auto p = conventionProblem(f)) return Problem{{p->key}, p->key + ": " + p->message};
+    return std::nullopt;
+}
+
 std::optional<Problem> frameProblem(const FrameParams& params)
 {
+    if (auto p = fractalProblem(params.fractal)) return p;
     if (auto p = cameraProblem(params.camera)) return p;
     if (auto p = renderProblem(params.render)) return p;
     for (size_t i = 0; i < params.lights.size(); ++i)
@@ -192,9 +200,24 @@ void validateFormulaKeys(const Scene& scene)
     if (auto it = scene.locations.find(key); it != scene.locations.end()) throw SceneError(it->second, message);
 }
 
+/// fractal.bailout set (in the file, by --set or by a track) under convention = "pov",
+/// which takes POV-Ray's own (core/convention.h).
+void validateConventionKeys(const Scene& scene)
+{
+    if (scene.base.fractal.convention != Convention::Pov) return;
+    const std::string key = "fractal.bailout";
+    const std::string message = key + ": convention = \"pov\" takes POV-Ray's bailout (min(1 + |c|, 2) for "
+                                      "quaternions), which has no key in POV-Ray; remove this one, or set "
+                                      "convention = \"hamilton\" to choose R";
+    for (const Track& track : scene.animation.tracks)
+        if (track.target == key) throw SceneError(track.where, message);
+    if (auto it = scene.locations.find(key); it != scene.locations.end()) throw SceneError(it->second, message);
+}
+
 void validateScene(const Scene& scene)
 {
     validateFormulaKeys(scene);
+    validateConventionKeys(scene);
     for (int f : representativeFrames(scene)) validateFrame(scene, evaluateFrame(scene, f));
 }
 

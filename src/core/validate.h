@@ -47,8 +47,12 @@ std::optional<Problem> outputProblem(const OutputSettings& output);
 /// while adaptive sampling is on (the message says how to raise it).
 std::optional<Problem> renderProblem(const RenderSettings& render);
 
-/// The first problem of the parameters of one frame (camera, render, lights,
-/// material, output).
+/// The first problem of the fractal, if any: under convention = "pov", a
+/// max_iterations below 2 or a c it cannot match (core/convention.h).
+std::optional<Problem> fractalProblem(const FractalParams& fractal);
+
+/// The first problem of the parameters of one frame (fractal, camera, render,
+/// lights, material, output).
 std::optional<Problem> frameProblem(const FrameParams& params);
 
 /// Throws SceneError for the first problem of `params` (a frame of `scene`), at

@@ -1,0 +1,85 @@
+#pragma once
+/// \file convention.h
+/// What `fractal.max_iterations` and `fractal.bailout` mean (fractal.convention), as
+/// the one function every consumer of the two reads them through: the kernels
+/// (fractal/julia.h, julia_batch.cpp), the culling, the direct tracer, the colors.
+///
+/// Hamilton's convention ("hamilton", the default): a point is inside K_N when
+/// |z_k| ≤ R for k = 1..N, N = max_iterations, R = bailout.
+///
+/// POV-Ray 3.7's julia_fractal ("pov"), from its source (facts, not code):
+///  - Every Iterate() of every algebra and function (core/math/quaternion.cpp:
+///    JuliaFractalRules, Z3FractalRules; core/math/hypercomplex.cpp: Hypercomplex*,
+///    ...ReciprocalFractalRules, ...FunctionFractalRules) loops i = 1..Num_Iterations
+///    and tests |z_{i−1}|² > Exit_Value *before* stepping: inside when
+///    |z_k|² ≤ Exit_Value for k = 0..M−1 (M = max_iteration); z_M is never tested.
+///  - Exit_Value is per algebra, the same for every function (core/shape/fractal.cpp,
+///    Fractal::Compute_BBox, Fractal_Tolerance = 1e-7): quaternion
+///    R = min(1 + |c| + 1e-7, 2), Exit_Value = R² + 1e-7; hypercomplex R = 4,
+///    Exit_Value = 16. R is also the radius of its bounding sphere.
+///  - max_iteration is floor()ed, and at most 0 becomes 1 (Parser::Parse_Julia_Fractal);
+///    its default is 20 (Fractal::Fractal).
+///  - `precision` P sets only the ray march's smallest step, 1 / max(P, 1) world units
+///    (Fractal::All_Intersections): where the surface is found, not which set it is.
+///    It has no counterpart here (the direct mode bisects to 1/100 voxel).
+/// So under "pov": N = M − 1 and R = √Exit_Value. POV's test of z₀ is implied by ours
+/// of z₁ when R² − R ≥ |c| (|z₁| ≥ |z₀|² − |c| > R² − |c| ≥ R for every formula of
+/// degree ≥ 2, the hypercomplex sqr too: its |z²| ≥ |z|²), and then an escaped orbit
+/// stays escaped, so {|z_{M−1}| ≤ R} (the escape surface) is POV's set exactly. For a
+/// quaternion c that is |c| ≤ 2; beyond it (a dust) the scene is refused
+/// (povConventionProblem), as is M < 2 (POV's M = 1 is the ball |z₀| ≤ R).
+///
+/// The hypercomplex algebra (fractal.algebra) adds one case to povExitValue() and one
+/// to povStartTestImplied() (its transcendental functions do not imply the z₀ test).
+
+#include "core/params.h"
+
+#include <optional>
+#include <string>
+
+namespace hamilton {
+
+/// The iteration count N and escape radius R in Hamilton's meaning (inside when
+/// |z_k| ≤ R for k = 1..N), whatever the scene's convention.
+struct EscapeLimits {
+    int iterations = 10; ///< N
+    double bailout = 4.0; ///< R
+};
+
+/// POV-Ray's Exit_Value, the bound on |z|² (Fractal::Compute_BBox; see the file comment).
+double povExitValue(const FractalParams& f);
+
+/// N and R under the "pov" convention: M − 1 and √Exit_Value.
+EscapeLimits povEscapeLimits(const FractalParams& f);
+
+/// N and R for the scene's convention. Inline: the scalar kernels call it per sample.
+inline EscapeLimits escapeLimits(const FractalParams& f)
+{
+    if (f.convention == Convention::Pov) return povEscapeLimits(f);
+    return {f.maxIterations, f.bailout};
+}
+
+/// `f` restated in Hamilton's convention (maxIterations = N, bailout = R of
+/// escapeLimits): the same set, for a consumer that keeps a copy of the parameters.
+inline FractalParams inHamiltonConvention(FractalParams f)
+{
+    const EscapeLimits limits = escapeLimits(f);
+    f.convention = Convention::Hamilton;
+    f.maxIterations = limits.iterations;
+    f.bailout = limits.bailout;
+    return f;
+}
+
+/// Whether POV-Ray's test of |z₀| is implied by Hamilton's of |z₁| (R² − R ≥ |c|).
+bool povStartTestImplied(const FractalParams& f);
+
+/// Why `f` cannot be rendered as POV-Ray would under "pov" (max_iterations < 2, or a
+/// c whose z₀ test is not implied), as "fractal.<key>: message"'s key and message;
+/// nullopt when it can, or under "hamilton".
+struct ConventionProblem {
+    std::string key; ///< "fractal.max_iterations" or "fractal.c"
+    std::string message;
+};
+std::optional<ConventionProblem> conventionProblem(const FractalParams& f);
+
+} // namespace hamilton
