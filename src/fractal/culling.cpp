@@ -69,12 +69,13 @@ double blockValueWith(const Form& form, const BuildContext& ctx, const Vec3d& p,
 {
     const FractalParams& f = ctx.fractal;
     const bool escapeMode = f.surface == SurfaceMode::Escape;
-    const double freeze2 = escapeMode ? kEscapeFreezeRadius * kEscapeFreezeRadius : f.bailout * f.bailout;
+    const EscapeLimits limits = escapeLimits(f);
+    const double freeze2 = escapeMode ? kEscapeFreezeRadius * kEscapeFreezeRadius : limits.bailout * limits.bailout;
     Quatd z = slicePoint(f, p);
     Quatd dz(1, 0, 0, 0);
     double penalty = 1;
     bool escaped = false;
-    for (int n = 0; n < f.maxIterations; ++n) {
+    for (int n = 0; n < limits.iterations; ++n) {
         // |z_n(q)| ≥ |z_n| − |z'_n| r over the ball, so the factor |z|^(k−1) of the
         // derivative can grow by at most (1 + r |z'_n| / |z_n|)^(k−1) (the formula's
         // penalty) and, from there on, d shrink by that factor.
@@ -87,7 +88,7 @@ double blockValueWith(const Form& form, const BuildContext& ctx, const Vec3d& p,
         }
     }
     const double zn = std::sqrt(normSquared(z)), dzn = std::sqrt(normSquared(dz));
-    const double kn = zn * (std::log(zn) - std::log(f.bailout)) / dzn;
+    const double kn = zn * (std::log(zn) - std::log(limits.bailout)) / dzn;
     *toKN = kn > 0 ? kn / penalty : kn;
     if (!escaped && !escapeMode) return -std::numeric_limits<double>::infinity(); // in K_N: never outside
     const double v = escapeMode ? kn : 0.5 * zn * std::log(zn) / dzn;

@@ -24,6 +24,7 @@
 /// |z_k − t|, or to the hyperplane through t with unit normal u, |(z_k − t) · u|
 /// (the four-component dot product). Units: those of the orbit (quaternion space).
 
+#include "core/convention.h"
 #include "core/params.h"
 #include "core/quat.h"
 #include "fractal/formula.h"
@@ -90,10 +91,11 @@ HAMILTON_FORMULA_INLINE JuliaSample iterateWith(const Form& form, const Quatd& z
 {
     Quatd z = z0;
     Quatd dz(1, 0, 0, 0);
-    const double bailout2 = f.bailout * f.bailout;
+    const EscapeLimits limits = escapeLimits(f);
+    const double bailout2 = limits.bailout * limits.bailout;
     JuliaSample s;
     int n = 0;
-    for (; n < f.maxIterations; ++n) {
+    for (; n < limits.iterations; ++n) {
         form.step(z, dz, f.c);
         if (trap) s.orbitTrap = std::min(s.orbitTrap, trapDistance(*trap, z));
         if (normSquared(z) > bailout2) {
@@ -108,11 +110,11 @@ HAMILTON_FORMULA_INLINE JuliaSample iterateWith(const Form& form, const Quatd& z
     if (s.escaped) {
         // Smooth escape count: n + 1 − log_k(ln|z| / ln R), continuous across bands.
         s.smoothIterations =
-            double(n) + 1.0 - std::log(std::log(s.zNorm) / std::log(f.bailout)) / std::log(form.degree());
+            double(n) + 1.0 - std::log(std::log(s.zNorm) / std::log(limits.bailout)) / std::log(form.degree());
         s.distance = s.dzNorm > 0 ? 0.5 * s.zNorm * std::log(s.zNorm) / s.dzNorm
                                   : std::numeric_limits<double>::infinity();
     } else {
-        s.smoothIterations = double(f.maxIterations) + 1.0; // the limit at ∂K_N (file comment)
+        s.smoothIterations = double(limits.iterations) + 1.0; // the limit at ∂K_N (file comment)
         s.distance = -1.0;
     }
     return s;
@@ -162,10 +164,11 @@ HAMILTON_FORMULA_INLINE JuliaSample iterateEscapeWith(const Form& form, const Qu
     constexpr double freeze = 1e6; // kEscapeFreezeRadius
     Quatd z = z0;
     Quatd dz(1, 0, 0, 0);
-    const double bailout2 = f.bailout * f.bailout;
+    const EscapeLimits limits = escapeLimits(f);
+    const double bailout2 = limits.bailout * limits.bailout;
     JuliaSample s;
     double escapeNorm2 = 0;
-    for (int n = 1; n <= f.maxIterations; ++n) {
+    for (int n = 1; n <= limits.iterations; ++n) {
         form.step(z, dz, f.c);
         if (trap) s.orbitTrap = std::min(s.orbitTrap, trapDistance(*trap, z));
         const double r2 = normSquared(z);
@@ -178,14 +181,14 @@ HAMILTON_FORMULA_INLINE JuliaSample iterateEscapeWith(const Form& form, const Qu
     }
     s.zNorm = std::sqrt(normSquared(z));
     s.dzNorm = std::sqrt(normSquared(dz));
-    const double e = s.zNorm * (std::log(s.zNorm) - std::log(f.bailout)) / s.dzNorm;
+    const double e = s.zNorm * (std::log(s.zNorm) - std::log(limits.bailout)) / s.dzNorm;
     s.distance = std::isnan(e) ? -std::numeric_limits<double>::infinity() : e;
     if (s.escaped) {
         s.smoothIterations = double(s.iterations) + 1.0 -
-                             std::log(std::log(std::sqrt(escapeNorm2)) / std::log(f.bailout)) / std::log(form.degree());
+                             std::log(std::log(std::sqrt(escapeNorm2)) / std::log(limits.bailout)) / std::log(form.degree());
     } else {
-        s.iterations = f.maxIterations;
-        s.smoothIterations = double(f.maxIterations) + 1.0;
+        s.iterations = limits.iterations;
+        s.smoothIterations = double(limits.iterations) + 1.0;
     }
     return s;
 }

@@ -12,6 +12,7 @@
 
 #include "fractal/julia_batch.h"
 
+#include "core/convention.h"
 #include "fractal/formula.h"
 
 #include <cmath>
@@ -46,10 +47,11 @@ KernelParams<T> KernelParams<T>::make(const FractalParams& f)
     k.formula = f.formula;
     k.power = T(f.power);
     k.escapeMode = f.surface == SurfaceMode::Escape;
-    k.maxIterations = f.maxIterations;
-    k.bailout = T(f.bailout);
-    k.bailout2 = T(f.bailout * f.bailout);
-    k.logBailout = T(std::log(f.bailout));
+    const EscapeLimits limits = escapeLimits(f);
+    k.maxIterations = limits.iterations;
+    k.bailout = T(limits.bailout);
+    k.bailout2 = T(limits.bailout * limits.bailout);
+    k.logBailout = T(std::log(limits.bailout));
     k.invLogDegree = T(1.0 / std::log(formulaDegree(f)));
     return k;
 }
@@ -72,8 +74,9 @@ bool needsDouble(const FractalParams& f)
     // Before escape |z_n| ≤ R, so |z'| grows at most by k R^(k−1) per step; after
     // escape (escape mode) at most by k · freeze^(k−1) · (a few steps). In log10.
     const double k = formulaDegree(f);
-    const double perStep = std::log10(k) + (k - 1) * std::log10(std::max(f.bailout, 1.0));
-    double total = f.maxIterations * perStep;
+    const EscapeLimits limits = escapeLimits(f);
+    const double perStep = std::log10(k) + (k - 1) * std::log10(std::max(limits.bailout, 1.0));
+    double total = limits.iterations * perStep;
     if (f.surface == SurfaceMode::Escape) total += (k - 1) * 6.0 + 2.0;
     return total > 30.0;
 }

@@ -46,6 +46,7 @@ void addMetadata(openvdb::MetaMap& m, const VdbMetadata& meta, double voxelSize)
     m.insertMeta("slice_right", openvdb::Vec4DMetadata(toVec4(f.sliceRight)));
     m.insertMeta("formula", openvdb::StringMetadata(formulaNames().nameOf(int(f.formula))));
     m.insertMeta("surface_mode", openvdb::StringMetadata(surfaceModeNames().nameOf(int(f.surface))));
+    m.insertMeta("convention", openvdb::StringMetadata(conventionNames().nameOf(int(f.convention))));
     m.insertMeta("max_iterations", openvdb::Int32Metadata(f.maxIterations));
     m.insertMeta("bailout", openvdb::DoubleMetadata(f.bailout));
     m.insertMeta("epsilon", openvdb::DoubleMetadata(f.epsilonFor(voxelSize)));
@@ -229,6 +230,7 @@ VdbMetadata readVdbMetadata(const std::string& path)
     readMeta<openvdb::DoubleMetadata>(*m, "slice", meta.fractal.slice);
     meta.fractal.formula = readEnumMeta(*m, path, "formula", formulaNames(), meta.fractal.formula);
     meta.fractal.surface = readEnumMeta(*m, path, "surface_mode", surfaceModeNames(), meta.fractal.surface);
+    meta.fractal.convention = readEnumMeta(*m, path, "convention", conventionNames(), meta.fractal.convention);
     readMeta<openvdb::Int32Metadata>(*m, "max_iterations", meta.fractal.maxIterations);
     readMeta<openvdb::DoubleMetadata>(*m, "bailout", meta.fractal.bailout);
     readMeta<openvdb::DoubleMetadata>(*m, "epsilon", meta.fractal.epsilon);

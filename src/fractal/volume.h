@@ -143,7 +143,8 @@ struct VdbMetadata {
 /// `grids` (bits of 1 << VdbGrid, output.grids) names, with active-mask compression
 /// (no Blosc), density, iterations and orbit_trap as half floats (surface too when
 /// metadata.volume.halfFloat), and the metadata: creator
-/// "hamilton <version>", c, slice, formula, max_iterations, bailout, epsilon (world
+/// "hamilton <version>", c, slice, formula, convention, max_iterations (as the scene
+/// gives it: POV-Ray's M under "pov"), bailout, epsilon (world
 /// units), voxel_size, band, frame, and the non-empty value ranges as vec2d
 /// `iterations_range` and `orbit_trap_range`. Atomic (temporary file, then rename).
 /// Throws IoError.

@@ -115,7 +115,8 @@ void probeRange(const FrameParams& params, double* low, double* high)
             for (int k = 0; k < n; ++k) {
                 const fractal::JuliaSample js = sampleAt(f, v.boundsMin + Vec3d(i * g, j * g, k * g), trap ? &t : nullptr);
                 const size_t at = (size_t(i) * n + j) * n + k;
-                s[at] = f.surface == SurfaceMode::Escape ? js.distance : fractal::signedDistance(js, f.bailout) - eps;
+                s[at] = f.surface == SurfaceMode::Escape ? js.distance
+                                                         : fractal::signedDistance(js, escapeLimits(f).bailout) - eps;
                 c[at] = trap ? js.orbitTrap : js.smoothIterations;
             }
     // The value at each crossing of s = 0 along a lattice edge, as the volume's range.
@@ -136,8 +137,9 @@ void probeRange(const FrameParams& params, double* low, double* high)
                 }
             }
     if (values.size() < 2) {
-        *low = trap ? 0.0 : double(f.maxIterations);
-        *high = trap ? 1.0 : double(f.maxIterations) + 1.0;
+        const int iterations = escapeLimits(f).iterations;
+        *low = trap ? 0.0 : double(iterations);
+        *high = trap ? 1.0 : double(iterations) + 1.0;
         return;
     }
     const auto at = [&](double q) {

@@ -204,8 +204,8 @@ bool hasAvx512()
 } // namespace
 
 DirectTracer::DirectTracer(const FractalParams& fractal, const VolumeParams& volume, int maxLanes)
-    : mFractal(fractal), mVoxelSize(volume.voxelSize), mEpsilon(fractal.epsilonFor(volume.voxelSize)),
-      mLogBailout(std::log(fractal.bailout)), mLogDegree(std::log(fractal::formulaDegree(fractal))),
+    : mFractal(inHamiltonConvention(fractal)), mVoxelSize(volume.voxelSize),
+      mEpsilon(fractal.epsilonFor(volume.voxelSize)), mLogBailout(std::log(escapeLimits(fractal).bailout)), mLogDegree(std::log(fractal::formulaDegree(fractal))),
       mBoundsMin(volume.boundsMin), mBoundsMax(volume.boundsMax)
 {
     if (!(mVoxelSize > 0) || !std::isfinite(mVoxelSize))
@@ -216,8 +216,8 @@ DirectTracer::DirectTracer(const FractalParams& fractal, const VolumeParams& vol
     const bool simdFormula = fractal::withFormula(fractal, [](const auto& form) { return form.kSimd; });
     mBatch = maxLanes >= 4 && !mEscape && simdFormula && hasAvx2();
     mLanes = mBatch && maxLanes >= 8 && hasAvx512() ? 8 : 4;
-    mRadius = mEscape ? escapeRadius(fractal) + 2.0 * mVoxelSize
-                      : escapeRadius(fractal) + 8.0 * mEpsilon + 2.0 * mVoxelSize;
+    mRadius = mEscape ? escapeRadius(mFractal) + 2.0 * mVoxelSize
+                      : escapeRadius(mFractal) + 8.0 * mEpsilon + 2.0 * mVoxelSize;
 }
 
 double DirectTracer::signedValue(const Vec3d& p) const

@@ -107,7 +107,7 @@ private:
     void finishHitFromSamples(const Ray& ray, double t, const Vec3d& p, const double* sv, double smooth, Hit* hit,
                               bool* clamped) const;
 
-    FractalParams mFractal;
+    FractalParams mFractal; ///< in Hamilton's convention (core/convention.h: inHamiltonConvention)
     double mVoxelSize;
     double mEpsilon;
     double mRadius;
