@@ -1,6 +1,7 @@
 // The scene loader: values, defaults, every error path with its exact message,
 // --set overrides, the check round trip, and the example scenes.
 
+#include "core/convention.h"
 #include "core/scene.h"
 #include "core/validate.h"
 #include "scene_testing.h"
@@ -231,6 +232,52 @@ TEST(SceneErrors, PowerWithoutTheZnFormula)
     const Scene s = parseScene("[fractal]\nformula = \"zn\"\npower = 5.5\n", "scene.toml");
     EXPECT_EQ(s.base.fractal.formula, Formula::Zn);
     EXPECT_EQ(s.base.fractal.power, 5.5);
+}
+
+TEST(SceneConvention, PovMapsPovRaysMaxIterationAndBailout)
+{
+    // POV-Ray's max_iteration 10 tests z₀…z₉ (N = 9) against min(1 + |c| + 1e-7, 2)
+    // (core/convention.h); c = (0, 0.6, 0, 0.8): |c| = 1, so R = 2 (the cap, to rounding).
+    const Scene s = parseScene("[fractal]\nconvention = \"pov\"\nc = [0, 0.6, 0, 0.8]\nmax_iterations = 10\n",
+                               "scene.toml");
+    const FractalParams& f = s.base.fractal;
+    EXPECT_EQ(f.convention, Convention::Pov);
+    EXPECT_EQ(f.maxIterations, 10);
+    EXPECT_EQ(escapeLimits(f).iterations, 9);
+    EXPECT_NEAR(escapeLimits(f).bailout, 2.0, 1e-7);
+    // The default stays Hamilton's meaning.
+    const Scene h = parseScene("[fractal]\nmax_iterations = 10\n", "scene.toml");
+    EXPECT_EQ(h.base.fractal.convention, Convention::Hamilton);
+    EXPECT_EQ(escapeLimits(h.base.fractal).iterations, 10);
+    EXPECT_EQ(escapeLimits(h.base.fractal).bailout, 4.0);
+    // Printed and read back: the convention, and no bailout under "pov".
+    const std::string text = toToml(s);
+    EXPECT_NE(text.find("convention = \"pov\""), std::string::npos) << text;
+    EXPECT_EQ(text.find("bailout"), std::string::npos) << text;
+    EXPECT_EQ(parseScene(text, "again.toml").base.fractal.convention, Convention::Pov);
+}
+
+TEST(SceneConvention, BadConventionsAreErrorsWhereTheyAreSet)
+{
+    EXPECT_EQ(errorOf("[fractal]\nconvention = \"povray\"\n"),
+              "scene.toml:2:14: fractal.convention: expected one of \"hamilton\", \"pov\", got \"povray\"");
+    EXPECT_EQ(errorOf("[fractal]\nconvention = \"hamiltn\"\n"),
+              "scene.toml:2:14: fractal.convention: expected one of \"hamilton\", \"pov\", got \"hamiltn\"; "
+              "did you mean \"hamilton\"?");
+    // POV-Ray's bailout is its own: setting one under "pov" would be ignored silently.
+    const std::string bailout = "fractal.bailout: convention = \"pov\" takes POV-Ray's bailout (min(1 + |c|, 2) "
+                                "for quaternions), which has no key in POV-Ray; remove this one, or set "
+                                "convention = \"hamilton\" to choose R";
+    EXPECT_EQ(errorOf("[fractal]\nconvention = \"pov\"\nbailout = 3\n"), "scene.toml:3:11: " + bailout);
+    EXPECT_EQ(errorOf("[fractal]\nconvention = \"pov\"\n", {"fractal.bailout=3"}),
+              "--set fractal.bailout=3: " + bailout);
+    EXPECT_EQ(errorOf("[fractal]\nconvention = \"pov\"\nmax_iterations = 1\n"),
+              "scene.toml:3:18: fractal.max_iterations: under convention = \"pov\" this is POV-Ray's "
+              "max_iteration M, at least 2 here (POV-Ray's M = 1 tests z₀ alone: the ball |z| ≤ R), got 1");
+    EXPECT_EQ(errorOf("[fractal]\nconvention = \"pov\"\nc = [0, 3, 0, 0]\n"),
+              "scene.toml:3:5: fractal.c: convention = \"pov\" needs |c| ≤ 2 for quaternions, got |c| = 3: "
+              "beyond it POV-Ray's test of |z₀| ≤ 2 is not implied by Hamilton's of z₁…z_N, which it does not make");
+    EXPECT_EQ(errorOf("[fractal]\nconvention = \"hamilton\"\nbailout = 3\nmax_iterations = 1\n"), "(no error)");
 }
 
 TEST(SceneErrors, OutOfRange)
