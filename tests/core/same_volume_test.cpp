@@ -66,8 +66,9 @@ TEST(SameVolume, EveryFractalAndVolumeParameterTellsVolumesApart)
         ++checked;
     }
     // fractal: c, slice, slice_left, slice_right, formula, power, max_iterations,
-    // bailout, epsilon, surface; volume: bounds, voxel_size, band, half_float, memory_limit.
-    EXPECT_GE(checked, 15);
+    // bailout, convention, epsilon, surface; volume: bounds, voxel_size, band,
+    // half_float, memory_limit.
+    EXPECT_GE(checked, 16);
 }
 
 TEST(SameVolume, NoOtherParameterDoes)

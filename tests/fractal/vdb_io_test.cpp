@@ -171,6 +171,27 @@ TEST(VdbIo, RoundTripKeepsGridsAndMetadata)
     std::filesystem::remove_all(dir);
 }
 
+TEST(VdbIo, MetadataSaysTheConvention)
+{
+    // Under "pov", max_iterations is POV-Ray's M (N = M − 1): without the convention
+    // the file would say one more iteration than was made.
+    FractalParams f;
+    f.convention = Convention::Pov;
+    f.maxIterations = 6;
+    VolumeParams v;
+    v.voxelSize = 3.0 / 32;
+    const Volume vol = buildVolume(f, v);
+    const std::string dir = tempDir("convention");
+    writeVdb(dir + "/pov.vdb", vol, metadataFor(f, v, 1));
+    const VdbMetadata m = readVdbMetadata(dir + "/pov.vdb");
+    EXPECT_EQ(m.fractal.convention, Convention::Pov);
+    EXPECT_EQ(m.fractal.maxIterations, 6);
+    f.convention = Convention::Hamilton;
+    writeVdb(dir + "/hamilton.vdb", buildVolume(f, v), metadataFor(f, v, 1));
+    EXPECT_EQ(readVdbMetadata(dir + "/hamilton.vdb").fractal.convention, Convention::Hamilton);
+    std::filesystem::remove_all(dir);
+}
+
 // Half floats: smaller file, values within half precision (11-bit significand:
 // relative 2^-11 = 4.9e-4).
 TEST(VdbIo, HalfFloatStorage)
