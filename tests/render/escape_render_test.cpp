@@ -186,7 +186,8 @@ TEST(EscapeRender, SilhouettesMatchPovRay)
     // M = 5 a mismatched one is far off. Volumes are 512³ (the default voxel). The
     // z³ volume is checked at M = 4 only: from N = 4 on (M ≥ 5), in either
     // convention and on main before it, the escape-mode z³ volume holds spurious
-    // shells outside the set (README, "Matching POV-Ray"); the direct mode has none.
+    // shells outside the set while the batched kernel runs in float (|z'|² overflows;
+    // README, "Matching POV-Ray"); the direct mode has none.
     const PovCase cases[] = {
         {"classic", "quaternion", "sqr", kClassic, 0.0, 10, true, true},
         {"dendrite", "quaternion", "sqr", kDendrite, 0.0, 10, false, false},
