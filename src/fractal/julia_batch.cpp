@@ -71,14 +71,26 @@ template struct KernelParams<double>;
 
 bool needsDouble(const FractalParams& f)
 {
-    // Before escape |z_n| ≤ R, so |z'| grows at most by k R^(k−1) per step; after
-    // escape (escape mode) at most by k · freeze^(k−1) · (a few steps). In log10.
+    // The log10 of the largest |z'| the float kernel could reach, against |z'|² ≤
+    // FLT_MAX (log10 |z'| < 19.26; 18.5 leaves room for the |c| the bound below leaves
+    // out). Step i from an orbit's end multiplies |z'| by at most k |z|^(k−1) (k the
+    // degree). Before escape |z| ≤ R; in escape mode an orbit steps on past R while
+    // |z| ≤ F (the freeze radius), and as |z| at least takes the power k per step,
+    // step i from the end had |z| ≤ F^(1/k^i). (The bound before counted N steps below
+    // R plus 30 decades: the last step alone from F = 1e6 multiplies |z'| by k F^(k−1),
+    // 3·10¹² for z³, and the z³ escape volumes from N = 4 on held shells of NaN read as
+    // inside; tests/fractal/escape_test.cpp.)
     const double k = formulaDegree(f);
     const EscapeLimits limits = escapeLimits(f);
-    const double perStep = std::log10(k) + (k - 1) * std::log10(std::max(limits.bailout, 1.0));
-    double total = limits.iterations * perStep;
-    if (f.surface == SurfaceMode::Escape) total += (k - 1) * 6.0 + 2.0;
-    return total > 30.0;
+    const bool escape = f.surface == SurfaceMode::Escape;
+    const double logR = std::log10(std::max(limits.bailout, 1.0));
+    const double logF = std::log10(kEscapeFreezeRadius);
+    // |z| after the last step, up to F^k in escape mode, must square within float too.
+    if (escape && 2.0 * k * logF > 37.0) return true;
+    double total = 0, logZ = logF;
+    for (int i = 0; i < limits.iterations; ++i, logZ /= k)
+        total += std::log10(k) + (k - 1) * (escape ? std::max(logR, logZ) : logR);
+    return total > 18.5;
 }
 
 namespace {

@@ -105,9 +105,10 @@ struct alignas(64) BoundResult {
 /// the AVX2 clone). Pad unused lanes with any finite point.
 void evaluateBounds(const KernelParams<double>& k, const BoundPoints& in, double r, BoundResult& out);
 
-/// True when |z'| may leave the float range within max_iterations (the builder then
-/// uses the double kernel): the bound (k R^(k−1))^N · (freeze radius growth) > 1e30,
-/// k the formula's degree.
+/// True when |z'|² may leave the float range within max_iterations (the builder then
+/// uses the double kernel): the product over the orbit's steps of k |z|^(k−1), with
+/// |z| ≤ R before escape and, in escape mode, |z| ≤ F^(1/k^i) at step i from the
+/// end (F = kEscapeFreezeRadius), above 10^18.5; k the formula's degree.
 bool needsDouble(const FractalParams& f);
 
 /// ln x for float, vectorisable (Cephes logf: |error| ≤ 2 ulp on normal numbers);

@@ -102,6 +102,54 @@ TEST(EscapeMode, BatchedMatchesScalar)
     }
 }
 
+// needsDouble's promise: where it leaves a set to the float kernel, the float kernel
+// sees what the scalar double one sees, in both modes, for every formula of degree k,
+// iteration count N and bailout R (before, its bound allowed |z'| 30 decades, where
+// |z'|² already leaves the float range at 19, and the z³ escape volumes from N = 4 to
+// 9 held shells of "inside" far outside the set: the NaN of ∞/∞).
+TEST(EscapeMode, TheFloatKernelAgreesWhereverNeedsDoubleAllowsIt)
+{
+    const Quatd c(-0.291, -0.399, 0.339, 0.437);
+    int floatCases = 0;
+    for (const SurfaceMode mode : {SurfaceMode::Escape, SurfaceMode::Distance})
+        for (const Formula formula : {Formula::Z2, Formula::Z3})
+            for (const double bailout : {2.0, 4.0, 16.0})
+                for (int n = 2; n <= 14; ++n) {
+                    FractalParams f = escapeParams(c, 0.1, formula);
+                    f.surface = mode;
+                    f.bailout = bailout;
+                    f.maxIterations = n;
+                    if (needsDouble(f)) continue;
+                    ++floatCases;
+                    const KernelParams<float> kf = KernelParams<float>::make(f);
+                    std::mt19937_64 rng(7);
+                    std::uniform_real_distribution<double> u(-1.6, 1.6);
+                    size_t wrong = 0, count = 0;
+                    for (int batch = 0; batch < 256; ++batch) {
+                        BatchPoints<float> in;
+                        for (int l = 0; l < kBatchSize; ++l) {
+                            in.x[l] = float(u(rng));
+                            in.y[l] = float(u(rng));
+                            in.z[l] = float(u(rng));
+                        }
+                        BatchResult<float> out;
+                        evaluateBatch(kf, in, out);
+                        for (int l = 0; l < kBatchSize; ++l, ++count) {
+                            const Quatd p = slicePoint(f, Vec3d(in.x[l], in.y[l], in.z[l]));
+                            const JuliaSample s = mode == SurfaceMode::Escape ? iterateEscape(p, f) : iterate(p, f);
+                            const double d = mode == SurfaceMode::Escape ? s.distance : (s.escaped ? s.distance : -1.0);
+                            // Clearly outside (beyond float rounding of the linearised
+                            // distance) must read outside, finite.
+                            if (d > 1e-3 && !(std::isfinite(out.distance[l]) && out.distance[l] > 0)) ++wrong;
+                        }
+                    }
+                    EXPECT_EQ(wrong, 0u) << (formula == Formula::Z3 ? "z3" : "z2") << " N " << n << " R " << bailout
+                                         << (mode == SurfaceMode::Escape ? " escape" : " distance") << ": " << wrong
+                                         << " of " << count << " points outside read inside";
+                }
+    EXPECT_GT(floatCases, 10); // the float kernel is still chosen for the common sets
+}
+
 // K_N for c = 0 is the ball of radius R^(1/2^N) = 4^(1/1024) ≈ 1.001355: the zero
 // crossing along every half axis lies there within 0.1 voxel.
 TEST(EscapeMode, UnitBallZeroCrossingAtTheEscapeRadius)

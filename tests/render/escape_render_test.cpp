@@ -184,16 +184,15 @@ TEST(EscapeRender, SilhouettesMatchPovRay)
     const std::string dir = dirTemplate;
     // At M = 10 the sets have nearly converged, so the conventions differ little; at
     // M = 5 a mismatched one is far off. Volumes are 512³ (the default voxel). The
-    // z³ volume is checked at M = 4 only: from N = 4 on (M ≥ 5), in either
-    // convention and on main before it, the escape-mode z³ volume holds spurious
-    // shells outside the set while the batched kernel runs in float (|z'|² overflows;
-    // README, "Matching POV-Ray"); the direct mode has none.
+    // z³ volumes at M = 8 and 4: before needsDouble counted the growth of |z'| after
+    // escape (julia_batch.cpp), the escape-mode z³ volume held spurious shells outside
+    // the set from N = 4 on, where the float kernel's |z'|² overflowed.
     const PovCase cases[] = {
         {"classic", "quaternion", "sqr", kClassic, 0.0, 10, true, true},
         {"dendrite", "quaternion", "sqr", kDendrite, 0.0, 10, false, false},
         {"classic_w0.2", "quaternion", "sqr", kClassic, 0.2, 10, false, false},
         {"classic_M5", "quaternion", "sqr", kClassic, 0.0, 5, true, false},
-        {"classic_cube", "quaternion", "cube", kClassic, 0.0, 8, false, false},
+        {"classic_cube", "quaternion", "cube", kClassic, 0.0, 8, true, false},
         {"classic_cube_M4", "quaternion", "cube", kClassic, 0.0, 4, true, false},
     };
     // Measured (the printout; README, "Matching POV-Ray"): direct 0.9957 (the z³ at
