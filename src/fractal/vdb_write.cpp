@@ -46,11 +46,13 @@
 #include <openvdb/io/Compression.h>
 
 #include <fcntl.h>
+#include <immintrin.h>
 #include <unistd.h>
 
 #include <algorithm>
 #include <cerrno>
 #include <cstring>
+#include <memory>
 #include <ostream>
 #include <streambuf>
 
@@ -164,58 +166,85 @@ private:
     off_type mEnd = 0; ///< file size so far
 };
 
-/// A growing in-memory output buffer whose storage is kept across clear().
+/// Bytes appended to a block that grows by doubling and is kept across clear(): what a
+/// chunk's leaves are serialised into. extend(n) hands out the next n bytes as they
+/// are (std::vector's resize zero-filled every value before it was copied over).
+class ByteBuffer {
+public:
+    void clear() { mSize = 0; }
+    const char* data() const { return mData.get(); }
+    size_t size() const { return mSize; }
+    /// The next `n` bytes, uninitialised, now part of size().
+    char* extend(size_t n)
+    {
+        if (mSize + n > mCapacity) grow(mSize + n);
+        char* at = mData.get() + mSize;
+        mSize += n;
+        return at;
+    }
+
+private:
+    void grow(size_t need)
+    {
+        const size_t capacity = std::max(need, std::max(mCapacity * 2, size_t(64) << 10));
+        std::unique_ptr<char[]> bigger(new char[capacity]);
+        if (mSize) std::memcpy(bigger.get(), mData.get(), mSize);
+        mData = std::move(bigger);
+        mCapacity = capacity;
+    }
+
+    std::unique_ptr<char[]> mData;
+    size_t mSize = 0, mCapacity = 0;
+};
+
+/// An output stream buffer on a ByteBuffer (the leaves' own writeBuffers write to it).
 class MemoryBuffer final : public std::streambuf {
 public:
     void clear() { mBytes.clear(); }
     const char* data() const { return mBytes.data(); }
     size_t size() const { return mBytes.size(); }
-    std::vector<char>& bytes() { return mBytes; } ///< to append to without the stream
+    ByteBuffer& bytes() { return mBytes; } ///< to append to without the stream
 
 protected:
     int_type overflow(int_type c) override
     {
-        if (!traits_type::eq_int_type(c, traits_type::eof())) mBytes.push_back(traits_type::to_char_type(c));
+        if (!traits_type::eq_int_type(c, traits_type::eof())) *mBytes.extend(1) = traits_type::to_char_type(c);
         return traits_type::not_eof(c);
     }
     std::streamsize xsputn(const char* s, std::streamsize n) override
     {
-        mBytes.insert(mBytes.end(), s, s + n);
+        if (n > 0) std::memcpy(mBytes.extend(size_t(n)), s, size_t(n));
         return n;
     }
 
 private:
-    std::vector<char> mBytes;
+    ByteBuffer mBytes;
 };
 
 using Leaf = openvdb::FloatTree::LeafNodeType;
 using LeafMask = Leaf::NodeMaskType;
 
 /// Appends `n` bytes at `p` to `out`.
-void append(std::vector<char>& out, const void* p, size_t n)
-{
-    const size_t at = out.size();
-    out.resize(at + n);
-    std::memcpy(out.data() + at, p, n);
-}
+void append(ByteBuffer& out, const void* p, size_t n) { std::memcpy(out.extend(n), p, n); }
 
 /// Appends the words of `mask` (NodeMask::save).
-void appendMask(std::vector<char>& out, const LeafMask& mask)
+void appendMask(ByteBuffer& out, const LeafMask& mask)
 {
     LeafMask::Word words[LeafMask::WORD_COUNT];
     for (openvdb::Index w = 0; w < LeafMask::WORD_COUNT; ++w) words[w] = mask.getWord<LeafMask::Word>(w);
     append(out, words, sizeof words);
 }
 
-/// Appends `count` floats, as floats or as OpenVDB's half floats (io::HalfWriter).
-void appendValues(std::vector<char>& out, const float* values, size_t count, bool toHalf)
+/// Appends `count` floats, as floats or as OpenVDB's half floats (io::HalfWriter:
+/// math::half's bits, which floatsToHalf gives, converted straight into the buffer).
+void appendValues(ByteBuffer& out, const float* values, size_t count, bool toHalf)
 {
     if (!toHalf) {
         append(out, values, count * sizeof(float));
         return;
     }
     uint16_t bits[Leaf::SIZE];
-    for (size_t i = 0; i < count; ++i) bits[i] = openvdb::math::half(values[i]).bits();
+    floatsToHalf(values, bits, count);
     append(out, bits, count * sizeof(uint16_t));
 }
 
@@ -225,7 +254,7 @@ void appendValues(std::vector<char>& out, const float* values, size_t count, boo
 /// io::MaskCompress, up to two inactive values, the selection mask, the values kept).
 /// The same bytes without a stream call or an allocation per leaf: the active values
 /// are gathered a mask word at a time (vdb_write_test compares with io::File's bytes).
-void appendLeaf(std::vector<char>& out, const Leaf& leaf, float background, bool maskCompress, bool toHalf)
+void appendLeaf(ByteBuffer& out, const Leaf& leaf, float background, bool maskCompress, bool toHalf)
 {
     using namespace openvdb::io;
     const LeafMask& mask = leaf.getValueMask();
@@ -427,6 +456,58 @@ public:
 };
 
 } // namespace
+
+namespace {
+
+/// Imath's conversion, as math::half's constructor does it.
+uint16_t softHalf(float f) { return openvdb::math::half(f).bits(); }
+
+/// Eight of floatsToHalf by F16C (the first `n` of `dst` kept); a group holding a NaN
+/// by softHalf (vcvtps2ph sets a signalling NaN's quiet bit, Imath does not unless
+/// the payload it keeps is 0).
+__attribute__((target("avx,f16c"))) void hardGroup(const float* src, uint16_t* dst, size_t n)
+{
+    const __m256 v = _mm256_loadu_ps(src);
+    if (_mm256_movemask_ps(_mm256_cmp_ps(v, v, _CMP_UNORD_Q))) {
+        for (size_t i = 0; i < n; ++i) dst[i] = softHalf(src[i]);
+        return;
+    }
+    // Rounding to nearest even whatever MXCSR says, as Imath does.
+    _mm_storeu_si128(reinterpret_cast<__m128i*>(dst), _mm256_cvtps_ph(v, _MM_FROUND_TO_NEAREST_INT | _MM_FROUND_NO_EXC));
+}
+
+__attribute__((target("avx,f16c"))) void hardHalf(const float* in, uint16_t* out, size_t count)
+{
+    size_t i = 0;
+    for (; i + 8 <= count; i += 8) hardGroup(in + i, out + i, 8);
+    if (i < count) { // the last 1–7 through a padded group
+        float src[8] = {};
+        uint16_t dst[8];
+        std::memcpy(src, in + i, (count - i) * sizeof(float));
+        hardGroup(src, dst, count - i);
+        std::memcpy(out + i, dst, (count - i) * sizeof(uint16_t));
+    }
+}
+
+} // namespace
+
+bool hasF16c()
+{
+    static const bool has = [] {
+        __builtin_cpu_init();
+        return __builtin_cpu_supports("avx") && __builtin_cpu_supports("f16c");
+    }();
+    return has;
+}
+
+void floatsToHalf(const float* in, uint16_t* out, size_t count, bool hardware)
+{
+    if (hardware && hasF16c()) {
+        hardHalf(in, out, count);
+        return;
+    }
+    for (size_t i = 0; i < count; ++i) out[i] = softHalf(in[i]);
+}
 
 void writeVdbGrids(const std::string& path, const std::vector<openvdb::FloatGrid::Ptr>& grids,
                    const openvdb::MetaMap& fileMeta, uint32_t compression)

@@ -6,6 +6,7 @@
 
 #include <openvdb/openvdb.h>
 
+#include <cstddef>
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -19,5 +20,17 @@ namespace hamilton::fractal::detail {
 /// device") when the file cannot be opened or written; openvdb::Exception from OpenVDB.
 void writeVdbGrids(const std::string& path, const std::vector<openvdb::FloatGrid::Ptr>& grids,
                    const openvdb::MetaMap& fileMeta, uint32_t compression);
+
+/// The half-float bits of the `count` floats at `in`, into `out`: for every float the
+/// bits openvdb::math::half(f).bits() gives (Imath's conversion: rounding to nearest
+/// even, overflow to infinity, a NaN's sign and top 10 payload bits kept, a quiet bit
+/// added only where those are all zero). With `hardware` and a CPU that has F16C
+/// (hasF16c) 8 floats at a time by `vcvtps2ph`, whose results are the same but for
+/// signalling NaNs (it sets their quiet bit): a group of 8 with a NaN goes through
+/// Imath's conversion instead. Without, Imath's conversion for each float.
+void floatsToHalf(const float* in, uint16_t* out, size_t count, bool hardware = true);
+
+/// Whether this CPU has the F16C (and AVX) instructions floatsToHalf uses.
+bool hasF16c();
 
 } // namespace hamilton::fractal::detail

@@ -13,10 +13,12 @@
 
 #include <openvdb/io/File.h>
 
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <iterator>
 #include <string>
+#include <vector>
 
 using namespace hamilton;
 using namespace hamilton::fractal;
@@ -192,5 +194,86 @@ TEST(VdbWrite, UnwritablePathIsAnIoError)
         FAIL() << "no error";
     } catch (const IoError& e) {
         EXPECT_STREQ(e.what(), "No such file or directory");
+    }
+}
+
+namespace {
+
+uint32_t bitsOf(float f)
+{
+    uint32_t u;
+    std::memcpy(&u, &f, sizeof u);
+    return u;
+}
+
+float floatOf(uint32_t u)
+{
+    float f;
+    std::memcpy(&f, &u, sizeof f);
+    return f;
+}
+
+} // namespace
+
+TEST(VdbWrite, HalfConversionIsOpenVdbsOnADenseSampleOfAllFloats)
+{
+    // floatsToHalf (F16C where the CPU has it) against math::half's bits, which
+    // io::HalfWriter writes: every float whose low 8 bits are 0x00, 0x01, 0x80 or 0xff or
+    // one pseudo-random byte, for each of the 2^24 values of its top 24 bits (sign,
+    // exponent, 15 mantissa bits): every exponent (float denormals, the half denormal
+    // range, overflow, infinities, NaNs quiet and signalling) and, since a half keeps
+    // 10 mantissa bits and a rounding tie has its low 12 or more bits zero, each tie
+    // (low byte 0x00), the float after it (0x01) and the one before (0xff).
+    // Groups of 8 go through F16C, so a group holding NaN and other values is in it too.
+    const bool hardware = fractal::detail::hasF16c();
+    std::vector<float> in;
+    std::vector<uint16_t> out;
+    size_t mismatches = 0, tested = 0;
+    uint32_t firstBad = 0;
+    const uint32_t lows[] = {0x00u, 0x01u, 0x80u, 0xffu};
+    for (uint32_t top = 0; top < (1u << 24); top += 4096) {
+        in.clear();
+        for (uint32_t t = top; t < top + 4096; ++t) {
+            for (const uint32_t low : lows) in.push_back(floatOf(t << 8 | low));
+            in.push_back(floatOf(t << 8 | ((t * 2654435761u) >> 24)));
+        }
+        out.assign(in.size(), 0);
+        // An odd count, so the padded last group is exercised as well.
+        fractal::detail::floatsToHalf(in.data(), out.data(), in.size() - 3);
+        fractal::detail::floatsToHalf(in.data() + in.size() - 3, out.data() + in.size() - 3, 3);
+        for (size_t i = 0; i < in.size(); ++i)
+            if (out[i] != openvdb::math::half(in[i]).bits() && mismatches++ == 0) firstBad = bitsOf(in[i]);
+        tested += in.size();
+    }
+    EXPECT_EQ(tested, size_t(5) << 24);
+    EXPECT_EQ(mismatches, 0u) << "first at float bits 0x" << std::hex << firstBad
+                              << (hardware ? " (F16C)" : " (no F16C here: Imath's conversion)");
+}
+
+TEST(VdbWrite, HalfConversionRoundsTiesToEvenAndKeepsNaNPayloads)
+{
+    // Values whose halves follow from IEEE 754 binary16: 1 = 0x3c00; 65504 (the
+    // largest half) = 0x7bff; 65520 is the tie between 65504 and 65536 and rounds to
+    // even, which is infinity 0x7c00; 2^-25 is the tie between 0 and the smallest
+    // denormal 2^-24 and rounds to 0, the next float above it to 0x0001; 1 + 2^-11 is
+    // the tie between 1 and 1 + 2^-10 and rounds to 0x3c00, 1 + 3·2^-11 to 0x3c02;
+    // -0 = 0x8000; a signalling NaN keeps its top payload bits (Imath: 0x7f802000 →
+    // 0x7c01), one whose kept bits are 0 gets the lowest (0x7f800001 → 0x7c01), a quiet
+    // NaN stays quiet (0xffc00000 → 0xfe00). Mixed in groups of 8 with a NaN among
+    // them, and a count that is not a multiple of 8.
+    const uint32_t in[] = {0x3f800000u, 0x477fe000u, 0x477ff000u, 0x33000000u, 0x33000001u,
+                           0x3f801000u, 0x3f803000u, 0x80000000u, 0x7f802000u, 0x7f800001u,
+                           0xffc00000u, 0x3f800000u, 0x7f800000u};
+    const uint16_t expected[] = {0x3c00, 0x7bff, 0x7c00, 0x0000, 0x0001, 0x3c00, 0x3c02,
+                                 0x8000, 0x7c01, 0x7c01, 0xfe00, 0x3c00, 0x7c00};
+    constexpr size_t n = sizeof in / sizeof in[0];
+    float values[n];
+    for (size_t i = 0; i < n; ++i) values[i] = floatOf(in[i]);
+    uint16_t hard[n], soft[n];
+    fractal::detail::floatsToHalf(values, hard, n);
+    fractal::detail::floatsToHalf(values, soft, n, /*hardware=*/false);
+    for (size_t i = 0; i < n; ++i) {
+        EXPECT_EQ(hard[i], expected[i]) << "float bits 0x" << std::hex << in[i];
+        EXPECT_EQ(soft[i], expected[i]) << "float bits 0x" << std::hex << in[i];
     }
 }
