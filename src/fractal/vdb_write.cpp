@@ -44,6 +44,8 @@
 
 #include <openvdb/io/Archive.h>
 #include <openvdb/io/Compression.h>
+#include <openvdb/io/DelayedLoadMetadata.h>
+#include <openvdb/io/GridDescriptor.h>
 
 #include <fcntl.h>
 #include <immintrin.h>
@@ -52,7 +54,9 @@
 #include <algorithm>
 #include <cerrno>
 #include <cstring>
+#include <map>
 #include <memory>
+#include <set>
 #include <ostream>
 #include <streambuf>
 
@@ -248,13 +252,59 @@ void appendValues(ByteBuffer& out, const float* values, size_t count, bool toHal
     append(out, bits, count * sizeof(uint16_t));
 }
 
+/// What io::MaskCompress decides for a leaf: the indicator byte and the inactive values
+/// it names (inactive[0] first).
+struct LeafCode {
+    int8_t metadata;
+    float inactive[2];
+};
+
+/// io::MaskCompress<float>(mask, no children, values, background) (its loop, its
+/// decision, bit for bit: the first two distinct inactive values in voxel order, a
+/// third ends the search; values compared by ==), with the inactive voxels found a
+/// mask word at a time instead of one bit each and no child-mask test per voxel.
+/// VdbWrite.LeafCodeIsMaskCompresss checks every case against MaskCompress.
+LeafCode encodeLeaf(const Leaf& leaf, float background)
+{
+    using namespace openvdb::io;
+    const LeafMask& mask = leaf.getValueMask();
+    const float* values = leaf.buffer().data();
+    float u[2] = {background, background};
+    int unique = 0;
+    for (openvdb::Index w = 0; w < LeafMask::WORD_COUNT && unique < 3; ++w) {
+        for (LeafMask::Word off = ~mask.getWord<LeafMask::Word>(w); off && unique < 3; off &= off - 1) {
+            const float v = values[w * 64 + openvdb::Index(__builtin_ctzll(off))];
+            if ((unique > 0 && v == u[0]) || (unique > 1 && v == u[1])) continue;
+            if (unique < 2) u[unique] = v;
+            ++unique;
+        }
+    }
+    const float bg = background, minus = -background;
+    LeafCode code{NO_MASK_OR_INACTIVE_VALS, {u[0], u[1]}};
+    if (unique == 1) {
+        if (!(u[0] == bg)) code.metadata = u[0] == minus ? NO_MASK_AND_MINUS_BG : NO_MASK_AND_ONE_INACTIVE_VAL;
+    } else if (unique == 2) {
+        if (!(u[0] == bg) && !(u[1] == bg)) {
+            code.metadata = MASK_AND_TWO_INACTIVE_VALS;
+        } else if (u[1] == bg) {
+            code.metadata = u[0] == minus ? MASK_AND_NO_INACTIVE_VALS : MASK_AND_ONE_INACTIVE_VAL;
+        } else { // u[0] is the background: swapped, as MaskCompress does
+            code.metadata = u[1] == minus ? MASK_AND_NO_INACTIVE_VALS : MASK_AND_ONE_INACTIVE_VAL;
+            std::swap(code.inactive[0], code.inactive[1]);
+        }
+    } else if (unique > 2) {
+        code.metadata = NO_MASK_AND_ALL_VALS;
+    }
+    return code;
+}
+
 /// Appends what `leaf.writeBuffers(os, toHalf)` writes to a stream whose compression
-/// is the active mask alone (or none) and whose grid background is `background`: the
-/// value mask, then io::writeCompressedValues' bytes (its indicator byte from
-/// io::MaskCompress, up to two inactive values, the selection mask, the values kept).
-/// The same bytes without a stream call or an allocation per leaf: the active values
-/// are gathered a mask word at a time (vdb_write_test compares with io::File's bytes).
-void appendLeaf(ByteBuffer& out, const Leaf& leaf, float background, bool maskCompress, bool toHalf)
+/// is the active mask alone (or none), `code` being the leaf's encodeLeaf: the value
+/// mask, then io::writeCompressedValues' bytes (its indicator byte, up to two inactive
+/// values, the selection mask, the values kept). The same bytes without a stream call
+/// or an allocation per leaf: the active values are gathered a mask word at a time
+/// (vdb_write_test compares with io::File's bytes).
+void appendLeaf(ByteBuffer& out, const Leaf& leaf, const LeafCode& code, bool maskCompress, bool toHalf)
 {
     using namespace openvdb::io;
     const LeafMask& mask = leaf.getValueMask();
@@ -266,14 +316,13 @@ void appendLeaf(ByteBuffer& out, const Leaf& leaf, float background, bool maskCo
         appendValues(out, values, Leaf::SIZE, toHalf);
         return;
     }
-    const MaskCompress<float, LeafMask> compress(mask, LeafMask(), values, background);
-    const int8_t metadata = compress.metadata;
+    const int8_t metadata = code.metadata;
     append(out, &metadata, 1);
     if (metadata == NO_MASK_AND_ONE_INACTIVE_VAL || metadata == MASK_AND_ONE_INACTIVE_VAL ||
         metadata == MASK_AND_TWO_INACTIVE_VALS) {
         const int stored = metadata == MASK_AND_TWO_INACTIVE_VALS ? 2 : 1;
         for (int i = 0; i < stored; ++i) {
-            const float v = toHalf ? float(truncateRealToHalf(compress.inactiveVal[i])) : compress.inactiveVal[i];
+            const float v = toHalf ? float(truncateRealToHalf(code.inactive[i])) : code.inactive[i];
             append(out, &v, sizeof v);
         }
     }
@@ -288,9 +337,15 @@ void appendLeaf(ByteBuffer& out, const Leaf& leaf, float background, bool maskCo
             active[count++] = values[w * 64 + openvdb::Index(__builtin_ctzll(word))];
     if (metadata == MASK_AND_NO_INACTIVE_VALS || metadata == MASK_AND_ONE_INACTIVE_VAL ||
         metadata == MASK_AND_TWO_INACTIVE_VALS) {
-        LeafMask selection; // which inactive voxels hold inactiveVal[1]
-        for (auto it = mask.beginOff(); it; ++it)
-            if (MaskCompress<float, LeafMask>::eq(values[it.pos()], compress.inactiveVal[1])) selection.setOn(it.pos());
+        LeafMask selection; // which inactive voxels hold inactive[1]
+        for (openvdb::Index w = 0; w < LeafMask::WORD_COUNT; ++w) {
+            LeafMask::Word bits = 0;
+            for (LeafMask::Word off = ~mask.getWord<LeafMask::Word>(w); off; off &= off - 1) {
+                const int b = __builtin_ctzll(off);
+                if (values[w * 64 + openvdb::Index(b)] == code.inactive[1]) bits |= LeafMask::Word(1) << b;
+            }
+            selection.getWord<LeafMask::Word>(w) = bits;
+        }
         appendMask(out, selection);
     }
     appendValues(out, active, count, toHalf);
@@ -354,6 +409,22 @@ public:
     ParallelWriteGrid(const ParallelWriteGrid&) = delete;
     ParallelWriteGrid& operator=(const ParallelWriteGrid&) = delete;
 
+    /// encodeLeaf of each leaf in tree order, in parallel, computed once: the
+    /// archive's file_delayed_load metadata (StreamArchive) and the leaves' indicator
+    /// bytes (writeBuffers) both come from it.
+    const std::vector<LeafCode>& leafCodes() const
+    {
+        if (mCodes.empty() && tree().leafCount() > 0) {
+            const std::vector<const Leaf*> leaves = leavesOf(tree());
+            const float background = tree().background();
+            mCodes.resize(leaves.size());
+            tbb::parallel_for(tbb::blocked_range<size_t>(0, leaves.size(), 256), [&](const tbb::blocked_range<size_t>& r) {
+                for (size_t i = r.begin(); i != r.end(); ++i) mCodes[i] = encodeLeaf(*leaves[i], background);
+            });
+        }
+        return mCodes;
+    }
+
     /// The archive's `file_bbox_min`/`file_bbox_max` (GridBase::addStatsMetadata):
     /// Tree::evalActiveVoxelBoundingBox visits the active voxels of each leaf not yet
     /// inside the box so far, one by one on one thread; the same box is the union of
@@ -396,8 +467,9 @@ public:
         const uint32_t compression = openvdb::io::getDataCompression(os);
         const bool ours = !(compression & (openvdb::io::COMPRESS_BLOSC | openvdb::io::COMPRESS_ZIP));
         const bool maskCompress = compression & openvdb::io::COMPRESS_ACTIVE_MASK;
-        const void* backgroundPtr = openvdb::io::getGridBackgroundValuePtr(os);
-        const float background = backgroundPtr ? *static_cast<const float*>(backgroundPtr) : 0.0f;
+        // The stream's background is the tree's (Tree::writeTopology sets it), which
+        // leafCodes compares with.
+        const std::vector<LeafCode>* codes = ours && maskCompress ? &leafCodes() : nullptr;
         const size_t chunks = (leaves.size() + kLeavesPerChunk - 1) / kLeavesPerChunk;
         const size_t perWave = std::min(chunks, size_t(4) * size_t(std::max(1, threadCount())));
         // Two sets of buffers: the wave being written to `os` on this thread and the
@@ -414,7 +486,8 @@ public:
                     const size_t end = std::min(leaves.size(), begin + kLeavesPerChunk);
                     if (ours) {
                         for (size_t l = begin; l != end; ++l)
-                            appendLeaf(buffer.bytes(), *leaves[l], background, maskCompress, toHalf);
+                            appendLeaf(buffer.bytes(), *leaves[l], codes ? (*codes)[l] : LeafCode{}, maskCompress,
+                                       toHalf);
                         continue;
                     }
                     std::ostream chunk(&buffer);
@@ -443,15 +516,104 @@ public:
 
 private:
     static constexpr size_t kLeavesPerChunk = 128; ///< about 256 KB of Blosc blocks
+    mutable std::vector<LeafCode> mCodes; ///< leafCodes(), empty until asked
 };
 
 /// io::Archive with its stream writer opened to us (io::File::write opens its own
 /// std::ofstream, whose filebuf makes one system call per leaf).
 class StreamArchive final : public openvdb::io::Archive {
 public:
-    void writeTo(std::ostream& os, const openvdb::GridCPtrVec& grids, const openvdb::MetaMap& meta) const
+    /// Archive::write(os, grids, seekable, meta) of OpenVDB 10; without Blosc or zip,
+    /// and no two grids sharing a tree, its steps here (writeOneGrid) with the
+    /// file_delayed_load metadata from the grids' leafCodes.
+    void writeTo(std::ostream& os, const std::vector<std::shared_ptr<const ParallelWriteGrid>>& grids,
+                 const openvdb::MetaMap& meta) const
     {
-        write(os, grids, /*seekable=*/true, meta);
+        namespace io = openvdb::io;
+        std::set<const openvdb::TreeBase*> trees;
+        for (const auto& g : grids) trees.insert(&g->baseTree());
+        if ((compression() & (io::COMPRESS_BLOSC | io::COMPRESS_ZIP)) || trees.size() != grids.size()) {
+            write(os, openvdb::GridCPtrVec(grids.begin(), grids.end()), /*seekable=*/true, meta);
+            return;
+        }
+        io::StreamMetadata::Ptr streamMetadata = io::getStreamMetadataPtr(os);
+        if (!streamMetadata) {
+            streamMetadata = std::make_shared<io::StreamMetadata>();
+            io::setStreamMetadataPtr(os, streamMetadata, /*transfer=*/false);
+        }
+        io::setDataCompression(os, compression());
+        io::setWriteGridStatsMetadata(os, isGridStatsMetadataEnabled());
+        writeHeader(os, /*seekable=*/true);
+        meta.writeMeta(os);
+        const int32_t gridCount = int32_t(grids.size());
+        os.write(reinterpret_cast<const char*>(&gridCount), sizeof gridCount);
+        // Unique names as Archive::write makes them: a name that is empty or shared
+        // gets the suffix 0, a repeat the next free one.
+        std::map<std::string, int> nameCount;
+        for (const auto& g : grids) ++nameCount[g->getName()];
+        std::set<std::string> uniqueNames;
+        for (const auto& g : grids) {
+            std::string name = g->getName();
+            if (name.empty() || nameCount[name] > 1) name = openvdb::io::GridDescriptor::addSuffix(name, 0);
+            for (int n = 1; uniqueNames.count(name); ++n) name = openvdb::io::GridDescriptor::addSuffix(g->getName(), n);
+            uniqueNames.insert(name);
+            openvdb::io::GridDescriptor gd(name, g->type(), g->saveFloatAsHalf());
+            writeOneGrid(gd, *g, os, streamMetadata);
+            io::setDataCompression(os, compression()); // per-grid flags, reset as Archive::write does
+        }
+    }
+
+private:
+    /// Archive::writeGrid (seekable): the descriptor, the grid's compression flags, its
+    /// metadata with file_delayed_load (a MaskCompress indicator byte per leaf, which
+    /// OpenVDB's own populateDelayedLoadMetadata finds by a second walk over every
+    /// inactive voxel) and the statistics, the transform, the topology, the buffers,
+    /// and the descriptor's offsets patched.
+    void writeOneGrid(openvdb::io::GridDescriptor& gd, const ParallelWriteGrid& grid, std::ostream& os,
+                      openvdb::io::StreamMetadata::Ptr& fileMetadata) const
+    {
+        namespace io = openvdb::io;
+        io::StreamMetadata::Ptr gridMetadata = std::make_shared<io::StreamMetadata>(*fileMetadata);
+        gridMetadata->setHalfFloat(grid.saveFloatAsHalf());
+        gridMetadata->gridMetadata() = static_cast<const openvdb::MetaMap&>(grid);
+        io::setStreamMetadataPtr(os, gridMetadata, /*transfer=*/false);
+        struct Restore { // the file's stream metadata back, however this ends
+            std::ostream& os;
+            openvdb::io::StreamMetadata::Ptr& file;
+            ~Restore() { io::setStreamMetadataPtr(os, file, /*transfer=*/false); }
+        } restore{os, fileMetadata};
+
+        gd.writeHeader(os);
+        const int64_t offsetPos = int64_t(os.tellp());
+        gd.writeStreamPos(os);
+        gd.setGridPos(os.tellp());
+        setGridCompression(os, grid);
+
+        const openvdb::GridBase::Ptr copy = std::const_pointer_cast<ParallelWriteGrid>(
+                                                std::static_pointer_cast<const ParallelWriteGrid>(grid.copyGrid()));
+        {
+            io::DelayedLoadMetadata delayed;
+            const std::vector<LeafCode>& codes = grid.leafCodes();
+            if (!codes.empty()) {
+                delayed.resizeMask(codes.size());
+                for (size_t i = 0; i < codes.size(); ++i) delayed.setMask(i, codes[i].metadata);
+            }
+            copy->insertMeta(openvdb::GridBase::META_FILE_DELAYED_LOAD, delayed);
+        }
+        if (io::getWriteGridStatsMetadata(os)) {
+            copy->addStatsMetadata();
+            copy->insertMeta(openvdb::GridBase::META_FILE_COMPRESSION,
+                             openvdb::StringMetadata(io::compressionToString(io::getDataCompression(os))));
+        }
+        copy->writeMeta(os);
+        grid.writeTransform(os);
+        grid.writeTopology(os);
+        gd.setBlockPos(os.tellp());
+        grid.writeBuffers(os);
+        gd.setEndPos(os.tellp());
+        os.seekp(offsetPos, std::ios_base::beg);
+        gd.writeStreamPos(os);
+        gd.seekToEnd(os);
     }
 };
 
@@ -512,7 +674,7 @@ void floatsToHalf(const float* in, uint16_t* out, size_t count, bool hardware)
 void writeVdbGrids(const std::string& path, const std::vector<openvdb::FloatGrid::Ptr>& grids,
                    const openvdb::MetaMap& fileMeta, uint32_t compression)
 {
-    openvdb::GridCPtrVec parallel;
+    std::vector<std::shared_ptr<const ParallelWriteGrid>> parallel;
     for (const openvdb::FloatGrid::Ptr& g : grids)
         if (g) parallel.push_back(std::make_shared<ParallelWriteGrid>(*g));
     StreamArchive archive;

@@ -17,6 +17,7 @@
 #include <filesystem>
 #include <fstream>
 #include <iterator>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -276,4 +277,45 @@ TEST(VdbWrite, HalfConversionRoundsTiesToEvenAndKeepsNaNPayloads)
         EXPECT_EQ(hard[i], expected[i]) << "float bits 0x" << std::hex << in[i];
         EXPECT_EQ(soft[i], expected[i]) << "float bits 0x" << std::hex << in[i];
     }
+}
+
+TEST(VdbWrite, SameBytesForEveryWayALeafsInactiveValuesAreStored)
+{
+    openvdb::initialize();
+    // Each leaf of this grid (background 3) holds one of the patterns of inactive
+    // values io::MaskCompress tells apart, which our encoder must decide alike (the
+    // file's per-leaf indicator bytes, in file_delayed_load and before each leaf's
+    // values, and the values and selection mask kept): none inactive; all the
+    // background; all minus it; all another value; -bg then bg; bg then -bg; 5 then bg;
+    // bg then 5; 5 then 7; three values (all kept); a NaN among the background (NaN
+    // equals nothing, so it is a value of its own); two NaNs (three values). io::File
+    // computes them with OpenVDB's MaskCompress; the files must be the same bytes, in
+    // full and in half floats, plus a grid without leaves (tiles only) and an empty one.
+    const float bg = 3.0f, nan = std::numeric_limits<float>::quiet_NaN();
+    openvdb::FloatGrid::Ptr grid = openvdb::FloatGrid::create(bg);
+    grid->setName("patterns");
+    openvdb::FloatTree& tree = grid->tree();
+    const std::vector<std::vector<float>> patterns = {
+        {},     {bg},      {-bg},    {5.0f},          {-bg, bg},      {bg, -bg},
+        {5, bg}, {bg, 5.0f}, {5, 7.0f}, {5, 7.0f, 9.0f}, {bg, nan, bg}, {nan, bg, nan}};
+    for (size_t p = 0; p < patterns.size(); ++p) {
+        const openvdb::Coord origin(int(p) * 8, 0, 0);
+        for (int i = 0; i < 512; ++i) // every voxel active first, then the pattern's inactive
+            tree.setValueOn(origin.offsetBy(i >> 6, (i >> 3) & 7, i & 7), 0.25f * float(i));
+        const std::vector<float>& inactive = patterns[p];
+        for (size_t k = 0; k < inactive.size(); ++k) // a few voxels each, in voxel order
+            for (int i = int(k) * 40; i < int(k) * 40 + 5 + int(p); ++i)
+                tree.setValueOff(origin.offsetBy(i >> 6, (i >> 3) & 7, i & 7), inactive[k]);
+    }
+    ASSERT_EQ(tree.leafCount(), patterns.size());
+    openvdb::FloatGrid::Ptr half = grid->deepCopy();
+    half->setName("patterns_half");
+    half->setSaveFloatAsHalf(true);
+    openvdb::FloatGrid::Ptr tiles = openvdb::FloatGrid::create(1.0f);
+    tiles->setName("tiles_only");
+    tiles->tree().addTile(1, openvdb::Coord(0, 0, 0), 2.0f, true);
+    openvdb::FloatGrid::Ptr empty = openvdb::FloatGrid::create(0.0f);
+    empty->setName("empty");
+    expectSameBytes("patterns", {grid, half, tiles, empty}, 2, kWriteVdbCompression);
+    expectSameBytes("patterns_nomask", {grid, half}, 2, openvdb::io::COMPRESS_NONE);
 }
