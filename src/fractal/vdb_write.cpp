@@ -252,6 +252,62 @@ void appendValues(ByteBuffer& out, const float* values, size_t count, bool toHal
     append(out, bits, count * sizeof(uint16_t));
 }
 
+/// Bit i set where values[i] == v (i < 64; a NaN equals nothing, -0 equals +0, as ==).
+__attribute__((target("avx"))) uint64_t equalMaskAvx(const float* values, float v)
+{
+    const __m256 u = _mm256_set1_ps(v);
+    uint64_t m = 0;
+    for (int k = 0; k < 8; ++k)
+        m |= uint64_t(unsigned(_mm256_movemask_ps(_mm256_cmp_ps(_mm256_loadu_ps(values + 8 * k), u, _CMP_EQ_OQ))))
+             << (8 * k);
+    return m;
+}
+
+uint64_t equalMask(const float* values, float v)
+{
+    static const bool avx = [] {
+        __builtin_cpu_init();
+        return __builtin_cpu_supports("avx") != 0;
+    }();
+    if (avx) return equalMaskAvx(values, v);
+    uint64_t m = 0;
+    for (int i = 0; i < 64; ++i) m |= uint64_t(values[i] == v) << i;
+    return m;
+}
+
+/// The values of `mask`'s on voxels, in voxel order, to `out` (which has room for 16
+/// more than the leaf's values); returns how many. By AVX-512's compress, 16 voxels
+/// a step, where the CPU has it (the register form: its store-to-memory form is slow
+/// on some CPUs), else bit by bit.
+__attribute__((target("avx512f"))) size_t gatherActive512(const float* values, const LeafMask& mask, float* out)
+{
+    size_t count = 0;
+    for (openvdb::Index w = 0; w < LeafMask::WORD_COUNT; ++w) {
+        const LeafMask::Word word = mask.getWord<LeafMask::Word>(w);
+        for (int q = 0; q < 4 && (word >> (16 * q)); ++q) {
+            const __mmask16 m = __mmask16(word >> (16 * q));
+            if (!m) continue;
+            _mm512_storeu_ps(out + count, _mm512_maskz_compress_ps(m, _mm512_loadu_ps(values + w * 64 + 16 * q)));
+            count += size_t(__builtin_popcount(unsigned(m)));
+        }
+    }
+    return count;
+}
+
+size_t gatherActive(const float* values, const LeafMask& mask, float* out)
+{
+    static const bool avx512 = [] {
+        __builtin_cpu_init();
+        return __builtin_cpu_supports("avx512f") != 0;
+    }();
+    if (avx512) return gatherActive512(values, mask, out);
+    size_t count = 0;
+    for (openvdb::Index w = 0; w < LeafMask::WORD_COUNT; ++w)
+        for (LeafMask::Word word = mask.getWord<LeafMask::Word>(w); word; word &= word - 1)
+            out[count++] = values[w * 64 + openvdb::Index(__builtin_ctzll(word))];
+    return count;
+}
+
 /// What io::MaskCompress decides for a leaf: the indicator byte and the inactive values
 /// it names (inactive[0] first).
 struct LeafCode {
@@ -261,8 +317,8 @@ struct LeafCode {
 
 /// io::MaskCompress<float>(mask, no children, values, background) (its loop, its
 /// decision, bit for bit: the first two distinct inactive values in voxel order, a
-/// third ends the search; values compared by ==), with the inactive voxels found a
-/// mask word at a time instead of one bit each and no child-mask test per voxel.
+/// third ends the search; values compared by ==), with the inactive voxels compared
+/// 64 at a time (equalMask) instead of one bit each, and no child-mask test per voxel.
 /// VdbWrite.LeafCodeIsMaskCompresss checks every case against MaskCompress.
 LeafCode encodeLeaf(const Leaf& leaf, float background)
 {
@@ -272,11 +328,20 @@ LeafCode encodeLeaf(const Leaf& leaf, float background)
     float u[2] = {background, background};
     int unique = 0;
     for (openvdb::Index w = 0; w < LeafMask::WORD_COUNT && unique < 3; ++w) {
-        for (LeafMask::Word off = ~mask.getWord<LeafMask::Word>(w); off && unique < 3; off &= off - 1) {
-            const float v = values[w * 64 + openvdb::Index(__builtin_ctzll(off))];
-            if ((unique > 0 && v == u[0]) || (unique > 1 && v == u[1])) continue;
-            if (unique < 2) u[unique] = v;
+        const LeafMask::Word off = ~mask.getWord<LeafMask::Word>(w);
+        if (!off) continue;
+        const float* v = values + w * 64;
+        // The inactive voxels of this word not equal to a value found so far, 64 at a
+        // time; the first of them (in voxel order, as MaskCompress meets them) is the
+        // next distinct value.
+        LeafMask::Word pending = off;
+        for (int k = 0; k < unique; ++k) pending &= ~equalMask(v, u[k]);
+        while (pending && unique < 3) {
+            const int b = __builtin_ctzll(pending);
+            const float x = v[b];
+            if (unique < 2) u[unique] = x;
             ++unique;
+            pending &= ~equalMask(v, x) & ~(LeafMask::Word(1) << b); // bit b too: a NaN equals nothing
         }
     }
     const float bg = background, minus = -background;
@@ -330,21 +395,14 @@ void appendLeaf(ByteBuffer& out, const Leaf& leaf, const LeafCode& code, bool ma
         appendValues(out, values, Leaf::SIZE, toHalf);
         return;
     }
-    float active[Leaf::SIZE];
-    size_t count = 0;
-    for (openvdb::Index w = 0; w < LeafMask::WORD_COUNT; ++w)
-        for (LeafMask::Word word = mask.getWord<LeafMask::Word>(w); word; word &= word - 1)
-            active[count++] = values[w * 64 + openvdb::Index(__builtin_ctzll(word))];
+    float active[Leaf::SIZE + 16]; // gatherActive stores 16 at a time
+    const size_t count = gatherActive(values, mask, active);
     if (metadata == MASK_AND_NO_INACTIVE_VALS || metadata == MASK_AND_ONE_INACTIVE_VAL ||
         metadata == MASK_AND_TWO_INACTIVE_VALS) {
         LeafMask selection; // which inactive voxels hold inactive[1]
         for (openvdb::Index w = 0; w < LeafMask::WORD_COUNT; ++w) {
-            LeafMask::Word bits = 0;
-            for (LeafMask::Word off = ~mask.getWord<LeafMask::Word>(w); off; off &= off - 1) {
-                const int b = __builtin_ctzll(off);
-                if (values[w * 64 + openvdb::Index(b)] == code.inactive[1]) bits |= LeafMask::Word(1) << b;
-            }
-            selection.getWord<LeafMask::Word>(w) = bits;
+            const LeafMask::Word off = ~mask.getWord<LeafMask::Word>(w);
+            selection.getWord<LeafMask::Word>(w) = off ? off & equalMask(values + w * 64, code.inactive[1]) : 0;
         }
         appendMask(out, selection);
     }
