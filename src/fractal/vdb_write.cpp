@@ -454,11 +454,15 @@ class ParallelWriteGrid final : public openvdb::FloatGrid {
 public:
     explicit ParallelWriteGrid(openvdb::FloatGrid& grid) : openvdb::FloatGrid(grid, openvdb::ShallowCopy()) {}
 
-    /// Shallow copies of our kind: io::Archive adds the file's statistics to a copy.
-    /// (Through FloatGrid&: Grid's copy constructor would copy the tree.)
+    /// Shallow copies of our kind, sharing the walk: io::Archive adds the file's
+    /// statistics to a copy. (Through FloatGrid&: Grid's copy constructor would copy
+    /// the tree.)
     openvdb::GridBase::Ptr copyGrid() override
     {
-        return std::make_shared<ParallelWriteGrid>(static_cast<openvdb::FloatGrid&>(*this));
+        auto copy = std::make_shared<ParallelWriteGrid>(static_cast<openvdb::FloatGrid&>(*this));
+        copy->mWalk = mWalk;
+        copy->mDone = mDone;
+        return copy;
     }
     openvdb::GridBase::ConstPtr copyGrid() const override
     {
@@ -467,40 +471,48 @@ public:
     ParallelWriteGrid(const ParallelWriteGrid&) = delete;
     ParallelWriteGrid& operator=(const ParallelWriteGrid&) = delete;
 
-    /// encodeLeaf of each leaf in tree order, in parallel, computed once: the
-    /// archive's file_delayed_load metadata (StreamArchive) and the leaves' indicator
-    /// bytes (writeBuffers) both come from it.
-    const std::vector<LeafCode>& leafCodes() const
+    /// One parallel pass over the leaves, done once for the grid and its copies: the
+    /// leaves in tree order (writeBuffers' order), encodeLeaf of each (the archive's
+    /// file_delayed_load metadata and the leaves' indicator bytes both come from it)
+    /// and the union of their active voxels' boxes, read from the mask words.
+    struct Walk {
+        std::vector<const Leaf*> leaves;
+        std::vector<LeafCode> codes;
+        openvdb::CoordBBox box;
+    };
+    const Walk& walk() const
     {
-        if (mCodes.empty() && tree().leafCount() > 0) {
-            const std::vector<const Leaf*> leaves = leavesOf(tree());
+        if (!*mDone) {
+            Walk& w = *mWalk;
+            w.leaves = leavesOf(tree());
+            w.codes.resize(w.leaves.size());
             const float background = tree().background();
-            mCodes.resize(leaves.size());
-            tbb::parallel_for(tbb::blocked_range<size_t>(0, leaves.size(), 256), [&](const tbb::blocked_range<size_t>& r) {
-                for (size_t i = r.begin(); i != r.end(); ++i) mCodes[i] = encodeLeaf(*leaves[i], background);
-            });
+            w.box = tbb::parallel_reduce(
+                tbb::blocked_range<size_t>(0, w.leaves.size(), 256), openvdb::CoordBBox(),
+                [&](const tbb::blocked_range<size_t>& r, openvdb::CoordBBox box) {
+                    for (size_t i = r.begin(); i != r.end(); ++i) {
+                        w.codes[i] = encodeLeaf(*w.leaves[i], background);
+                        box.expand(activeBox(*w.leaves[i]));
+                    }
+                    return box;
+                },
+                [](openvdb::CoordBBox x, const openvdb::CoordBBox& y) {
+                    x.expand(y);
+                    return x;
+                });
+            *mDone = true;
         }
-        return mCodes;
+        return *mWalk;
     }
 
     /// The archive's `file_bbox_min`/`file_bbox_max` (GridBase::addStatsMetadata):
     /// Tree::evalActiveVoxelBoundingBox visits the active voxels of each leaf not yet
     /// inside the box so far, one by one on one thread; the same box is the union of
-    /// each leaf's box, read from its mask words, in parallel, and of the active
+    /// each leaf's box, read from its mask words, in parallel (walk), and of the active
     /// tiles' boxes (min and max: the same for any split).
     openvdb::CoordBBox evalActiveVoxelBoundingBox() const override
     {
-        const std::vector<const Leaf*> leaves = leavesOf(tree());
-        openvdb::CoordBBox box = tbb::parallel_reduce(
-            tbb::blocked_range<size_t>(0, leaves.size(), 256), openvdb::CoordBBox(),
-            [&](const tbb::blocked_range<size_t>& r, openvdb::CoordBBox b) {
-                for (size_t i = r.begin(); i != r.end(); ++i) b.expand(activeBox(*leaves[i]));
-                return b;
-            },
-            [](openvdb::CoordBBox a, const openvdb::CoordBBox& b) {
-                a.expand(b);
-                return a;
-            });
+        openvdb::CoordBBox box = walk().box;
         auto tile = tree().cbeginValueOn();
         tile.setMaxDepth(tile.getLeafDepth() - 1); // tiles, not the leaves' voxels
         for (openvdb::CoordBBox b; tile; ++tile)
@@ -514,7 +526,7 @@ public:
             openvdb::FloatGrid::writeBuffers(os);
             return;
         }
-        const std::vector<const Leaf*> leaves = leavesOf(tree()); // writeBuffers' order
+        const std::vector<const Leaf*>& leaves = walk().leaves; // writeBuffers' order
         const bool toHalf = saveFloatAsHalf();
         // OpenVDB's per-stream I/O state (iword/pword), copied once: the chunks copy
         // it from here while `os` is being written.
@@ -525,9 +537,9 @@ public:
         const uint32_t compression = openvdb::io::getDataCompression(os);
         const bool ours = !(compression & (openvdb::io::COMPRESS_BLOSC | openvdb::io::COMPRESS_ZIP));
         const bool maskCompress = compression & openvdb::io::COMPRESS_ACTIVE_MASK;
-        // The stream's background is the tree's (Tree::writeTopology sets it), which
-        // leafCodes compares with.
-        const std::vector<LeafCode>* codes = ours && maskCompress ? &leafCodes() : nullptr;
+        // Each leaf's MaskCompress decision, against the tree's background (the one
+        // Tree::writeTopology puts on the stream for writeCompressedValues).
+        const std::vector<LeafCode>* codes = ours && maskCompress ? &walk().codes : nullptr;
         const size_t chunks = (leaves.size() + kLeavesPerChunk - 1) / kLeavesPerChunk;
         const size_t perWave = std::min(chunks, size_t(4) * size_t(std::max(1, threadCount())));
         // Two sets of buffers: the wave being written to `os` on this thread and the
@@ -574,7 +586,8 @@ public:
 
 private:
     static constexpr size_t kLeavesPerChunk = 128; ///< about 256 KB of Blosc blocks
-    mutable std::vector<LeafCode> mCodes; ///< leafCodes(), empty until asked
+    std::shared_ptr<Walk> mWalk = std::make_shared<Walk>(); ///< walk(), shared with the copies
+    std::shared_ptr<bool> mDone = std::make_shared<bool>(false); ///< whether *mWalk is made
 };
 
 /// io::Archive with its stream writer opened to us (io::File::write opens its own
@@ -583,7 +596,7 @@ class StreamArchive final : public openvdb::io::Archive {
 public:
     /// Archive::write(os, grids, seekable, meta) of OpenVDB 10; without Blosc or zip,
     /// and no two grids sharing a tree, its steps here (writeOneGrid) with the
-    /// file_delayed_load metadata from the grids' leafCodes.
+    /// file_delayed_load metadata from the grids' walk (their leaves' encodeLeaf).
     void writeTo(std::ostream& os, const std::vector<std::shared_ptr<const ParallelWriteGrid>>& grids,
                  const openvdb::MetaMap& meta) const
     {
@@ -651,7 +664,7 @@ private:
                                                 std::static_pointer_cast<const ParallelWriteGrid>(grid.copyGrid()));
         {
             io::DelayedLoadMetadata delayed;
-            const std::vector<LeafCode>& codes = grid.leafCodes();
+            const std::vector<LeafCode>& codes = grid.walk().codes;
             if (!codes.empty()) {
                 delayed.resizeMask(codes.size());
                 for (size_t i = 0; i < codes.size(); ++i) delayed.setMask(i, codes[i].metadata);
