@@ -30,7 +30,16 @@
 /// leaf. And io::Archive's file_bbox_min/max, which OpenVDB finds by visiting the
 /// active voxels of each leaf not yet inside the box so far, on one thread, come
 /// from the leaves' mask words in parallel
-/// (ParallelWriteGrid::evalActiveVoxelBoundingBox). The codec is the caller's
+/// (ParallelWriteGrid::evalActiveVoxelBoundingBox).
+/// Third pass (issue 29, perf at 1024³): OpenVDB's Archive::writeGrid walks every
+/// inactive voxel of every leaf once more for the file_delayed_load metadata (the
+/// MaskCompress byte of each leaf; 12 % of the write's samples), and math::half's
+/// software conversion and the per-voxel loops of the gather were most of the rest
+/// of the serialising. So without Blosc or zip StreamArchive takes writeGrid's steps
+/// itself, with that metadata from one parallel walk per grid (leaf list, encodeLeaf,
+/// boxes) that the buffers reuse; inactive voxels are compared 64 at a time (AVX),
+/// active values gathered by AVX-512 compress, and half floats converted by F16C
+/// (floatsToHalf: Imath's bits exactly, NaN groups by Imath). The codec is the caller's
 /// (`compression`); writeVdb asks for the active mask alone since issue 29: Blosc
 /// (OpenVDB's fixed LZ4 call, which clears its 16 KiB state on every call, four
 /// calls per leaf) cost two thirds of the write for a quarter of the bytes
@@ -47,6 +56,7 @@
 #include <openvdb/io/DelayedLoadMetadata.h>
 #include <openvdb/io/GridDescriptor.h>
 
+#include <cpuid.h>
 #include <fcntl.h>
 #include <immintrin.h>
 #include <unistd.h>
@@ -252,6 +262,31 @@ void appendValues(ByteBuffer& out, const float* values, size_t count, bool toHal
     append(out, bits, count * sizeof(uint16_t));
 }
 
+/// What this CPU and OS run of AVX, F16C and AVX-512F, from cpuid and XCR0 (the OS
+/// saves the YMM / ZMM state); clang 14's __builtin_cpu_supports has no "f16c".
+struct CpuFeatures {
+    bool avx = false, f16c = false, avx512f = false;
+    CpuFeatures()
+    {
+        unsigned a = 0, b = 0, c = 0, d = 0;
+        if (!__get_cpuid(1, &a, &b, &c, &d)) return;
+        const bool osxsave = c & (1u << 27);
+        if (!osxsave) return;
+        unsigned lo = 0, hi = 0;
+        __asm__("xgetbv" : "=a"(lo), "=d"(hi) : "c"(0));
+        const bool ymm = (lo & 0x6u) == 0x6u, zmm = (lo & 0xe6u) == 0xe6u;
+        avx = ymm && (c & (1u << 28));
+        f16c = avx && (c & (1u << 29));
+        if (__get_cpuid_count(7, 0, &a, &b, &c, &d)) avx512f = zmm && (b & (1u << 16));
+    }
+};
+
+const CpuFeatures& cpu()
+{
+    static const CpuFeatures features;
+    return features;
+}
+
 /// Bit i set where values[i] == v (i < 64; a NaN equals nothing, -0 equals +0, as ==).
 __attribute__((target("avx"))) uint64_t equalMaskAvx(const float* values, float v)
 {
@@ -265,11 +300,7 @@ __attribute__((target("avx"))) uint64_t equalMaskAvx(const float* values, float 
 
 uint64_t equalMask(const float* values, float v)
 {
-    static const bool avx = [] {
-        __builtin_cpu_init();
-        return __builtin_cpu_supports("avx") != 0;
-    }();
-    if (avx) return equalMaskAvx(values, v);
+    if (cpu().avx) return equalMaskAvx(values, v);
     uint64_t m = 0;
     for (int i = 0; i < 64; ++i) m |= uint64_t(values[i] == v) << i;
     return m;
@@ -296,11 +327,7 @@ __attribute__((target("avx512f"))) size_t gatherActive512(const float* values, c
 
 size_t gatherActive(const float* values, const LeafMask& mask, float* out)
 {
-    static const bool avx512 = [] {
-        __builtin_cpu_init();
-        return __builtin_cpu_supports("avx512f") != 0;
-    }();
-    if (avx512) return gatherActive512(values, mask, out);
+    if (cpu().avx512f) return gatherActive512(values, mask, out);
     size_t count = 0;
     for (openvdb::Index w = 0; w < LeafMask::WORD_COUNT; ++w)
         for (LeafMask::Word word = mask.getWord<LeafMask::Word>(w); word; word &= word - 1)
@@ -724,14 +751,7 @@ __attribute__((target("avx,f16c"))) void hardHalf(const float* in, uint16_t* out
 
 } // namespace
 
-bool hasF16c()
-{
-    static const bool has = [] {
-        __builtin_cpu_init();
-        return __builtin_cpu_supports("avx") && __builtin_cpu_supports("f16c");
-    }();
-    return has;
-}
+bool hasF16c() { return cpu().f16c; }
 
 void floatsToHalf(const float* in, uint16_t* out, size_t count, bool hardware)
 {
