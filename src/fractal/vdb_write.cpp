@@ -18,8 +18,9 @@
 /// that carry the file stream's I/O state (compression flags, background, half
 /// flag: OpenVDB keeps them in the stream's iword/pword slots, which copyfmt
 /// copies) and appended in order. The result is OpenVDB's own bytes, header and
-/// offsets included, because the rest of the file is still written by
-/// io::Archive::write (vdb_write_test compares the file with io::File's).
+/// offsets included, because the rest of the file is written by io::Archive::write
+/// or, without Blosc or zip, by its own steps taken one by one (StreamArchive; see
+/// the third pass below); vdb_write_test compares the file with io::File's.
 /// Chunks go in waves of 4 per thread, and while one wave is written to the file
 /// (on the calling thread: the copy into the page cache is sequential) the next is
 /// serialised by the other threads into a second set of buffers; both sets are
