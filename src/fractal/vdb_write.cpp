@@ -63,6 +63,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <atomic>
 #include <cerrno>
 #include <cstring>
 #include <map>
@@ -282,10 +283,18 @@ struct CpuFeatures {
     }
 };
 
+std::atomic<bool> gSimd{true}; ///< setSimdForTesting
+
+/// The CPU's features, or none while a test has turned them off.
 const CpuFeatures& cpu()
 {
     static const CpuFeatures features;
-    return features;
+    static const CpuFeatures none = [] {
+        CpuFeatures f;
+        f.avx = f.f16c = f.avx512f = false;
+        return f;
+    }();
+    return gSimd.load(std::memory_order_relaxed) ? features : none;
 }
 
 /// Bit i set where values[i] == v (i < 64; a NaN equals nothing, -0 equals +0, as ==).
@@ -753,6 +762,8 @@ __attribute__((target("avx,f16c"))) void hardHalf(const float* in, uint16_t* out
 } // namespace
 
 bool hasF16c() { return cpu().f16c; }
+
+void setSimdForTesting(bool on) { gSimd.store(on, std::memory_order_relaxed); }
 
 void floatsToHalf(const float* in, uint16_t* out, size_t count, bool hardware)
 {

@@ -33,4 +33,9 @@ void floatsToHalf(const float* in, uint16_t* out, size_t count, bool hardware = 
 /// Whether this CPU has the F16C (and AVX) instructions floatsToHalf uses.
 bool hasF16c();
 
+/// For tests: `false` makes the writer take its plain C++ paths (no AVX compares, no
+/// AVX-512 gather, Imath's half conversion) as on a CPU without those instructions;
+/// `true` (the default) uses what the CPU has.
+void setSimdForTesting(bool on);
+
 } // namespace hamilton::fractal::detail

@@ -319,3 +319,26 @@ TEST(VdbWrite, SameBytesForEveryWayALeafsInactiveValuesAreStored)
     expectSameBytes("patterns", {grid, half, tiles, empty}, 2, kWriteVdbCompression);
     expectSameBytes("patterns_nomask", {grid, half}, 2, openvdb::io::COMPRESS_NONE);
 }
+
+TEST(VdbWrite, SameBytesOnTheWaysForCpusWithoutAvx)
+{
+    openvdb::initialize();
+    // The plain C++ paths a CPU without AVX, F16C or AVX-512 takes (the 64-voxel
+    // compares, the gather, the half conversion), through the same comparisons with
+    // io::File's bytes as the tests above.
+    struct Restore {
+        ~Restore() { fractal::detail::setSimdForTesting(true); }
+    } restore;
+    fractal::detail::setSimdForTesting(false);
+    EXPECT_FALSE(fractal::detail::hasF16c());
+    expectSameBytes("plain_as_write_vdb", Storage::AsWriteVdb, 2, kWriteVdbCompression);
+    expectSameBytes("plain_half", Storage::Half, 2, kWriteVdbCompression);
+    const float bg = 3.0f, nan = std::numeric_limits<float>::quiet_NaN();
+    openvdb::FloatGrid::Ptr grid = openvdb::FloatGrid::create(bg);
+    grid->setName("plain_patterns");
+    for (int i = 0; i < 512; ++i) grid->tree().setValueOn(openvdb::Coord(i >> 6, (i >> 3) & 7, i & 7), float(i));
+    for (int i = 0; i < 512; i += 3) grid->tree().setValueOff(openvdb::Coord(i >> 6, (i >> 3) & 7, i & 7), i % 2 ? -bg : bg);
+    for (int i = 0; i < 512; ++i) grid->tree().setValueOn(openvdb::Coord(8 + (i >> 6), (i >> 3) & 7, i & 7), float(i));
+    grid->tree().setValueOff(openvdb::Coord(9, 2, 3), nan);
+    expectSameBytes("plain_patterns", {grid}, 2, kWriteVdbCompression);
+}
