@@ -18,8 +18,9 @@
 /// that carry the file stream's I/O state (compression flags, background, half
 /// flag: OpenVDB keeps them in the stream's iword/pword slots, which copyfmt
 /// copies) and appended in order. The result is OpenVDB's own bytes, header and
-/// offsets included, because the rest of the file is still written by
-/// io::Archive::write (vdb_write_test compares the file with io::File's).
+/// offsets included, because the rest of the file is written by io::Archive::write
+/// or, without Blosc or zip, by its own steps taken one by one (StreamArchive; see
+/// the third pass below); vdb_write_test compares the file with io::File's.
 /// Chunks go in waves of 4 per thread, and while one wave is written to the file
 /// (on the calling thread: the copy into the page cache is sequential) the next is
 /// serialised by the other threads into a second set of buffers; both sets are
@@ -30,7 +31,16 @@
 /// leaf. And io::Archive's file_bbox_min/max, which OpenVDB finds by visiting the
 /// active voxels of each leaf not yet inside the box so far, on one thread, come
 /// from the leaves' mask words in parallel
-/// (ParallelWriteGrid::evalActiveVoxelBoundingBox). The codec is the caller's
+/// (ParallelWriteGrid::evalActiveVoxelBoundingBox).
+/// Third pass (issue 29, perf at 1024³): OpenVDB's Archive::writeGrid walks every
+/// inactive voxel of every leaf once more for the file_delayed_load metadata (the
+/// MaskCompress byte of each leaf; 12 % of the write's samples), and math::half's
+/// software conversion and the per-voxel loops of the gather were most of the rest
+/// of the serialising. So without Blosc or zip StreamArchive takes writeGrid's steps
+/// itself, with that metadata from one parallel walk per grid (leaf list, encodeLeaf,
+/// boxes) that the buffers reuse; inactive voxels are compared 64 at a time (AVX),
+/// active values gathered by AVX-512 compress, and half floats converted by F16C
+/// (floatsToHalf: Imath's bits exactly, NaN groups by Imath). The codec is the caller's
 /// (`compression`); writeVdb asks for the active mask alone since issue 29: Blosc
 /// (OpenVDB's fixed LZ4 call, which clears its 16 KiB state on every call, four
 /// calls per leaf) cost two thirds of the write for a quarter of the bytes
@@ -44,13 +54,21 @@
 
 #include <openvdb/io/Archive.h>
 #include <openvdb/io/Compression.h>
+#include <openvdb/io/DelayedLoadMetadata.h>
+#include <openvdb/io/GridDescriptor.h>
 
+#include <cpuid.h>
 #include <fcntl.h>
+#include <immintrin.h>
 #include <unistd.h>
 
 #include <algorithm>
+#include <atomic>
 #include <cerrno>
 #include <cstring>
+#include <map>
+#include <memory>
+#include <set>
 #include <ostream>
 #include <streambuf>
 
@@ -164,68 +182,231 @@ private:
     off_type mEnd = 0; ///< file size so far
 };
 
-/// A growing in-memory output buffer whose storage is kept across clear().
+/// Bytes appended to a block that grows by doubling and is kept across clear(): what a
+/// chunk's leaves are serialised into. extend(n) hands out the next n bytes as they
+/// are (std::vector's resize zero-filled every value before it was copied over).
+class ByteBuffer {
+public:
+    void clear() { mSize = 0; }
+    const char* data() const { return mData.get(); }
+    size_t size() const { return mSize; }
+    /// The next `n` bytes, uninitialised, now part of size().
+    char* extend(size_t n)
+    {
+        if (mSize + n > mCapacity) grow(mSize + n);
+        char* at = mData.get() + mSize;
+        mSize += n;
+        return at;
+    }
+
+private:
+    void grow(size_t need)
+    {
+        const size_t capacity = std::max(need, std::max(mCapacity * 2, size_t(64) << 10));
+        std::unique_ptr<char[]> bigger(new char[capacity]);
+        if (mSize) std::memcpy(bigger.get(), mData.get(), mSize);
+        mData = std::move(bigger);
+        mCapacity = capacity;
+    }
+
+    std::unique_ptr<char[]> mData;
+    size_t mSize = 0, mCapacity = 0;
+};
+
+/// An output stream buffer on a ByteBuffer (the leaves' own writeBuffers write to it).
 class MemoryBuffer final : public std::streambuf {
 public:
     void clear() { mBytes.clear(); }
     const char* data() const { return mBytes.data(); }
     size_t size() const { return mBytes.size(); }
-    std::vector<char>& bytes() { return mBytes; } ///< to append to without the stream
+    ByteBuffer& bytes() { return mBytes; } ///< to append to without the stream
 
 protected:
     int_type overflow(int_type c) override
     {
-        if (!traits_type::eq_int_type(c, traits_type::eof())) mBytes.push_back(traits_type::to_char_type(c));
+        if (!traits_type::eq_int_type(c, traits_type::eof())) *mBytes.extend(1) = traits_type::to_char_type(c);
         return traits_type::not_eof(c);
     }
     std::streamsize xsputn(const char* s, std::streamsize n) override
     {
-        mBytes.insert(mBytes.end(), s, s + n);
+        if (n > 0) std::memcpy(mBytes.extend(size_t(n)), s, size_t(n));
         return n;
     }
 
 private:
-    std::vector<char> mBytes;
+    ByteBuffer mBytes;
 };
 
 using Leaf = openvdb::FloatTree::LeafNodeType;
 using LeafMask = Leaf::NodeMaskType;
 
 /// Appends `n` bytes at `p` to `out`.
-void append(std::vector<char>& out, const void* p, size_t n)
-{
-    const size_t at = out.size();
-    out.resize(at + n);
-    std::memcpy(out.data() + at, p, n);
-}
+void append(ByteBuffer& out, const void* p, size_t n) { std::memcpy(out.extend(n), p, n); }
 
 /// Appends the words of `mask` (NodeMask::save).
-void appendMask(std::vector<char>& out, const LeafMask& mask)
+void appendMask(ByteBuffer& out, const LeafMask& mask)
 {
     LeafMask::Word words[LeafMask::WORD_COUNT];
     for (openvdb::Index w = 0; w < LeafMask::WORD_COUNT; ++w) words[w] = mask.getWord<LeafMask::Word>(w);
     append(out, words, sizeof words);
 }
 
-/// Appends `count` floats, as floats or as OpenVDB's half floats (io::HalfWriter).
-void appendValues(std::vector<char>& out, const float* values, size_t count, bool toHalf)
+/// Appends `count` floats, as floats or as OpenVDB's half floats (io::HalfWriter:
+/// math::half's bits, which floatsToHalf gives, converted straight into the buffer).
+void appendValues(ByteBuffer& out, const float* values, size_t count, bool toHalf)
 {
     if (!toHalf) {
         append(out, values, count * sizeof(float));
         return;
     }
     uint16_t bits[Leaf::SIZE];
-    for (size_t i = 0; i < count; ++i) bits[i] = openvdb::math::half(values[i]).bits();
+    floatsToHalf(values, bits, count);
     append(out, bits, count * sizeof(uint16_t));
 }
 
+/// What this CPU and OS run of AVX, F16C and AVX-512F, from cpuid and XCR0 (the OS
+/// saves the YMM / ZMM state); clang 14's __builtin_cpu_supports has no "f16c".
+struct CpuFeatures {
+    bool avx = false, f16c = false, avx512f = false;
+    CpuFeatures()
+    {
+        unsigned a = 0, b = 0, c = 0, d = 0;
+        if (!__get_cpuid(1, &a, &b, &c, &d)) return;
+        const bool osxsave = c & (1u << 27);
+        if (!osxsave) return;
+        unsigned lo = 0, hi = 0;
+        __asm__("xgetbv" : "=a"(lo), "=d"(hi) : "c"(0));
+        const bool ymm = (lo & 0x6u) == 0x6u, zmm = (lo & 0xe6u) == 0xe6u;
+        avx = ymm && (c & (1u << 28));
+        f16c = avx && (c & (1u << 29));
+        if (__get_cpuid_count(7, 0, &a, &b, &c, &d)) avx512f = zmm && (b & (1u << 16));
+    }
+};
+
+std::atomic<bool> gSimd{true}; ///< setSimdForTesting
+
+/// The CPU's features, or none while a test has turned them off.
+const CpuFeatures& cpu()
+{
+    static const CpuFeatures features;
+    static const CpuFeatures none = [] {
+        CpuFeatures f;
+        f.avx = f.f16c = f.avx512f = false;
+        return f;
+    }();
+    return gSimd.load(std::memory_order_relaxed) ? features : none;
+}
+
+/// Bit i set where values[i] == v (i < 64; a NaN equals nothing, -0 equals +0, as ==).
+__attribute__((target("avx"))) uint64_t equalMaskAvx(const float* values, float v)
+{
+    const __m256 u = _mm256_set1_ps(v);
+    uint64_t m = 0;
+    for (int k = 0; k < 8; ++k)
+        m |= uint64_t(unsigned(_mm256_movemask_ps(_mm256_cmp_ps(_mm256_loadu_ps(values + 8 * k), u, _CMP_EQ_OQ))))
+             << (8 * k);
+    return m;
+}
+
+uint64_t equalMask(const float* values, float v)
+{
+    if (cpu().avx) return equalMaskAvx(values, v);
+    uint64_t m = 0;
+    for (int i = 0; i < 64; ++i) m |= uint64_t(values[i] == v) << i;
+    return m;
+}
+
+/// The values of `mask`'s on voxels, in voxel order, to `out` (which has room for 16
+/// more than the leaf's values); returns how many. By AVX-512's compress, 16 voxels
+/// a step, where the CPU has it (the register form: its store-to-memory form is slow
+/// on some CPUs), else bit by bit.
+__attribute__((target("avx512f"))) size_t gatherActive512(const float* values, const LeafMask& mask, float* out)
+{
+    size_t count = 0;
+    for (openvdb::Index w = 0; w < LeafMask::WORD_COUNT; ++w) {
+        const LeafMask::Word word = mask.getWord<LeafMask::Word>(w);
+        for (int q = 0; q < 4 && (word >> (16 * q)); ++q) {
+            const __mmask16 m = __mmask16(word >> (16 * q));
+            if (!m) continue;
+            _mm512_storeu_ps(out + count, _mm512_maskz_compress_ps(m, _mm512_loadu_ps(values + w * 64 + 16 * q)));
+            count += size_t(__builtin_popcount(unsigned(m)));
+        }
+    }
+    return count;
+}
+
+size_t gatherActive(const float* values, const LeafMask& mask, float* out)
+{
+    if (cpu().avx512f) return gatherActive512(values, mask, out);
+    size_t count = 0;
+    for (openvdb::Index w = 0; w < LeafMask::WORD_COUNT; ++w)
+        for (LeafMask::Word word = mask.getWord<LeafMask::Word>(w); word; word &= word - 1)
+            out[count++] = values[w * 64 + openvdb::Index(__builtin_ctzll(word))];
+    return count;
+}
+
+/// What io::MaskCompress decides for a leaf: the indicator byte and the inactive values
+/// it names (inactive[0] first).
+struct LeafCode {
+    int8_t metadata;
+    float inactive[2];
+};
+
+/// io::MaskCompress<float>(mask, no children, values, background) (its loop, its
+/// decision, bit for bit: the first two distinct inactive values in voxel order, a
+/// third ends the search; values compared by ==), with the inactive voxels compared
+/// 64 at a time (equalMask) instead of one bit each, and no child-mask test per voxel.
+/// VdbWrite.LeafCodeIsMaskCompresss checks every case against MaskCompress.
+LeafCode encodeLeaf(const Leaf& leaf, float background)
+{
+    using namespace openvdb::io;
+    const LeafMask& mask = leaf.getValueMask();
+    const float* values = leaf.buffer().data();
+    float u[2] = {background, background};
+    int unique = 0;
+    for (openvdb::Index w = 0; w < LeafMask::WORD_COUNT && unique < 3; ++w) {
+        const LeafMask::Word off = ~mask.getWord<LeafMask::Word>(w);
+        if (!off) continue;
+        const float* v = values + w * 64;
+        // The inactive voxels of this word not equal to a value found so far, 64 at a
+        // time; the first of them (in voxel order, as MaskCompress meets them) is the
+        // next distinct value.
+        LeafMask::Word pending = off;
+        for (int k = 0; k < unique; ++k) pending &= ~equalMask(v, u[k]);
+        while (pending && unique < 3) {
+            const int b = __builtin_ctzll(pending);
+            const float x = v[b];
+            if (unique < 2) u[unique] = x;
+            ++unique;
+            pending &= ~equalMask(v, x) & ~(LeafMask::Word(1) << b); // bit b too: a NaN equals nothing
+        }
+    }
+    const float bg = background, minus = -background;
+    LeafCode code{NO_MASK_OR_INACTIVE_VALS, {u[0], u[1]}};
+    if (unique == 1) {
+        if (!(u[0] == bg)) code.metadata = u[0] == minus ? NO_MASK_AND_MINUS_BG : NO_MASK_AND_ONE_INACTIVE_VAL;
+    } else if (unique == 2) {
+        if (!(u[0] == bg) && !(u[1] == bg)) {
+            code.metadata = MASK_AND_TWO_INACTIVE_VALS;
+        } else if (u[1] == bg) {
+            code.metadata = u[0] == minus ? MASK_AND_NO_INACTIVE_VALS : MASK_AND_ONE_INACTIVE_VAL;
+        } else { // u[0] is the background: swapped, as MaskCompress does
+            code.metadata = u[1] == minus ? MASK_AND_NO_INACTIVE_VALS : MASK_AND_ONE_INACTIVE_VAL;
+            std::swap(code.inactive[0], code.inactive[1]);
+        }
+    } else if (unique > 2) {
+        code.metadata = NO_MASK_AND_ALL_VALS;
+    }
+    return code;
+}
+
 /// Appends what `leaf.writeBuffers(os, toHalf)` writes to a stream whose compression
-/// is the active mask alone (or none) and whose grid background is `background`: the
-/// value mask, then io::writeCompressedValues' bytes (its indicator byte from
-/// io::MaskCompress, up to two inactive values, the selection mask, the values kept).
-/// The same bytes without a stream call or an allocation per leaf: the active values
-/// are gathered a mask word at a time (vdb_write_test compares with io::File's bytes).
-void appendLeaf(std::vector<char>& out, const Leaf& leaf, float background, bool maskCompress, bool toHalf)
+/// is the active mask alone (or none), `code` being the leaf's encodeLeaf: the value
+/// mask, then io::writeCompressedValues' bytes (its indicator byte, up to two inactive
+/// values, the selection mask, the values kept). The same bytes without a stream call
+/// or an allocation per leaf: the active values are gathered a mask word at a time
+/// (vdb_write_test compares with io::File's bytes).
+void appendLeaf(ByteBuffer& out, const Leaf& leaf, const LeafCode& code, bool maskCompress, bool toHalf)
 {
     using namespace openvdb::io;
     const LeafMask& mask = leaf.getValueMask();
@@ -237,14 +418,13 @@ void appendLeaf(std::vector<char>& out, const Leaf& leaf, float background, bool
         appendValues(out, values, Leaf::SIZE, toHalf);
         return;
     }
-    const MaskCompress<float, LeafMask> compress(mask, LeafMask(), values, background);
-    const int8_t metadata = compress.metadata;
+    const int8_t metadata = code.metadata;
     append(out, &metadata, 1);
     if (metadata == NO_MASK_AND_ONE_INACTIVE_VAL || metadata == MASK_AND_ONE_INACTIVE_VAL ||
         metadata == MASK_AND_TWO_INACTIVE_VALS) {
         const int stored = metadata == MASK_AND_TWO_INACTIVE_VALS ? 2 : 1;
         for (int i = 0; i < stored; ++i) {
-            const float v = toHalf ? float(truncateRealToHalf(compress.inactiveVal[i])) : compress.inactiveVal[i];
+            const float v = toHalf ? float(truncateRealToHalf(code.inactive[i])) : code.inactive[i];
             append(out, &v, sizeof v);
         }
     }
@@ -252,16 +432,15 @@ void appendLeaf(std::vector<char>& out, const Leaf& leaf, float background, bool
         appendValues(out, values, Leaf::SIZE, toHalf);
         return;
     }
-    float active[Leaf::SIZE];
-    size_t count = 0;
-    for (openvdb::Index w = 0; w < LeafMask::WORD_COUNT; ++w)
-        for (LeafMask::Word word = mask.getWord<LeafMask::Word>(w); word; word &= word - 1)
-            active[count++] = values[w * 64 + openvdb::Index(__builtin_ctzll(word))];
+    float active[Leaf::SIZE + 16]; // gatherActive stores 16 at a time
+    const size_t count = gatherActive(values, mask, active);
     if (metadata == MASK_AND_NO_INACTIVE_VALS || metadata == MASK_AND_ONE_INACTIVE_VAL ||
         metadata == MASK_AND_TWO_INACTIVE_VALS) {
-        LeafMask selection; // which inactive voxels hold inactiveVal[1]
-        for (auto it = mask.beginOff(); it; ++it)
-            if (MaskCompress<float, LeafMask>::eq(values[it.pos()], compress.inactiveVal[1])) selection.setOn(it.pos());
+        LeafMask selection; // which inactive voxels hold inactive[1]
+        for (openvdb::Index w = 0; w < LeafMask::WORD_COUNT; ++w) {
+            const LeafMask::Word off = ~mask.getWord<LeafMask::Word>(w);
+            selection.getWord<LeafMask::Word>(w) = off ? off & equalMask(values + w * 64, code.inactive[1]) : 0;
+        }
         appendMask(out, selection);
     }
     appendValues(out, active, count, toHalf);
@@ -312,11 +491,15 @@ class ParallelWriteGrid final : public openvdb::FloatGrid {
 public:
     explicit ParallelWriteGrid(openvdb::FloatGrid& grid) : openvdb::FloatGrid(grid, openvdb::ShallowCopy()) {}
 
-    /// Shallow copies of our kind: io::Archive adds the file's statistics to a copy.
-    /// (Through FloatGrid&: Grid's copy constructor would copy the tree.)
+    /// Shallow copies of our kind, sharing the walk: io::Archive adds the file's
+    /// statistics to a copy. (Through FloatGrid&: Grid's copy constructor would copy
+    /// the tree.)
     openvdb::GridBase::Ptr copyGrid() override
     {
-        return std::make_shared<ParallelWriteGrid>(static_cast<openvdb::FloatGrid&>(*this));
+        auto copy = std::make_shared<ParallelWriteGrid>(static_cast<openvdb::FloatGrid&>(*this));
+        copy->mWalk = mWalk;
+        copy->mDone = mDone;
+        return copy;
     }
     openvdb::GridBase::ConstPtr copyGrid() const override
     {
@@ -325,24 +508,48 @@ public:
     ParallelWriteGrid(const ParallelWriteGrid&) = delete;
     ParallelWriteGrid& operator=(const ParallelWriteGrid&) = delete;
 
+    /// One parallel pass over the leaves, done once for the grid and its copies: the
+    /// leaves in tree order (writeBuffers' order), encodeLeaf of each (the archive's
+    /// file_delayed_load metadata and the leaves' indicator bytes both come from it)
+    /// and the union of their active voxels' boxes, read from the mask words.
+    struct Walk {
+        std::vector<const Leaf*> leaves;
+        std::vector<LeafCode> codes;
+        openvdb::CoordBBox box;
+    };
+    const Walk& walk() const
+    {
+        if (!*mDone) {
+            Walk& w = *mWalk;
+            w.leaves = leavesOf(tree());
+            w.codes.resize(w.leaves.size());
+            const float background = tree().background();
+            w.box = tbb::parallel_reduce(
+                tbb::blocked_range<size_t>(0, w.leaves.size(), 256), openvdb::CoordBBox(),
+                [&](const tbb::blocked_range<size_t>& r, openvdb::CoordBBox box) {
+                    for (size_t i = r.begin(); i != r.end(); ++i) {
+                        w.codes[i] = encodeLeaf(*w.leaves[i], background);
+                        box.expand(activeBox(*w.leaves[i]));
+                    }
+                    return box;
+                },
+                [](openvdb::CoordBBox x, const openvdb::CoordBBox& y) {
+                    x.expand(y);
+                    return x;
+                });
+            *mDone = true;
+        }
+        return *mWalk;
+    }
+
     /// The archive's `file_bbox_min`/`file_bbox_max` (GridBase::addStatsMetadata):
     /// Tree::evalActiveVoxelBoundingBox visits the active voxels of each leaf not yet
     /// inside the box so far, one by one on one thread; the same box is the union of
-    /// each leaf's box, read from its mask words, in parallel, and of the active
+    /// each leaf's box, read from its mask words, in parallel (walk), and of the active
     /// tiles' boxes (min and max: the same for any split).
     openvdb::CoordBBox evalActiveVoxelBoundingBox() const override
     {
-        const std::vector<const Leaf*> leaves = leavesOf(tree());
-        openvdb::CoordBBox box = tbb::parallel_reduce(
-            tbb::blocked_range<size_t>(0, leaves.size(), 256), openvdb::CoordBBox(),
-            [&](const tbb::blocked_range<size_t>& r, openvdb::CoordBBox b) {
-                for (size_t i = r.begin(); i != r.end(); ++i) b.expand(activeBox(*leaves[i]));
-                return b;
-            },
-            [](openvdb::CoordBBox a, const openvdb::CoordBBox& b) {
-                a.expand(b);
-                return a;
-            });
+        openvdb::CoordBBox box = walk().box;
         auto tile = tree().cbeginValueOn();
         tile.setMaxDepth(tile.getLeafDepth() - 1); // tiles, not the leaves' voxels
         for (openvdb::CoordBBox b; tile; ++tile)
@@ -356,7 +563,7 @@ public:
             openvdb::FloatGrid::writeBuffers(os);
             return;
         }
-        const std::vector<const Leaf*> leaves = leavesOf(tree()); // writeBuffers' order
+        const std::vector<const Leaf*>& leaves = walk().leaves; // writeBuffers' order
         const bool toHalf = saveFloatAsHalf();
         // OpenVDB's per-stream I/O state (iword/pword), copied once: the chunks copy
         // it from here while `os` is being written.
@@ -367,8 +574,9 @@ public:
         const uint32_t compression = openvdb::io::getDataCompression(os);
         const bool ours = !(compression & (openvdb::io::COMPRESS_BLOSC | openvdb::io::COMPRESS_ZIP));
         const bool maskCompress = compression & openvdb::io::COMPRESS_ACTIVE_MASK;
-        const void* backgroundPtr = openvdb::io::getGridBackgroundValuePtr(os);
-        const float background = backgroundPtr ? *static_cast<const float*>(backgroundPtr) : 0.0f;
+        // Each leaf's MaskCompress decision, against the tree's background (the one
+        // Tree::writeTopology puts on the stream for writeCompressedValues).
+        const std::vector<LeafCode>* codes = ours && maskCompress ? &walk().codes : nullptr;
         const size_t chunks = (leaves.size() + kLeavesPerChunk - 1) / kLeavesPerChunk;
         const size_t perWave = std::min(chunks, size_t(4) * size_t(std::max(1, threadCount())));
         // Two sets of buffers: the wave being written to `os` on this thread and the
@@ -385,7 +593,8 @@ public:
                     const size_t end = std::min(leaves.size(), begin + kLeavesPerChunk);
                     if (ours) {
                         for (size_t l = begin; l != end; ++l)
-                            appendLeaf(buffer.bytes(), *leaves[l], background, maskCompress, toHalf);
+                            appendLeaf(buffer.bytes(), *leaves[l], codes ? (*codes)[l] : LeafCode{}, maskCompress,
+                                       toHalf);
                         continue;
                     }
                     std::ostream chunk(&buffer);
@@ -414,24 +623,161 @@ public:
 
 private:
     static constexpr size_t kLeavesPerChunk = 128; ///< about 256 KB of Blosc blocks
+    std::shared_ptr<Walk> mWalk = std::make_shared<Walk>(); ///< walk(), shared with the copies
+    std::shared_ptr<bool> mDone = std::make_shared<bool>(false); ///< whether *mWalk is made
 };
 
 /// io::Archive with its stream writer opened to us (io::File::write opens its own
 /// std::ofstream, whose filebuf makes one system call per leaf).
 class StreamArchive final : public openvdb::io::Archive {
 public:
-    void writeTo(std::ostream& os, const openvdb::GridCPtrVec& grids, const openvdb::MetaMap& meta) const
+    /// Archive::write(os, grids, seekable, meta) of OpenVDB 10; without Blosc or zip,
+    /// and no two grids sharing a tree, its steps here (writeOneGrid) with the
+    /// file_delayed_load metadata from the grids' walk (their leaves' encodeLeaf).
+    void writeTo(std::ostream& os, const std::vector<std::shared_ptr<const ParallelWriteGrid>>& grids,
+                 const openvdb::MetaMap& meta) const
     {
-        write(os, grids, /*seekable=*/true, meta);
+        namespace io = openvdb::io;
+        std::set<const openvdb::TreeBase*> trees;
+        for (const auto& g : grids) trees.insert(&g->baseTree());
+        if ((compression() & (io::COMPRESS_BLOSC | io::COMPRESS_ZIP)) || trees.size() != grids.size()) {
+            write(os, openvdb::GridCPtrVec(grids.begin(), grids.end()), /*seekable=*/true, meta);
+            return;
+        }
+        io::StreamMetadata::Ptr streamMetadata = io::getStreamMetadataPtr(os);
+        if (!streamMetadata) {
+            streamMetadata = std::make_shared<io::StreamMetadata>();
+            io::setStreamMetadataPtr(os, streamMetadata, /*transfer=*/false);
+        }
+        io::setDataCompression(os, compression());
+        io::setWriteGridStatsMetadata(os, isGridStatsMetadataEnabled());
+        writeHeader(os, /*seekable=*/true);
+        meta.writeMeta(os);
+        const int32_t gridCount = int32_t(grids.size());
+        os.write(reinterpret_cast<const char*>(&gridCount), sizeof gridCount);
+        // Unique names as Archive::write makes them: a name that is empty or shared
+        // gets the suffix 0, a repeat the next free one.
+        std::map<std::string, int> nameCount;
+        for (const auto& g : grids) ++nameCount[g->getName()];
+        std::set<std::string> uniqueNames;
+        for (const auto& g : grids) {
+            std::string name = g->getName();
+            if (name.empty() || nameCount[name] > 1) name = openvdb::io::GridDescriptor::addSuffix(name, 0);
+            for (int n = 1; uniqueNames.count(name); ++n) name = openvdb::io::GridDescriptor::addSuffix(g->getName(), n);
+            uniqueNames.insert(name);
+            openvdb::io::GridDescriptor gd(name, g->type(), g->saveFloatAsHalf());
+            writeOneGrid(gd, *g, os, streamMetadata);
+            io::setDataCompression(os, compression()); // per-grid flags, reset as Archive::write does
+        }
+    }
+
+private:
+    /// Archive::writeGrid (seekable): the descriptor, the grid's compression flags, its
+    /// metadata with file_delayed_load (a MaskCompress indicator byte per leaf, which
+    /// OpenVDB's own populateDelayedLoadMetadata finds by a second walk over every
+    /// inactive voxel) and the statistics, the transform, the topology, the buffers,
+    /// and the descriptor's offsets patched.
+    void writeOneGrid(openvdb::io::GridDescriptor& gd, const ParallelWriteGrid& grid, std::ostream& os,
+                      openvdb::io::StreamMetadata::Ptr& fileMetadata) const
+    {
+        namespace io = openvdb::io;
+        io::StreamMetadata::Ptr gridMetadata = std::make_shared<io::StreamMetadata>(*fileMetadata);
+        gridMetadata->setHalfFloat(grid.saveFloatAsHalf());
+        gridMetadata->gridMetadata() = static_cast<const openvdb::MetaMap&>(grid);
+        io::setStreamMetadataPtr(os, gridMetadata, /*transfer=*/false);
+        struct Restore { // the file's stream metadata back, however this ends
+            std::ostream& os;
+            openvdb::io::StreamMetadata::Ptr& file;
+            ~Restore() { io::setStreamMetadataPtr(os, file, /*transfer=*/false); }
+        } restore{os, fileMetadata};
+
+        gd.writeHeader(os);
+        const int64_t offsetPos = int64_t(os.tellp());
+        gd.writeStreamPos(os);
+        gd.setGridPos(os.tellp());
+        setGridCompression(os, grid);
+
+        const openvdb::GridBase::Ptr copy = std::const_pointer_cast<ParallelWriteGrid>(
+                                                std::static_pointer_cast<const ParallelWriteGrid>(grid.copyGrid()));
+        {
+            io::DelayedLoadMetadata delayed;
+            const std::vector<LeafCode>& codes = grid.walk().codes;
+            if (!codes.empty()) {
+                delayed.resizeMask(codes.size());
+                for (size_t i = 0; i < codes.size(); ++i) delayed.setMask(i, codes[i].metadata);
+            }
+            copy->insertMeta(openvdb::GridBase::META_FILE_DELAYED_LOAD, delayed);
+        }
+        if (io::getWriteGridStatsMetadata(os)) {
+            copy->addStatsMetadata();
+            copy->insertMeta(openvdb::GridBase::META_FILE_COMPRESSION,
+                             openvdb::StringMetadata(io::compressionToString(io::getDataCompression(os))));
+        }
+        copy->writeMeta(os);
+        grid.writeTransform(os);
+        grid.writeTopology(os);
+        gd.setBlockPos(os.tellp());
+        grid.writeBuffers(os);
+        gd.setEndPos(os.tellp());
+        os.seekp(offsetPos, std::ios_base::beg);
+        gd.writeStreamPos(os);
+        gd.seekToEnd(os);
     }
 };
 
 } // namespace
 
+namespace {
+
+/// Imath's conversion, as math::half's constructor does it.
+uint16_t softHalf(float f) { return openvdb::math::half(f).bits(); }
+
+/// Eight of floatsToHalf by F16C (the first `n` of `dst` kept); a group holding a NaN
+/// by softHalf (vcvtps2ph sets a signalling NaN's quiet bit, Imath does not unless
+/// the payload it keeps is 0).
+__attribute__((target("avx,f16c"))) void hardGroup(const float* src, uint16_t* dst, size_t n)
+{
+    const __m256 v = _mm256_loadu_ps(src);
+    if (_mm256_movemask_ps(_mm256_cmp_ps(v, v, _CMP_UNORD_Q))) {
+        for (size_t i = 0; i < n; ++i) dst[i] = softHalf(src[i]);
+        return;
+    }
+    // Rounding to nearest even whatever MXCSR says, as Imath does.
+    _mm_storeu_si128(reinterpret_cast<__m128i*>(dst), _mm256_cvtps_ph(v, _MM_FROUND_TO_NEAREST_INT | _MM_FROUND_NO_EXC));
+}
+
+__attribute__((target("avx,f16c"))) void hardHalf(const float* in, uint16_t* out, size_t count)
+{
+    size_t i = 0;
+    for (; i + 8 <= count; i += 8) hardGroup(in + i, out + i, 8);
+    if (i < count) { // the last 1–7 through a padded group
+        float src[8] = {};
+        uint16_t dst[8];
+        std::memcpy(src, in + i, (count - i) * sizeof(float));
+        hardGroup(src, dst, count - i);
+        std::memcpy(out + i, dst, (count - i) * sizeof(uint16_t));
+    }
+}
+
+} // namespace
+
+bool hasF16c() { return cpu().f16c; }
+
+void setSimdForTesting(bool on) { gSimd.store(on, std::memory_order_relaxed); }
+
+void floatsToHalf(const float* in, uint16_t* out, size_t count, bool hardware)
+{
+    if (hardware && hasF16c()) {
+        hardHalf(in, out, count);
+        return;
+    }
+    for (size_t i = 0; i < count; ++i) out[i] = softHalf(in[i]);
+}
+
 void writeVdbGrids(const std::string& path, const std::vector<openvdb::FloatGrid::Ptr>& grids,
                    const openvdb::MetaMap& fileMeta, uint32_t compression)
 {
-    openvdb::GridCPtrVec parallel;
+    std::vector<std::shared_ptr<const ParallelWriteGrid>> parallel;
     for (const openvdb::FloatGrid::Ptr& g : grids)
         if (g) parallel.push_back(std::make_shared<ParallelWriteGrid>(*g));
     StreamArchive archive;

@@ -13,10 +13,13 @@
 
 #include <openvdb/io/File.h>
 
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <iterator>
+#include <limits>
 #include <string>
+#include <vector>
 
 using namespace hamilton;
 using namespace hamilton::fractal;
@@ -193,4 +196,149 @@ TEST(VdbWrite, UnwritablePathIsAnIoError)
     } catch (const IoError& e) {
         EXPECT_STREQ(e.what(), "No such file or directory");
     }
+}
+
+namespace {
+
+uint32_t bitsOf(float f)
+{
+    uint32_t u;
+    std::memcpy(&u, &f, sizeof u);
+    return u;
+}
+
+float floatOf(uint32_t u)
+{
+    float f;
+    std::memcpy(&f, &u, sizeof f);
+    return f;
+}
+
+} // namespace
+
+TEST(VdbWrite, HalfConversionIsOpenVdbsOnADenseSampleOfAllFloats)
+{
+    // floatsToHalf (F16C where the CPU has it) against math::half's bits, which
+    // io::HalfWriter writes: every float whose low 8 bits are 0x00, 0x01, 0x80 or 0xff or
+    // one pseudo-random byte, for each of the 2^24 values of its top 24 bits (sign,
+    // exponent, 15 mantissa bits): every exponent (float denormals, the half denormal
+    // range, overflow, infinities, NaNs quiet and signalling) and, since a half keeps
+    // 10 mantissa bits and a rounding tie has its low 12 or more bits zero, each tie
+    // (low byte 0x00), the float after it (0x01) and the one before (0xff).
+    // Groups of 8 go through F16C, so a group holding NaN and other values is in it too.
+    const bool hardware = fractal::detail::hasF16c();
+    std::vector<float> in;
+    std::vector<uint16_t> out;
+    size_t mismatches = 0, tested = 0;
+    uint32_t firstBad = 0;
+    const uint32_t lows[] = {0x00u, 0x01u, 0x80u, 0xffu};
+    for (uint32_t top = 0; top < (1u << 24); top += 4096) {
+        in.clear();
+        for (uint32_t t = top; t < top + 4096; ++t) {
+            for (const uint32_t low : lows) in.push_back(floatOf(t << 8 | low));
+            in.push_back(floatOf(t << 8 | ((t * 2654435761u) >> 24)));
+        }
+        out.assign(in.size(), 0);
+        // An odd count, so the padded last group is exercised as well.
+        fractal::detail::floatsToHalf(in.data(), out.data(), in.size() - 3);
+        fractal::detail::floatsToHalf(in.data() + in.size() - 3, out.data() + in.size() - 3, 3);
+        for (size_t i = 0; i < in.size(); ++i)
+            if (out[i] != openvdb::math::half(in[i]).bits() && mismatches++ == 0) firstBad = bitsOf(in[i]);
+        tested += in.size();
+    }
+    EXPECT_EQ(tested, size_t(5) << 24);
+    EXPECT_EQ(mismatches, 0u) << "first at float bits 0x" << std::hex << firstBad
+                              << (hardware ? " (F16C)" : " (no F16C here: Imath's conversion)");
+}
+
+TEST(VdbWrite, HalfConversionRoundsTiesToEvenAndKeepsNaNPayloads)
+{
+    // Values whose halves follow from IEEE 754 binary16: 1 = 0x3c00; 65504 (the
+    // largest half) = 0x7bff; 65520 is the tie between 65504 and 65536 and rounds to
+    // even, which is infinity 0x7c00; 2^-25 is the tie between 0 and the smallest
+    // denormal 2^-24 and rounds to 0, the next float above it to 0x0001; 1 + 2^-11 is
+    // the tie between 1 and 1 + 2^-10 and rounds to 0x3c00, 1 + 3·2^-11 to 0x3c02;
+    // -0 = 0x8000; a signalling NaN keeps its top payload bits (Imath: 0x7f802000 →
+    // 0x7c01), one whose kept bits are 0 gets the lowest (0x7f800001 → 0x7c01), a quiet
+    // NaN stays quiet (0xffc00000 → 0xfe00). Mixed in groups of 8 with a NaN among
+    // them, and a count that is not a multiple of 8.
+    const uint32_t in[] = {0x3f800000u, 0x477fe000u, 0x477ff000u, 0x33000000u, 0x33000001u,
+                           0x3f801000u, 0x3f803000u, 0x80000000u, 0x7f802000u, 0x7f800001u,
+                           0xffc00000u, 0x3f800000u, 0x7f800000u};
+    const uint16_t expected[] = {0x3c00, 0x7bff, 0x7c00, 0x0000, 0x0001, 0x3c00, 0x3c02,
+                                 0x8000, 0x7c01, 0x7c01, 0xfe00, 0x3c00, 0x7c00};
+    constexpr size_t n = sizeof in / sizeof in[0];
+    float values[n];
+    for (size_t i = 0; i < n; ++i) values[i] = floatOf(in[i]);
+    uint16_t hard[n], soft[n];
+    fractal::detail::floatsToHalf(values, hard, n);
+    fractal::detail::floatsToHalf(values, soft, n, /*hardware=*/false);
+    for (size_t i = 0; i < n; ++i) {
+        EXPECT_EQ(hard[i], expected[i]) << "float bits 0x" << std::hex << in[i];
+        EXPECT_EQ(soft[i], expected[i]) << "float bits 0x" << std::hex << in[i];
+    }
+}
+
+TEST(VdbWrite, SameBytesForEveryWayALeafsInactiveValuesAreStored)
+{
+    openvdb::initialize();
+    // Each leaf of this grid (background 3) holds one of the patterns of inactive
+    // values io::MaskCompress tells apart, which our encoder must decide alike (the
+    // file's per-leaf indicator bytes, in file_delayed_load and before each leaf's
+    // values, and the values and selection mask kept): none inactive; all the
+    // background; all minus it; all another value; -bg then bg; bg then -bg; 5 then bg;
+    // bg then 5; 5 then 7; three values (all kept); a NaN among the background (NaN
+    // equals nothing, so it is a value of its own); two NaNs (three values). io::File
+    // computes them with OpenVDB's MaskCompress; the files must be the same bytes, in
+    // full and in half floats, plus a grid without leaves (tiles only) and an empty one.
+    const float bg = 3.0f, nan = std::numeric_limits<float>::quiet_NaN();
+    openvdb::FloatGrid::Ptr grid = openvdb::FloatGrid::create(bg);
+    grid->setName("patterns");
+    openvdb::FloatTree& tree = grid->tree();
+    const std::vector<std::vector<float>> patterns = {
+        {},     {bg},      {-bg},    {5.0f},          {-bg, bg},      {bg, -bg},
+        {5, bg}, {bg, 5.0f}, {5, 7.0f}, {5, 7.0f, 9.0f}, {bg, nan, bg}, {nan, bg, nan}};
+    for (size_t p = 0; p < patterns.size(); ++p) {
+        const openvdb::Coord origin(int(p) * 8, 0, 0);
+        for (int i = 0; i < 512; ++i) // every voxel active first, then the pattern's inactive
+            tree.setValueOn(origin.offsetBy(i >> 6, (i >> 3) & 7, i & 7), 0.25f * float(i));
+        const std::vector<float>& inactive = patterns[p];
+        for (size_t k = 0; k < inactive.size(); ++k) // a few voxels each, in voxel order
+            for (int i = int(k) * 40; i < int(k) * 40 + 5 + int(p); ++i)
+                tree.setValueOff(origin.offsetBy(i >> 6, (i >> 3) & 7, i & 7), inactive[k]);
+    }
+    ASSERT_EQ(tree.leafCount(), patterns.size());
+    openvdb::FloatGrid::Ptr half = grid->deepCopy();
+    half->setName("patterns_half");
+    half->setSaveFloatAsHalf(true);
+    openvdb::FloatGrid::Ptr tiles = openvdb::FloatGrid::create(1.0f);
+    tiles->setName("tiles_only");
+    tiles->tree().addTile(1, openvdb::Coord(0, 0, 0), 2.0f, true);
+    openvdb::FloatGrid::Ptr empty = openvdb::FloatGrid::create(0.0f);
+    empty->setName("empty");
+    expectSameBytes("patterns", {grid, half, tiles, empty}, 2, kWriteVdbCompression);
+    expectSameBytes("patterns_nomask", {grid, half}, 2, openvdb::io::COMPRESS_NONE);
+}
+
+TEST(VdbWrite, SameBytesOnTheWaysForCpusWithoutAvx)
+{
+    openvdb::initialize();
+    // The plain C++ paths a CPU without AVX, F16C or AVX-512 takes (the 64-voxel
+    // compares, the gather, the half conversion), through the same comparisons with
+    // io::File's bytes as the tests above.
+    struct Restore {
+        ~Restore() { fractal::detail::setSimdForTesting(true); }
+    } restore;
+    fractal::detail::setSimdForTesting(false);
+    EXPECT_FALSE(fractal::detail::hasF16c());
+    expectSameBytes("plain_as_write_vdb", Storage::AsWriteVdb, 2, kWriteVdbCompression);
+    expectSameBytes("plain_half", Storage::Half, 2, kWriteVdbCompression);
+    const float bg = 3.0f, nan = std::numeric_limits<float>::quiet_NaN();
+    openvdb::FloatGrid::Ptr grid = openvdb::FloatGrid::create(bg);
+    grid->setName("plain_patterns");
+    for (int i = 0; i < 512; ++i) grid->tree().setValueOn(openvdb::Coord(i >> 6, (i >> 3) & 7, i & 7), float(i));
+    for (int i = 0; i < 512; i += 3) grid->tree().setValueOff(openvdb::Coord(i >> 6, (i >> 3) & 7, i & 7), i % 2 ? -bg : bg);
+    for (int i = 0; i < 512; ++i) grid->tree().setValueOn(openvdb::Coord(8 + (i >> 6), (i >> 3) & 7, i & 7), float(i));
+    grid->tree().setValueOff(openvdb::Coord(9, 2, 3), nan);
+    expectSameBytes("plain_patterns", {grid}, 2, kWriteVdbCompression);
 }
