@@ -59,6 +59,7 @@ std::string expectedType(ParamType type)
     case ParamType::Int: return "an integer";
     case ParamType::Real: return "a number";
     case ParamType::Vec3: return "an array of 3 numbers";
+    case ParamType::Complex: return "an array of 2 numbers [re, im]";
     case ParamType::Quat: return "an array of 4 numbers [w, x, y, z]";
     case ParamType::Orientation:
         return "a rotation: [w, x, y, z], { axis = [x, y, z], angle = degrees } or { euler = [a, b, c], order = "
@@ -217,6 +218,9 @@ ParamValue readValue(const Origin& origin, const ParamInfo& info, const toml::no
         break;
     case ParamType::Real: v.numbers = {readNumber(origin, node, path, info.minimum, info.maximum)}; break;
     case ParamType::Vec3: v.numbers = readNumbers(origin, node, path, 3, info.minimum, info.maximum, expected); break;
+    case ParamType::Complex:
+        v.numbers = readNumbers(origin, node, path, 2, info.minimum, info.maximum, expected);
+        break;
     case ParamType::Quat: v.numbers = readNumbers(origin, node, path, 4, info.minimum, info.maximum, expected); break;
     case ParamType::Orientation: {
         const Quatd q = readRotation(origin, node, path).q;

@@ -82,7 +82,34 @@ std::string EnumTable::list() const
 
 const EnumTable& formulaNames()
 {
-    static const EnumTable t{{{"z2", int(Formula::Z2)}, {"z3", int(Formula::Z3)}, {"zn", int(Formula::Zn)}}};
+    // The hypercomplex functions by POV-Ray's names; "sqr" and "cube" (POV-Ray's
+    // spelling of z2 and z3) come after them so that z2 and z3 are the names printed.
+    static const EnumTable t{{{"z2", int(Formula::Z2)},
+                              {"z3", int(Formula::Z3)},
+                              {"zn", int(Formula::Zn)},
+                              {"exp", int(Formula::Exp)},
+                              {"reciprocal", int(Formula::Reciprocal)},
+                              {"sin", int(Formula::Sin)},
+                              {"asin", int(Formula::Asin)},
+                              {"sinh", int(Formula::Sinh)},
+                              {"asinh", int(Formula::Asinh)},
+                              {"cos", int(Formula::Cos)},
+                              {"acos", int(Formula::Acos)},
+                              {"cosh", int(Formula::Cosh)},
+                              {"acosh", int(Formula::Acosh)},
+                              {"tan", int(Formula::Tan)},
+                              {"atan", int(Formula::Atan)},
+                              {"tanh", int(Formula::Tanh)},
+                              {"atanh", int(Formula::Atanh)},
+                              {"ln", int(Formula::Ln)},
+                              {"pwr", int(Formula::Pwr)},
+                              {"sqr", int(Formula::Z2)},
+                              {"cube", int(Formula::Z3)}}};
+    return t;
+}
+const EnumTable& algebraNames()
+{
+    static const EnumTable t{{{"quaternion", int(Algebra::Quaternion)}, {"hypercomplex", int(Algebra::Hypercomplex)}}};
     return t;
 }
 const EnumTable& surfaceModeNames()
@@ -152,6 +179,7 @@ bool ParamInfo::isAnimatable() const
     case ParamType::Real:
     case ParamType::Vec3:
     case ParamType::Quat:
+    case ParamType::Complex:
     case ParamType::Orientation: return true;
     default: return false;
     }
@@ -168,7 +196,8 @@ int ParamInfo::arity() const
     case ParamType::Orientation: return 4;
     case ParamType::Bounds: return 6;
     case ParamType::ColorList: return -1;
-    case ParamType::Range: return 2;
+    case ParamType::Range:
+    case ParamType::Complex: return 2;
     default: return 0;
     }
 }
@@ -188,15 +217,30 @@ const std::vector<ParamInfo>& sceneParameters()
         {"fractal", "slice_right", T::Orientation, "",
          "right factor r of the 4D slice rotation p4 ↦ l·p4·r (normalised)", -kBig, kBig, nullptr, nullptr,
          HAMILTON_QUAT(p.fractal.sliceRight)},
+        {"fractal", "algebra", T::Enum, "",
+         "number system of z and c: quaternion, or POV-Ray's commutative hypercomplex numbers (k² = 1)", 0, 0,
+         &algebraNames(), nullptr, HAMILTON_ENUM(p.fractal.algebra, Algebra, algebraNames)},
         {"fractal", "formula", T::Enum, "",
-         "iteration z ← z² + c (z2), z ← z³ + c (z3) or z ← z^n + c (zn, n = fractal.power)", 0, 0,
-         &formulaNames(), nullptr, HAMILTON_ENUM(p.fractal.formula, Formula, formulaNames)},
+         "iteration z ← z² + c (z2), z ← z³ + c (z3) or z ← z^n + c (zn, n = fractal.power; quaternion only); "
+         "hypercomplex only: z ← f(z) + c for POV-Ray's functions exp … pwr (sqr, cube: z2, z3)",
+         0, 0, &formulaNames(), nullptr, HAMILTON_ENUM(p.fractal.formula, Formula, formulaNames)},
         {"fractal", "power", T::Real, "", "n of the zn formula (real; 2 unless set); only with formula = \"zn\"",
          2, 64, nullptr, nullptr,
          [](const FrameParams& p, int) { return numbers({p.fractal.power}); },
          [](FrameParams& p, int, const ParamValue& v) { p.fractal.power = v.numbers[0]; },
          // Printed only for zn: another formula refuses it (validate.cpp).
          [](const FrameParams& p, int) { return p.fractal.formula == Formula::Zn; }},
+        {"fractal", "exponent", T::Complex, "",
+         "complex exponent [re, im] of the hypercomplex pwr formula (z ← z^e + c per component); only with "
+         "formula = \"pwr\"",
+         -kBig, kBig, nullptr, nullptr,
+         [](const FrameParams& p, int) { return numbers({p.fractal.exponent[0], p.fractal.exponent[1]}); },
+         [](FrameParams& p, int, const ParamValue& v) {
+             p.fractal.exponent[0] = v.numbers[0];
+             p.fractal.exponent[1] = v.numbers[1];
+         },
+         // Printed only for pwr: another formula refuses it (validate.cpp).
+         [](const FrameParams& p, int) { return p.fractal.formula == Formula::Pwr; }},
         {"fractal", "max_iterations", T::Int, "", "iteration count N", 1, 10000, nullptr, nullptr,
          HAMILTON_INT(p.fractal.maxIterations)},
         {"fractal", "bailout", T::Real, "", "escape radius R: |z| > R escapes", 1, kBig, nullptr, nullptr,

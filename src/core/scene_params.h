@@ -25,6 +25,7 @@ enum class ParamType {
     Enum,        ///< one of the names of an EnumTable
     ColorList,   ///< [[r, g, b], ...]
     Range,       ///< [lo, hi], lo < hi
+    Complex,     ///< [re, im]
     NameList     ///< ["name", ...]: distinct names of an EnumTable, at least one
 };
 
@@ -44,6 +45,7 @@ struct EnumTable {
 };
 
 const EnumTable& formulaNames();
+const EnumTable& algebraNames();
 const EnumTable& surfaceModeNames();
 const EnumTable& lightTypeNames();
 const EnumTable& colorModeNames();

@@ -52,6 +52,7 @@ std::string valueText(const ParamInfo& info, const ParamValue& v)
     case ParamType::Int: return std::to_string(static_cast<long long>(v.numbers[0]));
     case ParamType::Real: return formatReal(v.numbers[0]);
     case ParamType::Vec3: return list(v.numbers, 0, 3);
+    case ParamType::Complex: return list(v.numbers, 0, 2);
     case ParamType::Quat:
     case ParamType::Orientation: return list(v.numbers, 0, 4);
     case ParamType::Bounds: return "[" + list(v.numbers, 0, 3) + ", " + list(v.numbers, 3, 3) + "]";
@@ -156,6 +157,7 @@ std::string typeName(const ParamInfo& info)
     case ParamType::Int: return "integer";
     case ParamType::Real: return "number";
     case ParamType::Vec3: return "[x, y, z]";
+    case ParamType::Complex: return "[re, im]";
     case ParamType::Quat: return "[w, x, y, z]";
     case ParamType::Orientation: return "rotation";
     case ParamType::Bounds: return "[[x, y, z], [x, y, z]]";
@@ -174,6 +176,7 @@ std::string rangeCell(const ParamInfo& info)
     case ParamType::Int:
     case ParamType::Real:
     case ParamType::Vec3:
+    case ParamType::Complex:
     case ParamType::Quat:
     case ParamType::Bounds:
     case ParamType::ColorList:

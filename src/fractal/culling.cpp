@@ -71,7 +71,7 @@ double blockValueWith(const Form& form, const BuildContext& ctx, const Vec3d& p,
     const bool escapeMode = f.surface == SurfaceMode::Escape;
     const double freeze2 = escapeMode ? kEscapeFreezeRadius * kEscapeFreezeRadius : f.bailout * f.bailout;
     Quatd z = slicePoint(f, p);
-    Quatd dz(1, 0, 0, 0);
+    Quatd dz(form.derivativeStart(), 0, 0, 0);
     double penalty = 1;
     bool escaped = false;
     for (int n = 0; n < f.maxIterations; ++n) {

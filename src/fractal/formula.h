@@ -15,8 +15,12 @@
 ///    |z_{n+1}| ≥ |z_n|^k − |c| of the direct tracer's bounding sphere;
 ///  - `penalty(g)`: g^(k−1), the culling bound's factor by which |z'| can grow over
 ///    a block when |z| can grow by g (culling.cpp, |f'(z)| ∝ |z|^(k−1));
-///  - `kSimd`: whether `step` uses only +, − and * (so it runs on SIMD lane types).
-/// The escape test is the same for every formula: |z|² > R² (R the bailout).
+///  - `kSimd`: whether `step` uses only +, − and * (so it runs on SIMD lane types);
+///  - `kPolynomial`: whether |f(z)| ≥ |z|^k holds (the bounding sphere, the culling
+///    bound and needsDouble rely on it; false for the hypercomplex functions);
+///  - `derivativeStart()`: z'₀ (1; √2 in the hypercomplex algebra, hypercomplex.h).
+/// The escape test is the same for every formula: |z|² > R² (R the bailout; POV-Ray's
+/// hypercomplex test too: x² + y² + z² + w² > exit value).
 ///
 /// Adding a formula: a struct below (or in its own header included here), its
 /// enumerator in core/params.h's Formula with its name in scene_params.cpp's
@@ -26,6 +30,7 @@
 #include "core/quat.h"
 
 #include <cmath>
+#include <type_traits>
 
 #define HAMILTON_FORMULA_INLINE inline __attribute__((always_inline))
 /// The same for a lambda (after its parameter list): withFormula's callers pass one
@@ -37,6 +42,8 @@ namespace hamilton::fractal {
 /// z ← z² + c, z' ← 2 z z' (formula "z2").
 struct SquareFormula {
     static constexpr bool kSimd = true;
+    static constexpr bool kPolynomial = true;
+    static constexpr double derivativeStart() { return 1.0; }
     static constexpr double degree() { return 2.0; }
     template <typename V>
     static HAMILTON_FORMULA_INLINE V penalty(V growth) { return growth; }
@@ -60,6 +67,8 @@ struct SquareFormula {
 /// commute, so the derivative of z³ in the direction z' has three terms).
 struct CubeFormula {
     static constexpr bool kSimd = true;
+    static constexpr bool kPolynomial = true;
+    static constexpr double derivativeStart() { return 1.0; }
     static constexpr double degree() { return 3.0; }
     template <typename V>
     static HAMILTON_FORMULA_INLINE V penalty(V growth) { return growth * growth; }
@@ -87,6 +96,8 @@ struct CubeFormula {
 /// held in the real component of dz so that |dz| is what the distance estimate uses.
 struct PowerFormula {
     static constexpr bool kSimd = false;
+    static constexpr bool kPolynomial = true;
+    static constexpr double derivativeStart() { return 1.0; }
     double n = 2.0;
     double degree() const { return n; }
     template <typename V>
@@ -106,6 +117,12 @@ struct PowerFormula {
     }
 };
 
+} // namespace hamilton::fractal
+
+#include "fractal/hypercomplex.h"
+
+namespace hamilton::fractal {
+
 namespace detail {
 /// fn(form) out of line: the polar formula's pow, atan2, sin and cos, inlined beside
 /// z² and z³ in a hot caller (the direct tracer's signedValue), made the classic's
@@ -116,16 +133,30 @@ template <typename Fn, typename Form>
 {
     return fn(form);
 }
+
+/// The hypercomplex formulas of `f`, out of line so that the quaternion callers
+/// (hot, inlined) see one branch and one call.
+template <typename Fn>
+[[gnu::noinline]] decltype(auto) withHypercomplexFormula(Fn& fn, const FractalParams& f)
+{
+    switch (f.formula) {
+    case Formula::Z2: return fn(HyperSquareFormula{});
+    case Formula::Z3: return fn(HyperCubeFormula{});
+    default: break;
+    }
+    return fn(HyperFunctionFormula{f.formula, {f.exponent[0], f.exponent[1]}});
+}
 } // namespace detail
 
 /// Calls fn with the formula of `f` (one of the structs above) and returns its result.
 template <typename Fn>
 HAMILTON_FORMULA_INLINE decltype(auto) withFormula(const FractalParams& f, Fn&& fn)
 {
+    if (f.algebra == Algebra::Hypercomplex) return detail::withHypercomplexFormula(fn, f);
     switch (f.formula) {
     case Formula::Z3: return fn(CubeFormula{});
     case Formula::Zn: return detail::callOutOfLine(fn, PowerFormula{f.power});
-    case Formula::Z2: break;
+    default: break; // Z2; the functions are hypercomplex only (validate.cpp)
     }
     return fn(SquareFormula{});
 }
@@ -134,6 +165,13 @@ HAMILTON_FORMULA_INLINE decltype(auto) withFormula(const FractalParams& f, Fn&& 
 inline double formulaDegree(const FractalParams& f)
 {
     return withFormula(f, [](const auto& form) { return form.degree(); });
+}
+
+/// Whether the formula of `f` has polynomial growth (kPolynomial): the bounding
+/// sphere, the culling bound and the float kernels hold for it.
+inline bool formulaIsPolynomial(const FractalParams& f)
+{
+    return withFormula(f, [](const auto& form) { return std::decay_t<decltype(form)>::kPolynomial; });
 }
 
 } // namespace hamilton::fractal

@@ -89,7 +89,7 @@ HAMILTON_FORMULA_INLINE JuliaSample iterateWith(const Form& form, const Quatd& z
                                                 const OrbitTrap* trap)
 {
     Quatd z = z0;
-    Quatd dz(1, 0, 0, 0);
+    Quatd dz(form.derivativeStart(), 0, 0, 0);
     const double bailout2 = f.bailout * f.bailout;
     JuliaSample s;
     int n = 0;
@@ -161,7 +161,7 @@ HAMILTON_FORMULA_INLINE JuliaSample iterateEscapeWith(const Form& form, const Qu
 {
     constexpr double freeze = 1e6; // kEscapeFreezeRadius
     Quatd z = z0;
-    Quatd dz(1, 0, 0, 0);
+    Quatd dz(form.derivativeStart(), 0, 0, 0);
     const double bailout2 = f.bailout * f.bailout;
     JuliaSample s;
     double escapeNorm2 = 0;

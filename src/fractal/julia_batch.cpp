@@ -45,6 +45,10 @@ KernelParams<T> KernelParams<T>::make(const FractalParams& f)
     k.identitySlice = f.sliceLeft == Quatd(1, 0, 0, 0) && f.sliceRight == Quatd(1, 0, 0, 0);
     k.formula = f.formula;
     k.power = T(f.power);
+    k.algebra = f.algebra;
+    k.exponent[0] = f.exponent[0];
+    k.exponent[1] = f.exponent[1];
+    k.derivativeStart = T(withFormula(f, [](const auto& form) { return form.derivativeStart(); }));
     k.escapeMode = f.surface == SurfaceMode::Escape;
     k.maxIterations = f.maxIterations;
     k.bailout = T(f.bailout);
@@ -71,6 +75,8 @@ bool needsDouble(const FractalParams& f)
 {
     // Before escape |z_n| ≤ R, so |z'| grows at most by k R^(k−1) per step; after
     // escape (escape mode) at most by k · freeze^(k−1) · (a few steps). In log10.
+    // No growth bound without polynomial growth (the hypercomplex functions): double.
+    if (!formulaIsPolynomial(f)) return true;
     const double k = formulaDegree(f);
     const double perStep = std::log10(k) + (k - 1) * std::log10(std::max(f.bailout, 1.0));
     double total = f.maxIterations * perStep;
@@ -235,7 +241,7 @@ HAMILTON_INLINE void startLanes(const KernelParams<T>& k, const T* px, const T* 
         }
     }
     for (int l = 0; l < N; ++l) {
-        s.dw[l] = 1;
+        s.dw[l] = k.derivativeStart;
         s.dx[l] = s.dy[l] = s.dz[l] = 0;
         s.stop[l] = s.firstEsc[l] = s.escR2[l] = 0;
         s.trap[l] = std::numeric_limits<T>::infinity();
@@ -355,10 +361,17 @@ HAMILTON_INLINE void runBounds(const KernelParams<double>& k, const Form& form, 
 template <typename T, typename Fn>
 HAMILTON_INLINE void withKernelFormula(const KernelParams<T>& k, Fn&& fn)
 {
+    if (k.algebra == Algebra::Hypercomplex) {
+        switch (k.formula) {
+        case Formula::Z2: fn(HyperSquareFormula{}); return;
+        case Formula::Z3: fn(HyperCubeFormula{}); return;
+        default: fn(HyperFunctionFormula{k.formula, {k.exponent[0], k.exponent[1]}}); return;
+        }
+    }
     switch (k.formula) {
     case Formula::Z3: fn(CubeFormula{}); return;
     case Formula::Zn: fn(PowerFormula{double(k.power)}); return;
-    case Formula::Z2: break;
+    default: break; // Z2; the functions are hypercomplex only
     }
     fn(SquareFormula{});
 }

@@ -43,6 +43,9 @@ struct KernelParams {
     bool identitySlice = true;
     Formula formula = Formula::Z2; ///< fractal/formula.h
     T power = 2;                 ///< n of the zn formula
+    Algebra algebra = Algebra::Quaternion;
+    double exponent[2] = {2, 0}; ///< the hypercomplex pwr formula's exponent (re, im)
+    T derivativeStart = 1;       ///< z'₀ (the formula's derivativeStart)
     bool escapeMode = false;     ///< SurfaceMode::Escape
     int maxIterations = 10;
     T bailout = 4;               ///< R

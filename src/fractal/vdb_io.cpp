@@ -45,6 +45,10 @@ void addMetadata(openvdb::MetaMap& m, const VdbMetadata& meta, double voxelSize)
     m.insertMeta("slice_left", openvdb::Vec4DMetadata(toVec4(f.sliceLeft)));
     m.insertMeta("slice_right", openvdb::Vec4DMetadata(toVec4(f.sliceRight)));
     m.insertMeta("formula", openvdb::StringMetadata(formulaNames().nameOf(int(f.formula))));
+    m.insertMeta("algebra", openvdb::StringMetadata(algebraNames().nameOf(int(f.algebra))));
+    if (f.formula == Formula::Zn) m.insertMeta("power", openvdb::DoubleMetadata(f.power));
+    if (f.formula == Formula::Pwr)
+        m.insertMeta("exponent", openvdb::Vec2DMetadata(openvdb::Vec2d(f.exponent[0], f.exponent[1])));
     m.insertMeta("surface_mode", openvdb::StringMetadata(surfaceModeNames().nameOf(int(f.surface))));
     m.insertMeta("max_iterations", openvdb::Int32Metadata(f.maxIterations));
     m.insertMeta("bailout", openvdb::DoubleMetadata(f.bailout));
@@ -228,6 +232,12 @@ VdbMetadata readVdbMetadata(const std::string& path)
     if (readMeta<openvdb::Vec4DMetadata>(*m, "slice_right", q)) meta.fractal.sliceRight = toQuat(q);
     readMeta<openvdb::DoubleMetadata>(*m, "slice", meta.fractal.slice);
     meta.fractal.formula = readEnumMeta(*m, path, "formula", formulaNames(), meta.fractal.formula);
+    meta.fractal.algebra = readEnumMeta(*m, path, "algebra", algebraNames(), meta.fractal.algebra);
+    readMeta<openvdb::DoubleMetadata>(*m, "power", meta.fractal.power);
+    if (openvdb::Vec2d e; readMeta<openvdb::Vec2DMetadata>(*m, "exponent", e)) {
+        meta.fractal.exponent[0] = e[0];
+        meta.fractal.exponent[1] = e[1];
+    }
     meta.fractal.surface = readEnumMeta(*m, path, "surface_mode", surfaceModeNames(), meta.fractal.surface);
     readMeta<openvdb::Int32Metadata>(*m, "max_iterations", meta.fractal.maxIterations);
     readMeta<openvdb::DoubleMetadata>(*m, "bailout", meta.fractal.bailout);

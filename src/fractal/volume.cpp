@@ -20,6 +20,7 @@
 
 #include "fractal/build_context.h"
 #include "fractal/culling.h"
+#include "fractal/formula.h"
 #include "fractal/grid_assembly.h"
 #include "fractal/leaf_evaluation.h"
 #include "fractal/memory_guard.h"
@@ -47,7 +48,8 @@ Volume buildVolume(const FractalParams& fractal, const VolumeParams& volume, con
     const auto t0 = std::chrono::steady_clock::now();
     validate(fractal, volume);
     detail::BuildContext ctx = detail::makeContext(fractal, volume);
-    ctx.dense = options.dense;
+    // No culling bound without polynomial growth (the hypercomplex functions, formula.h).
+    ctx.dense = options.dense || !formulaIsPolynomial(fractal);
     ctx.buildIterations = options.buildIterations;
     ctx.interrupter = options.interrupter;
     // The smooth count only fills the iterations grid (and its surface samples).

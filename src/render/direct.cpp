@@ -42,6 +42,9 @@ bool escapesInTime(const FractalParams& f, double r)
 /// r_N of the header: the smallest radius that escapes in time (bisection).
 double escapeRadius(const FractalParams& f)
 {
+    // Without polynomial growth (the hypercomplex functions) nothing escapes provably:
+    // the sphere is no bound (the march keeps to the volume bounds).
+    if (!fractal::formulaIsPolynomial(f)) return std::numeric_limits<double>::infinity();
     double lo = 0.0, hi = 2.0 + norm(f.c) + std::max(f.bailout, 1.0);
     for (int i = 0; i < 100; ++i) {
         const double m = 0.5 * (lo + hi);
@@ -113,7 +116,7 @@ inline __attribute__((always_inline)) void orbitLanes(const Form& form, const Qu
     using V = LaneVec<N>;
     using Mask = typename RawLanes<N>::Mask;
     Quat<V> z(V(0.0), V(0.0), V(0.0), V(0.0));
-    Quat<V> dz(V(1.0), V(0.0), V(0.0), V(0.0));
+    Quat<V> dz(V(form.derivativeStart()), V(0.0), V(0.0), V(0.0));
     const Quat<V> cq(V(c.w), V(c.x), V(c.y), V(c.z));
     for (int i = 0; i < N; ++i) {
         z.w.v[i] = z0[i].w;
