@@ -57,6 +57,7 @@ struct CullCase {
     double slice;
     Formula formula;
     Quatd left{1, 0, 0, 0};
+    Algebra algebra = Algebra::Quaternion;
 };
 
 void PrintTo(const CullCase& c, std::ostream* os) { *os << c.name; }
@@ -73,6 +74,7 @@ TEST_P(CulledEqualsDense, At128)
     f.slice = k.slice;
     f.formula = k.formula;
     f.sliceLeft = k.left;
+    f.algebra = k.algebra;
     const VolumeParams v = cube(128);
     BuildOptions dense;
     dense.dense = true;
@@ -107,7 +109,13 @@ INSTANTIATE_TEST_SUITE_P(
                       CullCase{"dendrite", Quatd(-0.2, 0.8, 0, 0), -0.1, Formula::Z2},
                       CullCase{"cube", Quatd(-0.45, 0.3, 0.2, 0.1), 0.05, Formula::Z3},
                       CullCase{"rotated", Quatd(-0.2, 0.6, 0.2, 0.2), 0.1, Formula::Z2,
-                               Quatd(std::cos(0.4), 0, std::sin(0.4), 0)}),
+                               Quatd(std::cos(0.4), 0, std::sin(0.4), 0)},
+                      // The hypercomplex sqr and cube keep the quaternion bound (with
+                      // z'₀ = √2, |z'| bounds the operator norm, hypercomplex.h): validated here.
+                      CullCase{"hyperSqr", Quatd(-0.5, 0.4, 0.1, 0.05), 0.0, Formula::Z2, Quatd(1, 0, 0, 0),
+                               Algebra::Hypercomplex},
+                      CullCase{"hyperCube", Quatd(-0.2, 0.55, 0.1, -0.1), 0.1, Formula::Z3, Quatd(1, 0, 0, 0),
+                               Algebra::Hypercomplex}),
     [](const ::testing::TestParamInfo<CullCase>& i) { return std::string(i.param.name); });
 
 TEST(Volume, SameForOneThreadAndAllThreads)

@@ -183,11 +183,19 @@ TEST(JuliaRender, BatchedOrbitValuesAreTheScalarKernelsBitwise)
     // points about the classic set (orbits escape at every step count, or never) on
     // a slice off the default; and about a z³ set (the cube's batched orbits run the
     // same formula text, fractal/formula.h, on SIMD lanes).
-    for (const Formula formula : {Formula::Z2, Formula::Z3}) {
+    // The hypercomplex sqr and cube (fractal/hypercomplex.h) too: SIMD steps as well.
+    const std::pair<Algebra, Formula> cases[] = {{Algebra::Quaternion, Formula::Z2},
+                                                 {Algebra::Quaternion, Formula::Z3},
+                                                 {Algebra::Hypercomplex, Formula::Z2},
+                                                 {Algebra::Hypercomplex, Formula::Z3}};
+    for (const auto& [algebra, formula] : cases) {
         FractalParams f;
         f.slice = 0.13;
         f.formula = formula;
+        f.algebra = algebra;
         if (formula == Formula::Z3) f.c = Quatd(-0.45, 0.3, 0.2, 0.1);
+        if (algebra == Algebra::Hypercomplex) f.c = formula == Formula::Z3 ? Quatd(-0.2, 0.55, 0.1, -0.1)
+                                                                           : Quatd(-0.5, 0.4, 0.1, 0.05);
         VolumeParams v;
         v.voxelSize = 3.0 / 256.0;
         const DirectTracer tracer(f, v);
@@ -211,8 +219,8 @@ TEST(JuliaRender, BatchedOrbitValuesAreTheScalarKernelsBitwise)
             }
         }
         // Both kinds of point were tried (the test cannot pass on one branch only).
-        EXPECT_GT(kinds[0], 100) << int(formula);
-        EXPECT_GT(kinds[1], 100) << int(formula);
+        EXPECT_GT(kinds[0], 100) << int(algebra) << " " << int(formula);
+        EXPECT_GT(kinds[1], 100) << int(algebra) << " " << int(formula);
     }
 }
 
