@@ -513,7 +513,7 @@ TEST(ExampleScenes, EveryOneLoadsAndRoundTrips)
         for (int f : defaultFrames(s)) evaluateFrame(s, f); // every frame evaluates
         ++count;
     }
-    EXPECT_GE(count, 5);
+    EXPECT_GE(count, 7); // classic, slice-sweep, c-orbit, turntable, gimbal, zn, hypercomplex
 }
 
 TEST(ExampleScenes, ParameterTableIsCurrent)
