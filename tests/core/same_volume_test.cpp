@@ -65,9 +65,10 @@ TEST(SameVolume, EveryFractalAndVolumeParameterTellsVolumesApart)
         EXPECT_TRUE(isSameVolume(b, b)) << p.path(0);
         ++checked;
     }
-    // fractal: c, slice, slice_left, slice_right, formula, power, max_iterations,
-    // bailout, epsilon, surface; volume: bounds, voxel_size, band, half_float, memory_limit.
-    EXPECT_GE(checked, 15);
+    // fractal: c, slice, slice_left, slice_right, algebra, formula, power, exponent,
+    // max_iterations, bailout, epsilon, surface; volume: bounds, voxel_size, band,
+    // half_float, memory_limit.
+    EXPECT_GE(checked, 17);
 }
 
 TEST(SameVolume, NoOtherParameterDoes)
