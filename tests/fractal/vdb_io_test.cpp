@@ -171,6 +171,36 @@ TEST(VdbIo, RoundTripKeepsGridsAndMetadata)
     std::filesystem::remove_all(dir);
 }
 
+TEST(VdbIo, MetadataKeepsAlgebraPowerAndExponent)
+{
+    // The parameters of issue 26's formulas travel with the volume: the algebra, and
+    // the formula's own parameter (zn's power, pwr's complex exponent), exactly.
+    VolumeParams v;
+    v.voxelSize = 3.0 / 32;
+    const std::string dir = tempDir("formula_meta");
+    FractalParams pwr;
+    pwr.algebra = Algebra::Hypercomplex;
+    pwr.formula = Formula::Pwr;
+    pwr.exponent[0] = 2.5;
+    pwr.exponent[1] = -0.375;
+    pwr.c = Quatd(0.3, 0.2, 0.1, 0.05);
+    writeVdb(dir + "/pwr.vdb", buildVolume(pwr, v), metadataFor(pwr, v, 1));
+    const VdbMetadata a = readVdbMetadata(dir + "/pwr.vdb");
+    EXPECT_EQ(a.fractal.algebra, Algebra::Hypercomplex);
+    EXPECT_EQ(a.fractal.formula, Formula::Pwr);
+    EXPECT_EQ(a.fractal.exponent[0], 2.5);
+    EXPECT_EQ(a.fractal.exponent[1], -0.375);
+    FractalParams zn;
+    zn.formula = Formula::Zn;
+    zn.power = 5.5;
+    writeVdb(dir + "/zn.vdb", buildVolume(zn, v), metadataFor(zn, v, 1));
+    const VdbMetadata b = readVdbMetadata(dir + "/zn.vdb");
+    EXPECT_EQ(b.fractal.algebra, Algebra::Quaternion);
+    EXPECT_EQ(b.fractal.formula, Formula::Zn);
+    EXPECT_EQ(b.fractal.power, 5.5);
+    std::filesystem::remove_all(dir);
+}
+
 // Half floats: smaller file, values within half precision (11-bit significand:
 // relative 2^-11 = 4.9e-4).
 TEST(VdbIo, HalfFloatStorage)
