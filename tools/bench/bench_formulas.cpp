@@ -122,6 +122,9 @@ int main(int argc, char** argv)
         }
     }
     ThreadLimit limit(threads);
+    // Warm-up (threads, first touch of the allocator's memory), untimed: otherwise the
+    // first case pays it (1.4 s against 0.3 s for the classic set at 512³).
+    (void)buildVolume(FractalParams{}, cube(256));
     std::printf("%-18s %8s %14s %10s %8s\n", "formula", "kernel", "Morbits/s", "build s", "size");
     for (const Case& c : cases()) {
         if (!only.empty() && c.label != only) continue;
