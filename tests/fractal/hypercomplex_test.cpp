@@ -425,3 +425,68 @@ TEST(Hypercomplex, SquareVolumeOfAComplexCIsAProductOfComplexJuliaSets)
     EXPECT_GT(checked[1], 20);
     EXPECT_GT(inProduct, 10);
 }
+
+TEST(Hypercomplex, DistanceEstimateIsALowerBoundOfTheTrueDistance)
+{
+    // c complex (j = k = 0): K = K_c × K_c in the duplex coordinates, so the true
+    // distance from h to K is √(½ (d_a² + d_b²)) with d_a, d_b the distances of a, b
+    // to the filled complex Julia set K_c (|h|² = ½(|a|² + |b|²)). K_c sampled on a
+    // 1200² lattice of spacing 2.8/1200 (points whose orbit stays under 2 for 300
+    // steps; its boundary points only): each d within half a lattice diagonal, 1.7e-3.
+    // Points at true distance 0.02 … 0.25 from K (4D, from the scalar kernel's sample
+    // of the slice point): the kernel's d ≤ the true distance (+ the lattice error).
+    const C cc(-0.12, 0.75);
+    const int n = 1200;
+    const double lo = -1.4, step = 2.8 / n;
+    std::vector<char> in(size_t(n) * n);
+    for (int i = 0; i < n; ++i)
+        for (int j = 0; j < n; ++j) {
+            C a(lo + (i + 0.5) * step, lo + (j + 0.5) * step);
+            int k = 0;
+            while (k < 300 && std::norm(a) < 4) a = a * a + cc, ++k;
+            in[size_t(i) * n + j] = k == 300;
+        }
+    std::vector<C> boundary;
+    for (int i = 1; i + 1 < n; ++i)
+        for (int j = 1; j + 1 < n; ++j)
+            if (in[size_t(i) * n + j] && !(in[size_t(i - 1) * n + j] && in[size_t(i + 1) * n + j] &&
+                                           in[size_t(i) * n + j - 1] && in[size_t(i) * n + j + 1]))
+                boundary.emplace_back(lo + (i + 0.5) * step, lo + (j + 0.5) * step);
+    ASSERT_GT(boundary.size(), 1000u);
+    const auto inside = [&](const C& a) {
+        const int i = int((a.real() - lo) / step), j = int((a.imag() - lo) / step);
+        return i >= 0 && j >= 0 && i < n && j < n && in[size_t(i) * n + j];
+    };
+    const auto dist = [&](const C& a) {
+        if (inside(a)) return 0.0;
+        double m = 1e9;
+        for (const C& b : boundary) m = std::min(m, std::norm(a - b));
+        return std::sqrt(m);
+    };
+    FractalParams f = hyper(Formula::Z2);
+    f.c = Quatd(-0.12, 0.75, 0, 0);
+    f.maxIterations = 30;
+    std::mt19937_64 rng(7);
+    std::uniform_real_distribution<double> u(-1.2, 1.2);
+    int compared = 0;
+    double worst = 0, least = 1e9;
+    for (int t = 0; t < 4000 && compared < 80; ++t) {
+        const Vec3d p(u(rng), u(rng), u(rng));
+        C a, b;
+        duplex(slicePoint(f, p), a, b);
+        const double truth = std::sqrt(0.5 * (std::pow(dist(a), 2) + std::pow(dist(b), 2)));
+        if (truth < 0.02 || truth > 0.25) continue;
+        const JuliaSample s = sample(f, p);
+        if (!s.escaped) continue; // in K_30 but not in the lattice's K_c: too close to tell
+        EXPECT_LE(s.distance, truth + 1.7e-3) << "at " << p << ": true distance " << truth;
+        worst = std::max(worst, s.distance / truth);
+        least = std::min(least, s.distance / truth);
+        ++compared;
+    }
+    EXPECT_GE(compared, 40);
+    // Measured (2026-12-23): 0.215 … 0.650 over 80 points. With z'₀ = 1 (√2 times this
+    // d) these points would still be bounded (0.92 at most): the √2 is what the gradient
+    // argument (DistanceEstimateAgainstTheGradientOfThePotential) needs, not what this
+    // set happens to show.
+    std::printf("hypercomplex z2 d / true distance over %d points: %.3f … %.3f\n", compared, least, worst);
+}
