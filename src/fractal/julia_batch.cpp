@@ -78,7 +78,10 @@ bool needsDouble(const FractalParams& f)
     // No growth bound without polynomial growth (the hypercomplex functions): double.
     if (!formulaIsPolynomial(f)) return true;
     const double k = formulaDegree(f);
-    const double perStep = std::log10(k) + (k - 1) * std::log10(std::max(f.bailout, 1.0));
+    double perStep = std::log10(k) + (k - 1) * std::log10(std::max(f.bailout, 1.0));
+    // Hypercomplex products are not norm-multiplicative: |h g| ≤ √2 |h| |g|
+    // (max(|a|, |b|) ≤ √2 |h|), a factor √2 per step (hypercomplex.h).
+    if (f.algebra == Algebra::Hypercomplex) perStep += std::log10(std::sqrt(2.0));
     double total = f.maxIterations * perStep;
     if (f.surface == SurfaceMode::Escape) total += (k - 1) * 6.0 + 2.0;
     return total > 30.0;
