@@ -13,7 +13,8 @@ constexpr double kFractalTolerance = 1e-7; ///< POV-Ray's Fractal_Tolerance (cor
 /// POV-Ray's R, its bounding sphere's radius and √(Exit_Value − 1e-7) (Compute_BBox).
 double povRadius(const FractalParams& f)
 {
-    // One case per algebra; the hypercomplex algebra's is R = 4 (Exit_Value 16, no tolerance).
+    // One case per algebra: the hypercomplex algebra's is R = 4 (Exit_Value 16, no tolerance).
+    if (f.algebra == Algebra::Hypercomplex) return 4.0;
     return std::min(1.0 + norm(f.c) + kFractalTolerance, 2.0);
 }
 } // namespace
@@ -22,7 +23,7 @@ double povExitValue(const FractalParams& f)
 {
     // Quaternions: R² + 1e-7. The hypercomplex algebra: 16.
     const double r = povRadius(f);
-    return r * r + kFractalTolerance;
+    return f.algebra == Algebra::Hypercomplex ? r * r : r * r + kFractalTolerance;
 }
 
 EscapeLimits povEscapeLimits(const FractalParams& f)
@@ -35,6 +36,7 @@ bool povStartTestImplied(const FractalParams& f)
 {
     // |z₁| ≥ |z₀|² − |c| > R² − |c| ≥ R: every formula has degree ≥ 2 and |f(z)| ≥ |z|².
     // The hypercomplex transcendental functions and reciprocal: false (|f(z)| can be small at large |z|).
+    if (f.algebra == Algebra::Hypercomplex && f.formula != Formula::Z2 && f.formula != Formula::Z3) return false;
     const double r = povRadius(f);
     return r * r - r >= norm(f.c);
 }

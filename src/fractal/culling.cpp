@@ -72,7 +72,7 @@ double blockValueWith(const Form& form, const BuildContext& ctx, const Vec3d& p,
     const EscapeLimits limits = escapeLimits(f);
     const double freeze2 = escapeMode ? kEscapeFreezeRadius * kEscapeFreezeRadius : limits.bailout * limits.bailout;
     Quatd z = slicePoint(f, p);
-    Quatd dz(1, 0, 0, 0);
+    Quatd dz(form.derivativeStart(), 0, 0, 0);
     double penalty = 1;
     bool escaped = false;
     for (int n = 0; n < limits.iterations; ++n) {

@@ -90,7 +90,7 @@ HAMILTON_FORMULA_INLINE JuliaSample iterateWith(const Form& form, const Quatd& z
                                                 const OrbitTrap* trap)
 {
     Quatd z = z0;
-    Quatd dz(1, 0, 0, 0);
+    Quatd dz(form.derivativeStart(), 0, 0, 0);
     const EscapeLimits limits = escapeLimits(f);
     const double bailout2 = limits.bailout * limits.bailout;
     JuliaSample s;
@@ -163,7 +163,7 @@ HAMILTON_FORMULA_INLINE JuliaSample iterateEscapeWith(const Form& form, const Qu
 {
     constexpr double freeze = 1e6; // kEscapeFreezeRadius
     Quatd z = z0;
-    Quatd dz(1, 0, 0, 0);
+    Quatd dz(form.derivativeStart(), 0, 0, 0);
     const EscapeLimits limits = escapeLimits(f);
     const double bailout2 = limits.bailout * limits.bailout;
     JuliaSample s;

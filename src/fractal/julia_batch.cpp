@@ -46,6 +46,10 @@ KernelParams<T> KernelParams<T>::make(const FractalParams& f)
     k.identitySlice = f.sliceLeft == Quatd(1, 0, 0, 0) && f.sliceRight == Quatd(1, 0, 0, 0);
     k.formula = f.formula;
     k.power = T(f.power);
+    k.algebra = f.algebra;
+    k.exponent[0] = f.exponent[0];
+    k.exponent[1] = f.exponent[1];
+    k.derivativeStart = T(withFormula(f, [](const auto& form) { return form.derivativeStart(); }));
     k.escapeMode = f.surface == SurfaceMode::Escape;
     const EscapeLimits limits = escapeLimits(f);
     k.maxIterations = limits.iterations;
@@ -74,22 +78,27 @@ bool needsDouble(const FractalParams& f)
     // The log10 of the largest |z'| the float kernel could reach, against |z'|² ≤
     // FLT_MAX (log10 |z'| < 19.26; 18.5 leaves room for the |c| the bound below leaves
     // out). Step i from an orbit's end multiplies |z'| by at most k |z|^(k−1) (k the
-    // degree). Before escape |z| ≤ R; in escape mode an orbit steps on past R while
-    // |z| ≤ F (the freeze radius), and as |z| at least takes the power k per step,
-    // step i from the end had |z| ≤ F^(1/k^i). (The bound before counted N steps below
-    // R plus 30 decades: the last step alone from F = 1e6 multiplies |z'| by k F^(k−1),
-    // 3·10¹² for z³, and the z³ escape volumes from N = 4 on held shells of NaN read as
-    // inside; tests/fractal/escape_test.cpp.)
+    // degree; times √2 for hypercomplex numbers, whose products are not
+    // norm-multiplicative: |h g| ≤ √2 |h| |g|, hypercomplex.h). Before escape |z| ≤ R;
+    // in escape mode an orbit steps on past R while |z| ≤ F (the freeze radius), and as
+    // |z| at least takes the power k per step (|h²| ≥ |h|² too), step i from the end
+    // had |z| ≤ F^(1/k^i). (The bound before counted N steps below R plus 30 decades:
+    // the last step alone from F = 1e6 multiplies |z'| by k F^(k−1), 3·10¹² for z³,
+    // and the z³ escape volumes from N = 4 on held shells of NaN read as inside;
+    // tests/fractal/escape_test.cpp.)
+    // No growth bound without polynomial growth (the hypercomplex functions): double.
+    if (!formulaIsPolynomial(f)) return true;
     const double k = formulaDegree(f);
     const EscapeLimits limits = escapeLimits(f);
     const bool escape = f.surface == SurfaceMode::Escape;
     const double logR = std::log10(std::max(limits.bailout, 1.0));
     const double logF = std::log10(kEscapeFreezeRadius);
+    const double logProduct = std::log10(k) + (f.algebra == Algebra::Hypercomplex ? std::log10(std::sqrt(2.0)) : 0.0);
     // |z| after the last step, up to F^k in escape mode, must square within float too.
     if (escape && 2.0 * k * logF > 37.0) return true;
     double total = 0, logZ = logF;
     for (int i = 0; i < limits.iterations; ++i, logZ /= k)
-        total += std::log10(k) + (k - 1) * (escape ? std::max(logR, logZ) : logR);
+        total += logProduct + (k - 1) * (escape ? std::max(logR, logZ) : logR);
     return total > 18.5;
 }
 
@@ -250,7 +259,7 @@ HAMILTON_INLINE void startLanes(const KernelParams<T>& k, const T* px, const T* 
         }
     }
     for (int l = 0; l < N; ++l) {
-        s.dw[l] = 1;
+        s.dw[l] = k.derivativeStart;
         s.dx[l] = s.dy[l] = s.dz[l] = 0;
         s.stop[l] = s.firstEsc[l] = s.escR2[l] = 0;
         s.trap[l] = std::numeric_limits<T>::infinity();
@@ -370,10 +379,17 @@ HAMILTON_INLINE void runBounds(const KernelParams<double>& k, const Form& form, 
 template <typename T, typename Fn>
 HAMILTON_INLINE void withKernelFormula(const KernelParams<T>& k, Fn&& fn)
 {
+    if (k.algebra == Algebra::Hypercomplex) {
+        switch (k.formula) {
+        case Formula::Z2: fn(HyperSquareFormula{}); return;
+        case Formula::Z3: fn(HyperCubeFormula{}); return;
+        default: fn(HyperFunctionFormula{k.formula, {k.exponent[0], k.exponent[1]}}); return;
+        }
+    }
     switch (k.formula) {
     case Formula::Z3: fn(CubeFormula{}); return;
     case Formula::Zn: fn(PowerFormula{double(k.power)}); return;
-    case Formula::Z2: break;
+    default: break; // Z2; the functions are hypercomplex only
     }
     fn(SquareFormula{});
 }

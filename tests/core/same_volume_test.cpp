@@ -65,10 +65,10 @@ TEST(SameVolume, EveryFractalAndVolumeParameterTellsVolumesApart)
         EXPECT_TRUE(isSameVolume(b, b)) << p.path(0);
         ++checked;
     }
-    // fractal: c, slice, slice_left, slice_right, formula, power, max_iterations,
-    // bailout, convention, epsilon, surface; volume: bounds, voxel_size, band,
-    // half_float, memory_limit.
-    EXPECT_GE(checked, 16);
+    // fractal: c, slice, slice_left, slice_right, algebra, formula, power, exponent,
+    // max_iterations, bailout, convention, epsilon, surface; volume: bounds,
+    // voxel_size, band, half_float, memory_limit.
+    EXPECT_GE(checked, 18);
 }
 
 TEST(SameVolume, NoOtherParameterDoes)
