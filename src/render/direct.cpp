@@ -4,6 +4,7 @@
 #include "util/error.h"
 #include "fractal/formula.h"
 #include "fractal/julia.h"
+#include "util/lanes.h"
 
 #include <immintrin.h>
 #include <x86intrin.h>
@@ -50,54 +51,14 @@ double escapeRadius(const FractalParams& f)
     return hi;
 }
 
-/// The raw GCC vector types of N double lanes and their masks (vector_size cannot
-/// depend on a template parameter, hence one specialisation per width).
+/// N doubles as one number: the lane type the formulas' step (formula.h) runs on
+/// (util/lanes.h). Its operators are GCC's vector extensions, not intrinsics, so they
+/// inline into a function of any instruction set and compile to that set's registers
+/// (ymm in orbits4, zmm in orbits8); each is one IEEE operation per lane, no FMA
+/// (this file is compiled with -ffp-contract=off), so every lane is bitwise the
+/// scalar kernel's.
 template <int N>
-struct RawLanes;
-template <>
-struct RawLanes<4> {
-    typedef double Real __attribute__((vector_size(32)));
-    typedef long long Mask __attribute__((vector_size(32)));
-};
-template <>
-struct RawLanes<8> {
-    typedef double Real __attribute__((vector_size(64)));
-    typedef long long Mask __attribute__((vector_size(64)));
-};
-
-/// N doubles as one number: the lane type the formulas' step (formula.h) runs on.
-/// Its operators are GCC's vector extensions, not intrinsics, so they inline into a
-/// function of any instruction set and compile to that set's registers (ymm in
-/// orbits4, zmm in orbits8); each is one IEEE operation per lane, no FMA (this file
-/// is compiled with -ffp-contract=off), so every lane is bitwise the scalar kernel's.
-template <int N>
-struct LaneVec {
-    using Raw = typename RawLanes<N>::Real;
-    Raw v;
-    LaneVec() = default;
-    inline __attribute__((always_inline)) LaneVec(double s)
-    {
-        for (int i = 0; i < N; ++i) v[i] = s;
-    }
-    // By reference: a vector argument by value would change the ABI of a function
-    // compiled without AVX (clang's -Wpsabi), though every use is inlined.
-    inline __attribute__((always_inline)) explicit LaneVec(const Raw& r) : v(r) {}
-};
-template <int N>
-inline __attribute__((always_inline)) LaneVec<N> operator+(const LaneVec<N>& a, const LaneVec<N>& b)
-{
-    return LaneVec<N>(a.v + b.v);
-}
-template <int N>
-inline __attribute__((always_inline)) LaneVec<N> operator-(const LaneVec<N>& a, const LaneVec<N>& b)
-{
-    return LaneVec<N>(a.v - b.v);
-}
-template <int N>
-inline __attribute__((always_inline)) LaneVec<N> operator*(const LaneVec<N>& a, const LaneVec<N>& b)
-{
-    return LaneVec<N>(a.v * b.v);
-}
+using LaneVec = simd::Vec<double, N>;
 
 /// The orbits of N 4D points under the formula `form`, as fractal::iterate computes
 /// them (julia.h): the formula's own step on LaneVec<N>, the same operations in the
@@ -111,7 +72,7 @@ inline __attribute__((always_inline)) void orbitLanes(const Form& form, const Qu
                                                       bool* escaped, double* zz, double* dd)
 {
     using V = LaneVec<N>;
-    using Mask = typename RawLanes<N>::Mask;
+    using Mask = typename V::MaskType::Raw;
     Quat<V> z(V(0.0), V(0.0), V(0.0), V(0.0));
     Quat<V> dz(V(1.0), V(0.0), V(0.0), V(0.0));
     const Quat<V> cq(V(c.w), V(c.x), V(c.y), V(c.z));
