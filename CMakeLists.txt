@@ -128,6 +128,13 @@ target_link_libraries(hamilton_render PUBLIC hamilton_fractal hamilton_image
 # formed from its separate multiplies and adds (GCC contracts vector expressions).
 set_source_files_properties(${CMAKE_SOURCE_DIR}/src/render/direct.cpp PROPERTIES
   COMPILE_OPTIONS "-ffp-contract=off")
+# The brick march (brick_march_lanes.h) at 1 and 4 lanes and at 8 lanes with AVX2:
+# every width must round as the one-lane march does, so no FMA may be formed in
+# either file; the 8-lane one is compiled for AVX2 (called only where the CPU has it).
+set_source_files_properties(${CMAKE_SOURCE_DIR}/src/render/brick_march.cpp PROPERTIES
+  COMPILE_OPTIONS "-ffp-contract=off")
+set_source_files_properties(${CMAKE_SOURCE_DIR}/src/render/brick_march_avx2.cpp PROPERTIES
+  COMPILE_OPTIONS "-mavx2;-ffp-contract=off")
 # The denoiser's row loops hold float compares (max, the floor of its exp): GCC
 # vectorises them only when it may assume no FP trap is observed. It changes no result
 # (no FP exceptions are ever enabled); the loops are 3× faster.

@@ -116,14 +116,13 @@ struct Accelerator::Impl {
     }
 
     /// Marches the valid lanes of a packet of n rays through box primID in groups
-    /// of eight (AVX2) or four and calls onHit(lane, t) for each lane that hits.
+    /// of eight (marchLaneGroup: eight in lockstep with AVX2, else four) and calls
+    /// onHit(lane, t) for each lane that hits.
     template <typename OnHit>
     void forLaneGroups(VolumeContext& ctx, const int* valid, unsigned n, RTCRayN* rays, unsigned primID,
                        bool anyHit, const OnHit& onHit) const
     {
-        // Eight lanes at once with AVX2 (marchBox8), else four (marchBox4, SSE).
-        static const bool wide = __builtin_cpu_supports("avx2");
-        const int group = wide ? 8 : 4;
+        const int width = detail::marchWidth(), group = 8;
         Lane lanes[8];
         unsigned index[8];
         int count = 0;
@@ -131,10 +130,7 @@ struct Accelerator::Impl {
             bool hit[8];
             float t[8];
             bricks.prepare(primID, ctx.acc, ctx.iterAcc.get()); // filled when first entered
-            if (wide)
-                detail::marchBox8(bricks, marcher, primID, lanes, count, anyHit, ctx.counters, hit, t);
-            else
-                detail::marchBox4(bricks, marcher, primID, lanes, count, anyHit, ctx.counters, hit, t);
+            detail::marchLaneGroup(bricks, marcher, primID, lanes, count, anyHit, width, ctx.counters, hit, t);
             for (int l = 0; l < count; ++l)
                 if (hit[l]) onHit(index[l], t[l]);
             count = 0;
@@ -175,7 +171,7 @@ struct Accelerator::Impl {
         const Impl* self = static_cast<const Impl*>(args->geometryUserPtr);
         VolumeContext& ctx = *reinterpret_cast<VolumeContext::Embree*>(args->context)->self;
         if (ctx.packet) {
-            // A packet (rtcIntersect8): its valid lanes, eight or four at a time (marchBox8, marchBox4).
+            // A packet (rtcIntersect8): its valid lanes, eight at a time (marchLaneGroup).
             const unsigned n = args->N;
             RTCRayN* rays = RTCRayHitN_RayN(args->rayhit, n);
             RTCHitN* hits = RTCRayHitN_HitN(args->rayhit, n);
@@ -217,7 +213,7 @@ struct Accelerator::Impl {
         const Impl* self = static_cast<const Impl*>(args->geometryUserPtr);
         VolumeContext& ctx = *reinterpret_cast<VolumeContext::Embree*>(args->context)->self;
         if (ctx.packet) {
-            // A packet (rtcOccluded8): its valid lanes, eight or four at a time (marchBox8, marchBox4).
+            // A packet (rtcOccluded8): its valid lanes, eight at a time (marchLaneGroup).
             const unsigned n = args->N;
             RTCRayN* rays = args->ray;
             self->forLaneGroups(ctx, args->valid, n, rays, args->primID, true, [&](unsigned i, float) {

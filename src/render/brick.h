@@ -6,6 +6,8 @@
 /// and the hit record (hit.h). The boxes are found once per volume; a box's brick is
 /// filled the first time a ray enters it (BrickSet::prepare). Internal to src/render.
 
+#include "render/brick_layout.h"
+#include "render/brick_march_lanes.h"
 #include "render/marcher.h"
 #include "util/memory.h"
 
@@ -18,34 +20,6 @@
 #include <vector>
 
 namespace hamilton::render::detail {
-
-/// A brick: the (8 + 1)³ voxel values from a leaf's origin to the next leaf's first
-/// voxels, so the trilinear field over the leaf's 8³ cells needs no tree look-ups.
-constexpr int kBrickCells = 8;                 ///< cells per axis (one leaf)
-constexpr int kBrickDim = kBrickCells + 1;     ///< values per axis
-constexpr int kBrickValues = kBrickDim * kBrickDim * kBrickDim;
-
-/// One box of the scene: the cells of one brick, in world bounds (float), with the
-/// index-space position of its first value and its values' offset in BrickSet::values.
-struct Box {
-    float lo[3];
-    float hi[3];
-    float origin[3];
-    std::uint32_t offset;
-};
-
-/// Empty-space masks of a brick: 8³ bits (word i = cell row x, bit 8·y + z), one per
-/// skip distance. A cell is "solid" when one of its 8 corner values is ≤ 0 (only such
-/// cells can hold a point with s ≤ 0: trilinear values are convex combinations of the
-/// corners). near[m] holds the cells within chessboard distance kSkipCells[m] of a
-/// solid cell (the solid set dilated by that many 3³ cubes); from a point in a cell
-/// outside near[m], every point within kSkipCells[m] cells (max norm) is outside any
-/// solid cell, so the march may step that far (clipped to the box) without sampling.
-constexpr int kSkipLevels = 3;
-constexpr int kSkipCells[kSkipLevels] = {1, 2, 4};
-struct SkipMasks {
-    std::uint64_t near[kSkipLevels][kBrickCells];
-};
 
 /// The 2³ leaf-sized blocks from a leaf origin (a brick's values span them): each
 /// block's leaf buffer, or its tile's value where there is no leaf.
@@ -60,12 +34,7 @@ struct LeafBlocks {
 /// in range, and the weight is off by the same 1e-6).
 __attribute__((always_inline)) inline float brickSample(const float* b, float x, float y, float z)
 {
-    const int i = std::min(int(x), kBrickCells - 1), j = std::min(int(y), kBrickCells - 1),
-              k = std::min(int(z), kBrickCells - 1);
-    const float u = x - float(i), v = y - float(j), w = z - float(k);
-    float c[8];
-    Marcher::gatherCorners(b + (i * kBrickDim + j) * kBrickDim + k, kBrickDim * kBrickDim, kBrickDim, c);
-    return Marcher::lerpCorners(c, u, v, w);
+    return sampleBrick1(b, x, y, z);
 }
 
 /// The boxes of a volume with their bricks, masks and iteration blocks, index for index.

@@ -16,6 +16,7 @@
 /// prove free of cells with a corner ≤ 0 (brick.h), an exact bound.
 
 #include "core/vec3.h"
+#include "render/march.h"
 
 #include <openvdb/openvdb.h>
 
@@ -24,81 +25,6 @@
 
 namespace hamilton::render {
 
-namespace march {
-constexpr float kSafety = 0.9f;     ///< κ: fraction of s stepped
-constexpr float kMinStep = 0.5f;    ///< voxels
-constexpr float kBracket = 0.01f;   ///< voxels: root bracket width to stop at
-constexpr float kResidual = 0.005f; ///< voxels: |s| to stop at
-constexpr int kMaxRootSteps = 24;
-
-/// Illinois false position on [a, b] with f(a) = fa > 0 ≥ fb = f(b); halving the
-/// retained end's value when the same end is kept twice makes it superlinear.
-template <typename SampleFn>
-inline float findRoot(const SampleFn& f, float a, float fa, float b, float fb, float voxelSize)
-{
-    const float bracket = kBracket * voxelSize;
-    const float residual = kResidual * voxelSize;
-    int side = 0;
-    for (int i = 0; i < kMaxRootSteps && b - a > bracket; ++i) {
-        float m = b - fb * (b - a) / (fb - fa);
-        if (!(m > a && m < b)) m = 0.5f * (a + b);
-        const float fm = f(m);
-        if (std::fabs(fm) < residual) return m;
-        if (fm <= 0.0f) {
-            b = m;
-            fb = fm;
-            if (side == -1) fa *= 0.5f;
-            side = -1;
-        } else {
-            a = m;
-            fa = fm;
-            if (side == 1) fb *= 0.5f;
-            side = 1;
-        }
-    }
-    return fa - fb > 0.0f ? b - fb * (b - a) / (fb - fa) : b;
-}
-
-/// No empty-space skipping (see sphereTrace).
-struct NoSkip {
-    float operator()(float) const { return 0.0f; }
-};
-
-/// The sphere trace of the file comment over [t0, t1] of s(t) = f(t) (world units).
-/// `steps` counts samples. With `anyHit` (shadow and AO rays) the first sign change
-/// ends the trace unrefined: *tHit is then only the end of the bracketing step.
-/// `skip(t)` is a step (world units) known to cross no point with s ≤ 0 from t (e.g.
-/// from cells whose corners are all positive); the trace steps at least that far.
-template <typename SampleFn, typename SkipFn = NoSkip>
-inline bool sphereTrace(const SampleFn& f, float t0, float t1, float voxelSize, float* tHit,
-                        unsigned* steps, bool anyHit = false, const SkipFn& skip = NoSkip{})
-{
-    float t = t0;
-    float s = f(t);
-    unsigned n = 1;
-    bool hit = false;
-    if (s <= 0.0f) {
-        *tHit = t;
-        hit = true;
-    } else {
-        const float minStep = kMinStep * voxelSize;
-        while (t < t1) {
-            const float tn = std::min(t + std::max(std::max(kSafety * s, minStep), skip(t)), t1);
-            const float sn = f(tn);
-            ++n;
-            if (sn <= 0.0f) {
-                *tHit = anyHit ? tn : findRoot(f, t, s, tn, sn, voxelSize);
-                hit = true;
-                break;
-            }
-            t = tn;
-            s = sn;
-        }
-    }
-    *steps += n;
-    return hit;
-}
-} // namespace march
 
 class Marcher {
 public:
@@ -148,18 +74,11 @@ public:
         c[7] = p[sx + sy + 1];
     }
 
-    /// Trilinear blend of a cell's corners c[4x + 2y + z] at weights (u, v, w), z
-    /// first, then y, then x: the one order every sampler here uses (the batched one
-    /// in brick_march.h too), so that they all round alike.
+    /// Trilinear blend of a cell's corners c[4x + 2y + z] at weights (u, v, w):
+    /// march::trilinear, the one order every sampler uses (the brick march too).
     __attribute__((always_inline)) static float lerpCorners(const float c[8], float u, float v, float w)
     {
-        const float c00 = c[0] + w * (c[1] - c[0]);
-        const float c01 = c[2] + w * (c[3] - c[2]);
-        const float c10 = c[4] + w * (c[5] - c[4]);
-        const float c11 = c[6] + w * (c[7] - c[6]);
-        const float c0 = c00 + v * (c01 - c00);
-        const float c1 = c10 + v * (c11 - c10);
-        return c0 + u * (c1 - c0);
+        return march::trilinear(c, u, v, w);
     }
 
 private:

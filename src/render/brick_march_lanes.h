@@ -1,0 +1,157 @@
+#pragma once
+/// \file brick_march_lanes.h
+/// The brick march, written once over the lane type (util/lanes.h): the sphere trace
+/// of marcher.h for N rays side by side in one box's brick (brick.h), N = 1 for a
+/// single ray, 4 (SSE) or 8 (AVX2) for the lanes of a packet that enter one box. The
+/// sphere traces are chains of dependent loads and arithmetic; N of them side by side
+/// overlap where one alone waits. Every lane computes what the scalar text computes
+/// for it, operation for operation: the same roundings (no FMA: the files that
+/// instantiate it are compiled with -ffp-contract=off), the same order, std::min and
+/// std::max's lane choices; so each lane's hit is the N = 1 march's, bitwise
+/// (tests/render/brick_march_test.cpp runs every width on the same rays). Lanes that
+/// finish, or never entered the box, stay in the lockstep with their results frozen
+/// by selects and read no memory (masked gathers).
+///
+/// Light on purpose (util/lanes.h, brick_layout.h, march.h; no OpenVDB, no
+/// intrinsics of its own): brick_march.cpp instantiates it for 1 and 4 lanes in the
+/// baseline instruction set, brick_march_avx2.cpp for 8 lanes in a file compiled
+/// with -mavx2, where lanes.h's gathers are AVX2 gathers. Internal to src/render.
+
+#include "render/brick_layout.h"
+#include "render/march.h"
+#include "util/lanes.h"
+
+#include <cstdint>
+
+namespace hamilton::render::detail {
+
+/// Where N lanes march in one box: per lane the origin in the box's index space
+/// (o), the direction in voxels per world unit (d), the span [t0, t1] clipped to the
+/// box, and invMaxDir (world units per index unit along the lane's major axis);
+/// `on`: bit l set for the lanes that entered the box (the others are ignored).
+template <int N>
+struct LaneStart {
+    alignas(4 * N) float ox[N], oy[N], oz[N];
+    alignas(4 * N) float dx[N], dy[N], dz[N];
+    alignas(4 * N) float t0[N], t1[N], invMaxDir[N];
+    unsigned on = 0;
+};
+
+/// The cells (min(int(q), 7) per axis) and the trilinear values of the brick at N
+/// points (brick-local index coordinates in [0, 8]³, up to rounding: truncation and
+/// the min keep the cell in range); lanes off `m` read nothing and give 0.
+template <int N>
+HAMILTON_LANE simd::Vec<float, N> sampleBrick(const float* brick, const simd::Vec<float, N>& x,
+                                               const simd::Vec<float, N>& y, const simd::Vec<float, N>& z,
+                                               const simd::Mask<4, N>& m, simd::Vec<std::int32_t, N>* ci,
+                                               simd::Vec<std::int32_t, N>* cj, simd::Vec<std::int32_t, N>* ck)
+{
+    using F = simd::Vec<float, N>;
+    using I = simd::Vec<std::int32_t, N>;
+    const I top(kBrickCells - 1), dim(kBrickDim);
+    *ci = simd::min(simd::truncToInt(x), top);
+    *cj = simd::min(simd::truncToInt(y), top);
+    *ck = simd::min(simd::truncToInt(z), top);
+    const F u = x - simd::toFloat(*ci), v = y - simd::toFloat(*cj), w = z - simd::toFloat(*ck);
+    const I base = (*ci * dim + *cj) * dim + *ck;
+    constexpr int sy = kBrickDim, sx = kBrickDim * kBrickDim;
+    // The corners in march::trilinear's order, c[4x + 2y + z].
+    const F c[8] = {simd::gather(brick, base, m),           simd::gather(brick, base + I(1), m),
+                    simd::gather(brick, base + I(sy), m),      simd::gather(brick, base + I(sy + 1), m),
+                    simd::gather(brick, base + I(sx), m),      simd::gather(brick, base + I(sx + 1), m),
+                    simd::gather(brick, base + I(sx + sy), m), simd::gather(brick, base + I(sx + sy + 1), m)};
+    return march::trilinear(c, u, v, w);
+}
+
+/// The brick's trilinear value at one point (sampleBrick for one lane).
+HAMILTON_LANE float sampleBrick1(const float* brick, float x, float y, float z)
+{
+    simd::Vec<std::int32_t, 1> i, j, k;
+    return sampleBrick<1>(brick, x, y, z, simd::Mask<4, 1>::all(true), &i, &j, &k)[0];
+}
+
+/// Marches the lanes of `in` through the brick `brick` with skip masks `masks`
+/// (marcher.h's sphere trace: t ← min(t + max(κ s, ½ voxel, skip), t1) until s ≤ 0
+/// or t = t1; the skip is the largest level whose mask has the current cell clear).
+/// For each lane l of in.on: hit[l], and tHit[l] where it hit (with `anyHit` the end
+/// of the step that crossed, else the root refined by march::findRoot). `voxel` in
+/// world units. Returns the samples taken (one per lane and sample).
+template <int N>
+HAMILTON_LANE unsigned marchLanes(const float* brick, const SkipMasks& masks, const LaneStart<N>& in, float voxel,
+                                  bool anyHit, bool* hit, float* tHit)
+{
+    using F = simd::Vec<float, N>;
+    using I = simd::Vec<std::int32_t, N>;
+    using M = simd::Mask<4, N>;
+    const F ox = F::load(in.ox), oy = F::load(in.oy), oz = F::load(in.oz);
+    const F dx = F::load(in.dx), dy = F::load(in.dy), dz = F::load(in.dz);
+    const F t1 = F::load(in.t1), invMaxDir = F::load(in.invMaxDir);
+    // The masks as 32-bit words: word 2 (8 m + i) + (bit ≥ 32) of level m, x-slab i.
+    const auto* maskWords = reinterpret_cast<const std::int32_t*>(&masks.near[0][0]);
+    I ci, cj, ck; // the cells of the last sample's points
+    const auto sample = [&](const F& t, const M& m) HAMILTON_LANE_LAMBDA {
+        return sampleBrick<N>(brick, ox + dx * t, oy + dy * t, oz + dz * t, m, &ci, &cj, &ck);
+    };
+    for (int l = 0; l < N; ++l) hit[l] = false;
+    M active = M::fromBits(in.on);
+    F t = F::load(in.t0);
+    F s = sample(t, active);
+    unsigned steps = unsigned(simd::count(active));
+    {
+        // Starts inside: a hit at the entry; at the end already: done.
+        const M inside = active & (s <= F(0.0f));
+        if (simd::any(inside))
+            for (int l = 0; l < N; ++l)
+                if (inside[l]) hit[l] = true, tHit[l] = t[l];
+        active = simd::andNot(active, inside) & (t < t1);
+    }
+    const F safety(march::kSafety), minStep(march::kMinStep * voxel), zero(0.0f);
+    F skipLength[kSkipLevels];
+    for (int m = 0; m < kSkipLevels; ++m) skipLength[m] = F(float(kSkipCells[m]) - 1e-3f) * invMaxDir;
+    while (simd::any(active)) {
+        // The skip distance of the current points' cells: the largest level whose mask
+        // bit (8 j + k of the slab's word) is clear.
+        const I bit = (cj << I(3)) + ck;
+        const I half = bit >> I(5), bit32 = bit & I(31);
+        F skip = zero;
+        for (int m = 0; m < kSkipLevels; ++m) {
+            const I word = ((ci + I(8 * m)) << I(1)) + half;
+            const I set = (simd::gather(maskWords, word, active) >> bit32) & I(1);
+            skip = simd::select(set == I(0), skipLength[m], skip);
+        }
+        const F tn = simd::min(t + simd::max(simd::max(safety * s, minStep), skip), t1);
+        const F sn = sample(tn, active);
+        steps += unsigned(simd::count(active));
+        const M crossed = active & (sn <= zero);
+        if (simd::any(crossed)) {
+            for (int l = 0; l < N; ++l) {
+                if (!crossed[l]) continue;
+                hit[l] = true;
+                if (anyHit) {
+                    tHit[l] = tn[l];
+                } else {
+                    const float o[3] = {ox[l], oy[l], oz[l]}, d[3] = {dx[l], dy[l], dz[l]};
+                    tHit[l] = march::findRoot(
+                        [&](float q) HAMILTON_LANE_LAMBDA {
+                            return sampleBrick1(brick, o[0] + d[0] * q, o[1] + d[1] * q, o[2] + d[2] * q);
+                        },
+                        t[l], s[l], tn[l], sn[l], voxel);
+                }
+            }
+            active = simd::andNot(active, crossed);
+        }
+        // The lanes still marching move on; those at the box's end stop. ci, cj, ck
+        // hold the cells of the points at tn: the marching lanes' new points.
+        t = simd::select(active, tn, t);
+        s = simd::select(active, sn, s);
+        active = active & (t < t1);
+    }
+    return steps;
+}
+
+/// marchLanes<8> compiled for AVX2 (brick_march_avx2.cpp): call it only where the
+/// CPU has AVX2.
+unsigned marchLanesAvx2(const float* brick, const SkipMasks& masks, const LaneStart<8>& in, float voxel,
+                        bool anyHit, bool* hit, float* tHit);
+
+} // namespace hamilton::render::detail
