@@ -18,10 +18,9 @@
 #include "fractal/culling.h"
 #include "fractal/julia_batch.h"
 #include "util/error.h"
+#include "util/lanes.h"
 
 #include <cmath>
-#include <type_traits>
-#include <xmmintrin.h>
 #include <cstring>
 #include <string>
 
@@ -57,88 +56,50 @@ void evaluateSubBlockPoints(const BuildContext& ctx, const KernelParams<T>& kern
     stats.voxelEvaluations += kBatchSize;
 }
 
-/// Evaluates the 4³ voxels at `origin` (inside the leaf of `leaf`) and stores them;
-/// marks the voxels of the box above −band (not inside) in `notInside`.
+/// Evaluates the 4³ voxels at `origin` (inside the leaf of `leaf`) and stores all 64
+/// of them, one z row of four lanes at a time (simd::Vec<float, 4>): a voxel in the
+/// box gets its value (s = distance − ε; −band at or below −band, the background
+/// +band from +band up and for NaN, s itself between, where the voxel is active),
+/// its iterations and trap; a voxel outside the box gets what a fresh leaf holds
+/// (+band, 0, 0). The voxels of the box above −band are marked in `notInside`. One
+/// text for float and double results and for sub-blocks wholly in the box or cut by
+/// its faces (their lanes outside the box masked off).
 template <typename T>
 void evaluateSubBlock(const BuildContext& ctx, const KernelParams<T>& kernel, const openvdb::Coord& origin,
                       LeafScratch& leaf, LeafT::NodeMaskType& notInside, TaskStats& stats)
 {
+    using F = simd::Vec<float, 4>;
+    using M = F::MaskType;
     BatchResult<T> res;
     evaluateSubBlockPoints(ctx, kernel, origin, res, stats);
-    const float bg = ctx.bandF;
-    for (int a = 0, l = 0; a < 4; ++a)
-        for (int b = 0; b < 4; ++b)
-            for (int c = 0; c < 4; ++c, ++l) {
-                const openvdb::Coord ijk(origin.x() + a, origin.y() + b, origin.z() + c);
-                if (!ctx.box.isInside(ijk)) continue;
-                const openvdb::Index offset = LeafT::coordToOffset(ijk);
-                const float s = float(res.distance[l]) - ctx.epsilonF;
-                leaf.iterations[offset] = float(res.smoothIterations[l]);
-                if (ctx.buildOrbitTrap) leaf.orbitTrap[offset] = float(res.orbitTrap[l]);
-                if (s < bg && s > -bg) {
-                    leaf.values[offset] = s;
-                    leaf.active.setOn(offset);
-                    notInside.setOn(offset);
-                } else if (s <= -bg) {
-                    leaf.values[offset] = -bg;
-                } else {
-                    notInside.setOn(offset); // outside (the leaf's fill value)
-                }
-            }
-}
-
-/// evaluateSubBlock for a sub-block wholly inside the box: every one of its 64 voxels
-/// is written (value clamped to ±band, iterations and trap everywhere) and its
-/// mask bits set a word at a time, without a branch per voxel. The same values and
-/// masks as evaluateSubBlock (with the leaf filled before): NaN stays outside (bg).
-template <typename T>
-void evaluateWholeSubBlock(const BuildContext& ctx, const KernelParams<T>& kernel, const openvdb::Coord& origin,
-                           LeafScratch& leaf, LeafT::NodeMaskType& notInside, TaskStats& stats)
-{
-    BatchResult<T> res;
-    evaluateSubBlockPoints(ctx, kernel, origin, res, stats);
-    const float bg = ctx.bandF;
+    const F bg(ctx.bandF), negBg(-ctx.bandF), eps(ctx.epsilonF), zero(0.0f);
     const int x0 = origin.x() & 7, y0 = origin.y() & 7, z0 = origin.z() & 7;
-    if constexpr (std::is_same_v<T, float>) {
-        // Four voxels (one z row, 4 lanes) at a time: the same compares and selects
-        // (ordered: NaN is neither active nor below), the mask bits by movemask.
-        const __m128 bgV = _mm_set1_ps(bg), negBgV = _mm_set1_ps(-bg), epsV = _mm_set1_ps(ctx.epsilonF);
-        for (int a = 0, l = 0; a < 4; ++a) {
-            uint64_t active = 0, above = 0; // bit 8 y + z of word x0 + a
-            for (int b = 0; b < 4; ++b, l += 4) {
-                const int base = ((x0 + a) << 6) | ((y0 + b) << 3) | z0; // z0 is 0 or 4: 16-byte aligned
-                const __m128 sv = _mm_sub_ps(_mm_load_ps(&res.distance[l]), epsV);
-                const __m128 isActive = _mm_and_ps(_mm_cmplt_ps(sv, bgV), _mm_cmpgt_ps(sv, negBgV));
-                const __m128 below = _mm_cmple_ps(sv, negBgV);
-                __m128 v = _mm_or_ps(_mm_and_ps(isActive, sv), _mm_andnot_ps(isActive, bgV));
-                v = _mm_or_ps(_mm_and_ps(below, negBgV), _mm_andnot_ps(below, v));
-                _mm_store_ps(&leaf.values[base], v);
-                _mm_store_ps(&leaf.iterations[base], _mm_load_ps(&res.smoothIterations[l]));
-                if (ctx.buildOrbitTrap) _mm_store_ps(&leaf.orbitTrap[base], _mm_load_ps(&res.orbitTrap[l]));
-                const int bit = ((y0 + b) << 3) | z0;
-                active |= uint64_t(_mm_movemask_ps(isActive)) << bit;
-                above |= uint64_t(~_mm_movemask_ps(below) & 0xf) << bit;
-            }
-            leaf.active.template getWord<uint64_t>(x0 + a) |= active;
-            notInside.template getWord<uint64_t>(x0 + a) |= above;
-        }
-        return;
+    // Which voxels lie in the box, axis by axis (the lanes of a row: z).
+    const openvdb::Coord lo = ctx.box.min(), hi = ctx.box.max();
+    bool inX[4], inY[4];
+    unsigned inZ = 0;
+    for (int i = 0; i < 4; ++i) {
+        inX[i] = lo.x() <= origin.x() + i && origin.x() + i <= hi.x();
+        inY[i] = lo.y() <= origin.y() + i && origin.y() + i <= hi.y();
+        if (lo.z() <= origin.z() + i && origin.z() + i <= hi.z()) inZ |= 1u << i;
     }
+    const M rowIn = M::fromBits(inZ), none = M::all(false);
     for (int a = 0, l = 0; a < 4; ++a) {
         uint64_t active = 0, above = 0; // bit 8 y + z of word x0 + a
-        for (int b = 0; b < 4; ++b) {
+        for (int b = 0; b < 4; ++b, l += 4) {
             const int base = ((x0 + a) << 6) | ((y0 + b) << 3) | z0;
-            for (int c = 0; c < 4; ++c, ++l) {
-                const float s = float(res.distance[l]) - ctx.epsilonF;
-                const bool isActive = s < bg && s > -bg;
-                const bool below = s <= -bg;
-                leaf.values[base + c] = below ? -bg : isActive ? s : bg;
-                leaf.iterations[base + c] = float(res.smoothIterations[l]);
-                if (ctx.buildOrbitTrap) leaf.orbitTrap[base + c] = float(res.orbitTrap[l]);
-                const int bit = ((y0 + b) << 3) | (z0 + c);
-                active |= uint64_t(isActive) << bit;
-                above |= uint64_t(!below) << bit;
-            }
+            const M in = inX[a] && inY[b] ? rowIn : none;
+            // Ordered compares: NaN is neither active nor below.
+            const F s = F::loadConverted(&res.distance[l]) - eps;
+            const M isActive = in & (s < bg) & (s > negBg);
+            const M below = in & (s <= negBg);
+            simd::select(below, negBg, simd::select(isActive, s, bg)).store(&leaf.values[base]);
+            simd::select(in, F::loadConverted(&res.smoothIterations[l]), zero).store(&leaf.iterations[base]);
+            if (ctx.buildOrbitTrap)
+                simd::select(in, F::loadConverted(&res.orbitTrap[l]), zero).store(&leaf.orbitTrap[base]);
+            const int bit = ((y0 + b) << 3) | z0;
+            active |= uint64_t(simd::bits(isActive)) << bit;
+            above |= uint64_t(simd::bits(simd::andNot(in, below))) << bit;
         }
         leaf.active.template getWord<uint64_t>(x0 + a) |= active;
         notInside.template getWord<uint64_t>(x0 + a) |= above;
@@ -224,8 +185,8 @@ Crossings crossingsOf(const float* values, const LeafT::NodeMaskType& active)
     for (int w = 0; w < 8; ++w) {
         on[w] = active.getWord<uint64_t>(w);
         uint64_t n = 0;
-        for (int b = 0; b < 64; b += 4) // s < 0, four at a time (values is 64-byte aligned)
-            n |= uint64_t(_mm_movemask_ps(_mm_cmplt_ps(_mm_load_ps(values + 64 * w + b), _mm_setzero_ps()))) << b;
+        for (int b = 0; b < 64; b += 4) // s < 0, four at a time
+            n |= uint64_t(simd::bits(simd::Vec<float, 4>::load(values + 64 * w + b) < simd::Vec<float, 4>(0.0f))) << b;
         neg[w] = n;
     }
     Crossings c;
@@ -293,28 +254,21 @@ LeafResult evaluateLeaf(const BuildContext& ctx, const openvdb::Coord& origin)
             for (int c = 0; c < 8; c += 4) {
                 const openvdb::Coord o = origin.offsetBy(a, b, c);
                 const int n = (a / 4) * 4 + (b / 4) * 2 + c / 4;
-                if (inBox[n] && !outside[n] && ctx.box.isInside(openvdb::CoordBBox(o, o.offsetBy(3)))) {
+                if (inBox[n] && !outside[n]) {
                     if (ctx.useDouble)
-                        evaluateWholeSubBlock(ctx, ctx.kernelD, o, leaf, notInside, r.stats);
+                        evaluateSubBlock(ctx, ctx.kernelD, o, leaf, notInside, r.stats);
                     else
-                        evaluateWholeSubBlock(ctx, ctx.kernelF, o, leaf, notInside, r.stats);
+                        evaluateSubBlock(ctx, ctx.kernelF, o, leaf, notInside, r.stats);
                     continue;
                 }
                 fillSubBlock(ctx, o, leaf);
                 if (!inBox[n]) continue;
-                if (outside[n]) {
-                    for (int i = 0; i < 4; ++i)
-                        for (int j = 0; j < 4; ++j)
-                            for (int k = 0; k < 4; ++k) {
-                                const openvdb::Coord ijk = o.offsetBy(i, j, k);
-                                if (ctx.box.isInside(ijk)) notInside.setOn(LeafT::coordToOffset(ijk));
-                            }
-                    continue;
-                }
-                if (ctx.useDouble)
-                    evaluateSubBlock(ctx, ctx.kernelD, o, leaf, notInside, r.stats);
-                else
-                    evaluateSubBlock(ctx, ctx.kernelF, o, leaf, notInside, r.stats);
+                for (int i = 0; i < 4; ++i) // culled: outside, its voxels in the box above −band
+                    for (int j = 0; j < 4; ++j)
+                        for (int k = 0; k < 4; ++k) {
+                            const openvdb::Coord ijk = o.offsetBy(i, j, k);
+                            if (ctx.box.isInside(ijk)) notInside.setOn(LeafT::coordToOffset(ijk));
+                        }
             }
     r.neighbours = neighboursAbove(notInside);
     r.origin = origin;
