@@ -16,25 +16,25 @@ namespace {
 inline unsigned long long cycles() { return __builtin_ia32_rdtsc(); }
 
 /// Sets up lanes [first, first + n) of `lanes` as lanes 0 … n − 1 of `start` (those
-/// that miss the box stay off) and counts the boxes entered.
+/// that miss the box, and lanes n … N − 1, off and zero) and counts the boxes entered.
+/// Every lane is written once (no memset first: `rep stos` cost 10 % of this).
 template <int N>
 void startLanes(const Box& box, const Marcher& marcher, const Lane* lanes, int first, int n, LaneStart<N>& start,
                 TraceCounters& counters)
 {
     for (int l = 0; l < N; ++l) {
-        start.ox[l] = start.oy[l] = start.oz[l] = 0.0f;
-        start.dx[l] = start.dy[l] = start.dz[l] = 0.0f;
-        start.t0[l] = start.t1[l] = start.invMaxDir[l] = 0.0f;
-    }
-    start.on = 0;
-    for (int l = 0; l < n; ++l) {
         Vec3f o, d;
-        if (!startLane(box, marcher, lanes[first + l], &o, &d, &start.t0[l], &start.t1[l], &start.invMaxDir[l]))
-            continue;
-        start.ox[l] = o.x, start.oy[l] = o.y, start.oz[l] = o.z;
-        start.dx[l] = d.x, start.dy[l] = d.y, start.dz[l] = d.z;
-        start.on |= 1u << l;
-        ++counters.boxes;
+        if (l < n && startLane(box, marcher, lanes[first + l], &o, &d, &start.t0[l], &start.t1[l], &start.invMaxDir[l])) {
+            start.ox[l] = o.x, start.oy[l] = o.y, start.oz[l] = o.z;
+            start.dx[l] = d.x, start.dy[l] = d.y, start.dz[l] = d.z;
+            start.on[l] = -1;
+            ++counters.boxes;
+        } else {
+            start.ox[l] = start.oy[l] = start.oz[l] = 0.0f;
+            start.dx[l] = start.dy[l] = start.dz[l] = 0.0f;
+            start.t0[l] = start.t1[l] = start.invMaxDir[l] = 0.0f;
+            start.on[l] = 0;
+        }
     }
 }
 
@@ -73,7 +73,7 @@ bool marchBox(const BrickSet& bricks, unsigned primID, const RayForm& ray, const
     start.ox[0] = o.x, start.oy[0] = o.y, start.oz[0] = o.z;
     start.dx[0] = ray.dirIndex.x, start.dy[0] = ray.dirIndex.y, start.dz[0] = ray.dirIndex.z;
     start.invMaxDir[0] = ray.invMaxDirIndex;
-    start.on = 1;
+    start.on[0] = -1;
     bool hit;
     counters.steps += marchLanes<1>(bricks.brick(box), bricks.skipMasks[primID], start, voxelSize, anyHit, &hit, tHit);
     ++counters.boxes;

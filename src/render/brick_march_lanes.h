@@ -28,13 +28,13 @@ namespace hamilton::render::detail {
 /// Where N lanes march in one box: per lane the origin in the box's index space
 /// (o), the direction in voxels per world unit (d), the span [t0, t1] clipped to the
 /// box, and invMaxDir (world units per index unit along the lane's major axis);
-/// `on`: bit l set for the lanes that entered the box (the others are ignored).
+/// `on`: −1 for the lanes that entered the box, 0 for the others (ignored).
 template <int N>
 struct LaneStart {
     alignas(4 * N) float ox[N], oy[N], oz[N];
     alignas(4 * N) float dx[N], dy[N], dz[N];
     alignas(4 * N) float t0[N], t1[N], invMaxDir[N];
-    unsigned on = 0;
+    alignas(4 * N) std::int32_t on[N];
 };
 
 /// The cells (min(int(q), 7) per axis) and the trilinear values of the brick at N
@@ -93,16 +93,18 @@ HAMILTON_LANE unsigned marchLanes(const float* brick, const SkipMasks& masks, co
         return sampleBrick<N>(brick, ox + dx * t, oy + dy * t, oz + dz * t, m, &ci, &cj, &ck);
     };
     for (int l = 0; l < N; ++l) hit[l] = false;
-    M active = M::fromBits(in.on);
+    M active = M::load(in.on);
     F t = F::load(in.t0);
     F s = sample(t, active);
     unsigned steps = unsigned(simd::count(active));
     {
         // Starts inside: a hit at the entry; at the end already: done.
         const M inside = active & (s <= F(0.0f));
-        if (simd::any(inside))
-            for (int l = 0; l < N; ++l)
-                if (inside[l]) hit[l] = true, tHit[l] = t[l];
+        for (unsigned b = simd::bits(inside); b; b &= b - 1) {
+            const int l = __builtin_ctz(b);
+            hit[l] = true;
+            tHit[l] = in.t0[l];
+        }
         active = simd::andNot(active, inside) & (t < t1);
     }
     const F safety(march::kSafety), minStep(march::kMinStep * voxel), zero(0.0f);
@@ -123,14 +125,14 @@ HAMILTON_LANE unsigned marchLanes(const float* brick, const SkipMasks& masks, co
         const F sn = sample(tn, active);
         steps += unsigned(simd::count(active));
         const M crossed = active & (sn <= zero);
-        if (simd::any(crossed)) {
-            for (int l = 0; l < N; ++l) {
-                if (!crossed[l]) continue;
+        if (const unsigned crossedBits = simd::bits(crossed)) {
+            for (unsigned b = crossedBits; b; b &= b - 1) {
+                const int l = __builtin_ctz(b);
                 hit[l] = true;
                 if (anyHit) {
                     tHit[l] = tn[l];
                 } else {
-                    const float o[3] = {ox[l], oy[l], oz[l]}, d[3] = {dx[l], dy[l], dz[l]};
+                    const float o[3] = {in.ox[l], in.oy[l], in.oz[l]}, d[3] = {in.dx[l], in.dy[l], in.dz[l]};
                     tHit[l] = march::findRoot(
                         [&](float q) HAMILTON_LANE_LAMBDA {
                             return sampleBrick1(brick, o[0] + d[0] * q, o[1] + d[1] * q, o[2] + d[2] * q);

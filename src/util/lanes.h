@@ -66,6 +66,14 @@ struct Mask {
             for (int i = 0; i < N; ++i) r.m[i] = on ? -1 : 0;
         return r;
     }
+    /// Lanes p[0 … N−1], each −1 (on) or 0 (off).
+    HAMILTON_LANE static Mask load(const MaskLane<Bytes>* p)
+    {
+        Mask r;
+        if constexpr (N == 1) r.m = *p != 0;
+        else std::memcpy(&r.m, p, sizeof(Raw));
+        return r;
+    }
     /// The lanes whose bit is set in `bits` (bit i: lane i).
     HAMILTON_LANE static Mask fromBits(unsigned bits)
     {
