@@ -56,6 +56,22 @@ void evaluateSubBlockPoints(const BuildContext& ctx, const KernelParams<T>& kern
     stats.voxelEvaluations += kBatchSize;
 }
 
+/// Which voxels of the 4³ sub-block at `origin` lie in the index box, axis by axis:
+/// voxel origin + (a, b, c) does when x[a] and y[b] and bit c of z.
+struct SubBlockInBox {
+    bool x[4], y[4];
+    unsigned z = 0;
+    SubBlockInBox(const openvdb::CoordBBox& box, const openvdb::Coord& origin)
+    {
+        const openvdb::Coord lo = box.min(), hi = box.max();
+        for (int i = 0; i < 4; ++i) {
+            x[i] = lo.x() <= origin.x() + i && origin.x() + i <= hi.x();
+            y[i] = lo.y() <= origin.y() + i && origin.y() + i <= hi.y();
+            if (lo.z() <= origin.z() + i && origin.z() + i <= hi.z()) z |= 1u << i;
+        }
+    }
+};
+
 /// Evaluates the 4³ voxels at `origin` (inside the leaf of `leaf`) and stores all 64
 /// of them, one z row of four lanes at a time (simd::Vec<float, 4>): a voxel in the
 /// box gets its value (s = distance − ε; −band at or below −band, the background
@@ -74,21 +90,13 @@ void evaluateSubBlock(const BuildContext& ctx, const KernelParams<T>& kernel, co
     evaluateSubBlockPoints(ctx, kernel, origin, res, stats);
     const F bg(ctx.bandF), negBg(-ctx.bandF), eps(ctx.epsilonF), zero(0.0f);
     const int x0 = origin.x() & 7, y0 = origin.y() & 7, z0 = origin.z() & 7;
-    // Which voxels lie in the box, axis by axis (the lanes of a row: z).
-    const openvdb::Coord lo = ctx.box.min(), hi = ctx.box.max();
-    bool inX[4], inY[4];
-    unsigned inZ = 0;
-    for (int i = 0; i < 4; ++i) {
-        inX[i] = lo.x() <= origin.x() + i && origin.x() + i <= hi.x();
-        inY[i] = lo.y() <= origin.y() + i && origin.y() + i <= hi.y();
-        if (lo.z() <= origin.z() + i && origin.z() + i <= hi.z()) inZ |= 1u << i;
-    }
-    const M rowIn = M::fromBits(inZ), none = M::all(false);
+    const SubBlockInBox inBox(ctx.box, origin); // the lanes of a row: z
+    const M rowIn = M::fromBits(inBox.z), none = M::all(false);
     for (int a = 0, l = 0; a < 4; ++a) {
         uint64_t active = 0, above = 0; // bit 8 y + z of word x0 + a
         for (int b = 0; b < 4; ++b, l += 4) {
             const int base = ((x0 + a) << 6) | ((y0 + b) << 3) | z0;
-            const M in = inX[a] && inY[b] ? rowIn : none;
+            const M in = inBox.x[a] && inBox.y[b] ? rowIn : none;
             // Ordered compares: NaN is neither active nor below.
             const F s = F::loadConverted(&res.distance[l]) - eps;
             const M isActive = in & (s < bg) & (s > negBg);
@@ -263,12 +271,13 @@ LeafResult evaluateLeaf(const BuildContext& ctx, const openvdb::Coord& origin)
                 }
                 fillSubBlock(ctx, o, leaf);
                 if (!inBox[n]) continue;
-                for (int i = 0; i < 4; ++i) // culled: outside, its voxels in the box above −band
+                // Culled: outside, its voxels in the box above −band (a z row at a time).
+                const SubBlockInBox in(ctx.box, o);
+                for (int i = 0; i < 4; ++i)
                     for (int j = 0; j < 4; ++j)
-                        for (int k = 0; k < 4; ++k) {
-                            const openvdb::Coord ijk = o.offsetBy(i, j, k);
-                            if (ctx.box.isInside(ijk)) notInside.setOn(LeafT::coordToOffset(ijk));
-                        }
+                        if (in.x[i] && in.y[j])
+                            notInside.getWord<uint64_t>((o.x() & 7) + i) |=
+                                uint64_t(in.z) << ((((o.y() & 7) + j) << 3) | (o.z() & 7));
             }
     r.neighbours = neighboursAbove(notInside);
     r.origin = origin;
