@@ -15,45 +15,42 @@ namespace {
 /// The time stamp counter (rdtsc), for TraceCounters::marchCycles.
 inline unsigned long long cycles() { return __builtin_ia32_rdtsc(); }
 
-/// Sets up lanes [first, first + n) of `lanes` as lanes 0 … n − 1 of `start` (those
-/// that miss the box, and lanes n … N − 1, off and zero) and counts the boxes entered.
-/// Every lane is written once (no memset first: `rep stos` cost 10 % of this).
-template <int N>
-void startLanes(const Box& box, const Marcher& marcher, const Lane* lanes, int first, int n, LaneStart<N>& start,
-                TraceCounters& counters)
-{
-    for (int l = 0; l < N; ++l) {
-        Vec3f o, d;
-        if (l < n && startLane(box, marcher, lanes[first + l], &o, &d, &start.t0[l], &start.t1[l], &start.invMaxDir[l])) {
-            start.ox[l] = o.x, start.oy[l] = o.y, start.oz[l] = o.z;
-            start.dx[l] = d.x, start.dy[l] = d.y, start.dz[l] = d.z;
-            start.on[l] = -1;
-            ++counters.boxes;
-        } else {
-            start.ox[l] = start.oy[l] = start.oz[l] = 0.0f;
-            start.dx[l] = start.dy[l] = start.dz[l] = 0.0f;
-            start.t0[l] = start.t1[l] = start.invMaxDir[l] = 0.0f;
-            start.on[l] = 0;
-        }
-    }
-}
-
-/// Lanes [first, first + n) of a packet (n ≤ N) marched N wide.
+/// Lanes [first, first + n) of a packet (n ≤ N) set up and marched N wide in box
+/// `primID` (marchRaysInBox: the set-up of startLane, N lanes at once).
 template <int N>
 void marchGroup(const BrickSet& bricks, const Marcher& marcher, unsigned primID, const Lane* lanes, int first, int n,
                 bool anyHit, TraceCounters& counters, bool* hit, float* tHit)
 {
     const Box& box = bricks.boxes[primID];
-    LaneStart<N> start;
-    startLanes(box, marcher, lanes, first, n, start, counters);
+    BoxFrame frame;
+    const Vec3f worldOrigin = marcher.worldOrigin();
+    for (int a = 0; a < 3; ++a) {
+        frame.lo[a] = box.lo[a];
+        frame.hi[a] = box.hi[a];
+        frame.origin[a] = box.origin[a];
+    }
+    frame.worldOrigin[0] = worldOrigin.x, frame.worldOrigin[1] = worldOrigin.y, frame.worldOrigin[2] = worldOrigin.z;
+    frame.invVoxel = marcher.invVoxelSize();
+    frame.voxel = marcher.voxelSize();
+    LaneRays<N> rays;
+    for (int l = 0; l < N; ++l) {
+        // Lanes past n: a valid ray (+x) that is off.
+        const Lane& lane = lanes[first + (l < n ? l : 0)];
+        rays.ox[l] = lane.org[0], rays.oy[l] = lane.org[1], rays.oz[l] = lane.org[2];
+        rays.dx[l] = lane.dir.x, rays.dy[l] = lane.dir.y, rays.dz[l] = lane.dir.z;
+        rays.tnear[l] = lane.tnear, rays.tfar[l] = lane.tfar;
+        rays.valid[l] = l < n ? -1 : 0;
+    }
     bool h[N];
     float t[N];
+    unsigned entered;
     if constexpr (N == 8)
-        counters.steps += marchLanesAvx2(bricks.brick(box), bricks.skipMasks[primID], start, marcher.voxelSize(),
-                                         anyHit, h, t);
+        counters.steps += marchRaysInBoxAvx2(frame, rays, bricks.brick(box), bricks.skipMasks[primID], anyHit, h, t,
+                                             &entered);
     else
-        counters.steps += marchLanes<N>(bricks.brick(box), bricks.skipMasks[primID], start, marcher.voxelSize(),
-                                        anyHit, h, t);
+        counters.steps += marchRaysInBox<N>(frame, rays, bricks.brick(box), bricks.skipMasks[primID], anyHit, h, t,
+                                            &entered);
+    counters.boxes += unsigned(__builtin_popcount(entered));
     for (int l = 0; l < n; ++l) {
         hit[first + l] = h[l];
         if (h[l]) tHit[first + l] = t[l];

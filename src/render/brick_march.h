@@ -4,11 +4,12 @@
 /// accelerator's Embree callbacks call it (accelerator.cpp), once for each box a ray
 /// enters: marchBox for single rays (rtcIntersect1, rtcOccluded1), marchLaneGroup for
 /// the lanes of a packet (rtcIntersect8, rtcOccluded8) that enter one box, up to eight
-/// in AVX2 lockstep where the CPU has AVX2 (kMarchWidth), else up to four in SSE. All
+/// in AVX2 lockstep where the CPU has AVX2 (marchWidth()), else up to four in SSE. All
 /// of them run the one march of brick_march_lanes.h, at 1, 4 or 8 lanes, so each
-/// lane's hit is marchBox's, bitwise. This header holds the set-up of a ray (its form
-/// in the box's index space and its clip to the box); the march itself is compiled in
-/// brick_march.cpp and brick_march_avx2.cpp. Internal to src/render.
+/// lane's hit is marchBox's, bitwise. This header holds a single ray's set-up (its
+/// form in the box's index space and its clip to the box: brick_march_lanes.h's
+/// rayFormLanes and clipLanes at one lane, the packets' set-up text); the march itself
+/// is compiled in brick_march.cpp and brick_march_avx2.cpp. Internal to src/render.
 
 #include "render/brick.h"
 #include "render/marcher.h"
@@ -28,37 +29,36 @@ struct RayForm {
     float invMaxDirIndex; ///< world units per index unit along the ray's major axis
 };
 
-/// The form of the world ray (origin, direction) that the box marches march with.
+/// The form of the world ray (origin, direction) that the box marches march with
+/// (rayFormLanes at one lane: the packets' set-up is the same text).
 inline RayForm rayForm(const Marcher& marcher, const Vec3f& origin, const Vec3f& direction)
 {
+    using F = simd::Vec<float, 1>;
+    const Vec3f w = marcher.worldOrigin();
+    const float worldOrigin[3] = {w.x, w.y, w.z};
+    const F org[3] = {origin.x, origin.y, origin.z}, dir[3] = {direction.x, direction.y, direction.z};
+    const RayFormLanes<1> l = rayFormLanes<1>(worldOrigin, marcher.invVoxelSize(), marcher.voxelSize(), org, dir);
     RayForm f;
-    f.originIndex = marcher.indexFromWorld(origin);
-    const float inv = 1.0f / marcher.voxelSize();
-    f.dirIndex = Vec3f(direction.x * inv, direction.y * inv, direction.z * inv);
-    f.invMaxDirIndex =
-        1.0f / std::max(std::fabs(f.dirIndex.x), std::max(std::fabs(f.dirIndex.y), std::fabs(f.dirIndex.z)));
-    f.invDir[0] = 1.0f / direction.x;
-    f.invDir[1] = 1.0f / direction.y;
-    f.invDir[2] = 1.0f / direction.z;
+    f.originIndex = Vec3f(l.originIndex[0][0], l.originIndex[1][0], l.originIndex[2][0]);
+    f.dirIndex = Vec3f(l.dirIndex[0][0], l.dirIndex[1][0], l.dirIndex[2][0]);
+    f.invMaxDirIndex = l.invMax[0];
+    for (int a = 0; a < 3; ++a) f.invDir[a] = l.invDir[a][0];
     return f;
 }
 
 /// Clips the ray to the box: [t0, t1] ∩ [tnear, tfar]; false when empty. `invDir`
-/// is 1/dir (±inf for an axis-parallel ray: the slab test still holds).
+/// is 1/dir (±inf for an axis-parallel ray: the slab test still holds). clipLanes at
+/// one lane.
 inline bool clip(const Box& b, const float org[3], const float invDir[3], float tnear, float tfar, float* t0,
                  float* t1)
 {
-    float lo = tnear, hi = tfar;
-    for (int a = 0; a < 3; ++a) {
-        const float inv = invDir[a];
-        float ta = (b.lo[a] - org[a]) * inv, tb = (b.hi[a] - org[a]) * inv;
-        if (ta > tb) std::swap(ta, tb);
-        lo = std::max(lo, ta);
-        hi = std::min(hi, tb);
-    }
-    *t0 = lo;
-    *t1 = hi;
-    return lo <= hi;
+    using F = simd::Vec<float, 1>;
+    const F o[3] = {org[0], org[1], org[2]}, inv[3] = {invDir[0], invDir[1], invDir[2]};
+    F a, c;
+    const bool in = clipLanes<1>(b.lo, b.hi, o, inv, F(tnear), F(tfar), &a, &c)[0];
+    *t0 = a[0];
+    *t1 = c[0];
+    return in;
 }
 
 /// Marches the ray `ray` (world origin `org`) through box `primID` of `bricks` over
@@ -74,23 +74,6 @@ struct Lane {
     Vec3f dir;
     float tnear, tfar;
 };
-
-/// Where lane `lane` marches in `box`: its origin in the box's index space, its
-/// direction in voxels per world unit, its [t, t1] clipped to the box and its
-/// invMaxDirIndex; false when it misses the box (marchBox's set-up, for one lane).
-inline bool startLane(const Box& box, const Marcher& marcher, const Lane& lane, Vec3f* o, Vec3f* d, float* t,
-                      float* t1, float* invMaxDir)
-{
-    const RayForm f = rayForm(marcher, Vec3f(lane.org[0], lane.org[1], lane.org[2]), lane.dir);
-    float a, b;
-    if (!clip(box, lane.org, f.invDir, lane.tnear, lane.tfar, &a, &b)) return false;
-    *t = a;
-    *t1 = b;
-    *o = f.originIndex - Vec3f(box.origin[0], box.origin[1], box.origin[2]);
-    *d = f.dirIndex;
-    *invMaxDir = f.invMaxDirIndex;
-    return true;
-}
 
 /// The most lanes that marchLaneGroup marches in lockstep on this CPU: 8 with AVX2,
 /// else 4 (SSE2, which every x86-64 CPU has).

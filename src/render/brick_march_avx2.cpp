@@ -9,10 +9,10 @@
 
 namespace hamilton::render::detail {
 
-unsigned marchLanesAvx2(const float* brick, const SkipMasks& masks, const LaneStart<8>& in, float voxel,
-                        bool anyHit, bool* hit, float* tHit)
+unsigned marchRaysInBoxAvx2(const BoxFrame& box, const LaneRays<8>& rays, const float* brick,
+                            const SkipMasks& masks, bool anyHit, bool* hit, float* tHit, unsigned* entered)
 {
-    return marchLanes<8>(brick, masks, in, voxel, anyHit, hit, tHit);
+    return marchRaysInBox<8>(box, rays, brick, masks, anyHit, hit, tHit, entered);
 }
 
 } // namespace hamilton::render::detail

@@ -151,9 +151,111 @@ HAMILTON_LANE unsigned marchLanes(const float* brick, const SkipMasks& masks, co
     return steps;
 }
 
-/// marchLanes<8> compiled for AVX2 (brick_march_avx2.cpp): call it only where the
-/// CPU has AVX2.
-unsigned marchLanesAvx2(const float* brick, const SkipMasks& masks, const LaneStart<8>& in, float voxel,
-                        bool anyHit, bool* hit, float* tHit);
+/// What the set-up of lanes in a box needs of the box and the marcher: the box's
+/// world bounds and the index-space position of its first value, the marcher's world
+/// origin of index (0, 0, 0), 1 / voxel size and voxel size.
+struct BoxFrame {
+    float lo[3], hi[3], origin[3];
+    float worldOrigin[3];
+    float invVoxel, voxel;
+};
+
+/// N rays of a packet: world origin, unit direction, [tnear, tfar]; `valid` −1 for
+/// the lanes to march, 0 for the others.
+template <int N>
+struct LaneRays {
+    alignas(4 * N) float ox[N], oy[N], oz[N];
+    alignas(4 * N) float dx[N], dy[N], dz[N];
+    alignas(4 * N) float tnear[N], tfar[N];
+    alignas(4 * N) std::int32_t valid[N];
+};
+
+/// The form of N world rays that the march marches with (rayForm of brick_march.h
+/// is this at one lane): index-space origin, direction in voxels per world unit,
+/// 1 / direction (±inf on an axis-parallel ray), and invMax, world units per index
+/// unit along the major axis.
+template <int N>
+struct RayFormLanes {
+    simd::Vec<float, N> originIndex[3], dirIndex[3], invDir[3], invMax;
+};
+template <int N>
+HAMILTON_LANE RayFormLanes<N> rayFormLanes(const float worldOrigin[3], float invVoxel, float voxel,
+                                           const simd::Vec<float, N> org[3], const simd::Vec<float, N> dir[3])
+{
+    using F = simd::Vec<float, N>;
+    RayFormLanes<N> f;
+    const F one(1.0f), inv = one / F(voxel);
+    for (int a = 0; a < 3; ++a) {
+        f.originIndex[a] = (org[a] - F(worldOrigin[a])) * F(invVoxel);
+        f.dirIndex[a] = dir[a] * inv;
+        f.invDir[a] = one / dir[a];
+    }
+    f.invMax = one / simd::max(simd::abs(f.dirIndex[0]), simd::max(simd::abs(f.dirIndex[1]), simd::abs(f.dirIndex[2])));
+    return f;
+}
+
+/// Clips N rays (world origin `org`, 1 / direction `invDir`) to the box [lo, hi]:
+/// [t0, t1] = [tnear, tfar] ∩ the three slabs (the ends of a slab swapped where
+/// reversed; std::max/min's lane choices, so a NaN end leaves the span as it was).
+/// The lanes whose span is not empty (t0 ≤ t1).
+template <int N>
+HAMILTON_LANE simd::Mask<4, N> clipLanes(const float lo[3], const float hi[3], const simd::Vec<float, N> org[3],
+                                         const simd::Vec<float, N> invDir[3], const simd::Vec<float, N>& tnear,
+                                         const simd::Vec<float, N>& tfar, simd::Vec<float, N>* t0,
+                                         simd::Vec<float, N>* t1)
+{
+    using F = simd::Vec<float, N>;
+    F a0 = tnear, a1 = tfar;
+    for (int a = 0; a < 3; ++a) {
+        const F ta = (F(lo[a]) - org[a]) * invDir[a], tb = (F(hi[a]) - org[a]) * invDir[a];
+        const auto swap = ta > tb;
+        a0 = simd::max(a0, simd::select(swap, tb, ta));
+        a1 = simd::min(a1, simd::select(swap, ta, tb));
+    }
+    *t0 = a0;
+    *t1 = a1;
+    return a0 <= a1;
+}
+
+/// The set-up of N lanes in one box, all at once (rayFormLanes and clipLanes, as a
+/// single ray's rayForm and clip): each lane's start is a single ray's, bitwise.
+/// Returns the lanes that enter the box.
+template <int N>
+HAMILTON_LANE unsigned startLanesInBox(const BoxFrame& box, const LaneRays<N>& r, LaneStart<N>& s)
+{
+    using F = simd::Vec<float, N>;
+    using M = simd::Mask<4, N>;
+    const F org[3] = {F::load(r.ox), F::load(r.oy), F::load(r.oz)};
+    const F dir[3] = {F::load(r.dx), F::load(r.dy), F::load(r.dz)};
+    const RayFormLanes<N> f = rayFormLanes<N>(box.worldOrigin, box.invVoxel, box.voxel, org, dir);
+    F t0, t1;
+    const M on = M::load(r.valid) & clipLanes<N>(box.lo, box.hi, org, f.invDir, F::load(r.tnear), F::load(r.tfar),
+                                                 &t0, &t1);
+    const F zero(0.0f);
+    float* const outs[9] = {s.ox, s.oy, s.oz, s.dx, s.dy, s.dz, s.t0, s.t1, s.invMaxDir};
+    const F values[9] = {f.originIndex[0] - F(box.origin[0]), f.originIndex[1] - F(box.origin[1]),
+                         f.originIndex[2] - F(box.origin[2]), f.dirIndex[0], f.dirIndex[1], f.dirIndex[2],
+                         t0, t1, f.invMax};
+    for (int i = 0; i < 9; ++i) simd::select(on, values[i], zero).store(outs[i]);
+    on.store(s.on);
+    return simd::bits(on);
+}
+
+/// The lanes of `rays` set up in the box (startLanesInBox) and marched (marchLanes);
+/// `entered`: the lanes that entered it. Returns the samples taken.
+template <int N>
+HAMILTON_LANE unsigned marchRaysInBox(const BoxFrame& box, const LaneRays<N>& rays, const float* brick,
+                                      const SkipMasks& masks, bool anyHit, bool* hit, float* tHit,
+                                      unsigned* entered)
+{
+    LaneStart<N> start;
+    *entered = startLanesInBox<N>(box, rays, start);
+    return marchLanes<N>(brick, masks, start, box.voxel, anyHit, hit, tHit);
+}
+
+/// marchRaysInBox<8> compiled for AVX2 (brick_march_avx2.cpp): call it only where
+/// the CPU has AVX2.
+unsigned marchRaysInBoxAvx2(const BoxFrame& box, const LaneRays<8>& rays, const float* brick,
+                            const SkipMasks& masks, bool anyHit, bool* hit, float* tHit, unsigned* entered);
 
 } // namespace hamilton::render::detail

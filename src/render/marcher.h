@@ -41,6 +41,8 @@ public:
     Accessor accessor() const { return Accessor(mGrid->tree()); }
 
     float voxelSize() const { return mVoxelSize; } ///< world units
+    float invVoxelSize() const { return mInvVoxel; } ///< 1 / voxelSize(), as indexFromWorld uses it
+    Vec3f worldOrigin() const { return mOrigin; }    ///< world position of index (0, 0, 0)
 
     /// Index-space position of a world point.
     Vec3f indexFromWorld(const Vec3f& p) const

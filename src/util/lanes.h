@@ -15,7 +15,7 @@
 /// Everything is always_inline, so no out-of-line copy (compiled for one instruction
 /// set) is ever shared between translation units of different ones. The only
 /// intrinsics are the movemasks (SSE's everywhere: <xmmintrin.h>) and the AVX2
-/// gathers, compiled in only where __AVX2__ is defined (a translation unit built with
+/// gathers and 8-lane movemask, compiled in only where __AVX2__ is defined (a translation unit built with
 /// -mavx2, src/render/brick_march_avx2.cpp, which alone includes <immintrin.h> this
 /// way); elsewhere a gather is a loop of lane loads (what SSE offers anyway).
 
@@ -73,6 +73,12 @@ struct Mask {
         if constexpr (N == 1) r.m = *p != 0;
         else std::memcpy(&r.m, p, sizeof(Raw));
         return r;
+    }
+    /// Stores the lanes as −1 (on) or 0 (off) to p[0 … N−1].
+    HAMILTON_LANE void store(MaskLane<Bytes>* p) const
+    {
+        if constexpr (N == 1) *p = m ? -1 : 0;
+        else std::memcpy(p, &m, sizeof(Raw));
     }
     /// The lanes whose bit is set in `bits` (bit i: lane i).
     HAMILTON_LANE static Mask fromBits(unsigned bits)
@@ -249,6 +255,19 @@ HAMILTON_LANE Vec<T, N> min(const Vec<T, N>& a, const Vec<T, N>& b)
 {
     if constexpr (std::is_integral_v<T>) return Vec<T, N>::raw(a.v < b.v ? a.v : b.v);
     else return select(b < a, b, a);
+}
+
+/// Per lane std::fabs(x) (the sign bit cleared: −0 gives +0, NaN stays NaN).
+template <int N>
+HAMILTON_LANE Vec<float, N> abs(const Vec<float, N>& x)
+{
+    if constexpr (N == 1) {
+        return Vec<float, 1>(__builtin_fabsf(x.v));
+    } else {
+        using I = typename Vec<std::int32_t, N>::Raw;
+        return Vec<float, N>::raw(
+            reinterpret_cast<typename Vec<float, N>::Raw>(reinterpret_cast<I>(x.v) & (I{} + 0x7fffffff)));
+    }
 }
 
 /// Per lane int(x): truncation towards zero (cvttps2dq).

@@ -203,9 +203,9 @@ TEST(Accelerator, BricksAreFilledWhenFirstEnteredAndAnswerTheSameInAnyOrder)
 TEST(Accelerator, CoherentPacketsAnswerAsSingleRaysDo)
 {
     // Runs of 8 neighbouring pixels, as the renderer sends them: most boxes are
-    // entered by all eight lanes, which march in one lockstep group (marchBox8 on
-    // AVX2); every lane must end where the single ray does, bitwise, and so must the
-    // shadow packets towards a point light from the hits.
+    // entered by all eight lanes, which march in one lockstep group (marchLaneGroup:
+    // eight lanes on AVX2); every lane must end where the single ray does, bitwise,
+    // and so must the shadow packets towards a point light from the hits.
     const fractal::Volume& vol = classicVolume();
     const Accelerator acc(vol.surface, vol.iterations);
     std::unique_ptr<Tracer::Context> ctx(acc.newContext());

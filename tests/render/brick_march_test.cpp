@@ -3,8 +3,9 @@
 // bitwise, whatever the width and whatever the other lanes do. Checked here on the
 // bricks of the classic set against a reference written independently in this file:
 // the sphere trace of marcher.h, one ray and one float at a time, on the brick's own
-// trilinear field and the 64-bit skip masks (the scalar march as it was before the
-// march was written over lanes), for coherent groups (most of the eight lanes in one
+// trilinear field and the 64-bit skip masks, set up by the ray's own clip to the box
+// (the scalar march as it was before the march was written over lanes; the packets'
+// set-up is the lane march's too now), for coherent groups (most of the eight lanes in one
 // box) and scattered ones, nearest hits and any hits.
 
 #include "fractal/volume.h"
@@ -13,6 +14,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <utility>
 #include <cmath>
 #include <random>
 #include <vector>
@@ -60,10 +62,22 @@ ReferenceResult referenceMarch(const BrickSet& bricks, const Marcher& marcher, u
                                bool anyHit)
 {
     ReferenceResult r;
-    Vec3f o, d;
-    float t, t1, invMaxDir;
+    // The ray in the box's index space, and its clip to the box's slabs.
     const Box& box = bricks.boxes[primID];
-    if (!startLane(box, marcher, lane, &o, &d, &t, &t1, &invMaxDir)) return r;
+    const Vec3f index = marcher.indexFromWorld(Vec3f(lane.org[0], lane.org[1], lane.org[2]));
+    const float inv = 1.0f / marcher.voxelSize();
+    const Vec3f o = index - Vec3f(box.origin[0], box.origin[1], box.origin[2]);
+    const Vec3f d(lane.dir.x * inv, lane.dir.y * inv, lane.dir.z * inv);
+    const float invMaxDir = 1.0f / std::max(std::fabs(d.x), std::max(std::fabs(d.y), std::fabs(d.z)));
+    const float invDir[3] = {1.0f / lane.dir.x, 1.0f / lane.dir.y, 1.0f / lane.dir.z};
+    float t = lane.tnear, t1 = lane.tfar;
+    for (int a = 0; a < 3; ++a) {
+        float ta = (box.lo[a] - lane.org[a]) * invDir[a], tb = (box.hi[a] - lane.org[a]) * invDir[a];
+        if (ta > tb) std::swap(ta, tb);
+        t = std::max(t, ta);
+        t1 = std::min(t1, tb);
+    }
+    if (!(t <= t1)) return r;
     r.entered = true;
     const float* b = bricks.brick(box);
     const SkipMasks& masks = bricks.skipMasks[primID];
