@@ -38,6 +38,7 @@ FrameParams escapeScene(const Quatd& c, double w, int width, int height)
 
 const Quatd kClassic(-0.291, -0.399, 0.339, 0.437);
 const Quatd kDendrite(-0.2, 0.8, 0, 0);
+const Quatd kRabbitBasilica(-0.56, 0.425, 0.325, -0.44); // scenes/hypercomplex.toml
 
 TEST(EscapeRender, ZeroConstantHitsTheBallOfRadiusRToTheOneOver2N)
 {
@@ -151,16 +152,19 @@ std::string povScene(const PovCase& k, int width, int height)
 }
 
 /// Our escape-mode frame of `k` under convention = "pov" with POV-Ray's own M.
-/// The hypercomplex rows need fractal.algebra (issue 26's hypercomplex part): one
-/// more branch here.
 FrameParams ourFrame(const PovCase& k, int width, int height)
 {
     FrameParams p = escapeScene(k.c, k.w, width, height);
     p.fractal.convention = Convention::Pov;
     p.fractal.maxIterations = k.maxIteration;
     const std::string algebra = k.algebra, function = k.function;
-    EXPECT_EQ(algebra, "quaternion") << k.name << ": no such algebra here yet";
-    EXPECT_TRUE(function == "sqr" || function == "cube") << k.name << ": no such quaternion function in POV-Ray";
+    EXPECT_TRUE(algebra == "quaternion" || algebra == "hypercomplex") << k.name << ": no such algebra";
+    p.fractal.algebra = algebra == "hypercomplex" ? Algebra::Hypercomplex : Algebra::Quaternion;
+    // Only sqr here: POV-Ray 3.7's hypercomplex cube iterates z² (its
+    // HypercomplexZ3FractalRules::Iterate calls HSqr), so ours, a true z³, is tested
+    // against the mathematics instead (tests/fractal/hypercomplex_test.cpp).
+    EXPECT_TRUE(function == "sqr" || (function == "cube" && algebra == "quaternion"))
+        << k.name << ": not compared with POV-Ray";
     p.fractal.formula = function == "cube" ? Formula::Z3 : Formula::Z2;
     return p;
 }
@@ -194,10 +198,15 @@ TEST(EscapeRender, SilhouettesMatchPovRay)
         {"classic_M5", "quaternion", "sqr", kClassic, 0.0, 5, true, false},
         {"classic_cube", "quaternion", "cube", kClassic, 0.0, 8, true, false},
         {"classic_cube_M4", "quaternion", "cube", kClassic, 0.0, 4, true, false},
+        // POV-Ray's hypercomplex algebra (R = 4 for it): the shipped scene's c, a
+        // rabbit × basilica (scenes/hypercomplex.toml), and the classic c.
+        {"hyper_rabbit", "hypercomplex", "sqr", kRabbitBasilica, 0.0, 10, true, false},
+        {"hyper_classic_M6", "hypercomplex", "sqr", kClassic, 0.1, 6, true, false},
     };
     // Measured (the printout; README, "Matching POV-Ray"): direct 0.9957 (the z³ at
     // M = 8, where our tracer steps over some 0.02–0.05 thick sheets that POV-Ray
-    // finds) to 1.0000, volumes 0.9979 (classic, M = 10) to 1.0000. The unmatched
+    // finds) to 1.0000, volumes 0.9979 (classic, M = 10) to 1.0000; hypercomplex sqr
+    // direct 0.9963–0.9967, volumes 0.9956–0.9963. The unmatched
     // reading (R = 4, N = M) scores lower on every row and below 0.995 at M ≤ 5.
     constexpr double kMinIoU = 0.995;
     bool allPassed = true;
