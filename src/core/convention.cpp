@@ -41,7 +41,14 @@ bool povStartTestImplied(const FractalParams& f)
     return r * r - r >= norm(f.c);
 }
 
-std::optional<ConventionProblem> conventionProblem(const FractalParams& f)
+double largestSlicePointNorm(const FractalParams& f, const VolumeParams& v)
+{
+    double p2 = f.slice * f.slice;
+    for (int a = 0; a < 3; ++a) p2 += std::max(v.boundsMin[a] * v.boundsMin[a], v.boundsMax[a] * v.boundsMax[a]);
+    return norm(f.sliceLeft) * norm(f.sliceRight) * std::sqrt(p2);
+}
+
+std::optional<ConventionProblem> conventionProblem(const FractalParams& f, const VolumeParams* volume)
 {
     if (f.convention != Convention::Pov) return std::nullopt;
     if (f.maxIterations < 2)
@@ -49,6 +56,17 @@ std::optional<ConventionProblem> conventionProblem(const FractalParams& f)
                                  "under convention = \"pov\" this is POV-Ray's max_iteration M, at least 2 here "
                                  "(POV-Ray's M = 1 tests z₀ alone: the ball |z| ≤ R), got " +
                                      std::to_string(f.maxIterations)};
+    if (f.algebra == Algebra::Hypercomplex && !povStartTestImplied(f)) {
+        // The functions: POV-Ray's |z₀|² > 16 never fires inside a box within |p₄| ≤ 4.
+        if (!volume) return std::nullopt;
+        const double largest = largestSlicePointNorm(f, *volume), r = povRadius(f);
+        if (largest <= r) return std::nullopt;
+        return ConventionProblem{"volume.bounds",
+                                 "convention = \"pov\" with a hypercomplex function needs every point of the box "
+                                 "within |p| ≤ " + formatNumber(r, 6) + " (POV-Ray's test of |z₀|, which Hamilton "
+                                 "does not make), got a corner at |p| = " + formatNumber(largest, 6) +
+                                     " (with the slice); shrink volume.bounds"};
+    }
     if (!povStartTestImplied(f))
         return ConventionProblem{"fractal.c",
                                  "convention = \"pov\" needs |c| ≤ 2 for quaternions, got |c| = " +

@@ -29,8 +29,10 @@
 /// quaternion c that is |c| ≤ 2; beyond it (a dust) the scene is refused
 /// (povConventionProblem), as is M < 2 (POV's M = 1 is the ball |z₀| ≤ R).
 ///
-/// The hypercomplex algebra (fractal.algebra) adds one case to povExitValue() and one
-/// to povStartTestImplied() (its transcendental functions do not imply the z₀ test).
+/// The hypercomplex algebra (fractal.algebra) has R = 4 (Exit_Value 16); its sqr and
+/// cube imply the z₀ test as above (|h²| ≥ |h|²), its transcendental functions and
+/// reciprocal do not, and are rendered as POV-Ray's where every point of the volume's
+/// box has |p₄| ≤ 4, so that the test never fails there (largestSlicePointNorm).
 
 #include "core/params.h"
 
@@ -70,16 +72,23 @@ inline FractalParams inHamiltonConvention(FractalParams f)
     return f;
 }
 
-/// Whether POV-Ray's test of |z₀| is implied by Hamilton's of |z₁| (R² − R ≥ |c|).
+/// Whether POV-Ray's test of |z₀| is implied by Hamilton's of |z₁| (R² − R ≥ |c|,
+/// for the polynomial formulas).
 bool povStartTestImplied(const FractalParams& f);
 
+/// The largest |p₄| over the points of `v`'s box under `f`'s slice: |l| |r|
+/// √(max |p|² + w²). Where it is at most POV-Ray's R, its test of |z₀| never fails.
+double largestSlicePointNorm(const FractalParams& f, const VolumeParams& v);
+
 /// Why `f` cannot be rendered as POV-Ray would under "pov" (max_iterations < 2, or a
-/// c whose z₀ test is not implied), as "fractal.<key>: message"'s key and message;
-/// nullopt when it can, or under "hamilton".
+/// z₀ test that is implied neither by the formula, povStartTestImplied, nor by the
+/// volume's box, largestSlicePointNorm ≤ R: the hypercomplex functions need the
+/// latter), as "<key>: message"'s key and message; nullopt when it can, or under
+/// "hamilton". Without `volume` only the formula is asked.
 struct ConventionProblem {
-    std::string key; ///< "fractal.max_iterations" or "fractal.c"
+    std::string key; ///< "fractal.max_iterations", "fractal.c" or "volume.bounds"
     std::string message;
 };
-std::optional<ConventionProblem> conventionProblem(const FractalParams& f);
+std::optional<ConventionProblem> conventionProblem(const FractalParams& f, const VolumeParams* volume = nullptr);
 
 } // namespace hamilton

@@ -125,15 +125,15 @@ std::optional<Problem> renderProblem(const RenderSettings& render)
     return std::nullopt;
 }
 
-std::optional<Problem> fractalProblem(const FractalParams& f)
+std::optional<Problem> fractalProblem(const FractalParams& f, const VolumeParams* volume)
 {
-    if (auto p = conventionProblem(f)) return Problem{{p->key}, p->key + ": " + p->message};
+    if (auto p = conventionProblem(f, volume)) return Problem{{p->key}, p->key + ": " + p->message};
     return std::nullopt;
 }
 
 std::optional<Problem> frameProblem(const FrameParams& params)
 {
-    if (auto p = fractalProblem(params.fractal)) return p;
+    if (auto p = fractalProblem(params.fractal, &params.volume)) return p;
     if (auto p = cameraProblem(params.camera)) return p;
     if (auto p = renderProblem(params.render)) return p;
     for (size_t i = 0; i < params.lights.size(); ++i)

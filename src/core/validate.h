@@ -49,7 +49,7 @@ std::optional<Problem> renderProblem(const RenderSettings& render);
 
 /// The first problem of the fractal, if any: under convention = "pov", a
 /// max_iterations below 2 or a c it cannot match (core/convention.h).
-std::optional<Problem> fractalProblem(const FractalParams& fractal);
+std::optional<Problem> fractalProblem(const FractalParams& fractal, const VolumeParams* volume = nullptr);
 
 /// The first problem of the parameters of one frame (fractal, camera, render,
 /// lights, material, output).

@@ -47,7 +47,7 @@ void validate(const FractalParams& f, const VolumeParams& v)
                          std::to_string(f.maxIterations));
     if (!std::isfinite(f.bailout) || f.bailout <= 1)
         throw ValueError("fractal: bailout must be a number above 1, got " + formatNumber(f.bailout, 6));
-    if (const auto p = conventionProblem(f)) throw ValueError(p->key + ": " + p->message);
+    if (const auto p = conventionProblem(f, &v)) throw ValueError(p->key + ": " + p->message);
     if (!std::isfinite(f.epsilon))
         throw ValueError("fractal: epsilon must be finite, got " + formatNumber(f.epsilon, 6));
     if (!f.sliceLeft.isFinite() || !f.sliceRight.isFinite() || f.sliceLeft.isZero() ||

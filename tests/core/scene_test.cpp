@@ -261,6 +261,15 @@ TEST(SceneConvention, PovMapsPovRaysMaxIterationAndBailout)
 
 TEST(SceneConvention, BadConventionsAreErrorsWhereTheyAreSet)
 {
+    // A hypercomplex function under "pov": POV-Ray's test of |z₀| ≤ 4 holds in the
+    // default box (|p| ≤ 2.6) and is refused at the bounds of a box that reaches past it.
+    EXPECT_EQ(errorOf("[fractal]\nalgebra = \"hypercomplex\"\nformula = \"exp\"\nconvention = \"pov\"\n"),
+              "(no error)");
+    EXPECT_EQ(errorOf("[fractal]\nalgebra = \"hypercomplex\"\nformula = \"exp\"\nconvention = \"pov\"\n"
+                      "[volume]\nbounds = [[-3, -3, -3], [3, 3, 3]]\n"),
+              "scene.toml:6:10: volume.bounds: convention = \"pov\" with a hypercomplex function needs every point "
+              "of the box within |p| ≤ 4 (POV-Ray's test of |z₀|, which Hamilton does not make), got a corner at "
+              "|p| = 5.19615 (with the slice); shrink volume.bounds");
     EXPECT_EQ(errorOf("[fractal]\nconvention = \"povray\"\n"),
               "scene.toml:2:14: fractal.convention: expected one of \"hamilton\", \"pov\", got \"povray\"");
     EXPECT_EQ(errorOf("[fractal]\nconvention = \"hamiltn\"\n"),
