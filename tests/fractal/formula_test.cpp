@@ -7,6 +7,7 @@
 #include "fractal/formula.h"
 #include "fractal/julia.h"
 #include "fractal/julia_batch.h"
+#include "kernel_testing.h"
 
 #include <gtest/gtest.h>
 
@@ -149,31 +150,9 @@ TEST(Formula, PowerEscapeBoundaryAtZeroLiesAtTheRootOfTheBailout)
 
 TEST(Formula, BatchedPowerMatchesTheScalarKernel)
 {
-    // Double lanes: the same formula text; only FMA contraction in the AVX2/AVX-512
-    // clones may differ from the scalar build (1e-9 relative on the distance leaves
-    // the contraction's few ulps, grown over ten steps, a wide margin).
     FractalParams f;
     f.formula = Formula::Zn;
     f.power = 3.5;
     f.c = Quatd(-0.4, 0.3, 0.2, 0.1);
-    const KernelParams<double> k = KernelParams<double>::make(f);
-    std::mt19937_64 rng(35);
-    std::uniform_real_distribution<double> u(-1.5, 1.5);
-    BatchPoints<double> in;
-    BatchResult<double> out;
-    int compared = 0;
-    for (int b = 0; b < 50; ++b) {
-        for (int l = 0; l < kBatchSize; ++l) in.x[l] = u(rng), in.y[l] = u(rng), in.z[l] = u(rng);
-        evaluateBatch(k, in, out);
-        for (int l = 0; l < kBatchSize; ++l) {
-            const JuliaSample s = sample(f, Vec3d(in.x[l], in.y[l], in.z[l]));
-            const int step = s.escaped ? s.iterations : 0;
-            if (int(out.escapeStep[l]) != step) continue; // a point on a band boundary
-            const double d = signedDistance(s, f.bailout);
-            if (!std::isfinite(d)) continue;
-            EXPECT_NEAR(out.distance[l], d, 1e-9 * std::max(std::fabs(d), 1e-3));
-            ++compared;
-        }
-    }
-    EXPECT_GT(compared, 3000);
+    EXPECT_GT(fractal::testing::expectBatchedDoubleMatchesScalar(f, 50, "zn, n = 3.5"), 3000);
 }

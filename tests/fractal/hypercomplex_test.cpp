@@ -10,6 +10,7 @@
 #include "fractal/julia.h"
 #include "fractal/julia_batch.h"
 #include "fractal/volume.h"
+#include "kernel_testing.h"
 #include "volume_testing.h"
 
 #include <gtest/gtest.h>
@@ -17,6 +18,7 @@
 #include <cmath>
 #include <complex>
 #include <random>
+#include <string>
 #include <vector>
 
 using namespace hamilton;
@@ -333,31 +335,10 @@ TEST(Hypercomplex, FunctionsLinearisedDistanceUsesAnUpperBoundOfTheGradient)
 
 TEST(Hypercomplex, BatchedKernelMatchesTheScalarKernel)
 {
-    // Double lanes run the same formula text (formula.h); only FMA contraction in
-    // the AVX2/AVX-512 clones may differ from the scalar build: 1e-9 relative.
     for (Formula fn : {Formula::Z2, Formula::Z3, Formula::Sin, Formula::Pwr}) {
         FractalParams f = hyper(fn);
         f.c = Quatd(-0.4, 0.3, 0.2, 0.1);
-        const KernelParams<double> k = KernelParams<double>::make(f);
-        std::mt19937_64 rng(35);
-        std::uniform_real_distribution<double> u(-1.5, 1.5);
-        BatchPoints<double> in;
-        BatchResult<double> out;
-        int compared = 0;
-        for (int b = 0; b < 20; ++b) {
-            for (int l = 0; l < kBatchSize; ++l) in.x[l] = u(rng), in.y[l] = u(rng), in.z[l] = u(rng);
-            evaluateBatch(k, in, out);
-            for (int l = 0; l < kBatchSize; ++l) {
-                const JuliaSample s = sample(f, Vec3d(in.x[l], in.y[l], in.z[l]));
-                const int step = s.escaped ? s.iterations : 0;
-                if (int(out.escapeStep[l]) != step) continue; // a point on a band boundary
-                const double d = signedDistance(s, f.bailout);
-                if (!std::isfinite(d)) continue;
-                EXPECT_NEAR(out.distance[l], d, 1e-9 * std::max(std::fabs(d), 1e-3)) << int(fn);
-                ++compared;
-            }
-        }
-        EXPECT_GT(compared, 1000) << int(fn);
+        EXPECT_GT(fractal::testing::expectBatchedDoubleMatchesScalar(f, 20, "formula " + std::to_string(int(fn))), 1000);
     }
 }
 

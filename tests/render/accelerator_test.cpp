@@ -3,6 +3,7 @@
 // shadow rays in packets and promises the image of one ray at a time, so every
 // answer must agree bitwise, full packets and partial ones alike.
 
+#include "classic_volume.h"
 #include "fractal/volume.h"
 #include "render/accelerator.h"
 #include "render/camera.h"
@@ -19,19 +20,8 @@
 namespace hamilton::render {
 namespace {
 
-constexpr double kVoxel = 3.0 / 128.0;
-
-/// The classic set at 128³, built once for the tests of this file.
-const fractal::Volume& classicVolume()
-{
-    static const fractal::Volume vol = [] {
-        openvdb::initialize();
-        VolumeParams volume;
-        volume.voxelSize = kVoxel;
-        return fractal::buildVolume(FractalParams{}, volume);
-    }();
-    return vol;
-}
+using testing::classicVolume;
+constexpr double kVoxel = testing::kClassicVoxel;
 
 /// A unit vector from two uniform numbers (uniform on the sphere).
 Vec3f unitVector(double u, double v)

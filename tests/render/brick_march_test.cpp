@@ -8,6 +8,7 @@
 // set-up is the lane march's too now), for coherent groups (most of the eight lanes in one
 // box) and scattered ones, nearest hits and any hits.
 
+#include "classic_volume.h"
 #include "fractal/volume.h"
 #include "render/brick_march.h"
 
@@ -22,18 +23,8 @@
 namespace hamilton::render::detail {
 namespace {
 
-constexpr double kVoxel = 3.0 / 128.0;
-
-const fractal::Volume& classicVolume()
-{
-    static const fractal::Volume vol = [] {
-        openvdb::initialize();
-        VolumeParams volume;
-        volume.voxelSize = kVoxel;
-        return fractal::buildVolume(FractalParams{}, volume);
-    }();
-    return vol;
-}
+using testing::classicVolume;
+constexpr double kVoxel = testing::kClassicVoxel;
 
 /// The brick's trilinear value at brick-local (x, y, z): the cell min(int(q), 7) per
 /// axis, its eight values blended z, then y, then x.
