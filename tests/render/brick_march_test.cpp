@@ -24,7 +24,6 @@ namespace hamilton::render::detail {
 namespace {
 
 using testing::classicVolume;
-constexpr double kVoxel = testing::kClassicVoxel;
 
 /// The brick's trilinear value at brick-local (x, y, z): the cell min(int(q), 7) per
 /// axis, its eight values blended z, then y, then x.
