@@ -31,25 +31,29 @@ namespace {
 constexpr int kMaxLive = 64;
 std::atomic<const char*> gLive[kMaxLive];
 
-void registerLive(const char* path)
+/// The same for TemporaryFolder's folders (one file level, which is what they hold).
+constexpr int kMaxLiveFolders = 8;
+std::atomic<const char*> gLiveFolders[kMaxLiveFolders];
+
+/// Puts `path` in a free slot of `table` (gLive or gLiveFolders).
+template <int N>
+void registerLive(std::atomic<const char*> (&table)[N], const char* path)
 {
-    for (auto& slot : gLive) {
+    for (auto& slot : table) {
         const char* expected = nullptr;
         if (slot.compare_exchange_strong(expected, path)) return;
     }
 }
 
-void unregisterLive(const char* path)
+/// Frees the slot of `table` that holds `path`.
+template <int N>
+void unregisterLive(std::atomic<const char*> (&table)[N], const char* path)
 {
-    for (auto& slot : gLive) {
+    for (auto& slot : table) {
         const char* expected = path;
         if (slot.compare_exchange_strong(expected, nullptr)) return;
     }
 }
-
-/// The same for TemporaryFolder's folders (one file level, which is what they hold).
-constexpr int kMaxLiveFolders = 8;
-std::atomic<const char*> gLiveFolders[kMaxLiveFolders];
 
 /// Removes the files in `path` and then the folder, with async-signal-safe calls
 /// only: no opendir (it allocates), the raw getdents64 into a static buffer.
@@ -246,12 +250,12 @@ AtomicOutput::AtomicOutput(std::string path, OutputKind kind) : mPath(std::move(
     const std::string name = "." + temporaryStem(mPath) + ".tmp-" + temporaryOwner() + "-" + randomHex() +
                              target.extension().string();
     mTemporary = (target.parent_path() / name).string();
-    registerLive(mTemporary.c_str());
+    registerLive(gLive, mTemporary.c_str());
 }
 
 AtomicOutput::~AtomicOutput()
 {
-    unregisterLive(mTemporary.c_str());
+    unregisterLive(gLive, mTemporary.c_str());
     if (!mCommitted) std::remove(mTemporary.c_str());
 }
 
@@ -288,7 +292,7 @@ void AtomicOutput::commit()
         throw IoError("cannot write " + quotedName(mPath) + ": " + reason);
     }
     mCommitted = true;
-    unregisterLive(mTemporary.c_str());
+    unregisterLive(gLive, mTemporary.c_str());
 }
 
 void writeTextFile(const std::string& path, const std::string& text, OutputKind kind, unsigned mode)
@@ -301,18 +305,12 @@ void writeTextFile(const std::string& path, const std::string& text, OutputKind 
 TemporaryFolder::TemporaryFolder(std::string path) : mPath(std::move(path))
 {
     createDirectories(mPath);
-    for (auto& slot : gLiveFolders) {
-        const char* expected = nullptr;
-        if (slot.compare_exchange_strong(expected, mPath.c_str())) return;
-    }
+    registerLive(gLiveFolders, mPath.c_str());
 }
 
 TemporaryFolder::~TemporaryFolder()
 {
-    for (auto& slot : gLiveFolders) {
-        const char* expected = mPath.c_str();
-        if (slot.compare_exchange_strong(expected, nullptr)) break;
-    }
+    unregisterLive(gLiveFolders, mPath.c_str());
     std::error_code ec;
     std::filesystem::remove_all(mPath, ec);
 }
