@@ -186,6 +186,15 @@ std::vector<int> representativeFrames(const Scene& scene)
     return frames;
 }
 
+/// Throws SceneError(message) where `key` is set: a track of it, or its place in the
+/// file or the --set overrides; nothing when it is not set.
+void refuseWhereSet(const Scene& scene, const std::string& key, const std::string& message)
+{
+    for (const Track& track : scene.animation.tracks)
+        if (track.target == key) throw SceneError(track.where, message);
+    if (auto it = scene.locations.find(key); it != scene.locations.end()) throw SceneError(it->second, message);
+}
+
 /// A key that only some formulas read, set (in the file, by --set or by a track)
 /// for one that does not: fractal.power without formula = "zn".
 void validateFormulaKeys(const Scene& scene)
@@ -195,9 +204,7 @@ void validateFormulaKeys(const Scene& scene)
     const std::string formula = formulaNames().nameOf(int(scene.base.fractal.formula));
     const std::string message =
         key + ": only the zn formula has a power (fractal.formula = \"zn\"), but the formula is \"" + formula + "\"";
-    for (const Track& track : scene.animation.tracks)
-        if (track.target == key) throw SceneError(track.where, message);
-    if (auto it = scene.locations.find(key); it != scene.locations.end()) throw SceneError(it->second, message);
+    refuseWhereSet(scene, key, message);
 }
 
 /// fractal.bailout set (in the file, by --set or by a track) under convention = "pov",
@@ -209,9 +216,7 @@ void validateConventionKeys(const Scene& scene)
     const std::string message = key + ": convention = \"pov\" takes POV-Ray's bailout (min(1 + |c|, 2) for "
                                       "quaternions), which has no key in POV-Ray; remove this one, or set "
                                       "convention = \"hamilton\" to choose R";
-    for (const Track& track : scene.animation.tracks)
-        if (track.target == key) throw SceneError(track.where, message);
-    if (auto it = scene.locations.find(key); it != scene.locations.end()) throw SceneError(it->second, message);
+    refuseWhereSet(scene, key, message);
 }
 
 /// The formula against the algebra: zn is quaternion only, POV-Ray's functions
@@ -246,9 +251,7 @@ void validateAlgebraKeys(const Scene& scene)
     const std::string exponentMessage =
         key + ": only the hypercomplex pwr formula has an exponent (fractal.formula = \"pwr\"), but the formula is \"" +
         formula + "\"";
-    for (const Track& track : scene.animation.tracks)
-        if (track.target == key) throw SceneError(track.where, exponentMessage);
-    if (auto it = scene.locations.find(key); it != scene.locations.end()) throw SceneError(it->second, exponentMessage);
+    refuseWhereSet(scene, key, exponentMessage);
 }
 
 void validateScene(const Scene& scene)
