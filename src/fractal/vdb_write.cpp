@@ -49,6 +49,7 @@
 
 #include "fractal/vdb_write.h"
 
+#include "util/cpu.h"
 #include "util/error.h"
 #include "util/parallel.h"
 
@@ -57,7 +58,6 @@
 #include <openvdb/io/DelayedLoadMetadata.h>
 #include <openvdb/io/GridDescriptor.h>
 
-#include <cpuid.h>
 #include <fcntl.h>
 #include <immintrin.h>
 #include <unistd.h>
@@ -264,37 +264,13 @@ void appendValues(ByteBuffer& out, const float* values, size_t count, bool toHal
     append(out, bits, count * sizeof(uint16_t));
 }
 
-/// What this CPU and OS run of AVX, F16C and AVX-512F, from cpuid and XCR0 (the OS
-/// saves the YMM / ZMM state); clang 14's __builtin_cpu_supports has no "f16c".
-struct CpuFeatures {
-    bool avx = false, f16c = false, avx512f = false;
-    CpuFeatures()
-    {
-        unsigned a = 0, b = 0, c = 0, d = 0;
-        if (!__get_cpuid(1, &a, &b, &c, &d)) return;
-        const bool osxsave = c & (1u << 27);
-        if (!osxsave) return;
-        unsigned lo = 0, hi = 0;
-        __asm__("xgetbv" : "=a"(lo), "=d"(hi) : "c"(0));
-        const bool ymm = (lo & 0x6u) == 0x6u, zmm = (lo & 0xe6u) == 0xe6u;
-        avx = ymm && (c & (1u << 28));
-        f16c = avx && (c & (1u << 29));
-        if (__get_cpuid_count(7, 0, &a, &b, &c, &d)) avx512f = zmm && (b & (1u << 16));
-    }
-};
-
 std::atomic<bool> gSimd{true}; ///< setSimdForTesting
 
 /// The CPU's features, or none while a test has turned them off.
-const CpuFeatures& cpu()
+const util::CpuFeatures& cpu()
 {
-    static const CpuFeatures features;
-    static const CpuFeatures none = [] {
-        CpuFeatures f;
-        f.avx = f.f16c = f.avx512f = false;
-        return f;
-    }();
-    return gSimd.load(std::memory_order_relaxed) ? features : none;
+    static const util::CpuFeatures none;
+    return gSimd.load(std::memory_order_relaxed) ? util::cpuFeatures() : none;
 }
 
 /// Bit i set where values[i] == v (i < 64; a NaN equals nothing, -0 equals +0, as ==).

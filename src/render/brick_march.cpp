@@ -7,6 +7,7 @@
 #include "render/brick_march.h"
 
 #include "util/check.h"
+#include "util/cpu.h"
 
 namespace hamilton::render::detail {
 
@@ -80,8 +81,7 @@ bool marchBox(const BrickSet& bricks, unsigned primID, const RayForm& ray, const
 
 int marchWidth()
 {
-    static const int width = __builtin_cpu_supports("avx2") ? 8 : 4;
-    return width;
+    return util::cpuFeatures().avx2 ? 8 : 4;
 }
 
 void marchLaneGroup(const BrickSet& bricks, const Marcher& marcher, unsigned primID, const Lane* lanes, int count,

@@ -1,6 +1,7 @@
 #include "render/direct.h"
 
 #include "util/check.h"
+#include "util/cpu.h"
 #include "util/error.h"
 #include "fractal/formula.h"
 #include "fractal/julia.h"
@@ -135,11 +136,7 @@ __attribute__((target("avx512f"))) void orbits8(const Form& form, const Quatd* z
 }
 
 /// True when this CPU runs orbits4 (AVX2).
-bool hasAvx2()
-{
-    static const bool yes = __builtin_cpu_supports("avx2");
-    return yes;
-}
+bool hasAvx2() { return util::cpuFeatures().avx2; }
 
 /// A hit's seven samples at p: ±h on each axis (the normal's central differences,
 /// in fillHit's order), then p itself (its count).
@@ -160,11 +157,7 @@ Vec3f escapeNormal(const double* e, const Vec3f& fallback)
 }
 
 /// True when this CPU runs orbits8 (AVX-512F).
-bool hasAvx512()
-{
-    static const bool yes = __builtin_cpu_supports("avx512f");
-    return yes;
-}
+bool hasAvx512() { return util::cpuFeatures().avx512f; }
 } // namespace
 
 DirectTracer::DirectTracer(const FractalParams& fractal, const VolumeParams& volume, int maxLanes)
