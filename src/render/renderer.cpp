@@ -155,10 +155,14 @@ private:
     Ray primaryRay(int x, int y, std::uint64_t pixel, int k) const;
     /// Traces the primary and shadow rays of the `count` pixels from (xr, y) into `run`.
     void traceRun(Tracer::Context& ctx, int xr, int y, int count, Run* run, TileStats* ts) const;
-    /// Makes, for sample k of a run, the occlusion rays of its hits `hits8` (where
-    /// `found8`) into run->occlusion* and traces the coherent slots in packets.
-    void traceOcclusion(Tracer::Context& ctx, int xr, int y, const Hit* hits8, const bool* found8, int count, int k,
-                      Run* run, TileStats* ts) const;
+    /// Makes the occlusion rays of a packet's hits `hits8` (where `found8`; lane i is
+    /// sample ks[i] of pixel pixels[i], stored in run slot slots[i]) into
+    /// run->occlusion* and traces the coherent slots in packets.
+    void traceOcclusion(Tracer::Context& ctx, const std::uint64_t* pixels, const int* ks, const std::size_t* slots,
+                        const Hit* hits8, const bool* found8, int count, Run* run, TileStats* ts) const;
+    /// sampleTileMore where primary rays go in packets.
+    void sampleTileMorePackets(Tracer::Context& ctx, int x0, int y0, int x1, int y1, int k0, int k1,
+                               const std::vector<char>& wanted, TileStats* ts) const;
     /// Renders pixel (x, y) of the run that starts at xr.
     void renderPixel(Tracer::Context& ctx, int x, int y, int xr, const Run& run, TileStats* ts) const;
     /// The hit and shading of sample k of `pixel` along `ray` (slot `slot` of the
@@ -247,19 +251,29 @@ void FrameJob::traceRun(Tracer::Context& ctx, int xr, int y, int count, Run* run
             run->hits[std::size_t(i * n + k)] = hits8[i];
             run->found[std::size_t(i * n + k)] = found8[i];
         }
-        if (!run->occlusionAnswers.empty()) traceOcclusion(ctx, xr, y, hits8, found8, count, k, run, ts);
+        if (!run->occlusionAnswers.empty()) {
+            std::uint64_t pixels[kRun];
+            int ks[kRun];
+            std::size_t slots[kRun];
+            for (int i = 0; i < count; ++i) {
+                pixels[i] = pixelOf(xr + i, y);
+                ks[i] = k;
+                slots[i] = std::size_t(i * n + k);
+            }
+            traceOcclusion(ctx, pixels, ks, slots, hits8, found8, count, run, ts);
+        }
     }
 }
 
-void FrameJob::traceOcclusion(Tracer::Context& ctx, int xr, int y, const Hit* hits8, const bool* found8, int count,
-                              int k, Run* run, TileStats* ts) const
+void FrameJob::traceOcclusion(Tracer::Context& ctx, const std::uint64_t* pixels, const int* ks,
+                              const std::size_t* slots, const Hit* hits8, const bool* found8, int count, Run* run,
+                              TileStats* ts) const
 {
-    const int n = params.render.samples;
     const std::size_t q = shader.occlusionSlots();
-    const auto base = [&](int i) { return std::size_t(i * n + k) * q; };
+    const auto base = [&](int i) { return slots[i] * q; };
     for (int i = 0; i < count; ++i)
         if (found8[i])
-            shader.occlusionRays(hits8[i], tracer.voxelSize(), pixelOf(xr + i, y), k, &run->occlusionRays[base(i)],
+            shader.occlusionRays(hits8[i], tracer.voxelSize(), pixels[i], ks[i], &run->occlusionRays[base(i)],
                                  &run->occlusionMax[base(i)], &run->occlusionAnswers[base(i)]);
     for (std::size_t slot = 0; slot < q; ++slot) {
         if (!shader.isCoherent(slot)) continue; // the shader traces it, one ray at a time
@@ -301,6 +315,10 @@ void FrameJob::renderPixel(Tracer::Context& ctx, int x, int y, int xr, const Run
 void FrameJob::sampleTileMore(Tracer::Context& ctx, int x0, int y0, int x1, int y1, int k0, int k1,
                           const std::vector<char>& wanted, TileStats* ts) const
 {
+    if (usesPackets()) {
+        sampleTileMorePackets(ctx, x0, y0, x1, y1, k0, k1, wanted, ts);
+        return;
+    }
     const Run none(0, 0);
     for (int y = y0; y < y1; ++y)
         for (int x = x0; x < x1; ++x) {
@@ -315,6 +333,76 @@ void FrameJob::sampleTileMore(Tracer::Context& ctx, int x0, int y0, int x1, int 
             writePixel(pixel - firstPixel, sum);
             if (timing) ts->pixelCycles += __rdtsc() - c0;
         }
+}
+
+void FrameJob::sampleTileMorePackets(Tracer::Context& ctx, int x0, int y0, int x1, int y1, int k0, int k1,
+                                     const std::vector<char>& wanted, TileStats* ts) const
+{
+    // A row's new samples, pixel by pixel and k ascending (each pixel's sums add them
+    // in sampleTileMore's order), cut into packets of kRun: a pixel's own samples are
+    // the most coherent rays there are. The same hits as one ray at a time
+    // (Accelerator::intersect8, refineHits), so the same pixels, bitwise.
+    const std::size_t q = shader.occlusionSlots();
+    Run run(kRun, q <= kPacketSlots && shader.hasCoherentSlots() ? q : 0);
+    std::uint64_t pixels[kRun];
+    int ks[kRun];
+    std::size_t slots[kRun];
+    Hit hits8[kRun];
+    bool found8[kRun];
+    for (int y = y0; y < y1; ++y) {
+        const unsigned long long c0 = timing ? __rdtsc() : 0;
+        int x = x0, k = k0;
+        const auto nextWanted = [&] {
+            while (x < x1 && !wanted[pixelOf(x, y)]) ++x;
+        };
+        nextWanted();
+        while (x < x1) {
+            // Fill a packet with the next samples, continuing into the next wanted pixels.
+            int m = 0;
+            int xs[kRun];
+            for (int cx = x, ck = k; m < kRun && cx < x1;) {
+                xs[m] = cx;
+                pixels[m] = pixelOf(cx, y);
+                ks[m] = ck;
+                slots[m] = std::size_t(m);
+                run.rays[std::size_t(m)] = primaryRay(cx, y, pixels[m], ck);
+                ++m;
+                if (++ck == k1) {
+                    ck = k0;
+                    ++cx;
+                    while (cx < x1 && !wanted[pixelOf(cx, y)]) ++cx;
+                }
+            }
+            packets->intersect8(ctx, run.rays.data(), m, kNoLimit, hits8, found8);
+            if (refiner) refineHits(run.rays.data(), found8, m, hits8);
+            for (int i = 0; i < m; ++i) {
+                run.hits[std::size_t(i)] = hits8[i];
+                run.found[std::size_t(i)] = found8[i];
+            }
+            if (!run.occlusionAnswers.empty()) {
+                traceOcclusion(ctx, pixels, ks, slots, hits8, found8, m, &run, ts);
+            }
+            for (int i = 0; i < m; ++i) {
+                PixelSum& sum = (*sums)[pixels[i]];
+                const int hits0 = sum.hits;
+                addSample(ctx, run, true, std::size_t(i), run.rays[std::size_t(i)], pixels[i], ks[i], ts, &sum);
+                ts->hits += std::size_t(sum.hits - hits0);
+                if (ks[i] == k1 - 1) {
+                    ts->primaryRays += std::size_t(k1 - k0);
+                    writePixel(pixels[i] - firstPixel, sum);
+                }
+            }
+            // Where the next packet starts: after the last sample taken.
+            x = xs[m - 1];
+            k = ks[m - 1] + 1;
+            if (k == k1) {
+                k = k0;
+                ++x;
+                nextWanted();
+            }
+        }
+        if (timing) ts->pixelCycles += __rdtsc() - c0;
+    }
 }
 
 void FrameJob::addSample(Tracer::Context& ctx, const Run& run, bool fromRun, std::size_t slot, const Ray& ray,

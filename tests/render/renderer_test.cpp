@@ -208,6 +208,54 @@ TEST(Renderer, SameImageForOneAndTwoThreads)
     EXPECT_GT(partial, 10);
 }
 
+TEST(Renderer, AdaptiveRoundsInPacketsAreTheUniformRendersSamples)
+{
+    // Sample k of a pixel is its Sobol' point k in every pass, and a pixel's sums add
+    // its samples in k order either way: a pixel the adaptive rounds took to the cap
+    // (rounds traced in packets of its own samples) is bitwise the uniform render's
+    // pixel at that many samples (first pass, packets across the row's pixels). With a
+    // threshold of 1e-30 every pixel whose estimate is not exactly 0 is taken there;
+    // those that stay at one sample are the ones whose error and contrast are 0.
+    const fractal::Volume vol = sphereVolume(0.8, {0.1, 0, 0});
+    FrameParams p = smallScene(40, 30);
+    p.render.samples = 1;
+    p.render.adaptiveThreshold = 1e-30;
+    p.render.maxSamples = 8;
+    p.render.ambientOcclusion = 2;
+    p.render.shadows = true;
+    p.render.shadowSamples = 2;
+    p.lights = {LightParams{}};
+    p.lights[0].position = {3, 4, -5};
+    p.lights[0].radius = 0.5; // soft: the shader traces its rays; a hard light's go in packets
+    for (const double radius : {0.5, 0.0}) {
+        p.lights[0].radius = radius;
+        const Framebuffer adaptive = testing::renderOnThreads(p, &vol, 2);
+        FrameParams uniform = p;
+        uniform.render.adaptiveThreshold = 0;
+        uniform.render.samples = 8;
+        const Framebuffer eight = testing::renderOnThreads(uniform, &vol, 2);
+        uniform.render.samples = 1;
+        const Framebuffer one = testing::renderOnThreads(uniform, &vol, 2);
+        int same = 0, asOne = 0, covered = 0;
+        for (std::size_t i = 0; i < adaptive.pixelCount(); ++i) {
+            bool eq8 = true, eq1 = true;
+            for (int c = 0; c < 4; ++c) {
+                eq8 = eq8 && adaptive.planes[c][i] == eight.planes[c][i];
+                eq1 = eq1 && adaptive.planes[c][i] == one.planes[c][i];
+            }
+            same += eq8;
+            asOne += !eq8 && eq1;
+            covered += eight.plane(Channel::A)[i] > 0;
+            EXPECT_TRUE(eq8 || eq1) << "pixel " << i << " is neither the 8- nor the 1-sample render's";
+        }
+        // Every covered pixel had samples that disagree or neighbours off their line.
+        EXPECT_GE(same, covered) << "light radius " << radius;
+        EXPECT_GT(covered, 200);
+        std::printf("  light radius %.1f: %d pixels as at 8 samples (%d covered), %d left at 1\n", radius, same,
+                    covered, asOne);
+    }
+}
+
 TEST(Renderer, SceneCacheBuildsOncePerVolumeAndRendersTheSamePixels)
 {
     const fractal::Volume a = sphereVolume(1.0, {0, 0, 0});
