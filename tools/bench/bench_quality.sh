@@ -3,7 +3,7 @@
 # `hamilton` command (the whole process: volume build, render, EXR write) on this machine.
 #
 #   tools/bench/bench_quality.sh [BUILD_DIR] [THREADS]      (default build-r, 2)
-#   environment: SPP (default "1 4 16 64"), REPEAT (default 3), SECTIONS (default "q d c a b"),
+#   environment: SPP (default "1 4 16 64"), REPEAT (default 3), SECTIONS (default "q d c a b"; also f),
 #   REF_SPP (default 512, section q's references), REF_DIR (a folder holding them from an
 #   earlier run, q_ref_TAG.FRAME.exr, e.g. that run's files: the references are the
 #   denoiser-off uniform renders, the same for any build that renders them alike),
@@ -16,6 +16,8 @@
 #     its 64 pixels), with the whole command's time. Then the boil: turntable frames 125 and 130 hold the same state (pixels
 #     that differ must be 0), and frames 30 → 31 of the moving turntable: the RMS of
 #     (f31 − f30) − (ref31 − ref30) in display space, what changes beyond the motion.
+#     Q_SET="key=value ...": the shots (not the references) with these --set overrides,
+#     e.g. a converged recipe against the same references.
 # (a) Convergence: scenes/classic.toml at 640×360 at its own settings (2 samples,
 #     adaptive up to 16 at threshold 0.08) against a 256-spp uniform render of the same
 #     scene: RMSE of R,G,B (oiiotool --diff) and the whole command's wall time; then
@@ -30,6 +32,15 @@
 #     (adaptive 1) and radiosity; its wall time, ours as shipped, and /tmp/pov_side_by_side.png
 #     (POV-Ray left, Hamilton right; docs/images/classic-povray-area-radiosity.png is
 #     one, from 2026-12-17).
+# (f) The floor that sampling alone leaves (issue 30): each of (q)'s shots with
+#     shadows and the sky's visibility off (render.shadows=false, ambient_occlusion=0:
+#     nothing stochastic but where a pixel's samples fall), against its own REF_SPP-
+#     sample render of the same (f_ref_TAG.FRAME.exr in REF_DIR are kept), at the
+#     shipped sampling and at lower adaptive thresholds and uniform counts (FLOOR_LADDER,
+#     "samples:threshold:cap" items), with each command's CPU seconds (user + system)
+#     beside the shot rendered as shipped: what no treatment of the visibility (denoiser,
+#     distance-estimate AO, cone-traced shadows) can go below at that sampling. Then
+#     the boil of (q) (turntable 30 -> 31 beyond the real motion) at each sampling.
 # (d) The shipped still: scenes/classic.toml at 1920×1080 as shipped, whole process,
 #     THREADS threads, best of 3 (the issue's target: ≤ 2.5 s on 2 cores).
 set -euo pipefail
@@ -48,11 +59,11 @@ LOOK=(--set 'light[0].radius=0.5' --set render.shadow_samples=2
       --set render.filter=blackman-harris)
 SMALL=(--set render.width=640 --set render.height=360)
 
-render() { # OUTFILE ARGS... → prints the wall seconds of the whole process
+render() { # OUTFILE ARGS... → prints the wall seconds of the whole process (its CPU seconds in OUTFILE.time)
     local out=$1; shift
     local t0 t1
     t0=$(date +%s.%N)
-    "$H" render --threads "$THREADS" --output "$out" "$@" 2>"$out.log"
+    /usr/bin/time -f '%U %S' -o "$out.time" "$H" render --threads "$THREADS" --output "$out" "$@" 2>"$out.log"
     t1=$(date +%s.%N)
     echo "$t1 - $t0" | bc -l
 }
@@ -61,9 +72,11 @@ DE=$ROOT/$BUILD/bench/display_error
 
 echo "bench_quality: $H, $THREADS threads, files in $OUT"
 section_q() {
-echo "(q) display-space error at 640x360 as shipped, against ${REF_SPP:-512} uniform samples (1/255 of sRGB)"
+local QS=() kv
+for kv in ${Q_SET:-}; do QS+=(--set "$kv"); done
+echo "(q) display-space error at 640x360 ${Q_SET:+with $Q_SET, }as shipped otherwise, against ${REF_SPP:-512} uniform samples (1/255 of sRGB)"
 local REF=(--set render.adaptive_threshold=0 --set render.samples=${REF_SPP:-512} --set render.denoise=false)
-printf '  %-26s %8s %8s %10s\n' "render" "wall s" "RMS" "p99 block"
+printf '  %-26s %8s %8s %8s %10s\n' "render" "wall s" "CPU s" "RMS" "p99 block"
 local TURN=$ROOT/scenes/turntable.toml
 for shot in "classic|$CLASSIC|1" "turntable 1|$TURN|1" "turntable 30|$TURN|30" "turntable 31|$TURN|31" \
             "turntable 60|$TURN|60" "turntable 90|$TURN|90"; do
@@ -75,11 +88,12 @@ for shot in "classic|$CLASSIC|1" "turntable 1|$TURN|1" "turntable 30|$TURN|30" "
     else
         render "$OUT/q_ref_$tag.####.exr" "$scene" "${SMALL[@]}" "${REF[@]}" --frames "$frame" >/dev/null
     fi
-    t=$(render "$OUT/q_$tag.####.exr" "$scene" "${SMALL[@]}" --frames "$frame")
+    t=$(render "$OUT/q_$tag.####.exr" "$scene" "${SMALL[@]}" "${QS[@]}" --frames "$frame")
+    c=$(awk '{ printf "%.2f", $1 + $2 }' "$OUT/q_$tag.####.exr.time")
     read -r e p _ < <("$DE" "$OUT/q_ref_$tag.$(printf %04d "$frame").exr" "$OUT/q_$tag.$(printf %04d "$frame").exr")
-    printf '  %-26s %8.3f %8s %10s\n' "$name" "$t" "$e" "$p"
+    printf '  %-26s %8.3f %8s %8s %10s\n' "$name" "$t" "$c" "$e" "$p"
 done
-render "$OUT/q_held.####.exr" "$TURN" "${SMALL[@]}" --frames 125,130 >/dev/null
+render "$OUT/q_held.####.exr" "$TURN" "${SMALL[@]}" "${QS[@]}" --frames 125,130 >/dev/null
 if idiff -q -fail 0 -failpercent 0 -warn 0 "$OUT/q_held.0125.exr" "$OUT/q_held.0130.exr" >/dev/null 2>&1; then
     echo "  held state, turntable 125 vs 130: every pixel of every channel equal"
 else
@@ -165,6 +179,61 @@ else
 fi
 }
 
+render_cpu() { # OUTFILE ARGS... → prints the CPU seconds (user + system) of the whole process
+    render "$@" >/dev/null
+    awk '{ printf "%.2f", $1 + $2 }' "$1.time"
+}
+section_f() {
+echo "(f) the floor: shadows and sky visibility off, 640x360, against ${REF_SPP:-512} uniform samples (1/255 of sRGB)"
+local NOVIS=(--set render.shadows=false --set render.ambient_occlusion=0 --set render.denoise=false)
+local REF=(--set render.adaptive_threshold=0 --set render.samples=${REF_SPP:-512})
+local TURN=$ROOT/scenes/turntable.toml
+local ladder=${FLOOR_LADDER:-"1:0.1:16 1:0.05:64 1:0.03:64 2:0.02:64 16:0:16 64:0:64"}
+printf '  %-14s %-14s %8s %8s %10s\n' "shot" "sampling" "CPU s" "RMS" "p99 block"
+for shot in "classic|$CLASSIC|1" "turntable 1|$TURN|1" "turntable 30|$TURN|30" "turntable 60|$TURN|60" \
+            "turntable 90|$TURN|90"; do
+    IFS='|' read -r name scene frame <<<"$shot"
+    local tag=${name// /_} f4
+    f4=$(printf %04d "$frame")
+    local ref="$OUT/f_ref_$tag.$f4.exr"
+    if [ -n "${REF_DIR:-}" ] && [ -f "$REF_DIR/f_ref_$tag.$f4.exr" ]; then
+        ln -sf "$REF_DIR/f_ref_$tag.$f4.exr" "$ref"
+    else
+        render "$OUT/f_ref_$tag.####.exr" "$scene" "${SMALL[@]}" "${NOVIS[@]}" "${REF[@]}" --frames "$frame" >/dev/null
+        [ -n "${REF_DIR:-}" ] && cp "$ref" "$REF_DIR/"
+    fi
+    local c
+    c=$(render_cpu "$OUT/f_shipped_$tag.####.exr" "$scene" "${SMALL[@]}" --frames "$frame")
+    printf '  %-14s %-14s %8s %8s %10s\n' "$name" "as shipped" "$c" "(with shadows and sky)" ""
+    for item in $ladder; do
+        IFS=':' read -r n th cap <<<"$item"
+        local label="$n..$cap @ $th"
+        [ "$th" = 0 ] && label="uniform $n"
+        c=$(render_cpu "$OUT/f_$tag.####.exr" "$scene" "${SMALL[@]}" "${NOVIS[@]}" --frames "$frame" \
+            --set render.samples="$n" --set render.adaptive_threshold="$th" --set render.max_samples="$cap")
+        read -r e p _ < <("$DE" "$ref" "$OUT/f_$tag.$f4.exr")
+        printf '  %-14s %-14s %8s %8s %10s\n' "$name" "$label" "$c" "$e" "$p"
+    done
+done
+# The boil at the floor: turntable 30 -> 31 as in (q), each frame against its own reference.
+local r30="$OUT/f_ref_turntable_30.0030.exr" r31="$OUT/f_ref_turntable_31.0031.exr"
+if [ -n "${REF_DIR:-}" ] && [ -f "$REF_DIR/f_ref_turntable_31.0031.exr" ]; then
+    ln -sf "$REF_DIR/f_ref_turntable_31.0031.exr" "$r31"
+else
+    render "$OUT/f_ref_turntable_31.####.exr" "$TURN" "${SMALL[@]}" "${NOVIS[@]}" "${REF[@]}" --frames 31 >/dev/null
+    [ -n "${REF_DIR:-}" ] && cp "$r31" "$REF_DIR/"
+fi
+for item in $ladder; do
+    IFS=':' read -r n th cap <<<"$item"
+    local label="$n..$cap @ $th"
+    [ "$th" = 0 ] && label="uniform $n"
+    render "$OUT/f_motion.####.exr" "$TURN" "${SMALL[@]}" "${NOVIS[@]}" --frames 30-31 \
+        --set render.samples="$n" --set render.adaptive_threshold="$th" --set render.max_samples="$cap" >/dev/null
+    printf '  motion 30 -> 31, %-14s RMS beyond the real motion %s\n' "$label" \
+        "$("$DE" --motion "$r30" "$r31" "$OUT/f_motion.0030.exr" "$OUT/f_motion.0031.exr")"
+done
+}
+
 section_d() {
 echo "(d) classic 1920x1080 as shipped, whole process, best of ${REPEAT:-3}; load: $(cut -d' ' -f1-3 /proc/loadavg)"
 best=1000000000 base=1000000000
@@ -189,5 +258,6 @@ for section in ${SECTIONS:-q d c a b}; do
         b) section_b ;;
         c) section_c ;;
         d) section_d ;;
+        f) section_f ;;
     esac
 done
