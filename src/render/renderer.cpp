@@ -24,6 +24,7 @@
 #include <limits>
 #include <mutex>
 #include <type_traits>
+#include <utility>
 #include <vector>
 
 namespace hamilton::render {
@@ -344,6 +345,8 @@ void FrameJob::sampleTileMorePackets(Tracer::Context& ctx, int x0, int y0, int x
     // (Accelerator::intersect8, refineHits), so the same pixels, bitwise.
     const std::size_t q = shader.occlusionSlots();
     Run run(kRun, q <= kPacketSlots && shader.hasCoherentSlots() ? q : 0);
+    std::vector<std::pair<int, int>> row; // (x, k) of the row's new samples
+    row.reserve(std::size_t(x1 - x0) * std::size_t(k1 - k0));
     std::uint64_t pixels[kRun];
     int ks[kRun];
     std::size_t slots[kRun];
@@ -351,27 +354,18 @@ void FrameJob::sampleTileMorePackets(Tracer::Context& ctx, int x0, int y0, int x
     bool found8[kRun];
     for (int y = y0; y < y1; ++y) {
         const unsigned long long c0 = timing ? __rdtsc() : 0;
-        int x = x0, k = k0;
-        const auto nextWanted = [&] {
-            while (x < x1 && !wanted[pixelOf(x, y)]) ++x;
-        };
-        nextWanted();
-        while (x < x1) {
-            // Fill a packet with the next samples, continuing into the next wanted pixels.
-            int m = 0;
-            int xs[kRun];
-            for (int cx = x, ck = k; m < kRun && cx < x1;) {
-                xs[m] = cx;
-                pixels[m] = pixelOf(cx, y);
-                ks[m] = ck;
-                slots[m] = std::size_t(m);
-                run.rays[std::size_t(m)] = primaryRay(cx, y, pixels[m], ck);
-                ++m;
-                if (++ck == k1) {
-                    ck = k0;
-                    ++cx;
-                    while (cx < x1 && !wanted[pixelOf(cx, y)]) ++cx;
-                }
+        row.clear();
+        for (int x = x0; x < x1; ++x)
+            if (wanted[pixelOf(x, y)])
+                for (int k = k0; k < k1; ++k) row.emplace_back(x, k);
+        for (std::size_t first = 0; first < row.size(); first += kRun) {
+            const int m = int(std::min<std::size_t>(kRun, row.size() - first));
+            for (int i = 0; i < m; ++i) {
+                const auto [x, k] = row[first + std::size_t(i)];
+                pixels[i] = pixelOf(x, y);
+                ks[i] = k;
+                slots[i] = std::size_t(i);
+                run.rays[std::size_t(i)] = primaryRay(x, y, pixels[i], k);
             }
             packets->intersect8(ctx, run.rays.data(), m, kNoLimit, hits8, found8);
             if (refiner) refineHits(run.rays.data(), found8, m, hits8);
@@ -379,26 +373,16 @@ void FrameJob::sampleTileMorePackets(Tracer::Context& ctx, int x0, int y0, int x
                 run.hits[std::size_t(i)] = hits8[i];
                 run.found[std::size_t(i)] = found8[i];
             }
-            if (!run.occlusionAnswers.empty()) {
-                traceOcclusion(ctx, pixels, ks, slots, hits8, found8, m, &run, ts);
-            }
+            if (!run.occlusionAnswers.empty()) traceOcclusion(ctx, pixels, ks, slots, hits8, found8, m, &run, ts);
             for (int i = 0; i < m; ++i) {
                 PixelSum& sum = (*sums)[pixels[i]];
                 const int hits0 = sum.hits;
                 addSample(ctx, run, true, std::size_t(i), run.rays[std::size_t(i)], pixels[i], ks[i], ts, &sum);
                 ts->hits += std::size_t(sum.hits - hits0);
-                if (ks[i] == k1 - 1) {
+                if (ks[i] == k1 - 1) { // the pixel's last new sample
                     ts->primaryRays += std::size_t(k1 - k0);
                     writePixel(pixels[i] - firstPixel, sum);
                 }
-            }
-            // Where the next packet starts: after the last sample taken.
-            x = xs[m - 1];
-            k = ks[m - 1] + 1;
-            if (k == k1) {
-                k = k0;
-                ++x;
-                nextWanted();
             }
         }
         if (timing) ts->pixelCycles += __rdtsc() - c0;
