@@ -36,6 +36,7 @@
 
 #include "core/params.h"
 
+#include <cmath>
 #include <optional>
 #include <string>
 
@@ -59,6 +60,43 @@ inline EscapeLimits escapeLimits(const FractalParams& f)
 {
     if (f.convention == Convention::Pov) return povEscapeLimits(f);
     return {f.maxIterations, f.bailout};
+}
+
+/// The escape mode's freeze radius F for a polynomial formula of degree k
+/// (fractal.surface = "escape"; julia.h, iterateEscape): an orbit is iterated on past
+/// the bailout R and frozen, as far outside, at the first step with |z| > F. One
+/// definition for every consumer: the kernels, the culling bound, the direct tracer,
+/// needsDouble (fractal/formula.h, escapeFreezeRadius, picks it per formula).
+///
+/// Why this F. The step that takes |z| past F starts from |z| ≤ F, so it computes
+/// |z|^k ≤ F^k and |z|² ≤ F^(2k) (plus |c| terms), and multiplies |z'| by at most
+/// k F^(k−1); the steps between R and F multiply it by ∏ k |z_i|^(k−1) ≤ k^m F^k in
+/// all (|z_i| ≤ F^(1/k^j) j steps from the end: the exponents sum to < k). Capping
+/// F^k at 10^kEscapeFreezeDecades = 10^100 keeps |z|² ≤ 10^200 and leaves |z'|²,
+/// whose growth k^N / (distance) the distance mode has too, 10^108 of the double
+/// range (10^308). F = kEscapeFreezeRadius = 10⁶ while 10^(6k) is within the cap
+/// (k ≤ 100/6 ≈ 16.7: z², z³ and zn for n ≤ 16, as before); above it F = 10^(100/k)
+/// (36.5 for k = 64, the largest fractal.power). Before, every formula froze at 10⁶,
+/// and for zn above n ≈ 25 the last step overflowed (∞/∞ in the escape distance: a
+/// point outside read inside).
+///
+/// Large enough: F ≥ R keeps the sign exact (a frozen orbit has passed R, so it is
+/// outside K_N and its value |z_m| ln(|z_m| / R) / |z'_m| > 0; fractal.power refuses
+/// R > F, validate.cpp). For c = 0 the frozen value at step m is r (ln r − ln R / k^m)
+/// against the unfrozen r (ln r − ln R / k^N), and freezing at |z_m| > F means
+/// ln r > ln F / k^m, so their ratio is at least 1 − ln R / ln F (0.90 for R = 4 at
+/// F = 10⁶, 0.61 at F = 36.5): frozen points are outside by a margin and their value
+/// underestimates (as a distance, conservatively). For c ≠ 0, ln|z_{m+1}| = k ln|z_m|
+/// + O(|c| / F^k), F^k ≥ 10^12 for every F here. The smooth escape count is taken at
+/// the first step past R, not at F, and does not see it.
+inline constexpr double kEscapeFreezeRadius = 1e6;
+inline constexpr double kEscapeFreezeDecades = 100; ///< log10 of the cap on F^k (above)
+
+/// F for degree k (see above): 10⁶ while 10^(6k) ≤ 10^100, else 10^(100/k).
+inline double escapeFreezeRadius(double degree)
+{
+    if (degree * 6.0 <= kEscapeFreezeDecades) return kEscapeFreezeRadius;
+    return std::pow(10.0, kEscapeFreezeDecades / degree);
 }
 
 /// `f` restated in Hamilton's convention (maxIterations = N, bailout = R of

@@ -70,7 +70,8 @@ double blockValueWith(const Form& form, const BuildContext& ctx, const Vec3d& p,
     const FractalParams& f = ctx.fractal;
     const bool escapeMode = f.surface == SurfaceMode::Escape;
     const EscapeLimits limits = escapeLimits(f);
-    const double freeze2 = escapeMode ? kEscapeFreezeRadius * kEscapeFreezeRadius : limits.bailout * limits.bailout;
+    const double freeze = escapeMode ? escapeFreezeRadius(form) : limits.bailout;
+    const double freeze2 = freeze * freeze;
     Quatd z = slicePoint(f, p);
     Quatd dz(form.derivativeStart(), 0, 0, 0);
     double penalty = 1;

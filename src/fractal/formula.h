@@ -26,6 +26,7 @@
 /// enumerator in core/params.h's Formula with its name in scene_params.cpp's
 /// formulaNames(), and one case in withFormula(); docs/DESIGN.md walks through z^n.
 
+#include "core/convention.h"
 #include "core/params.h"
 #include "core/quat.h"
 
@@ -172,6 +173,23 @@ inline double formulaDegree(const FractalParams& f)
 inline bool formulaIsPolynomial(const FractalParams& f)
 {
     return withFormula(f, [](const auto& form) { return std::decay_t<decltype(form)>::kPolynomial; });
+}
+
+/// The escape mode's freeze radius F of `form` (core/convention.h, escapeFreezeRadius:
+/// F^k ≤ 10^100 for a polynomial formula of degree k; why, there). The hypercomplex
+/// functions keep 10⁶: no F bounds their step (exp of 10³ already overflows), which
+/// instead holds an overflowing orbit at a large finite |z| (hypercomplex.h).
+template <typename Form>
+HAMILTON_FORMULA_INLINE double escapeFreezeRadius(const Form& form)
+{
+    if constexpr (Form::kPolynomial) return hamilton::escapeFreezeRadius(form.degree());
+    else return hamilton::kEscapeFreezeRadius;
+}
+
+/// The freeze radius of the formula of `f`.
+inline double escapeFreezeRadius(const FractalParams& f)
+{
+    return withFormula(f, [](const auto& form) { return escapeFreezeRadius(form); });
 }
 
 } // namespace hamilton::fractal

@@ -148,8 +148,9 @@ inline double signedDistance(const JuliaSample& s, double bailout)
 
 /// The escape mode (`fractal.surface = "escape"`): the signed linearised distance
 /// to the boundary of K_N = {p : |z_k| ≤ R for k = 1..N}. Every point is iterated
-/// exactly N steps (no early exit at R); an orbit past 1e6 (kEscapeFreezeRadius,
-/// julia_batch.h) is frozen there as far outside. With f(p) = ln|z_N| − ln R, which
+/// exactly N steps (no early exit at R); an orbit past the formula's freeze radius F
+/// (escapeFreezeRadius, formula.h: 10⁶ for z², z³; why, core/convention.h) is frozen
+/// there as far outside. With f(p) = ln|z_N| − ln R, which
 /// is ≤ 0 exactly on K_N, and |∇f| ≈ |z'_N| / |z_N|, one Newton step gives
 ///     s(p) = f / |∇f| = |z_N| ln(|z_N| / R) / |z'_N|,
 /// negative exactly on K_N and a first-order distance near ∂K_N, so the zero
@@ -161,7 +162,7 @@ template <typename Form>
 HAMILTON_FORMULA_INLINE JuliaSample iterateEscapeWith(const Form& form, const Quatd& z0, const FractalParams& f,
                                      const OrbitTrap* trap)
 {
-    constexpr double freeze = 1e6; // kEscapeFreezeRadius
+    const double freeze = escapeFreezeRadius(form);
     Quatd z = z0;
     Quatd dz(form.derivativeStart(), 0, 0, 0);
     const EscapeLimits limits = escapeLimits(f);

@@ -92,9 +92,10 @@ bool needsDouble(const FractalParams& f)
     const EscapeLimits limits = escapeLimits(f);
     const bool escape = f.surface == SurfaceMode::Escape;
     const double logR = std::log10(std::max(limits.bailout, 1.0));
-    const double logF = std::log10(kEscapeFreezeRadius);
+    const double logF = std::log10(escapeFreezeRadius(f));
     const double logProduct = std::log10(k) + (f.algebra == Algebra::Hypercomplex ? std::log10(std::sqrt(2.0)) : 0.0);
-    // |z| after the last step, up to F^k in escape mode, must square within float too.
+    // |z| after the last step, up to F^k in escape mode, must square within float too
+    // (z², z³ at F = 10⁶: 10^24, 10^36; zn from n ≈ 3.1 on takes double).
     if (escape && 2.0 * k * logF > 37.0) return true;
     double total = 0, logZ = logF;
     for (int i = 0; i < limits.iterations; ++i, logZ /= k)
@@ -172,7 +173,8 @@ HAMILTON_INLINE void stepLanes(const KernelParams<T>& k, const Form& form, const
                                T step)
 {
     const Quat<T> c(k.c[0], k.c[1], k.c[2], k.c[3]);
-    const T limit2 = Escape ? T(kEscapeFreezeRadius * kEscapeFreezeRadius) : k.bailout2;
+    const double freeze = escapeFreezeRadius(form);
+    const T limit2 = Escape ? T(freeze * freeze) : k.bailout2;
     const T bailout2 = k.bailout2;
     for (int l = 0; l < N; ++l) {
         const T w = a.zw[l], x = a.zx[l], y = a.zy[l], z = a.zz[l];
@@ -267,7 +269,8 @@ HAMILTON_INLINE void startLanes(const KernelParams<T>& k, const T* px, const T* 
 }
 
 /// The iteration of one batch under the formula `form`. Escape: iterate N steps,
-/// freezing an orbit only past kEscapeFreezeRadius; otherwise freeze at the bailout.
+/// freezing an orbit only past the formula's escapeFreezeRadius; otherwise freeze at
+/// the bailout.
 template <typename T, typename Form, bool Escape, int Trap>
 HAMILTON_INLINE void run(const KernelParams<T>& k, const Form& form, const BatchPoints<T>& in, BatchResult<T>& out)
 {

@@ -29,10 +29,6 @@ namespace hamilton::fractal {
 /// Points per batch: a 4³ block of voxels.
 inline constexpr int kBatchSize = 64;
 
-/// The orbit radius past which the escape mode freezes an orbit as "far outside"
-/// (1e6: one more squaring stays far inside the float range, |z|² ≤ 1e24).
-inline constexpr double kEscapeFreezeRadius = 1e6;
-
 /// The constants of one fractal, in the kernel's precision.
 template <typename T>
 struct KernelParams {
@@ -111,7 +107,9 @@ void evaluateBounds(const KernelParams<double>& k, const BoundPoints& in, double
 /// True when |z'|² may leave the float range within max_iterations (the builder then
 /// uses the double kernel): the product over the orbit's steps of k |z|^(k−1), with
 /// |z| ≤ R before escape and, in escape mode, |z| ≤ F^(1/k^i) at step i from the
-/// end (F = kEscapeFreezeRadius), above 10^18.5; k the formula's degree.
+/// end (F the formula's escapeFreezeRadius, formula.h), above 10^18.5; k the
+/// formula's degree. In escape mode also when |z|² after the last step, up to F^(2k),
+/// may leave it.
 bool needsDouble(const FractalParams& f);
 
 /// ln x for float, vectorisable (Cephes logf: |error| ≤ 2 ulp on normal numbers);

@@ -326,7 +326,7 @@ void DirectTracer::escapeValues(const Vec3d* p, int count, double* e) const
         for (int i = 0; i < count; ++i) e[i] = fractal::escapeDistance(mFractal, p[i]);
         return;
     }
-    constexpr double freeze = 1e6; // iterateEscape's (kEscapeFreezeRadius)
+    const double freeze = fractal::escapeFreezeRadius(mFractal); // iterateEscape's
     int steps[8];
     bool escaped[8];
     double zz[8], dd[8];

@@ -18,9 +18,11 @@
 ///
 /// Escape mode (FractalParams::surface == SurfaceMode::Escape, issue 8): s(p) is the
 /// fractal's fractal::escapeDistance, |z_N| ln(|z_N|/R) / |z′_N| after exactly N steps
-/// (orbits past 1e6 frozen), negative exactly on K_N = {p : |z_k| ≤ R, k ≤ N}; no ε.
-/// Far from the set s ≈ (1 − ln R / ln|z|) |z| ln|z| / |z′| ≈ 1.8 d at the freeze
-/// radius (d the estimate above), and near ∂K_N it is one Newton step on ln|z_N|,
+/// (orbits past the formula's freeze radius F frozen: fractal::escapeFreezeRadius, 10⁶
+/// for z², z³), negative exactly on K_N = {p : |z_k| ≤ R, k ≤ N}; no ε.
+/// Far from the set s ≈ (1 − ln R / ln|z|) |z| ln|z| / |z′| ≈ 1.8 d at F = 10⁶ (d the
+/// estimate above; 1.2 d at zn n = 64's F = 36.5: shorter steps, not longer), and
+/// near ∂K_N it is one Newton step on ln|z_N|,
 /// which overshoots where ln|z_N| is concave along the ray; so the step is κ_e·s with
 /// κ_e = 0.45 (= 0.9/2: the distance mode's step on d where s ≈ 2d, shorter near the
 /// boundary), again at least ⅒ voxel, and the first point with s ≤ 0 is bisected on
@@ -83,7 +85,7 @@ public:
     /// otherwise one at a time. refine() runs on it.
     void signedValues(const Vec3d* p, int count, double* s, double* smooth = nullptr) const;
     /// fractal::escapeDistance of `count` ≤ 8 points, bitwise: batched where
-    /// signedValues is (the orbits frozen only past 1e6, as iterateEscape's),
+    /// signedValues is (the orbits frozen only past the freeze radius, as iterateEscape's),
     /// otherwise one at a time.
     void escapeValues(const Vec3d* p, int count, double* e) const;
 

@@ -6,6 +6,7 @@
 #include "core/convention.h"
 #include "fractal/volume.h"
 #include "image/image_io.h"
+#include "render/camera.h"
 #include "render/renderer.h"
 
 #include <gtest/gtest.h>
@@ -16,6 +17,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <string>
 #include <unistd.h>
 #include <vector>
@@ -63,6 +65,57 @@ TEST(EscapeRender, ZeroConstantHitsTheBallOfRadiusRToTheOneOver2N)
     const Framebuffer fb = renderFrame(p, &vol);
     ASSERT_EQ(fb.at(Channel::A, 0, 0), 1.0f);
     EXPECT_NEAR(fb.at(Channel::Z, 0, 0), 3.0 - radius, 0.1 * h);
+}
+
+/// The closest approach to the origin of the ray's line in front of its origin
+/// (world units; ∞ when the origin is behind it).
+double closestApproach(const Ray& ray)
+{
+    const Vec3d o(ray.origin), d = normalize(Vec3d(ray.direction));
+    const double t = -dot(o, d);
+    return t > 0 ? length(o + d * t) : std::numeric_limits<double>::infinity();
+}
+
+TEST(EscapeRender, ZnPower40DirectSilhouetteIsTheUnitDisc)
+{
+    // z^40 + 0: K_N is the ball of radius r0 = 4^(1/40^10) = 1 + 10⁻¹⁶. Before the
+    // freeze radius depended on the degree, orbits frozen at 10⁶ overflowed (|z|^40 up
+    // to 10^240, |z|² to ∞) wherever |z| passed about 7·10³ before 10⁶: among them the
+    // thin shell 1.0055 < |p| < 1.0095 (|p|^40 ≈ 1.3, then 6·10⁴), which read inside
+    // and widened the silhouette (the shells farther out lie beyond the bounding sphere).
+    // One sample per pixel, at its centre: the pixel is covered (alpha ≥ ½) exactly
+    // when its ray passes within r0 of the origin, except where it passes within 1/10
+    // voxel of r0 (the tracer's smallest step; the chord through that depth of the
+    // ball is still 2 √(2 r0 h/10) ≈ 6 voxels, but bisection and grazing rays are
+    // not asked to be that exact).
+    openvdb::initialize();
+    FrameParams p = escapeScene(Quatd(0, 0, 0, 0), 0.0, 128, 96);
+    p.fractal.formula = Formula::Zn;
+    p.fractal.power = 40;
+    p.volume.voxelSize = 3.0 / 128.0;
+    p.camera.position = {0, 0, -3.2};
+    p.camera.lookAt = {0, 0, 0};
+    const double h = p.volume.voxelSize;
+    const double r0 = std::pow(4.0, std::pow(40.0, -10.0));
+    const Framebuffer fb = renderFrame(p, nullptr);
+    const Camera camera(p.camera, fb.width, fb.height);
+    int covered = 0, expected = 0, near = 0, wrong = 0, both = 0, either = 0;
+    for (int y = 0; y < fb.height; ++y)
+        for (int x = 0; x < fb.width; ++x) {
+            const bool ours = fb.at(Channel::A, x, y) >= 0.5f;
+            const double b = closestApproach(camera.ray(x + 0.5, y + 0.5));
+            const bool disc = b < r0;
+            covered += ours;
+            expected += disc;
+            both += ours && disc;
+            either += ours || disc;
+            if (std::fabs(b - r0) < 0.1 * h) ++near;
+            else wrong += ours != disc;
+        }
+    std::printf("  zn 40, c = 0: %d pixels covered, %d by the disc (%d within h/10 of its rim), IoU %.4f\n",
+                covered, expected, near, double(both) / either);
+    EXPECT_GT(expected, 4000);
+    EXPECT_EQ(wrong, 0);
 }
 
 /// Fraction of pixels on which the two frames disagree about coverage (alpha ≥ ½).
