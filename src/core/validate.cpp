@@ -125,9 +125,33 @@ std::optional<Problem> renderProblem(const RenderSettings& render)
     return std::nullopt;
 }
 
+namespace {
+
+/// zn in escape mode with a bailout above its freeze radius (core/convention.h,
+/// escapeFreezeRadius): F ≥ R is what keeps a frozen orbit outside, and F^n ≤ 10^100
+/// what keeps the last step finite, so for n > 100/6 the power is held to
+/// n ≤ 100 / log10 R (R = 4: every accepted power).
+std::optional<Problem> freezeProblem(const FractalParams& f)
+{
+    if (f.surface != SurfaceMode::Escape || f.formula != Formula::Zn || f.algebra != Algebra::Quaternion)
+        return std::nullopt;
+    const double bailout = escapeLimits(f).bailout, freeze = escapeFreezeRadius(f.power);
+    if (freeze >= bailout) return std::nullopt;
+    const double largest = kEscapeFreezeDecades / std::log10(bailout);
+    return Problem{{"fractal.power", "fractal.bailout", "fractal.surface"},
+                   "fractal.power: in escape mode zn freezes an orbit at |z| = 10^(100/n) (" +
+                       formatNumber(freeze, 6) + " for n = " + formatNumber(f.power, 6) +
+                       ", so that |z|^n stays within double), which must be at least the bailout R = " +
+                       formatNumber(bailout, 6) + ": expected a power in [2, " + formatNumber(largest, 6) +
+                       "] for this bailout, got " + formatNumber(f.power, 6)};
+}
+
+} // namespace
+
 std::optional<Problem> fractalProblem(const FractalParams& f, const VolumeParams* volume)
 {
     if (auto p = conventionProblem(f, volume)) return Problem{{p->key}, p->key + ": " + p->message};
+    if (auto p = freezeProblem(f)) return p;
     return std::nullopt;
 }
 

@@ -236,6 +236,21 @@ TEST(SceneErrors, PowerWithoutTheZnFormula)
     EXPECT_EQ(s.base.fractal.power, 5.5);
 }
 
+TEST(SceneErrors, ZnEscapeBailoutAboveTheFreezeRadius)
+{
+    // Escape-mode zn orbits freeze at F = 10^(100/n) above n = 100/6 (core/convention.h),
+    // and F must be ≥ R: R = 100 holds n to 100 / log10 100 = 50; R = 4 allows every power.
+    EXPECT_EQ(errorOf("[fractal]\nformula = \"zn\"\npower = 64\nbailout = 100\nsurface = \"escape\"\n"),
+              "scene.toml:3:9: fractal.power: in escape mode zn freezes an orbit at |z| = 10^(100/n) (36.5174 "
+              "for n = 64, so that |z|^n stays within double), which must be at least the bailout R = 100: "
+              "expected a power in [2, 50] for this bailout, got 64");
+    EXPECT_EQ(errorOf("[fractal]\nformula = \"zn\"\npower = 50\nbailout = 100\nsurface = \"escape\"\n"),
+              "(no error)");
+    EXPECT_EQ(errorOf("[fractal]\nformula = \"zn\"\npower = 64\nsurface = \"escape\"\n"), "(no error)");
+    // The distance mode freezes at R itself.
+    EXPECT_EQ(errorOf("[fractal]\nformula = \"zn\"\npower = 64\nbailout = 100\n"), "(no error)");
+}
+
 TEST(SceneConvention, PovMapsPovRaysMaxIterationAndBailout)
 {
     // POV-Ray's max_iteration 10 tests z₀…z₉ (N = 9) against min(1 + |c| + 1e-7, 2)
