@@ -178,7 +178,11 @@ struct HyperCubeFormula {
 /// and the float/double choice (always double) and out of the culling (no bound is
 /// known: every voxel is evaluated, volume.cpp). An orbit whose value overflows (exp,
 /// sinh … of a large component, 1/0, ln 0) has escaped; it is held at a large finite
-/// |z| with a much larger |z'| (a positive, vanishing distance: outside, no step).
+/// |z| = B = (max)^(1/4) with |z'| = B / ε (ε the machine epsilon): a positive,
+/// vanishing distance, ½ ε ln B ≈ 2·10⁻¹⁴ (escape mode: ε (ln B − ln R)), outside and
+/// no step. |z'|² = B² / ε² stays finite (before, |z'| = B³ squared to ∞, and the
+/// distance was 0: in escape mode, where orbits step on to the freeze radius and exp
+/// overflows from |z| ≈ 710, such points read as the surface).
 struct HyperFunctionFormula {
     static constexpr bool kSimd = false;
     static constexpr bool kPolynomial = false;
@@ -209,7 +213,7 @@ struct HyperFunctionFormula {
         }
         const V big = std::sqrt(std::sqrt(std::numeric_limits<V>::max()));
         z = Quat<V>(big, V(0), V(0), V(0));
-        dz = Quat<V>(big * big * big, V(0), V(0), V(0));
+        dz = Quat<V>(big / std::numeric_limits<V>::epsilon(), V(0), V(0), V(0));
     }
 };
 

@@ -219,6 +219,40 @@ TEST(FreezeRadius, ZnEscapeVolumeIsFiniteAndTheBall)
     }
 }
 
+// The hypercomplex functions have no F that bounds their step (exp overflows from a
+// component of about 710, far below 10⁶): an overflowing orbit is held at |z| = B =
+// max^(1/4) with |z'| = B / ε (hypercomplex.h), so every escape-mode orbit frozen
+// that way reads outside by a positive, vanishing value ε (ln B − ln R) in the scalar
+// and batched kernels. Before, |z'| = B³ squared to ∞ and the value was 0 (the
+// surface itself).
+TEST(FreezeRadius, OverflowingFunctionOrbitsReadOutside)
+{
+    int held = 0;
+    for (const Formula formula : {Formula::Exp, Formula::Sinh, Formula::Cosh, Formula::Pwr}) {
+        FractalParams f;
+        f.algebra = Algebra::Hypercomplex;
+        f.formula = formula;
+        f.exponent[0] = 40; // pwr: z^40 per component
+        f.c = Quatd(0, 0, 0, 0);
+        f.bailout = 4;
+        f.surface = SurfaceMode::Escape;
+        std::vector<Vec3d> points;
+        for (double x = 0.05; x < 3; x += 0.01)
+            for (double y : {0.0, 0.3}) points.push_back({x, y, 0});
+        const Values v = evaluate(f, points);
+        const double big = std::sqrt(std::sqrt(DBL_MAX));
+        const double expected = DBL_EPSILON * (std::log(big) - std::log(4.0));
+        for (size_t i = 0; i < points.size(); ++i) {
+            const JuliaSample s = iterateEscape(slicePoint(f, points[i]), f);
+            if (s.zNorm != big) continue; // not held
+            ++held;
+            EXPECT_NEAR(v.scalar[i], expected, 1e-6 * expected) << int(formula) << " at " << points[i];
+            EXPECT_NEAR(v.batched[i], expected, 1e-6 * expected) << int(formula) << " at " << points[i];
+        }
+    }
+    EXPECT_GT(held, 200);
+}
+
 // The culling bound follows the orbit of a block's centre with the kernels' freeze
 // radius (culling.cpp), so it must still prove only what the dense build confirms:
 // zn escape volumes of a c ≠ 0 set, at F = 10^(100/24) ≈ 1.5·10⁴ and 10^(100/64), culled
