@@ -156,6 +156,28 @@ Vec3f escapeNormal(const double* e, const Vec3f& fallback)
     return len > 0 && std::isfinite(len) ? Vec3f(g / len) : fallback;
 }
 
+/// The normal from a hit's six difference samples sv (±h on each axis, hitSamples'
+/// order), or `fallback` where their gradient vanishes. Where a sample is not finite
+/// the axis takes the one-sided difference of the other against the hit's own value,
+/// 0 (the hit is the root): in escape mode an inside orbit of a high power underflows
+/// to 0 within a step or two and reads −∞ (ln 0), which made the gradient ∞/∞ and the
+/// normal NaN (written as 0: flat, unlit shading). Finite samples give the same bits
+/// as before.
+Vec3f differenceNormal(const double* sv, const Vec3f& fallback)
+{
+    Vec3d g(sv[0] - sv[1], sv[2] - sv[3], sv[4] - sv[5]);
+    double len = length(g);
+    if (!std::isfinite(len)) {
+        for (int a = 0; a < 3; ++a) {
+            const double plus = sv[2 * a], minus = sv[2 * a + 1];
+            const bool fp = std::isfinite(plus), fm = std::isfinite(minus);
+            g[a] = fp && fm ? plus - minus : fp ? 2 * plus : fm ? -2 * minus : 0.0;
+        }
+        len = length(g);
+    }
+    return len > 0 && std::isfinite(len) ? Vec3f(g / len) : fallback;
+}
+
 /// True when this CPU runs orbits8 (AVX-512F).
 bool hasAvx512() { return util::cpuFeatures().avx512f; }
 } // namespace
@@ -243,11 +265,9 @@ void DirectTracer::fillHit(const Ray& ray, double t, Hit* hit, bool* clamped) co
     double sv[6];
     for (int i = 0; i < 6; ++i) sv[i] = signedValue(q[i]);
     if (clamped) *clamped = !mEscape && std::any_of(sv, sv + 6, [&](double v) { return v == -mEpsilon; });
-    const Vec3d g(sv[0] - sv[1], sv[2] - sv[3], sv[4] - sv[5]);
-    const double len = length(g);
     hit->t = float(t);
     hit->position = Vec3f(p);
-    hit->normal = len > 0 ? Vec3f(g / len) : -ray.direction;
+    hit->normal = differenceNormal(sv, -ray.direction);
     const fractal::JuliaSample s = mEscape ? fractal::iterateEscape(fractal::slicePoint(mFractal, p), mFractal)
                                            : fractal::sample(mFractal, p);
     hit->iterations = float(s.smoothIterations);
@@ -382,11 +402,9 @@ void DirectTracer::finishHitFromSamples(const Ray& ray, double t, const Vec3d& p
                                         Hit* hit, bool* clamped) const
 {
     *clamped = std::any_of(sv, sv + 6, [&](double v) { return v == -mEpsilon; });
-    const Vec3d g(sv[0] - sv[1], sv[2] - sv[3], sv[4] - sv[5]);
-    const double len = length(g);
     hit->t = float(t);
     hit->position = Vec3f(p);
-    hit->normal = len > 0 ? Vec3f(g / len) : -ray.direction;
+    hit->normal = differenceNormal(sv, -ray.direction);
     hit->iterations = float(smooth);
 }
 

@@ -116,6 +116,24 @@ TEST(EscapeRender, ZnPower40DirectSilhouetteIsTheUnitDisc)
                 covered, expected, near, double(both) / either);
     EXPECT_GT(expected, 4000);
     EXPECT_EQ(wrong, 0);
+    // The ball's normal is radial. Inside orbits of z^40 underflow to 0 within a step or
+    // two, so a hit's difference samples inside the ball read −∞ (ln 0): the gradient
+    // must not become ∞/∞ there. The samples lie h/2 off the hit on each axis, so the
+    // difference normal of the ball is radial to O(h/2) (a cos 5° bound, with room).
+    int radial = 0, hits = 0;
+    double worst = 1;
+    for (int y = 0; y < fb.height; ++y)
+        for (int x = 0; x < fb.width; ++x) {
+            if (!(fb.at(Channel::A, x, y) > 0)) continue;
+            const Vec3d n(fb.at(Channel::NX, x, y), fb.at(Channel::NY, x, y), fb.at(Channel::NZ, x, y));
+            const Vec3d q(fb.at(Channel::PX, x, y), fb.at(Channel::PY, x, y), fb.at(Channel::PZ, x, y));
+            const double c = dot(n, q) / std::max(1e-30, length(q));
+            ++hits;
+            radial += c > std::cos(5.0 * 3.14159265358979 / 180.0);
+            worst = std::min(worst, c);
+        }
+    std::printf("  zn 40, c = 0: %d of %d hit normals within 5° of radial (worst cos %.4f)\n", radial, hits, worst);
+    EXPECT_EQ(radial, hits);
 }
 
 /// Fraction of pixels on which the two frames disagree about coverage (alpha ≥ ½).
