@@ -20,6 +20,7 @@ using namespace hamilton;
 using namespace hamilton::fractal;
 using hamilton::fractal::testing::axisZeroCrossing;
 using hamilton::fractal::testing::cube;
+using hamilton::fractal::testing::culledMismatches;
 using hamilton::testing::nanMax;
 
 namespace {
@@ -184,13 +185,8 @@ TEST_P(EscapeCulledEqualsDense, At128)
     BuildOptions dense;
     dense.dense = true;
     const Volume a = buildVolume(f, v), b = buildVolume(f, v, dense);
-    size_t n = 0, bad = 0;
-    auto accA = a.surface->getConstAccessor();
-    for (auto it = b.surface->cbeginValueOn(); it; ++it, ++n) {
-        float x;
-        if (!accA.probeValue(it.getCoord(), x) || x != *it) ++bad;
-    }
-    EXPECT_EQ(bad, 0u);
+    size_t n = 0;
+    EXPECT_EQ(culledMismatches(a, b, &n), 0u);
     EXPECT_EQ(a.surface->activeVoxelCount(), b.surface->activeVoxelCount());
     EXPECT_GT(n, 10000u);
     EXPECT_LT(a.stats.voxelEvaluations, b.stats.voxelEvaluations * 3 / 4);

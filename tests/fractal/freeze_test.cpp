@@ -28,6 +28,7 @@ using namespace hamilton;
 using namespace hamilton::fractal;
 using hamilton::fractal::testing::axisZeroCrossing;
 using hamilton::fractal::testing::cube;
+using hamilton::fractal::testing::culledMismatches;
 
 namespace {
 
@@ -266,13 +267,8 @@ TEST(FreezeRadius, ZnEscapeCulledEqualsDense)
         BuildOptions dense;
         dense.dense = true;
         const Volume a = buildVolume(f, v), b = buildVolume(f, v, dense);
-        size_t count = 0, bad = 0;
-        auto accA = a.surface->getConstAccessor();
-        for (auto it = b.surface->cbeginValueOn(); it; ++it, ++count) {
-            float x;
-            if (!accA.probeValue(it.getCoord(), x) || x != *it) ++bad;
-        }
-        EXPECT_EQ(bad, 0u) << n;
+        size_t count = 0;
+        EXPECT_EQ(culledMismatches(a, b, &count), 0u) << n;
         EXPECT_EQ(a.surface->activeVoxelCount(), b.surface->activeVoxelCount()) << n;
         EXPECT_GT(count, 10000u) << n;
         EXPECT_LT(a.stats.voxelEvaluations, b.stats.voxelEvaluations) << n; // the bound culls

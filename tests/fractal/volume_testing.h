@@ -34,4 +34,18 @@ inline double axisZeroCrossing(const Volume& vol, int axis, int sign, int maxVox
     return -1;
 }
 
+/// The active voxels of `dense` (a dense build) that `culled` lacks or holds with
+/// another value; *active gets how many active voxels `dense` has.
+inline size_t culledMismatches(const Volume& culled, const Volume& dense, size_t* active)
+{
+    size_t n = 0, bad = 0;
+    auto acc = culled.surface->getConstAccessor();
+    for (auto it = dense.surface->cbeginValueOn(); it; ++it, ++n) {
+        float x;
+        if (!acc.probeValue(it.getCoord(), x) || x != *it) ++bad;
+    }
+    *active = n;
+    return bad;
+}
+
 } // namespace hamilton::fractal::testing
