@@ -168,7 +168,7 @@ HAMILTON_FORMULA_INLINE JuliaSample iterateEscapeWith(const Form& form, const Qu
     const EscapeLimits limits = escapeLimits(f);
     const double bailout2 = limits.bailout * limits.bailout;
     JuliaSample s;
-    double escapeNorm2 = 0;
+    double escapeNorm2 = 0, escapeDz2 = 0;
     for (int n = 1; n <= limits.iterations; ++n) {
         form.step(z, dz, f.c);
         if (trap) s.orbitTrap = std::min(s.orbitTrap, trapDistance(*trap, z));
@@ -177,6 +177,7 @@ HAMILTON_FORMULA_INLINE JuliaSample iterateEscapeWith(const Form& form, const Qu
             s.escaped = true;
             s.iterations = n;
             escapeNorm2 = r2;
+            if constexpr (!Form::kPolynomial) escapeDz2 = normSquared(dz);
         }
         if (r2 > freeze * freeze) break;
     }
@@ -184,6 +185,18 @@ HAMILTON_FORMULA_INLINE JuliaSample iterateEscapeWith(const Form& form, const Qu
     s.dzNorm = std::sqrt(normSquared(dz));
     const double e = s.zNorm * (std::log(s.zNorm) - std::log(limits.bailout)) / s.dzNorm;
     s.distance = std::isnan(e) ? -std::numeric_limits<double>::infinity() : e;
+    if constexpr (!Form::kPolynomial) {
+        // Without polynomial growth an orbit can pass R and come back (1/z of a small
+        // component: |z₁| > R, then z₂ ≈ c): it left K_N at that step, so it is outside
+        // however it ends, and its value is the one at that step, positive (a vanishing
+        // one where that is not finite). A polynomial orbit past R (at or above its escape
+        // radius) never comes back: its value is unchanged.
+        if (s.escaped && !(s.distance > 0)) {
+            const double r = std::sqrt(escapeNorm2);
+            const double e1 = r * (std::log(r) - std::log(limits.bailout)) / std::sqrt(escapeDz2);
+            s.distance = e1 > 0 ? e1 : std::numeric_limits<double>::min();
+        }
+    }
     if (s.escaped) {
         s.smoothIterations = double(s.iterations) + 1.0 -
                              std::log(std::log(std::sqrt(escapeNorm2)) / std::log(limits.bailout)) / std::log(form.degree());

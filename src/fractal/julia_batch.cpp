@@ -162,6 +162,7 @@ struct alignas(64) Lanes {
     T stop[N];     // step at which the lane froze (0: running)
     T firstEsc[N]; // step at which |z| > R first (escape mode)
     T escR2[N];    // |z|² at that step (escape mode)
+    T escD2[N];    // |z'|² at that step (escape mode, formulas without polynomial growth)
     T trap[N];     // min trap distance so far (squared for a point trap)
 };
 
@@ -198,6 +199,8 @@ HAMILTON_INLINE void stepLanes(const KernelParams<T>& k, const Form& form, const
             const bool first = live & (a.firstEsc[l] == T(0)) & (r2 > bailout2);
             b.firstEsc[l] = first ? step : a.firstEsc[l];
             b.escR2[l] = first ? r2 : a.escR2[l];
+            if constexpr (!Form::kPolynomial)
+                b.escD2[l] = first ? ndw * ndw + ndx * ndx + ndy * ndy + ndz * ndz : a.escD2[l];
         }
         b.stop[l] = (live & (r2 > limit2)) ? step : st;
     }
@@ -263,7 +266,7 @@ HAMILTON_INLINE void startLanes(const KernelParams<T>& k, const T* px, const T* 
     for (int l = 0; l < N; ++l) {
         s.dw[l] = k.derivativeStart;
         s.dx[l] = s.dy[l] = s.dz[l] = 0;
-        s.stop[l] = s.firstEsc[l] = s.escR2[l] = 0;
+        s.stop[l] = s.firstEsc[l] = s.escR2[l] = s.escD2[l] = 0;
         s.trap[l] = std::numeric_limits<T>::infinity();
     }
 }
@@ -315,6 +318,14 @@ HAMILTON_INLINE void run(const KernelParams<T>& k, const Form& form, const Batch
         // e = |z| ln(|z| / R) / |z'|: the linearised distance to ∂K_N.
         T e = zn[l] * (lnz[l] - k.logBailout) / dzn[l];
         e = e != e ? -inf : e;
+        if constexpr (Escape && !Form::kPolynomial) {
+            // An orbit that passed R and came back (julia.h, iterateEscapeWith): its
+            // value at the step it left K_N, positive.
+            if (escaped && !(e > T(0))) {
+                const T e1 = esc[l] * (std::log(esc[l]) - k.logBailout) / std::sqrt(f.escD2[l]);
+                e = e1 > T(0) ? e1 : std::numeric_limits<T>::min();
+            }
+        }
         T d = e;
         if constexpr (!Escape) {
             T de = T(0.5) * zn[l] * lnz[l] / dzn[l];

@@ -342,6 +342,56 @@ TEST(Hypercomplex, BatchedKernelMatchesTheScalarKernel)
     }
 }
 
+TEST(Hypercomplex, EscapeModeReadsAnOrbitThatPassedROutsideWhereverItEnds)
+{
+    // K_N = {p : |z_k| ≤ R for every k ≤ N}: an orbit that passed R at some step is
+    // outside, even where a function brings it back (1/z of a small component:
+    // |z₁| > R, then z₂ ≈ c). So in escape mode s > 0 exactly where the orbit escaped,
+    // in the scalar and the batched kernels alike.
+    std::mt19937_64 rng(30);
+    std::uniform_real_distribution<double> u(-1.5, 1.5);
+    for (Formula fn : allFunctions()) {
+        if (fn == Formula::Z2 || fn == Formula::Z3) continue;
+        FractalParams f = hyper(fn);
+        f.surface = SurfaceMode::Escape;
+        f.c = Quatd(-0.2, 0.3, 0.1, 0.05);
+        const KernelParams<double> k = KernelParams<double>::make(f);
+        BatchPoints<double> in;
+        BatchResult<double> out;
+        int escaped = 0, wrong = 0, compared = 0;
+        for (int b = 0; b < 40; ++b) {
+            for (int l = 0; l < kBatchSize; ++l) {
+                // A quarter near the origin, where reciprocal's orbits leave and come back.
+                const double scale = l % 4 == 0 ? 0.02 : 1.0;
+                in.x[l] = scale * u(rng), in.y[l] = scale * u(rng), in.z[l] = scale * u(rng);
+            }
+            evaluateBatch(k, in, out);
+            for (int l = 0; l < kBatchSize; ++l) {
+                const JuliaSample s = iterateEscape(slicePoint(f, Vec3d(in.x[l], in.y[l], in.z[l])), f);
+                escaped += s.escaped;
+                wrong += s.escaped != (s.distance > 0);
+                if (std::isfinite(s.distance) && int(out.escapeStep[l]) == (s.escaped ? s.iterations : 0)) {
+                    // kernel_testing.h's tolerance: the batch's complex functions are
+                    // the same calls, its sums not always in the same order.
+                    EXPECT_NEAR(out.distance[l], s.distance, 1e-9 * std::max(std::fabs(s.distance), 1e-3)) << int(fn);
+                    EXPECT_EQ(out.distance[l] > 0, s.distance > 0) << int(fn);
+                    ++compared;
+                }
+            }
+        }
+        EXPECT_EQ(wrong, 0) << "formula " << int(fn) << ": " << wrong << " of " << escaped << " escaped orbits read inside";
+        EXPECT_GT(compared, 1000) << int(fn);
+    }
+    // The analytic case: 1/z + c from |z₀| = 0.01 (both components 0.01 or less).
+    FractalParams f = hyper(Formula::Reciprocal);
+    f.surface = SurfaceMode::Escape;
+    f.c = Quatd(-0.2, 0.3, 0.1, 0.05);
+    const JuliaSample s = iterateEscape(slicePoint(f, Vec3d(0.01, 0, 0)), f);
+    EXPECT_TRUE(s.escaped);
+    EXPECT_EQ(s.iterations, 1);
+    EXPECT_GT(s.distance, 0);
+}
+
 TEST(Hypercomplex, FunctionsAreNotCulledAndRunInDouble)
 {
     // No growth bound for exp … pwr: the float kernels and the culling are off.
