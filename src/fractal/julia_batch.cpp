@@ -55,6 +55,8 @@ KernelParams<T> KernelParams<T>::make(const FractalParams& f)
     k.maxIterations = limits.iterations;
     k.bailout = T(limits.bailout);
     k.bailout2 = T(limits.bailout * limits.bailout);
+    const double freeze = escapeFreezeRadius(f);
+    k.freeze2 = T(freeze * freeze);
     k.logBailout = T(std::log(limits.bailout));
     k.invLogDegree = T(1.0 / std::log(formulaDegree(f)));
     return k;
@@ -174,8 +176,7 @@ HAMILTON_INLINE void stepLanes(const KernelParams<T>& k, const Form& form, const
                                T step)
 {
     const Quat<T> c(k.c[0], k.c[1], k.c[2], k.c[3]);
-    const double freeze = escapeFreezeRadius(form);
-    const T limit2 = Escape ? T(freeze * freeze) : k.bailout2;
+    const T limit2 = Escape ? k.freeze2 : k.bailout2;
     const T bailout2 = k.bailout2;
     for (int l = 0; l < N; ++l) {
         const T w = a.zw[l], x = a.zx[l], y = a.zy[l], z = a.zz[l];

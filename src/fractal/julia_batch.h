@@ -45,6 +45,7 @@ struct KernelParams {
     bool escapeMode = false;     ///< SurfaceMode::Escape
     int maxIterations = 10;
     T bailout = 4;               ///< R
+    T freeze2 = T(1e12);         ///< F² (escape mode: the formula's escapeFreezeRadius, formula.h)
     T bailout2 = 16;             ///< R²
     T logBailout = 0;            ///< ln R
     T invLogDegree = 0;          ///< 1 / ln k, k the formula's degree
