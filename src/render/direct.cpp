@@ -135,9 +135,6 @@ __attribute__((target("avx512f"))) void orbits8(const Form& form, const Quatd* z
     orbitLanes<Form, 8>(form, z0, c, maxIterations, bailout2, steps, escaped, zz, dd);
 }
 
-/// True when this CPU runs orbits4 (AVX2).
-bool hasAvx2() { return util::cpuFeatures().avx2; }
-
 /// A hit's seven samples at p: ±h on each axis (the normal's central differences,
 /// in fillHit's order), then p itself (its count).
 void hitSamples(const Vec3d& p, double h, Vec3d* q)
@@ -177,14 +174,11 @@ Vec3f differenceNormal(const double* sv, const Vec3f& fallback)
     }
     return len > 0 && std::isfinite(len) ? Vec3f(g / len) : fallback;
 }
-
-/// True when this CPU runs orbits8 (AVX-512F).
-bool hasAvx512() { return util::cpuFeatures().avx512f; }
 } // namespace
 
 DirectTracer::DirectTracer(const FractalParams& fractal, const VolumeParams& volume, int maxLanes)
     : mFractal(inHamiltonConvention(fractal)), mVoxelSize(volume.voxelSize),
-      mEpsilon(fractal.epsilonFor(volume.voxelSize)), mLogBailout(std::log(escapeLimits(fractal).bailout)), mLogDegree(std::log(fractal::formulaDegree(fractal))),
+      mEpsilon(fractal.epsilonFor(volume.voxelSize)), mLogBailout(std::log(mFractal.bailout)), mLogDegree(std::log(fractal::formulaDegree(fractal))),
       mBoundsMin(volume.boundsMin), mBoundsMax(volume.boundsMax)
 {
     if (!(mVoxelSize > 0) || !std::isfinite(mVoxelSize))
@@ -193,8 +187,9 @@ DirectTracer::DirectTracer(const FractalParams& fractal, const VolumeParams& vol
     mEscape = fractal.surface == SurfaceMode::Escape;
     mStepFactor = mEscape ? kEscapeSafety : kSafety;
     const bool simdFormula = fractal::withFormula(fractal, [](const auto& form) { return form.kSimd; });
-    mBatch = maxLanes >= 4 && !mEscape && simdFormula && hasAvx2();
-    mLanes = mBatch && maxLanes >= 8 && hasAvx512() ? 8 : 4;
+    // orbits4 needs AVX2, orbits8 AVX-512F (util/cpu.h).
+    mBatch = maxLanes >= 4 && !mEscape && simdFormula && util::cpuFeatures().avx2;
+    mLanes = mBatch && maxLanes >= 8 && util::cpuFeatures().avx512f ? 8 : 4;
     mRadius = mEscape ? escapeRadius(mFractal) + 2.0 * mVoxelSize
                       : escapeRadius(mFractal) + 8.0 * mEpsilon + 2.0 * mVoxelSize;
 }
